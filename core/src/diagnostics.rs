@@ -1,0 +1,172 @@
+//! Diagnostics, computed without allocation.
+//!
+//! * [`Summary`]: kinetic energy `Σ ½ m v²`, total momentum `Σ m v`, count per kind, largest
+//!   speed and density (mobile particles for the first three and the speed).
+//! * [`Simulation::mechanical_pressure`]: the mechanical pressure averaged over a region, the
+//!   quantity of the Laplace law (MODEL.md, "Validation targets"): the EOS pressure [10] plus
+//!   the virial of the pairwise forces [11],
+//!   `P = (1/V) [Σ_{i∈R} (m_i/ρ_i) P_i + (1/d) Σ_{i∈R} ½ Σ_j r_ij · F_ij]`,
+//!   with `d` the dimension and `V` the region's area or volume. The particles' own
+//!   (kinetic) motion is not counted: the EOS pressure already stands for the thermal part.
+
+use crate::domain::Dim;
+use crate::exec::Executor;
+use crate::kinds::MAX_KINDS;
+use crate::sim::Simulation;
+use core::f64::consts::PI;
+use glam::DVec3;
+
+/// Whole-system figures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Summary {
+    /// `Σ ½ m v²` over mobile particles.
+    pub kinetic_energy: f64,
+    /// `Σ m v` over mobile particles.
+    pub momentum: DVec3,
+    /// Particles of each kind.
+    pub count_per_kind: [usize; MAX_KINDS],
+    /// Largest speed of a mobile particle.
+    pub max_speed: f64,
+    /// Largest density at the last evaluation.
+    pub max_density: f64,
+}
+
+pub(crate) fn summary(sim: &Simulation<'_>) -> Summary {
+    let kinds = sim.kinds();
+    let mut s = Summary {
+        kinetic_energy: 0.0,
+        momentum: DVec3::ZERO,
+        count_per_kind: [0; MAX_KINDS],
+        max_speed: 0.0,
+        max_density: 0.0,
+    };
+    let mut max_v2: f64 = 0.0;
+    for ((v, &k), &rho) in sim
+        .velocities()
+        .iter()
+        .zip(sim.kind_indices())
+        .zip(sim.densities())
+    {
+        s.count_per_kind[k as usize & (MAX_KINDS - 1)] += 1;
+        s.max_density = s.max_density.max(rho);
+        if kinds.mobile(k) {
+            let m = kinds.mass(k);
+            let v2 = v.dot(*v);
+            s.kinetic_energy += 0.5 * m * v2;
+            s.momentum += m * *v;
+            max_v2 = max_v2.max(v2);
+        }
+    }
+    s.max_speed = libm::sqrt(max_v2);
+    s
+}
+
+/// A region to average over.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Region {
+    /// A disc (2D) or sphere (3D).
+    Ball {
+        /// Centre.
+        center: DVec3,
+        /// Radius.
+        radius: f64,
+    },
+    /// An axis-aligned box (a rectangle in 2D).
+    Box {
+        /// Lower corner.
+        lo: DVec3,
+        /// Upper corner.
+        hi: DVec3,
+    },
+}
+
+impl Region {
+    /// Whether `p` lies inside.
+    pub fn contains(&self, p: DVec3, dim: Dim) -> bool {
+        match *self {
+            Region::Ball { center, radius } => {
+                let mut d = p - center;
+                if dim == Dim::Two {
+                    d.z = 0.0;
+                }
+                d.dot(d) <= radius * radius
+            }
+            Region::Box { lo, hi } => {
+                let n = dim.count();
+                (0..n).all(|a| p[a] >= lo[a] && p[a] < hi[a])
+            }
+        }
+    }
+
+    /// Area (2D) or volume (3D).
+    pub fn measure(&self, dim: Dim) -> f64 {
+        match (*self, dim) {
+            (Region::Ball { radius, .. }, Dim::Two) => PI * radius * radius,
+            (Region::Ball { radius, .. }, Dim::Three) => 4.0 / 3.0 * PI * radius * radius * radius,
+            (Region::Box { lo, hi }, Dim::Two) => (hi.x - lo.x) * (hi.y - lo.y),
+            (Region::Box { lo, hi }, Dim::Three) => (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z),
+        }
+    }
+}
+
+/// The mechanical pressure in a region, split into its parts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MechanicalPressure {
+    /// `(1/V) Σ (m/ρ) P` over the region.
+    pub eos: f64,
+    /// The pairwise-force virial part.
+    pub virial: f64,
+    /// Particles in the region.
+    pub count: usize,
+}
+
+impl MechanicalPressure {
+    /// EOS plus virial.
+    pub fn total(&self) -> f64 {
+        self.eos + self.virial
+    }
+}
+
+impl Simulation<'_> {
+    /// The mechanical pressure averaged over `region` (rebuilds grid and densities first if
+    /// particles changed since the last step).
+    pub fn mechanical_pressure<E: Executor>(
+        &mut self,
+        ex: &E,
+        region: Region,
+    ) -> MechanicalPressure {
+        self.ensure_fresh(ex);
+        let dim = self.config().dim;
+        let grid = self.grid_view();
+        let (pos, rho, pres, kind) = (
+            self.positions(),
+            self.densities(),
+            self.pressures(),
+            self.kind_indices(),
+        );
+        let phys = self.physics();
+        let mut eos = 0.0;
+        let mut virial = 0.0;
+        let mut count = 0;
+        for i in 0..pos.len() {
+            if !region.contains(pos[i], dim) {
+                continue;
+            }
+            count += 1;
+            eos += phys.kinds.mass(kind[i]) / rho[i] * pres[i];
+            let mut w = 0.0;
+            grid.for_each_neighbor(i, pos, |j, _d, r2| {
+                let r = libm::sqrt(r2);
+                // r_ij · F_ij = s_ij cos(..) r.
+                w += phys.kinds.interaction(kind[i], kind[j]) * phys.pair.profile(r) * r;
+            });
+            virial += 0.5 * w;
+        }
+        let v = region.measure(dim);
+        MechanicalPressure {
+            eos: eos / v,
+            virial: virial / (dim.count() as f64 * v),
+            count,
+        }
+    }
+}

@@ -1,0 +1,589 @@
+//! [`Simulation`]: the state of one run over lent [`Buffers`], and its step.
+//!
+//! A step ([`Simulation::step_with`]) is, in order (MODEL.md equation numbers):
+//!
+//! 1. drift [14]: `r += Δt v + ½Δt² a`, bounce-back at reflecting walls, periodic wrap,
+//!    predicted `v* = v + Δt a`, first half kick `v += ½Δt a`;
+//! 2. neighbour grid: each particle's cell, then a stable counting sort;
+//! 3. density [9] and pressure [10];
+//! 4. (Morris walls only) each particle's distance to its nearest no-slip wall [13];
+//! 5. forces [8], [11]-[12] with `v*` in the viscous term;
+//! 6. second half kick [15]: `v += ½Δt a(t+Δt)`;
+//! 7. a scan for non-finite values.
+//!
+//! Passes 1, 2 (cells), 3, 4, 5 and 6 run through an [`Executor`]; the first step, or the first
+//! after [`Simulation::refresh`], computes `a(t)` first.
+//!
+//! Particles are added and removed between steps. Removal is stable (the rest keep their
+//! order). A newly added particle's `a(t)` is taken as gravity (mobile) or zero until the next
+//! force evaluation; call [`Simulation::refresh`] to recompute every `a(t)` exactly.
+
+use crate::diagnostics;
+use crate::domain::{Dim, Domain};
+use crate::eos::VanDerWaals;
+use crate::error::{check, AddError, AddErrorKind, ConfigError, KindError, StepError};
+use crate::exec::{Executor, Serial};
+use crate::grid::{self, GridSpec, GridView};
+use crate::kernel::Kernel;
+use crate::kinds::{Kind, KindId, KindTable};
+use crate::pairwise::PairForce;
+use crate::params;
+use crate::passes::{self, Drift, ForceInputs, Physics};
+use crate::storage::Buffers;
+use crate::walls::Walls;
+use glam::DVec3;
+
+/// What a simulation is made with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// 2D or 3D.
+    pub dim: Dim,
+    /// The box and its periodic axes.
+    pub domain: Domain,
+    /// Smoothing length `h` (the kernel's support is `3h`; the paper's unit of length is `3h`).
+    pub h: f64,
+    /// Equation of state.
+    pub eos: VanDerWaals,
+    /// Body force per unit mass (zero `z` in 2D).
+    pub gravity: DVec3,
+    /// Time step.
+    pub dt: f64,
+}
+
+impl Config {
+    /// A fully periodic box with `h = 1/3`, the fracture set's EOS, no gravity, `Δt = 0.01`.
+    pub fn periodic_box(dim: Dim, lo: DVec3, hi: DVec3) -> Self {
+        Config {
+            dim,
+            domain: Domain {
+                lo,
+                hi,
+                periodic: [true, true, dim == Dim::Three],
+            },
+            h: 1.0 / 3.0,
+            eos: params::FRACTURE.eos(Default::default()),
+            gravity: DVec3::ZERO,
+            dt: 0.01,
+        }
+    }
+
+    /// Checks every field; the error names the field.
+    pub fn validate(&self) -> Result<GridSpec, ConfigError> {
+        check("h", self.h, self.h > 0.0, "h must be > 0")?;
+        check("dt", self.dt, self.dt > 0.0, "dt must be > 0")?;
+        check("gravity.x", self.gravity.x, true, "")?;
+        check("gravity.y", self.gravity.y, true, "")?;
+        check(
+            "gravity.z",
+            self.gravity.z,
+            self.dim == Dim::Three || self.gravity.z == 0.0,
+            "gravity.z must be 0 in 2D",
+        )?;
+        self.eos.validate()?;
+        self.domain.validate(self.dim)?;
+        GridSpec::new(&self.domain, self.dim, 3.0 * self.h)
+    }
+}
+
+/// One particle as added or handed back.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Particle {
+    /// Position.
+    pub pos: DVec3,
+    /// Velocity.
+    pub vel: DVec3,
+    /// Kind.
+    pub kind: KindId,
+}
+
+impl Particle {
+    /// A particle at rest.
+    pub fn at_rest(pos: DVec3, kind: KindId) -> Self {
+        Particle {
+            pos,
+            vel: DVec3::ZERO,
+            kind,
+        }
+    }
+}
+
+/// A simulation over lent buffers.
+#[derive(Debug)]
+pub struct Simulation<'a> {
+    config: Config,
+    spec: GridSpec,
+    physics: Physics,
+    walls: Walls,
+    buf: Buffers<'a>,
+    capacity: usize,
+    len: usize,
+    time: f64,
+    steps: u64,
+    /// `acc` holds `a(t)` for the current state.
+    primed: bool,
+    /// Grid, density and pressure match the current positions.
+    fresh: bool,
+}
+
+impl<'a> Simulation<'a> {
+    /// Makes an empty simulation. Fails on an invalid setting or too-small buffers.
+    pub fn new(mut config: Config, buffers: Buffers<'a>) -> Result<Self, ConfigError> {
+        let spec = config.validate()?;
+        // In 2D the z axis is degenerate: never wrap along it.
+        if config.dim == Dim::Two {
+            config.domain.periodic[2] = false;
+        }
+        let capacity = buffers.particle_capacity();
+        let cells = spec.cells();
+        if buffers.cell_capacity() < cells {
+            return Err(ConfigError::TooManyCells {
+                needed: cells,
+                capacity: buffers.cell_capacity(),
+            });
+        }
+        if capacity > u32::MAX as usize {
+            return Err(ConfigError::OutOfRange {
+                field: "capacity",
+                value: capacity as f64,
+                allowed: "at most 2^32 - 1 particles",
+            });
+        }
+        let kernel = Kernel::new(config.dim, config.h);
+        Ok(Simulation {
+            physics: Physics {
+                kernel,
+                pair: PairForce::new(kernel.support()),
+                eos: config.eos,
+                kinds: KindTable::new(),
+                gravity: config.gravity,
+                beta_max: 1.5,
+            },
+            config,
+            spec,
+            walls: Walls::new(),
+            buf: buffers,
+            capacity,
+            len: 0,
+            time: 0.0,
+            steps: 0,
+            primed: false,
+            fresh: false,
+        })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The kernel.
+    pub fn kernel(&self) -> &Kernel {
+        &self.physics.kernel
+    }
+
+    /// The constants the passes use.
+    pub fn physics(&self) -> &Physics {
+        &self.physics
+    }
+
+    /// The grid lattice.
+    pub fn grid_spec(&self) -> &GridSpec {
+        &self.spec
+    }
+
+    /// Adds a kind.
+    pub fn add_kind(&mut self, kind: Kind) -> Result<KindId, KindError> {
+        self.physics.kinds.add(kind)
+    }
+
+    /// The kinds and interaction matrix.
+    pub fn kinds(&self) -> &KindTable {
+        &self.physics.kinds
+    }
+
+    /// Changes kinds or interaction strengths (takes effect at the next force evaluation).
+    pub fn kinds_mut(&mut self) -> &mut KindTable {
+        self.primed = false;
+        &mut self.physics.kinds
+    }
+
+    /// Sets `s_ab = s_ba`.
+    pub fn set_interaction(&mut self, a: KindId, b: KindId, s: f64) -> Result<(), KindError> {
+        self.primed = false;
+        self.physics.kinds.set_interaction(a, b, s)
+    }
+
+    /// The walls.
+    pub fn walls(&self) -> &Walls {
+        &self.walls
+    }
+
+    /// Adds, moves or removes walls.
+    pub fn walls_mut(&mut self) -> &mut Walls {
+        self.primed = false;
+        &mut self.walls
+    }
+
+    /// Sets gravity (per unit mass).
+    pub fn set_gravity(&mut self, g: DVec3) -> Result<(), ConfigError> {
+        let mut c = self.config;
+        c.gravity = g;
+        c.validate()?;
+        self.config.gravity = g;
+        self.physics.gravity = g;
+        self.primed = false;
+        Ok(())
+    }
+
+    /// Sets the time step.
+    pub fn set_dt(&mut self, dt: f64) -> Result<(), ConfigError> {
+        check("dt", dt, dt > 0.0, "dt must be > 0")?;
+        self.config.dt = dt;
+        Ok(())
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Particle capacity.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Sets the clock (restoring a checkpoint).
+    pub fn set_clock(&mut self, time: f64, steps: u64) -> Result<(), ConfigError> {
+        check("time", time, true, "")?;
+        self.time = time;
+        self.steps = steps;
+        Ok(())
+    }
+
+    /// Positions.
+    pub fn positions(&self) -> &[DVec3] {
+        &self.buf.pos[..self.len]
+    }
+
+    /// Velocities.
+    pub fn velocities(&self) -> &[DVec3] {
+        &self.buf.vel[..self.len]
+    }
+
+    /// Accelerations `a(t)`.
+    pub fn accelerations(&self) -> &[DVec3] {
+        &self.buf.acc[..self.len]
+    }
+
+    /// Densities at the last force evaluation.
+    pub fn densities(&self) -> &[f64] {
+        &self.buf.rho[..self.len]
+    }
+
+    /// Pressures at the last force evaluation.
+    pub fn pressures(&self) -> &[f64] {
+        &self.buf.pres[..self.len]
+    }
+
+    /// Kind index of every particle.
+    pub fn kind_indices(&self) -> &[u8] {
+        &self.buf.kind[..self.len]
+    }
+
+    /// Whether `a(t)` is current (false after changes that call for [`Self::refresh`]).
+    pub fn is_primed(&self) -> bool {
+        self.primed
+    }
+
+    /// Adds a particle; a full buffer, a non-finite value, an unknown kind or a non-zero `z`
+    /// in 2D hands it back. Returns its index.
+    pub fn add_particle(&mut self, p: Particle) -> Result<usize, AddError> {
+        let reject = |kind| Err(AddError { kind, particle: p });
+        if !self.physics.kinds.contains(p.kind) {
+            return reject(AddErrorKind::UnknownKind);
+        }
+        if !(p.pos.is_finite() && p.vel.is_finite()) {
+            return reject(AddErrorKind::NonFinite);
+        }
+        if self.config.dim == Dim::Two && (p.pos.z != 0.0 || p.vel.z != 0.0) {
+            return reject(AddErrorKind::OutOfPlane);
+        }
+        if self.len == self.capacity {
+            return reject(AddErrorKind::Full);
+        }
+        let i = self.len;
+        let mobile = self.physics.kinds.mobile(p.kind.0);
+        self.buf.pos[i] = self.config.domain.wrap(p.pos);
+        self.buf.vel[i] = p.vel;
+        self.buf.vel_pred[i] = p.vel;
+        self.buf.acc[i] = if mobile {
+            self.physics.gravity
+        } else {
+            DVec3::ZERO
+        };
+        self.buf.rho[i] = 0.0;
+        self.buf.pres[i] = 0.0;
+        self.buf.wall_d[i] = f64::INFINITY;
+        self.buf.kind[i] = p.kind.0;
+        self.len += 1;
+        self.fresh = false;
+        Ok(i)
+    }
+
+    /// Sets one particle's velocity.
+    pub fn set_velocity(&mut self, i: usize, v: DVec3) -> Result<(), ConfigError> {
+        if i >= self.len {
+            return Err(ConfigError::OutOfRange {
+                field: "particle index",
+                value: i as f64,
+                allowed: "must be below the particle count",
+            });
+        }
+        if !v.is_finite() || (self.config.dim == Dim::Two && v.z != 0.0) {
+            return Err(ConfigError::NonFinite { field: "velocity" });
+        }
+        self.buf.vel[i] = v;
+        self.primed = false;
+        Ok(())
+    }
+
+    /// Overwrites `a(t)` of every particle (restoring a checkpoint) and marks it current.
+    pub fn restore_accelerations(&mut self, acc: &[DVec3]) -> Result<(), ConfigError> {
+        if acc.len() != self.len {
+            return Err(ConfigError::BufferTooSmall {
+                buffer: "accelerations",
+                needed: self.len,
+                got: acc.len(),
+            });
+        }
+        if acc.iter().any(|a| !a.is_finite()) {
+            return Err(ConfigError::NonFinite {
+                field: "accelerations",
+            });
+        }
+        self.buf.acc[..self.len].copy_from_slice(acc);
+        self.primed = true;
+        Ok(())
+    }
+
+    /// Keeps the particles for which `keep(index, particle)` is true, in their order; returns
+    /// how many were removed.
+    pub fn retain<F: FnMut(usize, &Particle) -> bool>(&mut self, mut keep: F) -> usize {
+        let b = &mut self.buf;
+        let mut w = 0;
+        for r in 0..self.len {
+            let p = Particle {
+                pos: b.pos[r],
+                vel: b.vel[r],
+                kind: KindId(b.kind[r]),
+            };
+            if keep(r, &p) {
+                if w != r {
+                    b.pos[w] = b.pos[r];
+                    b.vel[w] = b.vel[r];
+                    b.vel_pred[w] = b.vel_pred[r];
+                    b.acc[w] = b.acc[r];
+                    b.rho[w] = b.rho[r];
+                    b.pres[w] = b.pres[r];
+                    b.wall_d[w] = b.wall_d[r];
+                    b.kind[w] = b.kind[r];
+                }
+                w += 1;
+            }
+        }
+        let removed = self.len - w;
+        if removed > 0 {
+            self.len = w;
+            self.fresh = false;
+        }
+        removed
+    }
+
+    /// Removes every particle.
+    pub fn clear(&mut self) {
+        self.len = 0;
+        self.fresh = false;
+    }
+
+    /// One serial step.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        self.step_with(&Serial)
+    }
+
+    /// `n` serial steps.
+    pub fn run(&mut self, n: u64) -> Result<(), StepError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Recomputes grid, densities, pressures and `a(t)` for the current state.
+    pub fn refresh<E: Executor>(&mut self, ex: &E) {
+        let n = self.len;
+        self.buf.vel_pred[..n].copy_from_slice(&self.buf.vel[..n]);
+        self.update_forces(ex);
+        self.primed = true;
+    }
+
+    /// Recomputes grid, densities and pressures (not forces) if stale.
+    pub fn ensure_fresh<E: Executor>(&mut self, ex: &E) {
+        if !self.fresh {
+            self.update_grid_and_density(ex);
+        }
+    }
+
+    /// One step with the passes run by `ex`. Bitwise the same for every executor.
+    pub fn step_with<E: Executor>(&mut self, ex: &E) -> Result<(), StepError> {
+        let dt = self.config.dt;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(StepError::BadTimeStep(dt));
+        }
+        if !self.primed {
+            self.refresh(ex);
+        }
+        let n = self.len;
+        let t_new = self.time + dt;
+        {
+            let b = &mut self.buf;
+            let drift = Drift {
+                dt,
+                t_new,
+                domain: &self.config.domain,
+                walls: &self.walls,
+                kinds: &self.physics.kinds,
+                kind: &b.kind[..n],
+            };
+            ex.run(
+                (
+                    &mut b.pos[..n],
+                    &mut b.vel[..n],
+                    &mut b.vel_pred[..n],
+                    &mut b.acc[..n],
+                ),
+                |s, (p, v, vp, a)| passes::drift(&drift, s, p, v, vp, a),
+            );
+        }
+        self.time = t_new;
+        self.steps += 1;
+        self.update_forces(ex);
+        {
+            let b = &mut self.buf;
+            let (kinds, kind, acc) = (&self.physics.kinds, &b.kind[..n], &b.acc[..n]);
+            ex.run(&mut b.vel[..n], |s, v| {
+                passes::kick(dt, kinds, kind, acc, s, v)
+            });
+        }
+        self.check_finite()
+    }
+
+    fn check_finite(&self) -> Result<(), StepError> {
+        let b = &self.buf;
+        for i in 0..self.len {
+            if !(b.pos[i].is_finite() && b.vel[i].is_finite() && b.acc[i].is_finite()) {
+                return Err(StepError::NonFinite {
+                    step: self.steps,
+                    particle: i,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn update_grid_and_density<E: Executor>(&mut self, ex: &E) {
+        let n = self.len;
+        let spec = self.spec;
+        let b = &mut self.buf;
+        {
+            let pos = &b.pos[..n];
+            ex.run(&mut b.cell_of[..n], |s, out| {
+                grid::cell_pass(&spec, pos, s, out)
+            });
+        }
+        grid::sort_pass(&spec, &b.cell_of[..n], b.cell_start, &mut b.order[..n]);
+        let view = GridView {
+            spec,
+            cell_start: b.cell_start,
+            order: &b.order[..n],
+            cell_of: &b.cell_of[..n],
+        };
+        let (pos, kind, phys) = (&b.pos[..n], &b.kind[..n], &self.physics);
+        ex.run((&mut b.rho[..n], &mut b.pres[..n]), |s, (r, p)| {
+            passes::density(phys, &view, pos, kind, s, r, p)
+        });
+        self.fresh = true;
+    }
+
+    fn update_forces<E: Executor>(&mut self, ex: &E) {
+        self.update_grid_and_density(ex);
+        let n = self.len;
+        self.physics.beta_max = self.walls.beta_max();
+        let b = &mut self.buf;
+        let no_slip = self.walls.has_no_slip();
+        if no_slip {
+            let (walls, pos) = (&self.walls, &b.pos[..n]);
+            ex.run(&mut b.wall_d[..n], |s, out| {
+                passes::wall_distance(walls, pos, s, out)
+            });
+        }
+        let view = GridView {
+            spec: self.spec,
+            cell_start: b.cell_start,
+            order: &b.order[..n],
+            cell_of: &b.cell_of[..n],
+        };
+        let inp = ForceInputs {
+            pos: &b.pos[..n],
+            vel: &b.vel_pred[..n],
+            rho: &b.rho[..n],
+            pres: &b.pres[..n],
+            kind: &b.kind[..n],
+            wall_d: &b.wall_d[..n],
+        };
+        let phys = &self.physics;
+        if no_slip {
+            ex.run(&mut b.acc[..n], |s, a| {
+                passes::forces::<true>(phys, &view, &inp, s, a)
+            });
+        } else {
+            ex.run(&mut b.acc[..n], |s, a| {
+                passes::forces::<false>(phys, &view, &inp, s, a)
+            });
+        }
+    }
+
+    /// A read-only grid view (valid after [`Self::ensure_fresh`] or a step).
+    pub(crate) fn grid_view(&self) -> GridView<'_> {
+        GridView {
+            spec: self.spec,
+            cell_start: self.buf.cell_start,
+            order: &self.buf.order[..self.len],
+            cell_of: &self.buf.cell_of[..self.len],
+        }
+    }
+
+    /// Whether grid, densities and pressures match the current positions.
+    pub fn is_fresh(&self) -> bool {
+        self.fresh
+    }
+
+    /// Diagnostics that need no neighbour search: see [`diagnostics::Summary`].
+    pub fn summary(&self) -> diagnostics::Summary {
+        diagnostics::summary(self)
+    }
+}

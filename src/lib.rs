@@ -1,0 +1,1 @@
+//! Umbrella package: see the workspace README. It owns `tests/` and `examples/`.
