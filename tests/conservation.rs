@@ -1,0 +1,205 @@
+//! Conservation laws, symmetry and determinism of the core step (MODEL.md [8], [11]-[15]).
+//!
+//! * Total momentum is conserved to round-off in a periodic box without gravity or walls:
+//!   every pair term of [8] is antisymmetric (Monaghan's pressure term, Morris's viscous
+//!   term with `η_i + η_j`, the pairwise force [11] with a symmetric `s_ij`), for kinds of
+//!   different mass and viscosity too.
+//! * A periodic run is translation invariant (to round-off: the summation order changes).
+//! * Cutting the passes into chunks changes no bit.
+
+mod common;
+
+use common::{state_hash, SplitMix, VecStorage};
+use meniscus_core::exec::Chunked;
+use meniscus_core::params::FRACTURE;
+use meniscus_core::placement::uniform;
+use meniscus_core::prelude::*;
+use proptest::prelude::*;
+
+/// A jittered lattice of two fluid kinds (different mass and viscosity) in a periodic box of
+/// side `side`, with random velocities. Returns the particles.
+fn liquid(dim: Dim, side: f64, seed: u64, speed: f64) -> Vec<(DVec3, DVec3, u8)> {
+    let mut rng = SplitMix(seed);
+    // About the fracture set's liquid density (38 per unit volume, 45 per unit area).
+    let dx = match dim {
+        Dim::Two => 1.0 / 45f64.sqrt(),
+        Dim::Three => 1.0 / 38f64.cbrt(),
+    };
+    let n = (side / dx).round() as usize;
+    let dx = side / n as f64;
+    let nz = if dim == Dim::Three { n } else { 1 };
+    let mut out = Vec::new();
+    for k in 0..nz {
+        for j in 0..n {
+            for i in 0..n {
+                let mut p = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * dx;
+                let mut v = DVec3::ZERO;
+                for a in 0..dim.count() {
+                    p[a] += 0.2 * dx * (uniform(&mut rng) - 0.5);
+                    v[a] = speed * (uniform(&mut rng) - 0.5);
+                }
+                if dim == Dim::Two {
+                    p.z = 0.0;
+                }
+                let kind = (uniform(&mut rng) < 0.3) as u8;
+                out.push((p, v, kind));
+            }
+        }
+    }
+    out
+}
+
+fn make<'a>(
+    store: &'a mut VecStorage,
+    dim: Dim,
+    side: f64,
+    particles: &[(DVec3, DVec3, u8)],
+    shift: DVec3,
+) -> Simulation<'a> {
+    let hi = match dim {
+        Dim::Two => DVec3::new(side, side, 0.0),
+        Dim::Three => DVec3::splat(side),
+    };
+    let mut config = Config::periodic_box(dim, DVec3::ZERO, hi);
+    config.eos = FRACTURE.eos(Default::default());
+    config.dt = 0.01;
+    let mut sim = Simulation::new(config, store.buffers()).unwrap();
+    let a = sim.add_kind(Kind::fluid(1.0, 1.0)).unwrap();
+    let b = sim.add_kind(Kind::fluid(1.5, 0.5)).unwrap();
+    sim.set_interaction(a, a, 0.01).unwrap();
+    sim.set_interaction(a, b, 0.004).unwrap();
+    sim.set_interaction(b, b, 0.02).unwrap();
+    for &(p, v, k) in particles {
+        let kind = if k == 0 { a } else { b };
+        sim.add_particle(Particle {
+            pos: p + shift,
+            vel: v,
+            kind,
+        })
+        .unwrap();
+    }
+    sim
+}
+
+fn momentum(sim: &Simulation<'_>) -> (DVec3, f64) {
+    let mut p = DVec3::ZERO;
+    let mut scale = 0.0;
+    for (v, &k) in sim.velocities().iter().zip(sim.kind_indices()) {
+        let m = sim.kinds().mass(k);
+        p += m * *v;
+        scale += m * v.length();
+    }
+    (p, scale)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn momentum_is_conserved_to_round_off(seed in any::<u64>(), three in any::<bool>()) {
+        let dim = if three { Dim::Three } else { Dim::Two };
+        let side = if three { 3.0 } else { 4.0 };
+        let particles = liquid(dim, side, seed, 0.2);
+        let mut store = VecStorage::new(particles.len(), 1024);
+        let mut sim = make(&mut store, dim, side, &particles, DVec3::ZERO);
+        let (p0, scale) = momentum(&sim);
+        sim.run(100).unwrap();
+        let (p1, _) = momentum(&sim);
+        // Forces reach |a| ~ 1 here: 100 steps of round-off on ~10³ pair terms each.
+        let drift = (p1 - p0).length();
+        prop_assert!(drift <= 1e-11 * scale.max(1.0), "momentum drift {drift:e}, scale {scale}");
+    }
+}
+
+#[test]
+fn periodic_run_is_translation_invariant() {
+    for dim in [Dim::Two, Dim::Three] {
+        let side = 3.0;
+        let particles = liquid(dim, side, 7, 0.2);
+        let shift = match dim {
+            Dim::Two => DVec3::new(1.37, -0.61, 0.0),
+            Dim::Three => DVec3::new(1.37, -0.61, 2.29),
+        };
+        let mut s0 = VecStorage::new(particles.len(), 1024);
+        let mut s1 = VecStorage::new(particles.len(), 1024);
+        let mut a = make(&mut s0, dim, side, &particles, DVec3::ZERO);
+        let mut b = make(&mut s1, dim, side, &particles, shift);
+        a.run(50).unwrap();
+        b.run(50).unwrap();
+        let domain = a.config().domain;
+        let mut worst: f64 = 0.0;
+        for i in 0..a.len() {
+            let d = domain.min_image(b.positions()[i], a.positions()[i] + shift);
+            worst = worst.max(d.length());
+            worst = worst.max((b.velocities()[i] - a.velocities()[i]).length());
+            let dr = (b.densities()[i] - a.densities()[i]).abs() / a.densities()[i];
+            worst = worst.max(dr);
+        }
+        println!("{dim:?}: largest difference after 50 steps {worst:e}");
+        assert!(worst < 1e-9, "{dim:?}: {worst:e}");
+        assert!(a.summary().max_speed > 0.0);
+    }
+}
+
+#[test]
+fn chunked_passes_are_bitwise_equal_to_serial() {
+    for dim in [Dim::Two, Dim::Three] {
+        let particles = liquid(dim, 3.0, 11, 0.3);
+        let mut hashes = Vec::new();
+        for size in [usize::MAX, 1, 7, 64, 1000] {
+            let mut store = VecStorage::new(particles.len(), 1024);
+            let mut sim = make(&mut store, dim, 3.0, &particles, DVec3::ZERO);
+            sim.set_gravity(match dim {
+                Dim::Two => DVec3::new(0.01, 0.0, 0.0),
+                Dim::Three => DVec3::new(0.01, 0.0, -0.003),
+            })
+            .unwrap();
+            let ex = Chunked { size };
+            for _ in 0..20 {
+                sim.step_with(&ex).unwrap();
+            }
+            hashes.push(state_hash(&sim));
+        }
+        assert!(
+            hashes.iter().all(|&h| h == hashes[0]),
+            "{dim:?}: {hashes:x?}"
+        );
+    }
+}
+
+#[test]
+fn removing_particles_keeps_the_order_of_the_rest() {
+    let particles = liquid(Dim::Two, 3.0, 3, 0.1);
+    let mut store = VecStorage::new(particles.len(), 1024);
+    let mut sim = make(&mut store, Dim::Two, 3.0, &particles, DVec3::ZERO);
+    sim.run(3).unwrap();
+    let before: Vec<DVec3> = sim.positions().to_vec();
+    let removed = sim.retain(|i, _| i % 3 != 0);
+    assert_eq!(removed, before.len().div_ceil(3));
+    let expected: Vec<DVec3> = before
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % 3 != 0)
+        .map(|(_, p)| *p)
+        .collect();
+    assert_eq!(sim.positions(), &expected[..]);
+    // The run goes on, and adding fills the freed capacity.
+    sim.run(2).unwrap();
+    let kind = KindId(0);
+    for k in 0..removed {
+        let p = DVec3::new(0.05 + 0.1 * k as f64 % 2.9, 1.5, 0.0);
+        sim.add_particle(Particle::at_rest(p, kind)).unwrap();
+    }
+    assert_eq!(sim.len(), before.len());
+}
+
+#[test]
+fn counts_per_kind_are_conserved_without_sources() {
+    let particles = liquid(Dim::Three, 3.0, 5, 0.2);
+    let mut store = VecStorage::new(particles.len(), 1024);
+    let mut sim = make(&mut store, Dim::Three, 3.0, &particles, DVec3::ZERO);
+    let c0 = sim.summary().count_per_kind;
+    sim.run(30).unwrap();
+    assert_eq!(sim.summary().count_per_kind, c0);
+    assert_eq!(c0.iter().sum::<usize>(), particles.len());
+}
