@@ -1,0 +1,295 @@
+/*
+ * Every documented failure status, checked from C: NULL pointers, too-small buffers,
+ * misaligned memory, wrong capacities, invalid settings, unknown kinds, invalid scenario
+ * text, unsupported functions, freed handles. Exits 0 when all checks pass; prints each
+ * failed check. Run by ffi/tests/c_api.rs.
+ */
+#include "meniscus.h"
+#include "meniscus.h" /* twice: the include guard holds */
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+static int failures = 0;
+
+#define EXPECT(cond)                                                                   \
+    do {                                                                               \
+        if (!(cond)) {                                                                 \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);   \
+            failures++;                                                                \
+        }                                                                              \
+    } while (0)
+
+#define EXPECT_STATUS(call, want)                                                      \
+    do {                                                                               \
+        meniscus_status got_ = (call);                                                 \
+        if (got_ != (want)) {                                                          \
+            char msg_[MENISCUS_MESSAGE_CAPACITY + 1];                                  \
+            meniscus_last_error(NULL, msg_, sizeof msg_, NULL);                        \
+            fprintf(stderr, "%s:%d: %s returned %u (%s), wanted %s; last error: %s\n",  \
+                    __FILE__, __LINE__, #call, (unsigned)got_, meniscus_status_str(got_), \
+                    #want, msg_);                                                      \
+            failures++;                                                                \
+        }                                                                              \
+    } while (0)
+
+static double memory[8192];
+
+static meniscus_params small_2d(void) {
+    meniscus_params p;
+    meniscus_params_default(&p);
+    p.dim = 2;
+    p.box_hi[0] = p.box_hi[1] = 3.0;
+    p.particle_capacity = 4;
+    return p;
+}
+
+static void versions(void) {
+    EXPECT(strcmp(meniscus_version(), MENISCUS_VERSION) == 0);
+    EXPECT(meniscus_version_number() == MENISCUS_VERSION_NUMBER);
+    EXPECT(strcmp(meniscus_status_str(MENISCUS_STATUS_OK), "ok") == 0);
+    EXPECT(strcmp(meniscus_status_str(9999), "unknown status") == 0);
+    EXPECT(MENISCUS_STATUS_PANIC != MENISCUS_STATUS_NULL_PARAMETER);
+}
+
+static void null_pointers(void) {
+    meniscus_params p = small_2d();
+    meniscus_sim *sim = (meniscus_sim *)&p; /* must be overwritten with NULL on failure */
+    size_t n;
+    char msg[MENISCUS_MESSAGE_CAPACITY + 1];
+    meniscus_kind k = {1.0, 0.0, 1};
+
+    EXPECT_STATUS(meniscus_params_default(NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_new(NULL, &sim), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT(sim == NULL);
+    EXPECT_STATUS(meniscus_sim_new(&p, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_size(&p, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_size(NULL, &n), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_cells_needed(NULL, &n), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_init_in(NULL, 100, &p, &sim), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_len(NULL, &n), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_step(NULL, 1), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_kind(NULL, &k, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_free(NULL), MENISCUS_STATUS_OK);
+    /* The thread's last error names the argument. */
+    EXPECT_STATUS(meniscus_sim_new(&p, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_last_error(NULL, msg, sizeof msg, &n), MENISCUS_STATUS_OK);
+    EXPECT(strstr(msg, "out") != NULL && n == strlen(msg));
+
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, NULL, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &k, NULL), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_len(sim, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 1, NULL, NULL, NULL),
+                  MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 0, NULL, NULL, NULL), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_diagnostics(sim, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_set_gravity(sim, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    /* With no particles the output buffers may be NULL. */
+    EXPECT_STATUS(meniscus_sim_positions(sim, NULL, 0), MENISCUS_STATUS_OK);
+    /* The handle's own last error. */
+    EXPECT_STATUS(meniscus_last_error(sim, msg, sizeof msg, NULL), MENISCUS_STATUS_OK);
+    EXPECT(strstr(msg, "gravity") != NULL);
+    EXPECT_STATUS(meniscus_last_error(sim, NULL, 10, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+}
+
+static void too_small_buffers(void) {
+    meniscus_params p = small_2d();
+    meniscus_sim *sim;
+    double pos[6] = {1.0, 1.0, 0.0, 1.5, 1.2, 0.0}, vel[6] = {0.1, 0, 0, 0, -0.2, 0};
+    double out[6] = {0}, small[5];
+    uint8_t kinds[2] = {0, 0}, kout[1];
+    char msg[MENISCUS_MESSAGE_CAPACITY + 1], tiny[8];
+    meniscus_kind k = {1.0, 0.0, 1};
+    size_t bytes, len;
+
+    EXPECT_STATUS(meniscus_sim_size(&p, &bytes), MENISCUS_STATUS_OK);
+    EXPECT(bytes > 0 && bytes <= sizeof memory && bytes % MENISCUS_SIM_ALIGN == 0);
+    sim = (meniscus_sim *)&p;
+    EXPECT_STATUS(meniscus_sim_init_in(memory, bytes - 1, &p, &sim),
+                  MENISCUS_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(sim == NULL);
+    EXPECT_STATUS(meniscus_last_error(NULL, msg, sizeof msg, NULL), MENISCUS_STATUS_OK);
+    EXPECT(strstr(msg, "need") != NULL);
+    EXPECT_STATUS(meniscus_sim_init_in((char *)memory + 4, bytes, &p, &sim),
+                  MENISCUS_STATUS_MISALIGNED);
+    EXPECT_STATUS(meniscus_sim_init_in(memory, bytes, &p, &sim), MENISCUS_STATUS_OK);
+    EXPECT((void *)sim == (void *)memory);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &k, NULL), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 2, pos, vel, kinds), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_positions(sim, small, 5), MENISCUS_STATUS_BUFFER_TOO_SMALL);
+    EXPECT_STATUS(meniscus_sim_velocities(sim, small, 5), MENISCUS_STATUS_BUFFER_TOO_SMALL);
+    EXPECT_STATUS(meniscus_sim_densities(sim, small, 1), MENISCUS_STATUS_BUFFER_TOO_SMALL);
+    EXPECT_STATUS(meniscus_sim_pressures(sim, small, 1), MENISCUS_STATUS_BUFFER_TOO_SMALL);
+    EXPECT_STATUS(meniscus_sim_kinds(sim, kout, 1), MENISCUS_STATUS_BUFFER_TOO_SMALL);
+    EXPECT_STATUS(meniscus_sim_positions(sim, out, 6), MENISCUS_STATUS_OK);
+    EXPECT(memcmp(out, pos, sizeof pos) == 0);
+    EXPECT_STATUS(meniscus_sim_velocities(sim, out, 6), MENISCUS_STATUS_OK);
+    EXPECT(memcmp(out, vel, sizeof vel) == 0);
+    /* A message cut to fit is still terminated, and its full length is reported. */
+    EXPECT_STATUS(meniscus_sim_kinds(sim, kout, 1), MENISCUS_STATUS_BUFFER_TOO_SMALL);
+    EXPECT_STATUS(meniscus_last_error(sim, tiny, sizeof tiny, &len),
+                  MENISCUS_STATUS_BUFFER_TOO_SMALL);
+    EXPECT(strlen(tiny) == sizeof tiny - 1 && len > sizeof tiny);
+    EXPECT_STATUS(meniscus_last_error(sim, NULL, 0, &len), MENISCUS_STATUS_BUFFER_TOO_SMALL);
+    /* Free in caller memory, then the handle is dead. */
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_step(sim, 1), MENISCUS_STATUS_INVALID_HANDLE);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_INVALID_HANDLE);
+    EXPECT_STATUS(meniscus_last_error(sim, msg, sizeof msg, NULL),
+                  MENISCUS_STATUS_INVALID_HANDLE);
+}
+
+static void capacities_and_settings(void) {
+    meniscus_params p = small_2d();
+    meniscus_sim *sim = NULL;
+    double pos[15] = {0}, pos3[3] = {1.0, 1.0, 0.5}, m[4] = {0.01, 0.02, 0.03, 0.01};
+    double g[3] = {0.0, 0.0, 1.0};
+    uint8_t kinds[5] = {0, 0, 0, 0, 0}, bad_kind = 3, id;
+    meniscus_kind k = {1.0, 0.0, 1}, bad = {-1.0, 0.0, 1};
+    size_t n, cells;
+    int i;
+
+    /* Wrong capacities. */
+    EXPECT_STATUS(meniscus_cells_needed(&p, &cells), MENISCUS_STATUS_OK);
+    EXPECT(cells == 9);
+    p.cell_capacity = cells - 1;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_CAPACITY_TOO_SMALL);
+    EXPECT_STATUS(meniscus_sim_size(&p, &n), MENISCUS_STATUS_CAPACITY_TOO_SMALL);
+    p.cell_capacity = cells + 5; /* more than needed is fine */
+    EXPECT_STATUS(meniscus_sim_size(&p, &n), MENISCUS_STATUS_OK);
+    p = small_2d();
+    if (sizeof(size_t) > 4) {
+        p.particle_capacity = (size_t)UINT32_MAX + 1;
+        EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    }
+    p = small_2d();
+    p.particle_capacity = SIZE_MAX / 2;
+    EXPECT_STATUS(meniscus_sim_size(&p, &n), MENISCUS_STATUS_INVALID_PARAMETER);
+
+    /* Invalid settings. */
+    p = small_2d();
+    p.dim = 4;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    p = small_2d();
+    p.h = -1.0;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    p = small_2d();
+    p.dt = nan("");
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    p = small_2d();
+    p.box_hi[0] = 2.0; /* a periodic axis shorter than three supports */
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    p = small_2d();
+    p.eos_limit_fraction = 1.5;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT(sim == NULL);
+
+    /* Particles beyond capacity: all or nothing. */
+    p = small_2d();
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 1, pos, NULL, kinds),
+                  MENISCUS_STATUS_UNKNOWN_KIND);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &bad, &id), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &k, &id), MENISCUS_STATUS_OK);
+    EXPECT(id == 0);
+    for (i = 0; i < 5; i++) {
+        pos[3 * i] = 0.5 + 0.4 * i;
+        pos[3 * i + 1] = 1.0;
+    }
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 5, pos, NULL, kinds), MENISCUS_STATUS_FULL);
+    EXPECT_STATUS(meniscus_sim_len(sim, &n), MENISCUS_STATUS_OK);
+    EXPECT(n == 0);
+    kinds[2] = bad_kind;
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 3, pos, NULL, kinds),
+                  MENISCUS_STATUS_UNKNOWN_KIND);
+    EXPECT_STATUS(meniscus_sim_len(sim, &n), MENISCUS_STATUS_OK);
+    EXPECT(n == 0); /* the first two were rolled back */
+    kinds[2] = 0;
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 1, pos3, NULL, kinds),
+                  MENISCUS_STATUS_INVALID_PARAMETER); /* z != 0 in 2D */
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 4, pos, NULL, kinds), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 1, pos, NULL, kinds), MENISCUS_STATUS_FULL);
+
+    /* Kinds and interactions. */
+    EXPECT_STATUS(meniscus_sim_set_interaction(sim, 0, 5, 0.01), MENISCUS_STATUS_UNKNOWN_KIND);
+    EXPECT_STATUS(meniscus_sim_set_interaction(sim, 0, 0, INFINITY),
+                  MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &k, &id), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_set_interactions(sim, m, 2), MENISCUS_STATUS_INVALID_PARAMETER);
+    m[2] = 0.02;
+    EXPECT_STATUS(meniscus_sim_set_interactions(sim, m, 3), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_set_interactions(sim, m, 2), MENISCUS_STATUS_OK);
+    for (i = 2; i < MENISCUS_MAX_KINDS; i++) {
+        EXPECT_STATUS(meniscus_sim_add_kind(sim, &k, &id), MENISCUS_STATUS_OK);
+    }
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &k, &id), MENISCUS_STATUS_FULL);
+    EXPECT_STATUS(meniscus_sim_set_gravity(sim, g), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_set_dt(sim, 0.0), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_step(sim, 3), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+}
+
+static void failing_step(void) {
+    meniscus_params p = small_2d();
+    meniscus_sim *sim;
+    double pos[3] = {1.0, 1.0, 0.0}, vel[3] = {1e300, 0.0, 0.0};
+    uint8_t kind = 0;
+    meniscus_kind k = {1.0, 0.0, 1};
+    meniscus_diagnostics d;
+
+    p.dt = 1e300;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &k, NULL), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 1, pos, vel, &kind), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_step(sim, 10), MENISCUS_STATUS_STEP_FAILED);
+    EXPECT_STATUS(meniscus_sim_diagnostics(sim, &d), MENISCUS_STATUS_OK);
+    EXPECT(d.steps == 1 && d.particles == 1 && d.count_per_kind[0] == 1);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+}
+
+static void scenarios_and_checkpoints(void) {
+    const char bad[] = "dim = 2\n\xff\xfe = 1\n";
+    const char good[] = "[simulation]\ndim = 2\n";
+    meniscus_sim *sim = (meniscus_sim *)memory;
+    meniscus_params p = small_2d();
+
+    EXPECT_STATUS(meniscus_sim_from_scenario(NULL, 0, &sim), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT(sim == NULL);
+    EXPECT_STATUS(meniscus_sim_from_scenario(bad, sizeof bad - 1, NULL),
+                  MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_from_scenario(bad, sizeof bad - 1, &sim),
+                  MENISCUS_STATUS_INVALID_SCENARIO);
+    EXPECT_STATUS(meniscus_sim_from_scenario(good, sizeof good, &sim),
+                  MENISCUS_STATUS_INVALID_SCENARIO); /* includes the NUL */
+    {
+        meniscus_status s = meniscus_sim_from_scenario(good, sizeof good - 1, &sim);
+        EXPECT(s == MENISCUS_STATUS_UNSUPPORTED || s == MENISCUS_STATUS_INVALID_SCENARIO ||
+               s == MENISCUS_STATUS_OK);
+        if (s == MENISCUS_STATUS_OK) {
+            meniscus_sim_free(sim);
+        }
+    }
+    EXPECT_STATUS(meniscus_sim_load_checkpoint(NULL, &sim), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_save_checkpoint(sim, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+}
+
+int main(void) {
+    versions();
+    null_pointers();
+    too_small_buffers();
+    capacities_and_settings();
+    failing_step();
+    scenarios_and_checkpoints();
+    if (failures) {
+        fprintf(stderr, "%d checks failed\n", failures);
+        return 1;
+    }
+    printf("all checks passed\n");
+    return 0;
+}
