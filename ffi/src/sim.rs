@@ -1068,3 +1068,152 @@ pub unsafe extern "C" fn meniscus_sim_diagnostics(
         Ok(())
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params_2d(capacity: usize) -> meniscus_params {
+        let mut p = core::mem::MaybeUninit::<meniscus_params>::uninit();
+        // SAFETY: a valid out pointer; the call fills it.
+        let p = unsafe {
+            assert_eq!(meniscus_params_default(p.as_mut_ptr()), meniscus_status::Ok);
+            p.assume_init()
+        };
+        meniscus_params {
+            dim: 2,
+            box_hi: [3.0, 3.0, 10.0],
+            particle_capacity: capacity,
+            ..p
+        }
+    }
+
+    /// Adds two particles, steps, reads back: the common check of both paths.
+    unsafe fn exercise(sim: *mut meniscus_sim) {
+        let kind = meniscus_kind {
+            mass: 1.0,
+            viscosity: 0.0,
+            mobile: 1,
+        };
+        let pos = [1.0, 1.0, 0.0, 1.3, 1.0, 0.0];
+        let vel = [0.0, 0.1, 0.0, 0.0, -0.1, 0.0];
+        // SAFETY: `sim` is live; every pointer is valid for its documented length.
+        unsafe {
+            let mut id = 9;
+            assert_eq!(
+                meniscus_sim_add_kind(sim, &kind, &mut id),
+                meniscus_status::Ok
+            );
+            assert_eq!(id, 0);
+            assert_eq!(
+                meniscus_sim_set_interaction(sim, 0, 0, 0.01),
+                meniscus_status::Ok
+            );
+            let s =
+                meniscus_sim_add_particles(sim, 2, pos.as_ptr(), vel.as_ptr(), [0u8; 2].as_ptr());
+            assert_eq!(s, meniscus_status::Ok);
+            // Miri cannot run libm's inline assembly: it checks everything but the physics.
+            let steps = if cfg!(miri) { 0 } else { 3 };
+            assert_eq!(meniscus_sim_step(sim, steps), meniscus_status::Ok);
+            let mut out = [0.0; 6];
+            assert_eq!(
+                meniscus_sim_positions(sim, out.as_mut_ptr(), 6),
+                meniscus_status::Ok
+            );
+            assert!(out.iter().all(|x| x.is_finite()) && out[2] == 0.0);
+            let mut rho = [0.0; 2];
+            assert_eq!(
+                meniscus_sim_densities(sim, rho.as_mut_ptr(), 2),
+                meniscus_status::Ok
+            );
+            if cfg!(miri) {
+                return;
+            }
+            assert!(rho[0] > 0.0);
+            let mut d = core::mem::MaybeUninit::uninit();
+            assert_eq!(
+                meniscus_sim_diagnostics(sim, d.as_mut_ptr()),
+                meniscus_status::Ok
+            );
+            let d = d.assume_init();
+            assert_eq!((d.particles, d.steps, d.count_per_kind[0]), (2, 3, 2));
+            // Momentum is conserved to round-off (no walls, no gravity).
+            assert!(d.momentum.iter().all(|m| m.abs() < 1e-12));
+        }
+    }
+
+    #[test]
+    fn heap_handle_lifecycle() {
+        let p = params_2d(4);
+        let mut sim = ptr::null_mut();
+        // SAFETY: valid pointers; the handle is freed once.
+        unsafe {
+            assert_eq!(meniscus_sim_new(&p, &mut sim), meniscus_status::Ok);
+            assert!(!sim.is_null());
+            exercise(sim);
+            assert_eq!(meniscus_sim_free(sim), meniscus_status::Ok);
+            assert_eq!(meniscus_sim_free(ptr::null_mut()), meniscus_status::Ok);
+        }
+    }
+
+    #[test]
+    fn caller_memory_lifecycle_and_checks() {
+        let p = params_2d(4);
+        let mut bytes = 0;
+        // SAFETY: valid pointers; `memory` outlives the handle, which is freed before reuse.
+        unsafe {
+            assert_eq!(meniscus_sim_size(&p, &mut bytes), meniscus_status::Ok);
+            let mut memory = vec![0u64; bytes / 8 + 1];
+            let base = memory.as_mut_ptr().cast::<c_void>();
+            let mut sim = ptr::null_mut();
+            let s = meniscus_sim_init_in(base, bytes - 1, &p, &mut sim);
+            assert_eq!(s, meniscus_status::BufferTooSmall);
+            let s = meniscus_sim_init_in(base.cast::<u8>().add(1).cast(), bytes, &p, &mut sim);
+            assert_eq!(s, meniscus_status::Misaligned);
+            assert!(sim.is_null());
+            assert_eq!(
+                meniscus_sim_init_in(base, bytes, &p, &mut sim),
+                meniscus_status::Ok
+            );
+            assert_eq!(sim.cast::<c_void>(), base);
+            exercise(sim);
+            assert_eq!(meniscus_sim_free(sim), meniscus_status::Ok);
+            // Freed in caller memory: recognisably dead, and the memory can be reused.
+            assert_eq!(meniscus_sim_step(sim, 1), meniscus_status::InvalidHandle);
+            assert_eq!(meniscus_sim_free(sim), meniscus_status::InvalidHandle);
+            assert_eq!(
+                meniscus_sim_init_in(base, bytes, &p, &mut sim),
+                meniscus_status::Ok
+            );
+            exercise(sim);
+            assert_eq!(meniscus_sim_free(sim), meniscus_status::Ok);
+            drop(memory);
+        }
+    }
+
+    #[test]
+    fn a_panic_poisons_the_handle() {
+        let p = params_2d(1);
+        let mut sim = ptr::null_mut();
+        let prev = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {}));
+        // SAFETY: valid pointers; the handle is freed once.
+        unsafe {
+            assert_eq!(meniscus_sim_new(&p, &mut sim), meniscus_status::Ok);
+            let s = boundary::with_sim_mut(sim, |_| panic!("inside"));
+            std::panic::set_hook(prev);
+            assert_eq!(s, meniscus_status::Panic);
+            let mut n = 0;
+            assert_eq!(meniscus_sim_len(sim, &mut n), meniscus_status::Panic);
+            let mut buf = [0u8; 64];
+            let s = meniscus_last_error(sim, buf.as_mut_ptr().cast(), buf.len(), ptr::null_mut());
+            assert_eq!(s, meniscus_status::Ok);
+            let msg = core::ffi::CStr::from_bytes_until_nul(&buf).unwrap();
+            assert!(
+                msg.to_str().unwrap().contains("panic in meniscus: inside"),
+                "{msg:?}"
+            );
+            assert_eq!(meniscus_sim_free(sim), meniscus_status::Ok);
+        }
+    }
+}
