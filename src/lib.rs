@@ -1,1 +1,1 @@
-//! Umbrella package: see the workspace README. It owns `tests/` and `examples/`.
+#![doc = include_str!("../README.md")]
