@@ -1,0 +1,100 @@
+//! The documented thread-safety: different handles are independent on different threads,
+//! handles may move between threads, and the handle-less last error is per thread.
+
+use meniscus_ffi::*;
+use std::ptr;
+
+/// A handle that is moved to another thread (documented as allowed: one thread at a time).
+struct Sim(*mut meniscus_sim);
+// SAFETY: the C API allows a handle to move between threads; it is used by one at a time.
+unsafe impl Send for Sim {}
+
+fn make() -> Sim {
+    // SAFETY: valid pointers throughout.
+    unsafe {
+        let mut p = std::mem::MaybeUninit::uninit();
+        assert_eq!(meniscus_params_default(p.as_mut_ptr()), meniscus_status::Ok);
+        let mut p = p.assume_init();
+        p.dim = 2;
+        p.box_hi = [4.0, 4.0, 0.0];
+        p.particle_capacity = 64;
+        let mut sim = ptr::null_mut();
+        assert_eq!(meniscus_sim_new(&p, &mut sim), meniscus_status::Ok);
+        let kind = meniscus_kind {
+            mass: 1.0,
+            viscosity: 0.0,
+            mobile: 1,
+        };
+        assert_eq!(
+            meniscus_sim_add_kind(sim, &kind, ptr::null_mut()),
+            meniscus_status::Ok
+        );
+        assert_eq!(
+            meniscus_sim_set_interaction(sim, 0, 0, 0.01),
+            meniscus_status::Ok
+        );
+        let mut pos = Vec::new();
+        for i in 0..8 {
+            for j in 0..8 {
+                pos.extend([1.0 + 0.2 * i as f64, 1.0 + 0.2 * j as f64, 0.0]);
+            }
+        }
+        let kinds = [0u8; 64];
+        let s = meniscus_sim_add_particles(sim, 64, pos.as_ptr(), ptr::null(), kinds.as_ptr());
+        assert_eq!(s, meniscus_status::Ok);
+        Sim(sim)
+    }
+}
+
+fn run(sim: Sim) -> Vec<u64> {
+    // SAFETY: a live handle, used by this thread only, freed once.
+    unsafe {
+        assert_eq!(meniscus_sim_step(sim.0, 20), meniscus_status::Ok);
+        let mut out = vec![0.0; 3 * 64];
+        assert_eq!(
+            meniscus_sim_positions(sim.0, out.as_mut_ptr(), out.len()),
+            meniscus_status::Ok
+        );
+        assert_eq!(meniscus_sim_free(sim.0), meniscus_status::Ok);
+        out.iter().map(|x| x.to_bits()).collect()
+    }
+}
+
+fn thread_error() -> String {
+    let mut buf = [0u8; MENISCUS_MESSAGE_CAPACITY + 1];
+    // SAFETY: a valid buffer of `buf.len()` bytes.
+    let s = unsafe {
+        meniscus_last_error(
+            ptr::null(),
+            buf.as_mut_ptr().cast(),
+            buf.len(),
+            ptr::null_mut(),
+        )
+    };
+    assert_eq!(s, meniscus_status::Ok);
+    std::ffi::CStr::from_bytes_until_nul(&buf)
+        .unwrap()
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+#[test]
+fn handles_on_different_threads_are_independent_and_deterministic() {
+    let (a, b) = (make(), make());
+    let ta = std::thread::spawn(move || run(a));
+    let tb = std::thread::spawn(move || run(b));
+    let (a, b) = (ta.join().unwrap(), tb.join().unwrap());
+    assert_eq!(a, b);
+    assert_eq!(a, run(make()));
+}
+
+#[test]
+fn the_handle_less_last_error_is_per_thread() {
+    // SAFETY: NULL `out` is a documented failure.
+    let s = unsafe { meniscus_sim_new(ptr::null(), ptr::null_mut()) };
+    assert_eq!(s, meniscus_status::NullParameter);
+    assert!(thread_error().contains("out"));
+    let other = std::thread::spawn(thread_error).join().unwrap();
+    assert_eq!(other, "");
+}
