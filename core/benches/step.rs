@@ -3,7 +3,7 @@
 //! the full physics (van der Waals EOS, Morris viscosity η = 1, pairwise forces s = 0.01).
 //! Throughput is reported in particles, so criterion prints particle-steps per second.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use meniscus_core::params::FRACTURE;
 use meniscus_core::prelude::*;
 
@@ -53,7 +53,9 @@ fn liquid_box(store: &mut Store, side: usize, dx: f64) -> Simulation<'_> {
     sim.set_interaction(k, k, 0.01).unwrap();
     let mut seed = 12345u64;
     let mut jitter = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.1 * dx
     };
     for k3 in 0..side {

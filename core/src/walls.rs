@@ -153,7 +153,7 @@ fn finite(v: DVec3) -> bool {
 
 fn unit(v: DVec3, field: &'static str) -> Result<DVec3, WallError> {
     let l = libm::sqrt(v.dot(v));
-    if !finite(v) || !(l > 0.0) {
+    if !(finite(v) && l.is_finite() && l > 0.0) {
         return Err(WallError::Invalid {
             field,
             allowed: "must be a finite, non-zero vector",
