@@ -2,7 +2,7 @@
 //! handles may move between threads, and the handle-less last error is per thread.
 
 use meniscus_ffi::*;
-use std::ptr;
+use core::ptr;
 
 /// A handle that is moved to another thread (documented as allowed: one thread at a time).
 struct Sim(*mut meniscus_sim);
@@ -12,7 +12,7 @@ unsafe impl Send for Sim {}
 fn make() -> Sim {
     // SAFETY: valid pointers throughout.
     unsafe {
-        let mut p = std::mem::MaybeUninit::uninit();
+        let mut p = core::mem::MaybeUninit::uninit();
         assert_eq!(meniscus_params_default(p.as_mut_ptr()), meniscus_status::Ok);
         let mut p = p.assume_init();
         p.dim = 2;
