@@ -274,6 +274,26 @@ typedef struct meniscus_diagnostics {
   size_t count_per_kind[MENISCUS_MAX_KINDS];
 } meniscus_diagnostics;
 
+/**
+ * Uniform motion of a wall: it moves at `speed` from time `start` to `stop` and rests before
+ * and after. A plane moves along its normal; a cylinder's radius grows (negative speed:
+ * shrinks). All zero: at rest.
+ */
+typedef struct meniscus_wall_motion {
+  /**
+   * Speed (length per unit time).
+   */
+  double speed;
+  /**
+   * When the motion starts.
+   */
+  double start;
+  /**
+   * When it stops (not before `start`).
+   */
+  double stop;
+} meniscus_wall_motion;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -725,6 +745,99 @@ meniscus_status meniscus_sim_diagnostics(const struct meniscus_sim *sim,
  * Thread safety: safe to call from any thread at any time.
  */
 const char *meniscus_status_str(uint32_t status);
+
+/**
+ * Adds a reflecting plane through `point` (3 doubles) with `normal` (3 doubles, towards the
+ * fluid; normalised here). `motion` may be NULL (at rest). At most 8 planes.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_PARAMETER` (non-finite,
+ * zero normal, stop before start) or `MENISCUS_STATUS_FULL`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads described above, and `sim` is NULL
+ * or a live handle.
+ */
+meniscus_status meniscus_sim_add_plane(struct meniscus_sim *sim,
+                                       const double *point,
+                                       const double *normal,
+                                       const struct meniscus_wall_motion *motion_or_null);
+
+/**
+ * Adds a reflecting cylinder (a circle in 2D: take the axis along z) through `center` (3
+ * doubles) along `axis` (3 doubles), of `radius`, with the fluid inside (`inside` non-zero)
+ * or outside. `motion` (NULL: at rest) changes the radius. At most 4 cylinders.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_PARAMETER` or
+ * `MENISCUS_STATUS_FULL`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * As `meniscus_sim_add_plane`.
+ */
+meniscus_status meniscus_sim_add_cylinder(struct meniscus_sim *sim,
+                                          const double *center,
+                                          const double *axis,
+                                          double radius,
+                                          uint32_t inside,
+                                          const struct meniscus_wall_motion *motion_or_null);
+
+/**
+ * Adds a planar no-slip wall for Morris's artificial boundary velocity [13]: through `point`
+ * with `normal` towards the fluid (3 doubles each; the solid, and its boundary particles,
+ * lie on the other side). At most 8.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_PARAMETER` or
+ * `MENISCUS_STATUS_FULL`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * As `meniscus_sim_add_plane`.
+ */
+meniscus_status meniscus_sim_add_no_slip_wall(struct meniscus_sim *sim,
+                                              const double *point,
+                                              const double *normal);
+
+/**
+ * Removes every wall (planes, cylinders, no-slip walls): releases a squeezed drop.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_clear_walls(struct meniscus_sim *sim);
+
+/**
+ * The mechanical pressure averaged over the disc (2D) or sphere (3D) of `radius` about
+ * `center` (3 doubles): the EOS part `(1/V) Σ (m/ρ) P` and the pairwise-force virial part,
+ * whose sum is the pressure of the Laplace law (MODEL.md, "Validation targets"). Rebuilds
+ * the neighbour grid and densities first if particles changed since the last step.
+ * `out_eos`, `out_virial` and `out_count` (particles in the region) may each be NULL.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` or `MENISCUS_STATUS_INVALID_PARAMETER` (radius
+ * not finite and > 0).
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and
+ * `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_mechanical_pressure(struct meniscus_sim *sim,
+                                                 const double *center,
+                                                 double radius,
+                                                 double *out_eos,
+                                                 double *out_virial,
+                                                 size_t *out_count);
 
 #ifdef __cplusplus
 }  // extern "C"

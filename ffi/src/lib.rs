@@ -28,11 +28,13 @@ mod message;
 mod scenario;
 mod sim;
 mod status;
+mod walls;
 
 pub use layout::MENISCUS_SIM_ALIGN;
 pub use scenario::*;
 pub use sim::*;
 pub use status::*;
+pub use walls::*;
 
 use core::ffi::c_char;
 

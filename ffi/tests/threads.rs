@@ -1,8 +1,8 @@
 //! The documented thread-safety: different handles are independent on different threads,
 //! handles may move between threads, and the handle-less last error is per thread.
 
-use meniscus_ffi::*;
 use core::ptr;
+use meniscus_ffi::*;
 
 /// A handle that is moved to another thread (documented as allowed: one thread at a time).
 struct Sim(*mut meniscus_sim);

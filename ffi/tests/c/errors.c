@@ -279,6 +279,56 @@ static void scenarios_and_checkpoints(void) {
     EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
 }
 
+static void walls_and_pressure(void) {
+    meniscus_params p = small_2d();
+    meniscus_sim *sim;
+    double point[3] = {0.5, 0.0, 0.0}, normal[3] = {2.0, 0.0, 0.0}, zero[3] = {0, 0, 0};
+    double axis[3] = {0.0, 0.0, 1.0}, centre[3] = {1.5, 1.5, 0.0};
+    double pos[3] = {0.7, 1.5, 0.0}, vel[3] = {-1.0, 0.0, 0.0}, eos = 0, virial = 0;
+    meniscus_wall_motion backwards = {0.1, 1.0, 0.5};
+    meniscus_kind k = {1.0, 0.0, 1};
+    uint8_t kind = 0;
+    size_t count = 0;
+    int i;
+
+    p.periodic[0] = 0;
+    p.dt = 0.01;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_plane(sim, NULL, normal, NULL),
+                  MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_plane(sim, point, zero, NULL),
+                  MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_plane(sim, point, normal, &backwards),
+                  MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_cylinder(sim, centre, axis, -1.0, 1, NULL),
+                  MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_no_slip_wall(sim, point, NULL),
+                  MENISCUS_STATUS_NULL_PARAMETER);
+    for (i = 0; i < 8; i++) {
+        EXPECT_STATUS(meniscus_sim_add_plane(sim, point, normal, NULL), MENISCUS_STATUS_OK);
+    }
+    EXPECT_STATUS(meniscus_sim_add_plane(sim, point, normal, NULL), MENISCUS_STATUS_FULL);
+    EXPECT_STATUS(meniscus_sim_clear_walls(sim), MENISCUS_STATUS_OK);
+    /* A particle thrown at a reflecting plane comes back. */
+    EXPECT_STATUS(meniscus_sim_add_plane(sim, point, normal, NULL), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_cylinder(sim, centre, axis, 1.4, 1, NULL),
+                  MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &k, NULL), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 1, pos, vel, &kind), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_step(sim, 50), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_positions(sim, pos, 3), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_velocities(sim, vel, 3), MENISCUS_STATUS_OK);
+    EXPECT(pos[0] > 0.5 && vel[0] > 0.0);
+    EXPECT_STATUS(meniscus_sim_mechanical_pressure(sim, centre, 0.0, &eos, &virial, &count),
+                  MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_mechanical_pressure(sim, NULL, 1.0, &eos, &virial, &count),
+                  MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_mechanical_pressure(sim, centre, 1.4, &eos, &virial, &count),
+                  MENISCUS_STATUS_OK);
+    EXPECT(count == 1 && eos > 0.0 && virial == 0.0);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+}
+
 int main(void) {
     versions();
     null_pointers();
@@ -286,6 +336,7 @@ int main(void) {
     capacities_and_settings();
     failing_step();
     scenarios_and_checkpoints();
+    walls_and_pressure();
     if (failures) {
         fprintf(stderr, "%d checks failed\n", failures);
         return 1;
