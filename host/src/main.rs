@@ -1,1 +1,174 @@
-fn main() {}
+//! The `meniscus` command: run, check and list scenarios (see `meniscus --help`).
+//! With no arguments it runs the `quickstart` scenario into `./out/quickstart/`.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use meniscus::progress::ProgressMode;
+use meniscus::run::{RunOptions, Start};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Pairwise-force SPH for unsaturated flow in rock fractures (Tartakovsky & Meakin 2005).
+#[derive(Parser, Debug)]
+#[command(name = "meniscus", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scenario file or built-in (default: quickstart).
+    Run {
+        /// A scenario file or a built-in name.
+        scenario: Option<String>,
+        /// Output folder (default: ./out/NAME).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Threads (default: all cores; 1 runs the serial core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Continue from a checkpoint (the scenario inside it is used).
+        #[arg(long, value_name = "CHECKPOINT")]
+        resume: Option<PathBuf>,
+        /// Plain log lines instead of a progress bar.
+        #[arg(long)]
+        plain: bool,
+    },
+    /// Check a scenario file (or built-in) without running it.
+    Check {
+        /// A scenario file or a built-in name.
+        file: String,
+    },
+    /// List the built-in scenarios.
+    Scenarios,
+    /// Print a built-in scenario as TOML, to start a file from.
+    Scenario {
+        /// The built-in's name.
+        name: String,
+    },
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+static PRESSES: AtomicUsize = AtomicUsize::new(0);
+
+fn install_ctrlc() {
+    let res = ctrlc::set_handler(|| {
+        if PRESSES.fetch_add(1, Ordering::SeqCst) == 0 {
+            eprintln!("\n[meniscus] stopping after this step and writing a checkpoint (Ctrl-C again to quit at once)");
+            STOP.store(true, Ordering::SeqCst);
+        } else {
+            eprintln!("\n[meniscus] quitting now");
+            std::process::exit(130);
+        }
+    });
+    if let Err(e) = res {
+        eprintln!(
+            "[meniscus] warning: Ctrl-C cannot be caught ({e}); it will stop without a checkpoint"
+        );
+    }
+}
+
+fn run(
+    scenario: Option<String>,
+    out: Option<PathBuf>,
+    threads: usize,
+    resume: Option<PathBuf>,
+    plain: bool,
+) -> Result<()> {
+    let (start, name) = match (&resume, &scenario) {
+        (Some(ck), given) => {
+            let (_, exp) = meniscus::run::load_checkpoint(ck)?;
+            if let Some(g) = given {
+                let s = meniscus::load_scenario(g)?;
+                anyhow::ensure!(
+                    s.name == exp.scenario.name,
+                    "the checkpoint holds scenario `{}`, not `{}`; leave out the scenario to resume it",
+                    exp.scenario.name,
+                    s.name
+                );
+            }
+            (Start::Resume(ck.clone()), exp.scenario.name.clone())
+        }
+        (None, given) => {
+            let s = meniscus::load_scenario(given.as_deref().unwrap_or("quickstart"))?;
+            let exp = s.validate()?;
+            let name = exp.scenario.name.clone();
+            (Start::Fresh(Box::new(exp)), name)
+        }
+    };
+    let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
+    install_ctrlc();
+    let opts = RunOptions {
+        out_dir: out_dir.clone(),
+        threads,
+        progress: if plain {
+            ProgressMode::Lines
+        } else {
+            ProgressMode::Auto
+        },
+        stop: &STOP,
+        stop_at_step: None,
+    };
+    eprintln!("[meniscus] running `{name}` into {}", out_dir.display());
+    let report = meniscus::run::run(start, &opts)?;
+    println!("outputs in {}:", report.out_dir.display());
+    println!("  {}.pvd (open in ParaView), snapshots/*.vtu, pictures/*.png, diagnostics.csv, checkpoint.bin", name);
+    println!("{}", report.summary_line());
+    Ok(())
+}
+
+fn main() -> std::process::ExitCode {
+    match dispatch(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<()> {
+    match cli.command {
+        None => run(None, None, 0, None, false),
+        Some(Command::Run {
+            scenario,
+            out,
+            threads,
+            resume,
+            plain,
+        }) => run(scenario, out, threads, resume, plain),
+        Some(Command::Check { file }) => {
+            let s = meniscus::load_scenario(&file)?;
+            let exp = s
+                .validate()
+                .with_context(|| format!("{file} is not a valid scenario"))?;
+            let st = exp.initial_state()?;
+            println!(
+                "{file}: ok: `{}`, {}D, {} kinds, {} particles, {} walls",
+                exp.scenario.name,
+                exp.config.dim.count(),
+                exp.kinds.len(),
+                st.len(),
+                exp.walls.len()
+            );
+            Ok(())
+        }
+        Some(Command::Scenarios) => {
+            for (name, line, _) in meniscus::builtin::BUILTINS {
+                println!("{name:<24} {line}");
+            }
+            Ok(())
+        }
+        Some(Command::Scenario { name }) => {
+            let text = meniscus::builtin::text(&name).with_context(|| {
+                format!(
+                    "no built-in scenario `{name}`; built-ins: {}",
+                    meniscus::builtin::names().collect::<Vec<_>>().join(", ")
+                )
+            })?;
+            print!("{text}");
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! Fault detection after every step: the core's own [`StepError`] (a non-finite position,
+//! velocity or acceleration), a particle far outside a non-periodic axis of the domain (a
+//! leaking wall or an exploding run), and a density past the equation of state's co-volume
+//! limit [10] (`ρ > limit_fraction / b̄`, where the core continues the pressure linearly: a
+//! crushed fluid, usually a time step too large for the sound speed, MODEL.md [14]-[15]).
+//! Each [`Fault`] names the step, the particle and the likely cause.
+
+use crate::error::Fault;
+use meniscus_core::error::StepError;
+use meniscus_core::exec::Executor;
+use meniscus_core::Simulation;
+
+/// How far beyond a non-periodic face a particle may stray, in kernel ranges.
+pub const OUTSIDE_RANGES: f64 = 2.0;
+
+/// Converts the core's error.
+pub fn step_fault(sim: &Simulation<'_>, e: StepError, names: &[String]) -> Fault {
+    let message = match e {
+        StepError::NonFinite { particle, .. } => {
+            let k = sim.kind_indices().get(particle).copied().unwrap_or(0);
+            format!("{e} (particle {particle} is of kind {})", name(names, k))
+        }
+        other => other.to_string(),
+    };
+    Fault::Step {
+        step: sim.steps(),
+        message,
+    }
+}
+
+fn name(names: &[String], k: u8) -> String {
+    names
+        .get(k as usize)
+        .cloned()
+        .unwrap_or_else(|| format!("#{k}"))
+}
+
+/// Checks positions and densities; the first offending particle is reported.
+pub fn check(sim: &Simulation<'_>, names: &[String]) -> Result<(), Fault> {
+    let c = sim.config();
+    let d = &c.domain;
+    let margin = OUTSIDE_RANGES * 3.0 * c.h;
+    let n = c.dim.count();
+    let limit = c.eos.density_limit();
+    let kinds = sim.kinds();
+    for (i, ((p, &rho), &k)) in sim
+        .positions()
+        .iter()
+        .zip(sim.densities())
+        .zip(sim.kind_indices())
+        .enumerate()
+    {
+        for a in 0..n {
+            if d.periodic[a] {
+                continue;
+            }
+            let beyond = (d.lo[a] - p[a]).max(p[a] - d.hi[a]);
+            if beyond > margin {
+                return Err(Fault::LeftDomain {
+                    step: sim.steps(),
+                    particle: i,
+                    kind: name(names, k),
+                    axis: ["x", "y", "z"][a],
+                    position: p[a],
+                    distance: beyond,
+                    lo: d.lo[a],
+                    hi: d.hi[a],
+                });
+            }
+        }
+        if kinds.mobile(k) && rho > limit {
+            return Err(Fault::Density {
+                step: sim.steps(),
+                particle: i,
+                kind: name(names, k),
+                density: rho,
+                limit,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// One step followed by the checks: the unit a run loop (or a benchmark) repeats.
+pub fn advance<E: Executor>(
+    sim: &mut Simulation<'_>,
+    ex: &E,
+    names: &[String],
+) -> Result<(), Fault> {
+    sim.step_with(ex).map_err(|e| step_fault(sim, e, names))?;
+    check(sim, names)
+}

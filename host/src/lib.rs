@@ -1,0 +1,60 @@
+//! # meniscus
+//!
+//! The host side of the meniscus workspace: it turns the allocation-free `meniscus-core` step
+//! (MODEL.md's pairwise-force SPH, equations [1]-[15]) into a tool that runs described
+//! experiments on all cores and leaves results ParaView and a person can read.
+//!
+//! * [`exec`]: a rayon executor for core's passes, bitwise equal to the serial step.
+//! * [`scenario`], [`validate`], [`builtin`]: TOML scenario files, their checks, the built-ins.
+//! * [`setup`], [`state`], [`storage`], [`rng`]: from a scenario to a live simulation.
+//! * [`run`], [`health`], [`progress`]: the run loop, fault detection, progress display.
+//! * [`output`], [`vtu`], [`pvd`], [`diagnostics`], [`picture`], [`font`]: what a run leaves.
+//! * [`checkpoint`]: binary, versioned, checksummed, atomically written checkpoints.
+//! * [`error`]: the typed errors.
+#![deny(missing_docs)]
+#![forbid(unsafe_code)]
+#![allow(clippy::std_instead_of_core, clippy::alloc_instead_of_core)]
+
+pub mod builtin;
+pub mod checkpoint;
+pub mod diagnostics;
+pub mod error;
+pub mod exec;
+pub mod font;
+pub mod health;
+pub mod output;
+pub mod picture;
+pub mod progress;
+pub mod pvd;
+pub mod rng;
+pub mod run;
+pub mod scenario;
+pub mod setup;
+pub mod state;
+pub mod storage;
+pub mod validate;
+pub mod vtu;
+
+pub use error::{CheckpointError, Fault, HostError, ScenarioError};
+pub use exec::Rayon;
+pub use scenario::Scenario;
+pub use validate::Experiment;
+
+/// Reads a scenario from a file path, or a built-in by name.
+pub fn load_scenario(arg: &str) -> Result<Scenario, ScenarioError> {
+    let path = std::path::Path::new(arg);
+    if path.is_file() {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        return Scenario::from_toml(&text).map_err(|e| match e {
+            ScenarioError::Parse(m) => ScenarioError::Parse(format!("{}: {m}", path.display())),
+            other => other,
+        });
+    }
+    match builtin::text(arg) {
+        Some(text) => Scenario::from_toml(text),
+        None => Err(ScenarioError::Unknown(arg.to_string())),
+    }
+}

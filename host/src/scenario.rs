@@ -1,0 +1,397 @@
+//! Scenario files: one TOML file describes a whole experiment (see `examples/scenarios/`).
+//!
+//! This module is the file's schema, read with serde and `deny_unknown_fields` everywhere, so a
+//! misspelt key is an error rather than a silent default. Vectors (`lo`, `gravity`, `center`,
+//! ...) have one number per dimension. [`crate::validate`] turns a [`Scenario`] into a checked
+//! [`crate::validate::Experiment`] before anything runs; a rejected value is named by its key,
+//! its value and what is allowed.
+//!
+//! The physics parameters map onto MODEL.md: `eos` is the van der Waals law [10] by meaning
+//! (`attraction` ā, `covolume` b̄; the paper's ᾱ2 and ᾱ1 under the default reading), `kinds`
+//! carry mass and viscosity for [8]-[9], `interactions` are the strengths `s_ij` of [11],
+//! `kernel.range` is the quintic kernel's support `3h` [5], and `walls` are the reflecting,
+//! no-slip [13] and boundary-particle treatments of "Boundaries".
+
+use serde::{Deserialize, Serialize};
+
+/// One experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name (used for the output folder and files).
+    pub name: String,
+    /// One line of what it shows.
+    pub description: String,
+    /// 2 or 3.
+    pub dim: u8,
+    /// Body force per unit mass, one number per dimension (default zero).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<Vec<f64>>,
+    /// The box.
+    pub domain: DomainSpec,
+    /// The kernel (default: range 1, the unit of length).
+    #[serde(default)]
+    pub kernel: KernelSpec,
+    /// Equation of state [10].
+    pub eos: EosSpec,
+    /// Time step and end.
+    pub time: TimeSpec,
+    /// Output cadence.
+    pub output: OutputSpec,
+    /// An optional relaxation phase before the run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relax: Option<RelaxSpec>,
+    /// Particle kinds.
+    pub kinds: Vec<KindSpec>,
+    /// Pairwise strengths `s_ij` [11] by kind names (unlisted pairs: 0).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub interactions: Vec<InteractionSpec>,
+    /// Initial particles.
+    pub particles: Vec<FillSpec>,
+    /// Walls.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub walls: Vec<WallSpec>,
+}
+
+/// The box `[lo, hi)` and its periodic axes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// Lower corner.
+    pub lo: Vec<f64>,
+    /// Upper corner.
+    pub hi: Vec<f64>,
+    /// Periodicity per axis.
+    pub periodic: Vec<bool>,
+}
+
+/// The kernel's support `3h` [5].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KernelSpec {
+    /// The support radius `3h` (1 in the paper's units).
+    pub range: f64,
+}
+
+impl Default for KernelSpec {
+    fn default() -> Self {
+        KernelSpec { range: 1.0 }
+    }
+}
+
+/// Van der Waals constants [10], named by meaning.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EosSpec {
+    /// `k̄T`.
+    pub kt: f64,
+    /// The attraction `ā`.
+    pub attraction: f64,
+    /// The co-volume `b̄`.
+    pub covolume: f64,
+    /// Start of the tangent continuation as a fraction of `1/b̄` (default 0.95).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit_fraction: Option<f64>,
+}
+
+/// Time step and end of the run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// A fixed time step (give this or `auto_dt`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    /// Morris's limits [14]-[15], scaled by `safety`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub auto_dt: Option<AutoDtSpec>,
+    /// Simulated end time (give this or `steps`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_time: Option<f64>,
+    /// Number of steps (give this or `end_time`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u64>,
+}
+
+/// An automatic time step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AutoDtSpec {
+    /// Fraction of the smallest Morris limit, in `(0, 1]`.
+    pub safety: f64,
+    /// Re-evaluate every this many steps (0: once, at the start).
+    #[serde(default)]
+    pub every: u64,
+}
+
+/// What is written and how often.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// A snapshot (VTU and PNG) every this many steps, and at the start and end.
+    pub snapshot_every: u64,
+    /// A `diagnostics.csv` row every this many steps (default: `snapshot_every`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diagnostics_every: Option<u64>,
+    /// A checkpoint every this many steps (0: only at the end).
+    #[serde(default)]
+    pub checkpoint_every: u64,
+    /// Write VTU snapshots (default true).
+    #[serde(default = "yes")]
+    pub vtu: bool,
+    /// Write PNG pictures (default true).
+    #[serde(default = "yes")]
+    pub png: bool,
+    /// Picture width in pixels (default 640).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub png_width: Option<u32>,
+    /// The axis a 3D picture looks along: "x", "y" or "z" (default "z").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view: Option<AxisName>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// A relaxation phase: steps with velocities zeroed now and then, after which the clock is
+/// reset to zero.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RelaxSpec {
+    /// Steps to relax.
+    pub steps: u64,
+    /// Zero every velocity every this many steps.
+    pub damp_every: u64,
+}
+
+/// A particle kind.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KindSpec {
+    /// Its name (used by `interactions`, `particles` and `walls`).
+    pub name: String,
+    /// Particle mass (default 1).
+    #[serde(default = "one")]
+    pub mass: f64,
+    /// Dynamic viscosity `η`.
+    pub viscosity: f64,
+    /// Fluid (true) or immobile boundary particles (false).
+    pub mobile: bool,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// One entry of the interaction matrix.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InteractionSpec {
+    /// The two kinds (may be the same).
+    pub between: [String; 2],
+    /// `s_ij`.
+    pub strength: f64,
+}
+
+/// An axis name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AxisName {
+    /// x.
+    X,
+    /// y.
+    Y,
+    /// z.
+    Z,
+}
+
+impl AxisName {
+    /// 0, 1 or 2.
+    pub fn index(self) -> usize {
+        match self {
+            AxisName::X => 0,
+            AxisName::Y => 1,
+            AxisName::Z => 2,
+        }
+    }
+}
+
+/// How a shape is filled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FillKind {
+    /// A square or cubic lattice of `spacing`.
+    Lattice,
+    /// `count` points drawn uniformly with `seed`.
+    Random,
+}
+
+/// A shape's type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShapeKind {
+    /// Axis-aligned box: `lo`, `hi`.
+    Box,
+    /// Ball in 3D: `center`, `radius`.
+    Sphere,
+    /// Ball in 2D: `center`, `radius`.
+    Disc,
+    /// The domain between `from` and `to` along `axis`.
+    Slab,
+}
+
+/// A region. Which fields are needed depends on `type`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShapeSpec {
+    /// box, sphere, disc or slab.
+    #[serde(rename = "type")]
+    pub kind: ShapeKind,
+    /// Box: lower corner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lo: Option<Vec<f64>>,
+    /// Box: upper corner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hi: Option<Vec<f64>>,
+    /// Sphere or disc: centre.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<Vec<f64>>,
+    /// Sphere or disc: radius.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Slab: its axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<AxisName>,
+    /// Slab: start along the axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<f64>,
+    /// Slab: end along the axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to: Option<f64>,
+}
+
+/// A fill of a shape with particles of one kind.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FillSpec {
+    /// The kind's name.
+    pub kind: String,
+    /// lattice or random.
+    pub fill: FillKind,
+    /// Lattice spacing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<f64>,
+    /// Random: number of particles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub count: Option<u64>,
+    /// Random: seed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Initial velocity (default rest).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<Vec<f64>>,
+    /// The region.
+    pub shape: ShapeSpec,
+}
+
+/// A wall's type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallKind {
+    /// A reflecting plane (bounce-back): `point`, `normal` into the fluid, optional motion.
+    Plane,
+    /// A reflecting cylinder (a circle in 2D): `center`, `axis` (3D), `radius`, `inside`.
+    Cylinder,
+    /// A Morris no-slip wall [13]: `point`, `normal` into the fluid (boundary particles beyond
+    /// it get the artificial velocity in the viscous term).
+    NoSlip,
+    /// A layer of boundary particles of `kind` on the solid side of the plane `point`,
+    /// `normal` (axis-aligned), `thickness` deep, on a lattice of `spacing`.
+    Layer,
+}
+
+/// A wall. Which fields are needed depends on `type`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// plane, cylinder, no-slip or layer.
+    #[serde(rename = "type")]
+    pub kind: WallKind,
+    /// Plane, no-slip, layer: a point of the surface.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<Vec<f64>>,
+    /// Plane, no-slip, layer: the normal towards the fluid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<Vec<f64>>,
+    /// Cylinder: a point of the axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<Vec<f64>>,
+    /// Cylinder: the axis direction (3D only; 2D circles lie in the plane).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<Vec<f64>>,
+    /// Cylinder: radius at time 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Cylinder: fluid inside (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inside: Option<bool>,
+    /// Plane, cylinder: speed of the motion (along the normal, or of the radius).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    /// Plane, cylinder: when the motion starts (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
+    /// Plane, cylinder: when the motion stops (default: never).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<f64>,
+    /// Plane, cylinder: removed once the time reaches this (default: never).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<f64>,
+    /// Layer: the boundary kind's name.
+    #[serde(rename = "kind", default, skip_serializing_if = "Option::is_none")]
+    pub kind_name: Option<String>,
+    /// Layer: depth on the solid side.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness: Option<f64>,
+    /// Layer: lattice spacing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<f64>,
+    /// No-slip: Morris's cap β_max (default 1.5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta_max: Option<f64>,
+}
+
+impl WallSpec {
+    /// A wall of `kind` with every optional field empty.
+    pub fn empty(kind: WallKind) -> Self {
+        WallSpec {
+            kind,
+            point: None,
+            normal: None,
+            center: None,
+            axis: None,
+            radius: None,
+            inside: None,
+            speed: None,
+            start: None,
+            stop: None,
+            until: None,
+            kind_name: None,
+            thickness: None,
+            spacing: None,
+            beta_max: None,
+        }
+    }
+}
+
+impl Scenario {
+    /// Reads a scenario from TOML text (syntax and schema only; see [`crate::validate`]).
+    pub fn from_toml(text: &str) -> Result<Self, crate::error::ScenarioError> {
+        toml::from_str(text).map_err(|e| crate::error::ScenarioError::Parse(e.to_string()))
+    }
+
+    /// The scenario as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise: {e}\n"))
+    }
+}

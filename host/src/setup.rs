@@ -1,0 +1,89 @@
+//! From an [`Experiment`] to the initial [`State`]: kinds and the interaction matrix [11],
+//! walls, and the particles of every fill (lattice or seeded random points from
+//! [`meniscus_core::placement`]), in the order the scenario lists them.
+//!
+//! The optional relaxation phase runs in [`crate::run`], which needs a live simulation.
+
+use crate::error::{HostError, ScenarioError};
+use crate::rng::SplitMix64;
+use crate::state::State;
+use crate::validate::{Experiment, Method, MAX_PARTICLES};
+use meniscus_core::kinds::{KindId, KindTable};
+use meniscus_core::placement;
+use meniscus_core::DVec3;
+
+impl Experiment {
+    /// The initial state at `t = 0`.
+    pub fn initial_state(&self) -> Result<State, HostError> {
+        let mut kinds = KindTable::new();
+        for k in &self.kinds {
+            kinds
+                .add(*k)
+                .map_err(|e| HostError::Core(format!("kinds: {e}")))?;
+        }
+        for &(a, b, s) in &self.interactions {
+            kinds
+                .set_interaction(KindId(a), KindId(b), s)
+                .map_err(|e| HostError::Core(format!("interactions: {e}")))?;
+        }
+        let dim = self.config.dim;
+        let mut pos: Vec<DVec3> = Vec::new();
+        let mut vel = Vec::new();
+        let mut kind = Vec::new();
+        for (i, f) in self.fills.iter().enumerate() {
+            let before = pos.len();
+            match f.method {
+                Method::Lattice(dx) => {
+                    placement::lattice(&f.shape, dim, dx, |p| {
+                        pos.push(p);
+                        (pos.len() as u64) <= MAX_PARTICLES
+                    });
+                }
+                Method::Random { count, seed } => {
+                    let mut rng = SplitMix64::new(seed);
+                    let made =
+                        placement::random(&f.shape, dim, count as usize, &mut rng, |p| pos.push(p));
+                    if (made as u64) < count {
+                        return Err(ScenarioError::invalid(
+                            format!("particles[{i}].count"),
+                            count,
+                            format!("a count the shape can take by rejection sampling (only {made} drawn)"),
+                        )
+                        .into());
+                    }
+                }
+            }
+            if pos.len() as u64 > MAX_PARTICLES {
+                return Err(ScenarioError::invalid(
+                    "particles",
+                    pos.len(),
+                    format!("at most {MAX_PARTICLES} particles"),
+                )
+                .into());
+            }
+            let added = pos.len() - before;
+            vel.extend(std::iter::repeat_n(f.velocity, added));
+            kind.extend(std::iter::repeat_n(f.kind, added));
+        }
+        if pos.is_empty() {
+            return Err(ScenarioError::invalid(
+                "particles",
+                "no particles",
+                "fills that place at least one particle (is the spacing larger than the shape?)",
+            )
+            .into());
+        }
+        Ok(State {
+            config: self.config,
+            kinds,
+            walls: self.walls.clone(),
+            beta_max: self.beta_max,
+            pos,
+            vel,
+            acc: None,
+            kind,
+            time: 0.0,
+            steps: 0,
+        })
+    }
+}

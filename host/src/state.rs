@@ -1,0 +1,128 @@
+//! [`State`]: everything needed to make a [`Simulation`] that continues bit for bit, in host
+//! memory. Both a fresh setup ([`crate::setup`]) and a checkpoint ([`crate::checkpoint`])
+//! produce one; [`State::instantiate`] lends storage to the core and rebuilds the run.
+//!
+//! Restoring follows the core's contract for velocity Verlet [14]-[15]: positions, velocities
+//! and `a(t)` are the whole dynamic state (`v*` and the densities [9] are recomputed inside
+//! the next step); [`Simulation::restore_accelerations`] marks `a(t)` current without a force
+//! evaluation, so the next step is the same as in the uninterrupted run.
+
+use crate::error::HostError;
+use crate::storage::HostStorage;
+use crate::validate::WallDef;
+use meniscus_core::kinds::{KindId, KindTable};
+use meniscus_core::{Config, DVec3, Particle, Simulation};
+
+/// A run's full state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct State {
+    /// The core settings (the current time step included).
+    pub config: Config,
+    /// Kinds and interaction matrix.
+    pub kinds: KindTable,
+    /// Every wall of the experiment (active or not: activity follows from the time).
+    pub walls: Vec<WallDef>,
+    /// Morris's cap.
+    pub beta_max: f64,
+    /// Positions.
+    pub pos: Vec<DVec3>,
+    /// Velocities.
+    pub vel: Vec<DVec3>,
+    /// Accelerations `a(t)`, if current.
+    pub acc: Option<Vec<DVec3>>,
+    /// Kind index per particle.
+    pub kind: Vec<u8>,
+    /// Simulated time.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+}
+
+fn core_err(what: &str, e: impl std::fmt::Display) -> HostError {
+    HostError::Core(format!("{what}: {e}"))
+}
+
+/// Puts the walls of `defs` that are active at time `t` into `sim` (replacing all).
+pub fn apply_walls(
+    sim: &mut Simulation<'_>,
+    defs: &[WallDef],
+    beta_max: f64,
+    t: f64,
+) -> Result<(), HostError> {
+    let w = sim.walls_mut();
+    w.clear_planes();
+    w.clear_cylinders();
+    w.clear_no_slip();
+    w.set_beta_max(beta_max).map_err(|e| core_err("walls", e))?;
+    for d in defs.iter().filter(|d| d.active(t)) {
+        match *d {
+            WallDef::Plane { plane, .. } => w.add_plane(plane).map(drop),
+            WallDef::Cylinder { cylinder, .. } => w.add_cylinder(cylinder).map(drop),
+            WallDef::NoSlip(n) => w.add_no_slip(n).map(drop),
+        }
+        .map_err(|e| core_err("walls", e))?;
+    }
+    Ok(())
+}
+
+/// The activity of each wall at time `t`.
+pub fn wall_mask(defs: &[WallDef], t: f64) -> Vec<bool> {
+    defs.iter().map(|d| d.active(t)).collect()
+}
+
+impl State {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Storage with room for these particles plus `spare`.
+    pub fn storage(&self, spare: usize) -> Result<HostStorage, HostError> {
+        HostStorage::for_config(&self.config, self.len() + spare).map_err(|e| core_err("config", e))
+    }
+
+    /// Makes the simulation over `store`.
+    pub fn instantiate<'a>(&self, store: &'a mut HostStorage) -> Result<Simulation<'a>, HostError> {
+        let mut sim =
+            Simulation::new(self.config, store.buffers()).map_err(|e| core_err("config", e))?;
+        // The table is plain data: copying it keeps every mass, viscosity and `s_ij` bit.
+        *sim.kinds_mut() = self.kinds;
+        apply_walls(&mut sim, &self.walls, self.beta_max, self.time)?;
+        for i in 0..self.len() {
+            sim.add_particle(Particle {
+                pos: self.pos[i],
+                vel: self.vel[i],
+                kind: KindId(self.kind[i]),
+            })
+            .map_err(|e| core_err(&format!("particle {i}"), e))?;
+        }
+        sim.set_clock(self.time, self.steps)
+            .map_err(|e| core_err("clock", e))?;
+        if let Some(acc) = &self.acc {
+            sim.restore_accelerations(acc)
+                .map_err(|e| core_err("accelerations", e))?;
+        }
+        Ok(sim)
+    }
+
+    /// Captures `sim` (with the experiment's walls, which are not readable back unnormalised).
+    pub fn capture(sim: &Simulation<'_>, walls: &[WallDef], beta_max: f64) -> Self {
+        State {
+            config: *sim.config(),
+            kinds: *sim.kinds(),
+            walls: walls.to_vec(),
+            beta_max,
+            pos: sim.positions().to_vec(),
+            vel: sim.velocities().to_vec(),
+            acc: sim.is_primed().then(|| sim.accelerations().to_vec()),
+            kind: sim.kind_indices().to_vec(),
+            time: sim.time(),
+            steps: sim.steps(),
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! Heap-owned buffers lent to the core (STYLE.md practice 3: the core borrows, the host owns).
+//!
+//! [`HostStorage`] holds one `Vec` per core buffer, sized once for a particle capacity and a
+//! cell count, and lends them as [`Buffers`]. Nothing grows during a run.
+
+use meniscus_core::grid::GridSpec;
+use meniscus_core::storage::Buffers;
+use meniscus_core::{Config, DVec3};
+
+/// `Vec`-backed storage for a fixed number of particles and cells.
+#[derive(Debug, Default)]
+pub struct HostStorage {
+    pos: Vec<DVec3>,
+    vel: Vec<DVec3>,
+    vel_pred: Vec<DVec3>,
+    acc: Vec<DVec3>,
+    rho: Vec<f64>,
+    pres: Vec<f64>,
+    wall_d: Vec<f64>,
+    kind: Vec<u8>,
+    cell_of: Vec<u32>,
+    order: Vec<u32>,
+    cell_start: Vec<u32>,
+}
+
+impl HostStorage {
+    /// Storage for `particles` particles and `cells` neighbour cells.
+    pub fn new(particles: usize, cells: usize) -> Self {
+        HostStorage {
+            pos: vec![DVec3::ZERO; particles],
+            vel: vec![DVec3::ZERO; particles],
+            vel_pred: vec![DVec3::ZERO; particles],
+            acc: vec![DVec3::ZERO; particles],
+            rho: vec![0.0; particles],
+            pres: vec![0.0; particles],
+            wall_d: vec![0.0; particles],
+            kind: vec![0; particles],
+            cell_of: vec![0; particles],
+            order: vec![0; particles],
+            cell_start: vec![0; cells + 1],
+        }
+    }
+
+    /// Storage for `particles` particles and exactly the cells `config`'s domain needs.
+    pub fn for_config(
+        config: &Config,
+        particles: usize,
+    ) -> Result<Self, meniscus_core::error::ConfigError> {
+        let spec = config.validate()?;
+        Ok(Self::new(particles, GridSpec::cells(&spec)))
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        self.pos.len() * Buffers::BYTES_PER_PARTICLE
+            + self.cell_start.len() * Buffers::BYTES_PER_CELL
+    }
+
+    /// Lends every buffer.
+    pub fn buffers(&mut self) -> Buffers<'_> {
+        Buffers {
+            pos: &mut self.pos,
+            vel: &mut self.vel,
+            vel_pred: &mut self.vel_pred,
+            acc: &mut self.acc,
+            rho: &mut self.rho,
+            pres: &mut self.pres,
+            wall_d: &mut self.wall_d,
+            kind: &mut self.kind,
+            cell_of: &mut self.cell_of,
+            order: &mut self.order,
+            cell_start: &mut self.cell_start,
+        }
+    }
+}
