@@ -267,8 +267,12 @@ pub fn run(start: Start, opts: &RunOptions<'_>) -> Result<RunReport, HostError> 
         }
         progress.update(fraction(exp.end, &sim), sim.time(), steps);
     }
-    out.diagnostics(&sim)?;
-    out.snapshot(&sim)?;
+    if !interrupted {
+        // An interrupted run writes only its checkpoint, so that a resumed run leaves the
+        // same files as one that was never stopped.
+        out.diagnostics(&sim)?;
+        out.snapshot(&sim)?;
+    }
     let checkpoint = out.checkpoint(&sim, &exp)?;
     progress.finish();
     let s = sim.summary();
