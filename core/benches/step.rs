@@ -74,7 +74,7 @@ fn step(c: &mut Criterion) {
     let dx = 1.0 / 38f64.cbrt();
     let side = 27; // 19 683 particles
     let n = side * side * side;
-    let mut store = Store::new(n, 1024);
+    let mut store = Store::new(n, 8192);
     let mut sim = liquid_box(&mut store, side, dx);
     sim.run(2).unwrap();
     let mut group = c.benchmark_group("core");

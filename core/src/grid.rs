@@ -14,11 +14,16 @@ use crate::domain::{Dim, Domain};
 use crate::error::ConfigError;
 use glam::DVec3;
 
+/// Candidates tested per batch in [`GridView::for_each_neighbor`].
+const BATCH: usize = 32;
+
 /// The cell lattice of a domain.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GridSpec {
     /// Cells per axis.
     pub n: [usize; 3],
+    /// Cells per kernel support along each axis: 1 (cells of side `>= 3h`) or 2 (`>= 1.5h`).
+    pub reach: usize,
     lo: DVec3,
     length: DVec3,
     inv_cell: DVec3,
@@ -27,21 +32,35 @@ pub struct GridSpec {
 }
 
 impl GridSpec {
-    /// The cell lattice for `domain` with cells of side at least `support`.
+    /// The cell lattice for `domain` with cells of side at least `support` (reach 1).
     pub fn new(domain: &Domain, dim: Dim, support: f64) -> Result<Self, ConfigError> {
+        Self::with_reach(domain, dim, support, 1)
+    }
+
+    /// The lattice with cells of side at least `support / reach` (`reach` 1 or 2). Smaller
+    /// cells visit fewer candidates: 5³ cells of `(1.5h)³` hold 4.6 supports³ against 27
+    /// of `(3h)³`, at eight times the cells. Periodic axes need at least three supports
+    /// either way.
+    pub fn with_reach(
+        domain: &Domain,
+        dim: Dim,
+        support: f64,
+        reach: usize,
+    ) -> Result<Self, ConfigError> {
+        let reach = reach.clamp(1, 2);
         let len = domain.size();
         let mut n = [1usize; 3];
         let mut inv_cell = DVec3::ZERO;
         for a in 0..dim.count() {
-            let cells = libm::floor(len[a] / support);
-            let cells = if cells >= 1.0 { cells } else { 1.0 };
-            if domain.periodic[a] && cells < 3.0 {
+            if domain.periodic[a] && len[a] < 3.0 * support {
                 return Err(ConfigError::PeriodicAxisTooShort {
                     axis: a,
                     length: len[a],
                     minimum: 3.0 * support,
                 });
             }
+            let cells = libm::floor(len[a] * reach as f64 / support);
+            let cells = if cells >= 1.0 { cells } else { 1.0 };
             if cells > 1.0e7 {
                 return Err(ConfigError::TooManyCells {
                     needed: usize::MAX,
@@ -57,6 +76,7 @@ impl GridSpec {
         }
         Ok(GridSpec {
             n,
+            reach,
             lo: domain.lo,
             length: len,
             inv_cell,
@@ -87,28 +107,34 @@ impl GridSpec {
         (cz * self.n[1] + cy) * self.n[0] + cx
     }
 
-    /// Neighbouring cells along axis `a` of cell coordinate `c`: up to three (cell, shift).
+    /// Cells within `reach` of coordinate `c` along axis `a`, in ascending offset: up to
+    /// five (cell, image shift), as runs of consecutive cells sharing a shift. Returns the runs
+    /// `(first cell, last cell, shift)` and their count (at most 2: periodic axes have at
+    /// least `2 reach + 1` cells, so at most one side wraps).
     #[inline(always)]
-    fn axis_neighbours(&self, a: usize, c: usize) -> ([(usize, f64); 3], usize) {
-        let n = self.n[a];
-        let mut out = [(0usize, 0.0f64); 3];
-        let mut k = 0;
-        for off in [-1i64, 0, 1] {
-            let m = c as i64 + off;
-            if m >= 0 && m < n as i64 {
-                out[k] = (m as usize, 0.0);
-                k += 1;
-            } else if self.periodic[a] {
-                // The partner's image lies one box length beyond.
-                if m < 0 {
-                    out[k] = ((m + n as i64) as usize, -self.length[a]);
-                } else {
-                    out[k] = ((m - n as i64) as usize, self.length[a]);
-                }
-                k += 1;
+    fn axis_runs(&self, a: usize, c: usize) -> ([(usize, usize, f64); 3], usize) {
+        let n = self.n[a] as i64;
+        let k = self.reach as i64;
+        let c = c as i64;
+        let mut out = [(0usize, 0usize, 0.0f64); 3];
+        let mut m = 0;
+        let (lo, hi) = (c - k, c + k);
+        if self.periodic[a] && n >= 2 * k + 1 {
+            if lo < 0 {
+                out[m] = ((lo + n) as usize, (n - 1) as usize, -self.length[a]);
+                m += 1;
             }
+            out[m] = (lo.max(0) as usize, hi.min(n - 1) as usize, 0.0);
+            m += 1;
+            if hi > n - 1 {
+                out[m] = (0, (hi - n) as usize, self.length[a]);
+                m += 1;
+            }
+        } else {
+            out[m] = (lo.max(0) as usize, hi.min(n - 1) as usize, 0.0);
+            m += 1;
         }
-        (out, k)
+        (out, m)
     }
 }
 
@@ -127,7 +153,8 @@ pub struct GridView<'a> {
 
 impl GridView<'_> {
     /// Calls `f(j, r_ij, r²)` for every particle `j` with `|r_ij| < 3h`, `i` itself included,
-    /// where `r_ij = x_i - x_j` is the minimum-image separation. Order is deterministic.
+    /// where `r_ij = x_i - x_j` is the minimum-image separation. Order is deterministic:
+    /// rows of cells by `z`, then `y`, each row's cells in ascending `x` offset.
     #[inline(always)]
     pub fn for_each_neighbor<F: FnMut(usize, DVec3, f64)>(
         &self,
@@ -141,24 +168,39 @@ impl GridView<'_> {
         let cx = c % s.n[0];
         let cy = (c / s.n[0]) % s.n[1];
         let cz = c / (s.n[0] * s.n[1]);
-        let (xs, nx) = s.axis_neighbours(0, cx);
-        let (ys, ny) = s.axis_neighbours(1, cy);
-        let (zs, nz) = s.axis_neighbours(2, cz);
-        for &(zc, zsh) in &zs[..nz] {
-            for &(yc, ysh) in &ys[..ny] {
-                let row = (zc * s.n[1] + yc) * s.n[0];
-                for &(xc, xsh) in &xs[..nx] {
-                    let cell = row + xc;
-                    let shift = DVec3::new(xsh, ysh, zsh);
-                    let xi_shifted = xi - shift;
-                    let a = self.cell_start[cell] as usize;
-                    let b = self.cell_start[cell + 1] as usize;
-                    for &j in &self.order[a..b] {
-                        let j = j as usize;
-                        let d = xi_shifted - pos[j];
-                        let r2 = d.dot(d);
-                        if r2 < s.support2 {
-                            f(j, d, r2);
+        let (xs, nx) = s.axis_runs(0, cx);
+        let (ys, ny) = s.axis_runs(1, cy);
+        let (zs, nz) = s.axis_runs(2, cz);
+        let support2 = s.support2;
+        let mut hit_j = [0u32; BATCH];
+        let mut hit_d = [DVec3::ZERO; BATCH];
+        let mut hit_r2 = [0.0f64; BATCH];
+        for &(z0, z1, zsh) in &zs[..nz] {
+            for zc in z0..=z1 {
+                for &(y0, y1, ysh) in &ys[..ny] {
+                    for yc in y0..=y1 {
+                        let row = (zc * s.n[1] + yc) * s.n[0];
+                        for &(x0, x1, xsh) in &xs[..nx] {
+                            let xi_shifted = xi - DVec3::new(xsh, ysh, zsh);
+                            let a = self.cell_start[row + x0] as usize;
+                            let b = self.cell_start[row + x1 + 1] as usize;
+                            // Candidates in batches: distances without a branch, the hits
+                            // compacted, then `f` on the hits. The hit test is close to a
+                            // coin toss, so a branch on it would be mispredicted often.
+                            for batch in self.order[a..b].chunks(BATCH) {
+                                let mut m = 0;
+                                for &j in batch {
+                                    let d = xi_shifted - pos[j as usize];
+                                    let r2 = d.dot(d);
+                                    hit_j[m] = j;
+                                    hit_d[m] = d;
+                                    hit_r2[m] = r2;
+                                    m += (r2 < support2) as usize;
+                                }
+                                for k in 0..m {
+                                    f(hit_j[k] as usize, hit_d[k], hit_r2[k]);
+                                }
+                            }
                         }
                     }
                 }
@@ -222,13 +264,17 @@ mod tests {
             pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0), 1..120),
             px in any::<bool>(), py in any::<bool>(), pz in any::<bool>(),
             three in any::<bool>(),
-            lx in 3.0f64..5.5, ly in 3.0f64..4.5, lz in 3.0f64..4.0,
+            lx in 0.5f64..5.5, ly in 0.5f64..4.5, lz in 0.5f64..4.0,
             outside in 0.0f64..0.5,
+            reach in 1usize..=2,
         ) {
             let dim = if three { Dim::Three } else { Dim::Two };
+            // Periodic axes need three supports; open ones may be shorter than one.
+            let fit = |l: f64, p: bool| if p { 3.0 + 0.5 * l } else { l };
+            let (lx, ly, lz) = (fit(lx, px), fit(ly, py), fit(lz, pz));
             let domain = Domain { lo: DVec3::new(-1.0, 0.5, 0.0), hi: DVec3::new(-1.0 + lx, 0.5 + ly, lz), periodic: [px, py, pz] };
             let support = 1.0;
-            let spec = GridSpec::new(&domain, dim, support).unwrap();
+            let spec = GridSpec::with_reach(&domain, dim, support, reach).unwrap();
             let size = domain.size();
             let pos: std::vec::Vec<DVec3> = pts.iter().map(|&(a, b, c)| {
                 // Let some particles stray outside on non-periodic axes.

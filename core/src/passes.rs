@@ -99,24 +99,25 @@ pub fn forces<const NO_SLIP: bool>(
             *acc_i = DVec3::ZERO;
             continue;
         }
-        let rho_i = inp.rho[i];
-        let p_i = inp.pres[i] / (rho_i * rho_i);
+        let inv_rho_i = 1.0 / inp.rho[i];
+        let p_i = inp.pres[i] * inv_rho_i * inv_rho_i;
         let eta_i = kinds.viscosity(ki);
         let v_i = inp.vel[i];
         let d_i = if NO_SLIP { inp.wall_d[i] } else { 0.0 };
         let mut a = DVec3::ZERO;
         let mut f = DVec3::ZERO;
-        // i itself is among the partners: with r = 0 every term below vanishes (d = 0,
-        // v_ii = 0, and the unit vector is taken as zero), so no test is needed.
+        // i itself is among the partners: with r = 0, d = 0 and v_ii = 0, and dW/dr(0) is
+        // exactly 0, so every term below vanishes without a test.
         grid.for_each_neighbor(i, inp.pos, |j, d, r2| {
             let kj = inp.kind[j];
             let r = libm::sqrt(r2);
-            let inv_r = if r > 0.0 { 1.0 / r } else { 0.0 };
-            let g = phys.kernel.grad_over_r(r);
+            let inv_r = 1.0 / r.max(f64::MIN_POSITIVE);
+            // (1/r) dW/dr: ∇_i W_ij = r_ij (1/r) dW/dr.
+            let g = phys.kernel.dw_dr(r) * inv_r;
             let m_j = kinds.mass(kj);
-            let rho_j = inp.rho[j];
-            let p_j = inp.pres[j] / (rho_j * rho_j);
-            // Monaghan: -Σ m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij, ∇_i W_ij = r_ij (1/r) dW/dr.
+            let inv_rho_j = 1.0 / inp.rho[j];
+            let p_j = inp.pres[j] * inv_rho_j * inv_rho_j;
+            // Monaghan: -Σ m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij.
             a -= (m_j * (p_i + p_j) * g) * d;
             // Morris: Σ m_j (η_i + η_j)/(ρ_i ρ_j) v_ij (1/r) dW/dr.
             let v_ij = if NO_SLIP && !kinds.mobile(kj) {
@@ -129,7 +130,7 @@ pub fn forces<const NO_SLIP: bool>(
             } else {
                 v_i - inp.vel[j]
             };
-            a += (m_j * (eta_i + kinds.viscosity(kj)) / (rho_i * rho_j) * g) * v_ij;
+            a += (m_j * (eta_i + kinds.viscosity(kj)) * inv_rho_i * inv_rho_j * g) * v_ij;
             // Pairwise force [11]: s_ij cos(1.5 π r / 3h) e_ij.
             f += (kinds.interaction(ki, kj) * phys.pair.profile(r) * inv_r) * d;
         });

@@ -67,7 +67,10 @@ impl Config {
         }
     }
 
-    /// Checks every field; the error names the field.
+    /// Checks every field; the error names the field. Returns the preferred neighbour grid
+    /// (cells of side `>= 1.5h`): size cell buffers with its [`GridSpec::cells`].
+    /// [`Simulation::new`] falls back to cells of side `>= 3h` (eight times fewer in 3D)
+    /// when the lent cell buffer is too small for it.
     pub fn validate(&self) -> Result<GridSpec, ConfigError> {
         check("h", self.h, self.h > 0.0, "h must be > 0")?;
         check("dt", self.dt, self.dt > 0.0, "dt must be > 0")?;
@@ -81,7 +84,7 @@ impl Config {
         )?;
         self.eos.validate()?;
         self.domain.validate(self.dim)?;
-        GridSpec::new(&self.domain, self.dim, 3.0 * self.h)
+        GridSpec::with_reach(&self.domain, self.dim, 3.0 * self.h, 2)
     }
 }
 
@@ -128,16 +131,18 @@ pub struct Simulation<'a> {
 impl<'a> Simulation<'a> {
     /// Makes an empty simulation. Fails on an invalid setting or too-small buffers.
     pub fn new(mut config: Config, buffers: Buffers<'a>) -> Result<Self, ConfigError> {
-        let spec = config.validate()?;
+        let mut spec = config.validate()?;
         // In 2D the z axis is degenerate: never wrap along it.
         if config.dim == Dim::Two {
             config.domain.periodic[2] = false;
         }
         let capacity = buffers.particle_capacity();
-        let cells = spec.cells();
-        if buffers.cell_capacity() < cells {
+        if buffers.cell_capacity() < spec.cells() {
+            spec = GridSpec::new(&config.domain, config.dim, 3.0 * config.h)?;
+        }
+        if buffers.cell_capacity() < spec.cells() {
             return Err(ConfigError::TooManyCells {
-                needed: cells,
+                needed: spec.cells(),
                 capacity: buffers.cell_capacity(),
             });
         }

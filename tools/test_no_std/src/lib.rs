@@ -4,7 +4,7 @@
 use core::panic::PanicInfo;
 use meniscus_core::prelude::*;
 
-static mut STORE: FixedStorage<64, 16> = FixedStorage::new();
+static mut STORE: FixedStorage<64, 64> = FixedStorage::new();
 
 /// Runs `steps` steps of a small lattice of liquid; returns the particle count, or -1.
 #[unsafe(no_mangle)]
