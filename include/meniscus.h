@@ -318,9 +318,14 @@ uint32_t meniscus_version_number(void);
  * Makes a simulation from scenario text (TOML, `len` bytes, need not be NUL-terminated) and
  * writes its handle to `*out` (NULL on failure).
  *
+ * The simulation holds exactly the scenario's particles (its particle capacity) and its
+ * initial state at t = 0; the scenario's relaxation phase, automatic time step, outputs and
+ * end are not applied (the caller steps). Walls follow the scenario's schedule.
+ *
  * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_SCENARIO` (text that is
- * not UTF-8, or contains a NUL byte), and in this build otherwise
- * `MENISCUS_STATUS_UNSUPPORTED` (scenario parsing needs the host crate).
+ * not UTF-8, has a NUL byte, is not TOML, or is not a valid scenario: the message says
+ * why), and in builds without the host crate `MENISCUS_STATUS_UNSUPPORTED` for any text
+ * that passes the first two checks.
  *
  * Thread safety: safe from any thread.
  *
@@ -333,10 +338,31 @@ uint32_t meniscus_version_number(void);
 meniscus_status meniscus_sim_from_scenario(const char *text, size_t len, struct meniscus_sim **out);
 
 /**
+ * Uses `threads` threads for the steps of `sim` (0: one per core; 1: serial on the calling
+ * thread, the default). Results are bitwise the same for every count. A thread pool
+ * allocates, so keep the default for allocation-free use of `meniscus_sim_init_in`.
+ *
+ * Returns `MENISCUS_STATUS_INVALID_PARAMETER` (the pool could not be made) and, in builds
+ * without the host crate, `MENISCUS_STATUS_UNSUPPORTED` for any count but 1.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_set_threads(struct meniscus_sim *sim, size_t threads);
+
+/**
  * Writes a checkpoint of `sim` to the file at `path` (NUL-terminated).
  *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_HANDLE`, and in this
- * build otherwise `MENISCUS_STATUS_UNSUPPORTED` (checkpoints need the host crate).
+ * The file is the host's checkpoint format (`meniscus run --resume` reads it); it holds the
+ * whole state, so a loaded simulation continues bit for bit. Written atomically (a
+ * temporary file, then a rename).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_HANDLE`,
+ * `MENISCUS_STATUS_IO_ERROR`, and in builds without the host crate
+ * `MENISCUS_STATUS_UNSUPPORTED`.
  *
  * Thread safety: no other call on `sim` may overlap.
  *
@@ -352,8 +378,11 @@ meniscus_status meniscus_sim_save_checkpoint(const struct meniscus_sim *sim, con
  * Makes a simulation from the checkpoint file at `path` (NUL-terminated) and writes its
  * handle to `*out` (NULL on failure).
  *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`, and in this build otherwise
- * `MENISCUS_STATUS_UNSUPPORTED` (checkpoints need the host crate).
+ * The simulation's particle capacity is the checkpoint's particle count.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_IO_ERROR` (cannot read),
+ * `MENISCUS_STATUS_INVALID_CHECKPOINT` (not a checkpoint, wrong version, truncated or
+ * corrupted), and in builds without the host crate `MENISCUS_STATUS_UNSUPPORTED`.
  *
  * Thread safety: safe from any thread.
  *
@@ -586,8 +615,9 @@ meniscus_status meniscus_sim_add_particles(struct meniscus_sim *sim,
                                            const uint8_t *kinds);
 
 /**
- * Takes `steps` time steps (serially, on the calling thread). Stops at the first failing
- * step.
+ * Takes `steps` time steps, on the calling thread or, after `meniscus_sim_set_threads`, on
+ * the simulation's thread pool (bitwise the same result). A simulation made from a scenario
+ * or checkpoint follows the scenario's wall schedule. Stops at the first failing step.
  *
  * Returns `MENISCUS_STATUS_STEP_FAILED` (non-finite values: the state is that after the
  * failing step) or `MENISCUS_STATUS_INVALID_PARAMETER` (bad time step).

@@ -23,6 +23,8 @@
 #![allow(clippy::result_large_err)]
 
 mod boundary;
+#[cfg(feature = "host")]
+mod host;
 mod layout;
 mod message;
 mod scenario;

@@ -1,20 +1,26 @@
-//! Scenario files and checkpoints. Both are the host crate's formats; this build of the C
-//! library does not link the host, so these functions check their arguments and then return
-//! `MENISCUS_STATUS_UNSUPPORTED`. Their signatures are fixed so that C code written against
-//! them keeps working when a build with the host implements them.
+//! Scenario files, checkpoints and threads: the host crate's parts. With the `host` feature
+//! they go through it ([`crate::host`]); without, these functions check their arguments and
+//! then return `MENISCUS_STATUS_UNSUPPORTED`. The signatures are the same in both builds.
 
 use crate::boundary;
 use crate::sim::meniscus_sim;
+use crate::status::Failure;
 use crate::status::{fail, meniscus_status};
-use core::ffi::c_char;
+use core::ffi::{c_char, CStr};
 use core::ptr;
+use std::path::Path;
 
 /// Makes a simulation from scenario text (TOML, `len` bytes, need not be NUL-terminated) and
 /// writes its handle to `*out` (NULL on failure).
 ///
+/// The simulation holds exactly the scenario's particles (its particle capacity) and its
+/// initial state at t = 0; the scenario's relaxation phase, automatic time step, outputs and
+/// end are not applied (the caller steps). Walls follow the scenario's schedule.
+///
 /// Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_SCENARIO` (text that is
-/// not UTF-8, or contains a NUL byte), and in this build otherwise
-/// `MENISCUS_STATUS_UNSUPPORTED` (scenario parsing needs the host crate).
+/// not UTF-8, has a NUL byte, is not TOML, or is not a valid scenario: the message says
+/// why), and in builds without the host crate `MENISCUS_STATUS_UNSUPPORTED` for any text
+/// that passes the first two checks.
 ///
 /// Thread safety: safe from any thread.
 ///
@@ -53,17 +59,84 @@ pub unsafe extern "C" fn meniscus_sim_from_scenario(
         if let Some(at) = text.find('\0') {
             return fail!(InvalidScenario, "scenario text has a NUL byte at {at}");
         }
+        #[cfg(feature = "host")]
+        {
+            let h = crate::host::from_scenario(text)?;
+            // SAFETY: non-null and writable by contract.
+            unsafe { out.write(h.cast()) };
+            Ok(())
+        }
+        #[cfg(not(feature = "host"))]
         fail!(
             Unsupported,
-            "scenario files need the host crate, which this build of meniscus-ffi does not link"
+            "scenario files need the host crate: build meniscus-ffi with `--features host`"
         )
+    })
+}
+
+/// A NUL-terminated path.
+///
+/// # Safety
+/// `path` is NULL or a NUL-terminated string.
+unsafe fn path_of<'a>(path: *const c_char) -> Result<&'a Path, Failure> {
+    if path.is_null() {
+        return fail!(NullParameter, "`path` is NULL");
+    }
+    // SAFETY: as the caller promises.
+    let bytes = unsafe { CStr::from_ptr(path) }.to_bytes();
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        Ok(Path::new(std::ffi::OsStr::from_bytes(bytes)))
+    }
+    #[cfg(not(unix))]
+    match core::str::from_utf8(bytes) {
+        Ok(s) => Ok(Path::new(s)),
+        Err(_) => fail!(InvalidParameter, "the path is not UTF-8"),
+    }
+}
+
+/// Uses `threads` threads for the steps of `sim` (0: one per core; 1: serial on the calling
+/// thread, the default). Results are bitwise the same for every count. A thread pool
+/// allocates, so keep the default for allocation-free use of `meniscus_sim_init_in`.
+///
+/// Returns `MENISCUS_STATUS_INVALID_PARAMETER` (the pool could not be made) and, in builds
+/// without the host crate, `MENISCUS_STATUS_UNSUPPORTED` for any count but 1.
+///
+/// Thread safety: no other call on `sim` may overlap.
+///
+/// # Safety
+///
+/// `sim` is NULL or a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn meniscus_sim_set_threads(
+    sim: *mut meniscus_sim,
+    threads: usize,
+) -> meniscus_status {
+    boundary::with_sim_mut(sim, |_h| {
+        #[cfg(feature = "host")]
+        return crate::host::set_threads(_h, threads);
+        #[cfg(not(feature = "host"))]
+        if threads == 1 {
+            Ok(())
+        } else {
+            fail!(
+                Unsupported,
+                "threads need the host crate: build meniscus-ffi with `--features host`"
+            )
+        }
     })
 }
 
 /// Writes a checkpoint of `sim` to the file at `path` (NUL-terminated).
 ///
-/// Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_HANDLE`, and in this
-/// build otherwise `MENISCUS_STATUS_UNSUPPORTED` (checkpoints need the host crate).
+/// The file is the host's checkpoint format (`meniscus run --resume` reads it); it holds the
+/// whole state, so a loaded simulation continues bit for bit. Written atomically (a
+/// temporary file, then a rename).
+///
+/// Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_HANDLE`,
+/// `MENISCUS_STATUS_IO_ERROR`, and in builds without the host crate
+/// `MENISCUS_STATUS_UNSUPPORTED`.
 ///
 /// Thread safety: no other call on `sim` may overlap.
 ///
@@ -77,13 +150,15 @@ pub unsafe extern "C" fn meniscus_sim_save_checkpoint(
     sim: *const meniscus_sim,
     path: *const c_char,
 ) -> meniscus_status {
-    boundary::with_sim(sim, |_| {
-        if path.is_null() {
-            return fail!(NullParameter, "`path` is NULL");
-        }
+    boundary::with_sim(sim, |_h| {
+        // SAFETY: NULL or NUL-terminated by contract.
+        let _path = unsafe { path_of(path)? };
+        #[cfg(feature = "host")]
+        return crate::host::save(_h, _path);
+        #[cfg(not(feature = "host"))]
         fail!(
             Unsupported,
-            "checkpoints need the host crate, which this build of meniscus-ffi does not link"
+            "checkpoints need the host crate: build meniscus-ffi with `--features host`"
         )
     })
 }
@@ -91,8 +166,11 @@ pub unsafe extern "C" fn meniscus_sim_save_checkpoint(
 /// Makes a simulation from the checkpoint file at `path` (NUL-terminated) and writes its
 /// handle to `*out` (NULL on failure).
 ///
-/// Returns `MENISCUS_STATUS_NULL_PARAMETER`, and in this build otherwise
-/// `MENISCUS_STATUS_UNSUPPORTED` (checkpoints need the host crate).
+/// The simulation's particle capacity is the checkpoint's particle count.
+///
+/// Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_IO_ERROR` (cannot read),
+/// `MENISCUS_STATUS_INVALID_CHECKPOINT` (not a checkpoint, wrong version, truncated or
+/// corrupted), and in builds without the host crate `MENISCUS_STATUS_UNSUPPORTED`.
 ///
 /// Thread safety: safe from any thread.
 ///
@@ -112,12 +190,19 @@ pub unsafe extern "C" fn meniscus_sim_load_checkpoint(
         }
         // SAFETY: non-null and writable by contract.
         unsafe { out.write(ptr::null_mut()) };
-        if path.is_null() {
-            return fail!(NullParameter, "`path` is NULL");
+        // SAFETY: NULL or NUL-terminated by contract.
+        let _path = unsafe { path_of(path)? };
+        #[cfg(feature = "host")]
+        {
+            let h = crate::host::load(_path)?;
+            // SAFETY: non-null and writable by contract.
+            unsafe { out.write(h.cast()) };
+            Ok(())
         }
+        #[cfg(not(feature = "host"))]
         fail!(
             Unsupported,
-            "checkpoints need the host crate, which this build of meniscus-ffi does not link"
+            "checkpoints need the host crate: build meniscus-ffi with `--features host`"
         )
     })
 }

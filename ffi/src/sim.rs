@@ -139,6 +139,9 @@ pub(crate) struct Handle {
     error: Cell<Message>,
     /// Borrows the buffers that follow the handle in its block (see the module docs).
     pub(crate) sim: Simulation<'static>,
+    /// Scenario, checkpoint and thread state (empty unless used).
+    #[cfg(feature = "host")]
+    pub(crate) host: crate::host::HostParts,
 }
 
 impl Handle {
@@ -167,7 +170,7 @@ fn need<T>(p: *const T, name: &str) -> Result<(), Failure> {
 }
 
 /// Validated settings: the core config and the cell capacity to lay out.
-struct Checked {
+pub(crate) struct Checked {
     config: Config,
     particles: usize,
     cells: usize,
@@ -256,6 +259,43 @@ fn layout_of(c: &Checked) -> Result<Layout, Failure> {
     )
 }
 
+/// Makes a handle in a fresh heap block.
+pub(crate) fn new_heap(c: &Checked) -> Result<*mut Handle, Failure> {
+    let l = layout_of(c)?;
+    let Ok(mem) = alloc::Layout::from_size_align(l.total, MENISCUS_SIM_ALIGN) else {
+        return fail!(
+            InvalidParameter,
+            "a block of {} bytes is too large",
+            l.total
+        );
+    };
+    // SAFETY: the layout's size is non-zero (it holds at least the handle).
+    let block = unsafe { alloc::alloc(mem) };
+    if block.is_null() {
+        return fail!(AllocationFailed, "could not allocate {} bytes", l.total);
+    }
+    let owner = Owner::Heap { size: l.total };
+    // SAFETY: a fresh, aligned block of `l.total` bytes owned by the new handle.
+    unsafe { place(block, &l, c.config, owner) }.inspect_err(|_| {
+        // SAFETY: allocated just above with `mem`; nothing refers to it.
+        unsafe { alloc::dealloc(block, mem) };
+    })
+}
+
+/// Checks a core config and lays out `particles` particles and the cells its box needs.
+#[cfg_attr(not(feature = "host"), allow(dead_code))]
+pub(crate) fn checked_config(config: Config, particles: usize) -> Result<Checked, Failure> {
+    if particles > u32::MAX as usize {
+        return fail!(InvalidParameter, "{particles} particles: at most 2^32 - 1");
+    }
+    let cells = cells_of(&config.validate()?)?;
+    Ok(Checked {
+        config,
+        particles,
+        cells,
+    })
+}
+
 /// Makes a handle in `block`.
 ///
 /// # Safety
@@ -304,6 +344,8 @@ unsafe fn place(
             poisoned: false,
             error: Cell::new(Message::EMPTY),
             sim,
+            #[cfg(feature = "host")]
+            host: Default::default(),
         })
     };
     Ok(h)
@@ -436,33 +478,10 @@ pub unsafe extern "C" fn meniscus_sim_new(
         need(params, "params")?;
         // SAFETY: as in meniscus_cells_needed.
         let c = check_params(unsafe { &params.read() })?;
-        let l = layout_of(&c)?;
-        let Ok(mem) = alloc::Layout::from_size_align(l.total, MENISCUS_SIM_ALIGN) else {
-            return fail!(
-                InvalidParameter,
-                "a block of {} bytes is too large",
-                l.total
-            );
-        };
-        // SAFETY: the layout's size is non-zero (it holds at least the handle).
-        let block = unsafe { alloc::alloc(mem) };
-        if block.is_null() {
-            return fail!(AllocationFailed, "could not allocate {} bytes", l.total);
-        }
-        let owner = Owner::Heap { size: l.total };
-        // SAFETY: a fresh, aligned block of `l.total` bytes owned by the new handle.
-        match unsafe { place(block, &l, c.config, owner) } {
-            Ok(h) => {
-                // SAFETY: as above.
-                unsafe { out.write(h.cast()) };
-                Ok(())
-            }
-            Err(e) => {
-                // SAFETY: allocated just above with `mem`; nothing refers to it.
-                unsafe { alloc::dealloc(block, mem) };
-                Err(e)
-            }
-        }
+        let h = new_heap(&c)?;
+        // SAFETY: non-null and writable by contract.
+        unsafe { out.write(h.cast()) };
+        Ok(())
     })
 }
 
@@ -812,8 +831,9 @@ pub unsafe extern "C" fn meniscus_sim_add_particles(
     })
 }
 
-/// Takes `steps` time steps (serially, on the calling thread). Stops at the first failing
-/// step.
+/// Takes `steps` time steps, on the calling thread or, after `meniscus_sim_set_threads`, on
+/// the simulation's thread pool (bitwise the same result). A simulation made from a scenario
+/// or checkpoint follows the scenario's wall schedule. Stops at the first failing step.
 ///
 /// Returns `MENISCUS_STATUS_STEP_FAILED` (non-finite values: the state is that after the
 /// failing step) or `MENISCUS_STATUS_INVALID_PARAMETER` (bad time step).
@@ -828,8 +848,13 @@ pub unsafe extern "C" fn meniscus_sim_add_particles(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn meniscus_sim_step(sim: *mut meniscus_sim, steps: u64) -> meniscus_status {
     boundary::with_sim_mut(sim, |h| {
-        h.sim.run(steps)?;
-        Ok(())
+        #[cfg(feature = "host")]
+        return crate::host::step(h, steps);
+        #[cfg(not(feature = "host"))]
+        {
+            h.sim.run(steps)?;
+            Ok(())
+        }
     })
 }
 

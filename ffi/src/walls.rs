@@ -1,8 +1,11 @@
 //! Walls other than boundary particles (MODEL.md, "Boundaries"): reflecting planes and
 //! cylinders (bounce-back, optionally moving), and Morris no-slip walls [13].
+//!
+//! On a simulation made from a scenario or checkpoint, the first call of a wall function here
+//! ends the scenario's wall schedule: from then on the walls are those set through this API.
 
 use crate::boundary;
-use crate::sim::meniscus_sim;
+use crate::sim::{meniscus_sim, Handle};
 use crate::status::{fail, meniscus_status, Failure};
 use core::slice;
 use meniscus_core::diagnostics::Region;
@@ -34,6 +37,12 @@ impl From<WallError> for Failure {
         };
         Failure::new(status, format_args!("{e}"))
     }
+}
+
+/// Ends a scenario's wall schedule (host builds).
+fn walls_changed(_h: &mut Handle) {
+    #[cfg(feature = "host")]
+    crate::host::walls_changed(_h);
 }
 
 /// Reads three doubles.
@@ -86,6 +95,7 @@ pub unsafe extern "C" fn meniscus_sim_add_plane(
     motion_or_null: *const meniscus_wall_motion,
 ) -> meniscus_status {
     boundary::with_sim_mut(sim, |h| {
+        walls_changed(h);
         // SAFETY: as the function's contract.
         let (point, normal, motion) = unsafe {
             (
@@ -125,6 +135,7 @@ pub unsafe extern "C" fn meniscus_sim_add_cylinder(
     motion_or_null: *const meniscus_wall_motion,
 ) -> meniscus_status {
     boundary::with_sim_mut(sim, |h| {
+        walls_changed(h);
         // SAFETY: as the function's contract.
         let (center, axis, motion) = unsafe {
             (
@@ -163,6 +174,7 @@ pub unsafe extern "C" fn meniscus_sim_add_no_slip_wall(
     normal: *const f64,
 ) -> meniscus_status {
     boundary::with_sim_mut(sim, |h| {
+        walls_changed(h);
         // SAFETY: as the function's contract.
         let (point, normal) = unsafe { (vec3(point, "point")?, vec3(normal, "normal")?) };
         h.sim
@@ -182,6 +194,7 @@ pub unsafe extern "C" fn meniscus_sim_add_no_slip_wall(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn meniscus_sim_clear_walls(sim: *mut meniscus_sim) -> meniscus_status {
     boundary::with_sim_mut(sim, |h| {
+        walls_changed(h);
         let w = h.sim.walls_mut();
         w.clear_planes();
         w.clear_cylinders();

@@ -3,9 +3,9 @@
 //! `ffi/tests/c/` compiled against it, linked to the staticlib and run (and once under
 //! valgrind memcheck when valgrind is installed).
 //!
-//! The staticlib is built by this test with the same cargo and profile as the test itself
-//! (`cargo build -p meniscus-ffi --profile <this one>`), which reuses the library cargo just
-//! compiled for the test, so it works in a clean clone and is never stale.
+//! The staticlib is built by this test with the same cargo, profile and features as the test
+//! itself (`cargo build -p meniscus-ffi --profile <this one>`), which reuses the library cargo
+//! just compiled for the test, so it works in a clean clone and is never stale.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -60,12 +60,14 @@ fn staticlib() -> &'static Path {
             "debug" => "test",
             other => other,
         };
-        let out = Command::new(env!("CARGO"))
-            .current_dir(workspace())
+        let mut cmd = Command::new(env!("CARGO"));
+        cmd.current_dir(workspace())
             .args(["build", "-p", "meniscus-ffi", "--message-format=json"])
-            .args(["--profile", profile])
-            .output()
-            .unwrap();
+            .args(["--profile", profile]);
+        if cfg!(feature = "host") {
+            cmd.args(["--features", "host"]);
+        }
+        let out = cmd.output().unwrap();
         check("cargo build -p meniscus-ffi", &out);
         let json = String::from_utf8(out.stdout).unwrap();
         let lib = json

@@ -1,0 +1,191 @@
+//! With the `host` feature: scenario files, checkpoints and threads through the host crate
+//! (`meniscus`). A simulation made from a scenario or a checkpoint keeps the scenario's wall
+//! schedule (walls removed at their `until` time, as in `meniscus run`) and the scenario text,
+//! so that a checkpoint written from C can be resumed by `meniscus run --resume` and read back
+//! here bit for bit.
+//!
+//! What a scenario describes beyond the initial state is not applied here: the relaxation
+//! phase, the automatic time step, outputs and the end time belong to the host's run loop;
+//! the C caller steps the simulation itself.
+
+use crate::sim::{checked_config, meniscus_sim_free, new_heap, Handle};
+use crate::status::{fail, meniscus_status, Failure};
+use meniscus::checkpoint::Checkpoint;
+use meniscus::error::{CheckpointError, HostError, ScenarioError};
+use meniscus::exec::AnyExecutor;
+use meniscus::state::{apply_walls, wall_mask, State};
+use meniscus::validate::WallDef;
+use meniscus::Scenario;
+use meniscus_core::kinds::KindId;
+use meniscus_core::{Particle, Simulation};
+use std::path::Path;
+
+/// What a handle holds for the host. Empty (and allocation-free) for simulations made from
+/// parameters until threads are asked for.
+#[derive(Debug, Default)]
+pub(crate) struct HostParts {
+    /// The scenario's TOML (empty for simulations made from parameters).
+    scenario: String,
+    /// The snapshots list carried by checkpoints.
+    snapshots: Vec<(f64, u64)>,
+    /// The scenario's wall schedule, while the walls follow it.
+    walls: Option<Vec<WallDef>>,
+    /// Which scheduled walls are active.
+    mask: Vec<bool>,
+    /// Morris's cap of the schedule.
+    beta_max: f64,
+    /// A thread pool (None: serial).
+    exec: Option<AnyExecutor>,
+}
+
+fn scenario_failure(e: ScenarioError) -> Failure {
+    Failure::new(meniscus_status::InvalidScenario, format_args!("{e}"))
+}
+
+fn host_failure(status: meniscus_status, e: HostError) -> Failure {
+    Failure::new(status, format_args!("{e}"))
+}
+
+fn checkpoint_failure(e: CheckpointError) -> Failure {
+    let status = match e {
+        CheckpointError::Io { .. } => meniscus_status::IoError,
+        _ => meniscus_status::InvalidCheckpoint,
+    };
+    Failure::new(status, format_args!("{e}"))
+}
+
+/// A heap simulation holding `state`.
+fn make(
+    state: State,
+    scenario: String,
+    snapshots: Vec<(f64, u64)>,
+) -> Result<*mut Handle, Failure> {
+    let c = checked_config(state.config, state.len())?;
+    let h = new_heap(&c)?;
+    // SAFETY: a fresh live handle that nothing else refers to.
+    match fill(unsafe { &mut *h }, state, scenario, snapshots) {
+        Ok(()) => Ok(h),
+        Err(e) => {
+            // SAFETY: as above; freed once.
+            unsafe { meniscus_sim_free(h.cast()) };
+            Err(e)
+        }
+    }
+}
+
+/// What `meniscus::state::State::instantiate` does, over the handle's own buffers.
+fn fill(
+    h: &mut Handle,
+    state: State,
+    scenario: String,
+    snapshots: Vec<(f64, u64)>,
+) -> Result<(), Failure> {
+    let sim = &mut h.sim;
+    *sim.kinds_mut() = state.kinds;
+    apply_walls(sim, &state.walls, state.beta_max, state.time)
+        .map_err(|e| host_failure(meniscus_status::InvalidParameter, e))?;
+    for i in 0..state.len() {
+        sim.add_particle(Particle {
+            pos: state.pos[i],
+            vel: state.vel[i],
+            kind: KindId(state.kind[i]),
+        })?;
+    }
+    sim.set_clock(state.time, state.steps)?;
+    if let Some(acc) = &state.acc {
+        sim.restore_accelerations(acc)?;
+    }
+    h.host = HostParts {
+        scenario,
+        snapshots,
+        mask: wall_mask(&state.walls, state.time),
+        walls: Some(state.walls),
+        beta_max: state.beta_max,
+        exec: None,
+    };
+    Ok(())
+}
+
+/// `meniscus_sim_from_scenario`.
+pub(crate) fn from_scenario(text: &str) -> Result<*mut Handle, Failure> {
+    let scenario = Scenario::from_toml(text).map_err(scenario_failure)?;
+    let experiment = scenario.validate().map_err(scenario_failure)?;
+    let state = experiment
+        .initial_state()
+        .map_err(|e| host_failure(meniscus_status::InvalidScenario, e))?;
+    make(state, text.to_string(), Vec::new())
+}
+
+/// The walls of a simulation whose walls were set through the C API.
+fn current_walls(sim: &Simulation<'_>) -> Vec<WallDef> {
+    let w = sim.walls();
+    let planes = w
+        .planes()
+        .iter()
+        .map(|&plane| WallDef::Plane { plane, until: None });
+    let cylinders = w.cylinders().iter().map(|&cylinder| WallDef::Cylinder {
+        cylinder,
+        until: None,
+    });
+    let no_slip = w.no_slip().iter().map(|&n| WallDef::NoSlip(n));
+    planes.chain(cylinders).chain(no_slip).collect()
+}
+
+/// `meniscus_sim_save_checkpoint`.
+pub(crate) fn save(h: &Handle, path: &Path) -> Result<(), Failure> {
+    let (walls, beta_max) = match &h.host.walls {
+        Some(w) => (w.clone(), h.host.beta_max),
+        None => (current_walls(&h.sim), h.sim.walls().beta_max()),
+    };
+    let checkpoint = Checkpoint {
+        scenario: h.host.scenario.clone(),
+        snapshots: h.host.snapshots.clone(),
+        state: State::capture(&h.sim, &walls, beta_max),
+    };
+    checkpoint.write(path).map_err(checkpoint_failure)
+}
+
+/// `meniscus_sim_load_checkpoint`.
+pub(crate) fn load(path: &Path) -> Result<*mut Handle, Failure> {
+    let c = Checkpoint::read(path).map_err(checkpoint_failure)?;
+    make(c.state, c.scenario, c.snapshots)
+}
+
+/// The C wall functions take over from a scenario's wall schedule.
+pub(crate) fn walls_changed(h: &mut Handle) {
+    h.host.walls = None;
+    h.host.mask.clear();
+}
+
+/// `meniscus_sim_set_threads`.
+pub(crate) fn set_threads(h: &mut Handle, threads: usize) -> Result<(), Failure> {
+    h.host.exec = if threads == 1 {
+        None
+    } else {
+        match AnyExecutor::with_threads(threads) {
+            Ok(e) => Some(e),
+            Err(e) => return fail!(InvalidParameter, "{e}"),
+        }
+    };
+    Ok(())
+}
+
+/// `meniscus_sim_step`: on the handle's pool if it has one, following the wall schedule.
+pub(crate) fn step(h: &mut Handle, steps: u64) -> Result<(), Failure> {
+    for _ in 0..steps {
+        match &h.host.exec {
+            Some(ex) => h.sim.step_with(ex)?,
+            None => h.sim.step()?,
+        }
+        if let Some(walls) = &h.host.walls {
+            let t = h.sim.time();
+            let now = wall_mask(walls, t);
+            if now != h.host.mask {
+                apply_walls(&mut h.sim, walls, h.host.beta_max, t)
+                    .map_err(|e| host_failure(meniscus_status::InvalidParameter, e))?;
+                h.host.mask = now;
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,191 @@
+//! Scenario files, checkpoints and threads through the C ABI (the `host` feature):
+//! `cargo test -p meniscus-ffi --features host`.
+#![cfg(feature = "host")]
+
+use core::ptr;
+use meniscus_ffi::*;
+use std::ffi::CString;
+
+fn last_error(sim: *const meniscus_sim) -> String {
+    let mut buf = [0u8; MENISCUS_MESSAGE_CAPACITY + 1];
+    // SAFETY: a valid buffer; `sim` is NULL or live.
+    unsafe { meniscus_last_error(sim, buf.as_mut_ptr().cast(), buf.len(), ptr::null_mut()) };
+    std::ffi::CStr::from_bytes_until_nul(&buf)
+        .unwrap()
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn from_scenario(text: &str) -> Result<*mut meniscus_sim, (meniscus_status, String)> {
+    let mut sim = ptr::null_mut();
+    // SAFETY: `text` is valid for its length; `sim` is writable.
+    let s = unsafe { meniscus_sim_from_scenario(text.as_ptr().cast(), text.len(), &mut sim) };
+    if s == meniscus_status::Ok {
+        Ok(sim)
+    } else {
+        assert!(sim.is_null());
+        Err((s, last_error(ptr::null())))
+    }
+}
+
+fn quickstart() -> *mut meniscus_sim {
+    from_scenario(meniscus::builtin::text("quickstart").unwrap()).unwrap()
+}
+
+fn step(sim: *mut meniscus_sim, n: u64) {
+    // SAFETY: live handle.
+    let s = unsafe { meniscus_sim_step(sim, n) };
+    assert_eq!(s, meniscus_status::Ok, "{}", last_error(sim));
+}
+
+fn state_bits(sim: *const meniscus_sim) -> (u64, Vec<u64>) {
+    // SAFETY: live handle, buffers of the reported sizes.
+    unsafe {
+        let mut n = 0;
+        assert_eq!(meniscus_sim_len(sim, &mut n), meniscus_status::Ok);
+        let mut pos = vec![0.0; 3 * n];
+        let mut vel = vec![0.0; 3 * n];
+        assert_eq!(
+            meniscus_sim_positions(sim, pos.as_mut_ptr(), pos.len()),
+            meniscus_status::Ok
+        );
+        assert_eq!(
+            meniscus_sim_velocities(sim, vel.as_mut_ptr(), vel.len()),
+            meniscus_status::Ok
+        );
+        let mut d = core::mem::MaybeUninit::uninit();
+        assert_eq!(
+            meniscus_sim_diagnostics(sim, d.as_mut_ptr()),
+            meniscus_status::Ok
+        );
+        let bits = pos.iter().chain(&vel).map(|x| x.to_bits()).collect();
+        (d.assume_init().steps, bits)
+    }
+}
+
+fn free(sim: *mut meniscus_sim) {
+    // SAFETY: live handle, freed once.
+    assert_eq!(unsafe { meniscus_sim_free(sim) }, meniscus_status::Ok);
+}
+
+fn tmp(name: &str) -> CString {
+    let p = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    CString::new(p.to_str().unwrap()).unwrap()
+}
+
+#[test]
+fn a_checkpoint_written_from_c_continues_bit_for_bit() {
+    let a = quickstart();
+    step(a, 3);
+    let path = tmp("ffi-quickstart.ckpt");
+    // SAFETY: live handle, NUL-terminated path, writable out.
+    let b = unsafe {
+        assert_eq!(
+            meniscus_sim_save_checkpoint(a, path.as_ptr()),
+            meniscus_status::Ok
+        );
+        let mut b = ptr::null_mut();
+        assert_eq!(
+            meniscus_sim_load_checkpoint(path.as_ptr(), &mut b),
+            meniscus_status::Ok
+        );
+        b
+    };
+    assert_eq!(state_bits(a), state_bits(b));
+    step(a, 3);
+    step(b, 3);
+    let (steps, bits) = state_bits(a);
+    assert_eq!(steps, 6);
+    assert_eq!((steps, bits), state_bits(b));
+    free(a);
+    free(b);
+}
+
+#[test]
+fn threads_change_no_bit() {
+    let (serial, threaded) = (quickstart(), quickstart());
+    // SAFETY: live handle.
+    assert_eq!(
+        unsafe { meniscus_sim_set_threads(threaded, 2) },
+        meniscus_status::Ok
+    );
+    step(serial, 4);
+    step(threaded, 4);
+    assert_eq!(state_bits(serial), state_bits(threaded));
+    free(serial);
+    free(threaded);
+}
+
+#[test]
+fn a_simulation_from_parameters_checkpoints_with_its_walls() {
+    // SAFETY: valid pointers throughout; handles freed once.
+    unsafe {
+        let mut p = core::mem::MaybeUninit::uninit();
+        assert_eq!(meniscus_params_default(p.as_mut_ptr()), meniscus_status::Ok);
+        let mut p = p.assume_init();
+        p.dim = 2;
+        p.box_hi = [4.0, 4.0, 0.0];
+        p.periodic = [0, 1, 0];
+        p.particle_capacity = 2;
+        let mut a = ptr::null_mut();
+        assert_eq!(meniscus_sim_new(&p, &mut a), meniscus_status::Ok);
+        let kind = meniscus_kind {
+            mass: 1.0,
+            viscosity: 0.5,
+            mobile: 1,
+        };
+        assert_eq!(
+            meniscus_sim_add_kind(a, &kind, ptr::null_mut()),
+            meniscus_status::Ok
+        );
+        let (point, normal) = ([0.5, 0.0, 0.0], [1.0, 0.0, 0.0]);
+        let s = meniscus_sim_add_plane(a, point.as_ptr(), normal.as_ptr(), ptr::null());
+        assert_eq!(s, meniscus_status::Ok);
+        let pos = [0.7, 1.0, 0.0, 1.2, 1.1, 0.0];
+        let vel = [-1.0, 0.0, 0.0, 0.3, 0.0, 0.0];
+        let s = meniscus_sim_add_particles(a, 2, pos.as_ptr(), vel.as_ptr(), [0u8; 2].as_ptr());
+        assert_eq!(s, meniscus_status::Ok);
+        step(a, 10);
+        let path = tmp("ffi-params.ckpt");
+        assert_eq!(
+            meniscus_sim_save_checkpoint(a, path.as_ptr()),
+            meniscus_status::Ok
+        );
+        let mut b = ptr::null_mut();
+        assert_eq!(
+            meniscus_sim_load_checkpoint(path.as_ptr(), &mut b),
+            meniscus_status::Ok
+        );
+        step(a, 30);
+        step(b, 30);
+        assert_eq!(state_bits(a), state_bits(b));
+        free(a);
+        free(b);
+    }
+}
+
+#[test]
+fn invalid_scenarios_and_checkpoints_get_their_statuses() {
+    let (s, msg) = from_scenario("dim = [").unwrap_err();
+    assert_eq!(s, meniscus_status::InvalidScenario);
+    assert!(!msg.is_empty());
+    let (s, msg) = from_scenario("name = \"x\"\ndim = 4\n").unwrap_err();
+    assert_eq!(s, meniscus_status::InvalidScenario, "{msg}");
+    let mut sim = ptr::null_mut();
+    let missing = tmp("no-such-dir/none.ckpt");
+    // SAFETY: NUL-terminated paths, writable out.
+    unsafe {
+        let s = meniscus_sim_load_checkpoint(missing.as_ptr(), &mut sim);
+        assert_eq!(s, meniscus_status::IoError);
+        let junk = tmp("junk.ckpt");
+        std::fs::write(junk.to_str().unwrap(), b"not a checkpoint at all").unwrap();
+        let s = meniscus_sim_load_checkpoint(junk.as_ptr(), &mut sim);
+        assert_eq!(
+            s,
+            meniscus_status::InvalidCheckpoint,
+            "{}",
+            last_error(ptr::null())
+        );
+    }
+    assert!(sim.is_null());
+}
