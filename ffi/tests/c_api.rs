@@ -64,8 +64,8 @@ fn staticlib() -> &'static Path {
         cmd.current_dir(workspace())
             .args(["build", "-p", "meniscus-ffi", "--message-format=json"])
             .args(["--profile", profile]);
-        if cfg!(feature = "host") {
-            cmd.args(["--features", "host"]);
+        if !cfg!(feature = "host") {
+            cmd.arg("--no-default-features");
         }
         let out = cmd.output().unwrap();
         check("cargo build -p meniscus-ffi", &out);
@@ -278,7 +278,8 @@ fn header_compiles_as_strict_c99_and_cpp_included_twice() {
 #[test]
 fn c_programs_get_the_documented_statuses() {
     let exe = build(&workspace().join("ffi/tests/c/errors.c"), "errors");
-    assert!(run(&exe, &[]).contains("all checks passed"));
+    let dir = out_dir();
+    assert!(run(&exe, &[dir.to_str().unwrap()]).contains("all checks passed"));
 }
 
 #[test]
@@ -347,6 +348,8 @@ fn c_programs_are_clean_under_valgrind() {
     // The caller-memory path allocates nothing at all, neither in C nor in Rust.
     let log = memcheck(&embedded, &["15"]);
     assert!(log.contains("total heap usage: 0 allocs"), "{log}");
-    let log = memcheck(&errors, &[]);
+    let dir = out_dir().join("valgrind");
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = memcheck(&errors, &[dir.to_str().unwrap()]);
     assert!(log.contains("ERROR SUMMARY: 0 errors"), "{log}");
 }

@@ -1,7 +1,8 @@
 /*
  * Every documented failure status, checked from C: NULL pointers, too-small buffers,
  * misaligned memory, wrong capacities, invalid settings, unknown kinds, invalid scenario
- * text, unsupported functions, freed handles. Exits 0 when all checks pass; prints each
+ * text, unsupported functions, freed handles; and a scenario checkpoint round trip.
+ * Usage: errors [dir for a checkpoint file]. Exits 0 when all checks pass; prints each
  * failed check. Run by ffi/tests/c_api.rs.
  */
 #include "meniscus.h"
@@ -329,8 +330,65 @@ static void walls_and_pressure(void) {
     EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
 }
 
-int main(void) {
+/* A small scenario (the quickstart built-in, shrunk): made, stepped, checkpointed to `dir`,
+   loaded back and compared bit for bit. Builds without the host crate return UNSUPPORTED. */
+static void scenario_roundtrip(const char *dir) {
+    static const char text[] =
+        "name = \"tiny\"\n"
+        "description = \"a small square of liquid\"\n"
+        "dim = 2\n"
+        "[domain]\nlo = [0.0, 0.0]\nhi = [6.0, 6.0]\nperiodic = [true, true]\n"
+        "[kernel]\nrange = 1.0\n"
+        "[eos]\nkt = 0.08\nattraction = 0.0075\ncovolume = 0.017\n"
+        "[time]\nend_time = 1.0\ndt = 0.02\n"
+        "[output]\nsnapshot_every = 250\ncheckpoint_every = 2000\n"
+        "[[kinds]]\nname = \"liquid\"\nviscosity = 1.0\nmobile = true\n"
+        "[[interactions]]\nbetween = [\"liquid\", \"liquid\"]\nstrength = 0.003\n"
+        "[[particles]]\nkind = \"liquid\"\nfill = \"lattice\"\nspacing = 0.15\n"
+        "shape = { type = \"box\", lo = [2.0, 2.0], hi = [4.0, 4.0] }\n";
+    static const char not_toml[] = "dim = [";
+    static double a_pos[3 * 1024], b_pos[3 * 1024];
+    char path[1024];
+    meniscus_sim *a = NULL, *b = NULL;
+    size_t n = 0, m = 0;
+    meniscus_status s = meniscus_sim_from_scenario(text, sizeof text - 1, &a);
+
+    if (s == MENISCUS_STATUS_UNSUPPORTED) {
+        EXPECT_STATUS(meniscus_sim_from_scenario(not_toml, sizeof not_toml - 1, &a),
+                      MENISCUS_STATUS_UNSUPPORTED);
+        EXPECT_STATUS(meniscus_sim_load_checkpoint("x", &b), MENISCUS_STATUS_UNSUPPORTED);
+        return;
+    }
+    EXPECT_STATUS(s, MENISCUS_STATUS_OK);
+    if (s != MENISCUS_STATUS_OK) {
+        return;
+    }
+    EXPECT_STATUS(meniscus_sim_from_scenario(not_toml, sizeof not_toml - 1, &b),
+                  MENISCUS_STATUS_INVALID_SCENARIO);
+    EXPECT(b == NULL);
+    EXPECT_STATUS(meniscus_sim_load_checkpoint("/nonexistent/dir/x.ckpt", &b),
+                  MENISCUS_STATUS_IO_ERROR);
+    snprintf(path, sizeof path, "%s/tiny.ckpt", dir);
+    EXPECT_STATUS(meniscus_sim_step(a, 2), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_save_checkpoint(a, path), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_load_checkpoint(path, &b), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_step(a, 3), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_step(b, 3), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_len(a, &n), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_len(b, &m), MENISCUS_STATUS_OK);
+    EXPECT(n == m && n > 100 && n <= 1024);
+    EXPECT_STATUS(meniscus_sim_positions(a, a_pos, sizeof a_pos / sizeof a_pos[0]),
+                  MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_positions(b, b_pos, sizeof b_pos / sizeof b_pos[0]),
+                  MENISCUS_STATUS_OK);
+    EXPECT(memcmp(a_pos, b_pos, 3 * n * sizeof a_pos[0]) == 0);
+    EXPECT_STATUS(meniscus_sim_free(a), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_free(b), MENISCUS_STATUS_OK);
+}
+
+int main(int argc, char **argv) {
     versions();
+    scenario_roundtrip(argc > 1 ? argv[1] : ".");
     null_pointers();
     too_small_buffers();
     capacities_and_settings();
