@@ -152,6 +152,7 @@ impl Outputs {
                 h: c.h,
                 kinds: sim.kinds(),
                 names: &self.names,
+                walls: Some(sim.walls()),
             };
             let canvas =
                 picture::render(&view, sim.positions(), sim.kind_indices(), sim.time(), step);

@@ -7,6 +7,7 @@
 use crate::font;
 use meniscus_core::domain::{Dim, Domain};
 use meniscus_core::kinds::KindTable;
+use meniscus_core::walls::Walls;
 use meniscus_core::DVec3;
 use std::io;
 use std::path::Path;
@@ -36,6 +37,8 @@ const FLUIDS: [Rgb; 6] = [
     [214, 39, 40],
     [23, 190, 207],
 ];
+const WALL: Rgb = [60, 60, 60];
+const NO_SLIP: Rgb = [200, 60, 60];
 const SOLIDS: [Rgb; 3] = [[110, 110, 110], [160, 140, 120], [80, 80, 100]];
 
 impl Canvas {
@@ -161,6 +164,8 @@ pub struct View<'a> {
     pub kinds: &'a KindTable,
     /// Kind names, for the legend.
     pub names: &'a [String],
+    /// Walls to draw (planes and no-slip walls seen edge-on, cylinders seen along the axis).
+    pub walls: Option<&'a Walls>,
 }
 
 /// Renders particles with the time and step in the corner.
@@ -209,7 +214,10 @@ pub fn render(view: &View<'_>, pos: &[DVec3], kind: &[u8], time: f64, step: u64)
         lo[depth_axis],
         (hi[depth_axis] - lo[depth_axis]).max(1e-300),
     );
-    let r = (0.3 * view.h * scale).max(0.8);
+    // Dots of 0.3 h, but never wider than the mean spacing would allow.
+    let d = view.dim.count() as f64;
+    let spacing = (view.domain.measure(view.dim) / pos.len().max(1) as f64).powf(1.0 / d);
+    let r = ((0.3 * view.h).min(0.45 * spacing) * scale).max(0.8);
     for i in idx {
         let p = pos[i];
         let px = x0 as f64 + (p[u] - lo[u]) * scale;
@@ -220,6 +228,54 @@ pub fn render(view: &View<'_>, pos: &[DVec3], kind: &[u8], time: f64, step: u64)
             col = col.map(|ch| (ch as f64 * f + 255.0 * 0.0) as u8);
         }
         c.disc(px, py, r, col);
+    }
+    if let Some(walls) = view.walls {
+        let diag = (wu * wu + wv * wv).sqrt();
+        let step = 0.5 / scale;
+        let plot = |c: &mut Canvas, x: f64, y: f64, col: Rgb| {
+            if x >= lo[u] && x <= hi[u] && y >= lo[v] && y <= hi[v] {
+                let px = x0 as f64 + (x - lo[u]) * scale;
+                let py = y0 as f64 + (hi[v] - y) * scale;
+                c.rect(px as i64, py as i64, px as i64 + 2, py as i64 + 2, col);
+            }
+        };
+        let edge_on = |c: &mut Canvas, point: DVec3, n: DVec3, col: Rgb, dashed: bool| {
+            if n[view.along].abs() > 1e-9 {
+                return;
+            }
+            let dir = (-n[v], n[u]);
+            let mut s = -diag;
+            while s <= diag {
+                let on = !dashed || ((s / (6.0 / scale)).floor() as i64) % 2 == 0;
+                if on {
+                    plot(c, point[u] + s * dir.0, point[v] + s * dir.1, col);
+                }
+                s += step;
+            }
+        };
+        for p in walls.planes() {
+            let at = p.point + p.motion.displacement(time) * p.normal;
+            edge_on(&mut c, at, p.normal, WALL, false);
+        }
+        for w in walls.no_slip() {
+            edge_on(&mut c, w.point, w.normal, NO_SLIP, true);
+        }
+        for cy in walls.cylinders() {
+            if view.dim == Dim::Three && (cy.axis[view.along].abs() - 1.0).abs() > 1e-9 {
+                continue;
+            }
+            let r = cy.radius_at(time);
+            let n = ((2.0 * std::f64::consts::PI * r) / step).ceil().max(8.0) as usize;
+            for k in 0..n {
+                let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                plot(
+                    &mut c,
+                    cy.center[u] + r * a.cos(),
+                    cy.center[v] + r * a.sin(),
+                    WALL,
+                );
+            }
+        }
     }
     // Keep dots inside the frame's margins tidy: repaint the top band.
     c.rect(0, 0, view.width as i64, y0 - 1, WHITE);
@@ -297,6 +353,7 @@ mod tests {
             h: 1.0 / 3.0,
             kinds: &kinds,
             names: &names,
+            walls: None,
         };
         let c = render(&view, &[DVec3::new(5.0, 5.0, 0.0)], &[0], 1.5, 10);
         // The centre of the plot area holds the fluid colour.
