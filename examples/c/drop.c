@@ -2,11 +2,12 @@
  * A 2D drop relaxes: a disc of particles on a square lattice, in a periodic box with no
  * gravity and the paper's drop-oscillation parameters (MODEL.md: kT = 0.067, co-volume
  * 0.014, attraction 0.0052, viscosity 0, s = 0.01), settles into a round drop.
- * About fifteen times in the run it prints the drop's radius (from the second moment of the particles
- * near its centre: R = sqrt(2 <|r - c|^2>) for a uniform disc) and its mass.
+ * About fifteen times in the run it prints the drop's radius (from the second moment of
+ * the particles near its centre: R = sqrt(2 <|r - c|^2>) for a uniform disc) and its mass.
  *
  * Usage: drop [steps]    (default 1500)
- * Build: cc -std=c99 -Iinclude examples/c/drop.c target/release/libmeniscus_ffi.a -lm -lpthread -ldl
+ * Build: make -C examples/c   (or: cc -std=c99 -Iinclude examples/c/drop.c
+ *        target/release/libmeniscus_ffi.a -lpthread -ldl -lm)
  */
 #include "meniscus.h"
 

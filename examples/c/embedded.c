@@ -5,7 +5,8 @@
  * and codes that own their memory.
  *
  * Usage: embedded [steps]    (default 1500)
- * Build: cc -std=c99 -Iinclude examples/c/embedded.c target/release/libmeniscus_ffi.a -lm -lpthread -ldl
+ * Build: make -C examples/c   (or: cc -std=c99 -Iinclude examples/c/embedded.c
+ *        target/release/libmeniscus_ffi.a -lpthread -ldl -lm)
  */
 #include "meniscus.h"
 

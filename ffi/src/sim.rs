@@ -64,7 +64,7 @@ pub struct meniscus_params {
     pub box_hi: [f64; 3],
     /// Smoothing length `h` (the kernel's support is `3h`; the paper's unit of length).
     pub h: f64,
-    /// Van der Waals `k̄T` (MODEL.md [10]).
+    /// Van der Waals `k̄T` (MODEL.md eq. 10).
     pub eos_kt: f64,
     /// Van der Waals attraction `ā`.
     pub eos_attraction: f64,
@@ -677,7 +677,7 @@ pub unsafe extern "C" fn meniscus_sim_add_kind(
 }
 
 /// Sets the pairwise-force strength `s_ab = s_ba` between kinds `a` and `b` (MODEL.md
-/// [11]; 0 until set).
+/// eq. 11; 0 until set).
 ///
 /// Returns `MENISCUS_STATUS_UNKNOWN_KIND` or `MENISCUS_STATUS_INVALID_PARAMETER` (not finite).
 ///

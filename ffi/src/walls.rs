@@ -1,5 +1,5 @@
 //! Walls other than boundary particles (MODEL.md, "Boundaries"): reflecting planes and
-//! cylinders (bounce-back, optionally moving), and Morris no-slip walls [13].
+//! cylinders (bounce-back, optionally moving), and Morris no-slip walls (MODEL.md eq. 13).
 //!
 //! On a simulation made from a scenario or checkpoint, the first call of a wall function here
 //! ends the scenario's wall schedule: from then on the walls are those set through this API.
@@ -155,7 +155,7 @@ pub unsafe extern "C" fn meniscus_sim_add_cylinder(
     })
 }
 
-/// Adds a planar no-slip wall for Morris's artificial boundary velocity [13]: through `point`
+/// Adds a planar no-slip wall for Morris's artificial boundary velocity (MODEL.md eq. 13): through `point`
 /// with `normal` towards the fluid (3 doubles each; the solid, and its boundary particles,
 /// lie on the other side). At most 8.
 ///
