@@ -94,7 +94,11 @@ impl RunReport {
             self.steps_run as f64 / self.seconds.max(1e-9),
             self.kinetic_energy,
             self.max_speed,
-            if self.interrupted { "; resume with --resume CHECKPOINT" } else { "" },
+            if self.interrupted {
+                format!("; resume with `meniscus run --resume {}`", self.checkpoint.display())
+            } else {
+                String::new()
+            },
         )
     }
 }
