@@ -181,7 +181,7 @@ typedef struct meniscus_params {
    */
   double h;
   /**
-   * Van der Waals `k̄T` (MODEL.md [10]).
+   * Van der Waals `k̄T` (MODEL.md eq. 10).
    */
   double eos_kt;
   /**
@@ -553,7 +553,7 @@ meniscus_status meniscus_sim_add_kind(struct meniscus_sim *sim,
 
 /**
  * Sets the pairwise-force strength `s_ab = s_ba` between kinds `a` and `b` (MODEL.md
- * [11]; 0 until set).
+ * eq. 11; 0 until set).
  *
  * Returns `MENISCUS_STATUS_UNKNOWN_KIND` or `MENISCUS_STATUS_INVALID_PARAMETER` (not finite).
  *
@@ -817,7 +817,7 @@ meniscus_status meniscus_sim_add_cylinder(struct meniscus_sim *sim,
                                           const struct meniscus_wall_motion *motion_or_null);
 
 /**
- * Adds a planar no-slip wall for Morris's artificial boundary velocity [13]: through `point`
+ * Adds a planar no-slip wall for Morris's artificial boundary velocity (MODEL.md eq. 13): through `point`
  * with `normal` towards the fluid (3 doubles each; the solid, and its boundary particles,
  * lie on the other side). At most 8.
  *
