@@ -615,6 +615,41 @@ meniscus_status meniscus_sim_add_particles(struct meniscus_sim *sim,
                                            const uint8_t *kinds);
 
 /**
+ * Removes particles: `keep` holds `len` flags, one per particle (`len` must equal the
+ * particle count); particles whose flag is 0 are removed, the others keep their order.
+ * Writes the number removed to `*out_removed` (if not NULL).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` (`keep` NULL with particles present) or
+ * `MENISCUS_STATUS_INVALID_PARAMETER` (`len` is not the particle count; nothing is removed).
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_sim_remove_particles(struct meniscus_sim *sim,
+                                              const uint8_t *keep,
+                                              size_t len,
+                                              size_t *out_removed);
+
+/**
+ * Recomputes the neighbour grid, densities, pressures and accelerations `a(t)` of the
+ * current state. Optional: a step does it when needed, but particles added since the last
+ * step start with `a(t)` = gravity until then; call this for an exact `a(t)` (and current
+ * densities and pressures to read) before stepping.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_refresh(struct meniscus_sim *sim);
+
+/**
  * Takes `steps` time steps, on the calling thread or, after `meniscus_sim_set_threads`, on
  * the simulation's thread pool (bitwise the same result). A simulation made from a scenario
  * or checkpoint follows the scenario's wall schedule. Stops at the first failing step.

@@ -831,6 +831,69 @@ pub unsafe extern "C" fn meniscus_sim_add_particles(
     })
 }
 
+/// Removes particles: `keep` holds `len` flags, one per particle (`len` must equal the
+/// particle count); particles whose flag is 0 are removed, the others keep their order.
+/// Writes the number removed to `*out_removed` (if not NULL).
+///
+/// Returns `MENISCUS_STATUS_NULL_PARAMETER` (`keep` NULL with particles present) or
+/// `MENISCUS_STATUS_INVALID_PARAMETER` (`len` is not the particle count; nothing is removed).
+///
+/// Thread safety: no other call on `sim` may overlap.
+///
+/// # Safety
+///
+/// Every pointer argument is NULL or valid for the reads and writes described above, and a
+/// `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+/// has not been freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn meniscus_sim_remove_particles(
+    sim: *mut meniscus_sim,
+    keep: *const u8,
+    len: usize,
+    out_removed: *mut usize,
+) -> meniscus_status {
+    boundary::with_sim_mut(sim, |h| {
+        let n = h.sim.len();
+        if len != n {
+            return fail!(
+                InvalidParameter,
+                "keep has {len} flags; the simulation has {n} particles"
+            );
+        }
+        let removed = if n == 0 {
+            0
+        } else {
+            need(keep, "keep")?;
+            // SAFETY: non-null and readable for `len` bytes by contract.
+            let keep = unsafe { slice::from_raw_parts(keep, len) };
+            h.sim.retain(|i, _| keep[i] != 0)
+        };
+        if !out_removed.is_null() {
+            // SAFETY: non-null and writable by contract.
+            unsafe { out_removed.write(removed) };
+        }
+        Ok(())
+    })
+}
+
+/// Recomputes the neighbour grid, densities, pressures and accelerations `a(t)` of the
+/// current state. Optional: a step does it when needed, but particles added since the last
+/// step start with `a(t)` = gravity until then; call this for an exact `a(t)` (and current
+/// densities and pressures to read) before stepping.
+///
+/// Thread safety: no other call on `sim` may overlap.
+///
+/// # Safety
+///
+/// `sim` is NULL or a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn meniscus_sim_refresh(sim: *mut meniscus_sim) -> meniscus_status {
+    boundary::with_sim_mut(sim, |h| {
+        h.sim.refresh(&meniscus_core::exec::Serial);
+        Ok(())
+    })
+}
+
 /// Takes `steps` time steps, on the calling thread or, after `meniscus_sim_set_threads`, on
 /// the simulation's thread pool (bitwise the same result). A simulation made from a scenario
 /// or checkpoint follows the scenario's wall schedule. Stops at the first failing step.

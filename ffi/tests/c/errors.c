@@ -215,6 +215,25 @@ static void capacities_and_settings(void) {
     EXPECT_STATUS(meniscus_sim_add_particles(sim, 4, pos, NULL, kinds), MENISCUS_STATUS_OK);
     EXPECT_STATUS(meniscus_sim_add_particles(sim, 1, pos, NULL, kinds), MENISCUS_STATUS_FULL);
 
+    /* Removal: one flag per particle, order kept. */
+    {
+        uint8_t keep[4] = {1, 0, 1, 0};
+        double left[6];
+        size_t removed = 0;
+        EXPECT_STATUS(meniscus_sim_remove_particles(sim, keep, 3, &removed),
+                      MENISCUS_STATUS_INVALID_PARAMETER);
+        EXPECT_STATUS(meniscus_sim_remove_particles(sim, NULL, 4, &removed),
+                      MENISCUS_STATUS_NULL_PARAMETER);
+        EXPECT_STATUS(meniscus_sim_remove_particles(sim, keep, 4, &removed), MENISCUS_STATUS_OK);
+        EXPECT(removed == 2);
+        EXPECT_STATUS(meniscus_sim_positions(sim, left, 6), MENISCUS_STATUS_OK);
+        EXPECT(left[0] == pos[0] && left[3] == pos[6]);
+        EXPECT_STATUS(meniscus_sim_add_particles(sim, 2, pos + 3, NULL, kinds),
+                      MENISCUS_STATUS_OK);
+        EXPECT_STATUS(meniscus_sim_refresh(sim), MENISCUS_STATUS_OK);
+        EXPECT_STATUS(meniscus_sim_refresh(NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    }
+
     /* Kinds and interactions. */
     EXPECT_STATUS(meniscus_sim_set_interaction(sim, 0, 5, 0.01), MENISCUS_STATUS_UNKNOWN_KIND);
     EXPECT_STATUS(meniscus_sim_set_interaction(sim, 0, 0, INFINITY),
