@@ -26,8 +26,8 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Threads (default: all cores; 1 runs the serial core).
-        #[arg(long, default_value_t = 0)]
-        threads: usize,
+        #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=1024))]
+        threads: u16,
         /// Continue from a checkpoint (the scenario inside it is used).
         #[arg(long, value_name = "CHECKPOINT")]
         resume: Option<PathBuf>,
@@ -137,7 +137,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             threads,
             resume,
             plain,
-        }) => run(scenario, out, threads, resume, plain),
+        }) => run(scenario, out, usize::from(threads), resume, plain),
         Some(Command::Check { file }) => {
             let s = meniscus::load_scenario(&file)?;
             let exp = s

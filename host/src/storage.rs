@@ -7,6 +7,9 @@ use meniscus_core::grid::GridSpec;
 use meniscus_core::storage::Buffers;
 use meniscus_core::{Config, DVec3};
 
+/// Most neighbour cells the host allocates (256 MiB of cell starts).
+pub const MAX_CELLS: usize = 1 << 26;
+
 /// `Vec`-backed storage for a fixed number of particles and cells.
 #[derive(Debug, Default)]
 pub struct HostStorage {
@@ -47,7 +50,14 @@ impl HostStorage {
         particles: usize,
     ) -> Result<Self, meniscus_core::error::ConfigError> {
         let spec = config.validate()?;
-        Ok(Self::new(particles, GridSpec::cells(&spec)))
+        let cells = GridSpec::cells(&spec);
+        if cells > MAX_CELLS {
+            return Err(meniscus_core::error::ConfigError::TooManyCells {
+                needed: cells,
+                capacity: MAX_CELLS,
+            });
+        }
+        Ok(Self::new(particles, cells))
     }
 
     /// Bytes held.

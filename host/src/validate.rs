@@ -383,7 +383,13 @@ impl Scenario {
                 DtRule::Auto { .. } => 1e-3,
             },
         };
-        config.validate().map_err(config_error)?;
+        let spec = config.validate().map_err(config_error)?;
+        if spec.cells() > crate::storage::MAX_CELLS {
+            return Err(config_error(ConfigError::TooManyCells {
+                needed: spec.cells(),
+                capacity: crate::storage::MAX_CELLS,
+            }));
+        }
 
         // Output.
         let o = &self.output;
