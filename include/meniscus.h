@@ -198,19 +198,19 @@ typedef struct meniscus_params {
    */
   double h;
   /**
-   * Van der Waals `k̄T` (MODEL.md eq. 10).
+   * Van der Waals `kT` (k_B T / m) (MODEL.md eq. 10).
    */
   double eos_kt;
   /**
-   * Van der Waals attraction `ā`.
+   * Van der Waals attraction `a`.
    */
   double eos_attraction;
   /**
-   * Van der Waals co-volume `b̄`.
+   * Van der Waals co-volume `b`.
    */
   double eos_covolume;
   /**
-   * Where the tangent continuation of the EOS starts, as a fraction of `1/b̄` (0 < f < 1).
+   * Where the tangent continuation of the EOS starts, as a fraction of `1/b` (0 < f < 1).
    */
   double eos_limit_fraction;
   /**
@@ -232,7 +232,7 @@ typedef struct meniscus_kind {
    */
   double mass;
   /**
-   * Dynamic viscosity `η` (>= 0).
+   * Dynamic viscosity `eta` (>= 0).
    */
   double viscosity;
   /**
@@ -266,11 +266,11 @@ typedef struct meniscus_diagnostics {
    */
   double time;
   /**
-   * `Σ ½ m v²` over mobile particles.
+   * `sum of m v^2 / 2` over mobile particles.
    */
   double kinetic_energy;
   /**
-   * `Σ m v` over mobile particles.
+   * `sum of m v` over mobile particles.
    */
   double momentum[3];
   /**
@@ -413,7 +413,7 @@ meniscus_status meniscus_sim_load_checkpoint(const char *path, struct meniscus_s
 
 /**
  * Fills `out` with defaults: 3D, periodic on every axis, the box [0, 10)^3, `h = 1/3`, the
- * paper's drop-oscillation equation of state (k̄T = 0.067, co-volume 0.014, attraction
+ * paper's drop-oscillation equation of state (kT = 0.067, co-volume 0.014, attraction
  * 0.0052, limit fraction 0.95), no gravity, `dt = 0.005`, capacities 0 (set
  * `particle_capacity`; a cell capacity of 0 means "what the box needs").
  *
@@ -899,7 +899,7 @@ meniscus_status meniscus_sim_clear_walls(struct meniscus_sim *sim);
 
 /**
  * The mechanical pressure averaged over the disc (2D) or sphere (3D) of `radius` about
- * `center` (3 doubles): the EOS part `(1/V) Σ (m/ρ) P` and the pairwise-force virial part,
+ * `center` (3 doubles): the EOS part `(1/V) sum of (m/rho) P` and the pairwise-force virial part,
  * whose sum is the pressure of the Laplace law (MODEL.md, "Validation targets"). Rebuilds
  * the neighbour grid and densities first if particles changed since the last step.
  * `out_eos`, `out_virial` and `out_count` (particles in the region) may each be NULL.

@@ -64,13 +64,13 @@ pub struct meniscus_params {
     pub box_hi: [f64; 3],
     /// Smoothing length `h` (the kernel's support is `3h`; the paper's unit of length).
     pub h: f64,
-    /// Van der Waals `k̄T` (MODEL.md eq. 10).
+    /// Van der Waals `kT` (k_B T / m) (MODEL.md eq. 10).
     pub eos_kt: f64,
-    /// Van der Waals attraction `ā`.
+    /// Van der Waals attraction `a`.
     pub eos_attraction: f64,
-    /// Van der Waals co-volume `b̄`.
+    /// Van der Waals co-volume `b`.
     pub eos_covolume: f64,
-    /// Where the tangent continuation of the EOS starts, as a fraction of `1/b̄` (0 < f < 1).
+    /// Where the tangent continuation of the EOS starts, as a fraction of `1/b` (0 < f < 1).
     pub eos_limit_fraction: f64,
     /// Body force per unit mass.
     pub gravity: [f64; 3],
@@ -85,7 +85,7 @@ pub struct meniscus_params {
 pub struct meniscus_kind {
     /// Particle mass (> 0; 1 in the paper's units).
     pub mass: f64,
-    /// Dynamic viscosity `η` (>= 0).
+    /// Dynamic viscosity `eta` (>= 0).
     pub viscosity: f64,
     /// Non-zero: fluid (moves); zero: boundary particle (immobile).
     pub mobile: u32,
@@ -106,9 +106,9 @@ pub struct meniscus_diagnostics {
     pub steps: u64,
     /// Simulated time.
     pub time: f64,
-    /// `Σ ½ m v²` over mobile particles.
+    /// `sum of m v^2 / 2` over mobile particles.
     pub kinetic_energy: f64,
-    /// `Σ m v` over mobile particles.
+    /// `sum of m v` over mobile particles.
     pub momentum: [f64; 3],
     /// Largest speed of a mobile particle.
     pub max_speed: f64,
@@ -352,7 +352,7 @@ unsafe fn place(
 }
 
 /// Fills `out` with defaults: 3D, periodic on every axis, the box [0, 10)^3, `h = 1/3`, the
-/// paper's drop-oscillation equation of state (k̄T = 0.067, co-volume 0.014, attraction
+/// paper's drop-oscillation equation of state (kT = 0.067, co-volume 0.014, attraction
 /// 0.0052, limit fraction 0.95), no gravity, `dt = 0.005`, capacities 0 (set
 /// `particle_capacity`; a cell capacity of 0 means "what the box needs").
 ///

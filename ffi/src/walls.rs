@@ -204,7 +204,7 @@ pub unsafe extern "C" fn meniscus_sim_clear_walls(sim: *mut meniscus_sim) -> men
 }
 
 /// The mechanical pressure averaged over the disc (2D) or sphere (3D) of `radius` about
-/// `center` (3 doubles): the EOS part `(1/V) Σ (m/ρ) P` and the pairwise-force virial part,
+/// `center` (3 doubles): the EOS part `(1/V) sum of (m/rho) P` and the pairwise-force virial part,
 /// whose sum is the pressure of the Laplace law (MODEL.md, "Validation targets"). Rebuilds
 /// the neighbour grid and densities first if particles changed since the last step.
 /// `out_eos`, `out_virial` and `out_count` (particles in the region) may each be NULL.

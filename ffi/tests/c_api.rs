@@ -245,6 +245,8 @@ fn committed_header_is_current() {
 
 #[test]
 fn header_compiles_as_strict_c99_and_cpp_included_twice() {
+    // Plain ASCII: no compiler or code page can misread it.
+    assert!(std::fs::read_to_string(header()).unwrap().is_ascii());
     let src = out_dir().join("twice.c");
     std::fs::write(
         &src,
