@@ -154,6 +154,7 @@ fn relax<E: Executor>(
     ex: &E,
     exp: &Experiment,
     stop: &AtomicBool,
+    progress: &mut Progress,
 ) -> Result<(), Fault> {
     let Some(r) = &exp.relax else { return Ok(()) };
     let zero = |sim: &mut Simulation<'_>| {
@@ -170,6 +171,7 @@ fn relax<E: Executor>(
         if k % r.damp_every == 0 {
             zero(sim);
         }
+        progress.update(k as f64 / r.steps as f64, sim.time(), k);
     }
     zero(sim);
     // The clock is finite: cannot fail.
@@ -220,14 +222,19 @@ pub fn run(start: Start, opts: &RunOptions<'_>) -> Result<RunReport, HostError> 
             auto_dt(&mut sim, &ex, safety, true)?;
         }
         if exp.relax.is_some() {
-            progress.note("relaxing the initial particles");
-            if let Err(f) = relax(&mut sim, &ex, &exp, opts.stop) {
+            progress.note(
+                "relaxing the initial particles (the bar shows the relaxation, then the run)",
+            );
+            if let Err(f) = relax(&mut sim, &ex, &exp, opts.stop, &mut progress) {
                 progress.finish();
                 return Err(fault(&mut out, &sim, f));
             }
             if let DtRule::Auto { safety, .. } = exp.dt {
                 auto_dt(&mut sim, &ex, safety, true)?;
             }
+            progress.finish();
+            progress = Progress::new(opts.progress, 0);
+            progress.note("relaxed; the run starts");
         }
         sim.ensure_fresh(&ex);
         out.diagnostics(&sim)?;
