@@ -39,9 +39,15 @@ fn bits(ck: &Checkpoint) -> Vec<u64> {
         .collect()
 }
 
-/// The small scenario with walls that move and vanish mid-run and an automatic time step.
+/// The small scenario with a relaxation phase, walls that move and vanish mid-run and an
+/// automatic time step.
 fn scenario() -> String {
     common::SMALL_3D
+        .replacen(
+            "[[kinds]]",
+            "[relax]\nsteps = 4\ndamp_every = 2\n\n[[kinds]]",
+            1,
+        )
         .replace("dt = 0.004", "auto_dt = { safety = 0.3, every = 7 }")
         .replace(
             "normal = [0.0, 0.0, -1.0]\n",
