@@ -21,6 +21,7 @@ pub mod diagnostics;
 pub mod error;
 pub mod exec;
 pub mod font;
+pub mod fracture;
 pub mod health;
 pub mod output;
 pub mod picture;

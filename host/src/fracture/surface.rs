@@ -1,0 +1,320 @@
+//! Self-affine surfaces by Fourier filtering (MODEL.md, experiment 3, "Self-affine surface").
+//!
+//! A surface `h(x, y)` on a periodic `nx × ny` grid is the inverse discrete Fourier transform
+//! of modes `c(k)` with amplitude `|k|^-(1+H)` and a uniformly random phase, where `H` is the
+//! Hurst exponent (the paper: `H = 0.7`; brittle rock: about 0.75, Bouchaud 1997). The power
+//! spectrum is then `|k|^-2(1+H)`, whose height differences scale as
+//! `⟨|h(x+r) - h(x)|²⟩ ∝ r^{2H}`. The mode `k = 0` is zero (zero mean) and `c(-k) = c(k)*`
+//! (Hermitian symmetry) so the heights are real; modes that are their own mirror image (the
+//! Nyquist row and column of an even grid) get a real amplitude. The phases come from a seeded
+//! [`SplitMix64`], so a seed fixes the surface on every machine (STYLE.md practice 5).
+//!
+//! Wavenumbers are physical (`k = (i/Lx, j/Ly)`), so a non-square grid keeps the same
+//! statistics along both axes. The transform is a radix-2 FFT on power-of-two lengths and a
+//! direct DFT otherwise (`O(n²)` per line; fine for the few hundred points a fracture needs).
+
+use crate::rng::SplitMix64;
+use meniscus_core::placement::uniform;
+use std::f64::consts::PI;
+
+/// A complex number (just what the transform needs).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Complex {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+impl Complex {
+    fn new(re: f64, im: f64) -> Self {
+        Complex { re, im }
+    }
+    fn mul(self, o: Complex) -> Complex {
+        Complex::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
+    }
+    fn add(self, o: Complex) -> Complex {
+        Complex::new(self.re + o.re, self.im + o.im)
+    }
+    fn sub(self, o: Complex) -> Complex {
+        Complex::new(self.re - o.re, self.im - o.im)
+    }
+    fn conj(self) -> Complex {
+        Complex::new(self.re, -self.im)
+    }
+}
+
+/// In-place inverse DFT of one line, `x_n = Σ_k c_k e^{+2πi kn/N}` (no normalisation).
+pub fn inverse_dft(line: &mut [Complex]) {
+    let n = line.len();
+    if n <= 1 {
+        return;
+    }
+    if n.is_power_of_two() {
+        // Bit-reversal permutation, then iterative butterflies.
+        let bits = n.trailing_zeros();
+        for i in 0..n {
+            let j = i.reverse_bits() >> (usize::BITS - bits);
+            if j > i {
+                line.swap(i, j);
+            }
+        }
+        let mut len = 2;
+        while len <= n {
+            let ang = 2.0 * PI / len as f64;
+            for start in (0..n).step_by(len) {
+                for k in 0..len / 2 {
+                    let w = Complex::new((ang * k as f64).cos(), (ang * k as f64).sin());
+                    let a = line[start + k];
+                    let b = line[start + k + len / 2].mul(w);
+                    line[start + k] = a.add(b);
+                    line[start + k + len / 2] = a.sub(b);
+                }
+            }
+            len *= 2;
+        }
+    } else {
+        let src = line.to_vec();
+        for (m, out) in line.iter_mut().enumerate() {
+            let mut s = Complex::default();
+            for (k, c) in src.iter().enumerate() {
+                let ang = 2.0 * PI * ((k * m) % n) as f64 / n as f64;
+                s = s.add(c.mul(Complex::new(ang.cos(), ang.sin())));
+            }
+            *out = s;
+        }
+    }
+}
+
+/// A height field on a periodic grid: `heights[j * nx + i]` at `x = i·dx`, `y = j·dy`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Surface {
+    /// Grid points along x.
+    pub nx: usize,
+    /// Grid points along y.
+    pub ny: usize,
+    /// Period along x (the grid spacing is `lx / nx`).
+    pub lx: f64,
+    /// Period along y.
+    pub ly: f64,
+    /// Heights, row-major in y.
+    pub heights: Vec<f64>,
+}
+
+impl Surface {
+    /// Height at grid point `(i, j)`, indices wrapped periodically.
+    pub fn at(&self, i: i64, j: i64) -> f64 {
+        let i = i.rem_euclid(self.nx as i64) as usize;
+        let j = j.rem_euclid(self.ny as i64) as usize;
+        self.heights[j * self.nx + i]
+    }
+
+    /// Bilinear height at `(x, y)`, periodic in both directions.
+    pub fn sample(&self, x: f64, y: f64) -> f64 {
+        let fx = x / self.lx * self.nx as f64;
+        let fy = y / self.ly * self.ny as f64;
+        let (i0, j0) = (fx.floor(), fy.floor());
+        let (tx, ty) = (fx - i0, fy - j0);
+        let (i0, j0) = (i0 as i64, j0 as i64);
+        let a = self.at(i0, j0) * (1.0 - tx) + self.at(i0 + 1, j0) * tx;
+        let b = self.at(i0, j0 + 1) * (1.0 - tx) + self.at(i0 + 1, j0 + 1) * tx;
+        a * (1.0 - ty) + b * ty
+    }
+
+    /// Smallest and largest height.
+    pub fn range(&self) -> (f64, f64) {
+        self.heights
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &h| {
+                (lo.min(h), hi.max(h))
+            })
+    }
+
+    /// Root-mean-square height about the mean.
+    pub fn rms(&self) -> f64 {
+        let n = self.heights.len() as f64;
+        let mean = self.heights.iter().sum::<f64>() / n;
+        (self.heights.iter().map(|h| (h - mean).powi(2)).sum::<f64>() / n).sqrt()
+    }
+}
+
+/// The parameters of a self-affine surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SelfAffine {
+    /// Hurst exponent `H` in `(0, 1)`.
+    pub hurst: f64,
+    /// Grid points along x.
+    pub nx: usize,
+    /// Grid points along y.
+    pub ny: usize,
+    /// Period along x.
+    pub lx: f64,
+    /// Period along y.
+    pub ly: f64,
+    /// Seed of the random phases.
+    pub seed: u64,
+}
+
+/// Why a surface cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SurfaceError {
+    /// `H` outside `(0, 1)` or not finite.
+    #[error("Hurst exponent {0} must lie in (0, 1)")]
+    Hurst(f64),
+    /// A grid with fewer than 2 or more than 8192 points along an axis.
+    #[error("grid {nx} x {ny}: each side needs 2 to 8192 points")]
+    Grid {
+        /// Points along x.
+        nx: usize,
+        /// Points along y.
+        ny: usize,
+    },
+    /// A period that is not finite and positive.
+    #[error("period {0} must be finite and > 0")]
+    Period(f64),
+}
+
+impl SelfAffine {
+    /// Generates the surface, scaled to unit rms height (zero mean).
+    pub fn generate(&self) -> Result<Surface, SurfaceError> {
+        if !(self.hurst > 0.0 && self.hurst < 1.0) {
+            return Err(SurfaceError::Hurst(self.hurst));
+        }
+        let (nx, ny) = (self.nx, self.ny);
+        if !(2..=8192).contains(&nx) || !(2..=8192).contains(&ny) {
+            return Err(SurfaceError::Grid { nx, ny });
+        }
+        for l in [self.lx, self.ly] {
+            if !(l.is_finite() && l > 0.0) {
+                return Err(SurfaceError::Period(l));
+            }
+        }
+        let mut rng = SplitMix64::new(self.seed);
+        let mut modes = vec![Complex::default(); nx * ny];
+        // Signed wavenumber index of grid index i on an axis of n points.
+        let signed = |i: usize, n: usize| -> i64 {
+            if i <= n / 2 {
+                i as i64
+            } else {
+                i as i64 - n as i64
+            }
+        };
+        let mirror = |i: usize, n: usize| (n - i) % n;
+        for j in 0..ny {
+            for i in 0..nx {
+                let (mi, mj) = (mirror(i, nx), mirror(j, ny));
+                // Visit each Hermitian pair once: the first in row-major order draws.
+                let here = j * nx + i;
+                let there = mj * nx + mi;
+                if there < here || (i == 0 && j == 0) {
+                    continue;
+                }
+                let kx = signed(i, nx) as f64 / self.lx;
+                let ky = signed(j, ny) as f64 / self.ly;
+                let k = (kx * kx + ky * ky).sqrt();
+                let amp = k.powf(-(1.0 + self.hurst));
+                let phase = 2.0 * PI * uniform(&mut rng);
+                let c = if there == here {
+                    // Self-mirrored mode: real, with a random sign.
+                    Complex::new(amp * phase.cos(), 0.0)
+                } else {
+                    Complex::new(amp * phase.cos(), amp * phase.sin())
+                };
+                modes[here] = c;
+                modes[there] = c.conj();
+            }
+        }
+        // Inverse transform along x (rows), then along y (columns).
+        for row in modes.chunks_mut(nx) {
+            inverse_dft(row);
+        }
+        let mut col = vec![Complex::default(); ny];
+        for i in 0..nx {
+            for j in 0..ny {
+                col[j] = modes[j * nx + i];
+            }
+            inverse_dft(&mut col);
+            for j in 0..ny {
+                modes[j * nx + i] = col[j];
+            }
+        }
+        let mut heights: Vec<f64> = modes.iter().map(|c| c.re).collect();
+        let n = heights.len() as f64;
+        let mean = heights.iter().sum::<f64>() / n;
+        let rms = (heights.iter().map(|h| (h - mean).powi(2)).sum::<f64>() / n).sqrt();
+        let scale = if rms > 0.0 { 1.0 / rms } else { 0.0 };
+        for h in &mut heights {
+            *h = (*h - mean) * scale;
+        }
+        Ok(Surface {
+            nx,
+            ny,
+            lx: self.lx,
+            ly: self.ly,
+            heights,
+        })
+    }
+}
+
+/// The height-difference structure function along both grid axes:
+/// `S(r) = ⟨|h(x + r) - h(x)|²⟩` for lags `r = 1..=max_lag` grid steps, averaged over every
+/// point and both axes (periodic). Independent of how the surface was made.
+pub fn structure_function(s: &Surface, max_lag: usize) -> Vec<f64> {
+    (1..=max_lag)
+        .map(|r| {
+            let mut sum = 0.0;
+            for j in 0..s.ny as i64 {
+                for i in 0..s.nx as i64 {
+                    let h = s.at(i, j);
+                    sum +=
+                        (s.at(i + r as i64, j) - h).powi(2) + (s.at(i, j + r as i64) - h).powi(2);
+                }
+            }
+            sum / (2 * s.nx * s.ny) as f64
+        })
+        .collect()
+}
+
+/// Least-squares slope of `log y` against `log x`.
+pub fn log_log_slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len().min(y.len()) as f64;
+    let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();
+    let ly: Vec<f64> = y.iter().map(|v| v.ln()).collect();
+    let mx = lx.iter().sum::<f64>() / n;
+    let my = ly.iter().sum::<f64>() / n;
+    let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = lx.iter().map(|a| (a - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fft_matches_direct_dft() {
+        let mut a: Vec<Complex> = (0..16)
+            .map(|k| Complex::new((k as f64 * 0.7).sin(), (k as f64 * 0.3).cos()))
+            .collect();
+        let mut b = a.clone();
+        inverse_dft(&mut a);
+        // Direct transform of the same data (through a non-power-of-two path with padding
+        // avoided: compute by hand).
+        let src = b.clone();
+        for (m, out) in b.iter_mut().enumerate() {
+            let mut s = Complex::default();
+            for (k, c) in src.iter().enumerate() {
+                let ang = 2.0 * PI * (k * m) as f64 / 16.0;
+                s = s.add(c.mul(Complex::new(ang.cos(), ang.sin())));
+            }
+            *out = s;
+        }
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x.re - y.re).abs() < 1e-9 && (x.im - y.im).abs() < 1e-9);
+        }
+    }
+}
