@@ -8,6 +8,11 @@
 //!   `P = (1/V) [Σ_{i∈R} (m_i/ρ_i) P_i + (1/d) Σ_{i∈R} ½ Σ_j r_ij · F_ij]`,
 //!   with `d` the dimension and `V` the region's area or volume. The particles' own
 //!   (kinetic) motion is not counted: the EOS pressure already stands for the thermal part.
+//! * [`Simulation::pressure_tensor`]: the diagonal of the pressure tensor over a region from
+//!   the virial of every pair force of [8]: the SPH pressure term
+//!   `F^P_ij = -m_i m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij` and the pairwise force [11], plus the
+//!   kinetic part `Σ m v_α v_α`. Its normal minus tangential part integrated across a planar
+//!   interface gives the surface tension (Kirkwood-Buff, MODEL.md "Validation targets").
 
 use crate::domain::Dim;
 use crate::exec::Executor;
@@ -127,7 +132,83 @@ impl MechanicalPressure {
     }
 }
 
+/// The diagonal of the pressure tensor over a region, split into its parts (per unit area
+/// or volume; `z` is zero in 2D).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PressureTensor {
+    /// Virial of the SPH pressure term's pair forces.
+    pub eos_pairs: DVec3,
+    /// Virial of the pairwise forces [11].
+    pub pairwise: DVec3,
+    /// `Σ m v_α v_α` of mobile particles.
+    pub kinetic: DVec3,
+    /// Particles in the region.
+    pub count: usize,
+}
+
+impl PressureTensor {
+    /// All parts.
+    pub fn total(&self) -> DVec3 {
+        self.eos_pairs + self.pairwise + self.kinetic
+    }
+}
+
 impl Simulation<'_> {
+    /// The pressure tensor's diagonal over `region`: half of each pair's virial is counted for
+    /// each member inside. Rebuilds grid and densities first if particles changed.
+    pub fn pressure_tensor<E: Executor>(&mut self, ex: &E, region: Region) -> PressureTensor {
+        self.ensure_fresh(ex);
+        let dim = self.config().dim;
+        let grid = self.grid_view();
+        let (pos, vel, rho, pres, kind) = (
+            self.positions(),
+            self.velocities(),
+            self.densities(),
+            self.pressures(),
+            self.kind_indices(),
+        );
+        let phys = self.physics();
+        let kinds = &phys.kinds;
+        let mut t = PressureTensor {
+            eos_pairs: DVec3::ZERO,
+            pairwise: DVec3::ZERO,
+            kinetic: DVec3::ZERO,
+            count: 0,
+        };
+        for i in 0..pos.len() {
+            if !region.contains(pos[i], dim) {
+                continue;
+            }
+            t.count += 1;
+            let (ki, m_i) = (kind[i], kinds.mass(kind[i]));
+            if kinds.mobile(ki) {
+                t.kinetic += m_i * vel[i] * vel[i];
+            }
+            let p_i = pres[i] / (rho[i] * rho[i]);
+            let mut wp = DVec3::ZERO;
+            let mut wf = DVec3::ZERO;
+            grid.for_each_neighbor(i, pos, |j, d, r2| {
+                if r2 == 0.0 {
+                    return;
+                }
+                let r = libm::sqrt(r2);
+                let kj = kind[j];
+                let g = phys.kernel.dw_dr(r) / r;
+                let p_j = pres[j] / (rho[j] * rho[j]);
+                let dd = d * d;
+                wp -= (m_i * kinds.mass(kj) * (p_i + p_j) * g) * dd;
+                wf += (kinds.interaction(ki, kj) * phys.pair.profile(r) / r) * dd;
+            });
+            t.eos_pairs += 0.5 * wp;
+            t.pairwise += 0.5 * wf;
+        }
+        let v = region.measure(dim);
+        t.eos_pairs /= v;
+        t.pairwise /= v;
+        t.kinetic /= v;
+        t
+    }
+
     /// The mechanical pressure averaged over `region` (rebuilds grid and densities first if
     /// particles changed since the last step).
     pub fn mechanical_pressure<E: Executor>(

@@ -70,6 +70,13 @@ impl GridSpec {
             n[a] = cells as usize;
             inv_cell[a] = cells / len[a];
         }
+        let total = n[0].saturating_mul(n[1]).saturating_mul(n[2]);
+        if total >= u32::MAX as usize {
+            return Err(ConfigError::TooManyCells {
+                needed: total,
+                capacity: u32::MAX as usize - 1,
+            });
+        }
         let mut periodic = domain.periodic;
         if dim == Dim::Two {
             periodic[2] = false;
@@ -119,7 +126,7 @@ impl GridSpec {
         let mut out = [(0usize, 0usize, 0.0f64); 3];
         let mut m = 0;
         let (lo, hi) = (c - k, c + k);
-        if self.periodic[a] && n >= 2 * k + 1 {
+        if self.periodic[a] && n > 2 * k {
             if lo < 0 {
                 out[m] = ((lo + n) as usize, (n - 1) as usize, -self.length[a]);
                 m += 1;

@@ -56,7 +56,7 @@ pub use sim::{Config, Particle, Simulation};
 
 /// The names most programs need.
 pub mod prelude {
-    pub use crate::diagnostics::{Region, Summary};
+    pub use crate::diagnostics::{MechanicalPressure, PressureTensor, Region, Summary};
     pub use crate::domain::{Dim, Domain};
     pub use crate::eos::VanDerWaals;
     pub use crate::error::{AddError, ConfigError, KindError, StepError, WallError};

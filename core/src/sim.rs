@@ -367,6 +367,23 @@ impl<'a> Simulation<'a> {
         Ok(())
     }
 
+    /// Multiplies every velocity by `factor` in `[0, 1]`: a dissipative relaxation step
+    /// (between steps, for preparing equilibrium states). `a(t)` is kept: exact for inviscid
+    /// kinds; with viscosity, the viscous part of `a(t)` then refers to the undamped velocities
+    /// until the next step, which is harmless for relaxation.
+    pub fn damp_velocities(&mut self, factor: f64) -> Result<(), ConfigError> {
+        check(
+            "damping factor",
+            factor,
+            (0.0..=1.0).contains(&factor),
+            "must be in [0, 1]",
+        )?;
+        for v in &mut self.buf.vel[..self.len] {
+            *v *= factor;
+        }
+        Ok(())
+    }
+
     /// Overwrites `a(t)` of every particle (restoring a checkpoint) and marks it current.
     pub fn restore_accelerations(&mut self, acc: &[DVec3]) -> Result<(), ConfigError> {
         if acc.len() != self.len {

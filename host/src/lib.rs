@@ -7,7 +7,8 @@
 //! * [`exec`]: a rayon executor for core's passes, bitwise equal to the serial step.
 //! * [`scenario`], [`validate`], [`builtin`]: TOML scenario files, their checks, the built-ins.
 //! * [`setup`], [`state`], [`storage`], [`rng`]: from a scenario to a live simulation.
-//! * [`run`], [`health`], [`progress`]: the run loop, fault detection, progress display.
+//! * [`run`], [`health`], [`progress`], [`interrupt`]: the run loop, fault detection,
+//!   progress display, Ctrl-C.
 //! * [`output`], [`vtu`], [`pvd`], [`diagnostics`], [`picture`], [`font`]: what a run leaves.
 //! * [`checkpoint`]: binary, versioned, checksummed, atomically written checkpoints.
 //! * [`error`]: the typed errors.
@@ -23,6 +24,7 @@ pub mod exec;
 pub mod font;
 pub mod fracture;
 pub mod health;
+pub mod interrupt;
 pub mod output;
 pub mod picture;
 pub mod progress;
@@ -33,6 +35,7 @@ pub mod scenario;
 pub mod setup;
 pub mod state;
 pub mod storage;
+pub mod studies;
 pub mod validate;
 pub mod vtu;
 

@@ -1,0 +1,330 @@
+//! Contact angles (MODEL.md, "Validation targets"): a sessile drop on a flat wall of
+//! boundary particles, no gravity. The wall is a layer one kernel range (3h) thick of
+//! immobile particles on the lattice of the liquid below `y = 0` (`z = 0` in 3D), with a
+//! bounce-back plane at its surface. The fluid-boundary strength `s_fb` relative to the
+//! fluid-fluid `s_ff` sets the angle (Young's law, `cos θ = (σ_bv - σ_bl)/σ`).
+//!
+//! **The angle.** The drop's surface points (the farthest fluid particle from the centroid in
+//! each direction bin) farther than `fit_clearance` from the wall are fitted with a circle
+//! (2D) or sphere (3D) by algebraic least squares; the cap meets the wall plane `y = 0` at
+//! `θ = acos(-(y_c - 0)/R_c)`. A drop that wets the wall completely becomes a film whose fit
+//! is flat: its angle comes out small, and [`ContactResult::spread`] says so.
+
+use meniscus_core::exec::Executor;
+use meniscus_core::params::DROP;
+use meniscus_core::prelude::*;
+
+use crate::storage::HostStorage;
+
+/// A sessile-drop experiment.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactSetup {
+    /// 2D or 3D.
+    pub dim: Dim,
+    /// Radius of the initial disc or sphere.
+    pub radius: f64,
+    /// `s_fb / s_ff`.
+    pub ratio: f64,
+    /// `s_ff`.
+    pub strength: f64,
+    /// Lattice density.
+    pub density: f64,
+    /// Lattice jitter (fraction of the spacing).
+    pub jitter: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Undamped start.
+    pub melt_time: f64,
+    /// Damped relaxation.
+    pub relax_time: f64,
+    /// Per-step damping.
+    pub damping: f64,
+    /// Interface points closer than this to the wall are left out of the fit.
+    pub fit_clearance: f64,
+}
+
+impl ContactSetup {
+    /// A drop of `radius` with the drop set and fluid-boundary ratio `ratio`.
+    pub fn new(dim: Dim, radius: f64, ratio: f64) -> Self {
+        ContactSetup {
+            dim,
+            radius,
+            ratio,
+            strength: DROP.strength,
+            density: 62.0,
+            jitter: 0.3,
+            seed: 3,
+            melt_time: 5.0,
+            relax_time: 40.0,
+            damping: 0.01,
+            fit_clearance: 0.75,
+        }
+    }
+}
+
+/// What a sessile drop measured.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ContactResult {
+    /// `s_fb / s_ff`.
+    pub ratio: f64,
+    /// Contact angle, degrees.
+    pub angle_deg: f64,
+    /// Fitted circle or sphere radius.
+    pub fit_radius: f64,
+    /// Fitted centre height above the wall.
+    pub fit_center_height: f64,
+    /// Interface points used.
+    pub fit_points: usize,
+    /// The drop's footprint is wider than 90% of the box: it spread over the wall.
+    pub spread: bool,
+    /// Particles (fluid + wall).
+    pub particles: usize,
+}
+
+/// Runs one sessile drop.
+pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> ContactResult {
+    let dim = setup.dim;
+    let dx = match dim {
+        Dim::Two => 1.0 / setup.density.sqrt(),
+        Dim::Three => 1.0 / setup.density.cbrt(),
+    };
+    let up = dim.count() - 1; // the wall normal: y in 2D, z in 3D
+    // Lateral extent: room for a spreading drop; vertical: wall below, room above.
+    let lateral = 5.0 * setup.radius;
+    let n_lat = (lateral / dx).round() as usize;
+    let lateral = n_lat as f64 * dx;
+    let height = 2.0 * setup.radius + 3.0;
+    let mut lo = DVec3::ZERO;
+    let mut hi = DVec3::ZERO;
+    for a in 0..dim.count() {
+        if a == up {
+            lo[a] = -1.0 - dx;
+            hi[a] = height;
+        } else {
+            hi[a] = lateral;
+        }
+    }
+    let mut config = Config::periodic_box(dim, lo, hi);
+    config.domain.periodic = [true, true, true];
+    config.domain.periodic[up] = false;
+    config.eos = DROP.eos(Default::default());
+    let wall_rows = (1.0 / dx).ceil() as usize;
+    let n_cols = if dim == Dim::Three {
+        n_lat * n_lat
+    } else {
+        n_lat
+    };
+    let drop_count = match dim {
+        Dim::Two => (core::f64::consts::PI * setup.radius.powi(2) * setup.density) as usize,
+        Dim::Three => {
+            (4.0 / 3.0 * core::f64::consts::PI * setup.radius.powi(3) * setup.density) as usize
+        }
+    };
+    let capacity = n_cols * wall_rows + drop_count * 11 / 10 + 64;
+    let mut storage = HostStorage::for_config(&config, capacity).expect("valid contact box");
+    let mut sim = Simulation::new(config, storage.buffers()).expect("valid contact box");
+    let fluid = sim.add_kind(Kind::fluid(1.0, 0.0)).expect("kind");
+    let wall = sim.add_kind(Kind::boundary(1.0, 0.0)).expect("kind");
+    sim.set_interaction(fluid, fluid, setup.strength)
+        .expect("finite");
+    sim.set_interaction(fluid, wall, setup.ratio * setup.strength)
+        .expect("finite");
+    let mut normal = DVec3::ZERO;
+    normal[up] = 1.0;
+    sim.walls_mut()
+        .add_plane(Plane::new(DVec3::ZERO, normal))
+        .expect("a plane");
+    // The wall: lattice rows below y = 0.
+    for r in 0..wall_rows {
+        for c in 0..n_cols {
+            let (i, k) = (c % n_lat, c / n_lat);
+            let mut p = DVec3::ZERO;
+            p[0] = (i as f64 + 0.5) * dx;
+            if dim == Dim::Three {
+                p[1] = (k as f64 + 0.5) * dx;
+            }
+            p[up] = -(r as f64 + 0.5) * dx;
+            sim.add_particle(Particle::at_rest(p, wall))
+                .expect("capacity");
+        }
+    }
+    // The drop: a jittered lattice ball resting just above the wall.
+    let mut center = DVec3::splat(0.5 * lateral);
+    center[up] = setup.radius + 0.5 * dx;
+    if dim == Dim::Two {
+        center.z = 0.0;
+    }
+    let shape = meniscus_core::placement::Shape::Ball {
+        center,
+        radius: setup.radius,
+    };
+    let mut rng = crate::rng::SplitMix64::new(setup.seed);
+    meniscus_core::placement::lattice(&shape, dim, dx, |p| {
+        let mut q = p;
+        for a in 0..dim.count() {
+            q[a] += setup.jitter * dx * (meniscus_core::placement::uniform(&mut rng) - 0.5);
+        }
+        if q[up] > 0.0 {
+            sim.add_particle(Particle::at_rest(q, fluid)).is_ok()
+        } else {
+            true
+        }
+    });
+    sim.refresh(ex);
+    let dt = 0.8 * sim.stable_dt().dt();
+    sim.set_dt(dt).expect("positive");
+    let steps = |t: f64| (t / dt).ceil() as u64;
+    for _ in 0..steps(setup.melt_time) {
+        sim.step_with(ex).expect("stable");
+    }
+    for _ in 0..steps(setup.relax_time) {
+        sim.step_with(ex).expect("stable");
+        sim.damp_velocities(1.0 - setup.damping).expect("in range");
+    }
+    sim.ensure_fresh(ex);
+    // Surface points: around the drop's centroid, the farthest fluid particle in each
+    // direction bin (density does not mark the surface: the outer layer is dense).
+    let domain = sim.config().domain;
+    let fluid_pos: Vec<DVec3> = sim
+        .positions()
+        .iter()
+        .zip(sim.kind_indices())
+        .filter(|(_, k)| **k == fluid.0)
+        .map(|(p, _)| {
+            let mut q = domain.min_image(*p, center);
+            q[up] = p[up];
+            q
+        })
+        .collect();
+    let centroid = fluid_pos.iter().copied().sum::<DVec3>() / fluid_pos.len().max(1) as f64;
+    let (bins_a, bins_b) = match dim {
+        Dim::Two => (72usize, 1usize),
+        Dim::Three => (36, 18),
+    };
+    let mut best = vec![(0.0f64, DVec3::ZERO); bins_a * bins_b];
+    let mut lat_min = f64::MAX;
+    let mut lat_max = f64::MIN;
+    for q in &fluid_pos {
+        lat_min = lat_min.min(q.x);
+        lat_max = lat_max.max(q.x);
+        let d = *q - centroid;
+        let r = d.length();
+        let t = d.y.atan2(d.x).rem_euclid(core::f64::consts::TAU);
+        let bin = match dim {
+            Dim::Two => ((t / core::f64::consts::TAU * bins_a as f64) as usize).min(bins_a - 1),
+            Dim::Three => {
+                let ia = ((t / core::f64::consts::TAU * bins_a as f64) as usize).min(bins_a - 1);
+                let c = if r > 0.0 {
+                    (d.z / r).clamp(-1.0, 1.0)
+                } else {
+                    0.0
+                };
+                let ib = (((c + 1.0) * 0.5 * bins_b as f64) as usize).min(bins_b - 1);
+                ib * bins_a + ia
+            }
+        };
+        if r > best[bin].0 {
+            best[bin] = (r, *q);
+        }
+    }
+    let pts: Vec<DVec3> = best
+        .iter()
+        .filter(|(r, q)| *r > 0.0 && q[up] > setup.fit_clearance)
+        .map(|(_, q)| *q)
+        .collect();
+    let (c, rad) = fit_sphere(&pts, dim);
+    let h = c[up];
+    let cos_theta = (-h / rad).clamp(-1.0, 1.0);
+    ContactResult {
+        ratio: setup.ratio,
+        angle_deg: cos_theta.acos().to_degrees(),
+        fit_radius: rad,
+        fit_center_height: h,
+        fit_points: pts.len(),
+        spread: lat_max - lat_min > 0.9 * lateral,
+        particles: sim.len(),
+    }
+}
+
+/// Algebraic (Kåsa) least-squares circle or sphere: minimises `Σ (|p - c|² - R²)²` in the
+/// linear form `|p|² = 2 c·p + (R² - |c|²)`. Returns centre and radius.
+pub fn fit_sphere(pts: &[DVec3], dim: Dim) -> (DVec3, f64) {
+    let n = dim.count();
+    let m = n + 1;
+    let mut ata = [[0.0f64; 4]; 4];
+    let mut atb = [0.0f64; 4];
+    for p in pts {
+        let mut row = [0.0; 4];
+        for a in 0..n {
+            row[a] = 2.0 * p[a];
+        }
+        row[n] = 1.0;
+        let b = (0..n).map(|a| p[a] * p[a]).sum::<f64>();
+        for i in 0..m {
+            for j in 0..m {
+                ata[i][j] += row[i] * row[j];
+            }
+            atb[i] += row[i] * b;
+        }
+    }
+    let x = solve(ata, atb, m);
+    let mut c = DVec3::ZERO;
+    for a in 0..n {
+        c[a] = x[a];
+    }
+    let r2 = x[n] + (0..n).map(|a| c[a] * c[a]).sum::<f64>();
+    (c, r2.max(0.0).sqrt())
+}
+
+/// Gaussian elimination with partial pivoting on an `m x m` system (m <= 4).
+fn solve(mut a: [[f64; 4]; 4], mut b: [f64; 4], m: usize) -> [f64; 4] {
+    for col in 0..m {
+        let piv = (col..m)
+            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
+            .unwrap_or(col);
+        a.swap(col, piv);
+        b.swap(col, piv);
+        let d = a[col][col];
+        if d.abs() < 1e-300 {
+            continue;
+        }
+        for row in col + 1..m {
+            let f = a[row][col] / d;
+            for k in col..m {
+                a[row][k] -= f * a[col][k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; 4];
+    for i in (0..m).rev() {
+        let mut s = b[i];
+        for k in i + 1..m {
+            s -= a[i][k] * x[k];
+        }
+        x[i] = if a[i][i].abs() > 1e-300 {
+            s / a[i][i]
+        } else {
+            0.0
+        };
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fits_a_circle_exactly() {
+        let pts: Vec<DVec3> = (0..20)
+            .map(|k| {
+                let t = 0.2 + 0.1 * k as f64;
+                DVec3::new(1.0 + 2.0 * t.cos(), -0.5 + 2.0 * t.sin(), 0.0)
+            })
+            .collect();
+        let (c, r) = fit_sphere(&pts, Dim::Two);
+        assert!((c - DVec3::new(1.0, -0.5, 0.0)).length() < 1e-9);
+        assert!((r - 2.0).abs() < 1e-9);
+    }
+}

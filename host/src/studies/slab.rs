@@ -1,0 +1,197 @@
+//! Surface tension by Kirkwood-Buff on a periodic planar slab (MODEL.md, "Validation
+//! targets"): a liquid layer across a periodic box has two flat interfaces, and
+//! `σ = ½ ∫ (P_N - P_T) dz` over the box, with the pressure tensor of every pair force of
+//! [8] (the SPH pressure term and the pairwise force [11]) plus the kinetic part.
+//! Averaged over the whole box, `∫ (P_N - P_T) dz = L_N ⟨P_N - P_T⟩`.
+
+use meniscus_core::diagnostics::Region;
+use meniscus_core::exec::Executor;
+use meniscus_core::params::DROP;
+use meniscus_core::prelude::*;
+
+use crate::storage::HostStorage;
+
+/// A slab experiment: the slab is normal to `y`.
+#[derive(Clone, Copy, Debug)]
+pub struct SlabSetup {
+    /// 2D or 3D.
+    pub dim: Dim,
+    /// Box edge along the interfaces (`x`, and `z` in 3D).
+    pub width: f64,
+    /// Slab thickness.
+    pub thickness: f64,
+    /// Vapour gap on each side.
+    pub gap: f64,
+    /// Lattice density.
+    pub density: f64,
+    /// Fluid-fluid strength.
+    pub strength: f64,
+    /// Lattice jitter (fraction of the spacing).
+    pub jitter: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Undamped start.
+    pub melt_time: f64,
+    /// Damped relaxation.
+    pub relax_time: f64,
+    /// Per-step damping.
+    pub damping: f64,
+    /// Undamped settling.
+    pub settle_time: f64,
+    /// Averaging time.
+    pub measure_time: f64,
+    /// Samples.
+    pub samples: usize,
+}
+
+impl SlabSetup {
+    /// A slab with the drop set.
+    pub fn new(dim: Dim) -> Self {
+        SlabSetup {
+            dim,
+            width: 4.0,
+            thickness: 5.0,
+            gap: 2.5,
+            density: 62.0,
+            strength: DROP.strength,
+            jitter: 0.3,
+            seed: 2,
+            melt_time: 5.0,
+            relax_time: 20.0,
+            damping: 0.02,
+            settle_time: 5.0,
+            measure_time: 10.0,
+            samples: 10,
+        }
+    }
+
+    fn height(&self) -> f64 {
+        self.thickness + 2.0 * self.gap
+    }
+
+    fn config(&self) -> Config {
+        let hi = match self.dim {
+            Dim::Two => DVec3::new(self.width, self.height(), 0.0),
+            Dim::Three => DVec3::new(self.width, self.height(), self.width),
+        };
+        let mut c = Config::periodic_box(self.dim, DVec3::ZERO, hi);
+        c.eos = DROP.eos(Default::default());
+        c
+    }
+}
+
+/// What the slab measured.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SlabResult {
+    /// Particles.
+    pub particles: usize,
+    /// σ from all pair forces and the kinetic part.
+    pub sigma: f64,
+    /// σ from the pairwise forces alone (for comparison).
+    pub sigma_pairwise_only: f64,
+    /// Standard error of `sigma` over the samples.
+    pub sigma_error: f64,
+    /// Density in the middle of the slab.
+    pub liquid_density: f64,
+}
+
+/// Runs the slab.
+pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
+    let config = setup.config();
+    let dim = setup.dim;
+    let dx = match dim {
+        Dim::Two => 1.0 / setup.density.sqrt(),
+        Dim::Three => 1.0 / setup.density.cbrt(),
+    };
+    let w = setup.width;
+    let nx = (w / dx).round() as usize;
+    let dxx = w / nx as f64;
+    let ny = (setup.thickness / dx).round() as usize;
+    let dy = setup.thickness / ny as f64;
+    let nz = if dim == Dim::Three { nx } else { 1 };
+    let count = nx * ny * nz;
+    let mut storage = HostStorage::for_config(&config, count).expect("valid slab");
+    let mut sim = Simulation::new(config, storage.buffers()).expect("valid slab");
+    let fluid = sim.add_kind(Kind::fluid(1.0, 0.0)).expect("one kind");
+    sim.set_interaction(fluid, fluid, setup.strength)
+        .expect("finite");
+    let mut rng = crate::rng::SplitMix64::new(setup.seed);
+    let mut jit = |s: f64| setup.jitter * s * (meniscus_core::placement::uniform(&mut rng) - 0.5);
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                let mut p = DVec3::new(
+                    (i as f64 + 0.5) * dxx + jit(dxx),
+                    setup.gap + (j as f64 + 0.5) * dy + jit(dy),
+                    0.0,
+                );
+                if dim == Dim::Three {
+                    p.z = (k as f64 + 0.5) * dxx + jit(dxx);
+                }
+                sim.add_particle(Particle::at_rest(p, fluid))
+                    .expect("within capacity");
+            }
+        }
+    }
+    sim.refresh(ex);
+    let dt = 0.8 * sim.stable_dt().dt();
+    sim.set_dt(dt).expect("positive");
+    let steps = |t: f64| (t / dt).ceil() as u64;
+    for _ in 0..steps(setup.melt_time) {
+        sim.step_with(ex).expect("stable");
+    }
+    for _ in 0..steps(setup.relax_time) {
+        sim.step_with(ex).expect("stable");
+        sim.damp_velocities(1.0 - setup.damping).expect("in range");
+    }
+    for _ in 0..steps(setup.settle_time) {
+        sim.step_with(ex).expect("stable");
+    }
+    let domain = sim.config().domain;
+    let whole = Region::Box {
+        lo: domain.lo,
+        hi: domain.hi,
+    };
+    let height = setup.height();
+    let every = (steps(setup.measure_time) / setup.samples.max(1) as u64).max(1);
+    let mut sig = Vec::new();
+    let mut sig_pf = 0.0;
+    let mut rho_mid = 0.0;
+    for _ in 0..setup.samples {
+        for _ in 0..every {
+            sim.step_with(ex).expect("stable");
+        }
+        let t = sim.pressure_tensor(ex, whole);
+        let p = t.total();
+        let tangential = match dim {
+            Dim::Two => p.x,
+            Dim::Three => 0.5 * (p.x + p.z),
+        };
+        sig.push(0.5 * height * (p.y - tangential));
+        let q = t.pairwise;
+        let qt = match dim {
+            Dim::Two => q.x,
+            Dim::Three => 0.5 * (q.x + q.z),
+        };
+        sig_pf += 0.5 * height * (q.y - qt);
+        let mid = 0.5 * height;
+        let (mut s, mut n) = (0.0, 0usize);
+        for (x, &r) in sim.positions().iter().zip(sim.densities()) {
+            if (x.y - mid).abs() < 0.25 * setup.thickness {
+                s += r;
+                n += 1;
+            }
+        }
+        rho_mid += s / n.max(1) as f64;
+    }
+    let k = sig.len() as f64;
+    let mean = sig.iter().sum::<f64>() / k;
+    let var = sig.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1.0).max(1.0);
+    SlabResult {
+        particles: sim.len(),
+        sigma: mean,
+        sigma_pairwise_only: sig_pf / k,
+        sigma_error: (var / k).sqrt(),
+        liquid_density: rho_mid / k,
+    }
+}
