@@ -3,10 +3,10 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use meniscus::interrupt::{Interrupt, Press};
 use meniscus::progress::ProgressMode;
 use meniscus::run::{RunOptions, Start};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Pairwise-force SPH for unsaturated flow in rock fractures (Tartakovsky & Meakin 2005).
 #[derive(Parser, Debug)]
@@ -49,18 +49,19 @@ enum Command {
     },
 }
 
-static STOP: AtomicBool = AtomicBool::new(false);
-static PRESSES: AtomicUsize = AtomicUsize::new(0);
+static INTERRUPT: Interrupt = Interrupt::new();
 
 fn install_ctrlc() {
     let res = ctrlc::set_handler(|| {
-        if PRESSES.fetch_add(1, Ordering::SeqCst) == 0 {
-            eprintln!("\n[meniscus] stopping after this step and writing a checkpoint (Ctrl-C again to quit at once)");
-            STOP.store(true, Ordering::SeqCst);
-        } else {
+        match INTERRUPT.press() {
+        Press::First => eprintln!(
+            "\n[meniscus] stopping after this step and writing a checkpoint (Ctrl-C again to quit at once)"
+        ),
+        Press::Again => {
             eprintln!("\n[meniscus] quitting now");
             std::process::exit(130);
         }
+    }
     });
     if let Err(e) = res {
         eprintln!(
@@ -107,7 +108,7 @@ fn run(
         } else {
             ProgressMode::Auto
         },
-        stop: &STOP,
+        stop: INTERRUPT.stop_flag(),
         stop_at_step: None,
     };
     eprintln!("[meniscus] running `{name}` into {}", out_dir.display());
