@@ -27,6 +27,7 @@ pub mod health;
 pub mod interrupt;
 pub mod output;
 pub mod picture;
+pub mod plot;
 pub mod progress;
 pub mod pvd;
 pub mod rng;
