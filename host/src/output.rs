@@ -45,6 +45,11 @@ pub struct Outputs {
     last_checkpoint: Option<PathBuf>,
 }
 
+/// The file stem of snapshot `step`: `NAME_STEP` with eight digits.
+pub fn stem(name: &str, step: u64) -> String {
+    format!("{name}_{step:08}")
+}
+
 fn out_err(path: &Path) -> impl FnOnce(std::io::Error) -> HostError + '_ {
     move |source| HostError::Output {
         path: path.to_path_buf(),
@@ -69,7 +74,17 @@ impl Outputs {
             Some(r) => (
                 DiagnosticsCsv::resume(&csv_path, &exp.kind_names, r.step)
                     .map_err(out_err(&csv_path))?,
-                r.snapshots.to_vec(),
+                // A run resumed into another folder lists only the snapshots present there.
+                r.snapshots
+                    .iter()
+                    .copied()
+                    .filter(|&(_, step)| {
+                        !exp.output.vtu
+                            || dir
+                                .join(format!("snapshots/{}.vtu", stem(&exp.scenario.name, step)))
+                                .is_file()
+                    })
+                    .collect(),
                 Some(r.step),
                 Some(r.checkpoint.to_path_buf()),
             ),
@@ -115,7 +130,7 @@ impl Outputs {
     }
 
     fn stem(&self, step: u64) -> String {
-        format!("{}_{step:08}", self.name)
+        stem(&self.name, step)
     }
 
     fn write_vtu(&self, path: &Path, sim: &Simulation<'_>) -> Result<(), HostError> {
