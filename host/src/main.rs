@@ -40,6 +40,8 @@ enum Command {
         /// A scenario file or a built-in name.
         file: String,
     },
+    /// Make a self-affine fracture and write its aperture field (PNG, CSV, VTU).
+    Fracture(meniscus::fracture::cli::FractureArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// Print a built-in scenario as TOML, to start a file from.
@@ -155,6 +157,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
+        Some(Command::Fracture(args)) => meniscus::fracture::cli::fracture(&args),
         Some(Command::Scenarios) => {
             for (name, line, _) in meniscus::builtin::BUILTINS {
                 println!("{name:<24} {line}");

@@ -3,4 +3,12 @@
 //!
 //! * [`surface`]: self-affine surfaces by Fourier filtering, and the height-difference
 //!   structure function that measures their Hurst exponent.
+//! * [`aperture`]: the gap between a surface and its shifted replica, scaled to an aperture
+//!   range, with a documented contact rule.
+//! * [`export`], [`figures`]: CSV and VTU files; the aperture map and particle pictures.
+//! * [`cli`]: the `meniscus fracture` and `meniscus invade` subcommands.
+pub mod aperture;
+pub mod cli;
+pub mod export;
+pub mod figures;
 pub mod surface;
