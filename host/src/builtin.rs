@@ -9,6 +9,7 @@
 //!   strength 0.001 between all kinds, the paper's other wall treatment.
 //! * `drop`: the 3D drop set (experiment 1): a lattice sphere of radius 5 relaxed, squeezed
 //!   between two closing reflecting plates, released, left to oscillate.
+//! * `drop-prolate`: the same drop squeezed inside a reflecting cylinder of shrinking radius.
 
 /// `(name, one line, TOML text)` of every built-in.
 pub const BUILTINS: &[(&str, &str, &str)] = &[
@@ -31,6 +32,11 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
         "drop",
         "3D drop of radius 5 (drop set): relaxed, squeezed between plates, released to oscillate",
         include_str!("scenarios/drop.toml"),
+    ),
+    (
+        "drop-prolate",
+        "3D drop of radius 5 (drop set): relaxed, squeezed in a shrinking cylinder, released",
+        include_str!("scenarios/drop-prolate.toml"),
     ),
 ];
 
