@@ -8,7 +8,9 @@ use meniscus::exec::{AnyExecutor, Rayon};
 use meniscus::Scenario;
 use meniscus_core::exec::{Executor, Serial};
 
-/// Computed once with `Serial` and pinned: a change means the physics or its order changed.
+/// Computed once with `Serial` and pinned: a change means the core's arithmetic or its order
+/// changed. If that was intended (a core change), put the value the failure prints here; the
+/// executors must still agree with each other.
 const GOLDEN: u64 = 0xd647_7693_04c8_ddc5;
 
 fn run_with<E: Executor>(ex: &E) -> (u64, usize) {
