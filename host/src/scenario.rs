@@ -386,8 +386,21 @@ impl WallSpec {
 
 impl Scenario {
     /// Reads a scenario from TOML text (syntax and schema only; see [`crate::validate`]).
+    /// A schema error names the dotted key (`kinds[0].viscosity`) before toml's message,
+    /// which shows the line and what was expected.
     pub fn from_toml(text: &str) -> Result<Self, crate::error::ScenarioError> {
-        toml::from_str(text).map_err(|e| crate::error::ScenarioError::Parse(e.to_string()))
+        use crate::error::ScenarioError;
+        let de =
+            toml::Deserializer::parse(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner().to_string();
+            if path.is_empty() || path == "." {
+                ScenarioError::Parse(inner)
+            } else {
+                ScenarioError::Parse(format!("at `{path}`: {inner}"))
+            }
+        })
     }
 
     /// The scenario as TOML.

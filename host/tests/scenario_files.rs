@@ -23,7 +23,7 @@ fn reject(text: &str) -> String {
 fn unknown_key_is_named_with_the_allowed_keys() {
     let text = quickstart().replace("viscosity = 1.0", "viscosity = 1.0\nviscosty = 2.0");
     let msg = reject(&text);
-    assert!(msg.contains("viscosty"), "{msg}");
+    assert!(msg.contains("`kinds[0].viscosty`"), "the dotted key: {msg}");
     assert!(msg.contains("unknown field"), "{msg}");
     assert!(msg.contains("`mobile`"), "lists what is allowed: {msg}");
 }
@@ -32,7 +32,10 @@ fn unknown_key_is_named_with_the_allowed_keys() {
 fn missing_key_is_named() {
     let text = quickstart().replace("covolume = 0.017\n", "");
     let msg = reject(&text);
-    assert!(msg.contains("missing field `covolume`"), "{msg}");
+    assert!(
+        msg.contains("missing field `covolume`") && msg.contains("`eos`"),
+        "{msg}"
+    );
     // A key needed by a combination of settings.
     let text = quickstart().replace("spacing = 0.15\n", "");
     match Scenario::from_toml(&text).unwrap().validate() {
@@ -48,7 +51,7 @@ fn missing_key_is_named() {
 fn wrong_type_is_named_with_the_expected_type() {
     let text = quickstart().replace("kt = 0.08", "kt = \"warm\"");
     let msg = reject(&text);
-    assert!(msg.contains("kt"), "{msg}");
+    assert!(msg.contains("`eos.kt`"), "the dotted key: {msg}");
     assert!(msg.contains("\"warm\"") || msg.contains("warm"), "{msg}");
     assert!(msg.contains("expected"), "{msg}");
 }
