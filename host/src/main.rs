@@ -42,6 +42,8 @@ enum Command {
     },
     /// Make a self-affine fracture and write its aperture field (PNG, CSV, VTU).
     Fracture(meniscus::fracture::cli::FractureArgs),
+    /// Run the paper's fracture invasion experiment (writes invasion.csv and pictures).
+    Invade(meniscus::fracture::cli::InvadeArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// Print a built-in scenario as TOML, to start a file from.
@@ -158,6 +160,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             Ok(())
         }
         Some(Command::Fracture(args)) => meniscus::fracture::cli::fracture(&args),
+        Some(Command::Invade(args)) => meniscus::fracture::cli::invade(&args),
         Some(Command::Scenarios) => {
             for (name, line, _) in meniscus::builtin::BUILTINS {
                 println!("{name:<24} {line}");

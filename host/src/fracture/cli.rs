@@ -95,3 +95,130 @@ pub fn fracture(args: &FractureArgs) -> Result<()> {
     );
     Ok(())
 }
+
+/// Which fluid invades.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fluid {
+    /// `s_nn = 0.01`, `s_nb = 0.001`.
+    Nonwetting,
+    /// `s_ww = 0.01`, `s_wb = 0.02`.
+    Wetting,
+    /// Wetting fluid displacing a non-wetting one that fills the fracture.
+    WettingDisplacingNonwetting,
+}
+
+/// The experiment's scale.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    /// The paper's 32 x 32 x 16 fracture of aperture 0.5 to 9.
+    Paper,
+    /// A thin 12 x 3 x 6 slab between plates of aperture 3 (about a minute on 2 cores).
+    Reduced,
+}
+
+/// `meniscus invade`: the paper's fracture invasion experiment.
+#[derive(clap::Args, Debug, Clone)]
+pub struct InvadeArgs {
+    /// The invading fluid.
+    #[arg(long, value_enum, default_value_t = Fluid::Nonwetting)]
+    pub fluid: Fluid,
+    /// Gravity along x (the paper: 0.01 and 0.0001 non-wetting, 0.01 and 0.001 wetting).
+    #[arg(long, default_value_t = 0.01)]
+    pub g: f64,
+    /// Paper or reduced scale.
+    #[arg(long, value_enum, default_value_t = Scale::Reduced)]
+    pub scale: Scale,
+    /// Invasion steps (default: the scale's).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Relaxation steps (default: the scale's).
+    #[arg(long)]
+    pub relax_steps: Option<u64>,
+    /// Cross-fluid strength s_wn of the two-fluid case.
+    #[arg(long, default_value_t = 0.005)]
+    pub s_wn: f64,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Threads (0: all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Output folder (default: out/invade-FLUID-SCALE).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+impl InvadeArgs {
+    /// The experiment these arguments describe.
+    pub fn config(&self) -> super::invasion::InvasionConfig {
+        use super::invasion::{InvasionConfig, Resident, Wettability};
+        let fluid = match self.fluid {
+            Fluid::Nonwetting => Wettability::NON_WETTING,
+            _ => Wettability::WETTING,
+        };
+        let mut c = match self.scale {
+            Scale::Paper => InvasionConfig::paper(fluid, self.g),
+            Scale::Reduced => InvasionConfig::reduced(fluid, self.g),
+        };
+        if self.fluid == Fluid::WettingDisplacingNonwetting {
+            c.resident = Some(Resident {
+                wettability: Wettability::NON_WETTING,
+                cross: self.s_wn,
+            });
+        }
+        if let Some(s) = self.steps {
+            c.steps = s;
+            c.picture_steps = vec![s / 3, 2 * s / 3, s];
+        }
+        if let Some(s) = self.relax_steps {
+            c.relax_steps = s;
+        }
+        c.seed = self.seed;
+        c.threads = self.threads;
+        c.verbose = true;
+        let name = format!(
+            "invade-{}-{}",
+            format!("{:?}", self.fluid).to_lowercase(),
+            format!("{:?}", self.scale).to_lowercase()
+        );
+        c.out = Some(
+            self.out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("out").join(name)),
+        );
+        c
+    }
+}
+
+/// Runs `meniscus invade`.
+pub fn invade(args: &InvadeArgs) -> Result<()> {
+    let c = args.config();
+    let rep = super::invasion::run(&c)?;
+    let last = rep.last().context("no record")?;
+    println!(
+        "{} particles filled (relaxed in {:.1} s), {} boundary, pool {}, at most {} at once",
+        rep.filled, rep.relax_seconds, rep.boundary, rep.pool, rep.max_particles
+    );
+    println!(
+        "after {} steps (t = {:.1}, {:.1} s): saturation {:.3}, front leading {:.2} mean {:.2}, \
+         mid {:.2} wall {:.2}, curvature {:+.3}, inflow {}, outflow {}",
+        last.step,
+        last.time,
+        rep.invade_seconds,
+        last.saturation,
+        last.front_leading,
+        last.front_mean,
+        last.front_mid,
+        last.front_wall,
+        last.curvature,
+        last.inflow,
+        last.outflow
+    );
+    if let Some(out) = &c.out {
+        println!(
+            "wrote {}/invasion.csv, aperture.png, pictures/*.png, snapshot_*.vtu",
+            out.display()
+        );
+    }
+    Ok(())
+}
