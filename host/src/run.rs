@@ -234,7 +234,11 @@ pub fn run(start: Start, opts: &RunOptions<'_>) -> Result<RunReport, HostError> 
             }
             progress.finish();
             progress = Progress::new(opts.progress, 0);
-            progress.note("relaxed; the run starts");
+            if opts.stop.load(Ordering::Relaxed) {
+                progress.note("stopped while relaxing: the checkpoint holds the partly relaxed state at t = 0");
+            } else {
+                progress.note("relaxed; the run starts");
+            }
         }
         sim.ensure_fresh(&ex);
         out.diagnostics(&sim)?;
