@@ -12,9 +12,8 @@
 //!   `1 + d_b/d_i <= 15`, so only the outermost rows are capped) the error is 0.6% at L = 4.
 //! * Bounce-back with boundary particles at rest slips by about 16% at L = 4, 7.5% at L = 8.
 
-mod common;
-
-use common::poiseuille::{run, Channel, Outcome, Walls};
+use meniscus::studies::poiseuille::{run, Channel, Outcome, Walls};
+use meniscus_core::exec::Serial;
 
 /// Transient samples at 0.2, 0.5 and 1 viscous time, and steady state at 7.
 const FRACTIONS: [f64; 4] = [0.2, 0.5, 1.0, 7.0];
@@ -43,6 +42,7 @@ fn morris_no_slip_matches_series_solution() {
         Walls::MorrisNoSlip { beta_max: 10.0 },
         &FRACTIONS,
         14,
+        &Serial,
     );
     report("Morris no-slip, beta_max 10, L = 4", &o);
     for c in &o.comparisons[..3] {
@@ -64,6 +64,7 @@ fn morris_with_the_papers_cap_slips_but_stays_close() {
         Walls::MorrisNoSlip { beta_max: 1.5 },
         &FRACTIONS,
         14,
+        &Serial,
     );
     report("Morris no-slip, beta_max 1.5, L = 4", &o);
     let steady = o.comparisons[3].max_error;
@@ -84,7 +85,13 @@ fn bounce_back_pairwise_walls_match_steady_profile() {
         g: 0.002,
         ..Channel::default()
     };
-    let o = run(wide, Walls::BounceBack { s: 0.001 }, &FRACTIONS, 16);
+    let o = run(
+        wide,
+        Walls::BounceBack { s: 0.001 },
+        &FRACTIONS,
+        16,
+        &Serial,
+    );
     report("bounce-back + pairwise (s = 0.001), L = 8", &o);
     let steady = o.comparisons[3].max_error;
     assert!(steady <= 0.10, "steady: {steady:.4}");

@@ -367,6 +367,12 @@ impl<'a> Simulation<'a> {
         Ok(())
     }
 
+    /// The velocities, writable between steps (thermostats, relaxation). `a(t)` is kept, as
+    /// for [`Self::damp_velocities`]; a non-finite value written here fails the next step.
+    pub fn velocities_mut(&mut self) -> &mut [DVec3] {
+        &mut self.buf.vel[..self.len]
+    }
+
     /// Multiplies every velocity by `factor` in `[0, 1]`: a dissipative relaxation step
     /// (between steps, for preparing equilibrium states). `a(t)` is kept: exact for inviscid
     /// kinds; with viscosity, the viscous part of `a(t)` then refers to the undamped velocities

@@ -44,6 +44,23 @@ enum Command {
     Fracture(meniscus::fracture::cli::FractureArgs),
     /// Run the paper's fracture invasion experiment (writes invasion.csv and pictures).
     Invade(meniscus::fracture::cli::InvadeArgs),
+    /// Run a validation study against theory: poiseuille, laplace, oscillation, contact-angle.
+    Validate {
+        /// The study.
+        name: String,
+        /// Output folder (default: ./out/validate/NAME).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The small, 2D variant the test suite runs.
+        #[arg(long)]
+        quick: bool,
+        /// Threads (default: all cores).
+        #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=1024))]
+        threads: u16,
+        /// Print one JSON object with the figures and the verdict.
+        #[arg(long)]
+        json: bool,
+    },
     /// List the built-in scenarios.
     Scenarios,
     /// Print a built-in scenario as TOML, to start a file from.
@@ -56,8 +73,7 @@ enum Command {
 static INTERRUPT: Interrupt = Interrupt::new();
 
 fn install_ctrlc() {
-    let res = ctrlc::set_handler(|| {
-        match INTERRUPT.press() {
+    let res = ctrlc::set_handler(|| match INTERRUPT.press() {
         Press::First => eprintln!(
             "\n[meniscus] stopping after this step and writing a checkpoint (Ctrl-C again to quit at once)"
         ),
@@ -65,7 +81,6 @@ fn install_ctrlc() {
             eprintln!("\n[meniscus] quitting now");
             std::process::exit(130);
         }
-    }
     });
     if let Err(e) = res {
         eprintln!(
@@ -118,8 +133,38 @@ fn run(
     eprintln!("[meniscus] running `{name}` into {}", out_dir.display());
     let report = meniscus::run::run(start, &opts)?;
     println!("outputs in {}:", report.out_dir.display());
-    println!("  {}.pvd (open in ParaView), snapshots/*.vtu, pictures/*.png, diagnostics.csv, checkpoint.bin", name);
+    println!(
+        "  {}.pvd (open in ParaView), snapshots/*.vtu, pictures/*.png, diagnostics.csv, checkpoint.bin",
+        name
+    );
     println!("{}", report.summary_line());
+    Ok(())
+}
+
+fn validate(
+    name: &str,
+    out: Option<PathBuf>,
+    quick: bool,
+    threads: usize,
+    json: bool,
+) -> Result<()> {
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join("validate").join(name));
+    let ex = meniscus::Rayon::new(threads)?;
+    if !json {
+        eprintln!(
+            "[meniscus] validating `{name}`{} on {} threads into {}",
+            if quick { " (quick)" } else { "" },
+            ex.threads(),
+            out.display()
+        );
+    }
+    let verdict = meniscus::studies::suite::run(name, quick, &out, &ex)?;
+    if json {
+        println!("{}", verdict.to_json());
+    } else {
+        print!("{verdict}");
+    }
+    anyhow::ensure!(verdict.passed, "study `{name}` missed a tolerance");
     Ok(())
 }
 
@@ -161,6 +206,13 @@ fn dispatch(cli: Cli) -> Result<()> {
         }
         Some(Command::Fracture(args)) => meniscus::fracture::cli::fracture(&args),
         Some(Command::Invade(args)) => meniscus::fracture::cli::invade(&args),
+        Some(Command::Validate {
+            name,
+            out,
+            quick,
+            threads,
+            json,
+        }) => validate(&name, out, quick, usize::from(threads), json),
         Some(Command::Scenarios) => {
             for (name, line, _) in meniscus::builtin::BUILTINS {
                 println!("{name:<24} {line}");

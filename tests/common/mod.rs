@@ -1,8 +1,6 @@
-//! Shared helpers for the integration tests: heap-backed buffers lent to the core, and the
-//! plane Poiseuille case (MODEL.md, experiment 2 and the series solution).
+//! Shared helpers for the integration tests: heap-backed buffers lent to the core, a state
+//! hash and a small seeded generator.
 #![allow(dead_code)]
-
-pub mod poiseuille;
 
 use meniscus_core::prelude::*;
 

@@ -55,8 +55,8 @@ impl ContactSetup {
             jitter: 0.3,
             seed: 3,
             melt_time: 5.0,
-            relax_time: 40.0,
-            damping: 0.01,
+            relax_time: 160.0,
+            damping: 0.005,
             fit_clearance: 0.75,
         }
     }
@@ -75,7 +75,8 @@ pub struct ContactResult {
     pub fit_center_height: f64,
     /// Interface points used.
     pub fit_points: usize,
-    /// The drop's footprint is wider than 90% of the box: it spread over the wall.
+    /// The fitted cap's base is wider than 90% of the periodic box (or the liquid reaches
+    /// across it): the drop spread over the wall, and its angle is reported as 0.
     pub spread: bool,
     /// Particles (fluid + wall).
     pub particles: usize,
@@ -241,9 +242,16 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> ContactResult {
         fit_radius: rad,
         fit_center_height: h,
         fit_points: pts.len(),
-        spread: lat_max - lat_min > 0.9 * lateral,
+        spread: footprint(rad, h) >= 0.9 * lateral || lat_max - lat_min >= 0.98 * lateral,
         particles: sim.len(),
     }
+}
+
+/// The width of the cap's base: the chord the wall cuts from the fitted circle.
+fn footprint(radius: f64, center_height: f64) -> f64 {
+    2.0 * (radius * radius - center_height * center_height)
+        .max(0.0)
+        .sqrt()
 }
 
 /// Algebraic (Kåsa) least-squares circle or sphere: minimises `Σ (|p - c|² - R²)²` in the

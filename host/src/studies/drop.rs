@@ -9,8 +9,9 @@
 //! made on a lattice at that measured density ([`liquid_density`]).
 //!
 //! **Relaxation.** The drop set is inviscid, so relaxation damps velocities instead: every
-//! step multiplies them by `1 - damping`, then the damping stops and the drop is left to
-//! settle before anything is measured.
+//! step multiplies them by `1 - damping`. The damping goes on while the static figures are
+//! measured: it only removes motion (sound and shape oscillations that an inviscid drop
+//! would keep), and a state at rest is a force balance with or without it.
 
 use meniscus_core::diagnostics::Region;
 use meniscus_core::params::DROP;
@@ -39,6 +40,12 @@ pub struct DropSetup {
     pub seed: u64,
     /// Undamped time after the start, for the disorder to spread.
     pub melt_time: f64,
+    /// Annealing: a Langevin thermostat whose temperature (kinetic energy per particle and
+    /// axis, `k̄T_kin = m ⟨v_a²⟩`) falls linearly from this value to zero over `anneal_time`,
+    /// so the packing can rearrange and shed the stresses a lattice start locks in.
+    pub anneal_temperature: f64,
+    /// Duration of the annealing.
+    pub anneal_time: f64,
     /// Per-step velocity damping during relaxation.
     pub damping: f64,
     /// Damped relaxation time.
@@ -63,6 +70,8 @@ impl DropSetup {
             jitter: 0.3,
             seed: 1,
             melt_time: 5.0,
+            anneal_temperature: 0.0,
+            anneal_time: 0.0,
             damping: 0.02,
             relax_time: 20.0,
             settle_time: 5.0,
@@ -102,6 +111,9 @@ pub struct DropState {
     pub vapour_density: f64,
     /// Mechanical pressure (EOS + pairwise virial) within half the radius.
     pub inside_pressure: f64,
+    /// The same from the virial of every pair force (SPH pressure term and pairwise force)
+    /// plus the kinetic part: the trace of `PressureTensor` over the dimension.
+    pub inside_pressure_virial: f64,
     /// The same outside `radius + 1.5`.
     pub outside_pressure: f64,
     /// Time step used.
@@ -213,6 +225,14 @@ pub fn relax_and_measure<E: Executor>(
     for _ in 0..steps_for(setup.melt_time) {
         sim.step_with(ex).expect("stable melting");
     }
+    anneal(
+        sim,
+        setup.dim,
+        setup.anneal_temperature,
+        setup.anneal_time,
+        setup.seed,
+        ex,
+    );
     for _ in 0..steps_for(setup.relax_time) {
         sim.step_with(ex).expect("stable relaxation");
         sim.damp_velocities(1.0 - setup.damping)
@@ -223,6 +243,8 @@ pub fn relax_and_measure<E: Executor>(
     for _ in 0..setup.samples {
         for _ in 0..every {
             sim.step_with(ex).expect("stable measurement");
+            sim.damp_velocities(1.0 - setup.damping)
+                .expect("factor in range");
         }
         let s = measure(sim, setup, ex);
         acc.liquid_particles += s.liquid_particles;
@@ -231,6 +253,7 @@ pub fn relax_and_measure<E: Executor>(
         acc.liquid_density += s.liquid_density;
         acc.vapour_density += s.vapour_density;
         acc.inside_pressure += s.inside_pressure;
+        acc.inside_pressure_virial += s.inside_pressure_virial;
         acc.outside_pressure += s.outside_pressure;
     }
     let k = setup.samples.max(1) as f64;
@@ -242,6 +265,7 @@ pub fn relax_and_measure<E: Executor>(
         liquid_density: acc.liquid_density / k,
         vapour_density: acc.vapour_density / k,
         inside_pressure: acc.inside_pressure / k,
+        inside_pressure_virial: acc.inside_pressure_virial / k,
         outside_pressure: acc.outside_pressure / k,
         dt,
         steps: sim.steps(),
@@ -258,6 +282,14 @@ pub fn relax<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -
     for _ in 0..steps_for(setup.melt_time) {
         sim.step_with(ex).expect("stable melting");
     }
+    anneal(
+        sim,
+        setup.dim,
+        setup.anneal_temperature,
+        setup.anneal_time,
+        setup.seed,
+        ex,
+    );
     for _ in 0..steps_for(setup.relax_time) {
         sim.step_with(ex).expect("stable relaxation");
         sim.damp_velocities(1.0 - setup.damping)
@@ -265,8 +297,53 @@ pub fn relax<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -
     }
     for _ in 0..steps_for(setup.settle_time) {
         sim.step_with(ex).expect("stable settling");
+        sim.damp_velocities(1.0 - setup.damping)
+            .expect("factor in range");
     }
     dt
+}
+
+/// A Langevin thermostat cooling linearly from `t0` to zero over `time`: each step
+/// `v <- (1 - γΔt) v + √(2 γ Δt T) ξ` per axis, `γ = 0.5` per unit time, `ξ` standard normal
+/// (Box-Muller from a seeded generator).
+pub fn anneal<E: Executor>(
+    sim: &mut Simulation<'_>,
+    dim: Dim,
+    t0: f64,
+    time: f64,
+    seed: u64,
+    ex: &E,
+) {
+    if !(t0 > 0.0 && time > 0.0) {
+        return;
+    }
+    let dt = sim.config().dt;
+    let gamma = 0.5;
+    let n = (time / dt).ceil() as u64;
+    let mut rng = crate::rng::SplitMix64::new(seed ^ 0x005e_eda1_1ea1);
+    let mut normal = move || {
+        let u1 = meniscus_core::placement::uniform(&mut rng).max(1e-300);
+        let u2 = meniscus_core::placement::uniform(&mut rng);
+        (-2.0 * u1.ln()).sqrt() * (core::f64::consts::TAU * u2).cos()
+    };
+    for k in 0..n {
+        sim.step_with(ex).expect("stable annealing");
+        let temp = t0 * (1.0 - k as f64 / n as f64);
+        let kick = (2.0 * gamma * dt * temp).sqrt();
+        let keep = 1.0 - gamma * dt;
+        let mobile: Vec<bool> = sim
+            .kind_indices()
+            .iter()
+            .map(|&kd| sim.kinds().mobile(kd))
+            .collect();
+        for (v, m) in sim.velocities_mut().iter_mut().zip(mobile) {
+            if m {
+                for a in 0..dim.count() {
+                    v[a] = keep * v[a] + kick * normal();
+                }
+            }
+        }
+    }
 }
 
 /// The drop's centre of mass and gyration tensor (liquid particles only), minimum-image
@@ -389,6 +466,8 @@ pub fn measure<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E)
         radius: 0.5 * radius,
     };
     let p_in = sim.mechanical_pressure(ex, inner);
+    let tensor = sim.pressure_tensor(ex, inner).total();
+    let p_in_virial = (tensor.x + tensor.y + tensor.z) / dim.count() as f64;
     // Outside: the whole box minus a ball of radius + 1.5, by differences of extensive sums.
     let domain = sim.config().domain;
     let whole = Region::Box {
@@ -422,6 +501,7 @@ pub fn measure<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E)
         liquid_density: rho_sum / k.max(1) as f64,
         vapour_density: vapour,
         inside_pressure: p_in.total(),
+        inside_pressure_virial: p_in_virial,
         outside_pressure: outside,
         dt: sim.config().dt,
         steps: sim.steps(),

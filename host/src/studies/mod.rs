@@ -5,6 +5,7 @@
 //! * [`slab`]: surface tension by Kirkwood-Buff on a planar slab.
 //! * [`oscillation`]: mode-2 oscillations of a squeezed and released drop against Lamb.
 //! * [`contact`]: contact angles of sessile drops against the wetting strength.
+//! * [`poiseuille`]: 2D transient plane Poiseuille flow against the series solution.
 
 // Small dense linear algebra reads best with index loops.
 #![allow(clippy::needless_range_loop)]
@@ -12,4 +13,7 @@
 pub mod contact;
 pub mod drop;
 pub mod oscillation;
+pub mod poiseuille;
+pub mod report;
 pub mod slab;
+pub mod suite;

@@ -77,6 +77,18 @@ pub struct OscillationResult {
 }
 
 impl OscillationResult {
+    /// The undamped period `2π/ω₀` with `ω₀² = ω_d² + γ²` from the measured (damped)
+    /// period and decay rate.
+    pub fn natural_period(&self) -> f64 {
+        let wd = core::f64::consts::TAU / self.period;
+        let g = if self.damping_rate.is_finite() {
+            self.damping_rate
+        } else {
+            0.0
+        };
+        core::f64::consts::TAU / (wd * wd + g * g).sqrt()
+    }
+
     /// Lamb's period for surface tension `sigma`.
     pub fn lamb_period(&self, sigma: f64, dim: Dim) -> f64 {
         let c = match dim {

@@ -146,6 +146,7 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
     }
     for _ in 0..steps(setup.settle_time) {
         sim.step_with(ex).expect("stable");
+        sim.damp_velocities(1.0 - setup.damping).expect("in range");
     }
     let domain = sim.config().domain;
     let whole = Region::Box {
@@ -160,6 +161,7 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
     for _ in 0..setup.samples {
         for _ in 0..every {
             sim.step_with(ex).expect("stable");
+            sim.damp_velocities(1.0 - setup.damping).expect("in range");
         }
         let t = sim.pressure_tensor(ex, whole);
         let p = t.total();

@@ -1,17 +1,33 @@
 //! 2D transient plane Poiseuille flow (MODEL.md, experiment 2): a periodic channel along `x`
-//! between walls of boundary particles at `y = 0` and `y = L`, body force `g` along `x`.
+//! between walls of boundary particles at `y = 0` and `y = L`, body force `g` along `x`,
+//! compared with MODEL.md's series solution.
+//!
+//! The channel is a square lattice of 7 particles per unit length (ρ ≈ 49, a stable liquid
+//! for the Poiseuille set, above the 37 where it would separate), fluid in `0 < y < L`,
+//! boundary particles on the same lattice in one kernel range (3h) beyond each wall. `ν`
+//! is `η` over the fluid's own summed density; `Δt` is Morris's limit. The error is the
+//! largest deviation of the profile, binned in slabs across the channel, from the series
+//! solution, as a fraction of the steady peak velocity `g L² / (8ν)`.
 
-use super::VecStorage;
+use meniscus_core::exec::Executor;
 use meniscus_core::params::POISEUILLE;
 use meniscus_core::prelude::*;
+
+use crate::storage::HostStorage;
 
 /// Which wall treatment.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Walls {
     /// Morris's artificial boundary velocity [13] with cap `β_max`, no pairwise forces.
-    MorrisNoSlip { beta_max: f64 },
+    MorrisNoSlip {
+        /// Morris's cap.
+        beta_max: f64,
+    },
     /// Bounce-back planes at the walls and pairwise forces of strength `s` everywhere.
-    BounceBack { s: f64 },
+    BounceBack {
+        /// The strength, fluid-fluid and fluid-boundary.
+        s: f64,
+    },
 }
 
 /// The channel.
@@ -61,6 +77,7 @@ pub fn series(y: f64, t: f64, g: f64, nu: f64, l: f64) -> f64 {
 /// One comparison: the binned profile at a time against the series solution.
 #[derive(Clone, Debug)]
 pub struct Comparison {
+    /// Simulated time.
     pub time: f64,
     /// Largest `|v_sph - v_theory|` over bins, as a fraction of the steady peak velocity.
     pub max_error: f64,
@@ -81,17 +98,24 @@ pub struct Outcome {
     pub dt: f64,
     /// Particles, fluid and boundary.
     pub particles: usize,
+    /// The fluid's mean summed density.
+    pub rho: f64,
 }
 
 /// Runs the channel to each of `fractions` (ascending) of the viscous time and compares the
 /// profile, binned in `bins` slabs across the channel, with the series solution.
-pub fn run(ch: Channel, walls: Walls, fractions: &[f64], bins: usize) -> Outcome {
+pub fn run<E: Executor>(
+    ch: Channel,
+    walls: Walls,
+    fractions: &[f64],
+    bins: usize,
+    ex: &E,
+) -> Outcome {
     let dx = ch.width / ch.rows as f64;
     let thick = ch.wall_ranges;
     let cols = (ch.length / dx).round() as usize;
     let wall_rows = (thick / dx).ceil() as usize;
     let total = cols * (ch.rows + 2 * wall_rows);
-    let mut store = VecStorage::new(total, 4096);
     let mut config = Config::periodic_box(
         Dim::Two,
         DVec3::new(0.0, -thick - dx, 0.0),
@@ -101,6 +125,7 @@ pub fn run(ch: Channel, walls: Walls, fractions: &[f64], bins: usize) -> Outcome
     config.h = 1.0 / 3.0;
     config.eos = POISEUILLE.eos(Default::default());
     config.gravity = DVec3::new(ch.g, 0.0, 0.0);
+    let mut store = HostStorage::for_config(&config, total).expect("valid channel");
     let mut sim = Simulation::new(config, store.buffers()).expect("valid channel");
     let fluid = sim.add_kind(Kind::fluid(1.0, ch.eta)).unwrap();
     let wall = sim.add_kind(Kind::boundary(1.0, ch.eta)).unwrap();
@@ -140,7 +165,7 @@ pub fn run(ch: Channel, walls: Walls, fractions: &[f64], bins: usize) -> Outcome
                 .unwrap();
         }
     }
-    sim.refresh(&Serial);
+    sim.refresh(ex);
     // ν from the fluid's own summed density.
     let (mut rho_sum, mut count) = (0.0, 0usize);
     for (&k, &r) in sim.kind_indices().iter().zip(sim.densities()) {
@@ -160,7 +185,9 @@ pub fn run(ch: Channel, walls: Walls, fractions: &[f64], bins: usize) -> Outcome
     for &f in fractions {
         let t = f * tau;
         let steps = ((t - sim.time()) / dt).round().max(0.0) as u64;
-        sim.run(steps).expect("stable run");
+        for _ in 0..steps {
+            sim.step_with(ex).expect("stable run");
+        }
         out.push(compare(&sim, fluid, ch, nu, peak, bins));
     }
     Outcome {
@@ -169,6 +196,7 @@ pub fn run(ch: Channel, walls: Walls, fractions: &[f64], bins: usize) -> Outcome
         tau,
         dt,
         particles: sim.len(),
+        rho,
     }
 }
 

@@ -1,0 +1,548 @@
+//! `meniscus validate NAME`: each study run end to end, its CSV and PNG written, its figures
+//! checked against the tolerances of issue 4 and MODEL.md's targets.
+//!
+//! * `poiseuille`: [`super::poiseuille`], Morris no-slip (3% steady, 5% transient) and
+//!   bounce-back with pairwise walls (10% steady).
+//! * `laplace`: drops of several radii ([`super::drop`]): `ΔP` against `1/R` must be a straight
+//!   line (R² >= 0.98); σ from its slope agrees with Kirkwood-Buff on a slab
+//!   ([`super::slab`]) within 10%. Also reports asphericity and vapour density.
+//! * `oscillation`: [`super::oscillation`] against Lamb with σ from a slab, 10% (2D) and 15% (3D).
+//! * `contact-angle`: [`super::contact`]: the angle falls as `s_fb/s_ff` rises, is above 90° at
+//!   0.1 and below 45° (or the drop spreads) at 2.0.
+//!
+//! `--quick` runs smaller, 2D-only variants with the same tolerances.
+
+use meniscus_core::exec::Executor;
+use meniscus_core::prelude::*;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::report::{Check, Verdict};
+use super::{contact, drop, oscillation, poiseuille, slab};
+use crate::plot::{self, Plot, Series, Style};
+
+/// The studies by name, with a line each.
+pub const STUDIES: [(&str, &str); 4] = [
+    (
+        "poiseuille",
+        "2D transient plane Poiseuille flow against the series solution",
+    ),
+    (
+        "laplace",
+        "drop pressure against 1/R, and σ against Kirkwood-Buff on a slab",
+    ),
+    (
+        "oscillation",
+        "mode-2 period of a squeezed drop against Lamb's frequency",
+    ),
+    (
+        "contact-angle",
+        "sessile-drop contact angle against the fluid-wall strength",
+    ),
+];
+
+/// Why a study could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// Not a study.
+    #[error("unknown study `{0}`: choose one of poiseuille, laplace, oscillation, contact-angle")]
+    Unknown(String),
+    /// An output file could not be written.
+    #[error("could not write {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
+    move |source| StudyError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes a CSV with a header row.
+fn write_csv(path: &Path, header: &str, rows: &[Vec<f64>]) -> Result<(), StudyError> {
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(io_err(path))?);
+    writeln!(f, "{header}").map_err(io_err(path))?;
+    for r in rows {
+        let line: Vec<String> = r.iter().map(|x| format!("{x}")).collect();
+        writeln!(f, "{}", line.join(",")).map_err(io_err(path))?;
+    }
+    f.flush().map_err(io_err(path))
+}
+
+/// Runs study `name` into `out`.
+pub fn run<E: Executor + Sync>(
+    name: &str,
+    quick: bool,
+    out: &Path,
+    ex: &E,
+) -> Result<Verdict, StudyError> {
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    let start = Instant::now();
+    let mut v = match name {
+        "poiseuille" => poiseuille_study(quick, out, ex)?,
+        "laplace" => laplace_study(quick, out, ex)?,
+        "oscillation" => oscillation_study(quick, out, ex)?,
+        "contact-angle" => contact_study(quick, out, ex)?,
+        other => return Err(StudyError::Unknown(other.to_string())),
+    };
+    v.seconds = start.elapsed().as_secs_f64();
+    Ok(v)
+}
+
+const FRACTIONS: [f64; 4] = [0.2, 0.5, 1.0, 7.0];
+
+fn poiseuille_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
+    let mut v = Verdict::new("poiseuille", quick);
+    let narrow = poiseuille::Channel::default();
+    let wide = poiseuille::Channel {
+        width: 8.0,
+        rows: 56,
+        g: 0.002,
+        ..narrow
+    };
+    let mut cases = vec![
+        (
+            "morris_beta10_L4",
+            narrow,
+            poiseuille::Walls::MorrisNoSlip { beta_max: 10.0 },
+            true,
+        ),
+        (
+            "bounceback_L8",
+            wide,
+            poiseuille::Walls::BounceBack { s: 0.001 },
+            false,
+        ),
+    ];
+    if !quick {
+        cases.push((
+            "morris_beta1.5_L4",
+            narrow,
+            poiseuille::Walls::MorrisNoSlip { beta_max: 1.5 },
+            false,
+        ));
+        cases.push((
+            "morris_beta1.5_L8",
+            wide,
+            poiseuille::Walls::MorrisNoSlip { beta_max: 1.5 },
+            false,
+        ));
+    }
+    for (label, ch, walls, strict) in cases {
+        let o = poiseuille::run(ch, walls, &FRACTIONS, 14, ex);
+        let mut rows = Vec::new();
+        let mut plot = Plot {
+            title: format!("Poiseuille {label}"),
+            x_label: "y".into(),
+            y_label: "v_x".into(),
+            ..Plot::default()
+        };
+        for (k, c) in o.comparisons.iter().enumerate() {
+            for &(y, vs, th) in &c.bins {
+                rows.push(vec![c.time, y, vs, th]);
+            }
+            let colour = [
+                [31, 119, 180],
+                [44, 160, 44],
+                [148, 103, 189],
+                [214, 39, 40],
+            ][k % 4];
+            let mut theory: Vec<(f64, f64)> = (0..=100)
+                .map(|i| {
+                    let y = ch.width * i as f64 / 100.0;
+                    (
+                        y,
+                        poiseuille::series(y, c.time, ch.g, ch.eta / o.rho, ch.width),
+                    )
+                })
+                .collect();
+            let tol = if k == 3 || !strict { 0.03 } else { 0.05 } * o.peak;
+            let tol = if strict { tol } else { 0.10 * o.peak };
+            if k == 3 {
+                plot.series.push(Series {
+                    label: "tolerance".into(),
+                    colour: plot::BAND,
+                    style: Style::BandLower,
+                    points: theory.iter().map(|&(y, t)| (y, t - tol)).collect(),
+                });
+                plot.series.push(Series {
+                    label: String::new(),
+                    colour: plot::BAND,
+                    style: Style::BandUpper,
+                    points: theory.iter().map(|&(y, t)| (y, t + tol)).collect(),
+                });
+            }
+            plot.series.push(Series {
+                label: format!("theory t={:.1}", c.time),
+                colour: plot::THEORY,
+                style: Style::Line,
+                points: std::mem::take(&mut theory),
+            });
+            plot.series.push(Series {
+                label: format!("SPH t={:.1}", c.time),
+                colour,
+                style: Style::Points,
+                points: c.bins.iter().map(|b| (b.0, b.1)).collect(),
+            });
+            v.figure(format!("{label}.error_t{:.1}", c.time), c.max_error);
+        }
+        let csv = out.join(format!("poiseuille_{label}.csv"));
+        write_csv(&csv, "time,y,v_sph,v_theory", &rows)?;
+        let png = out.join(format!("poiseuille_{label}.png"));
+        plot.write_png(&png).map_err(io_err(&png))?;
+        v.files.push(csv);
+        v.files.push(png);
+        let steady = o.comparisons[3].max_error;
+        if strict {
+            let transient = o.comparisons[..3]
+                .iter()
+                .map(|c| c.max_error)
+                .fold(0.0, f64::max);
+            v.check(Check::at_most(
+                format!("{label} transient error / peak"),
+                transient,
+                0.05,
+            ));
+            v.check(Check::at_most(
+                format!("{label} steady error / peak"),
+                steady,
+                0.03,
+            ));
+        } else if label.starts_with("bounceback") {
+            v.check(Check::at_most(
+                format!("{label} steady error / peak"),
+                steady,
+                0.10,
+            ));
+        }
+    }
+    Ok(v)
+}
+
+/// Drop and slab timings: full, or shorter for `--quick`.
+fn timing(quick: bool, d: &mut drop::DropSetup) {
+    if quick {
+        d.relax_time = 15.0;
+        d.settle_time = 3.0;
+        d.measure_time = 6.0;
+        d.samples = 6;
+    }
+}
+
+/// The model's liquid density for the drop set in `dim`: a first drop at the mean-field
+/// estimate, relaxed, its central density measured (see [`drop`]).
+fn measured_liquid_density<E: Executor>(dim: Dim, quick: bool, ex: &E) -> f64 {
+    let mut d = drop::DropSetup::new(dim, if quick { 2.5 } else { 3.0 });
+    timing(quick, &mut d);
+    drop::liquid_density(d, ex)
+}
+
+fn slab_sigma<E: Executor>(dim: Dim, density: f64, quick: bool, ex: &E) -> slab::SlabResult {
+    let mut s = slab::SlabSetup::new(dim);
+    s.density = density;
+    if quick {
+        s.relax_time = 15.0;
+        s.settle_time = 3.0;
+        s.measure_time = 6.0;
+        s.samples = 6;
+    }
+    slab::run(s, ex)
+}
+
+fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
+    let mut v = Verdict::new("laplace", quick);
+    let dims: Vec<(Dim, Vec<f64>)> = if quick {
+        vec![(Dim::Two, vec![2.5, 3.0, 3.5, 4.0])]
+    } else {
+        vec![
+            (Dim::Two, vec![3.0, 4.0, 5.0, 6.0]),
+            (Dim::Three, vec![2.5, 3.0, 4.0, 5.0]),
+        ]
+    };
+    let mut rows = Vec::new();
+    for (dim, radii) in dims {
+        let tag = if dim == Dim::Two { "2d" } else { "3d" };
+        let rho_l = measured_liquid_density(dim, quick, ex);
+        v.figure(format!("{tag}.liquid_density_measured"), rho_l);
+        let mut pts = Vec::new();
+        let mut worst_asph: f64 = 0.0;
+        let mut vapour: f64 = 0.0;
+        for &r in &radii {
+            let mut d = drop::DropSetup::new(dim, r);
+            d.density = rho_l;
+            timing(quick, &mut d);
+            let mut dr = drop::Drop::new(d);
+            let mut sim = dr.simulation();
+            let s = drop::relax_and_measure(&mut sim, &d, ex);
+            worst_asph = worst_asph.max(s.asphericity);
+            vapour = vapour.max(s.vapour_density);
+            pts.push((1.0 / s.radius, s.pressure_jump()));
+            rows.push(vec![
+                dim.count() as f64,
+                r,
+                s.radius,
+                1.0 / s.radius,
+                s.inside_pressure,
+                s.outside_pressure,
+                s.pressure_jump(),
+                s.asphericity,
+                s.liquid_density,
+                s.vapour_density,
+                s.particles as f64,
+            ]);
+        }
+        let (a, b, r2) = linear_fit(&pts);
+        // ΔP = σ/R (2D), 2σ/R (3D).
+        let sigma_l = if dim == Dim::Two { b } else { 0.5 * b };
+        let kb = slab_sigma(dim, rho_l, quick, ex);
+        v.figure(format!("{tag}.sigma_laplace"), sigma_l);
+        v.figure(format!("{tag}.laplace_intercept"), a);
+        v.figure(format!("{tag}.laplace_r2"), r2);
+        v.figure(format!("{tag}.sigma_kirkwood_buff"), kb.sigma);
+        v.figure(format!("{tag}.sigma_kirkwood_buff_stderr"), kb.sigma_error);
+        v.figure(format!("{tag}.max_asphericity"), worst_asph);
+        v.figure(format!("{tag}.max_vapour_density"), vapour);
+        v.check(Check::at_least(format!("{tag} Laplace line R^2"), r2, 0.98));
+        let rel = (sigma_l - kb.sigma).abs() / kb.sigma.abs();
+        v.check(Check::at_most(
+            format!("{tag} |sigma_Laplace - sigma_KB| / sigma_KB"),
+            rel,
+            0.10,
+        ));
+        let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
+        let (x0, x1) = (
+            xs.iter().cloned().fold(f64::MAX, f64::min) * 0.9,
+            xs.iter().cloned().fold(f64::MIN, f64::max) * 1.1,
+        );
+        let k = if dim == Dim::Two { 1.0 } else { 2.0 };
+        let kb_line = |x: f64| a + k * kb.sigma * x;
+        let plot = Plot {
+            title: format!("Laplace law, {tag}: dP against 1/R"),
+            x_label: "1/R".into(),
+            y_label: "P_in - P_out".into(),
+            notes: vec![
+                format!("sigma: Laplace {sigma_l:.4}, Kirkwood-Buff {:.4}", kb.sigma),
+                format!("R^2 {r2:.4}; band: KB slope +-10%"),
+            ],
+            series: vec![
+                Series {
+                    label: "KB +-10%".into(),
+                    colour: plot::BAND,
+                    style: Style::BandLower,
+                    points: vec![
+                        (x0, a + 0.9 * k * kb.sigma * x0),
+                        (x1, a + 0.9 * k * kb.sigma * x1),
+                    ],
+                },
+                Series {
+                    label: String::new(),
+                    colour: plot::BAND,
+                    style: Style::BandUpper,
+                    points: vec![
+                        (x0, a + 1.1 * k * kb.sigma * x0),
+                        (x1, a + 1.1 * k * kb.sigma * x1),
+                    ],
+                },
+                Series {
+                    label: "slope from KB".into(),
+                    colour: plot::THEORY,
+                    style: Style::Line,
+                    points: vec![(x0, kb_line(x0)), (x1, kb_line(x1))],
+                },
+                Series {
+                    label: "drops".into(),
+                    colour: plot::MEASURED,
+                    style: Style::Points,
+                    points: pts.clone(),
+                },
+            ],
+        };
+        let png = out.join(format!("laplace_{tag}.png"));
+        plot.write_png(&png).map_err(io_err(&png))?;
+        v.files.push(png);
+    }
+    let csv = out.join("laplace.csv");
+    write_csv(
+        &csv,
+        "dim,radius_initial,radius,inv_radius,p_in,p_out,dp,asphericity,liquid_density,vapour_density,particles",
+        &rows,
+    )?;
+    v.files.push(csv);
+    Ok(v)
+}
+
+/// Least squares `y = a + b x`; returns `(a, b, R²)`.
+pub fn linear_fit(pts: &[(f64, f64)]) -> (f64, f64, f64) {
+    let n = pts.len() as f64;
+    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let syy: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
+    let b = sxy / sxx;
+    let a = my - b * mx;
+    let r2 = if syy > 0.0 {
+        sxy * sxy / (sxx * syy)
+    } else {
+        1.0
+    };
+    (a, b, r2)
+}
+
+fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
+    let mut v = Verdict::new("oscillation", quick);
+    let cases: Vec<(Dim, f64, oscillation::Squeeze, f64, f64)> = if quick {
+        vec![(Dim::Two, 2.5, oscillation::Squeeze::Plates, 200.0, 0.10)]
+    } else {
+        vec![
+            (Dim::Two, 3.0, oscillation::Squeeze::Plates, 320.0, 0.10),
+            (Dim::Three, 3.0, oscillation::Squeeze::Plates, 200.0, 0.15),
+            (Dim::Three, 3.0, oscillation::Squeeze::Cylinder, 200.0, 0.15),
+        ]
+    };
+    let mut rows = Vec::new();
+    for (dim, r, squeeze, record, tol) in cases {
+        let tag = format!(
+            "{}_{}",
+            if dim == Dim::Two { "2d" } else { "3d" },
+            match squeeze {
+                oscillation::Squeeze::Plates => "plates",
+                oscillation::Squeeze::Cylinder => "cylinder",
+            }
+        );
+        let rho_l = measured_liquid_density(dim, quick, ex);
+        let kb = slab_sigma(dim, rho_l, quick, ex);
+        let mut setup = oscillation::OscillationSetup::new(dim, r, record);
+        setup.squeeze = squeeze;
+        setup.strain = 0.1;
+        setup.drop.density = rho_l;
+        let res = oscillation::run(setup, ex);
+        let lamb = res.lamb_period(kb.sigma, dim);
+        let damped = res.natural_period();
+        v.figure(format!("{tag}.sigma_kirkwood_buff"), kb.sigma);
+        v.figure(format!("{tag}.radius"), res.radius);
+        v.figure(format!("{tag}.period_measured"), res.period);
+        v.figure(format!("{tag}.period_undamped"), damped);
+        v.figure(format!("{tag}.period_lamb"), lamb);
+        v.figure(format!("{tag}.damping_rate"), res.damping_rate);
+        v.check(Check::at_most(
+            format!("{tag} |T - T_Lamb| / T_Lamb"),
+            (res.period - lamb).abs() / lamb,
+            tol,
+        ));
+        for &(t, s) in &res.signal {
+            rows.push(vec![dim.count() as f64, t, s]);
+        }
+        let plot = Plot {
+            title: format!("Drop oscillation {tag}"),
+            x_label: "time after release".into(),
+            y_label: "deformation".into(),
+            notes: vec![format!(
+                "period {:.1} (Lamb {:.1}, +-{:.0}%)",
+                res.period,
+                lamb,
+                100.0 * tol
+            )],
+            series: vec![Series {
+                label: "G_aa - mean(G_bb)".into(),
+                colour: plot::MEASURED,
+                style: Style::Line,
+                points: res.signal.clone(),
+            }],
+        };
+        let png = out.join(format!("oscillation_{tag}.png"));
+        plot.write_png(&png).map_err(io_err(&png))?;
+        v.files.push(png);
+    }
+    let csv = out.join("oscillation.csv");
+    write_csv(&csv, "dim,time,deformation", &rows)?;
+    v.files.push(csv);
+    Ok(v)
+}
+
+fn contact_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
+    let mut v = Verdict::new("contact-angle", quick);
+    let ratios: Vec<f64> = if quick {
+        vec![0.1, 0.5, 1.0, 2.0]
+    } else {
+        vec![0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
+    };
+    let dims = if quick {
+        vec![Dim::Two]
+    } else {
+        vec![Dim::Two, Dim::Three]
+    };
+    let mut rows = Vec::new();
+    for dim in dims {
+        let tag = if dim == Dim::Two { "2d" } else { "3d" };
+        let mut pts = Vec::new();
+        for &ratio in &ratios {
+            let setup = contact::ContactSetup::new(dim, if quick { 2.0 } else { 3.0 }, ratio);
+            let r = contact::run(setup, ex);
+            let angle = if r.spread { 0.0 } else { r.angle_deg };
+            v.figure(format!("{tag}.angle_deg_ratio_{ratio}"), angle);
+            pts.push((ratio, angle));
+            rows.push(vec![
+                dim.count() as f64,
+                ratio,
+                r.angle_deg,
+                r.fit_radius,
+                r.fit_center_height,
+                if r.spread { 1.0 } else { 0.0 },
+            ]);
+        }
+        let monotonic = pts.windows(2).all(|w| w[1].1 <= w[0].1 + 1.0);
+        v.check(Check::holds(
+            format!("{tag} angle falls as s_fb/s_ff rises"),
+            monotonic,
+        ));
+        v.check(Check::at_least(
+            format!("{tag} angle at 0.1 (deg)"),
+            pts[0].1,
+            90.0,
+        ));
+        v.check(Check::at_most(
+            format!("{tag} angle at 2.0 (deg; 0 = spread)"),
+            pts.last().map(|p| p.1).unwrap_or(f64::NAN),
+            45.0,
+        ));
+        let plot = Plot {
+            title: format!("Contact angle, {tag}"),
+            x_label: "s_fb / s_ff".into(),
+            y_label: "angle (deg)".into(),
+            notes: vec!["0 deg: spread; limits: >90 at 0.1, <45 at 2.0".into()],
+            series: vec![
+                Series {
+                    label: "90 deg".into(),
+                    colour: plot::THEORY,
+                    style: Style::Line,
+                    points: vec![(0.0, 90.0), (2.1, 90.0)],
+                },
+                Series {
+                    label: "sessile drops".into(),
+                    colour: plot::MEASURED,
+                    style: Style::Points,
+                    points: pts.clone(),
+                },
+            ],
+        };
+        let png = out.join(format!("contact_angle_{tag}.png"));
+        plot.write_png(&png).map_err(io_err(&png))?;
+        v.files.push(png);
+    }
+    let csv = out.join("contact_angle.csv");
+    write_csv(
+        &csv,
+        "dim,ratio,angle_deg,fit_radius,fit_center_height,spread",
+        &rows,
+    )?;
+    v.files.push(csv);
+    Ok(v)
+}
