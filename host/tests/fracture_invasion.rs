@@ -74,3 +74,32 @@ fn wetting_front_is_concave() {
     eprintln!("wetting mean curvature (steps >= 400): {k:+.3}");
     assert!(k < -0.1, "wetting front not concave: {k}");
 }
+
+#[test]
+fn same_seed_same_invasion_and_two_fluids_run() {
+    let mut c = InvasionConfig::reduced(Wettability::WETTING, 0.01);
+    c.relax_steps = 20;
+    c.steps = 60;
+    c.threads = 1;
+    c.picture_steps.clear();
+    let a = run(&c).unwrap();
+    c.threads = 2;
+    let b = run(&c).unwrap();
+    assert_eq!(
+        a.records, b.records,
+        "not reproducible across thread counts"
+    );
+    // Wetting fluid displacing a non-wetting one that fills the fracture (s_wn = 0.005).
+    c.resident = Some(meniscus::fracture::invasion::Resident {
+        wettability: Wettability::NON_WETTING,
+        cross: 0.005,
+    });
+    let two = run(&c).unwrap();
+    let (first, last) = (&two.records[0], two.last().unwrap());
+    assert!(
+        two.max_particles > a.max_particles + 2000,
+        "no resident fluid"
+    );
+    assert!(last.fluid > first.fluid, "{last:?}");
+    assert_eq!(last.leaked + last.outflow, 0);
+}

@@ -782,6 +782,8 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
             let r = record(&sim, inflow, outflow, outflow_res, leaked);
             if let Some(w) = csv.as_mut() {
                 writeln!(w, "{}", r.csv())?;
+                // A long run can be stopped at any time and keep its records.
+                w.flush()?;
             }
             if c.verbose {
                 eprintln!(
