@@ -112,6 +112,8 @@ pub enum Fluid {
 pub enum Scale {
     /// The paper's 32 x 32 x 16 fracture of aperture 0.5 to 9.
     Paper,
+    /// A small self-affine fracture, 16 x 8 x 8, aperture 1 to 4 (a few minutes on 2 cores).
+    Small,
     /// A thin 12 x 3 x 6 slab between plates of aperture 3 (about a minute on 2 cores).
     Reduced,
 }
@@ -125,7 +127,7 @@ pub struct InvadeArgs {
     /// Gravity along x (the paper: 0.01 and 0.0001 non-wetting, 0.01 and 0.001 wetting).
     #[arg(long, default_value_t = 0.01)]
     pub g: f64,
-    /// Paper or reduced scale.
+    /// Paper, small (rough) or reduced (parallel plates) scale.
     #[arg(long, value_enum, default_value_t = Scale::Reduced)]
     pub scale: Scale,
     /// Invasion steps (default: the scale's).
@@ -159,6 +161,7 @@ impl InvadeArgs {
         let mut c = match self.scale {
             Scale::Paper => InvasionConfig::paper(fluid, self.g),
             Scale::Reduced => InvasionConfig::reduced(fluid, self.g),
+            Scale::Small => InvasionConfig::small(fluid, self.g),
         };
         if self.fluid == Fluid::WettingDisplacingNonwetting {
             c.resident = Some(Resident {

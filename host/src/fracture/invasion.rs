@@ -174,6 +174,25 @@ impl InvasionConfig {
         }
     }
 
+    /// A small self-affine fracture (H = 0.7, 16 x 8 x 8, aperture 1 to 4) that runs in a few
+    /// minutes on 2 cores.
+    pub fn small(fluid: Wettability, gravity: f64) -> Self {
+        InvasionConfig {
+            fracture: ApertureSpec {
+                lx: 16.0,
+                ly: 8.0,
+                shift: (4.0, 2.0),
+                aperture: (1.0, 4.0),
+                thickness: 8.0,
+                ..ApertureSpec::paper()
+            },
+            relax_steps: 60,
+            steps: 2000,
+            picture_steps: vec![700, 1400, 2000],
+            ..InvasionConfig::paper(fluid, gravity)
+        }
+    }
+
     /// A reduced fracture that runs in about a minute on 2 cores: a thin slab (12 x 3 x 6)
     /// between parallel plates of aperture 3 (the front's shape across the aperture is the
     /// point; the slab is periodic across its width).
