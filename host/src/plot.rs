@@ -44,7 +44,7 @@ pub struct Plot {
     pub y_label: String,
     /// The series, drawn in order.
     pub series: Vec<Series>,
-    /// Extra lines of text under the title (the verdict, say).
+    /// Up to two lines of text under the title (the verdict, say).
     pub notes: Vec<String>,
 }
 
@@ -186,8 +186,8 @@ impl Plot {
         );
         c.text(8, TOP - 22, &self.y_label, 2, THEORY);
         c.text(LEFT, 8, &self.title, 2, THEORY);
-        for (k, n) in self.notes.iter().enumerate() {
-            c.text(LEFT + pw / 2, 8 + 18 * k as i64, n, 2, [90, 90, 90]);
+        for (k, n) in self.notes.iter().take(2).enumerate() {
+            c.text(LEFT, 28 + 18 * k as i64, n, 2, [90, 90, 90]);
         }
         // Series.
         for s in &self.series {

@@ -90,7 +90,7 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> ContactResult {
         Dim::Three => 1.0 / setup.density.cbrt(),
     };
     let up = dim.count() - 1; // the wall normal: y in 2D, z in 3D
-    // Lateral extent: room for a spreading drop; vertical: wall below, room above.
+                              // Lateral extent: room for a spreading drop; vertical: wall below, room above.
     let lateral = 5.0 * setup.radius;
     let n_lat = (lateral / dx).round() as usize;
     let lateral = n_lat as f64 * dx;

@@ -105,11 +105,11 @@ pub struct DropState {
     pub radius: f64,
     /// `(λ_max - λ_min) / (λ_max + λ_min)` of the drop's gyration tensor.
     pub asphericity: f64,
-    /// Density at the centre (within half the radius).
+    /// Density in the interior (within `max(R/2, R - 1.5)` of the centre).
     pub liquid_density: f64,
     /// Number density of particles farther than `radius + 1.5` from the centre.
     pub vapour_density: f64,
-    /// Mechanical pressure (EOS + pairwise virial) within half the radius.
+    /// Mechanical pressure (EOS + pairwise virial) in the interior.
     pub inside_pressure: f64,
     /// The same from the virial of every pair force (SPH pressure term and pairwise force)
     /// plus the kinetic part: the trace of `PressureTensor` over the dimension.
@@ -461,9 +461,10 @@ pub fn measure<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E)
         Dim::Two => (2.0 * trace).sqrt(),
         Dim::Three => (5.0 / 3.0 * trace).sqrt(),
     };
+    // The interior: away from the interface by more than a kernel range and a half.
     let inner = Region::Ball {
         center,
-        radius: 0.5 * radius,
+        radius: (0.5 * radius).max(radius - 1.5),
     };
     let p_in = sim.mechanical_pressure(ex, inner);
     let tensor = sim.pressure_tensor(ex, inner).total();

@@ -11,7 +11,7 @@ use meniscus_core::exec::Executor;
 use meniscus_core::prelude::*;
 use meniscus_core::walls::Cylinder;
 
-use super::drop::{Drop, DropSetup, relax, shape};
+use super::drop::{relax, shape, Drop, DropSetup};
 
 /// How the drop is deformed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

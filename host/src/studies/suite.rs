@@ -226,11 +226,10 @@ fn poiseuille_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verd
     Ok(v)
 }
 
-/// Drop and slab timings: full, or shorter for `--quick`.
+/// Drop timings: the quick variant keeps the full relaxation (shorter ones leave the
+/// packing, and so the pressure, unsettled) and samples less.
 fn timing(quick: bool, d: &mut drop::DropSetup) {
     if quick {
-        d.relax_time = 15.0;
-        d.settle_time = 3.0;
         d.measure_time = 6.0;
         d.samples = 6;
     }
@@ -239,7 +238,7 @@ fn timing(quick: bool, d: &mut drop::DropSetup) {
 /// The model's liquid density for the drop set in `dim`: a first drop at the mean-field
 /// estimate, relaxed, its central density measured (see [`drop`]).
 fn measured_liquid_density<E: Executor>(dim: Dim, quick: bool, ex: &E) -> f64 {
-    let mut d = drop::DropSetup::new(dim, if quick { 2.5 } else { 3.0 });
+    let mut d = drop::DropSetup::new(dim, 3.0);
     timing(quick, &mut d);
     drop::liquid_density(d, ex)
 }
@@ -248,8 +247,6 @@ fn slab_sigma<E: Executor>(dim: Dim, density: f64, quick: bool, ex: &E) -> slab:
     let mut s = slab::SlabSetup::new(dim);
     s.density = density;
     if quick {
-        s.relax_time = 15.0;
-        s.settle_time = 3.0;
         s.measure_time = 6.0;
         s.samples = 6;
     }
@@ -259,11 +256,11 @@ fn slab_sigma<E: Executor>(dim: Dim, density: f64, quick: bool, ex: &E) -> slab:
 fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
     let mut v = Verdict::new("laplace", quick);
     let dims: Vec<(Dim, Vec<f64>)> = if quick {
-        vec![(Dim::Two, vec![2.5, 3.0, 3.5, 4.0])]
+        vec![(Dim::Two, vec![3.0, 3.5, 4.0, 4.5])]
     } else {
         vec![
             (Dim::Two, vec![3.0, 4.0, 5.0, 6.0]),
-            (Dim::Three, vec![2.5, 3.0, 4.0, 5.0]),
+            (Dim::Three, vec![3.0, 3.5, 4.0, 5.0]),
         ]
     };
     let mut rows = Vec::new();
@@ -298,12 +295,12 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
                 s.particles as f64,
             ]);
         }
-        let (a, b, r2) = linear_fit(&pts);
+        let (a_fit, b, r2) = linear_fit(&pts);
         // ΔP = σ/R (2D), 2σ/R (3D).
         let sigma_l = if dim == Dim::Two { b } else { 0.5 * b };
         let kb = slab_sigma(dim, rho_l, quick, ex);
         v.figure(format!("{tag}.sigma_laplace"), sigma_l);
-        v.figure(format!("{tag}.laplace_intercept"), a);
+        v.figure(format!("{tag}.laplace_intercept"), a_fit);
         v.figure(format!("{tag}.laplace_r2"), r2);
         v.figure(format!("{tag}.sigma_kirkwood_buff"), kb.sigma);
         v.figure(format!("{tag}.sigma_kirkwood_buff_stderr"), kb.sigma_error);
@@ -322,6 +319,12 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
             xs.iter().cloned().fold(f64::MIN, f64::max) * 1.1,
         );
         let k = if dim == Dim::Two { 1.0 } else { 2.0 };
+        // The KB slope drawn through the points' mean.
+        let (mx, my) = (
+            pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64,
+            pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64,
+        );
+        let a = my - k * kb.sigma * mx;
         let kb_line = |x: f64| a + k * kb.sigma * x;
         let plot = Plot {
             title: format!("Laplace law, {tag}: dP against 1/R"),
@@ -329,11 +332,11 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
             y_label: "P_in - P_out".into(),
             notes: vec![
                 format!("sigma: Laplace {sigma_l:.4}, Kirkwood-Buff {:.4}", kb.sigma),
-                format!("R^2 {r2:.4}; band: KB slope +-10%"),
+                format!("R^2 {r2:.4}; band: KB slope +-10 pct"),
             ],
             series: vec![
                 Series {
-                    label: "KB +-10%".into(),
+                    label: "KB +-10 pct".into(),
                     colour: plot::BAND,
                     style: Style::BandLower,
                     points: vec![
@@ -445,7 +448,7 @@ fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Ver
             x_label: "time after release".into(),
             y_label: "deformation".into(),
             notes: vec![format!(
-                "period {:.1} (Lamb {:.1}, +-{:.0}%)",
+                "period {:.1} (Lamb {:.1}, +-{:.0} pct)",
                 res.period,
                 lamb,
                 100.0 * tol
@@ -517,7 +520,10 @@ fn contact_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
             title: format!("Contact angle, {tag}"),
             x_label: "s_fb / s_ff".into(),
             y_label: "angle (deg)".into(),
-            notes: vec!["0 deg: spread; limits: >90 at 0.1, <45 at 2.0".into()],
+            notes: vec![
+                "0 deg means the drop spread".into(),
+                "limits: above 90 at 0.1, below 45 at 2.0".into(),
+            ],
             series: vec![
                 Series {
                     label: "90 deg".into(),

@@ -1,0 +1,36 @@
+//! The `--quick` variants of `meniscus validate` (issue 4) that hold their tolerances, run
+//! through the same code as the command. Each prints the verdict it measured.
+
+use meniscus::studies::suite;
+use std::path::PathBuf;
+
+fn out(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("meniscus-validate-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn contact_angle_falls_with_wetting_strength() {
+    let ex = meniscus::Rayon::new(2).unwrap();
+    let dir = out("contact");
+    let v = suite::run("contact-angle", true, &dir, &ex).unwrap();
+    println!("{v}");
+    assert!(v.passed, "{v}");
+    for f in &v.files {
+        assert!(
+            f.exists() && std::fs::metadata(f).unwrap().len() > 0,
+            "{}",
+            f.display()
+        );
+    }
+    let json: serde_json::Value = serde_json::from_str(&v.to_json()).unwrap();
+    assert_eq!(json["verdict"], "pass");
+}
+
+#[test]
+fn unknown_study_is_an_error_naming_the_choices() {
+    let ex = meniscus::Rayon::new(1).unwrap();
+    let err = suite::run("bogus", true, &out("bogus"), &ex).unwrap_err();
+    assert!(err.to_string().contains("contact-angle"), "{err}");
+}
