@@ -536,25 +536,33 @@ fn relax(
     let n = (c.density * s.lx * s.ly * s.thickness).round() as usize;
     let mut store = HostStorage::for_config(&config, n)?;
     let mut sim = Simulation::new(config, store.buffers())?;
+    let t0 = Instant::now();
     let fluid = sim.add_kind(Kind::fluid(1.0, c.viscosity))?;
     sim.set_interaction(fluid, fluid, c.fluid.fluid)?;
-    for _ in 0..n {
-        let p = DVec3::new(uniform(rng), uniform(rng), uniform(rng)) * hi;
+    let mut pts: Vec<DVec3> = (0..n)
+        .map(|_| DVec3::new(uniform(rng), uniform(rng), uniform(rng)) * hi)
+        .collect();
+    // In the grid's cell order: neighbours then sit close in memory (a random order makes
+    // large fills several times slower through cache misses). The fill stays uniform.
+    let spec = *sim.grid_spec();
+    pts.sort_by_key(|&p| spec.cell_of(p));
+    for p in pts {
         sim.add_particle(Particle::at_rest(p, fluid))?;
     }
     for k in 0..c.relax_steps {
         sim.step_with(ex)?;
         sim.damp_velocities(c.relax_damping)?;
-        if c.verbose && (k + 1) % 50 == 0 {
+        if c.verbose && (k + 1) % 10 == 0 {
             let vmax = sim
                 .velocities()
                 .iter()
                 .map(|v| v.length())
                 .fold(0.0, f64::max);
             eprintln!(
-                "[invade] relax step {} / {}: |v|max {vmax:.4}",
+                "[invade] relax step {} / {}: |v|max {vmax:.4}, {:.1} s",
                 k + 1,
-                c.relax_steps
+                c.relax_steps,
+                t0.elapsed().as_secs_f64()
             );
         }
     }
