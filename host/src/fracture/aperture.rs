@@ -24,7 +24,8 @@
 use super::surface::{SelfAffine, Surface, SurfaceError};
 
 /// What happens where the replica would touch or cross the surface.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Contact {
     /// Keep contact spots as closed regions (aperture 0, continuous solid).
     Closed,
@@ -33,7 +34,8 @@ pub enum Contact {
 }
 
 /// How to build a fracture.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ApertureSpec {
     /// Hurst exponent of the surface (the paper: 0.7).
     pub hurst: f64,

@@ -148,6 +148,12 @@ pub struct InvadeArgs {
     /// Output folder (default: out/invade-FLUID-SCALE).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Run the experiment a TOML file describes (see --print-config) instead.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Print the experiment the options describe as TOML, and stop.
+    #[arg(long)]
+    pub print_config: bool,
 }
 
 impl InvadeArgs {
@@ -195,7 +201,22 @@ impl InvadeArgs {
 
 /// Runs `meniscus invade`.
 pub fn invade(args: &InvadeArgs) -> Result<()> {
-    let c = args.config();
+    let mut c = args.config();
+    if let Some(path) = &args.config {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let out = c.out.take();
+        c = toml::from_str(&text)
+            .with_context(|| format!("{} is not an invasion", path.display()))?;
+        if args.out.is_some() || c.out.is_none() {
+            c.out = out;
+        }
+        c.verbose = true;
+    }
+    if args.print_config {
+        print!("{}", toml::to_string(&c)?);
+        return Ok(());
+    }
     let rep = super::invasion::run(&c)?;
     let last = rep.last().context("no record")?;
     println!(

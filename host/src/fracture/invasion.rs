@@ -72,7 +72,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 /// Pairwise strengths `s_ij` of a fluid (MODEL.md [11]-[12]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Wettability {
     /// Fluid-fluid `s_ff`.
     pub fluid: f64,
@@ -94,7 +95,8 @@ impl Wettability {
 }
 
 /// A second fluid filling the fracture beyond the pool at the start.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Resident {
     /// Its own strengths.
     pub wettability: Wettability,
@@ -102,8 +104,11 @@ pub struct Resident {
     pub cross: f64,
 }
 
-/// Everything an invasion run needs.
-#[derive(Clone, Debug, PartialEq)]
+/// Everything an invasion run needs. It reads from and writes to TOML (serde), so a
+/// scenario file can hold one: `meniscus invade --config FILE` runs it, and
+/// `meniscus invade --print-config` shows the one the other options describe.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct InvasionConfig {
     /// The fracture.
     pub fracture: ApertureSpec,
@@ -504,6 +509,12 @@ fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
             "pool ({}) and outflow ({}) leave no fracture in lx = {lx}",
             c.pool_length, c.outflow_length
         ));
+    }
+    if c.bin < 0.05 {
+        return bad(format!("bin {} must be >= 0.05", c.bin));
+    }
+    if c.threads > 1024 {
+        return bad(format!("threads {} must be at most 1024", c.threads));
     }
     if c.record_every == 0 {
         return bad("record_every must be >= 1".into());
