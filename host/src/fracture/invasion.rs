@@ -779,8 +779,11 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
             let mut new = Vec::new();
             for _ in 0..target - count {
                 let mut best = (f64::NEG_INFINITY, DVec3::ZERO);
-                let mut tries = 0;
-                while tries < 8 {
+                let (mut tries, mut draws) = (0, 0);
+                // Eight candidates in the open pool (and a bound on the draws, should the
+                // pool's open space be tiny).
+                while tries < 8 && draws < 100_000 {
+                    draws += 1;
                     let p = DVec3::new(
                         uniform(&mut rng) * c.pool_length,
                         uniform(&mut rng) * ly,
@@ -802,9 +805,13 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
                         best = (d2, p);
                     }
                 }
+                if tries == 0 {
+                    break;
+                }
                 pts.push(best.1);
                 new.push(best.1);
             }
+            inflow += new.len() as i64;
             for p in new {
                 sim.add_particle(Particle {
                     pos: p,
@@ -812,7 +819,6 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
                     kind: FLUID,
                 })?;
             }
-            inflow += (target - count) as i64;
         }
         max_particles = max_particles.max(sim.len());
         let step = sim.steps();
