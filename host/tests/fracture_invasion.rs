@@ -4,7 +4,8 @@
 //! s_wb 0.02) with a concave one (the fluid creeps ahead along the walls), as in the paper's
 //! Figs. 8 and 10. The curvature (`front_mid - front_wall`) is averaged over the records
 //! after the front has formed, so one noisy record cannot flip the verdict. The two runs take
-//! one thread each, about 15 s apiece at opt-level 3.
+//! one thread each, about 20 s apiece at opt-level 3 (8,208 particles filled and relaxed,
+//! 2,732 of them frozen as walls, pool 351, at most about 4,000 particles).
 
 use meniscus::fracture::invasion::{run, InvasionConfig, InvasionReport, Wettability};
 
