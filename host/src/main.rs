@@ -73,7 +73,8 @@ enum Command {
 static INTERRUPT: Interrupt = Interrupt::new();
 
 fn install_ctrlc() {
-    let res = ctrlc::set_handler(|| match INTERRUPT.press() {
+    let res = ctrlc::set_handler(|| {
+        match INTERRUPT.press() {
         Press::First => eprintln!(
             "\n[meniscus] stopping after this step and writing a checkpoint (Ctrl-C again to quit at once)"
         ),
@@ -81,6 +82,7 @@ fn install_ctrlc() {
             eprintln!("\n[meniscus] quitting now");
             std::process::exit(130);
         }
+    }
     });
     if let Err(e) = res {
         eprintln!(
