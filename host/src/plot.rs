@@ -61,7 +61,7 @@ const W: usize = 900;
 const H: usize = 600;
 const LEFT: i64 = 90;
 const RIGHT: i64 = 30;
-const TOP: i64 = 70;
+const TOP: i64 = 76;
 const BOTTOM: i64 = 70;
 
 fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
@@ -184,10 +184,10 @@ impl Plot {
             2,
             THEORY,
         );
-        c.text(8, TOP - 22, &self.y_label, 2, THEORY);
+        c.text(8, TOP - 15, &self.y_label, 2, THEORY);
         c.text(LEFT, 8, &self.title, 2, THEORY);
         for (k, n) in self.notes.iter().take(2).enumerate() {
-            c.text(LEFT, 28 + 18 * k as i64, n, 2, [90, 90, 90]);
+            c.text(LEFT, 25 + 16 * k as i64, n, 2, [90, 90, 90]);
         }
         // Series.
         for s in &self.series {

@@ -332,7 +332,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
             y_label: "P_in - P_out".into(),
             notes: vec![
                 format!("sigma: Laplace {sigma_l:.4}, Kirkwood-Buff {:.4}", kb.sigma),
-                format!("R^2 {r2:.4}; band: KB slope +-10 pct"),
+                format!("r2 of the line {r2:.4}, band: KB slope +-10 pct"),
             ],
             series: vec![
                 Series {
