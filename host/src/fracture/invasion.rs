@@ -30,7 +30,10 @@
 //!    removed after the step and counted. The walls continue through the sink, so the fluid
 //!    leaves as it would into a longer fracture, with no wall or plate at the outlet.
 //!    Fluid particles that get through a wall layer into the solid beyond it are removed and
-//!    counted as leaked (there should be none).
+//!    counted as leaked. The frozen layer is a random liquid packing, not a lattice: the
+//!    non-wetting fluid never gets through it, but the wetting fluid, drawn in by
+//!    `s_wb = 2 s_ww`, seeps through a little (measured: about 8% of the inflow at paper
+//!    scale, g = 0.01, 1500 steps; 7% at the small scale). A thicker `wall_layer` reduces it.
 //!
 //! **Measures** (written to `invasion.csv` by [`run`]):
 //!
