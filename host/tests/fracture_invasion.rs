@@ -104,3 +104,58 @@ fn same_seed_same_invasion_and_two_fluids_run() {
     assert!(last.fluid > first.fluid, "{last:?}");
     assert_eq!(last.leaked + last.outflow, 0);
 }
+
+/// The front measure alone, on synthetic fronts: lattices at about the liquid density fill
+/// the pool and the aperture up to `x_front(ζ)`, bulging forward, flat, or hanging back in
+/// the middle.
+#[test]
+fn front_curvature_measure_tells_convex_flat_and_concave_apart() {
+    use meniscus::fracture::aperture::{ApertureSpec, Fracture};
+    use meniscus::fracture::invasion::{Fronts, FLUID};
+    use meniscus_core::DVec3;
+    let f = Fracture::new(&ApertureSpec {
+        lx: 12.0,
+        ly: 3.0,
+        aperture: (3.0, 3.0),
+        thickness: 6.0,
+        ..ApertureSpec::paper()
+    })
+    .unwrap();
+    let fronts = Fronts::new(&f, 1.0, 11.0, 0.5);
+    let shape = |bulge: f64| {
+        let dx = 0.3;
+        let mut pos = Vec::new();
+        for i in 0..40 {
+            for j in 0..10 {
+                for k in 0..10 {
+                    let p = DVec3::new(
+                        (i as f64 + 0.5) * dx,
+                        (j as f64 + 0.5) * dx,
+                        1.5 + (k as f64 + 0.5) * dx,
+                    );
+                    let zeta = f.across(p.x, p.y, p.z);
+                    let front = 4.0 + bulge * (1.0 - (2.0 * zeta - 1.0).powi(2));
+                    if p.x < front {
+                        pos.push(p);
+                    }
+                }
+            }
+        }
+        let kind = vec![FLUID.0; pos.len()];
+        fronts.measure(&f, &pos, &kind, 38.0)
+    };
+    let convex = shape(2.0);
+    let flat = shape(0.0);
+    let concave = shape(-2.0);
+    eprintln!("convex {convex:?}\nflat {flat:?}\nconcave {concave:?}");
+    let curvature = |m: [f64; 4]| m[2] - m[3];
+    assert!(curvature(convex) > 0.8, "{convex:?}");
+    assert!(curvature(flat).abs() < 0.3, "{flat:?}");
+    assert!(curvature(concave) < -0.8, "{concave:?}");
+    // The flat front sits where it was put (within the lattice spacing and the bin
+    // aliasing); leading >= mean.
+    assert!((flat[1] - 4.0).abs() < 0.4, "{flat:?}");
+    for m in [convex, flat, concave] {
+        assert!(m[0] >= m[1] - 1e-12);
+    }
+}

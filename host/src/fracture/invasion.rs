@@ -341,12 +341,16 @@ impl InvasionReport {
     }
 }
 
-const FLUID: KindId = KindId(0);
-const WALL: KindId = KindId(1);
-const RESIDENT: KindId = KindId(2);
+/// The invading fluid's kind in an invasion run.
+pub const FLUID: KindId = KindId(0);
+/// The walls' (boundary particles') kind.
+pub const WALL: KindId = KindId(1);
+/// The resident fluid's kind (two-fluid runs).
+pub const RESIDENT: KindId = KindId(2);
 
-/// Per-bin open volumes and the front measures of [`Record`].
-struct Fronts {
+/// Per-bin open volumes and the front measures of [`Record`] (see the module docs).
+#[derive(Clone, Debug)]
+pub struct Fronts {
     bin: f64,
     bins: usize,
     cols: usize,
@@ -363,7 +367,8 @@ const MID: (f64, f64) = (0.3, 0.7);
 const NEAR_WALL: f64 = 0.2;
 
 impl Fronts {
-    fn new(f: &Fracture, x0: f64, x1: f64, bin: f64) -> Self {
+    /// For the fracture between the pool's end `x0` and the sink `x1`, bins of `bin`.
+    pub fn new(f: &Fracture, x0: f64, x1: f64, bin: f64) -> Self {
         let bins = ((x1 - x0) / bin).ceil().max(1.0) as usize;
         let ly = f.lower.ly;
         let cols = (ly.floor() as usize).max(1);
@@ -410,8 +415,9 @@ impl Fronts {
         len
     }
 
-    /// (leading, mean, mid, wall) fronts of the invader.
-    fn measure(&self, f: &Fracture, pos: &[DVec3], kind: &[u8], density: f64) -> [f64; 4] {
+    /// `[leading, mean, mid-aperture, next-to-wall]` fronts of the [`FLUID`] particles;
+    /// `density` is the fallback full density where the pool holds none.
+    pub fn measure(&self, f: &Fracture, pos: &[DVec3], kind: &[u8], density: f64) -> [f64; 4] {
         let mut col_n = vec![0.0; self.cols * self.bins];
         let mut mid_n = vec![0.0; self.bins];
         let mut wall_n = vec![0.0; self.bins];
