@@ -61,6 +61,27 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Measure the speed of a full step on a periodic box of liquid.
+    Bench {
+        /// 2 or 3.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(2..=3))]
+        dim: u8,
+        /// About this many particles.
+        #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1000..=50_000_000))]
+        particles: u64,
+        /// Mean neighbours per particle.
+        #[arg(long, default_value_t = 150.0)]
+        neighbors: f64,
+        /// Timed steps (after two warm-up steps).
+        #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        steps: u64,
+        /// Threads (default: all cores).
+        #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=1024))]
+        threads: u16,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// List the built-in scenarios.
     Scenarios,
     /// Print a built-in scenario as TOML, to start a file from.
@@ -170,6 +191,67 @@ fn validate(
     Ok(())
 }
 
+fn bench(
+    dim: u8,
+    particles: u64,
+    neighbors: f64,
+    steps: u64,
+    threads: usize,
+    json: bool,
+) -> Result<()> {
+    anyhow::ensure!(
+        neighbors.is_finite() && (20.0..=600.0).contains(&neighbors),
+        "--neighbors {neighbors} is out of range: give 20 to 600"
+    );
+    let setup = meniscus::bench::BenchSetup {
+        dim: if dim == 2 {
+            meniscus_core::domain::Dim::Two
+        } else {
+            meniscus_core::domain::Dim::Three
+        },
+        particles: particles as usize,
+        neighbors,
+        steps,
+        threads,
+    };
+    let r = meniscus::bench::run(setup)?;
+    if json {
+        let passes: serde_json::Map<String, serde_json::Value> = r
+            .passes
+            .iter()
+            .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({
+                "particles": r.particles,
+                "threads": r.threads,
+                "steps": r.steps,
+                "particle_steps_per_s": r.particle_steps_per_s,
+                "neighbors_measured": r.neighbors_measured,
+                "bytes_per_particle": r.bytes_per_particle,
+                "passes": passes,
+                "eos": r.eos,
+            })
+        );
+    } else {
+        println!(
+            "{} particles, {} threads, {} steps, {} set EOS",
+            r.particles, r.threads, r.steps, r.eos
+        );
+        println!("  particle-steps/s   {:.4e}", r.particle_steps_per_s);
+        println!("  neighbours         {:.1}", r.neighbors_measured);
+        println!(
+            "  bytes/particle     {:.0} (peak RSS)",
+            r.bytes_per_particle
+        );
+        for (k, v) in &r.passes {
+            println!("  {k:<20} {:5.1}%", 100.0 * v);
+        }
+    }
+    Ok(())
+}
+
 fn main() -> std::process::ExitCode {
     match dispatch(Cli::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -215,6 +297,14 @@ fn dispatch(cli: Cli) -> Result<()> {
             threads,
             json,
         }) => validate(&name, out, quick, usize::from(threads), json),
+        Some(Command::Bench {
+            dim,
+            particles,
+            neighbors,
+            steps,
+            threads,
+            json,
+        }) => bench(dim, particles, neighbors, steps, usize::from(threads), json),
         Some(Command::Scenarios) => {
             for (name, line, _) in meniscus::builtin::BUILTINS {
                 println!("{name:<24} {line}");

@@ -5,7 +5,11 @@
 //! `ω² = 8σ/(ρR³)` in 3D and `ω² = 6σ/(ρR³)` in 2D.
 //!
 //! The squeeze is quasi-static: the walls move while velocities are damped, then hold for a
-//! while, then vanish; the damping stops at the release.
+//! while, then vanish; the damping stops at the release. Measured (docs/VALIDATION.md), the
+//! squeezed drop comes back slowly and strongly damped: the damped squeeze lets the packing
+//! yield, so part of the deformation is a plastic set, not a free mode. [`Squeeze::Kick`]
+//! starts the mode from the relaxed, round drop by its velocity field instead; that drop
+//! oscillates cleanly, and its period is what is compared with Lamb.
 
 use meniscus_core::exec::Executor;
 use meniscus_core::prelude::*;
@@ -20,6 +24,10 @@ pub enum Squeeze {
     Plates,
     /// Inside a cylinder along the last axis whose radius shrinks: prolate (3D only).
     Cylinder,
+    /// No walls: the relaxed drop is given the mode-2 velocity field
+    /// `v = ε (x_a - c_a)` along the other axes and `-(d-1) ε (x_last - c_last)` along the
+    /// last (incompressible), with `ε = strain / squeeze_time`.
+    Kick,
 }
 
 /// An oscillation experiment.
@@ -139,6 +147,7 @@ pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> OscillationResult {
     let mut unit = DVec3::ZERO;
     unit[axis] = 1.0;
     match setup.squeeze {
+        Squeeze::Kick => {}
         Squeeze::Plates => {
             let mut lower = Plane::new(center - start_gap * unit, unit);
             lower.motion = motion;
@@ -163,10 +172,28 @@ pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> OscillationResult {
                 .expect("room for a cylinder");
         }
     }
-    for _ in 0..steps(setup.squeeze_time + setup.hold_time) {
-        sim.step_with(ex).expect("stable squeeze");
-        sim.damp_velocities(1.0 - setup.drop.damping)
-            .expect("in range");
+    if setup.squeeze == Squeeze::Kick {
+        let eps = setup.strain / setup.squeeze_time;
+        let domain = sim.config().domain;
+        let pos: Vec<DVec3> = sim.positions().to_vec();
+        for (v, p) in sim.velocities_mut().iter_mut().zip(pos) {
+            let d = domain.min_image(p, center);
+            let mut u = DVec3::ZERO;
+            for a in 0..dim.count() {
+                u[a] = if a == axis {
+                    -((dim.count() - 1) as f64) * eps * d[a]
+                } else {
+                    eps * d[a]
+                };
+            }
+            *v = u;
+        }
+    } else {
+        for _ in 0..steps(setup.squeeze_time + setup.hold_time) {
+            sim.step_with(ex).expect("stable squeeze");
+            sim.damp_velocities(1.0 - setup.drop.damping)
+                .expect("in range");
+        }
     }
     sim.walls_mut().clear_planes();
     sim.walls_mut().clear_cylinders();

@@ -6,7 +6,9 @@
 //! * `laplace`: drops of several radii ([`super::drop`]): `ΔP` against `1/R` must be a straight
 //!   line (R² >= 0.98); σ from its slope agrees with Kirkwood-Buff on a slab
 //!   ([`super::slab`]) within 10%. Also reports asphericity and vapour density.
-//! * `oscillation`: [`super::oscillation`] against Lamb with σ from a slab, 10% (2D) and 15% (3D).
+//! * `oscillation`: [`super::oscillation`] against Lamb with σ from a slab, 10% (2D) and 15% (3D),
+//!   for a drop set oscillating by a mode-2 velocity field; the paper's squeezes are run and
+//!   reported too.
 //! * `contact-angle`: [`super::contact`]: the angle falls as `s_fb/s_ff` rises, is above 90° at
 //!   0.1 and below 45° (or the drop spreads) at 2.0.
 //!
@@ -401,13 +403,17 @@ pub fn linear_fit(pts: &[(f64, f64)]) -> (f64, f64, f64) {
 
 fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
     let mut v = Verdict::new("oscillation", quick);
+    use oscillation::Squeeze::{Cylinder, Kick, Plates};
+    // (dim, radius, how, recorded time, tolerance; NaN: reported, not checked)
     let cases: Vec<(Dim, f64, oscillation::Squeeze, f64, f64)> = if quick {
-        vec![(Dim::Two, 2.5, oscillation::Squeeze::Plates, 200.0, 0.10)]
+        vec![(Dim::Two, 3.0, Kick, 220.0, 0.10)]
     } else {
         vec![
-            (Dim::Two, 3.0, oscillation::Squeeze::Plates, 320.0, 0.10),
-            (Dim::Three, 3.0, oscillation::Squeeze::Plates, 200.0, 0.15),
-            (Dim::Three, 3.0, oscillation::Squeeze::Cylinder, 200.0, 0.15),
+            (Dim::Two, 3.0, Kick, 250.0, 0.10),
+            (Dim::Two, 3.0, Plates, 250.0, f64::NAN),
+            (Dim::Three, 3.0, Kick, 200.0, 0.15),
+            (Dim::Three, 3.0, Plates, 200.0, f64::NAN),
+            (Dim::Three, 3.0, Cylinder, 200.0, f64::NAN),
         ]
     };
     let mut rows = Vec::new();
@@ -418,12 +424,14 @@ fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Ver
             match squeeze {
                 oscillation::Squeeze::Plates => "plates",
                 oscillation::Squeeze::Cylinder => "cylinder",
+                oscillation::Squeeze::Kick => "kick",
             }
         );
         let rho_l = measured_liquid_density(dim, quick, ex);
         let kb = slab_sigma(dim, rho_l, quick, ex);
         let mut setup = oscillation::OscillationSetup::new(dim, r, record);
         setup.squeeze = squeeze;
+        // Walls: 10% strain; the kick: ε = 0.1/10 per unit time.
         setup.strain = 0.1;
         setup.drop.density = rho_l;
         let res = oscillation::run(setup, ex);
@@ -435,11 +443,19 @@ fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Ver
         v.figure(format!("{tag}.period_undamped"), damped);
         v.figure(format!("{tag}.period_lamb"), lamb);
         v.figure(format!("{tag}.damping_rate"), res.damping_rate);
-        v.check(Check::at_most(
-            format!("{tag} |T - T_Lamb| / T_Lamb"),
-            (res.period - lamb).abs() / lamb,
-            tol,
-        ));
+        v.figure(format!("{tag}.half_periods"), res.half_periods as f64);
+        if tol.is_finite() {
+            v.check(Check::at_most(
+                format!("{tag} |T - T_Lamb| / T_Lamb"),
+                (res.period - lamb).abs() / lamb,
+                tol,
+            ));
+            v.check(Check::at_least(
+                format!("{tag} half periods seen"),
+                res.half_periods as f64,
+                3.0,
+            ));
+        }
         for &(t, s) in &res.signal {
             rows.push(vec![dim.count() as f64, t, s]);
         }
@@ -448,10 +464,14 @@ fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Ver
             x_label: "time after release".into(),
             y_label: "deformation".into(),
             notes: vec![format!(
-                "period {:.1} (Lamb {:.1}, +-{:.0} pct)",
+                "period {:.1}, Lamb {:.1}, tolerance {} pct",
                 res.period,
                 lamb,
-                100.0 * tol
+                if tol.is_finite() {
+                    format!("{:.0}", 100.0 * tol)
+                } else {
+                    "none".into()
+                }
             )],
             series: vec![Series {
                 label: "G_aa - mean(G_bb)".into(),

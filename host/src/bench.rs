@@ -1,0 +1,236 @@
+//! `meniscus bench`: the speed of a full step (issue 7) on a periodic box of liquid.
+//!
+//! The box holds a jittered simple-cubic (3D) or square (2D) lattice whose spacing gives `K`
+//! neighbours on average (`n = (K + 1) / (4π/3)` per unit volume, `(K + 1)/π` per unit area,
+//! support 1), with the model's full physics: van der Waals EOS [10], Morris viscosity
+//! η = 1 [8], pairwise forces s = 0.01 [11]. The EOS is one for which that density is a
+//! stable liquid: MODEL.md's fracture set (liquid near 38 per unit volume, about 160
+//! neighbours) for `K < 200`, its drop set (near 62, about 260) above. A step is everything
+//! a normal step does: drift, cells and sort, density, forces, kick, the finite check.
+//!
+//! Pass shares come from a timing wrapper around the executor: core calls it once per pass,
+//! in a fixed order (drift, cells, density, forces, kick); the rest of the step (the serial
+//! counting sort and the finite check) is `other`.
+
+use meniscus_core::exec::{Chunk, Executor};
+use meniscus_core::params::{DROP, FRACTURE};
+use meniscus_core::prelude::*;
+use std::cell::RefCell;
+use std::time::{Duration, Instant};
+
+use crate::exec::AnyExecutor;
+use crate::storage::HostStorage;
+
+/// What to measure.
+#[derive(Clone, Copy, Debug)]
+pub struct BenchSetup {
+    /// 2D or 3D.
+    pub dim: Dim,
+    /// About this many particles.
+    pub particles: usize,
+    /// Mean neighbours wanted.
+    pub neighbors: f64,
+    /// Timed steps.
+    pub steps: u64,
+    /// Threads (0: all cores).
+    pub threads: usize,
+}
+
+/// What was measured.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct BenchResult {
+    /// Particles.
+    pub particles: usize,
+    /// Threads used.
+    pub threads: usize,
+    /// Timed steps.
+    pub steps: u64,
+    /// Particle-steps per second over the timed steps.
+    pub particle_steps_per_s: f64,
+    /// Mean neighbours per particle (pairs within the support, self excluded).
+    pub neighbors_measured: f64,
+    /// Peak resident memory over the particle count.
+    pub bytes_per_particle: f64,
+    /// Share of the step's time per pass.
+    pub passes: Vec<(String, f64)>,
+    /// Which parameter set's EOS was used.
+    pub eos: String,
+}
+
+struct Timed<'a> {
+    inner: &'a AnyExecutor,
+    calls: RefCell<Vec<Duration>>,
+}
+
+impl Executor for Timed<'_> {
+    fn run<C: Chunk, F: Fn(usize, C) + Sync>(&self, data: C, f: F) {
+        let t = Instant::now();
+        self.inner.run(data, f);
+        self.calls.borrow_mut().push(t.elapsed());
+    }
+}
+
+/// Peak resident set size in bytes (Linux `VmHWM`), if known.
+pub fn peak_rss() -> Option<usize> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: usize = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Runs the benchmark.
+pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
+    let ex = AnyExecutor::with_threads(setup.threads)?;
+    let dim = setup.dim;
+    let density = match dim {
+        Dim::Two => (setup.neighbors + 1.0) / core::f64::consts::PI,
+        Dim::Three => (setup.neighbors + 1.0) / (4.0 / 3.0 * core::f64::consts::PI),
+    };
+    let dx = match dim {
+        Dim::Two => 1.0 / density.sqrt(),
+        Dim::Three => 1.0 / density.cbrt(),
+    };
+    let per_axis = match dim {
+        Dim::Two => (setup.particles as f64).sqrt(),
+        Dim::Three => (setup.particles as f64).cbrt(),
+    };
+    // At least three supports per periodic axis.
+    let m = (per_axis.round() as usize).max((3.0 / dx).ceil() as usize);
+    let side = m as f64 * dx;
+    let hi = match dim {
+        Dim::Two => DVec3::new(side, side, 0.0),
+        Dim::Three => DVec3::splat(side),
+    };
+    let (set, eos_name) = if setup.neighbors < 200.0 {
+        (FRACTURE, "fracture")
+    } else {
+        (DROP, "drop")
+    };
+    let mut config = Config::periodic_box(dim, DVec3::ZERO, hi);
+    config.eos = set.eos(Default::default());
+    let n = if dim == Dim::Two { m * m } else { m * m * m };
+    let mut storage = HostStorage::for_config(&config, n).expect("benchmark box is valid");
+    let mut sim = Simulation::new(config, storage.buffers()).expect("benchmark box is valid");
+    let fluid = sim.add_kind(Kind::fluid(1.0, 1.0)).expect("one kind");
+    sim.set_interaction(fluid, fluid, 0.01).expect("finite");
+    let mut rng = crate::rng::SplitMix64::new(7);
+    let nz = if dim == Dim::Three { m } else { 1 };
+    for k in 0..nz {
+        for j in 0..m {
+            for i in 0..m {
+                let mut p = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * dx;
+                for a in 0..dim.count() {
+                    p[a] += 0.1 * dx * (meniscus_core::placement::uniform(&mut rng) - 0.5);
+                }
+                if dim == Dim::Two {
+                    p.z = 0.0;
+                }
+                sim.add_particle(Particle::at_rest(p, fluid))
+                    .expect("within capacity");
+            }
+        }
+    }
+    sim.refresh(&ex);
+    let dt = 0.5 * sim.stable_dt().dt();
+    sim.set_dt(dt).expect("positive");
+    for _ in 0..2 {
+        sim.step_with(&ex).expect("stable warm-up");
+    }
+    let timed = Timed {
+        inner: &ex,
+        calls: RefCell::new(Vec::new()),
+    };
+    let start = Instant::now();
+    for _ in 0..setup.steps {
+        sim.step_with(&timed).expect("stable benchmark");
+    }
+    let total = start.elapsed();
+    let calls = timed.calls.into_inner();
+    let names = ["drift", "cells", "density", "forces", "kick"];
+    let mut per = [Duration::ZERO; 5];
+    for (k, d) in calls.iter().enumerate() {
+        per[k % 5] += *d;
+    }
+    let mut passes: Vec<(String, f64)> = names
+        .iter()
+        .zip(per)
+        .map(|(n, d)| (n.to_string(), d.as_secs_f64() / total.as_secs_f64()))
+        .collect();
+    let other = 1.0 - passes.iter().map(|p| p.1).sum::<f64>();
+    passes.push(("other (sort, checks)".into(), other.max(0.0)));
+    let neighbors = count_neighbors(sim.positions(), &sim.config().domain, dim);
+    Ok(BenchResult {
+        particles: n,
+        threads: ex.threads(),
+        steps: setup.steps,
+        particle_steps_per_s: (n as f64 * setup.steps as f64) / total.as_secs_f64(),
+        neighbors_measured: neighbors,
+        bytes_per_particle: peak_rss().map(|b| b as f64 / n as f64).unwrap_or(f64::NAN),
+        passes,
+        eos: eos_name.to_string(),
+    })
+}
+
+/// Mean number of partners within the support (1), self excluded, by an independent binning.
+pub fn count_neighbors(pos: &[DVec3], domain: &Domain, dim: Dim) -> f64 {
+    let size = domain.size();
+    let cells: Vec<usize> = (0..3)
+        .map(|a| {
+            if a < dim.count() {
+                (size[a].floor() as usize).max(1)
+            } else {
+                1
+            }
+        })
+        .collect();
+    let idx = |p: DVec3| -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for a in 0..dim.count() {
+            let f = ((p[a] - domain.lo[a]) / size[a] * cells[a] as f64).floor() as isize;
+            c[a] = f.rem_euclid(cells[a] as isize) as usize;
+        }
+        c
+    };
+    let mut bins: Vec<Vec<usize>> = vec![Vec::new(); cells[0] * cells[1] * cells[2]];
+    let flat = |c: [usize; 3]| (c[2] * cells[1] + c[1]) * cells[0] + c[0];
+    for (i, p) in pos.iter().enumerate() {
+        bins[flat(idx(*p))].push(i);
+    }
+    let mut pairs = 0usize;
+    let range = |a: usize| -> Vec<isize> {
+        if a < dim.count() {
+            if cells[a] >= 3 {
+                vec![-1, 0, 1]
+            } else {
+                (0..cells[a] as isize).collect()
+            }
+        } else {
+            vec![0]
+        }
+    };
+    for (i, p) in pos.iter().enumerate() {
+        let c = idx(*p);
+        for dz in range(2) {
+            for dy in range(1) {
+                for dxx in range(0) {
+                    let mut q = c;
+                    for (a, d) in [(0usize, dxx), (1, dy), (2, dz)] {
+                        if a < dim.count() {
+                            q[a] = if cells[a] >= 3 {
+                                (c[a] as isize + d).rem_euclid(cells[a] as isize) as usize
+                            } else {
+                                d as usize
+                            };
+                        }
+                    }
+                    for &j in &bins[flat(q)] {
+                        if j != i && domain.min_image(*p, pos[j]).length_squared() < 1.0 {
+                            pairs += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    pairs as f64 / pos.len().max(1) as f64
+}
