@@ -29,6 +29,15 @@ fn contact_angle_falls_with_wetting_strength() {
 }
 
 #[test]
+fn drop_oscillation_period_matches_lamb() {
+    let ex = meniscus::Rayon::new(2).unwrap();
+    let dir = out("oscillation");
+    let v = suite::run("oscillation", true, &dir, &ex).unwrap();
+    println!("{v}");
+    assert!(v.passed, "{v}");
+}
+
+#[test]
 fn unknown_study_is_an_error_naming_the_choices() {
     let ex = meniscus::Rayon::new(1).unwrap();
     let err = suite::run("bogus", true, &out("bogus"), &ex).unwrap_err();
