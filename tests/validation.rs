@@ -29,6 +29,15 @@ fn contact_angle_falls_with_wetting_strength() {
 }
 
 #[test]
+fn laplace_law_holds_for_2d_drops() {
+    let ex = meniscus::Rayon::new(2).unwrap();
+    let dir = out("laplace");
+    let v = suite::run("laplace", true, &dir, &ex).unwrap();
+    println!("{v}");
+    assert!(v.passed, "{v}");
+}
+
+#[test]
 fn drop_oscillation_period_matches_lamb() {
     let ex = meniscus::Rayon::new(2).unwrap();
     let dir = out("oscillation");

@@ -258,7 +258,7 @@ fn slab_sigma<E: Executor>(dim: Dim, density: f64, quick: bool, ex: &E) -> slab:
 fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
     let mut v = Verdict::new("laplace", quick);
     let dims: Vec<(Dim, Vec<f64>)> = if quick {
-        vec![(Dim::Two, vec![3.0, 3.5, 4.0, 4.5])]
+        vec![(Dim::Two, vec![3.0, 4.0, 5.0])]
     } else {
         vec![
             (Dim::Two, vec![3.0, 4.0, 5.0, 6.0]),
