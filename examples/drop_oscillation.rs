@@ -18,7 +18,10 @@ fn main() {
     let mut s = slab::SlabSetup::new(dim);
     s.density = rho;
     let kb = slab::run(s, &ex);
-    println!("liquid density {rho:.3}, sigma (Kirkwood-Buff) {:.4}", kb.sigma);
+    println!(
+        "liquid density {rho:.3}, sigma (Kirkwood-Buff) {:.4}",
+        kb.sigma
+    );
     let mut setup = oscillation::OscillationSetup::new(dim, radius, 200.0);
     setup.squeeze = oscillation::Squeeze::Kick;
     setup.strain = 0.1;
