@@ -9,7 +9,8 @@
 
 mod common;
 
-use common::{state_hash, SplitMix, VecStorage};
+use common::{state_hash, SplitMix};
+use meniscus::storage::HostStorage;
 use meniscus_core::exec::Chunked;
 use meniscus_core::params::FRACTURE;
 use meniscus_core::placement::uniform;
@@ -50,7 +51,7 @@ fn liquid(dim: Dim, side: f64, seed: u64, speed: f64) -> Vec<(DVec3, DVec3, u8)>
 }
 
 fn make<'a>(
-    store: &'a mut VecStorage,
+    store: &'a mut HostStorage,
     dim: Dim,
     side: f64,
     particles: &[(DVec3, DVec3, u8)],
@@ -100,7 +101,7 @@ proptest! {
         let dim = if three { Dim::Three } else { Dim::Two };
         let side = if three { 3.0 } else { 4.0 };
         let particles = liquid(dim, side, seed, 0.2);
-        let mut store = VecStorage::new(particles.len(), 1024);
+        let mut store = HostStorage::new(particles.len(), 1024);
         let mut sim = make(&mut store, dim, side, &particles, DVec3::ZERO);
         let (p0, scale) = momentum(&sim);
         sim.run(100).unwrap();
@@ -120,8 +121,8 @@ fn periodic_run_is_translation_invariant() {
             Dim::Two => DVec3::new(1.37, -0.61, 0.0),
             Dim::Three => DVec3::new(1.37, -0.61, 2.29),
         };
-        let mut s0 = VecStorage::new(particles.len(), 1024);
-        let mut s1 = VecStorage::new(particles.len(), 1024);
+        let mut s0 = HostStorage::new(particles.len(), 1024);
+        let mut s1 = HostStorage::new(particles.len(), 1024);
         let mut a = make(&mut s0, dim, side, &particles, DVec3::ZERO);
         let mut b = make(&mut s1, dim, side, &particles, shift);
         a.run(50).unwrap();
@@ -147,7 +148,7 @@ fn chunked_passes_are_bitwise_equal_to_serial() {
         let particles = liquid(dim, 3.0, 11, 0.3);
         let mut hashes = Vec::new();
         for size in [usize::MAX, 1, 7, 64, 1000] {
-            let mut store = VecStorage::new(particles.len(), 1024);
+            let mut store = HostStorage::new(particles.len(), 1024);
             let mut sim = make(&mut store, dim, 3.0, &particles, DVec3::ZERO);
             sim.set_gravity(match dim {
                 Dim::Two => DVec3::new(0.01, 0.0, 0.0),
@@ -170,7 +171,7 @@ fn chunked_passes_are_bitwise_equal_to_serial() {
 #[test]
 fn removing_particles_keeps_the_order_of_the_rest() {
     let particles = liquid(Dim::Two, 3.0, 3, 0.1);
-    let mut store = VecStorage::new(particles.len(), 1024);
+    let mut store = HostStorage::new(particles.len(), 1024);
     let mut sim = make(&mut store, Dim::Two, 3.0, &particles, DVec3::ZERO);
     sim.run(3).unwrap();
     let before: Vec<DVec3> = sim.positions().to_vec();
@@ -196,7 +197,7 @@ fn removing_particles_keeps_the_order_of_the_rest() {
 #[test]
 fn counts_per_kind_are_conserved_without_sources() {
     let particles = liquid(Dim::Three, 3.0, 5, 0.2);
-    let mut store = VecStorage::new(particles.len(), 1024);
+    let mut store = HostStorage::new(particles.len(), 1024);
     let mut sim = make(&mut store, Dim::Three, 3.0, &particles, DVec3::ZERO);
     let c0 = sim.summary().count_per_kind;
     sim.run(30).unwrap();

@@ -1,9 +1,7 @@
 //! Typed errors: capacity overflow hands the item back, non-finite input and invalid
 //! parameters are rejected with the field named, and nothing panics.
 
-mod common;
-
-use common::VecStorage;
+use meniscus::storage::HostStorage;
 use meniscus_core::error::AddErrorKind;
 use meniscus_core::prelude::*;
 
@@ -184,7 +182,7 @@ fn invalid_kinds_and_walls_are_rejected() {
 fn a_blow_up_is_reported_with_step_and_particle() {
     // Two particles almost on top of each other with a huge time step and a large
     // repulsive pairwise force: the step must fail with a typed error, not return NaN.
-    let mut store = VecStorage::new(16, 64);
+    let mut store = HostStorage::new(16, 64);
     let mut config = box2();
     config.dt = 1e6;
     let mut sim = Simulation::new(config, store.buffers()).unwrap();

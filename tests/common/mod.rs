@@ -1,57 +1,8 @@
-//! Shared helpers for the integration tests: heap-backed buffers lent to the core, a state
-//! hash and a small seeded generator.
+//! Shared helpers for the integration tests: a state hash and a small seeded generator.
+//! (Heap-backed buffers come from the host crate: `meniscus::storage::HostStorage`.)
 #![allow(dead_code)]
 
 use meniscus_core::prelude::*;
-
-/// Heap-owned buffers for `n` particles and `cells` cells.
-pub struct VecStorage {
-    pos: Vec<DVec3>,
-    vel: Vec<DVec3>,
-    vel_pred: Vec<DVec3>,
-    acc: Vec<DVec3>,
-    rho: Vec<f64>,
-    pres: Vec<f64>,
-    wall_d: Vec<f64>,
-    kind: Vec<u8>,
-    cell_of: Vec<u32>,
-    order: Vec<u32>,
-    cell_start: Vec<u32>,
-}
-
-impl VecStorage {
-    pub fn new(n: usize, cells: usize) -> Self {
-        VecStorage {
-            pos: vec![DVec3::ZERO; n],
-            vel: vec![DVec3::ZERO; n],
-            vel_pred: vec![DVec3::ZERO; n],
-            acc: vec![DVec3::ZERO; n],
-            rho: vec![0.0; n],
-            pres: vec![0.0; n],
-            wall_d: vec![0.0; n],
-            kind: vec![0; n],
-            cell_of: vec![0; n],
-            order: vec![0; n],
-            cell_start: vec![0; cells + 1],
-        }
-    }
-
-    pub fn buffers(&mut self) -> Buffers<'_> {
-        Buffers {
-            pos: &mut self.pos,
-            vel: &mut self.vel,
-            vel_pred: &mut self.vel_pred,
-            acc: &mut self.acc,
-            rho: &mut self.rho,
-            pres: &mut self.pres,
-            wall_d: &mut self.wall_d,
-            kind: &mut self.kind,
-            cell_of: &mut self.cell_of,
-            order: &mut self.order,
-            cell_start: &mut self.cell_start,
-        }
-    }
-}
 
 /// A hash over the bits of every position and velocity (FNV-1a, 64 bit).
 pub fn state_hash(sim: &Simulation<'_>) -> u64 {
