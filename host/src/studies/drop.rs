@@ -50,7 +50,9 @@ pub struct DropSetup {
     pub damping: f64,
     /// Damped relaxation time.
     pub relax_time: f64,
-    /// Undamped settling time before measuring.
+    /// Damped settling after the relaxation, before a squeeze or kick ([`relax`]); the
+    /// static measurements ([`relax_and_measure`]) start right after the relaxation and stay
+    /// damped throughout.
     pub settle_time: f64,
     /// Time over which measurements are averaged.
     pub measure_time: f64,
@@ -217,27 +219,8 @@ pub fn relax_and_measure<E: Executor>(
     setup: &DropSetup,
     ex: &E,
 ) -> DropState {
-    sim.refresh(ex);
-    // Morris's limits from the lattice state (c from the EOS at the densest particle).
-    let dt = 0.8 * sim.stable_dt().dt();
-    sim.set_dt(dt).expect("positive dt");
+    let dt = prepare(sim, setup, ex);
     let steps_for = |t: f64| (t / dt).ceil() as u64;
-    for _ in 0..steps_for(setup.melt_time) {
-        sim.step_with(ex).expect("stable melting");
-    }
-    anneal(
-        sim,
-        setup.dim,
-        setup.anneal_temperature,
-        setup.anneal_time,
-        setup.seed,
-        ex,
-    );
-    for _ in 0..steps_for(setup.relax_time) {
-        sim.step_with(ex).expect("stable relaxation");
-        sim.damp_velocities(1.0 - setup.damping)
-            .expect("factor in range");
-    }
     let mut acc = DropState::default();
     let every = (steps_for(setup.measure_time) / setup.samples.max(1) as u64).max(1);
     for _ in 0..setup.samples {
@@ -272,9 +255,9 @@ pub fn relax_and_measure<E: Executor>(
     }
 }
 
-/// Melts, relaxes with damping and settles a drop; returns the time step chosen (from
-/// Morris's limits at the start, with a safety factor of 0.8).
-pub fn relax<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> f64 {
+/// Chooses `Δt` (Morris's limits at the start, with a safety factor of 0.8), then melts,
+/// anneals (if asked) and relaxes with damping. Returns `Δt`.
+fn prepare<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> f64 {
     sim.refresh(ex);
     let dt = 0.8 * sim.stable_dt().dt();
     sim.set_dt(dt).expect("positive dt");
@@ -295,7 +278,14 @@ pub fn relax<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -
         sim.damp_velocities(1.0 - setup.damping)
             .expect("factor in range");
     }
-    for _ in 0..steps_for(setup.settle_time) {
+    dt
+}
+
+/// Prepares a drop (Δt, melt, anneal, damped relaxation) and lets it settle, still damped, for `settle_time` (before a
+/// squeeze or a kick); returns `Δt`.
+pub fn relax<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> f64 {
+    let dt = prepare(sim, setup, ex);
+    for _ in 0..(setup.settle_time / dt).ceil() as u64 {
         sim.step_with(ex).expect("stable settling");
         sim.damp_velocities(1.0 - setup.damping)
             .expect("factor in range");
