@@ -31,7 +31,8 @@
 //!    leaves as it would into a longer fracture, with no wall or plate at the outlet.
 //!    Fluid particles that get through a wall layer into the solid beyond it are removed and
 //!    counted as leaked. The frozen layer is a random liquid packing, not a lattice: the
-//!    non-wetting fluid never gets through it, but the wetting fluid, drawn in by
+//!    non-wetting fluid almost never gets through it (45 of 97,764 particles in 3600
+//!    paper-scale steps), but the wetting fluid, drawn in by
 //!    `s_wb = 2 s_ww`, seeps through a little (measured: about 8% of the inflow at paper
 //!    scale, g = 0.01, 1500 steps; 7% at the small scale). A thicker `wall_layer` reduces it.
 //!

@@ -25,7 +25,8 @@
 //! parallel plates) run in minutes. At paper scale the fill is 622,592 particles; 60
 //! relaxation steps took about 5 minutes and 1500 invasion steps (t = 37.5, g = 0.01,
 //! non-wetting) about 8.5 minutes on 2 shared cores, reaching saturation 0.22 with at most
-//! 143,000 particles.
+//! 143,000 particles; continued to 3600 steps (t = 90, 37 minutes) it reached saturation 0.59
+//! with 205,000 particles, the first fluid arriving at the outlet.
 pub mod aperture;
 pub mod cli;
 pub mod export;
