@@ -171,17 +171,9 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> ContactResult {
             true
         }
     });
-    sim.refresh(ex);
-    let dt = 0.8 * sim.stable_dt().dt();
-    sim.set_dt(dt).expect("positive");
-    let steps = |t: f64| (t / dt).ceil() as u64;
-    for _ in 0..steps(setup.melt_time) {
-        sim.step_with(ex).expect("stable");
-    }
-    for _ in 0..steps(setup.relax_time) {
-        sim.step_with(ex).expect("stable");
-        sim.damp_velocities(1.0 - setup.damping).expect("in range");
-    }
+    super::set_stable_dt(&mut sim, ex);
+    super::advance(&mut sim, ex, setup.melt_time, 0.0);
+    super::advance(&mut sim, ex, setup.relax_time, setup.damping);
     sim.ensure_fresh(ex);
     // Surface points: around the drop's centroid, the farthest fluid particle in each
     // direction bin (density does not mark the surface: the outer layer is dense).

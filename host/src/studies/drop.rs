@@ -224,11 +224,7 @@ pub fn relax_and_measure<E: Executor>(
     let mut acc = DropState::default();
     let every = (steps_for(setup.measure_time) / setup.samples.max(1) as u64).max(1);
     for _ in 0..setup.samples {
-        for _ in 0..every {
-            sim.step_with(ex).expect("stable measurement");
-            sim.damp_velocities(1.0 - setup.damping)
-                .expect("factor in range");
-        }
+        super::advance_steps(sim, ex, every, setup.damping);
         let s = measure(sim, setup, ex);
         acc.liquid_particles += s.liquid_particles;
         acc.radius += s.radius;
@@ -258,13 +254,8 @@ pub fn relax_and_measure<E: Executor>(
 /// Chooses `Δt` (Morris's limits at the start, with a safety factor of 0.8), then melts,
 /// anneals (if asked) and relaxes with damping. Returns `Δt`.
 fn prepare<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> f64 {
-    sim.refresh(ex);
-    let dt = 0.8 * sim.stable_dt().dt();
-    sim.set_dt(dt).expect("positive dt");
-    let steps_for = |t: f64| (t / dt).ceil() as u64;
-    for _ in 0..steps_for(setup.melt_time) {
-        sim.step_with(ex).expect("stable melting");
-    }
+    let dt = super::set_stable_dt(sim, ex);
+    super::advance(sim, ex, setup.melt_time, 0.0);
     anneal(
         sim,
         setup.dim,
@@ -273,11 +264,7 @@ fn prepare<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> 
         setup.seed,
         ex,
     );
-    for _ in 0..steps_for(setup.relax_time) {
-        sim.step_with(ex).expect("stable relaxation");
-        sim.damp_velocities(1.0 - setup.damping)
-            .expect("factor in range");
-    }
+    super::advance(sim, ex, setup.relax_time, setup.damping);
     dt
 }
 
@@ -285,11 +272,7 @@ fn prepare<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> 
 /// squeeze or a kick); returns `Δt`.
 pub fn relax<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> f64 {
     let dt = prepare(sim, setup, ex);
-    for _ in 0..(setup.settle_time / dt).ceil() as u64 {
-        sim.step_with(ex).expect("stable settling");
-        sim.damp_velocities(1.0 - setup.damping)
-            .expect("factor in range");
-    }
+    super::advance(sim, ex, setup.settle_time, setup.damping);
     dt
 }
 

@@ -17,3 +17,33 @@ pub mod poiseuille;
 pub mod report;
 pub mod slab;
 pub mod suite;
+
+use meniscus_core::exec::Executor;
+use meniscus_core::Simulation;
+
+/// Refreshes `a(t)` and sets `Δt` to Morris's limit at the current state times 0.8, the
+/// safety factor every study uses; returns it.
+pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> f64 {
+    sim.refresh(ex);
+    let dt = 0.8 * sim.stable_dt().dt();
+    sim.set_dt(dt).expect("Morris's limit is positive");
+    dt
+}
+
+/// Steps for `time` (rounded up to whole steps of the current `Δt`), multiplying velocities
+/// by `1 - damping` after each step when `damping > 0`.
+pub fn advance<E: Executor>(sim: &mut Simulation<'_>, ex: &E, time: f64, damping: f64) {
+    let steps = (time / sim.config().dt).ceil() as u64;
+    advance_steps(sim, ex, steps, damping);
+}
+
+/// `steps` steps, damped as in [`advance`].
+pub fn advance_steps<E: Executor>(sim: &mut Simulation<'_>, ex: &E, steps: u64, damping: f64) {
+    for _ in 0..steps {
+        sim.step_with(ex).expect("a stable study step");
+        if damping > 0.0 {
+            sim.damp_velocities(1.0 - damping)
+                .expect("damping in [0, 1]");
+        }
+    }
+}

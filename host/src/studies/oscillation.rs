@@ -189,11 +189,12 @@ pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> OscillationResult {
             *v = u;
         }
     } else {
-        for _ in 0..steps(setup.squeeze_time + setup.hold_time) {
-            sim.step_with(ex).expect("stable squeeze");
-            sim.damp_velocities(1.0 - setup.drop.damping)
-                .expect("in range");
-        }
+        super::advance(
+            &mut sim,
+            ex,
+            setup.squeeze_time + setup.hold_time,
+            setup.drop.damping,
+        );
     }
     sim.walls_mut().clear_planes();
     sim.walls_mut().clear_cylinders();

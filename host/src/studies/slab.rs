@@ -133,21 +133,11 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
             }
         }
     }
-    sim.refresh(ex);
-    let dt = 0.8 * sim.stable_dt().dt();
-    sim.set_dt(dt).expect("positive");
+    let dt = super::set_stable_dt(&mut sim, ex);
     let steps = |t: f64| (t / dt).ceil() as u64;
-    for _ in 0..steps(setup.melt_time) {
-        sim.step_with(ex).expect("stable");
-    }
-    for _ in 0..steps(setup.relax_time) {
-        sim.step_with(ex).expect("stable");
-        sim.damp_velocities(1.0 - setup.damping).expect("in range");
-    }
-    for _ in 0..steps(setup.settle_time) {
-        sim.step_with(ex).expect("stable");
-        sim.damp_velocities(1.0 - setup.damping).expect("in range");
-    }
+    super::advance(&mut sim, ex, setup.melt_time, 0.0);
+    super::advance(&mut sim, ex, setup.relax_time, setup.damping);
+    super::advance(&mut sim, ex, setup.settle_time, setup.damping);
     let domain = sim.config().domain;
     let whole = Region::Box {
         lo: domain.lo,
@@ -159,10 +149,7 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
     let mut sig_pf = 0.0;
     let mut rho_mid = 0.0;
     for _ in 0..setup.samples {
-        for _ in 0..every {
-            sim.step_with(ex).expect("stable");
-            sim.damp_velocities(1.0 - setup.damping).expect("in range");
-        }
+        super::advance_steps(&mut sim, ex, every, setup.damping);
         let t = sim.pressure_tensor(ex, whole);
         let p = t.total();
         let tangential = match dim {
