@@ -804,6 +804,26 @@ meniscus_status meniscus_sim_pressures(const struct meniscus_sim *sim, double *o
 meniscus_status meniscus_sim_kinds(const struct meniscus_sim *sim, uint8_t *out, size_t len);
 
 /**
+ * Copies every particle's id (`count` values) into `out`, which holds `len`.
+ *
+ * Ids are given in the order particles are added (0, 1, 2, ...) and follow a particle for its
+ * life. Indices do not: every step sorts the particles by neighbour cell, so the particle at
+ * index `i` of `meniscus_sim_positions` may be another one after `meniscus_sim_step`. Match
+ * particles across steps by id.
+ *
+ * Returns `MENISCUS_STATUS_BUFFER_TOO_SMALL` or `MENISCUS_STATUS_NULL_PARAMETER`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_sim_ids(const struct meniscus_sim *sim, uint32_t *out, size_t len);
+
+/**
  * Fills `*out` with whole-system figures (no neighbour search; densities and the stable
  * time step refer to the last force evaluation).
  *

@@ -128,12 +128,18 @@ fn periodic_run_is_translation_invariant() {
         a.run(50).unwrap();
         b.run(50).unwrap();
         let domain = a.config().domain;
+        // The two runs sort their particles by different cells: match them by id.
+        let mut in_b = vec![usize::MAX; b.len()];
+        for (k, &id) in b.ids().iter().enumerate() {
+            in_b[id as usize] = k;
+        }
         let mut worst: f64 = 0.0;
-        for i in 0..a.len() {
-            let d = domain.min_image(b.positions()[i], a.positions()[i] + shift);
+        for (i, &id) in a.ids().iter().enumerate() {
+            let k = in_b[id as usize];
+            let d = domain.min_image(b.positions()[k], a.positions()[i] + shift);
             worst = worst.max(d.length());
-            worst = worst.max((b.velocities()[i] - a.velocities()[i]).length());
-            let dr = (b.densities()[i] - a.densities()[i]).abs() / a.densities()[i];
+            worst = worst.max((b.velocities()[k] - a.velocities()[i]).length());
+            let dr = (b.densities()[k] - a.densities()[i]).abs() / a.densities()[i];
             worst = worst.max(dr);
         }
         println!("{dim:?}: largest difference after 50 steps {worst:e}");
@@ -144,12 +150,18 @@ fn periodic_run_is_translation_invariant() {
 
 #[test]
 fn chunked_passes_are_bitwise_equal_to_serial() {
-    for dim in [Dim::Two, Dim::Three] {
-        let particles = liquid(dim, 3.0, 11, 0.3);
+    // Side 3: one pair block per color; side 6.4: several, which `Chunked` runs last first.
+    for (dim, side) in [
+        (Dim::Two, 3.0),
+        (Dim::Three, 3.0),
+        (Dim::Two, 6.4),
+        (Dim::Three, 6.4),
+    ] {
+        let particles = liquid(dim, side, 11, 0.3);
         let mut hashes = Vec::new();
         for size in [usize::MAX, 1, 7, 64, 1000] {
-            let mut store = HostStorage::new(particles.len(), 1024);
-            let mut sim = make(&mut store, dim, 3.0, &particles, DVec3::ZERO);
+            let mut store = HostStorage::new(particles.len(), 1 << 14);
+            let mut sim = make(&mut store, dim, side, &particles, DVec3::ZERO);
             sim.set_gravity(match dim {
                 Dim::Two => DVec3::new(0.01, 0.0, 0.0),
                 Dim::Three => DVec3::new(0.01, 0.0, -0.003),

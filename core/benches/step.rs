@@ -11,7 +11,7 @@ struct Store {
     v: [Vec<DVec3>; 4],
     f: [Vec<f64>; 3],
     kind: Vec<u8>,
-    u: [Vec<u32>; 3],
+    u: [Vec<u32>; 4],
 }
 
 impl Store {
@@ -20,13 +20,13 @@ impl Store {
             v: std::array::from_fn(|_| vec![DVec3::ZERO; n]),
             f: std::array::from_fn(|_| vec![0.0; n]),
             kind: vec![0; n],
-            u: [vec![0; n], vec![0; n], vec![0; cells + 1]],
+            u: [vec![0; n], vec![0; n], vec![0; n], vec![0; cells + 1]],
         }
     }
     fn buffers(&mut self) -> Buffers<'_> {
         let [pos, vel, vel_pred, acc] = &mut self.v;
         let [rho, pres, wall_d] = &mut self.f;
-        let [cell_of, order, cell_start] = &mut self.u;
+        let [id, cell_of, order, cell_start] = &mut self.u;
         Buffers {
             pos,
             vel,
@@ -36,6 +36,7 @@ impl Store {
             pres,
             wall_d,
             kind: &mut self.kind,
+            id,
             cell_of,
             order,
             cell_start,

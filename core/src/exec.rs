@@ -1,8 +1,10 @@
 //! How a step runs its passes.
 //!
-//! Every pass of a step ([`crate::passes`]) reads shared state and writes a disjoint range of
-//! per-particle outputs, so a pass over `0..n` may be cut into chunks run in any order, on any
-//! thread, with bitwise the same result. An [`Executor`] does the cutting: [`Serial`] runs one
+//! A per-particle pass of a step ([`crate::passes`]) reads shared state and writes a disjoint
+//! range of per-particle outputs, so a pass over `0..n` may be cut into chunks run in any
+//! order, on any thread, with bitwise the same result ([`Executor::run`]). A pair pass runs
+//! color by color; the blocks of one color write to disjoint particles and run as independent
+//! tasks ([`Executor::run_tasks`]). An [`Executor`] does the cutting: [`Serial`] runs one
 //! chunk here; the host crate's executor runs chunks on rayon threads.
 
 /// Per-particle output slices that can be cut into disjoint ranges.
@@ -67,6 +69,15 @@ impl<A: Chunk, B: Chunk, C: Chunk, D: Chunk> Chunk for (A, B, C, D) {
 pub trait Executor {
     /// Runs the pass.
     fn run<C: Chunk, F: Fn(usize, C) + Sync>(&self, data: C, f: F);
+
+    /// Runs `f(task)` for every task in `0..count`, in any order or at once: the tasks of
+    /// one call write to disjoint data (the blocks of one color of a scatter pass,
+    /// [`crate::grid::Blocks`]). The default runs them in order on the calling thread.
+    fn run_tasks<F: Fn(usize) + Sync>(&self, count: usize, f: F) {
+        for t in 0..count {
+            f(t);
+        }
+    }
 }
 
 /// Runs every pass as one chunk on the calling thread.
@@ -99,5 +110,12 @@ impl Executor for Chunked {
             rest = tail;
         }
         f(start, rest)
+    }
+
+    /// Runs the tasks last first, to show that their order changes no bit.
+    fn run_tasks<F: Fn(usize) + Sync>(&self, count: usize, f: F) {
+        for t in (0..count).rev() {
+            f(t);
+        }
     }
 }

@@ -120,28 +120,185 @@ impl GridSpec {
     /// least `2 reach + 1` cells, so at most one side wraps).
     #[inline(always)]
     fn axis_runs(&self, a: usize, c: usize) -> ([(usize, usize, f64); 3], usize) {
+        let k = self.reach as i64;
+        self.axis_span(a, c, -k, k)
+    }
+
+    /// Cells at offsets `lo..=hi` from coordinate `c` along axis `a` (`-reach <= lo`,
+    /// `hi <= reach`), as runs like [`Self::axis_runs`]; none when `lo > hi` or all are off
+    /// a non-periodic edge.
+    #[inline(always)]
+    fn axis_span(&self, a: usize, c: usize, lo: i64, hi: i64) -> ([(usize, usize, f64); 3], usize) {
         let n = self.n[a] as i64;
         let k = self.reach as i64;
         let c = c as i64;
         let mut out = [(0usize, 0usize, 0.0f64); 3];
         let mut m = 0;
-        let (lo, hi) = (c - k, c + k);
+        let (lo, hi) = (c + lo, c + hi);
         if self.periodic[a] && n > 2 * k {
             if lo < 0 {
-                out[m] = ((lo + n) as usize, (n - 1) as usize, -self.length[a]);
+                out[m] = (
+                    (lo + n) as usize,
+                    (hi.min(-1) + n) as usize,
+                    -self.length[a],
+                );
                 m += 1;
             }
-            out[m] = (lo.max(0) as usize, hi.min(n - 1) as usize, 0.0);
-            m += 1;
+            let (a0, a1) = (lo.max(0), hi.min(n - 1));
+            if a0 <= a1 {
+                out[m] = (a0 as usize, a1 as usize, 0.0);
+                m += 1;
+            }
             if hi > n - 1 {
-                out[m] = (0, (hi - n) as usize, self.length[a]);
+                out[m] = ((lo - n).max(0) as usize, (hi - n) as usize, self.length[a]);
                 m += 1;
             }
         } else {
-            out[m] = (lo.max(0) as usize, hi.min(n - 1) as usize, 0.0);
-            m += 1;
+            let (a0, a1) = (lo.max(0), hi.min(n - 1));
+            if a0 <= a1 {
+                out[m] = (a0 as usize, a1 as usize, 0.0);
+                m += 1;
+            }
         }
         (out, m)
+    }
+
+    /// The axes of the block decomposition: `(outer, middle)`, `(z, y)` in 3D and `(y, x)` in
+    /// 2D (or a 3D box one cell thick).
+    fn block_axes(&self) -> (usize, usize) {
+        if self.n[2] > 1 {
+            (2, 1)
+        } else {
+            (1, 0)
+        }
+    }
+
+    /// Blocks along one axis: as many of `reach` cells as fit, the last taking the rest, so
+    /// a cell's forward partners lie in its own block or the next. On a periodic axis with
+    /// more than `colors` blocks the count is a multiple of `colors`, so blocks of one color
+    /// never write to the same block across the wrap.
+    fn blocks_along(&self, a: usize, colors: usize) -> usize {
+        let b = (self.n[a] / self.reach).max(1);
+        if self.periodic[a] && b > colors {
+            b - b % colors
+        } else {
+            b
+        }
+    }
+
+    /// The block decomposition of the scatter passes ([`Blocks`]).
+    pub fn blocks(&self) -> Blocks {
+        let (oa, ma) = self.block_axes();
+        Blocks {
+            count: [self.blocks_along(oa, 2), self.blocks_along(ma, 3)],
+            cells: [self.n[oa], self.n[ma]],
+            reach: self.reach,
+        }
+    }
+
+    /// The runs of candidate cells forward of cell `c` (see [`GridView::forward_ranges`]):
+    /// rows `(z cell, y cell, z shift, y shift)` and the x runs of each, as
+    /// `(first cell index, last cell index, shift)`. The first entry is the own row from `c`
+    /// on (x offsets `0..=reach`).
+    fn forward_cells(&self, c: usize, out: &mut [(usize, usize, DVec3); MAX_RANGES]) -> usize {
+        let k = self.reach as i64;
+        let cx = c % self.n[0];
+        let cy = (c / self.n[0]) % self.n[1];
+        let cz = c / (self.n[0] * self.n[1]);
+        let mut m = 0;
+        let mut push_row = |out: &mut [(usize, usize, DVec3); MAX_RANGES],
+                            zc: usize,
+                            yc: usize,
+                            zsh: f64,
+                            ysh: f64,
+                            xlo: i64,
+                            xhi: i64| {
+            let row = (zc * self.n[1] + yc) * self.n[0];
+            let (xs, nx) = self.axis_span(0, cx, xlo, xhi);
+            for &(x0, x1, xsh) in &xs[..nx] {
+                out[m] = (row + x0, row + x1, DVec3::new(xsh, ysh, zsh));
+                m += 1;
+            }
+        };
+        // Own row, offsets 0..=reach (the own cell first).
+        push_row(out, cz, cy, 0.0, 0.0, 0, k);
+        // Same layer, rows above.
+        let (ys, ny) = self.axis_span(1, cy, 1, k);
+        for &(y0, y1, ysh) in &ys[..ny] {
+            for yc in y0..=y1 {
+                push_row(out, cz, yc, 0.0, ysh, -k, k);
+            }
+        }
+        // Layers above, every row.
+        let (zs, nz) = self.axis_span(2, cz, 1, k);
+        let (ys, ny) = self.axis_runs(1, cy);
+        for &(z0, z1, zsh) in &zs[..nz] {
+            for zc in z0..=z1 {
+                for &(y0, y1, ysh) in &ys[..ny] {
+                    for yc in y0..=y1 {
+                        push_row(out, zc, yc, zsh, ysh, -k, k);
+                    }
+                }
+            }
+        }
+        m
+    }
+}
+
+/// Most candidate ranges forward of one cell: the own row (2 runs), `reach` rows above it
+/// and `reach (2 reach + 1)` rows in the layers above, each in up to 2 runs.
+pub const MAX_RANGES: usize = 2 + 2 * 2 + 2 * 2 * 5;
+
+/// The block decomposition of the scatter passes (density and forces).
+///
+/// Each pair of particles is visited once, from the particle whose cell comes first in the
+/// forward stencil, and adds to both. The cells are cut into blocks of at least `reach` cells
+/// along the outer and middle axes (`z`, `y` in 3D; `y`, `x` in 2D); a block's pairs reach only
+/// its own block, the next along the outer axis and either neighbour along the middle one. So
+/// blocks are colored by (outer index mod 2, middle index mod 3): blocks of one color write
+/// to disjoint particles and may run at once, and the colors run one after the other. The
+/// decomposition depends on the grid only, never on the number of threads, so every executor
+/// sums in the same order and gets the same bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Blocks {
+    /// Blocks along the outer and middle axes.
+    pub count: [usize; 2],
+    cells: [usize; 2],
+    reach: usize,
+}
+
+impl Blocks {
+    /// Number of colors (phases).
+    pub const COLORS: usize = 6;
+
+    /// Blocks of color `color` (in `0..COLORS`).
+    pub fn in_color(&self, color: usize) -> usize {
+        let (co, cm) = (color / 3, color % 3);
+        let per = |n: usize, c: usize, k: usize| if c < n { (n - c).div_ceil(k) } else { 0 };
+        per(self.count[0], co, 2) * per(self.count[1], cm, 3)
+    }
+
+    /// The `t`-th block of `color`: its `(outer, middle)` block coordinates.
+    pub fn block(&self, color: usize, t: usize) -> (usize, usize) {
+        let (co, cm) = (color / 3, color % 3);
+        let per_m = if cm < self.count[1] {
+            (self.count[1] - cm).div_ceil(3)
+        } else {
+            1
+        };
+        (co + 2 * (t / per_m), cm + 3 * (t % per_m))
+    }
+
+    /// The cell range of block `b` along axis `which` (0: outer, 1: middle).
+    pub fn span(&self, which: usize, b: usize) -> core::ops::Range<usize> {
+        let size = self.reach.min(self.cells[which]).max(1);
+        let start = b * size;
+        let end = if b + 1 == self.count[which] {
+            self.cells[which]
+        } else {
+            start + size
+        };
+        start..end
     }
 }
 
@@ -213,6 +370,125 @@ impl GridView<'_> {
                 }
             }
         }
+    }
+}
+
+/// A run of candidate partners: particles `start..end` (contiguous, as the particles are
+/// sorted by cell) seen through the periodic image `shift` (subtract it from `x_i`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Span {
+    /// First particle.
+    pub start: u32,
+    /// One past the last particle.
+    pub end: u32,
+    /// Image shift of the run's cells.
+    pub shift: DVec3,
+}
+
+impl GridView<'_> {
+    /// Calls `f(c)` for every cell of block `(outer, middle)` of [`GridSpec::blocks`], in
+    /// ascending cell index.
+    pub fn for_each_cell_in_block<F: FnMut(usize)>(&self, outer: usize, middle: usize, mut f: F) {
+        let s = &self.spec;
+        let b = s.blocks();
+        let (zo, ym) = (b.span(0, outer), b.span(1, middle));
+        if s.block_axes().0 == 2 {
+            for z in zo {
+                for y in ym.clone() {
+                    let row = (z * s.n[1] + y) * s.n[0];
+                    for c in row..row + s.n[0] {
+                        f(c);
+                    }
+                }
+            }
+        } else {
+            for y in zo {
+                for x in ym.clone() {
+                    f(y * s.n[0] + x);
+                }
+            }
+        }
+    }
+
+    /// The candidate partners forward of cell `c`, for visiting each pair once: the own cell
+    /// and the next `reach` cells of its row, the `reach` rows above in its layer, and the
+    /// `reach` layers above (every row within reach). Every pair of cells within reach is
+    /// then covered once, from the cell that comes first. The first span starts at the own
+    /// cell: a particle `i` there takes its partners from `i + 1` on. Needs the particles
+    /// sorted by cell (`order` the identity), as [`crate::Simulation`] keeps them.
+    pub fn forward_spans(&self, c: usize, out: &mut [Span; MAX_RANGES]) -> usize {
+        let mut cells = [(0usize, 0usize, DVec3::ZERO); MAX_RANGES];
+        let m = self.spec.forward_cells(c, &mut cells);
+        for (o, &(c0, c1, shift)) in out.iter_mut().zip(&cells[..m]) {
+            *o = Span {
+                start: self.cell_start[c0],
+                end: self.cell_start[c1 + 1],
+                shift,
+            };
+        }
+        m
+    }
+
+    /// Calls `f(j, x - x_j, r²)` for every `j` in `lo..hi` with `r² < (3h)²`, in order. The
+    /// distances are batched without a branch and the hits compacted first: the hit test is
+    /// close to a coin toss, so a branch on it would be mispredicted often.
+    #[inline(always)]
+    pub fn scan<F: FnMut(usize, DVec3, f64)>(
+        &self,
+        x: DVec3,
+        pos: &[DVec3],
+        lo: usize,
+        hi: usize,
+        mut f: F,
+    ) {
+        let support2 = self.spec.support2;
+        let mut hit_j = [0u32; BATCH];
+        let mut hit_d = [DVec3::ZERO; BATCH];
+        let mut hit_r2 = [0.0f64; BATCH];
+        let mut base = lo;
+        for batch in pos[lo..hi].chunks(BATCH) {
+            let mut m = 0;
+            for (k, &xj) in batch.iter().enumerate() {
+                let d = x - xj;
+                let r2 = d.dot(d);
+                hit_j[m] = (base + k) as u32;
+                hit_d[m] = d;
+                hit_r2[m] = r2;
+                m += (r2 < support2) as usize;
+            }
+            for k in 0..m {
+                f(hit_j[k] as usize, hit_d[k], hit_r2[k]);
+            }
+            base += batch.len();
+        }
+    }
+}
+
+/// Applies the cell sort to one per-particle array in place: `data[k]` becomes the old
+/// `data[order[k]]`. Follows the permutation's cycles, marking visited slots in the top bit of
+/// `order` (particle counts stay below 2³¹) and clearing the marks at the end, so `order` is
+/// unchanged. Cost: one pass, plus one move per particle that changed place.
+pub fn permute<T: Copy>(order: &mut [u32], data: &mut [T]) {
+    const MARK: u32 = 1 << 31;
+    for k in 0..order.len() {
+        if order[k] & MARK != 0 || order[k] as usize == k {
+            continue;
+        }
+        let tmp = data[k];
+        let mut j = k;
+        loop {
+            let src = (order[j] & !MARK) as usize;
+            order[j] |= MARK;
+            if src == k {
+                data[j] = tmp;
+                break;
+            }
+            data[j] = data[src];
+            j = src;
+        }
+    }
+    for o in order.iter_mut() {
+        *o &= !MARK;
     }
 }
 
@@ -308,6 +584,98 @@ mod tests {
             let expected = brute(&domain, &pos, support);
             prop_assert_eq!(found, expected);
         }
+    }
+
+    /// Sorts `pos` by cell as the simulation does and returns the sorted positions and grid.
+    fn sorted(
+        spec: &GridSpec,
+        pos: &[DVec3],
+    ) -> (std::vec::Vec<DVec3>, std::vec::Vec<u32>, std::vec::Vec<u32>) {
+        let mut cell_of = std::vec![0u32; pos.len()];
+        cell_pass(spec, pos, 0, &mut cell_of);
+        let mut cell_start = std::vec![0u32; spec.cells() + 1];
+        let mut order = std::vec![0u32; pos.len()];
+        sort_pass(spec, &cell_of, &mut cell_start, &mut order);
+        let mut p = pos.to_vec();
+        permute(&mut order, &mut p);
+        let mut cells = cell_of.clone();
+        permute(&mut order, &mut cells);
+        (p, cells, cell_start)
+    }
+
+    proptest! {
+        #[test]
+        fn pair_blocks_visit_each_pair_once_and_colors_write_disjoint_particles(
+            pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0), 1..300),
+            px in any::<bool>(), py in any::<bool>(), pz in any::<bool>(),
+            three in any::<bool>(),
+            lx in 0.5f64..9.0, ly in 0.5f64..9.0, lz in 0.5f64..7.0,
+            reach in 1usize..=2,
+        ) {
+            let dim = if three { Dim::Three } else { Dim::Two };
+            let fit = |l: f64, p: bool| if p { 3.0 + 0.5 * l } else { l };
+            let (lx, ly, lz) = (fit(lx, px), fit(ly, py), fit(lz, pz));
+            let domain = Domain { lo: DVec3::ZERO, hi: DVec3::new(lx, ly, lz), periodic: [px, py, pz] };
+            let spec = GridSpec::with_reach(&domain, dim, 1.0, reach).unwrap();
+            let pos: std::vec::Vec<DVec3> = pts.iter().map(|&(a, b, c)| {
+                let mut p = DVec3::new(a * lx, b * ly, c * lz);
+                if dim == Dim::Two { p.z = 0.0; }
+                p
+            }).collect();
+            let (pos, cell_of, cell_start) = sorted(&spec, &pos);
+            let identity: std::vec::Vec<u32> = (0..pos.len() as u32).collect();
+            let view = GridView { spec, cell_start: &cell_start, order: &identity, cell_of: &cell_of };
+            // Cells ascend within the sorted arrays.
+            prop_assert!(cell_of.windows(2).all(|w| w[0] <= w[1]));
+            let blocks = spec.blocks();
+            let mut found = std::vec::Vec::new();
+            let mut spans = [Span { start: 0, end: 0, shift: DVec3::ZERO }; MAX_RANGES];
+            let mut owner = std::vec![usize::MAX; pos.len()];
+            let mut total_blocks = 0;
+            for color in 0..Blocks::COLORS {
+                owner.fill(usize::MAX);
+                total_blocks += blocks.in_color(color);
+                for t in 0..blocks.in_color(color) {
+                    let mut writes = std::vec::Vec::new();
+                    view.for_each_cell_in_block(blocks.block(color, t).0, blocks.block(color, t).1, |c| {
+                        let m = view.forward_spans(c, &mut spans);
+                        for i in cell_start[c] as usize..cell_start[c + 1] as usize {
+                            writes.push(i);
+                            for (s, sp) in spans[..m].iter().enumerate() {
+                                let lo = if s == 0 { i + 1 } else { sp.start as usize };
+                                view.scan(pos[i] - sp.shift, &pos, lo, sp.end as usize, |j, d, r2| {
+                                    let md = domain.min_image(pos[i], pos[j]);
+                                    assert!((d - md).length() < 1e-9);
+                                    assert!((r2 - md.length_squared()).abs() < 1e-12);
+                                    found.push((i.min(j), i.max(j)));
+                                    writes.push(j);
+                                });
+                            }
+                        }
+                    });
+                    for j in writes {
+                        // No other block of this color writes to j.
+                        prop_assert!(owner[j] == usize::MAX || owner[j] == t, "color {} blocks {} and {} both write {}", color, owner[j], t, j);
+                        owner[j] = t;
+                    }
+                }
+            }
+            prop_assert_eq!(total_blocks, blocks.count[0] * blocks.count[1]);
+            found.sort_unstable();
+            let mut expected: std::vec::Vec<(usize, usize)> =
+                brute(&domain, &pos, 1.0).into_iter().filter(|&(i, j)| i < j).collect();
+            expected.sort_unstable();
+            prop_assert_eq!(found, expected);
+        }
+    }
+
+    #[test]
+    fn permute_gathers_and_keeps_the_order() {
+        let mut order = std::vec![3u32, 0, 4, 1, 2, 5];
+        let mut data = std::vec!['a', 'b', 'c', 'd', 'e', 'f'];
+        permute(&mut order, &mut data);
+        assert_eq!(data, std::vec!['d', 'a', 'e', 'b', 'c', 'f']);
+        assert_eq!(order, std::vec![3, 0, 4, 1, 2, 5]);
     }
 
     #[test]

@@ -68,6 +68,7 @@ impl Kind {
 pub struct KindTable {
     len: usize,
     mass: [f64; MAX_KINDS],
+    inv_mass: [f64; MAX_KINDS],
     viscosity: [f64; MAX_KINDS],
     mobile: [bool; MAX_KINDS],
     strength: [[f64; MAX_KINDS]; MAX_KINDS],
@@ -85,6 +86,7 @@ impl KindTable {
         KindTable {
             len: 0,
             mass: [1.0; MAX_KINDS],
+            inv_mass: [1.0; MAX_KINDS],
             viscosity: [0.0; MAX_KINDS],
             mobile: [true; MAX_KINDS],
             strength: [[0.0; MAX_KINDS]; MAX_KINDS],
@@ -99,6 +101,7 @@ impl KindTable {
         }
         let i = self.len;
         self.mass[i] = kind.mass;
+        self.inv_mass[i] = 1.0 / kind.mass;
         self.viscosity[i] = kind.viscosity;
         self.mobile[i] = kind.mobile;
         self.len += 1;
@@ -111,6 +114,7 @@ impl KindTable {
         kind.validate()?;
         let i = id.0 as usize;
         self.mass[i] = kind.mass;
+        self.inv_mass[i] = 1.0 / kind.mass;
         self.viscosity[i] = kind.viscosity;
         self.mobile[i] = kind.mobile;
         Ok(())
@@ -181,6 +185,12 @@ impl KindTable {
     #[inline(always)]
     pub fn mass(&self, k: u8) -> f64 {
         self.mass[k as usize & (MAX_KINDS - 1)]
+    }
+
+    /// `1 / mass` of kind index `k`.
+    #[inline(always)]
+    pub fn inv_mass(&self, k: u8) -> f64 {
+        self.inv_mass[k as usize & (MAX_KINDS - 1)]
     }
 
     /// Viscosity of kind index `k`.

@@ -13,6 +13,7 @@
 //! * [`walls`]: reflecting (bounce-back) planes and cylinders, Morris no-slip walls [13].
 //! * [`passes`]: one SPH step split into passes over ranges of particles: density [9],
 //!   forces [8], and the two halves of velocity Verlet [14]-[15].
+//! * [`scatter`]: the one `unsafe` item, shared writes for the pair-once passes.
 //! * [`exec`]: how a step runs its passes (serially here; on threads in the host crate).
 //! * [`sim`]: [`Simulation`], which owns nothing: it borrows its buffers ([`storage`]).
 //! * [`timestep`], [`diagnostics`], [`placement`], [`params`], [`error`].
@@ -31,7 +32,7 @@
 //! ```
 #![cfg_attr(not(test), no_std)]
 #![deny(missing_docs)]
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![warn(clippy::std_instead_of_core, clippy::alloc_instead_of_core)]
 
 pub mod diagnostics;
@@ -46,6 +47,7 @@ pub mod pairwise;
 pub mod params;
 pub mod passes;
 pub mod placement;
+pub mod scatter;
 pub mod sim;
 pub mod storage;
 pub mod timestep;

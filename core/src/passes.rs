@@ -21,10 +21,11 @@
 
 use crate::domain::Domain;
 use crate::eos::VanDerWaals;
-use crate::grid::GridView;
+use crate::grid::{GridView, Span, MAX_RANGES};
 use crate::kernel::Kernel;
 use crate::kinds::KindTable;
 use crate::pairwise::PairForce;
+use crate::scatter::Shared;
 use crate::walls::Walls;
 use glam::DVec3;
 
@@ -45,28 +46,65 @@ pub struct Physics {
     pub beta_max: f64,
 }
 
-/// Density [9] and pressure [10] of particles `start..start + rho.len()`.
-pub fn density(
+/// The self term of the density [9], `ρ_i = m_i W(0)`, for particles `start..`: the start of
+/// the sum [`density_block`] completes.
+pub fn density_init(phys: &Physics, kind: &[u8], start: usize, rho: &mut [f64]) {
+    let w0 = phys.kernel.w(0.0);
+    for (k, rho_i) in rho.iter_mut().enumerate() {
+        *rho_i = phys.kinds.mass(kind[start + k]) * w0;
+    }
+}
+
+/// The pairs of block `(outer, middle)` in the density sum [9]: `ρ_i += m_j W_ij` and
+/// `ρ_j += m_i W_ij`, each pair once. Run only blocks of one [`crate::grid::Blocks`] color at
+/// a time: they write to disjoint particles.
+#[allow(unsafe_code)]
+pub fn density_block(
     phys: &Physics,
     grid: &GridView<'_>,
     pos: &[DVec3],
     kind: &[u8],
-    start: usize,
-    rho: &mut [f64],
-    pres: &mut [f64],
+    block: (usize, usize),
+    rho: &Shared<'_, f64>,
 ) {
-    for (k, (rho_i, p_i)) in rho.iter_mut().zip(pres.iter_mut()).enumerate() {
-        let i = start + k;
-        let mut sum = 0.0;
-        grid.for_each_neighbor(i, pos, |j, _d, r2| {
-            sum += phys.kinds.mass(kind[j]) * phys.kernel.w(libm::sqrt(r2));
-        });
-        *rho_i = sum;
-        *p_i = phys.eos.pressure(sum);
+    let kinds = &phys.kinds;
+    let mut spans = [EMPTY_SPAN; MAX_RANGES];
+    grid.for_each_cell_in_block(block.0, block.1, |c| {
+        let m = grid.forward_spans(c, &mut spans);
+        let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
+        for i in c0..c1 {
+            let m_i = kinds.mass(kind[i]);
+            let mut sum = 0.0;
+            for (s, span) in spans[..m].iter().enumerate() {
+                let lo = if s == 0 { i + 1 } else { span.start as usize };
+                grid.scan(
+                    pos[i] - span.shift,
+                    pos,
+                    lo,
+                    span.end as usize,
+                    |j, _d, r2| {
+                        let w = phys.kernel.w(libm::sqrt(r2));
+                        sum += kinds.mass(kind[j]) * w;
+                        // SAFETY: j is in this block or a neighbour that no other block of this
+                        // color touches (`Blocks`).
+                        unsafe { *rho.get(j) += m_i * w };
+                    },
+                );
+            }
+            // SAFETY: as above; i is in this block.
+            unsafe { *rho.get(i) += sum };
+        }
+    });
+}
+
+/// The pressure [10] of particles `start..` from their densities.
+pub fn pressure(phys: &Physics, rho: &[f64], start: usize, pres: &mut [f64]) {
+    for (k, p) in pres.iter_mut().enumerate() {
+        *p = phys.eos.pressure(rho[start + k]);
     }
 }
 
-/// Per-particle state read by [`forces`].
+/// Per-particle state read by the force passes.
 #[derive(Clone, Copy, Debug)]
 pub struct ForceInputs<'a> {
     /// Positions.
@@ -83,60 +121,117 @@ pub struct ForceInputs<'a> {
     pub wall_d: &'a [f64],
 }
 
-/// Acceleration [8] of particles `start..start + acc.len()`.
-pub fn forces<const NO_SLIP: bool>(
+/// Morris's factor [13] for a mobile particle at wall distance `d_i` and a boundary partner
+/// at signed distance `d_j` (negative inside the wall).
+#[inline(always)]
+fn morris_beta(d_i: f64, d_j: f64, beta_max: f64) -> f64 {
+    if d_i > 0.0 {
+        (1.0 + (-d_j).max(0.0) / d_i).min(beta_max)
+    } else {
+        beta_max
+    }
+}
+
+/// The pairs of block `(outer, middle)` in the acceleration [8], each pair once and added to
+/// both (`acc` starts at zero; [`forces_finish`] adds gravity and zeroes immobile particles):
+///
+/// * Monaghan's pressure term: `a_i -= m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij`, and the opposite
+///   with `m_i` for `j`;
+/// * Morris's viscous term: `a_i += m_j (η_i + η_j)/(ρ_i ρ_j) v_ij (1/r) dW/dr`, and for `j`
+///   with `m_i` and `v_ji = -v_ij`. With `NO_SLIP`, a pair of a mobile and a boundary
+///   particle uses Morris's artificial velocity `β v` [13] of the mobile one (a const
+///   generic, so the usual loop carries no branch for it);
+/// * the pairwise force [11]: `s_ij cos(1.5 π r / 3h) e_ij`, divided by each one's mass.
+///
+/// Pairs of two immobile particles are skipped. Run only blocks of one color at a time.
+#[allow(unsafe_code)]
+pub fn forces_block<const NO_SLIP: bool>(
     phys: &Physics,
     grid: &GridView<'_>,
     inp: &ForceInputs<'_>,
-    start: usize,
-    acc: &mut [DVec3],
+    block: (usize, usize),
+    acc: &Shared<'_, DVec3>,
 ) {
     let kinds = &phys.kinds;
-    for (k, acc_i) in acc.iter_mut().enumerate() {
-        let i = start + k;
-        let ki = inp.kind[i];
-        if !kinds.mobile(ki) {
-            *acc_i = DVec3::ZERO;
-            continue;
+    let mut spans = [EMPTY_SPAN; MAX_RANGES];
+    grid.for_each_cell_in_block(block.0, block.1, |c| {
+        let m = grid.forward_spans(c, &mut spans);
+        let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
+        for i in c0..c1 {
+            let ki = inp.kind[i];
+            let mob_i = kinds.mobile(ki);
+            let (m_i, inv_m_i) = (kinds.mass(ki), kinds.inv_mass(ki));
+            let inv_rho_i = 1.0 / inp.rho[i];
+            let p_i = inp.pres[i] * inv_rho_i * inv_rho_i;
+            let eta_i = kinds.viscosity(ki);
+            let v_i = inp.vel[i];
+            let d_i = if NO_SLIP { inp.wall_d[i] } else { 0.0 };
+            let mut a = DVec3::ZERO;
+            let mut f = DVec3::ZERO;
+            for (s, span) in spans[..m].iter().enumerate() {
+                let lo = if s == 0 { i + 1 } else { span.start as usize };
+                let x = inp.pos[i] - span.shift;
+                grid.scan(x, inp.pos, lo, span.end as usize, |j, d, r2| {
+                    let kj = inp.kind[j];
+                    let mob_j = kinds.mobile(kj);
+                    if !(mob_i || mob_j) {
+                        return;
+                    }
+                    let r = libm::sqrt(r2);
+                    let inv_r = 1.0 / r.max(f64::MIN_POSITIVE);
+                    // (1/r) dW/dr: ∇_i W_ij = r_ij (1/r) dW/dr.
+                    let g = phys.kernel.dw_dr(r) * inv_r;
+                    let m_j = kinds.mass(kj);
+                    let inv_rho_j = 1.0 / inp.rho[j];
+                    let p_j = inp.pres[j] * inv_rho_j * inv_rho_j;
+                    let press = ((p_i + p_j) * g) * d;
+                    let visc = (eta_i + kinds.viscosity(kj)) * inv_rho_i * inv_rho_j * g;
+                    let fp = (kinds.interaction(ki, kj) * phys.pair.profile(r) * inv_r) * d;
+                    // SAFETY (every `acc.get` below): j is in this block or a neighbour that
+                    // no other block of this color touches (`Blocks`).
+                    if NO_SLIP && !(mob_i && mob_j) {
+                        if mob_i {
+                            let beta = morris_beta(d_i, inp.wall_d[j], phys.beta_max);
+                            a += m_j * ((visc * beta) * v_i - press);
+                            f += fp;
+                        } else {
+                            let d_j = inp.wall_d[j];
+                            let beta = morris_beta(d_j, d_i, phys.beta_max);
+                            let a_j = m_i * (press + (visc * beta) * inp.vel[j]);
+                            unsafe { *acc.get(j) += a_j - kinds.inv_mass(kj) * fp };
+                        }
+                    } else {
+                        let v_ij = v_i - inp.vel[j];
+                        a += m_j * (visc * v_ij - press);
+                        f += fp;
+                        let a_j = m_i * (press - visc * v_ij);
+                        unsafe { *acc.get(j) += a_j - kinds.inv_mass(kj) * fp };
+                    }
+                });
+            }
+            // SAFETY: as above; i is in this block.
+            unsafe { *acc.get(i) += a + inv_m_i * f };
         }
-        let inv_rho_i = 1.0 / inp.rho[i];
-        let p_i = inp.pres[i] * inv_rho_i * inv_rho_i;
-        let eta_i = kinds.viscosity(ki);
-        let v_i = inp.vel[i];
-        let d_i = if NO_SLIP { inp.wall_d[i] } else { 0.0 };
-        let mut a = DVec3::ZERO;
-        let mut f = DVec3::ZERO;
-        // i itself is among the partners: with r = 0, d = 0 and v_ii = 0, and dW/dr(0) is
-        // exactly 0, so every term below vanishes without a test.
-        grid.for_each_neighbor(i, inp.pos, |j, d, r2| {
-            let kj = inp.kind[j];
-            let r = libm::sqrt(r2);
-            let inv_r = 1.0 / r.max(f64::MIN_POSITIVE);
-            // (1/r) dW/dr: ∇_i W_ij = r_ij (1/r) dW/dr.
-            let g = phys.kernel.dw_dr(r) * inv_r;
-            let m_j = kinds.mass(kj);
-            let inv_rho_j = 1.0 / inp.rho[j];
-            let p_j = inp.pres[j] * inv_rho_j * inv_rho_j;
-            // Monaghan: -Σ m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij.
-            a -= (m_j * (p_i + p_j) * g) * d;
-            // Morris: Σ m_j (η_i + η_j)/(ρ_i ρ_j) v_ij (1/r) dW/dr.
-            let v_ij = if NO_SLIP && !kinds.mobile(kj) {
-                let beta = if d_i > 0.0 {
-                    (1.0 + (-inp.wall_d[j]).max(0.0) / d_i).min(phys.beta_max)
-                } else {
-                    phys.beta_max
-                };
-                beta * v_i
-            } else {
-                v_i - inp.vel[j]
-            };
-            a += (m_j * (eta_i + kinds.viscosity(kj)) * inv_rho_i * inv_rho_j * g) * v_ij;
-            // Pairwise force [11]: s_ij cos(1.5 π r / 3h) e_ij.
-            f += (kinds.interaction(ki, kj) * phys.pair.profile(r) * inv_r) * d;
-        });
-        *acc_i = a + f / kinds.mass(ki) + phys.gravity;
+    });
+}
+
+/// The end of the acceleration [8] for particles `start..`: gravity added to mobile
+/// particles, immobile ones set to zero.
+pub fn forces_finish(phys: &Physics, kind: &[u8], start: usize, acc: &mut [DVec3]) {
+    for (k, a) in acc.iter_mut().enumerate() {
+        *a = if phys.kinds.mobile(kind[start + k]) {
+            *a + phys.gravity
+        } else {
+            DVec3::ZERO
+        };
     }
 }
+
+const EMPTY_SPAN: Span = Span {
+    start: 0,
+    end: 0,
+    shift: DVec3::ZERO,
+};
 
 /// Signed distance of particles `start..` to their nearest no-slip wall.
 pub fn wall_distance(walls: &Walls, pos: &[DVec3], start: usize, out: &mut [f64]) {

@@ -4,18 +4,25 @@
 //!
 //! 1. drift [14]: `r += Δt v + ½Δt² a`, bounce-back at reflecting walls, periodic wrap,
 //!    predicted `v* = v + Δt a`, first half kick `v += ½Δt a`;
-//! 2. neighbour grid: each particle's cell, then a stable counting sort;
+//! 2. neighbour grid: each particle's cell, a stable counting sort, and the particles moved
+//!    into cell order (every per-particle array; [`Simulation::ids`] follow them);
 //! 3. density [9] and pressure [10];
 //! 4. (Morris walls only) each particle's distance to its nearest no-slip wall [13];
 //! 5. forces [8], [11]-[12] with `v*` in the viscous term;
 //! 6. second half kick [15]: `v += ½Δt a(t+Δt)`;
 //! 7. a scan for non-finite values.
 //!
-//! Passes 1, 2 (cells), 3, 4, 5 and 6 run through an [`Executor`]; the first step, or the first
-//! after [`Simulation::refresh`], computes `a(t)` first.
+//! Passes 1, 2 (cells), 3, 4, 5 and 6 run through an [`Executor`]: per-particle passes in
+//! chunks, the pair sums of 3 and 5 (each pair visited once and added to both) block by block,
+//! one color of [`crate::grid::Blocks`] at a time. The first step, or the first after
+//! [`Simulation::refresh`], computes `a(t)` first.
+//!
+//! **Particle order.** Sorting by cell keeps a particle's partners close in memory and lets the
+//! pair passes read them as contiguous runs. So indices change at every grid rebuild; a
+//! particle's id ([`Simulation::ids`]) does not.
 //!
 //! Particles are added and removed between steps. Removal is stable (the rest keep their
-//! order). A newly added particle's `a(t)` is taken as gravity (mobile) or zero until the next
+//! order until the next grid rebuild). A newly added particle's `a(t)` is taken as gravity (mobile) or zero until the next
 //! force evaluation; call [`Simulation::refresh`] to recompute every `a(t)` exactly.
 
 use crate::diagnostics;
@@ -23,12 +30,13 @@ use crate::domain::{Dim, Domain};
 use crate::eos::VanDerWaals;
 use crate::error::{check, AddError, AddErrorKind, ConfigError, KindError, StepError};
 use crate::exec::{Executor, Serial};
-use crate::grid::{self, GridSpec, GridView};
+use crate::grid::{self, Blocks, GridSpec, GridView};
 use crate::kernel::Kernel;
 use crate::kinds::{Kind, KindId, KindTable};
 use crate::pairwise::PairForce;
 use crate::params;
 use crate::passes::{self, Drift, ForceInputs, Physics};
+use crate::scatter::Shared;
 use crate::storage::Buffers;
 use crate::walls::Walls;
 use glam::DVec3;
@@ -122,6 +130,8 @@ pub struct Simulation<'a> {
     len: usize,
     time: f64,
     steps: u64,
+    /// The id the next added particle gets.
+    next_id: u32,
     /// `acc` holds `a(t)` for the current state.
     primed: bool,
     /// Grid, density and pressure match the current positions.
@@ -146,11 +156,11 @@ impl<'a> Simulation<'a> {
                 capacity: buffers.cell_capacity(),
             });
         }
-        if capacity > u32::MAX as usize {
+        if capacity >= 1 << 31 {
             return Err(ConfigError::OutOfRange {
                 field: "capacity",
                 value: capacity as f64,
-                allowed: "at most 2^32 - 1 particles",
+                allowed: "below 2^31 particles",
             });
         }
         let kernel = Kernel::new(config.dim, config.h);
@@ -171,6 +181,7 @@ impl<'a> Simulation<'a> {
             len: 0,
             time: 0.0,
             steps: 0,
+            next_id: 0,
             primed: false,
             fresh: false,
         })
@@ -310,6 +321,19 @@ impl<'a> Simulation<'a> {
         &self.buf.kind[..self.len]
     }
 
+    /// Every particle's id: given in the order of adding (0, 1, 2, ...; wrapping after
+    /// 2³² - 1) and kept while the particle moves in the arrays. Every grid rebuild (each
+    /// step, [`Self::refresh`], [`Self::ensure_fresh`] after a change) sorts the particles
+    /// by cell, so an index is good only until then; an id is good for the particle's life.
+    pub fn ids(&self) -> &[u32] {
+        &self.buf.id[..self.len]
+    }
+
+    /// The id the next added particle gets (restoring a checkpoint sets it back).
+    pub fn next_id(&self) -> u32 {
+        self.next_id
+    }
+
     /// Whether `a(t)` is current (false after changes that call for [`Self::refresh`]).
     pub fn is_primed(&self) -> bool {
         self.primed
@@ -345,6 +369,8 @@ impl<'a> Simulation<'a> {
         self.buf.pres[i] = 0.0;
         self.buf.wall_d[i] = f64::INFINITY;
         self.buf.kind[i] = p.kind.0;
+        self.buf.id[i] = self.next_id;
+        self.next_id = self.next_id.wrapping_add(1);
         self.len += 1;
         self.fresh = false;
         Ok(i)
@@ -409,6 +435,21 @@ impl<'a> Simulation<'a> {
         Ok(())
     }
 
+    /// Sets every particle's id and the id the next added particle gets (restoring a
+    /// checkpoint). Ids need not be unique for the core; a checkpoint's are.
+    pub fn restore_ids(&mut self, ids: &[u32], next_id: u32) -> Result<(), ConfigError> {
+        if ids.len() != self.len {
+            return Err(ConfigError::BufferTooSmall {
+                buffer: "ids",
+                needed: self.len,
+                got: ids.len(),
+            });
+        }
+        self.buf.id[..self.len].copy_from_slice(ids);
+        self.next_id = next_id;
+        Ok(())
+    }
+
     /// Keeps the particles for which `keep(index, particle)` is true, in their order; returns
     /// how many were removed.
     pub fn retain<F: FnMut(usize, &Particle) -> bool>(&mut self, mut keep: F) -> usize {
@@ -430,6 +471,7 @@ impl<'a> Simulation<'a> {
                     b.pres[w] = b.pres[r];
                     b.wall_d[w] = b.wall_d[r];
                     b.kind[w] = b.kind[r];
+                    b.id[w] = b.id[r];
                 }
                 w += 1;
             }
@@ -533,6 +575,8 @@ impl<'a> Simulation<'a> {
         Ok(())
     }
 
+    /// Rebuilds the grid, sorts the particles by cell (every per-particle array moves with
+    /// them; [`Self::ids`] keeps track), then densities [9] and pressures [10].
     fn update_grid_and_density<E: Executor>(&mut self, ex: &E) {
         let n = self.len;
         let spec = self.spec;
@@ -544,6 +588,20 @@ impl<'a> Simulation<'a> {
             });
         }
         grid::sort_pass(&spec, &b.cell_of[..n], b.cell_start, &mut b.order[..n]);
+        let order = &mut b.order[..n];
+        grid::permute(order, &mut b.pos[..n]);
+        grid::permute(order, &mut b.vel[..n]);
+        grid::permute(order, &mut b.vel_pred[..n]);
+        grid::permute(order, &mut b.acc[..n]);
+        grid::permute(order, &mut b.kind[..n]);
+        grid::permute(order, &mut b.id[..n]);
+        for (k, o) in order.iter_mut().enumerate() {
+            *o = k as u32;
+        }
+        for c in 0..spec.cells() {
+            let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
+            b.cell_of[c0..c1].fill(c as u32);
+        }
         let view = GridView {
             spec,
             cell_start: b.cell_start,
@@ -551,9 +609,20 @@ impl<'a> Simulation<'a> {
             cell_of: &b.cell_of[..n],
         };
         let (pos, kind, phys) = (&b.pos[..n], &b.kind[..n], &self.physics);
-        ex.run((&mut b.rho[..n], &mut b.pres[..n]), |s, (r, p)| {
-            passes::density(phys, &view, pos, kind, s, r, p)
+        ex.run(&mut b.rho[..n], |s, r| {
+            passes::density_init(phys, kind, s, r)
         });
+        {
+            let rho = Shared::new(&mut b.rho[..n]);
+            let blocks = spec.blocks();
+            for color in 0..Blocks::COLORS {
+                ex.run_tasks(blocks.in_color(color), |t| {
+                    passes::density_block(phys, &view, pos, kind, blocks.block(color, t), &rho)
+                });
+            }
+        }
+        let rho = &b.rho[..n];
+        ex.run(&mut b.pres[..n], |s, p| passes::pressure(phys, rho, s, p));
         self.fresh = true;
     }
 
@@ -584,15 +653,39 @@ impl<'a> Simulation<'a> {
             wall_d: &b.wall_d[..n],
         };
         let phys = &self.physics;
-        if no_slip {
-            ex.run(&mut b.acc[..n], |s, a| {
-                passes::forces::<true>(phys, &view, &inp, s, a)
-            });
-        } else {
-            ex.run(&mut b.acc[..n], |s, a| {
-                passes::forces::<false>(phys, &view, &inp, s, a)
-            });
+        ex.run(&mut b.acc[..n], |_, a| a.fill(DVec3::ZERO));
+        {
+            let acc = Shared::new(&mut b.acc[..n]);
+            let blocks = self.spec.blocks();
+            for color in 0..Blocks::COLORS {
+                let tasks = blocks.in_color(color);
+                if no_slip {
+                    ex.run_tasks(tasks, |t| {
+                        passes::forces_block::<true>(
+                            phys,
+                            &view,
+                            &inp,
+                            blocks.block(color, t),
+                            &acc,
+                        )
+                    });
+                } else {
+                    ex.run_tasks(tasks, |t| {
+                        passes::forces_block::<false>(
+                            phys,
+                            &view,
+                            &inp,
+                            blocks.block(color, t),
+                            &acc,
+                        )
+                    });
+                }
+            }
         }
+        let kind = &b.kind[..n];
+        ex.run(&mut b.acc[..n], |s, a| {
+            passes::forces_finish(phys, kind, s, a)
+        });
     }
 
     /// A read-only grid view (valid after [`Self::ensure_fresh`] or a step).

@@ -27,6 +27,8 @@ pub struct Buffers<'a> {
     pub wall_d: &'a mut [f64],
     /// Kind indices.
     pub kind: &'a mut [u8],
+    /// Persistent particle ids (particles move in the arrays as they are sorted by cell).
+    pub id: &'a mut [u32],
     /// Each particle's cell.
     pub cell_of: &'a mut [u32],
     /// Particle indices sorted by cell.
@@ -47,6 +49,7 @@ impl Buffers<'_> {
             self.pres.len(),
             self.wall_d.len(),
             self.kind.len(),
+            self.id.len(),
             self.cell_of.len(),
             self.order.len(),
         ]
@@ -61,7 +64,7 @@ impl Buffers<'_> {
     }
 
     /// Bytes of buffer per particle and per cell for a given layout (for sizing).
-    pub const BYTES_PER_PARTICLE: usize = 4 * core::mem::size_of::<DVec3>() + 3 * 8 + 1 + 2 * 4;
+    pub const BYTES_PER_PARTICLE: usize = 4 * core::mem::size_of::<DVec3>() + 3 * 8 + 1 + 3 * 4;
     /// Bytes per cell.
     pub const BYTES_PER_CELL: usize = 4;
 }
@@ -78,6 +81,7 @@ pub struct FixedStorage<const N: usize, const C: usize> {
     pres: [f64; N],
     wall_d: [f64; N],
     kind: [u8; N],
+    id: [u32; N],
     cell_of: [u32; N],
     order: [u32; N],
     cell_start: [u32; C],
@@ -101,6 +105,7 @@ impl<const N: usize, const C: usize> FixedStorage<N, C> {
             pres: [0.0; N],
             wall_d: [0.0; N],
             kind: [0; N],
+            id: [0; N],
             cell_of: [0; N],
             order: [0; N],
             cell_start: [0; C],
@@ -118,6 +123,7 @@ impl<const N: usize, const C: usize> FixedStorage<N, C> {
             pres: &mut self.pres,
             wall_d: &mut self.wall_d,
             kind: &mut self.kind,
+            id: &mut self.id,
             cell_of: &mut self.cell_of,
             order: &mut self.order,
             cell_start: &mut self.cell_start,

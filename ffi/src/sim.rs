@@ -285,8 +285,8 @@ pub(crate) fn new_heap(c: &Checked) -> Result<*mut Handle, Failure> {
 /// Checks a core config and lays out `particles` particles and the cells its box needs.
 #[cfg_attr(not(feature = "host"), allow(dead_code))]
 pub(crate) fn checked_config(config: Config, particles: usize) -> Result<Checked, Failure> {
-    if particles > u32::MAX as usize {
-        return fail!(InvalidParameter, "{particles} particles: at most 2^32 - 1");
+    if particles >= 1 << 31 {
+        return fail!(InvalidParameter, "{particles} particles: at most 2^31 - 1");
     }
     let cells = cells_of(&config.validate()?)?;
     Ok(Checked {
@@ -329,6 +329,7 @@ unsafe fn place(
             pres: region(block, layout.pres, n),
             wall_d: region(block, layout.wall_d, n),
             kind: region(block, layout.kind, n),
+            id: region(block, layout.id, n),
             cell_of: region(block, layout.cell_of, n),
             order: region(block, layout.order, n),
             cell_start: region(block, layout.cell_start, c + 1),
@@ -1115,6 +1116,31 @@ pub unsafe extern "C" fn meniscus_sim_kinds(
     len: usize,
 ) -> meniscus_status {
     boundary::with_sim(sim, |h| copy_out(out, len, h.sim.kind_indices(), "kinds"))
+}
+
+/// Copies every particle's id (`count` values) into `out`, which holds `len`.
+///
+/// Ids are given in the order particles are added (0, 1, 2, ...) and follow a particle for its
+/// life. Indices do not: every step sorts the particles by neighbour cell, so the particle at
+/// index `i` of `meniscus_sim_positions` may be another one after `meniscus_sim_step`. Match
+/// particles across steps by id.
+///
+/// Returns `MENISCUS_STATUS_BUFFER_TOO_SMALL` or `MENISCUS_STATUS_NULL_PARAMETER`.
+///
+/// Thread safety: no other call on `sim` may overlap.
+///
+/// # Safety
+///
+/// Every pointer argument is NULL or valid for the reads and writes described above, and a
+/// `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+/// has not been freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn meniscus_sim_ids(
+    sim: *const meniscus_sim,
+    out: *mut u32,
+    len: usize,
+) -> meniscus_status {
+    boundary::with_sim(sim, |h| copy_out(out, len, h.sim.ids(), "ids"))
 }
 
 /// Fills `*out` with whole-system figures (no neighbour search; densities and the stable

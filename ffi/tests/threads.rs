@@ -98,3 +98,33 @@ fn the_handle_less_last_error_is_per_thread() {
     let other = std::thread::spawn(thread_error).join().unwrap();
     assert_eq!(other, "");
 }
+
+#[test]
+fn ids_are_a_permutation_that_follows_the_particles() {
+    let sim = make();
+    // SAFETY: a live handle used by this thread only, freed once; buffers of the stated sizes.
+    unsafe {
+        let mut ids = vec![u32::MAX; 64];
+        assert_eq!(
+            meniscus_sim_ids(sim.0, ids.as_mut_ptr(), ids.len()),
+            meniscus_status::Ok
+        );
+        // Before any step, in the order of adding.
+        assert_eq!(ids, (0..64).collect::<Vec<u32>>());
+        assert_eq!(meniscus_sim_step(sim.0, 20), meniscus_status::Ok);
+        assert_eq!(
+            meniscus_sim_ids(sim.0, ids.as_mut_ptr(), ids.len()),
+            meniscus_status::Ok
+        );
+        let mut sorted = ids.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..64).collect::<Vec<u32>>());
+        // The cell sort moved particles: the ids are no longer in index order.
+        assert_ne!(ids, sorted);
+        assert_eq!(
+            meniscus_sim_ids(sim.0, ids.as_mut_ptr(), 63),
+            meniscus_status::BufferTooSmall
+        );
+        assert_eq!(meniscus_sim_free(sim.0), meniscus_status::Ok);
+    }
+}

@@ -68,7 +68,24 @@ impl Executor for Timed<'_> {
         self.inner.run(data, f);
         self.calls.borrow_mut().push(t.elapsed());
     }
+
+    fn run_tasks<F: Fn(usize) + Sync>(&self, count: usize, f: F) {
+        let t = Instant::now();
+        self.inner.run_tasks(count, f);
+        self.calls.borrow_mut().push(t.elapsed());
+    }
 }
+
+/// The executor calls of one step without no-slip walls, in order, grouped by pass: drift;
+/// cells; density (self term, 6 colors of pair blocks, pressure); forces (zero, 6 colors,
+/// gravity); kick.
+const PASSES: [(&str, usize); 5] = [
+    ("drift", 1),
+    ("cells", 1),
+    ("density", 8),
+    ("forces", 8),
+    ("kick", 1),
+];
 
 /// Peak resident set size in bytes (Linux `VmHWM`), if known.
 pub fn peak_rss() -> Option<usize> {
@@ -146,15 +163,24 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
     }
     let total = start.elapsed();
     let calls = timed.calls.into_inner();
-    let names = ["drift", "cells", "density", "forces", "kick"];
-    let mut per = [Duration::ZERO; 5];
-    for (k, d) in calls.iter().enumerate() {
-        per[k % 5] += *d;
+    let per_step: usize = PASSES.iter().map(|p| p.1).sum();
+    assert_eq!(
+        calls.len(),
+        per_step * setup.steps as usize,
+        "executor calls per step"
+    );
+    let mut per = [Duration::ZERO; PASSES.len()];
+    for step in calls.chunks(per_step) {
+        let mut k = 0;
+        for (slot, &(_, count)) in per.iter_mut().zip(&PASSES) {
+            *slot += step[k..k + count].iter().sum::<Duration>();
+            k += count;
+        }
     }
-    let mut passes: Vec<(String, f64)> = names
+    let mut passes: Vec<(String, f64)> = PASSES
         .iter()
         .zip(per)
-        .map(|(n, d)| (n.to_string(), d.as_secs_f64() / total.as_secs_f64()))
+        .map(|(&(n, _), d)| (n.to_string(), d.as_secs_f64() / total.as_secs_f64()))
         .collect();
     let other = 1.0 - passes.iter().map(|p| p.1).sum::<f64>();
     passes.push(("other (sort, checks)".into(), other.max(0.0)));

@@ -8,7 +8,7 @@
 //! | 8 | magic `MENISCUS` |
 //! | 4 | format version ([`FORMAT_VERSION`]) |
 //! | 8 | payload length `n` |
-//! | n | payload: scenario TOML, snapshots, config, kinds and `s_ij`, walls, clock, particles |
+//! | n | payload: scenario TOML, snapshots, config, kinds and `s_ij`, walls, clock, particles (positions, velocities, accelerations, kinds, ids) and the next id |
 //! | 4 | CRC-32 (IEEE) of the payload |
 //!
 //! Writing is atomic: the bytes go to `NAME.tmp`, are synced, then renamed over `NAME`, so a
@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 /// The file's magic bytes.
 pub const MAGIC: &[u8; 8] = b"MENISCUS";
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 8 + 4 + 8;
 
 /// A checkpoint's content.
@@ -246,6 +246,10 @@ impl Checkpoint {
             }
         }
         o.0.extend_from_slice(&st.kind);
+        for &id in &st.id {
+            o.u32(id);
+        }
+        o.u32(st.next_id);
 
         let payload = o.0;
         let mut file = Vec::with_capacity(HEADER + payload.len() + 4);
@@ -406,7 +410,7 @@ impl Checkpoint {
         }
         let time = r.f64("time")?;
         let steps = r.u64("steps")?;
-        let np = r.count("particles", 49)?;
+        let np = r.count("particles", 53)?;
         let primed = r.bool("primed")?;
         let mut read = |what: &str| -> Result<Vec<DVec3>, CheckpointError> {
             (0..np).map(|_| r.vec3(what)).collect()
@@ -419,6 +423,10 @@ impl Checkpoint {
             None
         };
         let kind = r.take(np, "kinds")?.to_vec();
+        let id = (0..np)
+            .map(|_| r.u32("ids"))
+            .collect::<Result<Vec<_>, _>>()?;
+        let next_id = r.u32("next id")?;
         if r.at != payload.len() {
             return Err(r.bad(format!("{} unread bytes at the end", payload.len() - r.at)));
         }
@@ -437,6 +445,8 @@ impl Checkpoint {
                 vel,
                 acc,
                 kind,
+                id,
+                next_id,
                 time,
                 steps,
             },

@@ -93,6 +93,16 @@ impl Executor for Rayon {
         }
         self.pool.install(|| split(data, 0, grain, &f));
     }
+
+    fn run_tasks<F: Fn(usize) + Sync>(&self, count: usize, f: F) {
+        use rayon::prelude::*;
+        if count <= 1 || self.threads() <= 1 {
+            (0..count).for_each(f);
+            return;
+        }
+        self.pool
+            .install(|| (0..count).into_par_iter().with_max_len(1).for_each(&f));
+    }
 }
 
 /// Either executor, chosen at run time (`--threads 1` runs the serial core directly).
@@ -128,6 +138,13 @@ impl Executor for AnyExecutor {
         match self {
             AnyExecutor::Serial => f(0, data),
             AnyExecutor::Rayon(r) => r.run(data, f),
+        }
+    }
+
+    fn run_tasks<F: Fn(usize) + Sync>(&self, count: usize, f: F) {
+        match self {
+            AnyExecutor::Serial => (0..count).for_each(f),
+            AnyExecutor::Rayon(r) => r.run_tasks(count, f),
         }
     }
 }

@@ -141,6 +141,7 @@ impl Outputs {
             rho: sim.densities(),
             pres: sim.pressures(),
             kind: sim.kind_indices(),
+            id: sim.ids(),
         };
         vtu::write_file(path, &snap).map_err(out_err(path))
     }

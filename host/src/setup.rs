@@ -73,6 +73,7 @@ impl Experiment {
             )
             .into());
         }
+        let n = pos.len() as u32;
         Ok(State {
             config: self.config,
             kinds,
@@ -81,6 +82,8 @@ impl Experiment {
             pos,
             vel,
             acc: None,
+            id: (0..n).collect(),
+            next_id: n,
             kind,
             time: 0.0,
             steps: 0,

@@ -32,6 +32,10 @@ pub struct State {
     pub acc: Option<Vec<DVec3>>,
     /// Kind index per particle.
     pub kind: Vec<u8>,
+    /// Persistent id per particle ([`Simulation::ids`]).
+    pub id: Vec<u32>,
+    /// The id the next added particle gets.
+    pub next_id: u32,
     /// Simulated time.
     pub time: f64,
     /// Steps taken.
@@ -101,6 +105,8 @@ impl State {
             })
             .map_err(|e| core_err(&format!("particle {i}"), e))?;
         }
+        sim.restore_ids(&self.id, self.next_id)
+            .map_err(|e| core_err("ids", e))?;
         sim.set_clock(self.time, self.steps)
             .map_err(|e| core_err("clock", e))?;
         if let Some(acc) = &self.acc {
@@ -121,6 +127,8 @@ impl State {
             vel: sim.velocities().to_vec(),
             acc: sim.is_primed().then(|| sim.accelerations().to_vec()),
             kind: sim.kind_indices().to_vec(),
+            id: sim.ids().to_vec(),
+            next_id: sim.next_id(),
             time: sim.time(),
             steps: sim.steps(),
         }

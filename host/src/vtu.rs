@@ -1,7 +1,8 @@
 //! ParaView snapshots: VTK XML `UnstructuredGrid` files (`.vtu`) with the data appended as raw
 //! little-endian binary after the XML header (`header_type="UInt64"`: every block starts with
 //! its byte count). Each particle is a `VTK_VERTEX` cell so ParaView draws points without a
-//! filter. Point data: `velocity`, `density` [9], `pressure` [10] and `kind`; the simulated
+//! filter. Point data: `velocity`, `density` [9], `pressure` [10], `kind` and the
+//! particle's persistent `id`; the simulated
 //! time is the field `TimeValue`.
 
 use meniscus_core::DVec3;
@@ -23,6 +24,9 @@ pub struct Snapshot<'a> {
     pub pres: &'a [f64],
     /// Kind indices.
     pub kind: &'a [u8],
+    /// Persistent particle ids (particles change places between snapshots; the id follows
+    /// one particle).
+    pub id: &'a [u32],
 }
 
 struct Array {
@@ -83,6 +87,12 @@ pub fn write<W: Write>(w: &mut W, snap: &Snapshot<'_>) -> io::Result<()> {
             ty: "UInt8",
             components: 1,
             bytes: snap.kind.to_vec(),
+        },
+        Array {
+            name: "id",
+            ty: "UInt32",
+            components: 1,
+            bytes: snap.id.iter().flat_map(|x| x.to_le_bytes()).collect(),
         },
     ];
     let points = Array {

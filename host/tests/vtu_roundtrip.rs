@@ -106,6 +106,9 @@ fn values_round_trip_through_an_independent_reader() {
     let rho: Vec<f64> = (0..n).map(|i| 40.0 + i as f64 / 7.0).collect();
     let pres: Vec<f64> = (0..n).map(|i| -0.25 + (i as f64).sqrt()).collect();
     let kind: Vec<u8> = (0..n).map(|i| (i % 3) as u8).collect();
+    let id: Vec<u32> = (0..n)
+        .map(|i| (i as u32).wrapping_mul(2_654_435_761))
+        .collect();
     let snap = Snapshot {
         time: 12.375,
         pos: &pos,
@@ -113,6 +116,7 @@ fn values_round_trip_through_an_independent_reader() {
         rho: &rho,
         pres: &pres,
         kind: &kind,
+        id: &id,
     };
     let dir = common::temp_dir("vtu");
     let path = dir.join("s.vtu");
@@ -138,6 +142,12 @@ fn values_round_trip_through_an_independent_reader() {
     assert_eq!(bits(&f64s(block(&data, &arrays["pressure"]))), bits(&pres));
     assert_eq!(arrays["kind"].ty, "UInt8");
     assert_eq!(block(&data, &arrays["kind"]), &kind[..]);
+    assert_eq!(arrays["id"].ty, "UInt32");
+    let ids: Vec<u32> = block(&data, &arrays["id"])
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    assert_eq!(ids, id);
     assert_eq!(f64s(block(&data, &arrays["TimeValue"])), vec![12.375]);
     // One vertex cell per particle.
     let conn = block(&data, &arrays["connectivity"]);

@@ -926,6 +926,7 @@ fn draw(
             rho: sim.densities(),
             pres: sim.pressures(),
             kind,
+            id: sim.ids(),
         },
     )?;
     Ok(())
