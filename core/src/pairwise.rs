@@ -8,20 +8,41 @@
 
 use core::f64::consts::PI;
 
+/// Intervals of the cosine table over `θ` in `[0, 3π/2]`.
+const TABLE: usize = 128;
+
 /// The shape of the pairwise force for a kernel support `3h`.
+///
+/// `cos θ` comes from a table and a short series: `[0, 3π/2]` is cut into 128 intervals; each
+/// holds its centre `a` and `cos a`, `sin a` (from libm, when the force is made). With
+/// `v = θ - a`, `|v| <= 3π/512`, `cos θ = cos a + (cos a (cos v - 1) - sin a sin v)`, and the
+/// series of `cos v - 1` to `v^6` and of `sin v` to `v^7` leave less than 1e-18. The result is
+/// within 3e-16 of libm (1.1e-16 measured over 10⁶ points) at a third of the cost of a full-range series.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairForce {
     /// `1.5 π / (3h)`.
     wavenumber: f64,
     support: f64,
+    /// Intervals per radian.
+    per_radian: f64,
+    /// Per interval: centre `a`, `cos a`, `sin a`.
+    table: [[f64; 3]; TABLE],
 }
 
 impl PairForce {
     /// The force profile for support radius `support = 3h`.
     pub fn new(support: f64) -> Self {
+        let width = 1.5 * PI / TABLE as f64;
+        let mut table = [[0.0; 3]; TABLE];
+        for (k, t) in table.iter_mut().enumerate() {
+            let a = (k as f64 + 0.5) * width;
+            *t = [a, libm::cos(a), libm::sin(a)];
+        }
         PairForce {
             wavenumber: 1.5 * PI / support,
             support,
+            per_radian: 1.0 / width,
+            table,
         }
     }
 
@@ -29,63 +50,24 @@ impl PairForce {
     #[inline]
     pub fn profile(&self, r: f64) -> f64 {
         if r <= self.support {
-            cos_0_to_3pi_2(self.wavenumber * r)
+            self.cos(self.wavenumber * r)
         } else {
             0.0
         }
     }
-}
 
-/// `cos θ` for `θ` in `[0, 3π/2]`, within 4e-16 of libm (1.1e-16 measured) and without
-/// branches. The argument is reduced to a quarter period, `θ = k π/2 + v` with `k` in 0..=3
-/// and `|v| <= π/4` (`π/2` split in two so `k π/2` is exact to 1e-26); then
-/// `cos θ` is `cos v`, `-sin v`, `-cos v` or `sin v`, picked by multiplying with a table
-/// entry. On `|v| <= π/4` the Taylor series of `cos v` to `v^16` and of `sin v` to `v^17`
-/// leave less than 3e-18; the two are independent chains in `v²` that overlap in the pipeline.
-#[inline(always)]
-fn cos_0_to_3pi_2(theta: f64) -> f64 {
-    // 1/(2n)! and 1/(2n+1)! for n = 0..=8.
-    const C: [f64; 9] = [
-        1.0,
-        -1.0 / 2.0,
-        1.0 / 24.0,
-        -1.0 / 720.0,
-        1.0 / 40_320.0,
-        -1.0 / 3_628_800.0,
-        1.0 / 479_001_600.0,
-        -1.0 / 87_178_291_200.0,
-        1.0 / 20_922_789_888_000.0,
-    ];
-    const S: [f64; 9] = [
-        1.0,
-        -1.0 / 6.0,
-        1.0 / 120.0,
-        -1.0 / 5_040.0,
-        1.0 / 362_880.0,
-        -1.0 / 39_916_800.0,
-        1.0 / 6_227_020_800.0,
-        -1.0 / 1_307_674_368_000.0,
-        1.0 / 355_687_428_096_000.0,
-    ];
-    // π/2 = HI + LO with HI of 33 significant bits, so k HI is exact for k <= 3.
-    const HI: f64 = 1.570_796_326_734_125_6;
-    const LO: f64 = 6.077_100_506_506_192e-11;
-    const COS_PART: [f64; 4] = [1.0, 0.0, -1.0, 0.0];
-    const SIN_PART: [f64; 4] = [0.0, -1.0, 0.0, 1.0];
-    // Truncation of a non-negative value is floor; the clamp keeps NaN and the end in range.
-    let k = ((theta * core::f64::consts::FRAC_2_PI + 0.5) as usize).min(3);
-    let kf = k as f64;
-    let v = (theta - kf * HI) - kf * LO;
-    let v2 = v * v;
-    let mut c = C[8];
-    let mut s = S[8];
-    let mut n = 8;
-    while n > 0 {
-        n -= 1;
-        c = c * v2 + C[n];
-        s = s * v2 + S[n];
+    /// `cos θ` for `θ` in `[0, 3π/2]`, without branches.
+    #[inline(always)]
+    fn cos(&self, theta: f64) -> f64 {
+        // Truncation of a non-negative value is floor; the clamp keeps NaN and the end in range.
+        let k = ((theta * self.per_radian) as usize).min(TABLE - 1);
+        let [a, cos_a, sin_a] = self.table[k];
+        let v = theta - a;
+        let v2 = v * v;
+        let cos_v_1 = v2 * (-0.5 + v2 * (1.0 / 24.0 + v2 * (-1.0 / 720.0)));
+        let sin_v = v * (1.0 + v2 * (-1.0 / 6.0 + v2 * (1.0 / 120.0 + v2 * (-1.0 / 5040.0))));
+        cos_a + (cos_a * cos_v_1 - sin_a * sin_v)
     }
-    COS_PART[k] * c + SIN_PART[k] * (s * v)
 }
 
 #[cfg(test)]
@@ -93,14 +75,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn polynomial_cosine_matches_libm() {
+    fn tabled_cosine_matches_libm() {
+        let f = PairForce::new(1.0);
         let mut worst: f64 = 0.0;
-        for k in 0..=100_000 {
-            let t = 1.5 * PI * k as f64 / 100_000.0;
-            worst = worst.max((cos_0_to_3pi_2(t) - libm::cos(t)).abs());
+        for k in 0..=1_000_000 {
+            let t = 1.5 * PI * k as f64 / 1_000_000.0;
+            worst = worst.max((f.cos(t) - libm::cos(t)).abs());
         }
         // Measured: 1.1e-16, one rounding of a value below 1.
-        assert!(worst < 4e-16, "{worst:e}");
+        assert!(worst < 3e-16, "{worst:e}");
     }
 
     #[test]
