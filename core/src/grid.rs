@@ -430,8 +430,8 @@ impl GridView<'_> {
     }
 
     /// Calls `f(j, x - x_j, r²)` for every `j` in `lo..hi` with `r² < (3h)²`, in order. The
-    /// distances are batched without a branch and the hits compacted first: the hit test is
-    /// close to a coin toss, so a branch on it would be mispredicted often.
+    /// distances are batched without a branch and the hits compacted into `hits` first: the
+    /// hit test is close to a coin toss, so a branch on it would be mispredicted often.
     #[inline(always)]
     pub fn scan<F: FnMut(usize, DVec3, f64)>(
         &self,
@@ -439,27 +439,44 @@ impl GridView<'_> {
         pos: &[DVec3],
         lo: usize,
         hi: usize,
+        hits: &mut Hits,
         mut f: F,
     ) {
         let support2 = self.spec.support2;
-        let mut hit_j = [0u32; BATCH];
-        let mut hit_d = [DVec3::ZERO; BATCH];
-        let mut hit_r2 = [0.0f64; BATCH];
         let mut base = lo;
         for batch in pos[lo..hi].chunks(BATCH) {
             let mut m = 0;
             for (k, &xj) in batch.iter().enumerate() {
                 let d = x - xj;
                 let r2 = d.dot(d);
-                hit_j[m] = (base + k) as u32;
-                hit_d[m] = d;
-                hit_r2[m] = r2;
+                hits.j[m] = (base + k) as u32;
+                hits.d[m] = d;
+                hits.r2[m] = r2;
                 m += (r2 < support2) as usize;
             }
             for k in 0..m {
-                f(hit_j[k] as usize, hit_d[k], hit_r2[k]);
+                f(hits.j[k] as usize, hits.d[k], hits.r2[k]);
             }
             base += batch.len();
+        }
+    }
+}
+
+/// Scratch for [`GridView::scan`]: one batch of compacted hits. Make one per task and reuse it
+/// (clearing it per call would cost more than the scan of a short run).
+#[derive(Clone, Debug)]
+pub struct Hits {
+    j: [u32; BATCH],
+    d: [DVec3; BATCH],
+    r2: [f64; BATCH],
+}
+
+impl Default for Hits {
+    fn default() -> Self {
+        Hits {
+            j: [0; BATCH],
+            d: [DVec3::ZERO; BATCH],
+            r2: [0.0; BATCH],
         }
     }
 }
@@ -629,6 +646,7 @@ mod tests {
             prop_assert!(cell_of.windows(2).all(|w| w[0] <= w[1]));
             let blocks = spec.blocks();
             let mut found = std::vec::Vec::new();
+            let mut hits = Hits::default();
             let mut spans = [Span { start: 0, end: 0, shift: DVec3::ZERO }; MAX_RANGES];
             let mut owner = std::vec![usize::MAX; pos.len()];
             let mut total_blocks = 0;
@@ -643,7 +661,7 @@ mod tests {
                             writes.push(i);
                             for (s, sp) in spans[..m].iter().enumerate() {
                                 let lo = if s == 0 { i + 1 } else { sp.start as usize };
-                                view.scan(pos[i] - sp.shift, &pos, lo, sp.end as usize, |j, d, r2| {
+                                view.scan(pos[i] - sp.shift, &pos, lo, sp.end as usize, &mut hits, |j, d, r2| {
                                     let md = domain.min_image(pos[i], pos[j]);
                                     assert!((d - md).length() < 1e-9);
                                     assert!((r2 - md.length_squared()).abs() < 1e-12);

@@ -21,7 +21,7 @@
 
 use crate::domain::Domain;
 use crate::eos::VanDerWaals;
-use crate::grid::{GridView, Span, MAX_RANGES};
+use crate::grid::{GridView, Hits, Span, MAX_RANGES};
 use crate::kernel::Kernel;
 use crate::kinds::KindTable;
 use crate::pairwise::PairForce;
@@ -69,6 +69,7 @@ pub fn density_block(
 ) {
     let kinds = &phys.kinds;
     let mut spans = [EMPTY_SPAN; MAX_RANGES];
+    let mut hits = Hits::default();
     grid.for_each_cell_in_block(block.0, block.1, |c| {
         let m = grid.forward_spans(c, &mut spans);
         let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
@@ -82,6 +83,7 @@ pub fn density_block(
                     pos,
                     lo,
                     span.end as usize,
+                    &mut hits,
                     |j, _d, r2| {
                         let w = phys.kernel.w(libm::sqrt(r2));
                         sum += kinds.mass(kind[j]) * w;
@@ -154,6 +156,7 @@ pub fn forces_block<const NO_SLIP: bool>(
 ) {
     let kinds = &phys.kinds;
     let mut spans = [EMPTY_SPAN; MAX_RANGES];
+    let mut hits = Hits::default();
     grid.for_each_cell_in_block(block.0, block.1, |c| {
         let m = grid.forward_spans(c, &mut spans);
         let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
@@ -171,7 +174,7 @@ pub fn forces_block<const NO_SLIP: bool>(
             for (s, span) in spans[..m].iter().enumerate() {
                 let lo = if s == 0 { i + 1 } else { span.start as usize };
                 let x = inp.pos[i] - span.shift;
-                grid.scan(x, inp.pos, lo, span.end as usize, |j, d, r2| {
+                grid.scan(x, inp.pos, lo, span.end as usize, &mut hits, |j, d, r2| {
                     let kj = inp.kind[j];
                     let mob_j = kinds.mobile(kj);
                     if !(mob_i || mob_j) {

@@ -162,6 +162,8 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
         sim.step_with(&timed).expect("stable benchmark");
     }
     let total = start.elapsed();
+    // The run's peak, before the independent neighbour count below allocates its bins.
+    let peak = peak_rss();
     let calls = timed.calls.into_inner();
     let per_step: usize = PASSES.iter().map(|p| p.1).sum();
     assert_eq!(
@@ -191,7 +193,7 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
         steps: setup.steps,
         particle_steps_per_s: (n as f64 * setup.steps as f64) / total.as_secs_f64(),
         neighbors_measured: neighbors,
-        bytes_per_particle: peak_rss().map(|b| b as f64 / n as f64).unwrap_or(f64::NAN),
+        bytes_per_particle: peak.map(|b| b as f64 / n as f64).unwrap_or(f64::NAN),
         passes,
         eos: eos_name.to_string(),
     })
