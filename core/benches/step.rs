@@ -9,7 +9,7 @@ use meniscus_core::prelude::*;
 
 struct Store {
     v: [Vec<DVec3>; 4],
-    f: [Vec<f64>; 3],
+    f: [Vec<f64>; 4],
     kind: Vec<u8>,
     u: [Vec<u32>; 4],
 }
@@ -25,7 +25,7 @@ impl Store {
     }
     fn buffers(&mut self) -> Buffers<'_> {
         let [pos, vel, vel_pred, acc] = &mut self.v;
-        let [rho, pres, wall_d] = &mut self.f;
+        let [rho, inv_rho, pres, wall_d] = &mut self.f;
         let [id, cell_of, order, cell_start] = &mut self.u;
         Buffers {
             pos,
@@ -33,6 +33,7 @@ impl Store {
             vel_pred,
             acc,
             rho,
+            inv_rho,
             pres,
             wall_d,
             kind: &mut self.kind,

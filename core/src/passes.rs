@@ -99,10 +99,12 @@ pub fn density_block(
     });
 }
 
-/// The pressure [10] of particles `start..` from their densities.
-pub fn pressure(phys: &Physics, rho: &[f64], start: usize, pres: &mut [f64]) {
-    for (k, p) in pres.iter_mut().enumerate() {
-        *p = phys.eos.pressure(rho[start + k]);
+/// The pressure [10] and `1/ρ` of particles `start..` from their densities.
+pub fn pressure(phys: &Physics, rho: &[f64], start: usize, pres: &mut [f64], inv_rho: &mut [f64]) {
+    for (k, (p, inv)) in pres.iter_mut().zip(inv_rho.iter_mut()).enumerate() {
+        let r = rho[start + k];
+        *p = phys.eos.pressure(r);
+        *inv = 1.0 / r;
     }
 }
 
@@ -113,8 +115,8 @@ pub struct ForceInputs<'a> {
     pub pos: &'a [DVec3],
     /// Velocities for the viscous term (the predicted `v*`).
     pub vel: &'a [DVec3],
-    /// Densities.
-    pub rho: &'a [f64],
+    /// `1/ρ` of every particle.
+    pub inv_rho: &'a [f64],
     /// Pressures.
     pub pres: &'a [f64],
     /// Kind indices.
@@ -164,13 +166,12 @@ pub fn forces_block<const NO_SLIP: bool>(
             let ki = inp.kind[i];
             let mob_i = kinds.mobile(ki);
             let (m_i, inv_m_i) = (kinds.mass(ki), kinds.inv_mass(ki));
-            let inv_rho_i = 1.0 / inp.rho[i];
+            let inv_rho_i = inp.inv_rho[i];
             let p_i = inp.pres[i] * inv_rho_i * inv_rho_i;
             let eta_i = kinds.viscosity(ki);
             let v_i = inp.vel[i];
             let d_i = if NO_SLIP { inp.wall_d[i] } else { 0.0 };
             let mut a = DVec3::ZERO;
-            let mut f = DVec3::ZERO;
             for (s, span) in spans[..m].iter().enumerate() {
                 let lo = if s == 0 { i + 1 } else { span.start as usize };
                 let x = inp.pos[i] - span.shift;
@@ -184,36 +185,37 @@ pub fn forces_block<const NO_SLIP: bool>(
                     let inv_r = 1.0 / r.max(f64::MIN_POSITIVE);
                     // (1/r) dW/dr: ∇_i W_ij = r_ij (1/r) dW/dr.
                     let g = phys.kernel.dw_dr(r) * inv_r;
-                    let m_j = kinds.mass(kj);
-                    let inv_rho_j = 1.0 / inp.rho[j];
+                    let (m_j, inv_m_j) = (kinds.mass(kj), kinds.inv_mass(kj));
+                    let inv_rho_j = inp.inv_rho[j];
                     let p_j = inp.pres[j] * inv_rho_j * inv_rho_j;
-                    let press = ((p_i + p_j) * g) * d;
+                    // Along r_ij: pressure (P_i/ρ_i² + P_j/ρ_j²) (1/r) dW/dr per unit partner
+                    // mass, and the pairwise force s_ij cos(..)/r.
+                    let press = (p_i + p_j) * g;
+                    let pair = kinds.interaction(ki, kj) * phys.pair.profile(r) * inv_r;
+                    // Along v_ij: (η_i + η_j)/(ρ_i ρ_j) (1/r) dW/dr per unit partner mass.
                     let visc = (eta_i + kinds.viscosity(kj)) * inv_rho_i * inv_rho_j * g;
-                    let fp = (kinds.interaction(ki, kj) * phys.pair.profile(r) * inv_r) * d;
                     // SAFETY (every `acc.get` below): j is in this block or a neighbour that
                     // no other block of this color touches (`Blocks`).
                     if NO_SLIP && !(mob_i && mob_j) {
                         if mob_i {
                             let beta = morris_beta(d_i, inp.wall_d[j], phys.beta_max);
-                            a += m_j * ((visc * beta) * v_i - press);
-                            f += fp;
+                            a += (m_j * visc * beta) * v_i + (inv_m_i * pair - m_j * press) * d;
                         } else {
-                            let d_j = inp.wall_d[j];
-                            let beta = morris_beta(d_j, d_i, phys.beta_max);
-                            let a_j = m_i * (press + (visc * beta) * inp.vel[j]);
-                            unsafe { *acc.get(j) += a_j - kinds.inv_mass(kj) * fp };
+                            let beta = morris_beta(inp.wall_d[j], d_i, phys.beta_max);
+                            let a_j = (m_i * visc * beta) * inp.vel[j]
+                                + (m_i * press - inv_m_j * pair) * d;
+                            unsafe { *acc.get(j) += a_j };
                         }
                     } else {
                         let v_ij = v_i - inp.vel[j];
-                        a += m_j * (visc * v_ij - press);
-                        f += fp;
-                        let a_j = m_i * (press - visc * v_ij);
-                        unsafe { *acc.get(j) += a_j - kinds.inv_mass(kj) * fp };
+                        a += (m_j * visc) * v_ij + (inv_m_i * pair - m_j * press) * d;
+                        let a_j = (m_i * press - inv_m_j * pair) * d - (m_i * visc) * v_ij;
+                        unsafe { *acc.get(j) += a_j };
                     }
                 });
             }
             // SAFETY: as above; i is in this block.
-            unsafe { *acc.get(i) += a + inv_m_i * f };
+            unsafe { *acc.get(i) += a };
         }
     });
 }

@@ -622,7 +622,9 @@ impl<'a> Simulation<'a> {
             }
         }
         let rho = &b.rho[..n];
-        ex.run(&mut b.pres[..n], |s, p| passes::pressure(phys, rho, s, p));
+        ex.run((&mut b.pres[..n], &mut b.inv_rho[..n]), |s, (p, inv)| {
+            passes::pressure(phys, rho, s, p, inv)
+        });
         self.fresh = true;
     }
 
@@ -647,7 +649,7 @@ impl<'a> Simulation<'a> {
         let inp = ForceInputs {
             pos: &b.pos[..n],
             vel: &b.vel_pred[..n],
-            rho: &b.rho[..n],
+            inv_rho: &b.inv_rho[..n],
             pres: &b.pres[..n],
             kind: &b.kind[..n],
             wall_d: &b.wall_d[..n],

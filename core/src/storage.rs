@@ -21,6 +21,8 @@ pub struct Buffers<'a> {
     pub acc: &'a mut [DVec3],
     /// Densities.
     pub rho: &'a mut [f64],
+    /// `1/ρ`, kept with the densities for the force pass.
+    pub inv_rho: &'a mut [f64],
     /// Pressures.
     pub pres: &'a mut [f64],
     /// Signed distance to the nearest no-slip wall (Morris walls only).
@@ -46,6 +48,7 @@ impl Buffers<'_> {
             self.vel_pred.len(),
             self.acc.len(),
             self.rho.len(),
+            self.inv_rho.len(),
             self.pres.len(),
             self.wall_d.len(),
             self.kind.len(),
@@ -64,7 +67,7 @@ impl Buffers<'_> {
     }
 
     /// Bytes of buffer per particle and per cell for a given layout (for sizing).
-    pub const BYTES_PER_PARTICLE: usize = 4 * core::mem::size_of::<DVec3>() + 3 * 8 + 1 + 3 * 4;
+    pub const BYTES_PER_PARTICLE: usize = 4 * core::mem::size_of::<DVec3>() + 4 * 8 + 1 + 3 * 4;
     /// Bytes per cell.
     pub const BYTES_PER_CELL: usize = 4;
 }
@@ -78,6 +81,7 @@ pub struct FixedStorage<const N: usize, const C: usize> {
     vel_pred: [DVec3; N],
     acc: [DVec3; N],
     rho: [f64; N],
+    inv_rho: [f64; N],
     pres: [f64; N],
     wall_d: [f64; N],
     kind: [u8; N],
@@ -102,6 +106,7 @@ impl<const N: usize, const C: usize> FixedStorage<N, C> {
             vel_pred: [DVec3::ZERO; N],
             acc: [DVec3::ZERO; N],
             rho: [0.0; N],
+            inv_rho: [0.0; N],
             pres: [0.0; N],
             wall_d: [0.0; N],
             kind: [0; N],
@@ -120,6 +125,7 @@ impl<const N: usize, const C: usize> FixedStorage<N, C> {
             vel_pred: &mut self.vel_pred,
             acc: &mut self.acc,
             rho: &mut self.rho,
+            inv_rho: &mut self.inv_rho,
             pres: &mut self.pres,
             wall_d: &mut self.wall_d,
             kind: &mut self.kind,

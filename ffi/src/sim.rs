@@ -326,6 +326,7 @@ unsafe fn place(
             vel_pred: region(block, layout.vel_pred, n),
             acc: region(block, layout.acc, n),
             rho: region(block, layout.rho, n),
+            inv_rho: region(block, layout.inv_rho, n),
             pres: region(block, layout.pres, n),
             wall_d: region(block, layout.wall_d, n),
             kind: region(block, layout.kind, n),
