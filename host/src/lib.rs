@@ -46,21 +46,32 @@ pub use exec::Rayon;
 pub use scenario::Scenario;
 pub use validate::Experiment;
 
-/// Reads a scenario from a file path, or a built-in by name.
+/// Reads a particle scenario from a file path, or a built-in by name (an invasion is refused
+/// with a pointer to [`load_scenario_file`]).
 pub fn load_scenario(arg: &str) -> Result<Scenario, ScenarioError> {
+    load(arg, Scenario::from_toml)
+}
+
+/// Reads a scenario of either form ([`scenario::ScenarioFile`]: particles, or a fracture
+/// invasion with an `[invasion]` table) from a file path, or a built-in by name.
+pub fn load_scenario_file(arg: &str) -> Result<scenario::ScenarioFile, ScenarioError> {
+    load(arg, scenario::ScenarioFile::from_toml)
+}
+
+fn load<T>(arg: &str, read: fn(&str) -> Result<T, ScenarioError>) -> Result<T, ScenarioError> {
     let path = std::path::Path::new(arg);
     if path.is_file() {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
-        return Scenario::from_toml(&text).map_err(|e| match e {
+        return read(&text).map_err(|e| match e {
             ScenarioError::Parse(m) => ScenarioError::Parse(format!("{}: {m}", path.display())),
             other => other,
         });
     }
     match builtin::text(arg) {
-        Some(text) => Scenario::from_toml(text),
+        Some(text) => read(text),
         None => Err(ScenarioError::Unknown(arg.to_string())),
     }
 }

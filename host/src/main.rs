@@ -1,11 +1,13 @@
 //! The `meniscus` command: run, check and list scenarios (see `meniscus --help`).
-//! With no arguments it runs the `quickstart` scenario into `./out/quickstart/`.
+//! With no arguments it runs the `quickstart` scenario (a small fracture invasion) into
+//! `./out/quickstart/`.
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use meniscus::interrupt::{Interrupt, Press};
 use meniscus::progress::ProgressMode;
 use meniscus::run::{RunOptions, Start};
+use meniscus::scenario::{InvasionScenario, ScenarioFile};
 use std::path::PathBuf;
 
 /// Pairwise-force SPH for unsaturated flow in rock fractures (Tartakovsky & Meakin 2005).
@@ -18,7 +20,7 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Run a scenario file or built-in (default: quickstart).
+    /// Run a scenario file or built-in (default: quickstart, a small fracture invasion).
     Run {
         /// A scenario file or a built-in name.
         scenario: Option<String>,
@@ -34,6 +36,14 @@ enum Command {
         /// Plain log lines instead of a progress bar.
         #[arg(long)]
         plain: bool,
+        /// Invasion scenarios only: gravity along x (replaces `invasion.gravity`; the paper:
+        /// 0.01 and 0.0001 non-wetting, 0.01 and 0.001 wetting).
+        #[arg(long, allow_negative_numbers = true)]
+        g: Option<f64>,
+        /// Invasion scenarios only: invasion steps (replaces `invasion.steps`; the pictures
+        /// move to a third, two thirds and the end).
+        #[arg(long)]
+        steps: Option<u64>,
     },
     /// Check a scenario file (or built-in) without running it.
     Check {
@@ -112,15 +122,32 @@ fn install_ctrlc() {
     }
 }
 
-fn run(
+/// What `meniscus run` was given.
+struct RunArgs {
     scenario: Option<String>,
     out: Option<PathBuf>,
     threads: usize,
     resume: Option<PathBuf>,
     plain: bool,
-) -> Result<()> {
-    let (start, name) = match (&resume, &scenario) {
+    g: Option<f64>,
+    steps: Option<u64>,
+}
+
+fn run(a: RunArgs) -> Result<()> {
+    let invasion_only = |what: &str| {
+        anyhow::anyhow!(
+            "`{what}` applies to invasion scenarios only (files with an [invasion] table, \
+             e.g. `meniscus run fracture-wetting {what} ...`)"
+        )
+    };
+    let (start, name) = match (&a.resume, &a.scenario) {
         (Some(ck), given) => {
+            if a.g.is_some() {
+                return Err(invasion_only("--g"));
+            }
+            if a.steps.is_some() {
+                return Err(invasion_only("--steps"));
+            }
             let (_, exp) = meniscus::run::load_checkpoint(ck)?;
             if let Some(g) = given {
                 let s = meniscus::load_scenario(g)?;
@@ -134,18 +161,28 @@ fn run(
             (Start::Resume(ck.clone()), exp.scenario.name.clone())
         }
         (None, given) => {
-            let s = meniscus::load_scenario(given.as_deref().unwrap_or("quickstart"))?;
-            let exp = s.validate()?;
-            let name = exp.scenario.name.clone();
-            (Start::Fresh(Box::new(exp)), name)
+            match meniscus::load_scenario_file(given.as_deref().unwrap_or("quickstart"))? {
+                ScenarioFile::Invasion(s) => return run_invasion(s, &a),
+                ScenarioFile::Particles(s) => {
+                    if a.g.is_some() {
+                        return Err(invasion_only("--g"));
+                    }
+                    if a.steps.is_some() {
+                        return Err(invasion_only("--steps"));
+                    }
+                    let exp = s.validate()?;
+                    let name = exp.scenario.name.clone();
+                    (Start::Fresh(Box::new(exp)), name)
+                }
+            }
         }
     };
-    let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
+    let out_dir = a.out.unwrap_or_else(|| PathBuf::from("out").join(&name));
     install_ctrlc();
     let opts = RunOptions {
         out_dir: out_dir.clone(),
-        threads,
-        progress: if plain {
+        threads: a.threads,
+        progress: if a.plain {
             ProgressMode::Lines
         } else {
             ProgressMode::Auto
@@ -161,6 +198,46 @@ fn run(
         name
     );
     println!("{}", report.summary_line());
+    Ok(())
+}
+
+/// `meniscus run` of an invasion scenario: the file's experiment with the command line's
+/// `--g`, `--steps`, `--threads` and `--out`, run by the invasion driver. It has no
+/// checkpoints; Ctrl-C stops at once and `invasion.csv` keeps every record written so far.
+fn run_invasion(mut s: InvasionScenario, a: &RunArgs) -> Result<()> {
+    let c = &mut s.invasion;
+    if let Some(g) = a.g {
+        c.gravity = g;
+    }
+    if let Some(n) = a.steps {
+        c.set_steps(n);
+    }
+    if a.threads != 0 {
+        c.threads = a.threads;
+    }
+    if let Some(out) = &a.out {
+        c.out = Some(out.clone());
+    } else if c.out.is_none() {
+        c.out = Some(PathBuf::from("out").join(&s.name));
+    }
+    c.verbose = true;
+    s.validate()
+        .with_context(|| format!("`{}` cannot run", s.name))?;
+    let c = &s.invasion;
+    eprintln!(
+        "[meniscus] running invasion `{}` (g = {}, {} steps) into {}",
+        s.name,
+        c.gravity,
+        c.steps,
+        c.out
+            .as_deref()
+            .unwrap_or(std::path::Path::new("."))
+            .display()
+    );
+    let t = std::time::Instant::now();
+    let rep = meniscus::fracture::invasion::run(c)?;
+    meniscus::fracture::cli::print_report(&rep, c)?;
+    println!("{}: {:.1} s wall time", s.name, t.elapsed().as_secs_f64());
     Ok(())
 }
 
@@ -264,16 +341,56 @@ fn main() -> std::process::ExitCode {
 
 fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
-        None => run(None, None, 0, None, false),
+        None => run(RunArgs {
+            scenario: None,
+            out: None,
+            threads: 0,
+            resume: None,
+            plain: false,
+            g: None,
+            steps: None,
+        }),
         Some(Command::Run {
             scenario,
             out,
             threads,
             resume,
             plain,
-        }) => run(scenario, out, usize::from(threads), resume, plain),
+            g,
+            steps,
+        }) => run(RunArgs {
+            scenario,
+            out,
+            threads: usize::from(threads),
+            resume,
+            plain,
+            g,
+            steps,
+        }),
         Some(Command::Check { file }) => {
-            let s = meniscus::load_scenario(&file)?;
+            let s = match meniscus::load_scenario_file(&file)? {
+                ScenarioFile::Particles(s) => s,
+                ScenarioFile::Invasion(s) => {
+                    let f = s
+                        .validate()
+                        .with_context(|| format!("{file} is not a valid scenario"))?;
+                    let (c, st) = (&s.invasion, f.stats());
+                    println!(
+                        "{file}: ok: invasion `{}`, fracture {} x {} x {} (aperture {:.2} to {:.2}), \
+                         about {:.0} particles in the fill, g = {}, {} steps",
+                        s.name,
+                        c.fracture.lx,
+                        c.fracture.ly,
+                        c.fracture.thickness,
+                        st.min,
+                        st.max,
+                        c.density * c.fracture.lx * c.fracture.ly * c.fracture.thickness,
+                        c.gravity,
+                        c.steps
+                    );
+                    return Ok(());
+                }
+            };
             let exp = s
                 .validate()
                 .with_context(|| format!("{file} is not a valid scenario"))?;

@@ -11,7 +11,16 @@
 //! carry mass and viscosity for [8]-[9], `interactions` are the strengths `s_ij` of [11],
 //! `kernel.range` is the quintic kernel's support `3h` [5], and `walls` are the reflecting,
 //! no-slip [13] and boundary-particle treatments of "Boundaries".
+//!
+//! **Two forms.** A file is either the particle format above ([`Scenario`]) or, when it has
+//! an `[invasion]` table, a fracture invasion (MODEL.md experiment 3, [`InvasionScenario`]):
+//! `name`, `description` and `[invasion]` holding the fields of
+//! [`crate::fracture::invasion::InvasionConfig`] (with `[invasion.fracture]`,
+//! `[invasion.fluid]` and, for two fluids, `[invasion.resident]`). [`ScenarioFile`] reads
+//! either; `meniscus run` runs the one it finds.
 
+use crate::error::ScenarioError;
+use crate::fracture::invasion::InvasionConfig;
 use serde::{Deserialize, Serialize};
 
 /// One experiment.
@@ -384,27 +393,123 @@ impl WallSpec {
     }
 }
 
+/// Reads `T` from TOML text; a schema error names the dotted key (`kinds[0].viscosity`)
+/// before toml's message, which shows the line and what was expected.
+fn parse<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
+    let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner().to_string();
+        if path.is_empty() || path == "." {
+            ScenarioError::Parse(inner)
+        } else {
+            ScenarioError::Parse(format!("at `{path}`: {inner}"))
+        }
+    })
+}
+
+/// Whether TOML text has a top-level `invasion` key (false for text that is not TOML).
+fn has_invasion(text: &str) -> bool {
+    text.parse::<toml::Table>()
+        .is_ok_and(|t| t.contains_key("invasion"))
+}
+
 impl Scenario {
     /// Reads a scenario from TOML text (syntax and schema only; see [`crate::validate`]).
     /// A schema error names the dotted key (`kinds[0].viscosity`) before toml's message,
-    /// which shows the line and what was expected.
-    pub fn from_toml(text: &str) -> Result<Self, crate::error::ScenarioError> {
-        use crate::error::ScenarioError;
-        let de =
-            toml::Deserializer::parse(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
-        serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner().to_string();
-            if path.is_empty() || path == "." {
-                ScenarioError::Parse(inner)
-            } else {
-                ScenarioError::Parse(format!("at `{path}`: {inner}"))
+    /// which shows the line and what was expected. Text with an `[invasion]` table is
+    /// refused with a pointer to [`ScenarioFile`] (`meniscus run` runs it).
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        if has_invasion(text) {
+            return Err(ScenarioError::Parse(
+                "at `invasion`: this file describes a fracture invasion, not particles: run it \
+                 with `meniscus run FILE` (only the particle format can be loaded here)"
+                    .into(),
+            ));
+        }
+        parse(text)
+    }
+
+    /// The scenario as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise: {e}\n"))
+    }
+}
+
+/// A fracture invasion described by a file: the paper's experiment 3 (fill, relax, freeze
+/// the walls, constant-head inlet, gravity along `+x`, outflow sink) over the fields of
+/// [`InvasionConfig`]. `threads` and `out` are optional there (the command line's
+/// `--threads` and `--out` win).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InvasionScenario {
+    /// Short name (the output folder).
+    pub name: String,
+    /// One line of what it shows.
+    pub description: String,
+    /// The experiment.
+    pub invasion: InvasionConfig,
+}
+
+impl InvasionScenario {
+    /// Reads an invasion scenario from TOML text (syntax and schema; see
+    /// [`InvasionScenario::validate`]). An unknown top-level key says which keys the form
+    /// has; an unknown key in `[invasion]` lists the allowed ones.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        parse(text).map_err(|e| match e {
+            ScenarioError::Parse(m)
+                if m.starts_with("at `")
+                    && !m[4..].split('`').next().unwrap_or("").contains(['.', '['])
+                    && m.contains("unknown field") =>
+            {
+                ScenarioError::Parse(format!(
+                    "{m}; a file with an [invasion] table describes a fracture invasion and \
+                     holds only `name`, `description` and `[invasion]` (move the key into \
+                     [invasion] or remove it)"
+                ))
             }
+            other => other,
         })
     }
 
     /// The scenario as TOML.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise: {e}\n"))
+    }
+}
+
+/// A scenario file of either form.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ScenarioFile {
+    /// The particle format ([`Scenario`]): run by [`crate::run::run`].
+    Particles(Scenario),
+    /// A fracture invasion: run by [`crate::fracture::invasion::run`].
+    Invasion(InvasionScenario),
+}
+
+impl ScenarioFile {
+    /// Reads either form: an `[invasion]` table makes it an invasion.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        if has_invasion(text) {
+            InvasionScenario::from_toml(text).map(ScenarioFile::Invasion)
+        } else {
+            Scenario::from_toml(text).map(ScenarioFile::Particles)
+        }
+    }
+
+    /// The scenario's name.
+    pub fn name(&self) -> &str {
+        match self {
+            ScenarioFile::Particles(s) => &s.name,
+            ScenarioFile::Invasion(s) => &s.name,
+        }
+    }
+
+    /// The scenario as TOML.
+    pub fn to_toml(&self) -> String {
+        match self {
+            ScenarioFile::Particles(s) => s.to_toml(),
+            ScenarioFile::Invasion(s) => s.to_toml(),
+        }
     }
 }

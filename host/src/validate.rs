@@ -8,6 +8,9 @@
 //! a fraction of Morris's limits [14]-[15].
 
 use crate::error::ScenarioError;
+use crate::fracture::aperture::{ApertureError, Fracture};
+use crate::fracture::invasion::InvasionError;
+use crate::fracture::surface::SurfaceError;
 use crate::scenario::*;
 use meniscus_core::domain::{Dim, Domain};
 use meniscus_core::eos::VanDerWaals;
@@ -238,6 +241,69 @@ fn config_error(e: ConfigError) -> ScenarioError {
     }
 }
 
+fn check_name(name: &str) -> Result<(), ScenarioError> {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        return Err(ScenarioError::invalid(
+            "name",
+            format!("{name:?}"),
+            "a non-empty name of letters, digits, '-' and '_' (it names the output files)",
+        ));
+    }
+    Ok(())
+}
+
+impl InvasionScenario {
+    /// Checks every setting of the invasion and builds its fracture, without running
+    /// anything; a rejection names the key (`invasion.pool_length`,
+    /// `invasion.fracture.hurst`), its value and what is allowed.
+    pub fn validate(&self) -> Result<Fracture, ScenarioError> {
+        check_name(&self.name)?;
+        self.invasion.check().map_err(|e| match e {
+            InvasionError::Setting {
+                key,
+                value,
+                allowed,
+            } => ScenarioError::invalid(format!("invasion.{key}"), value, allowed),
+            InvasionError::Aperture(ApertureError::Invalid {
+                field,
+                value,
+                allowed,
+            }) => {
+                let key = match field {
+                    "aperture min" => "aperture[0]",
+                    "aperture max" => "aperture[1]",
+                    "contact clamp" => "contact.clamp",
+                    f => f,
+                };
+                ScenarioError::invalid(format!("invasion.fracture.{key}"), value, allowed)
+            }
+            InvasionError::Aperture(ApertureError::Surface(SurfaceError::Hurst(h))) => {
+                ScenarioError::invalid("invasion.fracture.hurst", h, "must lie in (0, 1)")
+            }
+            other => ScenarioError::invalid(
+                "invasion.fracture",
+                "(the fracture)",
+                format!("{other}: change lx, ly or resolution"),
+            ),
+        })
+    }
+}
+
+impl ScenarioFile {
+    /// Checks either form (an invasion without running it, a particle scenario down to
+    /// its [`Experiment`]).
+    pub fn check(&self) -> Result<(), ScenarioError> {
+        match self {
+            ScenarioFile::Particles(s) => s.validate().map(|_| ()),
+            ScenarioFile::Invasion(s) => s.validate().map(|_| ()),
+        }
+    }
+}
+
 impl Scenario {
     /// Checks everything and resolves names.
     pub fn validate(&self) -> Result<Experiment, ScenarioError> {
@@ -250,18 +316,7 @@ impl Scenario {
             dim,
             n: dim.count(),
         };
-        if self.name.is_empty()
-            || !self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-        {
-            return Err(ScenarioError::invalid(
-                "name",
-                format!("{:?}", self.name),
-                "a non-empty name of letters, digits, '-' and '_' (it names the output files)",
-            ));
-        }
+        check_name(&self.name)?;
 
         // Domain.
         let lo = cx.vector("domain.lo", &self.domain.lo)?;

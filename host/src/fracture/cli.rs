@@ -176,8 +176,7 @@ impl InvadeArgs {
             });
         }
         if let Some(s) = self.steps {
-            c.steps = s;
-            c.picture_steps = vec![s / 3, 2 * s / 3, s];
+            c.set_steps(s);
         }
         if let Some(s) = self.relax_steps {
             c.relax_steps = s;
@@ -206,8 +205,12 @@ pub fn invade(args: &InvadeArgs) -> Result<()> {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let out = c.out.take();
-        c = toml::from_str(&text)
-            .with_context(|| format!("{} is not an invasion", path.display()))?;
+        // A scenario file with an [invasion] table, or a bare experiment.
+        c = match crate::scenario::ScenarioFile::from_toml(&text) {
+            Ok(crate::scenario::ScenarioFile::Invasion(s)) => s.invasion,
+            _ => toml::from_str(&text)
+                .with_context(|| format!("{} is not an invasion", path.display()))?,
+        };
         if args.out.is_some() || c.out.is_none() {
             c.out = out;
         }
@@ -218,6 +221,15 @@ pub fn invade(args: &InvadeArgs) -> Result<()> {
         return Ok(());
     }
     let rep = super::invasion::run(&c)?;
+    print_report(&rep, &c)
+}
+
+/// Prints what an invasion run did (`meniscus invade`, and `meniscus run` of an invasion
+/// scenario).
+pub fn print_report(
+    rep: &super::invasion::InvasionReport,
+    c: &super::invasion::InvasionConfig,
+) -> Result<()> {
     let last = rep.last().context("no record")?;
     println!(
         "{} particles filled (relaxed in {:.1} s), {} boundary, pool {}, at most {} at once",
@@ -225,7 +237,7 @@ pub fn invade(args: &InvadeArgs) -> Result<()> {
     );
     println!(
         "after {} steps (t = {:.1}, {:.1} s): saturation {:.3}, front leading {:.2} mean {:.2}, \
-         mid {:.2} wall {:.2}, curvature {:+.3}, inflow {}, outflow {}",
+         mid {:.2} wall {:.2}, curvature {:+.3}, inflow {}, outflow {}, leaked {}",
         last.step,
         last.time,
         rep.invade_seconds,
@@ -236,11 +248,12 @@ pub fn invade(args: &InvadeArgs) -> Result<()> {
         last.front_wall,
         last.curvature,
         last.inflow,
-        last.outflow
+        last.outflow,
+        last.leaked
     );
     if let Some(out) = &c.out {
         println!(
-            "wrote {}/invasion.csv, aperture.png, pictures/*.png, snapshot_*.vtu",
+            "wrote {}/invasion.csv, invasion.pvd, aperture.png, pictures/*.png, snapshot_*.vtu",
             out.display()
         );
     }

@@ -119,6 +119,7 @@ pub struct InvasionConfig {
     /// The invading fluid.
     pub fluid: Wettability,
     /// A resident fluid to displace (none: the fracture starts empty).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resident: Option<Resident>,
     /// Gravity along `+x`.
     pub gravity: f64,
@@ -144,19 +145,43 @@ pub struct InvasionConfig {
     pub bin: f64,
     /// Seed of the fill and of the pool's additions and removals.
     pub seed: u64,
-    /// Threads (0: all cores; 1: the serial core).
+    /// Threads (0: all cores; 1: the serial core). Optional in a file (default 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub threads: usize,
     /// A record every this many steps.
     pub record_every: u64,
-    /// Steps at which to draw the X-Z and X-Y pictures (and VTU snapshots).
+    /// Steps at which to draw the X-Z and X-Y pictures (and VTU snapshots, collected in
+    /// `invasion.pvd`); 0 draws the start.
     pub picture_steps: Vec<u64>,
-    /// Output folder (none: no files).
+    /// Output folder (none: no files). Optional in a file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub out: Option<PathBuf>,
-    /// Progress lines on stderr.
+    /// Progress lines on stderr. Optional in a file (default false).
+    #[serde(default, skip_serializing_if = "is_false")]
     pub verbose: bool,
 }
 
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
 impl InvasionConfig {
+    /// Sets the invasion steps to `n` and moves the pictures to a third, two thirds and the
+    /// end (and the start, if it was drawn).
+    pub fn set_steps(&mut self, n: u64) {
+        let start = self.picture_steps.contains(&0);
+        self.steps = n;
+        self.picture_steps = vec![n / 3, 2 * n / 3, n];
+        if start {
+            self.picture_steps.insert(0, 0);
+        }
+        self.picture_steps.dedup();
+    }
+
     /// The paper's experiment: the 32 x 32 x 16 fracture of aperture 0.5-9, `g` along x.
     pub fn paper(fluid: Wettability, gravity: f64) -> Self {
         InvasionConfig {
@@ -253,6 +278,16 @@ pub enum InvasionError {
     /// A bad setting of the experiment.
     #[error("{0}")]
     Invalid(String),
+    /// A setting outside what is allowed, named by its key in [`InvasionConfig`].
+    #[error("`{key}` = {value} is not allowed: {allowed}")]
+    Setting {
+        /// The dotted key (`pool_length`, `fracture.thickness`).
+        key: &'static str,
+        /// The value.
+        value: String,
+        /// What is allowed (and the fix).
+        allowed: String,
+    },
 }
 
 impl From<AddError> for InvasionError {
@@ -495,48 +530,140 @@ impl Fronts {
     }
 }
 
+fn setting(key: &'static str, value: impl std::fmt::Display, allowed: &str) -> InvasionError {
+    InvasionError::Setting {
+        key,
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}
+
 fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
-    let bad = |m: String| Err(InvasionError::Invalid(m));
     let lx = c.fracture.lx;
     let pos = |v: f64| v.is_finite() && v > 0.0;
-    if !(pos(c.density) && c.density < 1.0e4) {
-        return bad(format!("density {} must be in (0, 1e4)", c.density));
-    }
-    if !(pos(c.dt) && c.gravity.is_finite() && c.viscosity.is_finite() && c.viscosity >= 0.0) {
-        return bad("dt must be > 0, gravity and viscosity finite".into());
-    }
-    if !(0.0..=1.0).contains(&c.relax_damping) {
-        return bad(format!(
-            "relax_damping {} must be in [0, 1]",
-            c.relax_damping
-        ));
-    }
-    if !(pos(c.pool_length) && pos(c.outflow_length) && pos(c.wall_layer) && pos(c.bin)) {
-        return bad("pool_length, outflow_length, wall_layer and bin must be > 0".into());
-    }
+    let need = |ok: bool, key: &'static str, v: f64, allowed: &str| {
+        if ok {
+            Ok(())
+        } else {
+            Err(setting(key, v, allowed))
+        }
+    };
+    need(
+        pos(c.density) && c.density < 1.0e4,
+        "density",
+        c.density,
+        "must be in (0, 1e4) (the fracture set's liquid: 38)",
+    )?;
+    need(pos(c.dt), "dt", c.dt, "must be > 0 (the paper: 0.025)")?;
+    need(
+        c.gravity.is_finite(),
+        "gravity",
+        c.gravity,
+        "must be finite",
+    )?;
+    need(
+        c.viscosity.is_finite() && c.viscosity >= 0.0,
+        "viscosity",
+        c.viscosity,
+        "must be finite and >= 0",
+    )?;
+    need(
+        (0.0..=1.0).contains(&c.relax_damping),
+        "relax_damping",
+        c.relax_damping,
+        "must be in [0, 1]",
+    )?;
+    need(
+        pos(c.pool_length),
+        "pool_length",
+        c.pool_length,
+        "must be > 0",
+    )?;
+    need(
+        pos(c.outflow_length),
+        "outflow_length",
+        c.outflow_length,
+        "must be > 0",
+    )?;
+    need(pos(c.wall_layer), "wall_layer", c.wall_layer, "must be > 0")?;
+    need(
+        c.bin.is_finite() && c.bin >= 0.05,
+        "bin",
+        c.bin,
+        "must be >= 0.05",
+    )?;
     if c.pool_length + c.outflow_length + c.bin > lx {
-        return bad(format!(
-            "pool ({}) and outflow ({}) leave no fracture in lx = {lx}",
-            c.pool_length, c.outflow_length
+        return Err(setting(
+            "pool_length",
+            c.pool_length,
+            &format!(
+                "the pool and the outflow ({}) leave no fracture in fracture.lx = {lx}: \
+                 shorten them or lengthen the fracture",
+                c.outflow_length
+            ),
         ));
-    }
-    if c.bin < 0.05 {
-        return bad(format!("bin {} must be >= 0.05", c.bin));
     }
     if c.threads > 1024 {
-        return bad(format!("threads {} must be at most 1024", c.threads));
+        return Err(setting("threads", c.threads, "must be at most 1024"));
     }
     if c.record_every == 0 {
-        return bad("record_every must be >= 1".into());
+        return Err(setting("record_every", 0, "must be >= 1"));
     }
+    if let Some(r) = &c.resident {
+        for (key, v) in [
+            ("resident.wettability.fluid", r.wettability.fluid),
+            ("resident.wettability.boundary", r.wettability.boundary),
+            ("resident.cross", r.cross),
+        ] {
+            need(v.is_finite(), key, v, "must be finite")?;
+        }
+    }
+    need(
+        c.fluid.fluid.is_finite(),
+        "fluid.fluid",
+        c.fluid.fluid,
+        "must be finite",
+    )?;
+    need(
+        c.fluid.boundary.is_finite(),
+        "fluid.boundary",
+        c.fluid.boundary,
+        "must be finite",
+    )?;
     let volume = c.fracture.lx * c.fracture.ly * c.fracture.thickness;
-    if volume * c.density > 5.0e7 {
-        return bad(format!(
-            "{:.0} particles in the fill: more than 5e7",
-            volume * c.density
+    if !(volume * c.density <= 5.0e7) {
+        return Err(setting(
+            "fracture",
+            format!("{:.0} particles", volume * c.density),
+            "the fill (lx * ly * thickness * density) may hold at most 5e7 particles",
         ));
     }
     Ok(())
+}
+
+impl InvasionConfig {
+    /// Checks every setting and builds the fracture, without running anything: what `run`
+    /// does first. A rejected setting is named by its key ([`InvasionError::Setting`]).
+    pub fn check(&self) -> Result<Fracture, InvasionError> {
+        validate(self)?;
+        let f = Fracture::new(&self.fracture)?;
+        let st = f.stats();
+        if st.lower_min < self.wall_layer
+            || st.upper_max > self.fracture.thickness - self.wall_layer
+        {
+            return Err(setting(
+                "fracture.thickness",
+                self.fracture.thickness,
+                &format!(
+                    "the walls (z from {:.2} to {:.2}) and their layers of wall_layer = {} do \
+                     not fit: use a larger thickness, a thinner wall_layer or a smaller \
+                     aperture range",
+                    st.lower_min, st.upper_max, self.wall_layer
+                ),
+            ));
+        }
+        Ok(f)
+    }
 }
 
 fn executor(threads: usize) -> Result<AnyExecutor, InvasionError> {
@@ -593,16 +720,7 @@ fn relax(
 /// Runs the experiment; writes `invasion.csv`, `aperture.png` and the pictures into
 /// `config.out` if set.
 pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
-    validate(c)?;
-    let f = Fracture::new(&c.fracture)?;
-    let st = f.stats();
-    if st.lower_min < c.wall_layer || st.upper_max > c.fracture.thickness - c.wall_layer {
-        return Err(InvasionError::Invalid(format!(
-            "the walls (z from {:.2} to {:.2}) and their layers of {} do not fit in the \
-             thickness {}",
-            st.lower_min, st.upper_max, c.wall_layer, c.fracture.thickness
-        )));
-    }
+    let f = c.check()?;
     if let Some(out) = &c.out {
         std::fs::create_dir_all(out.join("pictures"))?;
         figures::aperture_map(&f).write_png(&out.join("aperture.png"))?;
@@ -731,6 +849,14 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
         writeln!(w, "{}", first.csv())?;
     }
     records.push(first);
+    // The VTU snapshots drawn so far, as a ParaView collection `invasion.pvd`.
+    let mut collection: Vec<(f64, String)> = Vec::new();
+    if let Some(out) = &c.out {
+        if c.picture_steps.contains(&0) {
+            collection.push(draw(&f, &sim, out, lx, ly, lz)?);
+            crate::pvd::write_file(&out.join("invasion.pvd"), &collection)?;
+        }
+    }
     let pool_region = |p: &DVec3| p.x < c.pool_length;
     for _ in 0..c.steps {
         sim.step_with(&ex)?;
@@ -857,7 +983,8 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
         }
         if let Some(out) = &c.out {
             if c.picture_steps.contains(&step) {
-                draw(&f, &sim, out, lx, ly, lz)?;
+                collection.push(draw(&f, &sim, out, lx, ly, lz)?);
+                crate::pvd::write_file(&out.join("invasion.pvd"), &collection)?;
             }
         }
     }
@@ -875,7 +1002,8 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
     })
 }
 
-/// The X-Z cross-section and X-Y top view at the current step, and a VTU snapshot.
+/// The X-Z cross-section and X-Y top view at the current step, and a VTU snapshot; returns
+/// the snapshot's time and file name (for the `.pvd` collection).
 fn draw(
     f: &Fracture,
     sim: &Simulation<'_>,
@@ -883,7 +1011,7 @@ fn draw(
     lx: f64,
     ly: f64,
     lz: f64,
-) -> Result<(), InvasionError> {
+) -> Result<(f64, String), InvasionError> {
     let (pos, kind) = (sim.positions(), sim.kind_indices());
     let fluid: Vec<bool> = kind.iter().map(|&k| k != WALL.0).collect();
     let second: Vec<bool> = kind.iter().map(|&k| k == RESIDENT.0).collect();
@@ -917,8 +1045,9 @@ fn draw(
         &format!("x-y top view, t = {t:.1}"),
     );
     xy.write_png(&out.join("pictures").join(format!("xy_{step:06}.png")))?;
+    let name = format!("snapshot_{step:06}.vtu");
     crate::vtu::write_file(
-        &out.join(format!("snapshot_{step:06}.vtu")),
+        &out.join(&name),
         &crate::vtu::Snapshot {
             time: t,
             pos,
@@ -928,5 +1057,5 @@ fn draw(
             kind,
         },
     )?;
-    Ok(())
+    Ok((t, name))
 }
