@@ -1,8 +1,11 @@
 //! The built-in scenarios, each also shipped as `examples/scenarios/NAME.toml` (a test checks
 //! that the files equal these texts):
 //!
-//! * `quickstart`: a 2D square of liquid pulled into a round drop by the pairwise forces
-//!   [11]-[12] in its own vapour; small, finishes in well under two minutes on 2 cores.
+//! * `quickstart`: a small fracture invasion (the reduced scale of `fracture-nonwetting`,
+//!   2400 steps): a non-wetting fluid enters parallel plates of aperture 3 with a convex
+//!   front; finishes in well under two minutes on 2 cores.
+//! * `drop-2d`: a 2D square of liquid pulled into a round drop by the pairwise forces
+//!   [11]-[12] in its own vapour (the quickstart before the fracture invasion took its name).
 //! * `poiseuille`: transient plane Poiseuille flow (MODEL.md experiment 2) with Morris no-slip
 //!   walls [13], the Poiseuille parameter set.
 //! * `poiseuille-bounce-back`: the same channel with bounce-back walls and pairwise forces of
@@ -10,13 +13,28 @@
 //! * `drop`: the 3D drop set (experiment 1): a lattice sphere of radius 5 relaxed, squeezed
 //!   between two closing reflecting plates, released, left to oscillate.
 //! * `drop-prolate`: the same drop squeezed inside a reflecting cylinder of shrinking radius.
+//! * `fracture-nonwetting`, `fracture-wetting`: the paper's invasion experiment (experiment
+//!   3, Figs. 8-11) in its 32 x 32 x 16 self-affine fracture, `s_nn = 0.01, s_nb = 0.001` and
+//!   `s_ww = 0.01, s_wb = 0.02`, `g = 0.01` (`meniscus run NAME --g G` for the others).
+//! * `fracture-displacement`: the wetting fluid displacing a non-wetting one (`s_wn = 0.005`)
+//!   that fills the fracture.
+//! * `fracture-*-reduced`: the same three at the reduced scale (a 12 x 3 x 6 slab between
+//!   parallel plates of aperture 3), about a minute on 2 cores each.
+//!
+//! The scale is part of the name (each file is a complete description); `g` and the number
+//! of steps are command-line parameters (`--g`, `--steps`) of `meniscus run`.
 
 /// `(name, one line, TOML text)` of every built-in.
 pub const BUILTINS: &[(&str, &str, &str)] = &[
     (
         "quickstart",
-        "2D square of liquid rounding into a drop (small: under two minutes on 2 cores)",
+        "a non-wetting fluid invading a small fracture, convex front (under two minutes on 2 cores)",
         include_str!("scenarios/quickstart.toml"),
+    ),
+    (
+        "drop-2d",
+        "2D square of liquid rounding into a drop (small: under two minutes on 2 cores)",
+        include_str!("scenarios/drop-2d.toml"),
     ),
     (
         "poiseuille",
@@ -37,6 +55,36 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
         "drop-prolate",
         "3D drop of radius 5 (drop set): relaxed, squeezed in a shrinking cylinder, released",
         include_str!("scenarios/drop-prolate.toml"),
+    ),
+    (
+        "fracture-nonwetting",
+        "paper's fracture invaded by a non-wetting fluid (s_nn 0.01, s_nb 0.001), g = 0.01 (--g)",
+        include_str!("scenarios/fracture-nonwetting.toml"),
+    ),
+    (
+        "fracture-wetting",
+        "paper's fracture invaded by a wetting fluid (s_ww 0.01, s_wb 0.02), g = 0.01 (--g)",
+        include_str!("scenarios/fracture-wetting.toml"),
+    ),
+    (
+        "fracture-displacement",
+        "paper's fracture: wetting fluid displacing a non-wetting one (s_wn 0.005), g = 0.01",
+        include_str!("scenarios/fracture-displacement.toml"),
+    ),
+    (
+        "fracture-nonwetting-reduced",
+        "reduced fracture (plates, aperture 3), non-wetting fluid, g = 0.01 (about a minute)",
+        include_str!("scenarios/fracture-nonwetting-reduced.toml"),
+    ),
+    (
+        "fracture-wetting-reduced",
+        "reduced fracture (plates, aperture 3), wetting fluid, g = 0.01 (about a minute)",
+        include_str!("scenarios/fracture-wetting-reduced.toml"),
+    ),
+    (
+        "fracture-displacement-reduced",
+        "reduced fracture (plates, aperture 3), wetting displacing non-wetting, g = 0.01",
+        include_str!("scenarios/fracture-displacement-reduced.toml"),
     ),
 ];
 

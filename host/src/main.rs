@@ -424,7 +424,7 @@ fn dispatch(cli: Cli) -> Result<()> {
         }) => bench(dim, particles, neighbors, steps, usize::from(threads), json),
         Some(Command::Scenarios) => {
             for (name, line, _) in meniscus::builtin::BUILTINS {
-                println!("{name:<24} {line}");
+                println!("{name:<30} {line}");
             }
             Ok(())
         }
