@@ -51,6 +51,23 @@ impl Canvas {
         }
     }
 
+    /// The pictures one above the other (left-aligned, white where one is narrower).
+    pub fn stack(parts: &[&Canvas]) -> Canvas {
+        let width = parts.iter().map(|c| c.width).max().unwrap_or(0);
+        let height = parts.iter().map(|c| c.height).sum();
+        let mut out = Canvas::new(width, height);
+        let mut y0 = 0;
+        for c in parts {
+            for y in 0..c.height {
+                let row = &c.rgb[y * c.width * 3..(y + 1) * c.width * 3];
+                let at = (y0 + y) * width * 3;
+                out.rgb[at..at + row.len()].copy_from_slice(row);
+            }
+            y0 += c.height;
+        }
+        out
+    }
+
     /// Sets one pixel (outside: ignored).
     pub fn put(&mut self, x: i64, y: i64, c: Rgb) {
         if x >= 0 && y >= 0 && (x as usize) < self.width && (y as usize) < self.height {

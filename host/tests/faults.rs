@@ -91,9 +91,9 @@ shape = { type = "box", lo = [1.0, 1.0], hi = [2.0, 2.0] }
 
 #[test]
 fn a_crushed_fluid_is_named_with_the_likely_cause() {
-    // The quickstart with the drop set's co-volume and a dense lattice: the liquid is
+    // The 2D drop with the drop set's co-volume and a dense lattice: the liquid is
     // compressed past the EOS's limit within a few tens of steps.
-    let text = builtin::text("quickstart")
+    let text = builtin::text("drop-2d")
         .unwrap()
         .replace("kt = 0.08", "kt = 0.067")
         .replace("attraction = 0.0075", "attraction = 0.0052")

@@ -6,6 +6,7 @@ mod common;
 
 use meniscus::checkpoint::Checkpoint;
 use meniscus::rng::SplitMix64;
+use meniscus::scenario::ScenarioFile;
 use meniscus::{builtin, Scenario};
 use rand_core::RngCore;
 use std::path::Path;
@@ -76,12 +77,19 @@ fn mutated_scenarios_never_panic() {
                 _ => l.insert(at, piece.to_string()),
             }
             let mutated = l.join("\n");
-            if let Ok(s) = Scenario::from_toml(&mutated) {
-                if let Ok(exp) = s.validate() {
-                    if let Ok(st) = exp.initial_state() {
-                        assert!(!st.is_empty());
+            match ScenarioFile::from_toml(&mutated) {
+                Ok(ScenarioFile::Particles(s)) => {
+                    if let Ok(exp) = s.validate() {
+                        if let Ok(st) = exp.initial_state() {
+                            assert!(!st.is_empty());
+                        }
                     }
                 }
+                // An invasion is checked (its fracture built), not run.
+                Ok(ScenarioFile::Invasion(s)) => {
+                    let _ = s.validate();
+                }
+                Err(_) => {}
             }
         }
     }

@@ -1,15 +1,17 @@
 //! Scenario files: the four classes of rejection (unknown key, missing key, wrong type,
 //! out-of-range value) each name the key, the value and what is allowed; the built-ins are
-//! valid and equal the files shipped in `examples/scenarios/`.
+//! valid and equal the files shipped in `examples/scenarios/`, the invasions among them.
 
 mod common;
 
+use meniscus::scenario::ScenarioFile;
 use meniscus::Scenario;
 use meniscus::{builtin, ScenarioError};
 use std::path::Path;
 
-fn quickstart() -> String {
-    builtin::text("quickstart").unwrap().to_string()
+/// The small 2D particle scenario (the old quickstart; the quickstart is now an invasion).
+fn drop_2d() -> String {
+    builtin::text("drop-2d").unwrap().to_string()
 }
 
 fn reject(text: &str) -> String {
@@ -21,7 +23,7 @@ fn reject(text: &str) -> String {
 
 #[test]
 fn unknown_key_is_named_with_the_allowed_keys() {
-    let text = quickstart().replace("viscosity = 1.0", "viscosity = 1.0\nviscosty = 2.0");
+    let text = drop_2d().replace("viscosity = 1.0", "viscosity = 1.0\nviscosty = 2.0");
     let msg = reject(&text);
     assert!(msg.contains("`kinds[0].viscosty`"), "the dotted key: {msg}");
     assert!(msg.contains("unknown field"), "{msg}");
@@ -30,14 +32,14 @@ fn unknown_key_is_named_with_the_allowed_keys() {
 
 #[test]
 fn missing_key_is_named() {
-    let text = quickstart().replace("covolume = 0.017\n", "");
+    let text = drop_2d().replace("covolume = 0.017\n", "");
     let msg = reject(&text);
     assert!(
         msg.contains("missing field `covolume`") && msg.contains("`eos`"),
         "{msg}"
     );
     // A key needed by a combination of settings.
-    let text = quickstart().replace("spacing = 0.15\n", "");
+    let text = drop_2d().replace("spacing = 0.15\n", "");
     match Scenario::from_toml(&text).unwrap().validate() {
         Err(ScenarioError::Missing { key, needed }) => {
             assert_eq!(key, "particles[0].spacing");
@@ -49,7 +51,7 @@ fn missing_key_is_named() {
 
 #[test]
 fn wrong_type_is_named_with_the_expected_type() {
-    let text = quickstart().replace("kt = 0.08", "kt = \"warm\"");
+    let text = drop_2d().replace("kt = 0.08", "kt = \"warm\"");
     let msg = reject(&text);
     assert!(msg.contains("`eos.kt`"), "the dotted key: {msg}");
     assert!(msg.contains("\"warm\"") || msg.contains("warm"), "{msg}");
@@ -92,15 +94,15 @@ fn out_of_range_values_name_key_value_and_range() {
         ),
     ];
     for (from, to, key, value, allowed) in cases {
-        let text = quickstart().replace(from, to);
-        assert_ne!(text, quickstart(), "{from}");
+        let text = drop_2d().replace(from, to);
+        assert_ne!(text, drop_2d(), "{from}");
         let msg = reject(&text);
         assert!(msg.contains(key), "key {key}: {msg}");
         assert!(msg.contains(value), "value {value}: {msg}");
         assert!(msg.contains(allowed), "allowed {allowed}: {msg}");
     }
     // Unknown kind names list the kinds.
-    let text = quickstart().replace("kind = \"liquid\"", "kind = \"water\"");
+    let text = drop_2d().replace("kind = \"liquid\"", "kind = \"water\"");
     let msg = reject(&text);
     assert!(
         msg.contains("particles[0].kind") && msg.contains("\"water\"") && msg.contains("liquid"),
@@ -111,12 +113,25 @@ fn out_of_range_values_name_key_value_and_range() {
 #[test]
 fn builtins_are_valid_and_equal_the_shipped_files() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/scenarios");
-    let mut shipped = 0;
+    let (mut shipped, mut invasions) = (0, 0);
     for (name, _, text) in builtin::BUILTINS {
-        let s = Scenario::from_toml(text).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(&s.name, name);
-        let exp = s.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(exp.initial_state().unwrap().len() > 100, "{name}");
+        let s = ScenarioFile::from_toml(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(s.name(), *name);
+        match &s {
+            ScenarioFile::Particles(p) => {
+                let exp = p.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
+                assert!(exp.initial_state().unwrap().len() > 100, "{name}");
+            }
+            ScenarioFile::Invasion(i) => {
+                i.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
+                // Run settings stay on the command line.
+                assert!(
+                    i.invasion.out.is_none() && i.invasion.threads == 0,
+                    "{name}"
+                );
+                invasions += 1;
+            }
+        }
         let file = std::fs::read_to_string(dir.join(format!("{name}.toml")))
             .unwrap_or_else(|e| panic!("examples/scenarios/{name}.toml: {e}"));
         assert_eq!(
@@ -124,7 +139,7 @@ fn builtins_are_valid_and_equal_the_shipped_files() {
             "examples/scenarios/{name}.toml differs from the built-in"
         );
         // A scenario survives serialisation.
-        assert_eq!(Scenario::from_toml(&s.to_toml()).unwrap(), s, "{name}");
+        assert_eq!(ScenarioFile::from_toml(&s.to_toml()).unwrap(), s, "{name}");
         shipped += 1;
     }
     assert_eq!(
@@ -132,9 +147,46 @@ fn builtins_are_valid_and_equal_the_shipped_files() {
         std::fs::read_dir(&dir).unwrap().count(),
         "a file without a built-in"
     );
-    for needed in ["quickstart", "poiseuille", "poiseuille-bounce-back", "drop"] {
+    for needed in [
+        "quickstart",
+        "drop-2d",
+        "poiseuille",
+        "poiseuille-bounce-back",
+        "drop",
+        "fracture-nonwetting",
+        "fracture-wetting",
+        "fracture-displacement",
+        "fracture-nonwetting-reduced",
+        "fracture-wetting-reduced",
+        "fracture-displacement-reduced",
+    ] {
         assert!(builtin::text(needed).is_some(), "{needed}");
     }
+    assert_eq!(invasions, 7, "quickstart and six fracture-*");
+    // The paper's strengths.
+    let inv = |n: &str| match ScenarioFile::from_toml(builtin::text(n).unwrap()).unwrap() {
+        ScenarioFile::Invasion(i) => i.invasion,
+        _ => panic!("{n} is not an invasion"),
+    };
+    use meniscus::fracture::invasion::Wettability;
+    for scale in ["", "-reduced"] {
+        assert_eq!(
+            inv(&format!("fracture-nonwetting{scale}")).fluid,
+            Wettability::NON_WETTING
+        );
+        assert_eq!(
+            inv(&format!("fracture-wetting{scale}")).fluid,
+            Wettability::WETTING
+        );
+        let d = inv(&format!("fracture-displacement{scale}"));
+        assert_eq!(d.fluid, Wettability::WETTING);
+        assert_eq!(d.resident.unwrap().wettability, Wettability::NON_WETTING);
+    }
+    assert_eq!(inv("fracture-wetting").fracture.aperture, (0.5, 9.0));
+    assert_eq!(
+        inv("fracture-wetting-reduced").fracture.aperture,
+        (3.0, 3.0)
+    );
 }
 
 #[test]
@@ -160,7 +212,7 @@ fn the_command_checks_lists_and_prints() {
 
     let dir = common::temp_dir("check");
     let good = dir.join("good.toml");
-    std::fs::write(&good, quickstart()).unwrap();
+    std::fs::write(&good, drop_2d()).unwrap();
     let out = std::process::Command::new(exe)
         .arg("check")
         .arg(&good)
@@ -173,7 +225,7 @@ fn the_command_checks_lists_and_prints() {
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("ok"));
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, quickstart().replace("dt = 0.02", "dt = 0.0")).unwrap();
+    std::fs::write(&bad, drop_2d().replace("dt = 0.02", "dt = 0.0")).unwrap();
     let out = std::process::Command::new(exe)
         .arg("check")
         .arg(&bad)

@@ -1002,7 +1002,8 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
     })
 }
 
-/// The X-Z cross-section and X-Y top view at the current step, and a VTU snapshot; returns
+/// The X-Z cross-section and X-Y top view at the current step (`xz_STEP.png`, `xy_STEP.png`
+/// and both in `views_STEP.png`), and a VTU snapshot; returns
 /// the snapshot's time and file name (for the `.pvd` collection).
 fn draw(
     f: &Fracture,
@@ -1045,6 +1046,8 @@ fn draw(
         &format!("x-y top view, t = {t:.1}"),
     );
     xy.write_png(&out.join("pictures").join(format!("xy_{step:06}.png")))?;
+    crate::picture::Canvas::stack(&[&xz, &xy])
+        .write_png(&out.join("pictures").join(format!("views_{step:06}.png")))?;
     let name = format!("snapshot_{step:06}.vtu");
     crate::vtu::write_file(
         &out.join(&name),

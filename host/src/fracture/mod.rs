@@ -21,6 +21,12 @@
 //! meniscus invade --fluid wetting-displacing-nonwetting --scale small              # two fluids
 //! ```
 //!
+//! The same cases are built-in scenarios (files in `examples/scenarios/` with an
+//! `[invasion]` table, see [`crate::scenario::InvasionScenario`]): `meniscus run
+//! fracture-nonwetting --g 0.0001 --steps 20000`, `fracture-wetting`,
+//! `fracture-displacement`, each also as `NAME-reduced`; the `quickstart` is
+//! `fracture-nonwetting-reduced` run for 2400 steps.
+//!
 //! `--scale small` (a 16 x 8 self-affine fracture) and `--scale reduced` (a thin slab between
 //! parallel plates) run in minutes. At paper scale the fill is 622,592 particles; 60
 //! relaxation steps took about 5 minutes and 1500 invasion steps (t = 37.5, g = 0.01,
