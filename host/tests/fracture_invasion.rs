@@ -159,3 +159,29 @@ fn front_curvature_measure_tells_convex_flat_and_concave_apart() {
         assert!(m[0] >= m[1] - 1e-12);
     }
 }
+
+/// `return_from_walls`: the wetting fluid, which otherwise seeps into the random wall layer
+/// (`in_walls > 0`), is put back across the surface; none is ever inside or through the
+/// walls, and the particle count still balances.
+#[test]
+fn returned_wetting_fluid_stays_out_of_the_walls() {
+    let mut c = InvasionConfig::reduced(Wettability::WETTING, 0.01);
+    c.relax_steps = 20;
+    c.steps = 300;
+    c.threads = 1;
+    c.picture_steps.clear();
+    let off = run(&c).unwrap();
+    c.return_from_walls = true;
+    let on = run(&c).unwrap();
+    let (a, b) = (off.last().unwrap(), on.last().unwrap());
+    eprintln!("off: {a:?}\non: {b:?}");
+    assert!(a.in_walls > 0, "no seepage to stop: {a:?}");
+    assert!(on.records.iter().all(|r| r.in_walls == 0 && r.leaked == 0));
+    assert!(b.returned > 0, "{b:?}");
+    let first = &on.records[0];
+    assert_eq!(
+        b.fluid as i64,
+        first.fluid as i64 + b.inflow - b.outflow as i64 - b.leaked as i64
+    );
+    assert!(b.saturation > first.saturation, "{b:?}");
+}

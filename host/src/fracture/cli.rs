@@ -136,6 +136,10 @@ pub struct InvadeArgs {
     /// Relaxation steps (default: the scale's).
     #[arg(long)]
     pub relax_steps: Option<u64>,
+    /// Put fluid that crosses a fracture surface back into the aperture (no seepage into
+    /// the wall layer; see the invasion module's docs).
+    #[arg(long)]
+    pub return_from_walls: bool,
     /// Cross-fluid strength s_wn of the two-fluid case.
     #[arg(long, default_value_t = 0.005)]
     pub s_wn: f64,
@@ -182,6 +186,7 @@ impl InvadeArgs {
             c.relax_steps = s;
         }
         c.seed = self.seed;
+        c.return_from_walls = self.return_from_walls;
         c.threads = self.threads;
         c.verbose = true;
         let name = format!(
@@ -213,6 +218,19 @@ pub fn invade(args: &InvadeArgs) -> Result<()> {
         };
         if args.out.is_some() || c.out.is_none() {
             c.out = out;
+        }
+        // The options that can tell "given" from "default" still apply.
+        if let Some(n) = args.steps {
+            c.set_steps(n);
+        }
+        if let Some(n) = args.relax_steps {
+            c.relax_steps = n;
+        }
+        if args.threads != 0 {
+            c.threads = args.threads;
+        }
+        if args.return_from_walls {
+            c.return_from_walls = true;
         }
         c.verbose = true;
     }

@@ -34,7 +34,19 @@
 //!    non-wetting fluid almost never gets through it (45 of 97,764 particles in 3600
 //!    paper-scale steps), but the wetting fluid, drawn in by
 //!    `s_wb = 2 s_ww`, seeps through a little (measured: about 8% of the inflow at paper
-//!    scale, g = 0.01, 1500 steps; 7% at the small scale). A thicker `wall_layer` reduces it.
+//!    scale, g = 0.01, 1500 steps; 7% at the small scale), and more of it sits inside the
+//!    layer (`in_walls` in `invasion.csv`). At the reduced scale (g = 0.01, 1200 steps) 13
+//!    particles leaked and 147 sat in the walls, 11% of the inflow of 1403; a thicker layer
+//!    (`wall_layer = 1.5`) stops the leak (0) but not the seepage into it (144 in the walls).
+//!    **`return_from_walls`** (off by default: the paper's walls are boundary particles
+//!    alone) puts every fluid particle that crosses a surface back after the step, mirrored
+//!    across the surface at the same `(x, y)` with its normal velocity reversed, like the
+//!    bounce-back plane at `x = 0`: no fluid in or through the walls (0 of 1533 at the
+//!    reduced scale, 2877 returns). It changes the wetting front: concave early as without
+//!    it (mean curvature -0.36 over steps 400-900, against -0.52), it flattens as the front
+//!    advances (-0.06 over steps 700-1100, against -0.40; +0.6 at step 1200): the fluid held
+//!    inside the layer had drawn more fluid along the walls. Which front is the paper's is
+//!    open, so the built-ins keep it off.
 //!
 //! **Measures** (written to `invasion.csv` by [`run`]):
 //!
@@ -141,6 +153,13 @@ pub struct InvasionConfig {
     pub outflow_length: f64,
     /// Thickness of the frozen wall layer (the paper: 3h = 1).
     pub wall_layer: f64,
+    /// Put fluid particles that cross a fracture surface into the solid back into the
+    /// aperture after each step (mirrored across the surface, normal velocity reversed), so
+    /// no fluid seeps into or through the random wall layer. Off (the paper's walls of
+    /// boundary particles alone, and the default when the key is absent), the wetting fluid
+    /// seeps through a little.
+    #[serde(default)]
+    pub return_from_walls: bool,
     /// Bin length along `x` for the fronts.
     pub bin: f64,
     /// Seed of the fill and of the pool's additions and removals.
@@ -198,6 +217,7 @@ impl InvasionConfig {
             pool_length: 1.0,
             outflow_length: 1.0,
             wall_layer: 1.0,
+            return_from_walls: false,
             bin: 0.5,
             seed: 1,
             threads: 0,
@@ -325,15 +345,19 @@ pub struct Record {
     pub outflow_resident: u64,
     /// Particles leaked through a wall so far.
     pub leaked: u64,
+    /// Invading fluid particles inside the solid now (across a surface, within its layer).
+    pub in_walls: usize,
+    /// Fluid particles put back across a surface so far ([`InvasionConfig::return_from_walls`]).
+    pub returned: u64,
 }
 
 impl Record {
     /// The CSV header.
-    pub const HEADER: &'static str = "step,time,saturation,front_leading,front_mean,front_mid,front_wall,curvature,fluid,inflow,outflow,outflow_resident,leaked";
+    pub const HEADER: &'static str = "step,time,saturation,front_leading,front_mean,front_mid,front_wall,curvature,fluid,inflow,outflow,outflow_resident,leaked,in_walls,returned";
 
     fn csv(&self) -> String {
         format!(
-            "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{}",
+            "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{},{},{}",
             self.step,
             self.time,
             self.saturation,
@@ -346,7 +370,9 @@ impl Record {
             self.inflow,
             self.outflow,
             self.outflow_resident,
-            self.leaked
+            self.leaked,
+            self.in_walls,
+            self.returned
         )
     }
 }
@@ -816,10 +842,18 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
     };
     let mut records = Vec::new();
     let (mut inflow, mut outflow, mut outflow_res, mut leaked) = (0i64, 0u64, 0u64, 0u64);
+    let mut returned = 0u64;
     let mut max_particles = sim.len();
     let t1 = Instant::now();
-    let record = |sim: &Simulation<'_>, inflow, outflow, outflow_res, leaked| {
+    let record = |sim: &Simulation<'_>, inflow, outflow, outflow_res, leaked, returned| {
         let (pos, kind) = (sim.positions(), sim.kind_indices());
+        let in_walls = pos
+            .iter()
+            .zip(kind)
+            .filter(|(p, &k)| {
+                k == FLUID.0 && (p.z < f.bottom(p.x, p.y) || p.z > f.top(p.x, p.y))
+            })
+            .count();
         let in_fracture = pos
             .iter()
             .zip(kind)
@@ -842,9 +876,11 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
             outflow,
             outflow_resident: outflow_res,
             leaked,
+            in_walls,
+            returned,
         }
     };
-    let first = record(&sim, 0, 0, 0, 0);
+    let first = record(&sim, 0, 0, 0, 0, 0);
     if let Some(w) = csv.as_mut() {
         writeln!(w, "{}", first.csv())?;
     }
@@ -860,8 +896,9 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
     let pool_region = |p: &DVec3| p.x < c.pool_length;
     for _ in 0..c.steps {
         sim.step_with(&ex)?;
-        // Outflow sink and leaks.
+        // Outflow sink, leaks and (with `return_from_walls`) fluid that crossed a surface.
         let (mut out_f, mut out_r, mut leak) = (0u64, 0u64, 0u64);
+        let mut back: Vec<Particle> = Vec::new();
         sim.retain(|_, p| {
             if p.kind == WALL {
                 return true;
@@ -879,8 +916,28 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
                 leak += 1;
                 return false;
             }
+            if c.return_from_walls && (p.pos.z < b || p.pos.z > t) {
+                // Mirrored across the surface at the same (x, y), normal velocity reversed:
+                // the bounce-back of the x = 0 plane, applied to the fracture's walls.
+                let z = if p.pos.z < b {
+                    2.0 * b - p.pos.z
+                } else {
+                    2.0 * t - p.pos.z
+                };
+                let z = if z > b && z < t { z } else { 0.5 * (b + t) };
+                back.push(Particle {
+                    pos: DVec3::new(p.pos.x, p.pos.y, z),
+                    vel: DVec3::new(p.vel.x, p.vel.y, -p.vel.z),
+                    kind: p.kind,
+                });
+                return false;
+            }
             true
         });
+        returned += back.len() as u64;
+        for p in back {
+            sim.add_particle(p)?;
+        }
         outflow += out_f;
         outflow_res += out_r;
         leaked += leak;
@@ -959,7 +1016,7 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
         max_particles = max_particles.max(sim.len());
         let step = sim.steps();
         if step % c.record_every == 0 || step == c.steps {
-            let r = record(&sim, inflow, outflow, outflow_res, leaked);
+            let r = record(&sim, inflow, outflow, outflow_res, leaked, returned);
             if let Some(w) = csv.as_mut() {
                 writeln!(w, "{}", r.csv())?;
                 // A long run can be stopped at any time and keep its records.
