@@ -349,7 +349,7 @@ static void walls_and_pressure(void) {
     EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
 }
 
-/* A small scenario (the quickstart built-in, shrunk): made, stepped, checkpointed to `dir`,
+/* A small scenario (the drop-2d built-in, shrunk): made, stepped, checkpointed to `dir`,
    loaded back and compared bit for bit. Builds without the host crate return UNSUPPORTED. */
 static void scenario_roundtrip(const char *dir) {
     static const char text[] =

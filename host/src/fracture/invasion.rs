@@ -657,7 +657,8 @@ fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
         "must be finite",
     )?;
     let volume = c.fracture.lx * c.fracture.ly * c.fracture.thickness;
-    if !(volume * c.density <= 5.0e7) {
+    // NaN (an infinite side times zero) is refused too.
+    if volume * c.density > 5.0e7 || (volume * c.density).is_nan() {
         return Err(setting(
             "fracture",
             format!("{:.0} particles", volume * c.density),
@@ -850,9 +851,7 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
         let in_walls = pos
             .iter()
             .zip(kind)
-            .filter(|(p, &k)| {
-                k == FLUID.0 && (p.z < f.bottom(p.x, p.y) || p.z > f.top(p.x, p.y))
-            })
+            .filter(|(p, &k)| k == FLUID.0 && (p.z < f.bottom(p.x, p.y) || p.z > f.top(p.x, p.y)))
             .count();
         let in_fracture = pos
             .iter()
