@@ -45,8 +45,12 @@
 //!    reduced scale, 2877 returns). It changes the wetting front: concave early as without
 //!    it (mean curvature -0.36 over steps 400-900, against -0.52), it flattens as the front
 //!    advances (-0.06 over steps 700-1100, against -0.40; +0.6 at step 1200): the fluid held
-//!    inside the layer had drawn more fluid along the walls. Which front is the paper's is
-//!    open, so the built-ins keep it off.
+//!    inside the layer had drawn more fluid along the walls. At the small scale (rough
+//!    walls, g = 0.01, 2000 steps) without it 473 particles leaked (7.4% of the inflow of
+//!    6417) and 610 sat in the walls (9.5%), mean curvature -0.38 over steps 700-2000; with
+//!    it none (about 220,000 returns) and the front turns convex (+0.23). So the concave
+//!    wetting front of this model is carried in part by fluid inside the random wall layer.
+//!    Which front is the paper's is open, so the built-ins keep it off.
 //!
 //! **Measures** (written to `invasion.csv` by [`run`]):
 //!
