@@ -70,6 +70,9 @@
 //!   ahead, non-wetting), negative for a concave one (fluid creeping ahead along the walls,
 //!   wetting).
 //!
+//! * *in_walls*, *leaked*, *returned*: invading fluid particles inside the solid now,
+//!   removed beyond a wall layer so far, and put back across a surface so far.
+//!
 //! **Two fluids.** With a [`Resident`] fluid, the open aperture beyond the pool starts full of
 //! a second fluid kind (with its own strengths and `s` against the invader) and the
 //! invader displaces it; saturation and fronts refer to the invader.
