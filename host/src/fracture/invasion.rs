@@ -68,8 +68,7 @@
 //!   (non-wetting fluid is depleted next to the walls, wetting fluid enriched). `curvature =
 //!   front_mid - front_wall`: positive for a front convex in the flow direction (middle
 //!   ahead, non-wetting), negative for a concave one (fluid creeping ahead along the walls,
-//!   wetting).
-//!
+//!   wetting);
 //! * *in_walls*, *leaked*, *returned*: invading fluid particles inside the solid now,
 //!   removed beyond a wall layer so far, and put back across a surface so far.
 //!
