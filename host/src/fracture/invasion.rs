@@ -34,7 +34,23 @@
 //!    non-wetting fluid almost never gets through it (45 of 97,764 particles in 3600
 //!    paper-scale steps), but the wetting fluid, drawn in by
 //!    `s_wb = 2 s_ww`, seeps through a little (measured: about 8% of the inflow at paper
-//!    scale, g = 0.01, 1500 steps; 7% at the small scale). A thicker `wall_layer` reduces it.
+//!    scale, g = 0.01, 1500 steps; 7% at the small scale), and more of it sits inside the
+//!    layer (`in_walls` in `invasion.csv`). At the reduced scale (g = 0.01, 1200 steps) 13
+//!    particles leaked and 147 sat in the walls, 11% of the inflow of 1403; a thicker layer
+//!    (`wall_layer = 1.5`) stops the leak (0) but not the seepage into it (144 in the walls).
+//!    **`return_from_walls`** (off by default: the paper's walls are boundary particles
+//!    alone) puts every fluid particle that crosses a surface back after the step, mirrored
+//!    across the surface at the same `(x, y)` with its normal velocity reversed, like the
+//!    bounce-back plane at `x = 0`: no fluid in or through the walls (0 of 1533 at the
+//!    reduced scale, 2877 returns). It changes the wetting front: concave early as without
+//!    it (mean curvature -0.36 over steps 400-900, against -0.52), it flattens as the front
+//!    advances (-0.06 over steps 700-1100, against -0.40; +0.6 at step 1200): the fluid held
+//!    inside the layer had drawn more fluid along the walls. At the small scale (rough
+//!    walls, g = 0.01, 2000 steps) without it 473 particles leaked (7.4% of the inflow of
+//!    6417) and 610 sat in the walls (9.5%), mean curvature -0.38 over steps 700-2000; with
+//!    it none (about 220,000 returns) and the front turns convex (+0.23). So the concave
+//!    wetting front of this model is carried in part by fluid inside the random wall layer.
+//!    Which front is the paper's is open, so the built-ins keep it off.
 //!
 //! **Measures** (written to `invasion.csv` by [`run`]):
 //!
@@ -52,7 +68,9 @@
 //!   (non-wetting fluid is depleted next to the walls, wetting fluid enriched). `curvature =
 //!   front_mid - front_wall`: positive for a front convex in the flow direction (middle
 //!   ahead, non-wetting), negative for a concave one (fluid creeping ahead along the walls,
-//!   wetting).
+//!   wetting);
+//! * *in_walls*, *leaked*, *returned*: invading fluid particles inside the solid now,
+//!   removed beyond a wall layer so far, and put back across a surface so far.
 //!
 //! **Two fluids.** With a [`Resident`] fluid, the open aperture beyond the pool starts full of
 //! a second fluid kind (with its own strengths and `s` against the invader) and the
@@ -119,6 +137,7 @@ pub struct InvasionConfig {
     /// The invading fluid.
     pub fluid: Wettability,
     /// A resident fluid to displace (none: the fracture starts empty).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resident: Option<Resident>,
     /// Gravity along `+x`.
     pub gravity: f64,
@@ -140,23 +159,54 @@ pub struct InvasionConfig {
     pub outflow_length: f64,
     /// Thickness of the frozen wall layer (the paper: 3h = 1).
     pub wall_layer: f64,
+    /// Put fluid particles that cross a fracture surface into the solid back into the
+    /// aperture after each step (mirrored across the surface, normal velocity reversed), so
+    /// no fluid seeps into or through the random wall layer. Off (the paper's walls of
+    /// boundary particles alone, and the default when the key is absent), the wetting fluid
+    /// seeps through a little.
+    #[serde(default)]
+    pub return_from_walls: bool,
     /// Bin length along `x` for the fronts.
     pub bin: f64,
     /// Seed of the fill and of the pool's additions and removals.
     pub seed: u64,
-    /// Threads (0: all cores; 1: the serial core).
+    /// Threads (0: all cores; 1: the serial core). Optional in a file (default 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub threads: usize,
     /// A record every this many steps.
     pub record_every: u64,
-    /// Steps at which to draw the X-Z and X-Y pictures (and VTU snapshots).
+    /// Steps at which to draw the X-Z and X-Y pictures (and VTU snapshots, collected in
+    /// `invasion.pvd`); 0 draws the start.
     pub picture_steps: Vec<u64>,
-    /// Output folder (none: no files).
+    /// Output folder (none: no files). Optional in a file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub out: Option<PathBuf>,
-    /// Progress lines on stderr.
+    /// Progress lines on stderr. Optional in a file (default false).
+    #[serde(default, skip_serializing_if = "is_false")]
     pub verbose: bool,
 }
 
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
 impl InvasionConfig {
+    /// Sets the invasion steps to `n` and moves the pictures to a third, two thirds and the
+    /// end (and the start, if it was drawn).
+    pub fn set_steps(&mut self, n: u64) {
+        let start = self.picture_steps.contains(&0);
+        self.steps = n;
+        self.picture_steps = vec![n / 3, 2 * n / 3, n];
+        if start {
+            self.picture_steps.insert(0, 0);
+        }
+        self.picture_steps.dedup();
+    }
+
     /// The paper's experiment: the 32 x 32 x 16 fracture of aperture 0.5-9, `g` along x.
     pub fn paper(fluid: Wettability, gravity: f64) -> Self {
         InvasionConfig {
@@ -173,6 +223,7 @@ impl InvasionConfig {
             pool_length: 1.0,
             outflow_length: 1.0,
             wall_layer: 1.0,
+            return_from_walls: false,
             bin: 0.5,
             seed: 1,
             threads: 0,
@@ -253,6 +304,16 @@ pub enum InvasionError {
     /// A bad setting of the experiment.
     #[error("{0}")]
     Invalid(String),
+    /// A setting outside what is allowed, named by its key in [`InvasionConfig`].
+    #[error("`{key}` = {value} is not allowed: {allowed}")]
+    Setting {
+        /// The dotted key (`pool_length`, `fracture.thickness`).
+        key: &'static str,
+        /// The value.
+        value: String,
+        /// What is allowed (and the fix).
+        allowed: String,
+    },
 }
 
 impl From<AddError> for InvasionError {
@@ -290,15 +351,19 @@ pub struct Record {
     pub outflow_resident: u64,
     /// Particles leaked through a wall so far.
     pub leaked: u64,
+    /// Invading fluid particles inside the solid now (across a surface, within its layer).
+    pub in_walls: usize,
+    /// Fluid particles put back across a surface so far ([`InvasionConfig::return_from_walls`]).
+    pub returned: u64,
 }
 
 impl Record {
     /// The CSV header.
-    pub const HEADER: &'static str = "step,time,saturation,front_leading,front_mean,front_mid,front_wall,curvature,fluid,inflow,outflow,outflow_resident,leaked";
+    pub const HEADER: &'static str = "step,time,saturation,front_leading,front_mean,front_mid,front_wall,curvature,fluid,inflow,outflow,outflow_resident,leaked,in_walls,returned";
 
     fn csv(&self) -> String {
         format!(
-            "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{}",
+            "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{},{},{}",
             self.step,
             self.time,
             self.saturation,
@@ -311,7 +376,9 @@ impl Record {
             self.inflow,
             self.outflow,
             self.outflow_resident,
-            self.leaked
+            self.leaked,
+            self.in_walls,
+            self.returned
         )
     }
 }
@@ -495,48 +562,141 @@ impl Fronts {
     }
 }
 
+fn setting(key: &'static str, value: impl std::fmt::Display, allowed: &str) -> InvasionError {
+    InvasionError::Setting {
+        key,
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}
+
 fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
-    let bad = |m: String| Err(InvasionError::Invalid(m));
     let lx = c.fracture.lx;
     let pos = |v: f64| v.is_finite() && v > 0.0;
-    if !(pos(c.density) && c.density < 1.0e4) {
-        return bad(format!("density {} must be in (0, 1e4)", c.density));
-    }
-    if !(pos(c.dt) && c.gravity.is_finite() && c.viscosity.is_finite() && c.viscosity >= 0.0) {
-        return bad("dt must be > 0, gravity and viscosity finite".into());
-    }
-    if !(0.0..=1.0).contains(&c.relax_damping) {
-        return bad(format!(
-            "relax_damping {} must be in [0, 1]",
-            c.relax_damping
-        ));
-    }
-    if !(pos(c.pool_length) && pos(c.outflow_length) && pos(c.wall_layer) && pos(c.bin)) {
-        return bad("pool_length, outflow_length, wall_layer and bin must be > 0".into());
-    }
+    let need = |ok: bool, key: &'static str, v: f64, allowed: &str| {
+        if ok {
+            Ok(())
+        } else {
+            Err(setting(key, v, allowed))
+        }
+    };
+    need(
+        pos(c.density) && c.density < 1.0e4,
+        "density",
+        c.density,
+        "must be in (0, 1e4) (the fracture set's liquid: 38)",
+    )?;
+    need(pos(c.dt), "dt", c.dt, "must be > 0 (the paper: 0.025)")?;
+    need(
+        c.gravity.is_finite(),
+        "gravity",
+        c.gravity,
+        "must be finite",
+    )?;
+    need(
+        c.viscosity.is_finite() && c.viscosity >= 0.0,
+        "viscosity",
+        c.viscosity,
+        "must be finite and >= 0",
+    )?;
+    need(
+        (0.0..=1.0).contains(&c.relax_damping),
+        "relax_damping",
+        c.relax_damping,
+        "must be in [0, 1]",
+    )?;
+    need(
+        pos(c.pool_length),
+        "pool_length",
+        c.pool_length,
+        "must be > 0",
+    )?;
+    need(
+        pos(c.outflow_length),
+        "outflow_length",
+        c.outflow_length,
+        "must be > 0",
+    )?;
+    need(pos(c.wall_layer), "wall_layer", c.wall_layer, "must be > 0")?;
+    need(
+        c.bin.is_finite() && c.bin >= 0.05,
+        "bin",
+        c.bin,
+        "must be >= 0.05",
+    )?;
     if c.pool_length + c.outflow_length + c.bin > lx {
-        return bad(format!(
-            "pool ({}) and outflow ({}) leave no fracture in lx = {lx}",
-            c.pool_length, c.outflow_length
+        return Err(setting(
+            "pool_length",
+            c.pool_length,
+            &format!(
+                "the pool and the outflow ({}) leave no fracture in fracture.lx = {lx}: \
+                 shorten them or lengthen the fracture",
+                c.outflow_length
+            ),
         ));
-    }
-    if c.bin < 0.05 {
-        return bad(format!("bin {} must be >= 0.05", c.bin));
     }
     if c.threads > 1024 {
-        return bad(format!("threads {} must be at most 1024", c.threads));
+        return Err(setting("threads", c.threads, "must be at most 1024"));
     }
     if c.record_every == 0 {
-        return bad("record_every must be >= 1".into());
+        return Err(setting("record_every", 0, "must be >= 1"));
     }
+    if let Some(r) = &c.resident {
+        for (key, v) in [
+            ("resident.wettability.fluid", r.wettability.fluid),
+            ("resident.wettability.boundary", r.wettability.boundary),
+            ("resident.cross", r.cross),
+        ] {
+            need(v.is_finite(), key, v, "must be finite")?;
+        }
+    }
+    need(
+        c.fluid.fluid.is_finite(),
+        "fluid.fluid",
+        c.fluid.fluid,
+        "must be finite",
+    )?;
+    need(
+        c.fluid.boundary.is_finite(),
+        "fluid.boundary",
+        c.fluid.boundary,
+        "must be finite",
+    )?;
     let volume = c.fracture.lx * c.fracture.ly * c.fracture.thickness;
-    if volume * c.density > 5.0e7 {
-        return bad(format!(
-            "{:.0} particles in the fill: more than 5e7",
-            volume * c.density
+    // NaN (an infinite side times zero) is refused too.
+    if volume * c.density > 5.0e7 || (volume * c.density).is_nan() {
+        return Err(setting(
+            "fracture",
+            format!("{:.0} particles", volume * c.density),
+            "the fill (lx * ly * thickness * density) may hold at most 5e7 particles",
         ));
     }
     Ok(())
+}
+
+impl InvasionConfig {
+    /// Checks every setting and builds the fracture, without running anything: what `run`
+    /// does first. A rejected setting is named by its key ([`InvasionError::Setting`]).
+    pub fn check(&self) -> Result<Fracture, InvasionError> {
+        validate(self)?;
+        let f = Fracture::new(&self.fracture)?;
+        let st = f.stats();
+        if st.lower_min < self.wall_layer
+            || st.upper_max > self.fracture.thickness - self.wall_layer
+        {
+            return Err(setting(
+                "fracture.thickness",
+                self.fracture.thickness,
+                &format!(
+                    "the walls (z from {:.2} to {:.2}) and their layers of wall_layer = {} do \
+                     not fit: use a larger thickness, a thinner wall_layer or a smaller \
+                     aperture range",
+                    st.lower_min, st.upper_max, self.wall_layer
+                ),
+            ));
+        }
+        Ok(f)
+    }
 }
 
 fn executor(threads: usize) -> Result<AnyExecutor, InvasionError> {
@@ -593,16 +753,7 @@ fn relax(
 /// Runs the experiment; writes `invasion.csv`, `aperture.png` and the pictures into
 /// `config.out` if set.
 pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
-    validate(c)?;
-    let f = Fracture::new(&c.fracture)?;
-    let st = f.stats();
-    if st.lower_min < c.wall_layer || st.upper_max > c.fracture.thickness - c.wall_layer {
-        return Err(InvasionError::Invalid(format!(
-            "the walls (z from {:.2} to {:.2}) and their layers of {} do not fit in the \
-             thickness {}",
-            st.lower_min, st.upper_max, c.wall_layer, c.fracture.thickness
-        )));
-    }
+    let f = c.check()?;
     if let Some(out) = &c.out {
         std::fs::create_dir_all(out.join("pictures"))?;
         figures::aperture_map(&f).write_png(&out.join("aperture.png"))?;
@@ -698,10 +849,16 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
     };
     let mut records = Vec::new();
     let (mut inflow, mut outflow, mut outflow_res, mut leaked) = (0i64, 0u64, 0u64, 0u64);
+    let mut returned = 0u64;
     let mut max_particles = sim.len();
     let t1 = Instant::now();
-    let record = |sim: &Simulation<'_>, inflow, outflow, outflow_res, leaked| {
+    let record = |sim: &Simulation<'_>, inflow, outflow, outflow_res, leaked, returned| {
         let (pos, kind) = (sim.positions(), sim.kind_indices());
+        let in_walls = pos
+            .iter()
+            .zip(kind)
+            .filter(|(p, &k)| k == FLUID.0 && (p.z < f.bottom(p.x, p.y) || p.z > f.top(p.x, p.y)))
+            .count();
         let in_fracture = pos
             .iter()
             .zip(kind)
@@ -724,18 +881,29 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
             outflow,
             outflow_resident: outflow_res,
             leaked,
+            in_walls,
+            returned,
         }
     };
-    let first = record(&sim, 0, 0, 0, 0);
+    let first = record(&sim, 0, 0, 0, 0, 0);
     if let Some(w) = csv.as_mut() {
         writeln!(w, "{}", first.csv())?;
     }
     records.push(first);
+    // The VTU snapshots drawn so far, as a ParaView collection `invasion.pvd`.
+    let mut collection: Vec<(f64, String)> = Vec::new();
+    if let Some(out) = &c.out {
+        if c.picture_steps.contains(&0) {
+            collection.push(draw(&f, &sim, out, lx, ly, lz)?);
+            crate::pvd::write_file(&out.join("invasion.pvd"), &collection)?;
+        }
+    }
     let pool_region = |p: &DVec3| p.x < c.pool_length;
     for _ in 0..c.steps {
         sim.step_with(&ex)?;
-        // Outflow sink and leaks.
+        // Outflow sink, leaks and (with `return_from_walls`) fluid that crossed a surface.
         let (mut out_f, mut out_r, mut leak) = (0u64, 0u64, 0u64);
+        let mut back: Vec<Particle> = Vec::new();
         sim.retain(|_, p| {
             if p.kind == WALL {
                 return true;
@@ -753,8 +921,28 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
                 leak += 1;
                 return false;
             }
+            if c.return_from_walls && (p.pos.z < b || p.pos.z > t) {
+                // Mirrored across the surface at the same (x, y), normal velocity reversed:
+                // the bounce-back of the x = 0 plane, applied to the fracture's walls.
+                let z = if p.pos.z < b {
+                    2.0 * b - p.pos.z
+                } else {
+                    2.0 * t - p.pos.z
+                };
+                let z = if z > b && z < t { z } else { 0.5 * (b + t) };
+                back.push(Particle {
+                    pos: DVec3::new(p.pos.x, p.pos.y, z),
+                    vel: DVec3::new(p.vel.x, p.vel.y, -p.vel.z),
+                    kind: p.kind,
+                });
+                return false;
+            }
             true
         });
+        returned += back.len() as u64;
+        for p in back {
+            sim.add_particle(p)?;
+        }
         outflow += out_f;
         outflow_res += out_r;
         leaked += leak;
@@ -833,7 +1021,7 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
         max_particles = max_particles.max(sim.len());
         let step = sim.steps();
         if step % c.record_every == 0 || step == c.steps {
-            let r = record(&sim, inflow, outflow, outflow_res, leaked);
+            let r = record(&sim, inflow, outflow, outflow_res, leaked, returned);
             if let Some(w) = csv.as_mut() {
                 writeln!(w, "{}", r.csv())?;
                 // A long run can be stopped at any time and keep its records.
@@ -857,7 +1045,8 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
         }
         if let Some(out) = &c.out {
             if c.picture_steps.contains(&step) {
-                draw(&f, &sim, out, lx, ly, lz)?;
+                collection.push(draw(&f, &sim, out, lx, ly, lz)?);
+                crate::pvd::write_file(&out.join("invasion.pvd"), &collection)?;
             }
         }
     }
@@ -875,7 +1064,9 @@ pub fn run(c: &InvasionConfig) -> Result<InvasionReport, InvasionError> {
     })
 }
 
-/// The X-Z cross-section and X-Y top view at the current step, and a VTU snapshot.
+/// The X-Z cross-section and X-Y top view at the current step (`xz_STEP.png`, `xy_STEP.png`
+/// and both in `views_STEP.png`), and a VTU snapshot; returns
+/// the snapshot's time and file name (for the `.pvd` collection).
 fn draw(
     f: &Fracture,
     sim: &Simulation<'_>,
@@ -883,7 +1074,7 @@ fn draw(
     lx: f64,
     ly: f64,
     lz: f64,
-) -> Result<(), InvasionError> {
+) -> Result<(f64, String), InvasionError> {
     let (pos, kind) = (sim.positions(), sim.kind_indices());
     let fluid: Vec<bool> = kind.iter().map(|&k| k != WALL.0).collect();
     let second: Vec<bool> = kind.iter().map(|&k| k == RESIDENT.0).collect();
@@ -917,8 +1108,11 @@ fn draw(
         &format!("x-y top view, t = {t:.1}"),
     );
     xy.write_png(&out.join("pictures").join(format!("xy_{step:06}.png")))?;
+    crate::picture::Canvas::stack(&[&xz, &xy])
+        .write_png(&out.join("pictures").join(format!("views_{step:06}.png")))?;
+    let name = format!("snapshot_{step:06}.vtu");
     crate::vtu::write_file(
-        &out.join(format!("snapshot_{step:06}.vtu")),
+        &out.join(&name),
         &crate::vtu::Snapshot {
             time: t,
             pos,
@@ -929,5 +1123,5 @@ fn draw(
             id: sim.ids(),
         },
     )?;
-    Ok(())
+    Ok((t, name))
 }
