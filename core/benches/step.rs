@@ -2,10 +2,18 @@
 //! lattice at the fracture set's density (38 per unit volume, about 160 neighbours), with
 //! the full physics (van der Waals EOS, Morris viscosity η = 1, pairwise forces s = 0.01).
 //! Throughput is reported in particles, so criterion prints particle-steps per second.
+//! `core/step_3d_20k_serial` is a whole step; the `core_passes_3d_20k_serial` group times
+//! the cell sort, the density pass and the force pass on their own.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use meniscus_core::grid::{self, Blocks, GridSpec, GridView};
+use meniscus_core::kernel::Kernel;
+use meniscus_core::kinds::KindTable;
+use meniscus_core::pairwise::PairForce;
 use meniscus_core::params::FRACTURE;
+use meniscus_core::passes::{self, ForceInputs, Physics};
 use meniscus_core::prelude::*;
+use meniscus_core::scatter::Shared;
 
 struct Store {
     v: [Vec<DVec3>; 4],
@@ -87,5 +95,122 @@ fn step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step);
+/// The passes of one force evaluation on their own, over the same box sorted by cell as the
+/// simulation keeps it: the cell sort, the density sum (self term, six colors of pair
+/// blocks, pressure) and the force sum (zero, six colors, gravity).
+fn passes(c: &mut Criterion) {
+    let dx = 1.0 / 38f64.cbrt();
+    let side = 27;
+    let l = side as f64 * dx;
+    let domain = Domain {
+        lo: DVec3::ZERO,
+        hi: DVec3::splat(l),
+        periodic: [true; 3],
+    };
+    let h = 1.0 / 3.0;
+    let kernel = Kernel::new(Dim::Three, h);
+    let mut kinds = KindTable::new();
+    let k = kinds.add(Kind::fluid(1.0, 1.0)).unwrap();
+    kinds.set_interaction(k, k, 0.01).unwrap();
+    let phys = Physics {
+        kernel,
+        pair: PairForce::new(kernel.support()),
+        eos: FRACTURE.eos(Default::default()),
+        kinds,
+        gravity: DVec3::ZERO,
+        beta_max: 1.5,
+    };
+    let spec = GridSpec::with_reach(&domain, Dim::Three, 3.0 * h, 2).unwrap();
+    let mut pos = Vec::new();
+    let mut seed = 12345u64;
+    let mut jitter = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.1 * dx
+    };
+    for k3 in 0..side {
+        for j in 0..side {
+            for i in 0..side {
+                let p = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k3 as f64 + 0.5) * dx;
+                pos.push(p + DVec3::new(jitter(), jitter(), jitter()));
+            }
+        }
+    }
+    let n = pos.len();
+    let mut cell_of = vec![0u32; n];
+    let mut order = vec![0u32; n];
+    let mut cell_start = vec![0u32; spec.cells() + 1];
+    let sort =
+        |pos: &mut Vec<DVec3>, cell_of: &mut Vec<u32>, order: &mut Vec<u32>, cs: &mut Vec<u32>| {
+            grid::cell_pass(&spec, pos, 0, cell_of);
+            grid::sort_pass(&spec, cell_of, cs, order);
+            grid::permute(order, pos);
+            grid::permute(order, cell_of);
+        };
+    sort(&mut pos, &mut cell_of, &mut order, &mut cell_start);
+    let identity: Vec<u32> = (0..n as u32).collect();
+    let kind = vec![0u8; n];
+    let vel = vec![DVec3::ZERO; n];
+    let wall_d = vec![f64::INFINITY; n];
+    let (mut rho, mut pres, mut inv_rho) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut acc = vec![DVec3::ZERO; n];
+    let blocks = spec.blocks();
+
+    let mut group = c.benchmark_group("core_passes_3d_20k_serial");
+    group.throughput(Throughput::Elements(n as u64));
+    group.sample_size(10);
+    group.bench_function("cell_sort", |b| {
+        b.iter(|| sort(&mut pos, &mut cell_of, &mut order, &mut cell_start))
+    });
+    let view = GridView {
+        spec,
+        cell_start: &cell_start,
+        order: &identity,
+        cell_of: &cell_of,
+    };
+    let density = |rho: &mut [f64], pres: &mut [f64], inv_rho: &mut [f64]| {
+        passes::density_init(&phys, &kind, 0, rho);
+        let shared = Shared::new(rho);
+        for color in 0..Blocks::COLORS {
+            for t in 0..blocks.in_color(color) {
+                passes::density_block(&phys, &view, &pos, &kind, blocks.block(color, t), &shared);
+            }
+        }
+        passes::pressure(&phys, rho, 0, pres, inv_rho);
+    };
+    group.bench_function("density", |b| {
+        b.iter(|| density(&mut rho, &mut pres, &mut inv_rho))
+    });
+    density(&mut rho, &mut pres, &mut inv_rho);
+    let inp = ForceInputs {
+        pos: &pos,
+        vel: &vel,
+        inv_rho: &inv_rho,
+        pres: &pres,
+        kind: &kind,
+        wall_d: &wall_d,
+    };
+    group.bench_function("forces", |b| {
+        b.iter(|| {
+            acc.fill(DVec3::ZERO);
+            let shared = Shared::new(&mut acc);
+            for color in 0..Blocks::COLORS {
+                for t in 0..blocks.in_color(color) {
+                    passes::forces_block::<false>(
+                        &phys,
+                        &view,
+                        &inp,
+                        blocks.block(color, t),
+                        &shared,
+                    );
+                }
+            }
+            passes::forces_finish(&phys, &kind, 0, &mut acc);
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, step, passes);
 criterion_main!(benches);
