@@ -1,17 +1,20 @@
-//! One SPH step as passes over ranges of particles.
+//! One SPH step as passes.
 //!
-//! Each pass reads shared state and writes only the outputs of particles
-//! `start..start + out.len()`, so an [`crate::exec::Executor`] may cut it into chunks and run
-//! them anywhere with bitwise the same result. Sums over neighbours run in the grid's
-//! deterministic order.
+//! Per-particle passes read shared state and write only the outputs of particles
+//! `start..start + out.len()`, so an [`crate::exec::Executor`] may cut them into chunks and run
+//! them anywhere with bitwise the same result. The pair passes visit each pair once and add
+//! to both particles, block by block ([`crate::grid::Blocks`]): the blocks of one color write
+//! to disjoint particles and run as independent tasks, the colors one after the other, and
+//! every sum runs in an order fixed by the grid alone.
 //!
-//! * [`density`]: `ρ_i = Σ_j m_j W_ij` over every particle in range, `i` and boundary
-//!   particles included [9]; then `P_i` from the equation of state [10].
-//! * [`forces`]: the acceleration [8]: Monaghan's symmetric pressure term, Morris's viscous
-//!   term, the pairwise force [11]-[12] divided by the particle's mass, and gravity. Immobile
-//!   particles get zero. With `NO_SLIP`, a boundary partner's velocity in the viscous term is
-//!   Morris's artificial one [13]; the flag is a const generic so the usual loop carries no
-//!   branch for it.
+//! * [`density_init`], [`density_block`], [`pressure`]: `ρ_i = Σ_j m_j W_ij` over every
+//!   particle in range, `i` and boundary particles included [9]; then `P_i` from the equation
+//!   of state [10] and `1/ρ_i`.
+//! * [`forces_block`], [`forces_finish`]: the acceleration [8]: Monaghan's symmetric pressure
+//!   term, Morris's viscous term, the pairwise force [11]-[12] divided by the particle's
+//!   mass, and gravity. Immobile particles get zero. With `NO_SLIP`, a boundary partner's
+//!   velocity in the viscous term is Morris's artificial one [13]; the flag is a const generic
+//!   so the usual loop carries no branch for it.
 //! * [`drift`] and [`kick`]: velocity Verlet [14]-[15].
 //!
 //! **How `a(t+Δt)` treats viscosity.** [`drift`] stores the predicted velocity
