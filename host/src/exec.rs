@@ -165,3 +165,19 @@ mod tests {
         assert!(v.iter().enumerate().all(|(i, &x)| x == i + 1));
     }
 }
+
+#[cfg(test)]
+mod task_tests {
+    use super::*;
+
+    #[test]
+    fn tasks_run_on_several_threads() {
+        let ex = Rayon::new(2).unwrap();
+        let seen = std::sync::Mutex::new(std::collections::HashSet::new());
+        ex.run_tasks(8, |_| {
+            seen.lock().unwrap().insert(std::thread::current().id());
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        });
+        assert_eq!(seen.lock().unwrap().len(), 2);
+    }
+}
