@@ -60,7 +60,7 @@ impl PairForce {
     #[inline(always)]
     fn cos(&self, theta: f64) -> f64 {
         // Truncation of a non-negative value is floor; the clamp keeps NaN and the end in range.
-        let k = ((theta * self.per_radian) as usize).min(TABLE - 1);
+        let k = ((theta * self.per_radian) as i32).clamp(0, TABLE as i32 - 1) as usize;
         let [a, cos_a, sin_a] = self.table[k];
         let v = theta - a;
         let v2 = v * v;
