@@ -52,7 +52,7 @@ impl ContactSetup {
             ratio,
             strength: DROP.strength,
             density: 62.0,
-            jitter: 0.3,
+            jitter: super::melting_jitter(dim),
             seed: 3,
             melt_time: 5.0,
             relax_time: 160.0,

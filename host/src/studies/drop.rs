@@ -69,7 +69,7 @@ impl DropSetup {
             density: 62.0,
             margin: 2.5,
             strength: DROP.strength,
-            jitter: 0.3,
+            jitter: super::melting_jitter(dim),
             seed: 1,
             melt_time: 5.0,
             anneal_temperature: 0.0,
@@ -116,6 +116,8 @@ pub struct DropState {
     /// The same from the virial of every pair force (SPH pressure term and pairwise force)
     /// plus the kinetic part: the trace of `PressureTensor` over the dimension.
     pub inside_pressure_virial: f64,
+    /// The pressure tensor's diagonal in the interior (isotropic in a fluid at rest).
+    pub inside_tensor: DVec3,
     /// The same outside `radius + 1.5`.
     pub outside_pressure: f64,
     /// Time step used.
@@ -233,6 +235,7 @@ pub fn relax_and_measure<E: Executor>(
         acc.vapour_density += s.vapour_density;
         acc.inside_pressure += s.inside_pressure;
         acc.inside_pressure_virial += s.inside_pressure_virial;
+        acc.inside_tensor += s.inside_tensor;
         acc.outside_pressure += s.outside_pressure;
     }
     let k = setup.samples.max(1) as f64;
@@ -245,6 +248,7 @@ pub fn relax_and_measure<E: Executor>(
         vapour_density: acc.vapour_density / k,
         inside_pressure: acc.inside_pressure / k,
         inside_pressure_virial: acc.inside_pressure_virial / k,
+        inside_tensor: acc.inside_tensor / k,
         outside_pressure: acc.outside_pressure / k,
         dt,
         steps: sim.steps(),
@@ -476,6 +480,7 @@ pub fn measure<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E)
         vapour_density: vapour,
         inside_pressure: p_in.total(),
         inside_pressure_virial: p_in_virial,
+        inside_tensor: tensor,
         outside_pressure: outside,
         dt: sim.config().dt,
         steps: sim.steps(),

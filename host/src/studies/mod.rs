@@ -21,6 +21,23 @@ pub mod suite;
 use meniscus_core::exec::Executor;
 use meniscus_core::Simulation;
 
+/// The lattice jitter (fraction of the spacing, uniform in `±½` of it per axis) that melts
+/// the starting lattice of drops, slabs and sessile drops.
+///
+/// In 2D (`h/Δx ≈ 2.6`) 0.3 suffices. In 3D the lattice is coarse (`h/Δx ≈ 1.3`) and a
+/// jitter of 0.3 (rms displacement 0.087 of the spacing) leaves the simple cubic lattice
+/// standing: a slab relaxes back to it, layer for layer, and a drop is a ball cut from a
+/// crystal. A crystal's surface stress depends on the facet: the slab shows only (100) while
+/// a sphere shows all of them, so Kirkwood-Buff on the slab and the Laplace pressure of the
+/// drops measured different things (σ 1.111 against 0.877). With a jitter of 1.0 (rms 0.29
+/// of the spacing) the lattice melts and both relax to the same disordered packing.
+pub fn melting_jitter(dim: meniscus_core::prelude::Dim) -> f64 {
+    match dim {
+        meniscus_core::prelude::Dim::Two => 0.3,
+        meniscus_core::prelude::Dim::Three => 1.0,
+    }
+}
+
 /// Refreshes `a(t)` and sets `Δt` to Morris's limit at the current state times 0.8, the
 /// safety factor every study uses; returns it.
 pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> f64 {

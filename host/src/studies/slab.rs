@@ -32,6 +32,11 @@ pub struct SlabSetup {
     pub seed: u64,
     /// Undamped start.
     pub melt_time: f64,
+    /// Annealing after the melt, as for drops ([`super::drop::anneal`]): a Langevin
+    /// thermostat cooling linearly from this temperature to zero over `anneal_time`.
+    pub anneal_temperature: f64,
+    /// Duration of the annealing.
+    pub anneal_time: f64,
     /// Damped relaxation.
     pub relax_time: f64,
     /// Per-step damping.
@@ -42,6 +47,8 @@ pub struct SlabSetup {
     pub measure_time: f64,
     /// Samples.
     pub samples: usize,
+    /// Bins of the pressure profile across the slab (0: none).
+    pub profile_bins: usize,
 }
 
 impl SlabSetup {
@@ -54,14 +61,17 @@ impl SlabSetup {
             gap: 2.5,
             density: 62.0,
             strength: DROP.strength,
-            jitter: 0.3,
+            jitter: super::melting_jitter(dim),
             seed: 2,
             melt_time: 5.0,
+            anneal_temperature: 0.0,
+            anneal_time: 0.0,
             relax_time: 20.0,
             damping: 0.02,
             settle_time: 5.0,
             measure_time: 10.0,
             samples: 10,
+            profile_bins: 0,
         }
     }
 
@@ -81,7 +91,7 @@ impl SlabSetup {
 }
 
 /// What the slab measured.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct SlabResult {
     /// Particles.
     pub particles: usize,
@@ -93,6 +103,29 @@ pub struct SlabResult {
     pub sigma_error: f64,
     /// Density in the middle of the slab.
     pub liquid_density: f64,
+    /// The pressure profile across the slab, averaged over the samples: per bin of `y`, its
+    /// centre, `P_N` (`P_yy`), `P_T` (the mean of the other diagonal components), the
+    /// mechanical pressure of MODEL.md (EOS + pairwise virial) and the number density.
+    pub profile: Vec<ProfileBin>,
+    /// The mechanical pressure (EOS + pairwise virial) in the middle half of the slab.
+    pub bulk_mechanical_pressure: f64,
+    /// The pressure tensor's diagonal in the middle half of the slab.
+    pub bulk_tensor: DVec3,
+}
+
+/// One bin of a slab's pressure profile.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ProfileBin {
+    /// Centre of the bin.
+    pub y: f64,
+    /// Normal pressure `P_yy`.
+    pub normal: f64,
+    /// Tangential pressure.
+    pub tangential: f64,
+    /// EOS + pairwise virial.
+    pub mechanical: f64,
+    /// Particles per unit volume.
+    pub density: f64,
 }
 
 /// Runs the slab.
@@ -136,6 +169,14 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
     let dt = super::set_stable_dt(&mut sim, ex);
     let steps = |t: f64| (t / dt).ceil() as u64;
     super::advance(&mut sim, ex, setup.melt_time, 0.0);
+    super::drop::anneal(
+        &mut sim,
+        dim,
+        setup.anneal_temperature,
+        setup.anneal_time,
+        setup.seed,
+        ex,
+    );
     super::advance(&mut sim, ex, setup.relax_time, setup.damping);
     super::advance(&mut sim, ex, setup.settle_time, setup.damping);
     let domain = sim.config().domain;
@@ -148,8 +189,42 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
     let mut sig = Vec::new();
     let mut sig_pf = 0.0;
     let mut rho_mid = 0.0;
+    let nb = setup.profile_bins;
+    let mut profile = vec![ProfileBin::default(); nb];
+    let bulk = Region::Box {
+        lo: DVec3::new(domain.lo.x, setup.gap + 0.25 * setup.thickness, domain.lo.z),
+        hi: DVec3::new(
+            domain.hi.x,
+            setup.gap + 0.75 * setup.thickness,
+            domain.hi.z,
+        ),
+    };
+    let mut bulk_mech = 0.0;
+    let mut bulk_tensor = DVec3::ZERO;
     for _ in 0..setup.samples {
         super::advance_steps(&mut sim, ex, every, setup.damping);
+        for (b, bin) in profile.iter_mut().enumerate() {
+            let (y0, y1) = (
+                height * b as f64 / nb as f64,
+                height * (b + 1) as f64 / nb as f64,
+            );
+            let region = Region::Box {
+                lo: DVec3::new(domain.lo.x, y0, domain.lo.z),
+                hi: DVec3::new(domain.hi.x, y1, domain.hi.z),
+            };
+            let t = sim.pressure_tensor(ex, region);
+            let p = t.total();
+            bin.y = 0.5 * (y0 + y1);
+            bin.normal += p.y;
+            bin.tangential += match dim {
+                Dim::Two => p.x,
+                Dim::Three => 0.5 * (p.x + p.z),
+            };
+            bin.mechanical += sim.mechanical_pressure(ex, region).total();
+            bin.density += t.count as f64 / region.measure(dim);
+        }
+        bulk_mech += sim.mechanical_pressure(ex, bulk).total();
+        bulk_tensor += sim.pressure_tensor(ex, bulk).total();
         let t = sim.pressure_tensor(ex, whole);
         let p = t.total();
         let tangential = match dim {
@@ -176,8 +251,17 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
     let k = sig.len() as f64;
     let mean = sig.iter().sum::<f64>() / k;
     let var = sig.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1.0).max(1.0);
+    for bin in &mut profile {
+        bin.normal /= k;
+        bin.tangential /= k;
+        bin.mechanical /= k;
+        bin.density /= k;
+    }
     SlabResult {
         particles: sim.len(),
+        profile,
+        bulk_mechanical_pressure: bulk_mech / k,
+        bulk_tensor: bulk_tensor / k,
         sigma: mean,
         sigma_pairwise_only: sig_pf / k,
         sigma_error: (var / k).sqrt(),

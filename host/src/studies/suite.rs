@@ -283,6 +283,14 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
             worst_asph = worst_asph.max(s.asphericity);
             vapour = vapour.max(s.vapour_density);
             pts.push((1.0 / s.radius, s.pressure_jump()));
+            eprintln!(
+                "laplace {tag} R0 = {r}: R = {:.3}, dP = {:.4} (virial {:.4}), liquid density {:.3}, {} particles",
+                s.radius,
+                s.pressure_jump(),
+                s.inside_pressure_virial - s.outside_pressure,
+                s.liquid_density,
+                s.particles
+            );
             rows.push(vec![
                 dim.count() as f64,
                 r,
@@ -295,6 +303,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
                 s.liquid_density,
                 s.vapour_density,
                 s.particles as f64,
+                s.inside_pressure_virial,
             ]);
         }
         let (a_fit, b, r2) = linear_fit(&pts);
@@ -376,7 +385,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
     let csv = out.join("laplace.csv");
     write_csv(
         &csv,
-        "dim,radius_initial,radius,inv_radius,p_in,p_out,dp,asphericity,liquid_density,vapour_density,particles",
+        "dim,radius_initial,radius,inv_radius,p_in,p_out,dp,asphericity,liquid_density,vapour_density,particles,p_in_virial",
         &rows,
     )?;
     v.files.push(csv);
