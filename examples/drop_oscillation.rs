@@ -1,6 +1,6 @@
 //! A drop of the inviscid drop set (MODEL.md, experiment 1) given a mode-2 velocity field,
-//! its period against Lamb's. `cargo run --release --example drop_oscillation -- [2|3] [R]`
-//! (defaults: 3D, R = 3). σ comes from a Kirkwood-Buff slab at the measured liquid density.
+//! its period against Lamb's. `cargo run --release --example drop_oscillation -- [2|3] [R] [THREADS]`
+//! (defaults: 3D, R = 3, all cores). σ comes from a Kirkwood-Buff slab at the measured liquid density.
 
 use meniscus::studies::{drop, oscillation, slab};
 use meniscus_core::prelude::*;
@@ -12,7 +12,8 @@ fn main() {
         _ => Dim::Three,
     };
     let radius: f64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3.0);
-    let ex = meniscus::Rayon::new(0).expect("a thread pool");
+    let threads: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let ex = meniscus::Rayon::new(threads).expect("a thread pool");
     let t = std::time::Instant::now();
     let rho = drop::liquid_density(drop::DropSetup::new(dim, 3.0), &ex);
     let mut s = slab::SlabSetup::new(dim);

@@ -44,7 +44,8 @@ enum Command {
     Fracture(meniscus::fracture::cli::FractureArgs),
     /// Run the paper's fracture invasion experiment (writes invasion.csv and pictures).
     Invade(meniscus::fracture::cli::InvadeArgs),
-    /// Run a validation study against theory: poiseuille, laplace, oscillation, contact-angle.
+    /// Run a validation study against theory: poiseuille, laplace, oscillation, contact-angle,
+    /// contact-angle-3d.
     Validate {
         /// The study.
         name: String,

@@ -193,11 +193,7 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
     let mut profile = vec![ProfileBin::default(); nb];
     let bulk = Region::Box {
         lo: DVec3::new(domain.lo.x, setup.gap + 0.25 * setup.thickness, domain.lo.z),
-        hi: DVec3::new(
-            domain.hi.x,
-            setup.gap + 0.75 * setup.thickness,
-            domain.hi.z,
-        ),
+        hi: DVec3::new(domain.hi.x, setup.gap + 0.75 * setup.thickness, domain.hi.z),
     };
     let mut bulk_mech = 0.0;
     let mut bulk_tensor = DVec3::ZERO;

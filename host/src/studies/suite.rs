@@ -10,9 +10,12 @@
 //!   for a drop set oscillating by a mode-2 velocity field; the paper's squeezes are run and
 //!   reported too.
 //! * `contact-angle`: [`super::contact`]: the angle falls as `s_fb/s_ff` rises, is above 90° at
-//!   0.1 and below 45° (or the drop spreads) at 2.0.
+//!   0.1 and below 45° (or the drop spreads) at 2.0. 2D.
+//! * `contact-angle-3d`: the same checks for 3D sessile drops (R = 2); a study of its own
+//!   because it takes hours on a small machine.
 //!
-//! `--quick` runs smaller, 2D-only variants with the same tolerances.
+//! `--quick` runs smaller variants (2D only for `laplace` and `oscillation`) with the same
+//! tolerances.
 
 use meniscus_core::exec::Executor;
 use meniscus_core::prelude::*;
@@ -25,7 +28,7 @@ use super::{contact, drop, oscillation, poiseuille, slab};
 use crate::plot::{self, Plot, Series, Style};
 
 /// The studies by name, with a line each.
-pub const STUDIES: [(&str, &str); 4] = [
+pub const STUDIES: [(&str, &str); 5] = [
     (
         "poiseuille",
         "2D transient plane Poiseuille flow against the series solution",
@@ -40,7 +43,11 @@ pub const STUDIES: [(&str, &str); 4] = [
     ),
     (
         "contact-angle",
-        "sessile-drop contact angle against the fluid-wall strength",
+        "sessile-drop contact angle against the fluid-wall strength (2D)",
+    ),
+    (
+        "contact-angle-3d",
+        "the same for 3D sessile drops (about two hours on 2 cores)",
     ),
 ];
 
@@ -48,7 +55,9 @@ pub const STUDIES: [(&str, &str); 4] = [
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {
     /// Not a study.
-    #[error("unknown study `{0}`: choose one of poiseuille, laplace, oscillation, contact-angle")]
+    #[error(
+        "unknown study `{0}`: choose one of poiseuille, laplace, oscillation, contact-angle, contact-angle-3d"
+    )]
     Unknown(String),
     /// An output file could not be written.
     #[error("could not write {path}: {source}")]
@@ -91,7 +100,8 @@ pub fn run<E: Executor + Sync>(
         "poiseuille" => poiseuille_study(quick, out, ex)?,
         "laplace" => laplace_study(quick, out, ex)?,
         "oscillation" => oscillation_study(quick, out, ex)?,
-        "contact-angle" => contact_study(quick, out, ex)?,
+        "contact-angle" => contact_study(quick, Dim::Two, out, ex)?,
+        "contact-angle-3d" => contact_study(quick, Dim::Three, out, ex)?,
         other => return Err(StudyError::Unknown(other.to_string())),
     };
     v.seconds = start.elapsed().as_secs_f64();
@@ -499,26 +509,43 @@ fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Ver
     Ok(v)
 }
 
-fn contact_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
-    let mut v = Verdict::new("contact-angle", quick);
-    let ratios: Vec<f64> = if quick {
-        vec![0.1, 0.5, 1.0, 2.0]
+/// Sessile drops for the seven ratios of issue 4 (the paper's pairs are 0.1 and 2.0), in 2D
+/// (`contact-angle`: R = 3, quick R = 2 and four ratios) or in 3D (`contact-angle-3d`: R = 2,
+/// quick the paper's two pairs only).
+fn contact_study<E: Executor>(
+    quick: bool,
+    dim: Dim,
+    out: &Path,
+    ex: &E,
+) -> Result<Verdict, StudyError> {
+    let name = if dim == Dim::Two {
+        "contact-angle"
     } else {
-        vec![0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
+        "contact-angle-3d"
     };
-    let dims = if quick {
-        vec![Dim::Two]
-    } else {
-        vec![Dim::Two, Dim::Three]
+    let mut v = Verdict::new(name, quick);
+    let ratios: Vec<f64> = match (quick, dim) {
+        (true, Dim::Two) => vec![0.1, 0.5, 1.0, 2.0],
+        (true, Dim::Three) => vec![0.1, 2.0],
+        (false, _) => vec![0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0],
+    };
+    let radius = match (quick, dim) {
+        (false, Dim::Two) => 3.0,
+        _ => 2.0,
     };
     let mut rows = Vec::new();
-    for dim in dims {
+    {
         let tag = if dim == Dim::Two { "2d" } else { "3d" };
         let mut pts = Vec::new();
         for &ratio in &ratios {
-            let setup = contact::ContactSetup::new(dim, if quick { 2.0 } else { 3.0 }, ratio);
+            let setup = contact::ContactSetup::new(dim, radius, ratio);
             let r = contact::run(setup, ex);
             let angle = if r.spread { 0.0 } else { r.angle_deg };
+            eprintln!(
+                "contact-angle {tag} R = {radius} ratio {ratio}: {:.1} deg{}",
+                r.angle_deg,
+                if r.spread { " (spread)" } else { "" }
+            );
             v.figure(format!("{tag}.angle_deg_ratio_{ratio}"), angle);
             pts.push((ratio, angle));
             rows.push(vec![
@@ -572,7 +599,11 @@ fn contact_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
         plot.write_png(&png).map_err(io_err(&png))?;
         v.files.push(png);
     }
-    let csv = out.join("contact_angle.csv");
+    let csv = out.join(if dim == Dim::Two {
+        "contact_angle.csv"
+    } else {
+        "contact_angle_3d.csv"
+    });
     write_csv(
         &csv,
         "dim,ratio,angle_deg,fit_radius,fit_center_height,spread",
