@@ -3,6 +3,7 @@
 //!
 //! `cargo run --release --example laplace_probe -- drop DIM R [key=value ...]`
 //! `cargo run --release --example laplace_probe -- slab DIM [key=value ...]`
+//! `cargo run --release --example laplace_probe -- plot DIM kb=SIGMA 1/R:dP ...`
 //! keys: density, anneal (temperature), anneal_time, relax, melt, seed, threads, width,
 //! thickness, bins, measure, samples, jitter, damping.
 
@@ -27,6 +28,26 @@ fn main() {
     let ex = meniscus::Rayon::new(threads).expect("a pool");
     let t0 = std::time::Instant::now();
     match what {
+        "plot" => {
+            // `plot DIM kb=SIGMA x:y x:y ...`: the Laplace figure into laplace_DIMd.png.
+            let pts: Vec<(f64, f64)> = args
+                .iter()
+                .skip(3)
+                .filter_map(|a| a.split_once(':'))
+                .map(|(x, y)| (x.parse().expect("1/R"), y.parse().expect("dP")))
+                .collect();
+            let (a, b, r2) = meniscus::studies::suite::linear_fit(&pts);
+            let sigma_l = if dim == Dim::Two { b } else { 0.5 * b };
+            let kb = get("kb", f64::NAN);
+            let plot = meniscus::studies::suite::laplace_plot(dim, &pts, sigma_l, r2, kb);
+            let png = format!("laplace_{}d.png", dim.count());
+            plot.write_png(std::path::Path::new(&png))
+                .expect("writable");
+            println!(
+                "intercept {a:.4} sigma {sigma_l:.4} R2 {r2:.5} against {kb:.4}: {:+.1}% -> {png}",
+                100.0 * (sigma_l - kb) / kb
+            );
+        }
         "drop" => {
             let r: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(3.0);
             let mut d = drop::DropSetup::new(dim, r);

@@ -24,13 +24,14 @@ use meniscus_core::Simulation;
 /// The lattice jitter (fraction of the spacing, uniform in `±½` of it per axis) that melts
 /// the starting lattice of drops, slabs and sessile drops.
 ///
-/// In 2D (`h/Δx ≈ 2.6`) 0.3 suffices. In 3D the lattice is coarse (`h/Δx ≈ 1.3`) and a
+/// In 2D (`h/Δx ≈ 2.6`) it is 0.3, with which the 2D studies were validated (whether that
+/// melts the square lattice completely has not been checked). In 3D the lattice is coarse (`h/Δx ≈ 1.3`) and a
 /// jitter of 0.3 (rms displacement 0.087 of the spacing) leaves the simple cubic lattice
-/// standing: a slab relaxes back to it, layer for layer, and a drop is a ball cut from a
-/// crystal. A crystal's surface stress depends on the facet: the slab shows only (100) while
-/// a sphere shows all of them, so Kirkwood-Buff on the slab and the Laplace pressure of the
-/// drops measured different things (σ 1.111 against 0.877). With a jitter of 1.0 (rms 0.29
-/// of the spacing) the lattice melts and both relax to the same disordered packing.
+/// standing: a slab relaxes back to it, layer for layer (docs/VALIDATION.md). Kirkwood-Buff
+/// then measures the stress of a (100) crystal face while a drop, a ball cut from the
+/// lattice, exposes every orientation; the two disagreed (σ 1.111 against 0.877). With a
+/// jitter of 1.0 (rms 0.29 of the spacing) the slab's lattice melts and slab and drops relax
+/// to disordered packings made the same way.
 pub fn melting_jitter(dim: meniscus_core::prelude::Dim) -> f64 {
     match dim {
         meniscus_core::prelude::Dim::Two => 0.3,

@@ -334,60 +334,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
             rel,
             0.10,
         ));
-        let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
-        let (x0, x1) = (
-            xs.iter().cloned().fold(f64::MAX, f64::min) * 0.9,
-            xs.iter().cloned().fold(f64::MIN, f64::max) * 1.1,
-        );
-        let k = if dim == Dim::Two { 1.0 } else { 2.0 };
-        // The KB slope drawn through the points' mean.
-        let (mx, my) = (
-            pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64,
-            pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64,
-        );
-        let a = my - k * kb.sigma * mx;
-        let kb_line = |x: f64| a + k * kb.sigma * x;
-        let plot = Plot {
-            title: format!("Laplace law, {tag}: dP against 1/R"),
-            x_label: "1/R".into(),
-            y_label: "P_in - P_out".into(),
-            notes: vec![
-                format!("sigma: Laplace {sigma_l:.4}, Kirkwood-Buff {:.4}", kb.sigma),
-                format!("r2 of the line {r2:.4}, band: KB slope +-10 pct"),
-            ],
-            series: vec![
-                Series {
-                    label: "KB +-10 pct".into(),
-                    colour: plot::BAND,
-                    style: Style::BandLower,
-                    points: vec![
-                        (x0, a + 0.9 * k * kb.sigma * x0),
-                        (x1, a + 0.9 * k * kb.sigma * x1),
-                    ],
-                },
-                Series {
-                    label: String::new(),
-                    colour: plot::BAND,
-                    style: Style::BandUpper,
-                    points: vec![
-                        (x0, a + 1.1 * k * kb.sigma * x0),
-                        (x1, a + 1.1 * k * kb.sigma * x1),
-                    ],
-                },
-                Series {
-                    label: "slope from KB".into(),
-                    colour: plot::THEORY,
-                    style: Style::Line,
-                    points: vec![(x0, kb_line(x0)), (x1, kb_line(x1))],
-                },
-                Series {
-                    label: "drops".into(),
-                    colour: plot::MEASURED,
-                    style: Style::Points,
-                    points: pts.clone(),
-                },
-            ],
-        };
+        let plot = laplace_plot(dim, &pts, sigma_l, r2, kb.sigma);
         let png = out.join(format!("laplace_{tag}.png"));
         plot.write_png(&png).map_err(io_err(&png))?;
         v.files.push(png);
@@ -400,6 +347,66 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
     )?;
     v.files.push(csv);
     Ok(v)
+}
+
+/// The Laplace figure: the drops' `ΔP` against `1/R`, and the slope Kirkwood-Buff's σ gives
+/// (drawn through the points' mean) with its ±10% band.
+pub fn laplace_plot(dim: Dim, pts: &[(f64, f64)], sigma_l: f64, r2: f64, kb_sigma: f64) -> Plot {
+    let tag = if dim == Dim::Two { "2d" } else { "3d" };
+    let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    let (x0, x1) = (
+        xs.iter().cloned().fold(f64::MAX, f64::min) * 0.9,
+        xs.iter().cloned().fold(f64::MIN, f64::max) * 1.1,
+    );
+    let k = if dim == Dim::Two { 1.0 } else { 2.0 };
+    // The KB slope drawn through the points' mean.
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64,
+        pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64,
+    );
+    let a = my - k * kb_sigma * mx;
+    let kb_line = |x: f64| a + k * kb_sigma * x;
+    Plot {
+        title: format!("Laplace law, {tag}: dP against 1/R"),
+        x_label: "1/R".into(),
+        y_label: "P_in - P_out".into(),
+        notes: vec![
+            format!("sigma: Laplace {sigma_l:.4}, Kirkwood-Buff {:.4}", kb_sigma),
+            format!("r2 of the line {r2:.4}, band: KB slope +-10 pct"),
+        ],
+        series: vec![
+            Series {
+                label: "KB +-10 pct".into(),
+                colour: plot::BAND,
+                style: Style::BandLower,
+                points: vec![
+                    (x0, a + 0.9 * k * kb_sigma * x0),
+                    (x1, a + 0.9 * k * kb_sigma * x1),
+                ],
+            },
+            Series {
+                label: String::new(),
+                colour: plot::BAND,
+                style: Style::BandUpper,
+                points: vec![
+                    (x0, a + 1.1 * k * kb_sigma * x0),
+                    (x1, a + 1.1 * k * kb_sigma * x1),
+                ],
+            },
+            Series {
+                label: "slope from KB".into(),
+                colour: plot::THEORY,
+                style: Style::Line,
+                points: vec![(x0, kb_line(x0)), (x1, kb_line(x1))],
+            },
+            Series {
+                label: "drops".into(),
+                colour: plot::MEASURED,
+                style: Style::Points,
+                points: pts.to_vec(),
+            },
+        ],
+    }
 }
 
 /// Least squares `y = a + b x`; returns `(a, b, R²)`.
