@@ -516,9 +516,9 @@ fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Ver
     Ok(v)
 }
 
-/// Sessile drops for the seven ratios of issue 4 (the paper's pairs are 0.1 and 2.0), in 2D
-/// (`contact-angle`: R = 3, quick R = 2 and four ratios) or in 3D (`contact-angle-3d`: R = 2,
-/// quick the paper's two pairs only).
+/// Sessile drops of R = 2 for the seven ratios of issue 4 (the paper's pairs are 0.1 and
+/// 2.0), in 2D (`contact-angle`; quick: four ratios) or in 3D (`contact-angle-3d`; quick: the
+/// paper's two pairs only).
 fn contact_study<E: Executor>(
     quick: bool,
     dim: Dim,
@@ -536,10 +536,7 @@ fn contact_study<E: Executor>(
         (true, Dim::Three) => vec![0.1, 2.0],
         (false, _) => vec![0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0],
     };
-    let radius = match (quick, dim) {
-        (false, Dim::Two) => 3.0,
-        _ => 2.0,
-    };
+    let radius = 2.0;
     let mut rows = Vec::new();
     {
         let tag = if dim == Dim::Two { "2d" } else { "3d" };
