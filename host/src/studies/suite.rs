@@ -10,9 +10,12 @@
 //!   for a drop set oscillating by a mode-2 velocity field; the paper's squeezes are run and
 //!   reported too.
 //! * `contact-angle`: [`super::contact`]: the angle falls as `s_fb/s_ff` rises, is above 90° at
-//!   0.1 and below 45° (or the drop spreads) at 2.0.
+//!   0.1 and below 45° (or the drop spreads) at 2.0. 2D.
+//! * `contact-angle-3d`: the same checks for 3D sessile drops (R = 2); a study of its own
+//!   because it takes hours on a small machine.
 //!
-//! `--quick` runs smaller, 2D-only variants with the same tolerances.
+//! `--quick` runs smaller variants (2D only for `laplace` and `oscillation`) with the same
+//! tolerances.
 
 use meniscus_core::exec::Executor;
 use meniscus_core::prelude::*;
@@ -25,7 +28,7 @@ use super::{contact, drop, oscillation, poiseuille, slab};
 use crate::plot::{self, Plot, Series, Style};
 
 /// The studies by name, with a line each.
-pub const STUDIES: [(&str, &str); 4] = [
+pub const STUDIES: [(&str, &str); 5] = [
     (
         "poiseuille",
         "2D transient plane Poiseuille flow against the series solution",
@@ -40,7 +43,11 @@ pub const STUDIES: [(&str, &str); 4] = [
     ),
     (
         "contact-angle",
-        "sessile-drop contact angle against the fluid-wall strength",
+        "sessile-drop contact angle against the fluid-wall strength (2D)",
+    ),
+    (
+        "contact-angle-3d",
+        "the same for 3D sessile drops (about two hours on 2 cores)",
     ),
 ];
 
@@ -48,7 +55,9 @@ pub const STUDIES: [(&str, &str); 4] = [
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {
     /// Not a study.
-    #[error("unknown study `{0}`: choose one of poiseuille, laplace, oscillation, contact-angle")]
+    #[error(
+        "unknown study `{0}`: choose one of poiseuille, laplace, oscillation, contact-angle, contact-angle-3d"
+    )]
     Unknown(String),
     /// An output file could not be written.
     #[error("could not write {path}: {source}")]
@@ -91,7 +100,8 @@ pub fn run<E: Executor + Sync>(
         "poiseuille" => poiseuille_study(quick, out, ex)?,
         "laplace" => laplace_study(quick, out, ex)?,
         "oscillation" => oscillation_study(quick, out, ex)?,
-        "contact-angle" => contact_study(quick, out, ex)?,
+        "contact-angle" => contact_study(quick, Dim::Two, out, ex)?,
+        "contact-angle-3d" => contact_study(quick, Dim::Three, out, ex)?,
         other => return Err(StudyError::Unknown(other.to_string())),
     };
     v.seconds = start.elapsed().as_secs_f64();
@@ -283,6 +293,14 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
             worst_asph = worst_asph.max(s.asphericity);
             vapour = vapour.max(s.vapour_density);
             pts.push((1.0 / s.radius, s.pressure_jump()));
+            eprintln!(
+                "laplace {tag} R0 = {r}: R = {:.3}, dP = {:.4} (virial {:.4}), liquid density {:.3}, {} particles",
+                s.radius,
+                s.pressure_jump(),
+                s.inside_pressure_virial - s.outside_pressure,
+                s.liquid_density,
+                s.particles
+            );
             rows.push(vec![
                 dim.count() as f64,
                 r,
@@ -295,6 +313,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
                 s.liquid_density,
                 s.vapour_density,
                 s.particles as f64,
+                s.inside_pressure_virial,
             ]);
         }
         let (a_fit, b, r2) = linear_fit(&pts);
@@ -315,60 +334,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
             rel,
             0.10,
         ));
-        let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
-        let (x0, x1) = (
-            xs.iter().cloned().fold(f64::MAX, f64::min) * 0.9,
-            xs.iter().cloned().fold(f64::MIN, f64::max) * 1.1,
-        );
-        let k = if dim == Dim::Two { 1.0 } else { 2.0 };
-        // The KB slope drawn through the points' mean.
-        let (mx, my) = (
-            pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64,
-            pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64,
-        );
-        let a = my - k * kb.sigma * mx;
-        let kb_line = |x: f64| a + k * kb.sigma * x;
-        let plot = Plot {
-            title: format!("Laplace law, {tag}: dP against 1/R"),
-            x_label: "1/R".into(),
-            y_label: "P_in - P_out".into(),
-            notes: vec![
-                format!("sigma: Laplace {sigma_l:.4}, Kirkwood-Buff {:.4}", kb.sigma),
-                format!("r2 of the line {r2:.4}, band: KB slope +-10 pct"),
-            ],
-            series: vec![
-                Series {
-                    label: "KB +-10 pct".into(),
-                    colour: plot::BAND,
-                    style: Style::BandLower,
-                    points: vec![
-                        (x0, a + 0.9 * k * kb.sigma * x0),
-                        (x1, a + 0.9 * k * kb.sigma * x1),
-                    ],
-                },
-                Series {
-                    label: String::new(),
-                    colour: plot::BAND,
-                    style: Style::BandUpper,
-                    points: vec![
-                        (x0, a + 1.1 * k * kb.sigma * x0),
-                        (x1, a + 1.1 * k * kb.sigma * x1),
-                    ],
-                },
-                Series {
-                    label: "slope from KB".into(),
-                    colour: plot::THEORY,
-                    style: Style::Line,
-                    points: vec![(x0, kb_line(x0)), (x1, kb_line(x1))],
-                },
-                Series {
-                    label: "drops".into(),
-                    colour: plot::MEASURED,
-                    style: Style::Points,
-                    points: pts.clone(),
-                },
-            ],
-        };
+        let plot = laplace_plot(dim, &pts, sigma_l, r2, kb.sigma);
         let png = out.join(format!("laplace_{tag}.png"));
         plot.write_png(&png).map_err(io_err(&png))?;
         v.files.push(png);
@@ -376,11 +342,71 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
     let csv = out.join("laplace.csv");
     write_csv(
         &csv,
-        "dim,radius_initial,radius,inv_radius,p_in,p_out,dp,asphericity,liquid_density,vapour_density,particles",
+        "dim,radius_initial,radius,inv_radius,p_in,p_out,dp,asphericity,liquid_density,vapour_density,particles,p_in_virial",
         &rows,
     )?;
     v.files.push(csv);
     Ok(v)
+}
+
+/// The Laplace figure: the drops' `ΔP` against `1/R`, and the slope Kirkwood-Buff's σ gives
+/// (drawn through the points' mean) with its ±10% band.
+pub fn laplace_plot(dim: Dim, pts: &[(f64, f64)], sigma_l: f64, r2: f64, kb_sigma: f64) -> Plot {
+    let tag = if dim == Dim::Two { "2d" } else { "3d" };
+    let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    let (x0, x1) = (
+        xs.iter().cloned().fold(f64::MAX, f64::min) * 0.9,
+        xs.iter().cloned().fold(f64::MIN, f64::max) * 1.1,
+    );
+    let k = if dim == Dim::Two { 1.0 } else { 2.0 };
+    // The KB slope drawn through the points' mean.
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64,
+        pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64,
+    );
+    let a = my - k * kb_sigma * mx;
+    let kb_line = |x: f64| a + k * kb_sigma * x;
+    Plot {
+        title: format!("Laplace law, {tag}: dP against 1/R"),
+        x_label: "1/R".into(),
+        y_label: "P_in - P_out".into(),
+        notes: vec![
+            format!("sigma: Laplace {sigma_l:.4}, Kirkwood-Buff {:.4}", kb_sigma),
+            format!("r2 of the line {r2:.4}, band: KB slope +-10 pct"),
+        ],
+        series: vec![
+            Series {
+                label: "KB +-10 pct".into(),
+                colour: plot::BAND,
+                style: Style::BandLower,
+                points: vec![
+                    (x0, a + 0.9 * k * kb_sigma * x0),
+                    (x1, a + 0.9 * k * kb_sigma * x1),
+                ],
+            },
+            Series {
+                label: String::new(),
+                colour: plot::BAND,
+                style: Style::BandUpper,
+                points: vec![
+                    (x0, a + 1.1 * k * kb_sigma * x0),
+                    (x1, a + 1.1 * k * kb_sigma * x1),
+                ],
+            },
+            Series {
+                label: "slope from KB".into(),
+                colour: plot::THEORY,
+                style: Style::Line,
+                points: vec![(x0, kb_line(x0)), (x1, kb_line(x1))],
+            },
+            Series {
+                label: "drops".into(),
+                colour: plot::MEASURED,
+                style: Style::Points,
+                points: pts.to_vec(),
+            },
+        ],
+    }
 }
 
 /// Least squares `y = a + b x`; returns `(a, b, R²)`.
@@ -490,26 +516,40 @@ fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Ver
     Ok(v)
 }
 
-fn contact_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
-    let mut v = Verdict::new("contact-angle", quick);
-    let ratios: Vec<f64> = if quick {
-        vec![0.1, 0.5, 1.0, 2.0]
+/// Sessile drops of R = 2 for the seven ratios of issue 4 (the paper's pairs are 0.1 and
+/// 2.0), in 2D (`contact-angle`; quick: four ratios) or in 3D (`contact-angle-3d`; quick: the
+/// paper's two pairs only).
+fn contact_study<E: Executor>(
+    quick: bool,
+    dim: Dim,
+    out: &Path,
+    ex: &E,
+) -> Result<Verdict, StudyError> {
+    let name = if dim == Dim::Two {
+        "contact-angle"
     } else {
-        vec![0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]
+        "contact-angle-3d"
     };
-    let dims = if quick {
-        vec![Dim::Two]
-    } else {
-        vec![Dim::Two, Dim::Three]
+    let mut v = Verdict::new(name, quick);
+    let ratios: Vec<f64> = match (quick, dim) {
+        (true, Dim::Two) => vec![0.1, 0.5, 1.0, 2.0],
+        (true, Dim::Three) => vec![0.1, 2.0],
+        (false, _) => vec![0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0],
     };
+    let radius = 2.0;
     let mut rows = Vec::new();
-    for dim in dims {
+    {
         let tag = if dim == Dim::Two { "2d" } else { "3d" };
         let mut pts = Vec::new();
         for &ratio in &ratios {
-            let setup = contact::ContactSetup::new(dim, if quick { 2.0 } else { 3.0 }, ratio);
+            let setup = contact::ContactSetup::new(dim, radius, ratio);
             let r = contact::run(setup, ex);
             let angle = if r.spread { 0.0 } else { r.angle_deg };
+            eprintln!(
+                "contact-angle {tag} R = {radius} ratio {ratio}: {:.1} deg{}",
+                r.angle_deg,
+                if r.spread { " (spread)" } else { "" }
+            );
             v.figure(format!("{tag}.angle_deg_ratio_{ratio}"), angle);
             pts.push((ratio, angle));
             rows.push(vec![
@@ -563,7 +603,11 @@ fn contact_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
         plot.write_png(&png).map_err(io_err(&png))?;
         v.files.push(png);
     }
-    let csv = out.join("contact_angle.csv");
+    let csv = out.join(if dim == Dim::Two {
+        "contact_angle.csv"
+    } else {
+        "contact_angle_3d.csv"
+    });
     write_csv(
         &csv,
         "dim,ratio,angle_deg,fit_radius,fit_center_height,spread",
