@@ -53,6 +53,27 @@ impl Store {
     }
 }
 
+/// A `side³` lattice of spacing `dx`, each point moved by up to `±0.05 dx` per axis (seeded).
+fn jittered_lattice(side: usize, dx: f64) -> Vec<DVec3> {
+    let mut seed = 12345u64;
+    let mut jitter = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.1 * dx
+    };
+    let mut pos = Vec::with_capacity(side * side * side);
+    for k in 0..side {
+        for j in 0..side {
+            for i in 0..side {
+                let p = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * dx;
+                pos.push(p + DVec3::new(jitter(), jitter(), jitter()));
+            }
+        }
+    }
+    pos
+}
+
 fn liquid_box(store: &mut Store, side: usize, dx: f64) -> Simulation<'_> {
     let l = side as f64 * dx;
     let mut config = Config::periodic_box(Dim::Three, DVec3::ZERO, DVec3::splat(l));
@@ -61,21 +82,8 @@ fn liquid_box(store: &mut Store, side: usize, dx: f64) -> Simulation<'_> {
     let mut sim = Simulation::new(config, store.buffers()).expect("valid box");
     let k = sim.add_kind(Kind::fluid(1.0, 1.0)).unwrap();
     sim.set_interaction(k, k, 0.01).unwrap();
-    let mut seed = 12345u64;
-    let mut jitter = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.1 * dx
-    };
-    for k3 in 0..side {
-        for j in 0..side {
-            for i in 0..side {
-                let p = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k3 as f64 + 0.5) * dx
-                    + DVec3::new(jitter(), jitter(), jitter());
-                sim.add_particle(Particle::at_rest(p, k)).unwrap();
-            }
-        }
+    for p in jittered_lattice(side, dx) {
+        sim.add_particle(Particle::at_rest(p, k)).unwrap();
     }
     sim
 }
@@ -121,22 +129,7 @@ fn passes(c: &mut Criterion) {
         beta_max: 1.5,
     };
     let spec = GridSpec::with_reach(&domain, Dim::Three, 3.0 * h, 2).unwrap();
-    let mut pos = Vec::new();
-    let mut seed = 12345u64;
-    let mut jitter = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.1 * dx
-    };
-    for k3 in 0..side {
-        for j in 0..side {
-            for i in 0..side {
-                let p = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k3 as f64 + 0.5) * dx;
-                pos.push(p + DVec3::new(jitter(), jitter(), jitter()));
-            }
-        }
-    }
+    let mut pos = jittered_lattice(side, dx);
     let n = pos.len();
     let mut cell_of = vec![0u32; n];
     let mut order = vec![0u32; n];
