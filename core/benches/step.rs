@@ -142,7 +142,6 @@ fn passes(c: &mut Criterion) {
             grid::permute(order, cell_of);
         };
     sort(&mut pos, &mut cell_of, &mut order, &mut cell_start);
-    let identity: Vec<u32> = (0..n as u32).collect();
     let kind = vec![0u8; n];
     let vel = vec![DVec3::ZERO; n];
     let wall_d = vec![f64::INFINITY; n];
@@ -159,7 +158,6 @@ fn passes(c: &mut Criterion) {
     let view = GridView {
         spec,
         cell_start: &cell_start,
-        order: &identity,
         cell_of: &cell_of,
     };
     let density = |rho: &mut [f64], pres: &mut [f64], inv_rho: &mut [f64]| {

@@ -1,10 +1,12 @@
-//! Neighbour search: a cell-linked list in cell-sorted order, in caller-lent buffers
-//! (MODEL.md, "Neighbour search").
+//! Neighbour search: a cell-linked list over particles kept in cell order, in caller-lent
+//! buffers (MODEL.md, "Neighbour search").
 //!
 //! The box is cut into `n_x × n_y × n_z` cells of side at least the kernel support `3h`
 //! (`n_z = 1` in 2D), so every partner of a particle lies in its own or an adjacent cell.
-//! [`Grid::build`] is a stable counting sort: `order` lists particle indices cell by cell,
-//! ascending within a cell, so neighbour sums always run in the same order (determinism).
+//! [`sort_pass`] is a stable counting sort: `order` lists particle indices cell by cell,
+//! ascending within a cell, and [`permute`] then moves every per-particle array into that
+//! order, so a cell's particles are one contiguous run and neighbour sums always run in the
+//! same order (determinism).
 //! Periodic axes need at least three cells (the 27 visited cells are then distinct) and each
 //! visited cell carries the image shift of its wrap, so no per-pair minimum-image test is
 //! needed. On non-periodic axes a particle outside the box is counted in the edge cell, which
@@ -307,10 +309,8 @@ impl Blocks {
 pub struct GridView<'a> {
     /// The lattice.
     pub spec: GridSpec,
-    /// `cell_start[c]..cell_start[c + 1]` indexes `order` for cell `c`.
+    /// Cell `c` holds particles `cell_start[c]..cell_start[c + 1]` (particles in cell order).
     pub cell_start: &'a [u32],
-    /// Particle indices sorted by cell.
-    pub order: &'a [u32],
     /// Each particle's cell.
     pub cell_of: &'a [u32],
 }
@@ -335,10 +335,7 @@ impl GridView<'_> {
         let (xs, nx) = s.axis_runs(0, cx);
         let (ys, ny) = s.axis_runs(1, cy);
         let (zs, nz) = s.axis_runs(2, cz);
-        let support2 = s.support2;
-        let mut hit_j = [0u32; BATCH];
-        let mut hit_d = [DVec3::ZERO; BATCH];
-        let mut hit_r2 = [0.0f64; BATCH];
+        let mut hits = Hits::default();
         for &(z0, z1, zsh) in &zs[..nz] {
             for zc in z0..=z1 {
                 for &(y0, y1, ysh) in &ys[..ny] {
@@ -348,23 +345,7 @@ impl GridView<'_> {
                             let xi_shifted = xi - DVec3::new(xsh, ysh, zsh);
                             let a = self.cell_start[row + x0] as usize;
                             let b = self.cell_start[row + x1 + 1] as usize;
-                            // Candidates in batches: distances without a branch, the hits
-                            // compacted, then `f` on the hits. The hit test is close to a
-                            // coin toss, so a branch on it would be mispredicted often.
-                            for batch in self.order[a..b].chunks(BATCH) {
-                                let mut m = 0;
-                                for &j in batch {
-                                    let d = xi_shifted - pos[j as usize];
-                                    let r2 = d.dot(d);
-                                    hit_j[m] = j;
-                                    hit_d[m] = d;
-                                    hit_r2[m] = r2;
-                                    m += (r2 < support2) as usize;
-                                }
-                                for k in 0..m {
-                                    f(hit_j[k] as usize, hit_d[k], hit_r2[k]);
-                                }
-                            }
+                            self.scan(xi_shifted, pos, a, b, &mut hits, &mut f);
                         }
                     }
                 }
@@ -415,7 +396,7 @@ impl GridView<'_> {
     /// `reach` layers above (every row within reach). Every pair of cells within reach is
     /// then covered once, from the cell that comes first. The first span starts at the own
     /// cell: a particle `i` there takes its partners from `i + 1` on. Needs the particles
-    /// sorted by cell (`order` the identity), as [`crate::Simulation`] keeps them.
+    /// in cell order, as [`crate::Simulation`] keeps them.
     pub fn forward_spans(&self, c: usize, out: &mut [Span; MAX_RANGES]) -> usize {
         let mut cells = [(0usize, 0usize, DVec3::ZERO); MAX_RANGES];
         let m = self.spec.forward_cells(c, &mut cells);
@@ -587,7 +568,10 @@ mod tests {
             let mut cell_start = std::vec![0u32; spec.cells() + 1];
             let mut order = std::vec![0u32; pos.len()];
             sort_pass(&spec, &cell_of, &mut cell_start, &mut order);
-            let view = GridView { spec, cell_start: &cell_start, order: &order, cell_of: &cell_of };
+            let mut pos = pos;
+            permute(&mut order, &mut pos);
+            permute(&mut order, &mut cell_of);
+            let view = GridView { spec, cell_start: &cell_start, cell_of: &cell_of };
             let mut found = std::vec::Vec::new();
             for i in 0..pos.len() {
                 view.for_each_neighbor(i, &pos, |j, d, r2| {
@@ -640,8 +624,7 @@ mod tests {
                 p
             }).collect();
             let (pos, cell_of, cell_start) = sorted(&spec, &pos);
-            let identity: std::vec::Vec<u32> = (0..pos.len() as u32).collect();
-            let view = GridView { spec, cell_start: &cell_start, order: &identity, cell_of: &cell_of };
+            let view = GridView { spec, cell_start: &cell_start, cell_of: &cell_of };
             // Cells ascend within the sorted arrays.
             prop_assert!(cell_of.windows(2).all(|w| w[0] <= w[1]));
             let blocks = spec.blocks();

@@ -514,7 +514,7 @@ impl<'a> Simulation<'a> {
     /// Recomputes grid, densities and pressures (not forces) if stale.
     pub fn ensure_fresh<E: Executor>(&mut self, ex: &E) {
         if !self.fresh {
-            self.update_grid_and_density(ex);
+            self.update_grid_and_density(ex, false);
         }
     }
 
@@ -576,8 +576,9 @@ impl<'a> Simulation<'a> {
     }
 
     /// Rebuilds the grid, sorts the particles by cell (every per-particle array moves with
-    /// them; [`Self::ids`] keeps track), then densities [9] and pressures [10].
-    fn update_grid_and_density<E: Executor>(&mut self, ex: &E) {
+    /// them; [`Self::ids`] keeps track), then densities [9] and pressures [10]. With
+    /// `forces_follow`, `a(t)` is about to be overwritten and is not moved.
+    fn update_grid_and_density<E: Executor>(&mut self, ex: &E, forces_follow: bool) {
         let n = self.len;
         let spec = self.spec;
         let b = &mut self.buf;
@@ -592,12 +593,11 @@ impl<'a> Simulation<'a> {
         grid::permute(order, &mut b.pos[..n]);
         grid::permute(order, &mut b.vel[..n]);
         grid::permute(order, &mut b.vel_pred[..n]);
-        grid::permute(order, &mut b.acc[..n]);
+        if !forces_follow {
+            grid::permute(order, &mut b.acc[..n]);
+        }
         grid::permute(order, &mut b.kind[..n]);
         grid::permute(order, &mut b.id[..n]);
-        for (k, o) in order.iter_mut().enumerate() {
-            *o = k as u32;
-        }
         for c in 0..spec.cells() {
             let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
             b.cell_of[c0..c1].fill(c as u32);
@@ -605,7 +605,6 @@ impl<'a> Simulation<'a> {
         let view = GridView {
             spec,
             cell_start: b.cell_start,
-            order: &b.order[..n],
             cell_of: &b.cell_of[..n],
         };
         let (pos, kind, phys) = (&b.pos[..n], &b.kind[..n], &self.physics);
@@ -629,7 +628,7 @@ impl<'a> Simulation<'a> {
     }
 
     fn update_forces<E: Executor>(&mut self, ex: &E) {
-        self.update_grid_and_density(ex);
+        self.update_grid_and_density(ex, true);
         let n = self.len;
         self.physics.beta_max = self.walls.beta_max();
         let b = &mut self.buf;
@@ -643,7 +642,6 @@ impl<'a> Simulation<'a> {
         let view = GridView {
             spec: self.spec,
             cell_start: b.cell_start,
-            order: &b.order[..n],
             cell_of: &b.cell_of[..n],
         };
         let inp = ForceInputs {
@@ -695,7 +693,6 @@ impl<'a> Simulation<'a> {
         GridView {
             spec: self.spec,
             cell_start: self.buf.cell_start,
-            order: &self.buf.order[..self.len],
             cell_of: &self.buf.cell_of[..self.len],
         }
     }
