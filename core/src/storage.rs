@@ -33,9 +33,9 @@ pub struct Buffers<'a> {
     pub id: &'a mut [u32],
     /// Each particle's cell.
     pub cell_of: &'a mut [u32],
-    /// Particle indices sorted by cell.
+    /// The cell sort's permutation (scratch of each grid rebuild).
     pub order: &'a mut [u32],
-    /// Start of each cell in `order` (cells + 1 entries).
+    /// Start of each cell's run of particles (cells + 1 entries).
     pub cell_start: &'a mut [u32],
 }
 
