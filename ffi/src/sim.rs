@@ -834,7 +834,8 @@ pub unsafe extern "C" fn meniscus_sim_add_particles(
 }
 
 /// Removes particles: `keep` holds `len` flags, one per particle (`len` must equal the
-/// particle count); particles whose flag is 0 are removed, the others keep their order.
+/// particle count); particles whose flag is 0 are removed, the others keep their order (until
+/// the next step sorts them by cell: see `meniscus_sim_ids`).
 /// Writes the number removed to `*out_removed` (if not NULL).
 ///
 /// Returns `MENISCUS_STATUS_NULL_PARAMETER` (`keep` NULL with particles present) or
