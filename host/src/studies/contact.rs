@@ -190,9 +190,12 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> ContactResult {
         })
         .collect();
     let centroid = fluid_pos.iter().copied().sum::<DVec3>() / fluid_pos.len().max(1) as f64;
+    // Bins wide enough that each holds several surface particles (a bin with none would
+    // give an interior particle and pull the fit inward): 72 around a 2D drop, 12 x 6
+    // equal-area bins over a 3D one (about 800 surface particles at R = 2).
     let (bins_a, bins_b) = match dim {
         Dim::Two => (72usize, 1usize),
-        Dim::Three => (36, 18),
+        Dim::Three => (12, 6),
     };
     let mut best = vec![(0.0f64, DVec3::ZERO); bins_a * bins_b];
     let mut lat_min = f64::MAX;
