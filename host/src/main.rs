@@ -10,6 +10,21 @@ use meniscus::run::{RunOptions, Start};
 use meniscus::scenario::{InvasionScenario, ScenarioFile};
 use std::path::PathBuf;
 
+/// `println!` that ends the program quietly when stdout is closed early (`meniscus bench |
+/// head`), where `println!` would panic; any other write error ends it with a message.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout(), $($t)*) {
+            if e.kind() != std::io::ErrorKind::BrokenPipe {
+                eprintln!("error: writing to stdout: {e}");
+                std::process::exit(1);
+            }
+            std::process::exit(0);
+        }
+    }};
+}
+
 /// Pairwise-force SPH for unsaturated flow in rock fractures (Tartakovsky & Meakin 2005).
 #[derive(Parser, Debug)]
 #[command(name = "meniscus", version, about)]
@@ -193,12 +208,12 @@ fn run(a: RunArgs) -> Result<()> {
     };
     eprintln!("[meniscus] running `{name}` into {}", out_dir.display());
     let report = meniscus::run::run(start, &opts)?;
-    println!("outputs in {}:", report.out_dir.display());
-    println!(
+    say!("outputs in {}:", report.out_dir.display());
+    say!(
         "  {}.pvd (open in ParaView), snapshots/*.vtu, pictures/*.png, diagnostics.csv, checkpoint.bin",
         name
     );
-    println!("{}", report.summary_line());
+    say!("{}", report.summary_line());
     Ok(())
 }
 
@@ -238,7 +253,7 @@ fn run_invasion(mut s: InvasionScenario, a: &RunArgs) -> Result<()> {
     let t = std::time::Instant::now();
     let rep = meniscus::fracture::invasion::run(c)?;
     meniscus::fracture::cli::print_report(&rep, c)?;
-    println!("{}: {:.1} s wall time", s.name, t.elapsed().as_secs_f64());
+    say!("{}: {:.1} s wall time", s.name, t.elapsed().as_secs_f64());
     Ok(())
 }
 
@@ -261,7 +276,7 @@ fn validate(
     }
     let verdict = meniscus::studies::suite::run(name, quick, &out, &ex)?;
     if json {
-        println!("{}", verdict.to_json());
+        say!("{}", verdict.to_json());
     } else {
         print!("{verdict}");
     }
@@ -299,7 +314,7 @@ fn bench(
             .iter()
             .map(|(k, v)| (k.clone(), serde_json::json!(v)))
             .collect();
-        println!(
+        say!(
             "{}",
             serde_json::json!({
                 "particles": r.particles,
@@ -313,18 +328,21 @@ fn bench(
             })
         );
     } else {
-        println!(
+        say!(
             "{} particles, {} threads, {} steps, {} set EOS",
-            r.particles, r.threads, r.steps, r.eos
+            r.particles,
+            r.threads,
+            r.steps,
+            r.eos
         );
-        println!("  particle-steps/s   {:.4e}", r.particle_steps_per_s);
-        println!("  neighbours         {:.1}", r.neighbors_measured);
-        println!(
+        say!("  particle-steps/s   {:.4e}", r.particle_steps_per_s);
+        say!("  neighbours         {:.1}", r.neighbors_measured);
+        say!(
             "  bytes/particle     {:.0} (peak RSS)",
             r.bytes_per_particle
         );
         for (k, v) in &r.passes {
-            println!("  {k:<20} {:5.1}%", 100.0 * v);
+            say!("  {k:<20} {:5.1}%", 100.0 * v);
         }
     }
     Ok(())
@@ -376,7 +394,7 @@ fn dispatch(cli: Cli) -> Result<()> {
                         .validate()
                         .with_context(|| format!("{file} is not a valid scenario"))?;
                     let (c, st) = (&s.invasion, f.stats());
-                    println!(
+                    say!(
                         "{file}: ok: invasion `{}`, fracture {} x {} x {} (aperture {:.2} to {:.2}), \
                          about {:.0} particles in the fill, g = {}, {} steps",
                         s.name,
@@ -396,7 +414,7 @@ fn dispatch(cli: Cli) -> Result<()> {
                 .validate()
                 .with_context(|| format!("{file} is not a valid scenario"))?;
             let st = exp.initial_state()?;
-            println!(
+            say!(
                 "{file}: ok: `{}`, {}D, {} kinds, {} particles, {} walls",
                 exp.scenario.name,
                 exp.config.dim.count(),
@@ -425,7 +443,7 @@ fn dispatch(cli: Cli) -> Result<()> {
         }) => bench(dim, particles, neighbors, steps, usize::from(threads), json),
         Some(Command::Scenarios) => {
             for (name, line, _) in meniscus::builtin::BUILTINS {
-                println!("{name:<30} {line}");
+                say!("{name:<30} {line}");
             }
             Ok(())
         }

@@ -39,6 +39,17 @@ pub fn melting_jitter(dim: meniscus_core::prelude::Dim) -> f64 {
     }
 }
 
+/// The Laplace study's annealing `(start temperature, time)` after the melt: none in 2D; in
+/// 3D a Langevin thermostat cooling from 0.02 to 0 over 10 time units, for drops and slab
+/// alike. The damped quench alone freezes stress into the melted 3D packings, so single drops
+/// of the same radius differed by 10% in `ΔP` (docs/VALIDATION.md).
+pub fn laplace_anneal(dim: meniscus_core::prelude::Dim) -> (f64, f64) {
+    match dim {
+        meniscus_core::prelude::Dim::Two => (0.0, 0.0),
+        meniscus_core::prelude::Dim::Three => (0.02, 10.0),
+    }
+}
+
 /// Refreshes `a(t)` and sets `Δt` to Morris's limit at the current state times 0.8, the
 /// safety factor every study uses; returns it.
 pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> f64 {

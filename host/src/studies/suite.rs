@@ -238,13 +238,14 @@ fn poiseuille_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verd
     Ok(v)
 }
 
-/// Drop timings: the quick variant keeps the full relaxation (shorter ones leave the
+/// Drop timings and annealing ([`super::laplace_anneal`]): the quick variant keeps the full relaxation (shorter ones leave the
 /// packing, and so the pressure, unsettled) and samples less.
 fn timing(quick: bool, d: &mut drop::DropSetup) {
     if quick {
         d.measure_time = 6.0;
         d.samples = 6;
     }
+    (d.anneal_temperature, d.anneal_time) = super::laplace_anneal(d.dim);
 }
 
 /// The model's liquid density for the drop set in `dim`: a first drop at the mean-field
@@ -258,11 +259,23 @@ fn measured_liquid_density<E: Executor>(dim: Dim, quick: bool, ex: &E) -> f64 {
 fn slab_sigma<E: Executor>(dim: Dim, density: f64, quick: bool, ex: &E) -> slab::SlabResult {
     let mut s = slab::SlabSetup::new(dim);
     s.density = density;
+    (s.anneal_temperature, s.anneal_time) = super::laplace_anneal(dim);
     if quick {
         s.measure_time = 6.0;
         s.samples = 6;
     }
     slab::run(s, ex)
+}
+
+/// The jitter seeds of each drop radius in the Laplace study: one in 2D; two in 3D, whose
+/// melted and annealed drops still freeze in a random packing: single drops of one radius
+/// differ by up to 5% in `ΔP` (docs/VALIDATION.md), and the slope of four or five radii
+/// magnifies that, so each point is the mean of two drops.
+fn laplace_seeds(dim: Dim) -> &'static [u64] {
+    match dim {
+        Dim::Two => &[1],
+        Dim::Three => &[1, 2],
+    }
 }
 
 fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
@@ -272,7 +285,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
     } else {
         vec![
             (Dim::Two, vec![3.0, 4.0, 5.0, 6.0]),
-            (Dim::Three, vec![3.0, 3.5, 4.0, 5.0]),
+            (Dim::Three, vec![3.0, 3.5, 4.0, 4.5, 5.0]),
         ]
     };
     let mut rows = Vec::new();
@@ -284,37 +297,46 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
         let mut worst_asph: f64 = 0.0;
         let mut vapour: f64 = 0.0;
         for &r in &radii {
-            let mut d = drop::DropSetup::new(dim, r);
-            d.density = rho_l;
-            timing(quick, &mut d);
-            let mut dr = drop::Drop::new(d);
-            let mut sim = dr.simulation();
-            let s = drop::relax_and_measure(&mut sim, &d, ex);
-            worst_asph = worst_asph.max(s.asphericity);
-            vapour = vapour.max(s.vapour_density);
-            pts.push((1.0 / s.radius, s.pressure_jump()));
-            eprintln!(
-                "laplace {tag} R0 = {r}: R = {:.3}, dP = {:.4} (virial {:.4}), liquid density {:.3}, {} particles",
-                s.radius,
-                s.pressure_jump(),
-                s.inside_pressure_virial - s.outside_pressure,
-                s.liquid_density,
-                s.particles
-            );
-            rows.push(vec![
-                dim.count() as f64,
-                r,
-                s.radius,
-                1.0 / s.radius,
-                s.inside_pressure,
-                s.outside_pressure,
-                s.pressure_jump(),
-                s.asphericity,
-                s.liquid_density,
-                s.vapour_density,
-                s.particles as f64,
-                s.inside_pressure_virial,
-            ]);
+            // Each radius is the mean over its seeds (see `laplace_seeds`).
+            let seeds = laplace_seeds(dim);
+            let (mut inv_r, mut dp) = (0.0, 0.0);
+            for &seed in seeds {
+                let mut d = drop::DropSetup::new(dim, r);
+                d.density = rho_l;
+                d.seed = seed;
+                timing(quick, &mut d);
+                let mut dr = drop::Drop::new(d);
+                let mut sim = dr.simulation();
+                let s = drop::relax_and_measure(&mut sim, &d, ex);
+                worst_asph = worst_asph.max(s.asphericity);
+                vapour = vapour.max(s.vapour_density);
+                inv_r += 1.0 / s.radius / seeds.len() as f64;
+                dp += s.pressure_jump() / seeds.len() as f64;
+                eprintln!(
+                    "laplace {tag} R0 = {r} seed {seed}: R = {:.3}, dP = {:.4} (virial {:.4}), liquid density {:.3}, {} particles",
+                    s.radius,
+                    s.pressure_jump(),
+                    s.inside_pressure_virial - s.outside_pressure,
+                    s.liquid_density,
+                    s.particles
+                );
+                rows.push(vec![
+                    dim.count() as f64,
+                    r,
+                    seed as f64,
+                    s.radius,
+                    1.0 / s.radius,
+                    s.inside_pressure,
+                    s.outside_pressure,
+                    s.pressure_jump(),
+                    s.asphericity,
+                    s.liquid_density,
+                    s.vapour_density,
+                    s.particles as f64,
+                    s.inside_pressure_virial,
+                ]);
+            }
+            pts.push((inv_r, dp));
         }
         let (a_fit, b, r2) = linear_fit(&pts);
         // ΔP = σ/R (2D), 2σ/R (3D).
@@ -342,7 +364,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
     let csv = out.join("laplace.csv");
     write_csv(
         &csv,
-        "dim,radius_initial,radius,inv_radius,p_in,p_out,dp,asphericity,liquid_density,vapour_density,particles,p_in_virial",
+        "dim,radius_initial,seed,radius,inv_radius,p_in,p_out,dp,asphericity,liquid_density,vapour_density,particles,p_in_virial",
         &rows,
     )?;
     v.files.push(csv);
