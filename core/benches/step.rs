@@ -6,7 +6,7 @@
 //! the cell sort, the density pass and the force pass on their own.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use meniscus_core::grid::{self, Blocks, GridSpec, GridView, Near};
+use meniscus_core::grid::{self, Blocks, GridSpec, GridView};
 use meniscus_core::kernel::Kernel;
 use meniscus_core::kinds::KindTable;
 use meniscus_core::pairwise::PairForce;
@@ -19,7 +19,7 @@ struct Store {
     v: [Vec<DVec3>; 4],
     f: [Vec<f64>; 4],
     kind: Vec<u8>,
-    u: [Vec<u32>; 3],
+    u: [Vec<u32>; 4],
 }
 
 impl Store {
@@ -28,13 +28,13 @@ impl Store {
             v: std::array::from_fn(|_| vec![DVec3::ZERO; n]),
             f: std::array::from_fn(|_| vec![0.0; n]),
             kind: vec![0; n],
-            u: [vec![0; n], vec![0; 3 * n], vec![0; cells + 1]],
+            u: [vec![0; n], vec![0; n], vec![0; n], vec![0; cells + 1]],
         }
     }
     fn buffers(&mut self) -> Buffers<'_> {
         let [pos, vel, vel_pred, acc] = &mut self.v;
         let [rho, inv_rho, pres, wall_d] = &mut self.f;
-        let [id, scratch, cell_start] = &mut self.u;
+        let [id, cell_of, order, cell_start] = &mut self.u;
         Buffers {
             pos,
             vel,
@@ -46,7 +46,8 @@ impl Store {
             wall_d,
             kind: &mut self.kind,
             id,
-            scratch,
+            cell_of,
+            order,
             cell_start,
         }
     }
@@ -138,6 +139,7 @@ fn passes(c: &mut Criterion) {
             grid::cell_pass(&spec, pos, 0, cell_of);
             grid::sort_pass(&spec, cell_of, cs, order);
             grid::permute(order, pos);
+            grid::permute(order, cell_of);
         };
     sort(&mut pos, &mut cell_of, &mut order, &mut cell_start);
     let kind = vec![0u8; n];
@@ -153,21 +155,10 @@ fn passes(c: &mut Criterion) {
     group.bench_function("cell_sort", |b| {
         b.iter(|| sort(&mut pos, &mut cell_of, &mut order, &mut cell_start))
     });
-    // The single-precision copy the scan tests first, as the simulation writes it.
-    let mut near = [vec![0u32; n], vec![0u32; n], vec![0u32; n]];
-    {
-        let [x, y, z] = &mut near;
-        grid::near_pass(&spec, &pos, 0, x, y, z);
-    }
     let view = GridView {
         spec,
         cell_start: &cell_start,
-        near: Near {
-            x: &near[0],
-            y: &near[1],
-            z: &near[2],
-            reach2: Near::reach2(&spec, grid::extent(&spec, &pos)),
-        },
+        cell_of: &cell_of,
     };
     let density = |rho: &mut [f64], pres: &mut [f64], inv_rho: &mut [f64]| {
         passes::density_init(&phys, &kind, 0, rho);

@@ -14,11 +14,10 @@
 
 use crate::domain::{Dim, Domain};
 use crate::error::ConfigError;
-use glam::{DVec3, Vec4};
+use glam::DVec3;
 
-/// Candidates passing the first test that [`GridView::scan`] holds before the exact test (a
-/// power of two).
-const BATCH: usize = 64;
+/// Candidates tested per batch in [`GridView::for_each_neighbor`].
+const BATCH: usize = 32;
 
 /// The cell lattice of a domain.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -312,8 +311,8 @@ pub struct GridView<'a> {
     pub spec: GridSpec,
     /// Cell `c` holds particles `cell_start[c]..cell_start[c + 1]` (particles in cell order).
     pub cell_start: &'a [u32],
-    /// The single-precision copy of the positions.
-    pub near: Near<'a>,
+    /// Each particle's cell.
+    pub cell_of: &'a [u32],
 }
 
 impl GridView<'_> {
@@ -329,9 +328,7 @@ impl GridView<'_> {
     ) {
         let s = &self.spec;
         let xi = pos[i];
-        // The cell whose run holds i.
-        let starts = &self.cell_start[..s.cells() + 1];
-        let c = starts.partition_point(|&s| s as usize <= i) - 1;
+        let c = self.cell_of[i] as usize;
         let cx = c % s.n[0];
         let cy = (c / s.n[0]) % s.n[1];
         let cz = c / (s.n[0] * s.n[1]);
@@ -413,12 +410,9 @@ impl GridView<'_> {
         m
     }
 
-    /// Calls `f(j, x - x_j, r²)` for every `j` in `lo..hi` with `r² < (3h)²`, in ascending
-    /// `j`. Two tests: the single-precision copy ([`Near`]) is tested `LANES` candidates at a
-    /// time without a branch (the compiler makes it vector code) and the survivors are
-    /// compacted into `hits`; each survivor is then tested again in double precision, from
-    /// the same `x - x_j` and `r²` as a direct test. The first test is conservative, so the
-    /// hits, their order and every bit of the sums are those of the direct test alone.
+    /// Calls `f(j, x - x_j, r²)` for every `j` in `lo..hi` with `r² < (3h)²`, in order. The
+    /// distances are batched without a branch and the hits compacted into `hits` first: the
+    /// hit test is close to a coin toss, so a branch on it would be mispredicted often.
     #[inline(always)]
     pub fn scan<F: FnMut(usize, DVec3, f64)>(
         &self,
@@ -430,181 +424,40 @@ impl GridView<'_> {
         mut f: F,
     ) {
         let support2 = self.spec.support2;
-        let near = &self.near;
-        let o = x - self.spec.lo;
-        let (xi, yi, zi) = (o.x as f32, o.y as f32, o.z as f32);
-        let (xi4, yi4, zi4) = (Vec4::splat(xi), Vec4::splat(yi), Vec4::splat(zi));
-        let reach2 = near.reach2;
-        let reach4 = Vec4::splat(reach2);
-        let (xs, ys, zs) = (near.x, near.y, near.z);
-        let len = xs.len();
-        let load = |v: &[u32], a: usize| {
-            let q: [u32; 4] = v[a..a + 4].try_into().unwrap_or([0; 4]);
-            Vec4::from_array(q.map(f32::from_bits))
-        };
-        let mut j = lo;
-        while j < hi {
-            // Fill the batch, LANES candidates at a time (lanes past `hi` masked off), then
-            // test the survivors exactly: one call site of `f`, so it is inlined.
+        let mut base = lo;
+        for batch in pos[lo..hi].chunks(BATCH) {
             let mut m = 0;
-            while j < hi && m <= BATCH - LANES {
-                let close = if j + LANES <= len {
-                    let dx = xi4 - load(xs, j);
-                    let dy = yi4 - load(ys, j);
-                    let dz = zi4 - load(zs, j);
-                    (dx * dx + dy * dy + dz * dz).cmplt(reach4).bitmask()
-                } else {
-                    let mut close = 0u32;
-                    for k in 0..(len - j).min(LANES) {
-                        let dx = xi - f32::from_bits(xs[j + k]);
-                        let dy = yi - f32::from_bits(ys[j + k]);
-                        let dz = zi - f32::from_bits(zs[j + k]);
-                        close |= ((dx * dx + dy * dy + dz * dz < reach2) as u32) << k;
-                    }
-                    close
-                };
-                // Lanes past `hi` off, then the survivors' indices packed to the front.
-                let close = (close & ((1u32 << (hi - j).min(LANES)) - 1)) as usize;
-                let pack = PACK[close].map(|k| j as u32 + k);
-                if let Some(dst) = hits.j.get_mut(m..m + LANES) {
-                    dst.copy_from_slice(&pack);
-                }
-                m += PACK_COUNT[close] as usize;
-                j += LANES;
+            for (k, &xj) in batch.iter().enumerate() {
+                let d = x - xj;
+                let r2 = d.dot(d);
+                hits.j[m] = (base + k) as u32;
+                hits.d[m] = d;
+                hits.r2[m] = r2;
+                m += (r2 < support2) as usize;
             }
-            exact(x, pos, support2, &hits.j[..m], &mut f);
-        }
-    }
-}
-
-/// The exact test of [`GridView::scan`] on the candidates `js`.
-#[inline(always)]
-fn exact<F: FnMut(usize, DVec3, f64)>(
-    x: DVec3,
-    pos: &[DVec3],
-    support2: f64,
-    js: &[u32],
-    f: &mut F,
-) {
-    for &j in js {
-        let j = j as usize;
-        let d = x - pos[j];
-        let r2 = d.dot(d);
-        if r2 < support2 {
-            f(j, d, r2);
-        }
-    }
-}
-
-/// The single-precision copy of the positions the neighbour search tests first: `x - lo` of
-/// every particle as `f32` bits, one array per axis (three thirds of [`crate::storage::Buffers`]'
-/// scratch, written by [`near_pass`] after the cell sort), and the squared radius of that test.
-///
-/// The radius is the support widened by a bound on the single-precision error, so the first
-/// test never drops a pair the exact test keeps. A coordinate of size up to `E` (the farthest
-/// particle from `lo` plus one period, for the shifted images) is stored within `E 2⁻²⁴`, a
-/// separation near the support within `s 2⁻²⁴` more, and the sum of squares within a few
-/// ulps; [`Near::reach2`] widens the support by `(2E + s) 2⁻²⁰` and then by `s 2⁻¹⁸`, about
-/// eight times that. Far from `lo` (`E` of 10⁴ supports) the first test only grows looser.
-#[derive(Clone, Copy, Debug)]
-pub struct Near<'a> {
-    /// `x - lo.x` of each particle, `f32` bits.
-    pub x: &'a [u32],
-    /// `y - lo.y`.
-    pub y: &'a [u32],
-    /// `z - lo.z`.
-    pub z: &'a [u32],
-    /// Squared radius of the first test.
-    pub reach2: f32,
-}
-
-impl Near<'_> {
-    /// The squared radius of the first test for `spec` when no coordinate lies farther than
-    /// `extent` from `spec`'s lower corner (infinite, so every candidate goes to the exact
-    /// test, when `extent` is not finite).
-    pub fn reach2(spec: &GridSpec, extent: f64) -> f32 {
-        let s = libm::sqrt(spec.support2);
-        let e = extent + spec.length.max_element();
-        let widened =
-            s + (2.0 * e + s) * (1.0 / (1u64 << 20) as f64) + s * (1.0 / (1u64 << 18) as f64);
-        let r2 = widened * widened;
-        if r2.is_finite() {
-            r2 as f32
-        } else {
-            f32::INFINITY
-        }
-    }
-}
-
-/// The farthest any coordinate of `pos` lies from `spec`'s lower corner (NaN coordinates are
-/// skipped: they fail both tests alike).
-pub fn extent(spec: &GridSpec, pos: &[DVec3]) -> f64 {
-    pos.iter()
-        .fold(0.0f64, |m, &p| m.max((p - spec.lo).abs().max_element()))
-}
-
-/// Writes the single-precision copy ([`Near`]) of `pos[start..start + x.len()]`.
-pub fn near_pass(
-    spec: &GridSpec,
-    pos: &[DVec3],
-    start: usize,
-    x: &mut [u32],
-    y: &mut [u32],
-    z: &mut [u32],
-) {
-    for k in 0..x.len() {
-        let o = pos[start + k] - spec.lo;
-        x[k] = (o.x as f32).to_bits();
-        y[k] = (o.y as f32).to_bits();
-        z[k] = (o.z as f32).to_bits();
-    }
-}
-
-/// Candidates of the first test at a time in [`GridView::scan`].
-const LANES: usize = 4;
-
-/// For each 4-bit mask of survivors, their lane numbers first (the rest unused).
-const PACK: [[u32; LANES]; 16] = {
-    let mut t = [[0u32; LANES]; 16];
-    let mut mask = 0;
-    while mask < 16 {
-        let (mut k, mut m) = (0, 0);
-        while k < LANES {
-            if mask & (1 << k) != 0 {
-                t[mask][m] = k as u32;
-                m += 1;
+            for k in 0..m {
+                f(hits.j[k] as usize, hits.d[k], hits.r2[k]);
             }
-            k += 1;
+            base += batch.len();
         }
-        mask += 1;
     }
-    t
-};
+}
 
-/// The survivors in each 4-bit mask.
-const PACK_COUNT: [u8; 16] = {
-    let mut t = [0u8; 16];
-    let mut mask = 0;
-    while mask < 16 {
-        t[mask] = (mask as u32).count_ones() as u8;
-        mask += 1;
-    }
-    t
-};
-
-/// Scratch for [`GridView::scan`]: one batch of candidates that passed the first test. Make
-/// one per task and reuse it (clearing it per call would cost more than the scan of a short
-/// run).
+/// Scratch for [`GridView::scan`]: one batch of compacted hits. Make one per task and reuse it
+/// (clearing it per call would cost more than the scan of a short run).
 #[derive(Clone, Debug)]
 pub struct Hits {
-    /// Room for a full batch and one more group's unconditional store.
-    j: [u32; BATCH + LANES],
+    j: [u32; BATCH],
+    d: [DVec3; BATCH],
+    r2: [f64; BATCH],
 }
 
 impl Default for Hits {
     fn default() -> Self {
         Hits {
-            j: [0; BATCH + LANES],
+            j: [0; BATCH],
+            d: [DVec3::ZERO; BATCH],
+            r2: [0.0; BATCH],
         }
     }
 }
@@ -717,8 +570,8 @@ mod tests {
             sort_pass(&spec, &cell_of, &mut cell_start, &mut order);
             let mut pos = pos;
             permute(&mut order, &mut pos);
-            let near = NearCopy::new(&spec, &pos);
-            let view = GridView { spec, cell_start: &cell_start, near: near.view() };
+            permute(&mut order, &mut cell_of);
+            let view = GridView { spec, cell_start: &cell_start, cell_of: &cell_of };
             let mut found = std::vec::Vec::new();
             for i in 0..pos.len() {
                 view.for_each_neighbor(i, &pos, |j, d, r2| {
@@ -731,33 +584,6 @@ mod tests {
             found.sort_unstable();
             let expected = brute(&domain, &pos, support);
             prop_assert_eq!(found, expected);
-        }
-    }
-
-    /// An owned single-precision copy for tests.
-    struct NearCopy {
-        xyz: [std::vec::Vec<u32>; 3],
-        reach2: f32,
-    }
-
-    impl NearCopy {
-        fn new(spec: &GridSpec, pos: &[DVec3]) -> Self {
-            let mut xyz = [0, 1, 2].map(|_| std::vec![0u32; pos.len()]);
-            let [x, y, z] = &mut xyz;
-            near_pass(spec, pos, 0, x, y, z);
-            NearCopy {
-                xyz,
-                reach2: Near::reach2(spec, extent(spec, pos)),
-            }
-        }
-
-        fn view(&self) -> Near<'_> {
-            Near {
-                x: &self.xyz[0],
-                y: &self.xyz[1],
-                z: &self.xyz[2],
-                reach2: self.reach2,
-            }
         }
     }
 
@@ -798,8 +624,7 @@ mod tests {
                 p
             }).collect();
             let (pos, cell_of, cell_start) = sorted(&spec, &pos);
-            let near = NearCopy::new(&spec, &pos);
-            let view = GridView { spec, cell_start: &cell_start, near: near.view() };
+            let view = GridView { spec, cell_start: &cell_start, cell_of: &cell_of };
             // Cells ascend within the sorted arrays.
             prop_assert!(cell_of.windows(2).all(|w| w[0] <= w[1]));
             let blocks = spec.blocks();
@@ -842,43 +667,6 @@ mod tests {
                 brute(&domain, &pos, 1.0).into_iter().filter(|&(i, j)| i < j).collect();
             expected.sort_unstable();
             prop_assert_eq!(found, expected);
-        }
-    }
-
-    proptest! {
-        /// Far from the lower corner a single-precision coordinate is coarse (0.002 at 2·10⁴):
-        /// the widened first test must still pass every pair the exact test keeps, right up to
-        /// the support.
-        #[test]
-        fn first_test_keeps_pairs_at_the_support_far_from_the_corner(
-            dirs in proptest::collection::vec((-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0, 0.0f64..1.0), 1..60),
-            far in 0.0f64..2.0e4,
-            three in any::<bool>(),
-        ) {
-            let dim = if three { Dim::Three } else { Dim::Two };
-            let len = far + 8.0;
-            let domain = Domain { lo: DVec3::ZERO, hi: DVec3::new(len, 4.0, 4.0), periodic: [false, true, true] };
-            let spec = GridSpec::with_reach(&domain, dim, 1.0, 2).unwrap();
-            let mut pos = std::vec::Vec::new();
-            for (k, &(a, b, c, u)) in dirs.iter().enumerate() {
-                let mut d = DVec3::new(a, b, if three { c } else { 0.0 });
-                if d.length() < 1e-3 { d = DVec3::X; }
-                // Separations within 1e-9 of the support, or anywhere inside it.
-                let r = if k % 2 == 0 { 1.0 - 1e-9 * u } else { u };
-                let base = DVec3::new(far + 4.0, 2.0, if three { 2.0 } else { 0.0 })
-                    + 0.01 * k as f64 * DVec3::ONE.with_z(if three { 1.0 } else { 0.0 });
-                pos.push(base);
-                pos.push(domain.wrap(base + d.normalize() * r));
-            }
-            let (pos, _, cell_start) = sorted(&spec, &pos);
-            let near = NearCopy::new(&spec, &pos);
-            let view = GridView { spec, cell_start: &cell_start, near: near.view() };
-            let mut found = std::vec::Vec::new();
-            for i in 0..pos.len() {
-                view.for_each_neighbor(i, &pos, |j, _, _| found.push((i, j)));
-            }
-            found.sort_unstable();
-            prop_assert_eq!(found, brute(&domain, &pos, 1.0));
         }
     }
 

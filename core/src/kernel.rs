@@ -61,13 +61,6 @@ impl Kernel {
         if r >= self.support {
             return 0.0;
         }
-        self.w_inside(r)
-    }
-
-    /// `W(r, h)` for `0 <= r < 3h`, as the neighbour search's pairs are: [`Self::w`] without
-    /// its test of the support, bit for bit the same there.
-    #[inline(always)]
-    pub fn w_inside(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
         let a = pos(3.0 - q);
         let b = pos(2.0 - q);
@@ -81,12 +74,6 @@ impl Kernel {
         if r >= self.support {
             return 0.0;
         }
-        self.dw_dr_inside(r)
-    }
-
-    /// `dW/dr` for `0 <= r < 3h`: [`Self::dw_dr`] without its test of the support.
-    #[inline(always)]
-    pub fn dw_dr_inside(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
         let a = pos(3.0 - q);
         let b = pos(2.0 - q);

@@ -56,13 +56,6 @@ impl PairForce {
         }
     }
 
-    /// `cos(1.5 π r / 3h)` for `0 <= r < 3h`, as the neighbour search's pairs are:
-    /// [`Self::profile`] without its test of the support.
-    #[inline(always)]
-    pub fn profile_inside(&self, r: f64) -> f64 {
-        self.cos(self.wavenumber * r)
-    }
-
     /// `cos θ` for `θ` in `[0, 3π/2]`, without branches.
     #[inline(always)]
     fn cos(&self, theta: f64) -> f64 {

@@ -88,7 +88,7 @@ pub fn density_block(
                     span.end as usize,
                     &mut hits,
                     |j, _d, r2| {
-                        let w = phys.kernel.w_inside(libm::sqrt(r2));
+                        let w = phys.kernel.w(libm::sqrt(r2));
                         sum += kinds.mass(kind[j]) * w;
                         // SAFETY: j is in this block or a neighbour that no other block of this
                         // color touches (`Blocks`).
@@ -187,14 +187,14 @@ pub fn forces_block<const NO_SLIP: bool>(
                     let r = libm::sqrt(r2);
                     let inv_r = 1.0 / r.max(f64::MIN_POSITIVE);
                     // (1/r) dW/dr: ∇_i W_ij = r_ij (1/r) dW/dr.
-                    let g = phys.kernel.dw_dr_inside(r) * inv_r;
+                    let g = phys.kernel.dw_dr(r) * inv_r;
                     let (m_j, inv_m_j) = (kinds.mass(kj), kinds.inv_mass(kj));
                     let inv_rho_j = inp.inv_rho[j];
                     let p_j = inp.pres[j] * inv_rho_j * inv_rho_j;
                     // Along r_ij: pressure (P_i/ρ_i² + P_j/ρ_j²) (1/r) dW/dr per unit partner
                     // mass, and the pairwise force s_ij cos(..)/r.
                     let press = (p_i + p_j) * g;
-                    let pair = kinds.interaction(ki, kj) * phys.pair.profile_inside(r) * inv_r;
+                    let pair = kinds.interaction(ki, kj) * phys.pair.profile(r) * inv_r;
                     // Along v_ij: (η_i + η_j)/(ρ_i ρ_j) (1/r) dW/dr per unit partner mass.
                     let visc = (eta_i + kinds.viscosity(kj)) * inv_rho_i * inv_rho_j * g;
                     // SAFETY (every `acc.get` below): j is in this block or a neighbour that

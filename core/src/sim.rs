@@ -30,7 +30,7 @@ use crate::domain::{Dim, Domain};
 use crate::eos::VanDerWaals;
 use crate::error::{check, AddError, AddErrorKind, ConfigError, KindError, StepError};
 use crate::exec::{Executor, Serial};
-use crate::grid::{self, Blocks, GridSpec, GridView, Near};
+use crate::grid::{self, Blocks, GridSpec, GridView};
 use crate::kernel::Kernel;
 use crate::kinds::{Kind, KindId, KindTable};
 use crate::pairwise::PairForce;
@@ -136,8 +136,6 @@ pub struct Simulation<'a> {
     primed: bool,
     /// Grid, density and pressure match the current positions.
     fresh: bool,
-    /// The squared radius of the neighbour search's first test ([`grid::Near`]).
-    near_reach2: f32,
 }
 
 impl<'a> Simulation<'a> {
@@ -186,7 +184,6 @@ impl<'a> Simulation<'a> {
             next_id: 0,
             primed: false,
             fresh: false,
-            near_reach2: f32::INFINITY,
         })
     }
 
@@ -585,15 +582,14 @@ impl<'a> Simulation<'a> {
         let n = self.len;
         let spec = self.spec;
         let b = &mut self.buf;
-        let cap = self.capacity;
-        let (keys, rest) = b.scratch.split_at_mut(cap);
-        let (perm, third) = rest.split_at_mut(cap);
         {
             let pos = &b.pos[..n];
-            ex.run(&mut keys[..n], |s, out| grid::cell_pass(&spec, pos, s, out));
+            ex.run(&mut b.cell_of[..n], |s, out| {
+                grid::cell_pass(&spec, pos, s, out)
+            });
         }
-        grid::sort_pass(&spec, &keys[..n], b.cell_start, &mut perm[..n]);
-        let order = &mut perm[..n];
+        grid::sort_pass(&spec, &b.cell_of[..n], b.cell_start, &mut b.order[..n]);
+        let order = &mut b.order[..n];
         grid::permute(order, &mut b.pos[..n]);
         grid::permute(order, &mut b.vel[..n]);
         grid::permute(order, &mut b.vel_pred[..n]);
@@ -602,25 +598,14 @@ impl<'a> Simulation<'a> {
         }
         grid::permute(order, &mut b.kind[..n]);
         grid::permute(order, &mut b.id[..n]);
-        // The sort is done: its scratch now holds the single-precision positions.
-        let (nx, ny, nz) = (keys, perm, third);
-        {
-            let pos = &b.pos[..n];
-            ex.run(
-                (&mut nx[..n], &mut ny[..n], &mut nz[..n]),
-                |s, (x, y, z)| grid::near_pass(&spec, pos, s, x, y, z),
-            );
+        for c in 0..spec.cells() {
+            let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
+            b.cell_of[c0..c1].fill(c as u32);
         }
-        self.near_reach2 = Near::reach2(&spec, grid::extent(&spec, &b.pos[..n]));
         let view = GridView {
             spec,
             cell_start: b.cell_start,
-            near: Near {
-                x: &nx[..n],
-                y: &ny[..n],
-                z: &nz[..n],
-                reach2: self.near_reach2,
-            },
+            cell_of: &b.cell_of[..n],
         };
         let (pos, kind, phys) = (&b.pos[..n], &b.kind[..n], &self.physics);
         ex.run(&mut b.rho[..n], |s, r| {
@@ -654,8 +639,11 @@ impl<'a> Simulation<'a> {
                 passes::wall_distance(walls, pos, s, out)
             });
         }
-        let (spec, cap, reach2) = (self.spec, self.capacity, self.near_reach2);
-        let view = grid_view_of(spec, cap, n, reach2, b.scratch, b.cell_start);
+        let view = GridView {
+            spec: self.spec,
+            cell_start: b.cell_start,
+            cell_of: &b.cell_of[..n],
+        };
         let inp = ForceInputs {
             pos: &b.pos[..n],
             vel: &b.vel_pred[..n],
@@ -702,15 +690,11 @@ impl<'a> Simulation<'a> {
 
     /// A read-only grid view (valid after [`Self::ensure_fresh`] or a step).
     pub(crate) fn grid_view(&self) -> GridView<'_> {
-        let b = &self.buf;
-        grid_view_of(
-            self.spec,
-            self.capacity,
-            self.len,
-            self.near_reach2,
-            b.scratch,
-            b.cell_start,
-        )
+        GridView {
+            spec: self.spec,
+            cell_start: self.buf.cell_start,
+            cell_of: &self.buf.cell_of[..self.len],
+        }
     }
 
     /// Whether grid, densities and pressures match the current positions.
@@ -721,27 +705,5 @@ impl<'a> Simulation<'a> {
     /// Diagnostics that need no neighbour search: see [`diagnostics::Summary`].
     pub fn summary(&self) -> diagnostics::Summary {
         diagnostics::summary(self)
-    }
-}
-
-/// The grid view of `n` particles over the buffers' `scratch` (for a particle capacity `cap`;
-/// it holds the single-precision positions since the last rebuild) and `cell_start`.
-fn grid_view_of<'b>(
-    spec: GridSpec,
-    cap: usize,
-    n: usize,
-    reach2: f32,
-    scratch: &'b [u32],
-    cell_start: &'b [u32],
-) -> GridView<'b> {
-    GridView {
-        spec,
-        cell_start,
-        near: Near {
-            x: &scratch[..n],
-            y: &scratch[cap..cap + n],
-            z: &scratch[2 * cap..2 * cap + n],
-            reach2,
-        },
     }
 }

@@ -31,11 +31,10 @@ pub struct Buffers<'a> {
     pub kind: &'a mut [u8],
     /// Persistent particle ids (particles move in the arrays as they are sorted by cell).
     pub id: &'a mut [u32],
-    /// Scratch of each grid rebuild, three `u32` per particle of capacity (length at least
-    /// three times the capacity): first the cell sort's keys and permutation, then a
-    /// single-precision copy of the positions for the neighbour search's first test
-    /// ([`crate::grid::Near`]).
-    pub scratch: &'a mut [u32],
+    /// Each particle's cell.
+    pub cell_of: &'a mut [u32],
+    /// The cell sort's permutation (scratch of each grid rebuild).
+    pub order: &'a mut [u32],
     /// Start of each cell's run of particles (cells + 1 entries).
     pub cell_start: &'a mut [u32],
 }
@@ -54,7 +53,8 @@ impl Buffers<'_> {
             self.wall_d.len(),
             self.kind.len(),
             self.id.len(),
-            self.scratch.len() / 3,
+            self.cell_of.len(),
+            self.order.len(),
         ]
         .into_iter()
         .min()
@@ -67,7 +67,7 @@ impl Buffers<'_> {
     }
 
     /// Bytes of buffer per particle and per cell for a given layout (for sizing).
-    pub const BYTES_PER_PARTICLE: usize = 4 * core::mem::size_of::<DVec3>() + 4 * 8 + 1 + 4 + 3 * 4;
+    pub const BYTES_PER_PARTICLE: usize = 4 * core::mem::size_of::<DVec3>() + 4 * 8 + 1 + 3 * 4;
     /// Bytes per cell.
     pub const BYTES_PER_CELL: usize = 4;
 }
@@ -86,7 +86,8 @@ pub struct FixedStorage<const N: usize, const C: usize> {
     wall_d: [f64; N],
     kind: [u8; N],
     id: [u32; N],
-    scratch: [[u32; N]; 3],
+    cell_of: [u32; N],
+    order: [u32; N],
     cell_start: [u32; C],
 }
 
@@ -110,7 +111,8 @@ impl<const N: usize, const C: usize> FixedStorage<N, C> {
             wall_d: [0.0; N],
             kind: [0; N],
             id: [0; N],
-            scratch: [[0; N]; 3],
+            cell_of: [0; N],
+            order: [0; N],
             cell_start: [0; C],
         }
     }
@@ -128,7 +130,8 @@ impl<const N: usize, const C: usize> FixedStorage<N, C> {
             wall_d: &mut self.wall_d,
             kind: &mut self.kind,
             id: &mut self.id,
-            scratch: self.scratch.as_flattened_mut(),
+            cell_of: &mut self.cell_of,
+            order: &mut self.order,
             cell_start: &mut self.cell_start,
         }
     }

@@ -331,7 +331,8 @@ unsafe fn place(
             wall_d: region(block, layout.wall_d, n),
             kind: region(block, layout.kind, n),
             id: region(block, layout.id, n),
-            scratch: region(block, layout.scratch, 3 * n),
+            cell_of: region(block, layout.cell_of, n),
+            order: region(block, layout.order, n),
             cell_start: region(block, layout.cell_start, c + 1),
         }
     };

@@ -77,11 +77,11 @@ impl Executor for Timed<'_> {
 }
 
 /// The executor calls of one step without no-slip walls, in order, grouped by pass: drift;
-/// cells (cell indices, then the single-precision positions after the sort); density (self term, 6 colors of pair blocks, pressure); forces (zero, 6 colors,
+/// cells; density (self term, 6 colors of pair blocks, pressure); forces (zero, 6 colors,
 /// gravity); kick.
 const PASSES: [(&str, usize); 5] = [
     ("drift", 1),
-    ("cells", 2),
+    ("cells", 1),
     ("density", 8),
     ("forces", 8),
     ("kick", 1),

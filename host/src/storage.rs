@@ -23,7 +23,8 @@ pub struct HostStorage {
     wall_d: Vec<f64>,
     kind: Vec<u8>,
     id: Vec<u32>,
-    scratch: Vec<u32>,
+    cell_of: Vec<u32>,
+    order: Vec<u32>,
     cell_start: Vec<u32>,
 }
 
@@ -41,7 +42,8 @@ impl HostStorage {
             wall_d: vec![0.0; particles],
             kind: vec![0; particles],
             id: vec![0; particles],
-            scratch: vec![0; 3 * particles],
+            cell_of: vec![0; particles],
+            order: vec![0; particles],
             cell_start: vec![0; cells + 1],
         }
     }
@@ -81,7 +83,8 @@ impl HostStorage {
             wall_d: &mut self.wall_d,
             kind: &mut self.kind,
             id: &mut self.id,
-            scratch: &mut self.scratch,
+            cell_of: &mut self.cell_of,
+            order: &mut self.order,
             cell_start: &mut self.cell_start,
         }
     }
