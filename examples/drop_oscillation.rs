@@ -1,6 +1,9 @@
-//! A drop of the inviscid drop set (MODEL.md, experiment 1) given a mode-2 velocity field,
-//! its period against Lamb's. `cargo run --release --example drop_oscillation -- [2|3] [R] [THREADS]`
-//! (defaults: 3D, R = 3, all cores). σ comes from a Kirkwood-Buff slab at the measured liquid density.
+//! A drop of the inviscid drop set (MODEL.md, experiment 1) deformed into mode 2, its period
+//! against Lamb's.
+//! `cargo run --release --example drop_oscillation -- [2|3] [R] [THREADS] [kick|plates|cylinder] [SQUEEZE_DAMPING] [HOLD]`
+//! (defaults: 3D, R = 3, all cores, the kick; the walls move for 10 time units, undamped,
+//! and let go at once; 0.02 and 5 give the damped, holding squeeze). σ comes from a Kirkwood-Buff slab at the measured liquid
+//! density, prepared as the Laplace study prepares it (annealed in 3D).
 
 use meniscus::studies::{drop, oscillation, slab};
 use meniscus_core::prelude::*;
@@ -13,18 +16,33 @@ fn main() {
     };
     let radius: f64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3.0);
     let threads: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let how = match args.get(4).map(String::as_str) {
+        Some("plates") => oscillation::Squeeze::Plates,
+        Some("cylinder") => oscillation::Squeeze::Cylinder,
+        _ => oscillation::Squeeze::Kick,
+    };
     let ex = meniscus::Rayon::new(threads).expect("a thread pool");
     let t = std::time::Instant::now();
-    let rho = drop::liquid_density(drop::DropSetup::new(dim, 3.0), &ex);
+    let anneal = meniscus::studies::laplace_anneal(dim);
+    let mut first = drop::DropSetup::new(dim, 3.0);
+    (first.anneal_temperature, first.anneal_time) = anneal;
+    let rho = drop::liquid_density(first, &ex);
     let mut s = slab::SlabSetup::new(dim);
     s.density = rho;
+    (s.anneal_temperature, s.anneal_time) = anneal;
     let kb = slab::run(s, &ex);
     println!(
         "liquid density {rho:.3}, sigma (Kirkwood-Buff) {:.4}",
         kb.sigma
     );
     let mut setup = oscillation::OscillationSetup::new(dim, radius, 200.0);
-    setup.squeeze = oscillation::Squeeze::Kick;
+    setup.squeeze = how;
+    if let Some(d) = args.get(5).and_then(|s| s.parse().ok()) {
+        setup.squeeze_damping = d;
+    }
+    if let Some(h) = args.get(6).and_then(|s| s.parse().ok()) {
+        setup.hold_time = h;
+    }
     setup.strain = 0.1;
     setup.drop.density = rho;
     let r = oscillation::run(setup, &ex);

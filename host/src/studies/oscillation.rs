@@ -4,12 +4,13 @@
 //! from the principal axes over time and compared with Lamb's inviscid frequency,
 //! `ω² = 8σ/(ρR³)` in 3D and `ω² = 6σ/(ρR³)` in 2D.
 //!
-//! The squeeze is quasi-static: the walls move while velocities are damped, then hold for a
-//! while, then vanish; the damping stops at the release. Measured (docs/VALIDATION.md), the
-//! squeezed drop comes back slowly and strongly damped: the damped squeeze lets the packing
-//! yield, so part of the deformation is a plastic set, not a free mode. [`Squeeze::Kick`]
-//! starts the mode from the relaxed, round drop by its velocity field instead; that drop
-//! oscillates cleanly, and its period is what is compared with Lamb.
+//! The walls move over `squeeze_time` and vanish at once; the inviscid drop is squeezed
+//! freely, without damping (the default, and what `meniscus validate oscillation` runs). A
+//! damped squeeze that holds (`squeeze_damping`, `hold_time`) is quasi-static, but measured
+//! (docs/VALIDATION.md) the drop then comes back slowly and strongly damped: the damping lets
+//! the packing yield, so part of the deformation is a plastic set, not a free mode.
+//! [`Squeeze::Kick`] starts the mode from the relaxed, round drop by its velocity field
+//! instead, with no walls.
 
 use meniscus_core::exec::Executor;
 use meniscus_core::prelude::*;
@@ -43,6 +44,9 @@ pub struct OscillationSetup {
     pub squeeze_time: f64,
     /// Time the walls hold before the release.
     pub hold_time: f64,
+    /// Per-step velocity damping while the walls move and hold (0 by default: the inviscid
+    /// drop is squeezed freely; the drop's relaxation damping, 0.02, makes it quasi-static).
+    pub squeeze_damping: f64,
     /// Time recorded after the release.
     pub record_time: f64,
     /// Samples of the shape per unit time.
@@ -50,14 +54,16 @@ pub struct OscillationSetup {
 }
 
 impl OscillationSetup {
-    /// Plates squeezing a drop of `radius` by 20%, recording `record_time`.
+    /// Plates squeezing a drop of `radius` by 20% in 10 time units, freely, and letting go at
+    /// once; recording `record_time`.
     pub fn new(dim: Dim, radius: f64, record_time: f64) -> Self {
         OscillationSetup {
             drop: DropSetup::new(dim, radius),
             squeeze: Squeeze::Plates,
             strain: 0.2,
             squeeze_time: 10.0,
-            hold_time: 5.0,
+            hold_time: 0.0,
+            squeeze_damping: 0.0,
             record_time,
             sample_rate: 2.0,
         }
@@ -193,7 +199,7 @@ pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> OscillationResult {
             &mut sim,
             ex,
             setup.squeeze_time + setup.hold_time,
-            setup.drop.damping,
+            setup.squeeze_damping,
         );
     }
     sim.walls_mut().clear_planes();

@@ -452,16 +452,19 @@ pub fn linear_fit(pts: &[(f64, f64)]) -> (f64, f64, f64) {
 fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict, StudyError> {
     let mut v = Verdict::new("oscillation", quick);
     use oscillation::Squeeze::{Cylinder, Kick, Plates};
-    // (dim, radius, how, recorded time, tolerance; NaN: reported, not checked)
+    // (dim, radius, how, recorded time, tolerance; NaN: reported, not checked). The walls
+    // squeeze the inviscid drop freely (no damping) and let go at once: the paper's
+    // procedure. A damped squeeze that holds lets the packing yield, and the drop keeps part
+    // of the deformation as a set (docs/VALIDATION.md).
     let cases: Vec<(Dim, f64, oscillation::Squeeze, f64, f64)> = if quick {
         vec![(Dim::Two, 3.0, Kick, 220.0, 0.10)]
     } else {
         vec![
             (Dim::Two, 3.0, Kick, 250.0, 0.10),
-            (Dim::Two, 3.0, Plates, 250.0, f64::NAN),
+            (Dim::Two, 3.0, Plates, 250.0, 0.10),
             (Dim::Three, 3.0, Kick, 200.0, 0.15),
-            (Dim::Three, 3.0, Plates, 200.0, f64::NAN),
-            (Dim::Three, 3.0, Cylinder, 200.0, f64::NAN),
+            (Dim::Three, 3.0, Plates, 200.0, 0.15),
+            (Dim::Three, 3.0, Cylinder, 200.0, 0.15),
         ]
     };
     let mut rows = Vec::new();
@@ -479,7 +482,8 @@ fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Ver
         let kb = slab_sigma(dim, rho_l, quick, ex);
         let mut setup = oscillation::OscillationSetup::new(dim, r, record);
         setup.squeeze = squeeze;
-        // Walls: 10% strain; the kick: ε = 0.1/10 per unit time.
+        // Walls: 10% strain in 10 time units, undamped, released at once; the kick:
+        // ε = 0.1/10 per unit time.
         setup.strain = 0.1;
         setup.drop.density = rho_l;
         let res = oscillation::run(setup, ex);
