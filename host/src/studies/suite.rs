@@ -388,6 +388,16 @@ pub fn laplace_plot(dim: Dim, pts: &[(f64, f64)], sigma_l: f64, r2: f64, kb_sigm
     );
     let a = my - k * kb_sigma * mx;
     let kb_line = |x: f64| a + k * kb_sigma * x;
+    // One edge of the tolerance band: the KB line with its slope times `factor`.
+    let band = |label: &str, style: Style, factor: f64| Series {
+        label: label.into(),
+        colour: plot::BAND,
+        style,
+        points: vec![
+            (x0, a + factor * k * kb_sigma * x0),
+            (x1, a + factor * k * kb_sigma * x1),
+        ],
+    };
     Plot {
         title: format!("Laplace law, {tag}: dP against 1/R"),
         x_label: "1/R".into(),
@@ -397,24 +407,8 @@ pub fn laplace_plot(dim: Dim, pts: &[(f64, f64)], sigma_l: f64, r2: f64, kb_sigm
             format!("r2 of the line {r2:.4}, band: KB slope +-10 pct"),
         ],
         series: vec![
-            Series {
-                label: "KB +-10 pct".into(),
-                colour: plot::BAND,
-                style: Style::BandLower,
-                points: vec![
-                    (x0, a + 0.9 * k * kb_sigma * x0),
-                    (x1, a + 0.9 * k * kb_sigma * x1),
-                ],
-            },
-            Series {
-                label: String::new(),
-                colour: plot::BAND,
-                style: Style::BandUpper,
-                points: vec![
-                    (x0, a + 1.1 * k * kb_sigma * x0),
-                    (x1, a + 1.1 * k * kb_sigma * x1),
-                ],
-            },
+            band("KB +-10 pct", Style::BandLower, 0.9),
+            band("", Style::BandUpper, 1.1),
             Series {
                 label: "slope from KB".into(),
                 colour: plot::THEORY,
