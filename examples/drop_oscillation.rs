@@ -5,7 +5,7 @@
 //! and let go at once; 0.02 and 5 give the damped, holding squeeze). σ comes from a Kirkwood-Buff slab at the measured liquid
 //! density, prepared as the Laplace study prepares it (annealed in 3D).
 
-use meniscus::studies::{drop, oscillation, slab};
+use meniscus::studies::{oscillation, suite};
 use meniscus_core::prelude::*;
 
 fn main() {
@@ -23,14 +23,8 @@ fn main() {
     };
     let ex = meniscus::Rayon::new(threads).expect("a thread pool");
     let t = std::time::Instant::now();
-    let anneal = meniscus::studies::laplace_anneal(dim);
-    let mut first = drop::DropSetup::new(dim, 3.0);
-    (first.anneal_temperature, first.anneal_time) = anneal;
-    let rho = drop::liquid_density(first, &ex);
-    let mut s = slab::SlabSetup::new(dim);
-    s.density = rho;
-    (s.anneal_temperature, s.anneal_time) = anneal;
-    let kb = slab::run(s, &ex);
+    let rho = suite::measured_liquid_density(dim, false, &ex);
+    let kb = suite::slab_sigma(dim, rho, false, &ex);
     println!(
         "liquid density {rho:.3}, sigma (Kirkwood-Buff) {:.4}",
         kb.sigma

@@ -250,13 +250,14 @@ fn timing(quick: bool, d: &mut drop::DropSetup) {
 
 /// The model's liquid density for the drop set in `dim`: a first drop at the mean-field
 /// estimate, relaxed, its central density measured (see [`drop`]).
-fn measured_liquid_density<E: Executor>(dim: Dim, quick: bool, ex: &E) -> f64 {
+pub fn measured_liquid_density<E: Executor>(dim: Dim, quick: bool, ex: &E) -> f64 {
     let mut d = drop::DropSetup::new(dim, 3.0);
     timing(quick, &mut d);
     drop::liquid_density(d, ex)
 }
 
-fn slab_sigma<E: Executor>(dim: Dim, density: f64, quick: bool, ex: &E) -> slab::SlabResult {
+/// The Kirkwood-Buff slab of the Laplace study at `density` (annealed in 3D).
+pub fn slab_sigma<E: Executor>(dim: Dim, density: f64, quick: bool, ex: &E) -> slab::SlabResult {
     let mut s = slab::SlabSetup::new(dim);
     s.density = density;
     (s.anneal_temperature, s.anneal_time) = super::laplace_anneal(dim);
