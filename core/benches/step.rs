@@ -127,6 +127,7 @@ fn passes(c: &mut Criterion) {
         kinds,
         gravity: DVec3::ZERO,
         beta_max: 1.5,
+        lanes: meniscus_core::simd::Lanes::detect(),
     };
     let spec = GridSpec::with_reach(&domain, Dim::Three, 3.0 * h, 2).unwrap();
     let mut pos = jittered_lattice(side, dx);

@@ -16,7 +16,7 @@ use crate::domain::{Dim, Domain};
 use crate::error::ConfigError;
 use glam::DVec3;
 
-/// Candidates tested per batch in [`GridView::for_each_neighbor`].
+/// Candidates tested per batch in [`GridView::scan`].
 const BATCH: usize = 32;
 
 /// The cell lattice of a domain.
@@ -423,10 +423,40 @@ impl GridView<'_> {
         hits: &mut Hits,
         mut f: F,
     ) {
+        let mut each = |h: &Hits| {
+            for k in 0..h.len {
+                f(h.j[k] as usize, h.d[k], h.r2[k]);
+            }
+        };
+        hits.len = 0;
+        self.gather(x, pos, lo, hi, hits, &mut each);
+        each(hits);
+        hits.len = 0;
+    }
+
+    /// Appends the hits among `lo..hi` (as [`Self::scan`] finds them) to `hits`, in order.
+    /// When `hits` could not take another batch of candidates it first hands them to
+    /// `flush` and empties itself. So a pass can collect the partners of one particle over
+    /// all its spans and treat them together. Every entry of `hits.j`, also past `len`, is an
+    /// index into `pos` (the vector lanes of [`crate::simd`] read whole groups of four).
+    #[inline(always)]
+    pub(crate) fn gather<F: FnMut(&Hits)>(
+        &self,
+        x: DVec3,
+        pos: &[DVec3],
+        lo: usize,
+        hi: usize,
+        hits: &mut Hits,
+        flush: &mut F,
+    ) {
         let support2 = self.spec.support2;
         let mut base = lo;
         for batch in pos[lo..hi].chunks(BATCH) {
-            let mut m = 0;
+            if hits.len + BATCH > HIT_CAPACITY {
+                flush(hits);
+                hits.len = 0;
+            }
+            let mut m = hits.len;
             for (k, &xj) in batch.iter().enumerate() {
                 let d = x - xj;
                 let r2 = d.dot(d);
@@ -435,29 +465,34 @@ impl GridView<'_> {
                 hits.r2[m] = r2;
                 m += (r2 < support2) as usize;
             }
-            for k in 0..m {
-                f(hits.j[k] as usize, hits.d[k], hits.r2[k]);
-            }
+            hits.len = m;
             base += batch.len();
         }
     }
 }
 
-/// Scratch for [`GridView::scan`]: one batch of compacted hits. Make one per task and reuse it
-/// (clearing it per call would cost more than the scan of a short run).
+/// Hits [`Hits`] holds (a multiple of the vector lanes' 4, and at least a batch).
+pub(crate) const HIT_CAPACITY: usize = 128;
+
+/// Scratch for [`GridView::scan`]: compacted hits, up to [`HIT_CAPACITY`]. Make one per task
+/// and reuse it (clearing it per call would cost more than the scan of a short run). Its
+/// indices start at 0, so they stay valid for any non-empty particle array a scan fills them
+/// from.
 #[derive(Clone, Debug)]
 pub struct Hits {
-    j: [u32; BATCH],
-    d: [DVec3; BATCH],
-    r2: [f64; BATCH],
+    pub(crate) len: usize,
+    pub(crate) j: [u32; HIT_CAPACITY],
+    pub(crate) d: [DVec3; HIT_CAPACITY],
+    pub(crate) r2: [f64; HIT_CAPACITY],
 }
 
 impl Default for Hits {
     fn default() -> Self {
         Hits {
-            j: [0; BATCH],
-            d: [DVec3::ZERO; BATCH],
-            r2: [0.0; BATCH],
+            len: 0,
+            j: [0; HIT_CAPACITY],
+            d: [DVec3::ZERO; HIT_CAPACITY],
+            r2: [0.0; HIT_CAPACITY],
         }
     }
 }

@@ -78,7 +78,19 @@ impl Kernel {
         let a = pos(3.0 - q);
         let b = pos(2.0 - q);
         let c = pos(1.0 - q);
-        -5.0 * self.alpha * self.inv_h * (pow4(a) - 6.0 * pow4(b) + 15.0 * pow4(c))
+        self.dw_dr_factor() * (pow4(a) - 6.0 * pow4(b) + 15.0 * pow4(c))
+    }
+
+    /// `1/h`.
+    #[inline(always)]
+    pub(crate) fn inv_h(&self) -> f64 {
+        self.inv_h
+    }
+
+    /// The factor `-5 α / h` of [`Self::dw_dr`], for the vector lanes ([`crate::simd`]).
+    #[inline(always)]
+    pub(crate) fn dw_dr_factor(&self) -> f64 {
+        -5.0 * self.alpha * self.inv_h
     }
 
     /// `(1/r) dW/dr`, finite everywhere: at `r = 0` it is the limit `d²W/dr²(0)`.

@@ -205,6 +205,30 @@ impl KindTable {
         self.mobile[k as usize & (MAX_KINDS - 1)]
     }
 
+    /// Masses by kind index, for the vector lanes ([`crate::simd`]).
+    #[inline(always)]
+    pub(crate) fn masses(&self) -> &[f64; MAX_KINDS] {
+        &self.mass
+    }
+
+    /// `1 / mass` by kind index.
+    #[inline(always)]
+    pub(crate) fn inv_masses(&self) -> &[f64; MAX_KINDS] {
+        &self.inv_mass
+    }
+
+    /// Viscosities by kind index.
+    #[inline(always)]
+    pub(crate) fn viscosities(&self) -> &[f64; MAX_KINDS] {
+        &self.viscosity
+    }
+
+    /// The row `s_a·` of the interaction matrix.
+    #[inline(always)]
+    pub(crate) fn strengths(&self, a: u8) -> &[f64; MAX_KINDS] {
+        &self.strength[a as usize & (MAX_KINDS - 1)]
+    }
+
     /// `s_ab`.
     #[inline(always)]
     pub fn interaction(&self, a: u8, b: u8) -> f64 {

@@ -13,7 +13,9 @@
 //! * [`walls`]: reflecting (bounce-back) planes and cylinders, Morris no-slip walls [13].
 //! * [`passes`]: one SPH step split into passes over ranges of particles: density [9],
 //!   forces [8], and the two halves of velocity Verlet [14]-[15].
-//! * [`scatter`]: the one `unsafe` item, shared writes for the pair-once passes.
+//! * [`scatter`]: shared writes for the pair-once passes (`unsafe`).
+//! * [`simd`]: the pair arithmetic four pairs at a time with AVX2, bitwise equal to the scalar
+//!   code (`unsafe`: intrinsics).
 //! * [`exec`]: how a step runs its passes (serially here; on threads in the host crate).
 //! * [`sim`]: [`Simulation`], which owns nothing: it borrows its buffers ([`storage`]).
 //! * [`timestep`], [`diagnostics`], [`placement`], [`params`], [`error`].
@@ -48,6 +50,7 @@ pub mod params;
 pub mod passes;
 pub mod placement;
 pub mod scatter;
+pub mod simd;
 pub mod sim;
 pub mod storage;
 pub mod timestep;

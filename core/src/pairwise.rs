@@ -9,7 +9,12 @@
 use core::f64::consts::PI;
 
 /// Intervals of the cosine table over `θ` in `[0, 3π/2]`.
-const TABLE: usize = 128;
+pub(crate) const TABLE: usize = 128;
+
+/// The series coefficients of `cos v - 1` (`v²`, `v⁴`, `v⁶`) and `sin v` (`v³`, `v⁵`, `v⁷`),
+/// shared with the vector lanes ([`crate::simd`]) so both round alike.
+pub(crate) const COS_SERIES: [f64; 3] = [-0.5, 1.0 / 24.0, -1.0 / 720.0];
+pub(crate) const SIN_SERIES: [f64; 3] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0];
 
 /// The shape of the pairwise force for a kernel support `3h`.
 ///
@@ -64,9 +69,35 @@ impl PairForce {
         let [a, cos_a, sin_a] = self.table[k];
         let v = theta - a;
         let v2 = v * v;
-        let cos_v_1 = v2 * (-0.5 + v2 * (1.0 / 24.0 + v2 * (-1.0 / 720.0)));
-        let sin_v = v * (1.0 + v2 * (-1.0 / 6.0 + v2 * (1.0 / 120.0 + v2 * (-1.0 / 5040.0))));
+        let [c1, c2, c3] = COS_SERIES;
+        let [s1, s2, s3] = SIN_SERIES;
+        let cos_v_1 = v2 * (c1 + v2 * (c2 + v2 * c3));
+        let sin_v = v * (1.0 + v2 * (s1 + v2 * (s2 + v2 * s3)));
         cos_a + (cos_a * cos_v_1 - sin_a * sin_v)
+    }
+
+    /// `1.5 π / 3h`: `θ = wavenumber · r`.
+    #[inline(always)]
+    pub(crate) fn wavenumber(&self) -> f64 {
+        self.wavenumber
+    }
+
+    /// The support `3h`.
+    #[inline(always)]
+    pub(crate) fn support(&self) -> f64 {
+        self.support
+    }
+
+    /// Table intervals per radian of `θ`.
+    #[inline(always)]
+    pub(crate) fn per_radian(&self) -> f64 {
+        self.per_radian
+    }
+
+    /// The table: per interval its centre `a`, `cos a` and `sin a`.
+    #[inline(always)]
+    pub(crate) fn table(&self) -> &[[f64; 3]; TABLE] {
+        &self.table
     }
 }
 

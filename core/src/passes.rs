@@ -29,6 +29,7 @@ use crate::kernel::Kernel;
 use crate::kinds::KindTable;
 use crate::pairwise::PairForce;
 use crate::scatter::Shared;
+use crate::simd::{self, DensityTerms, ForceTerms, Lanes, Partners, Side};
 use crate::walls::Walls;
 use glam::DVec3;
 
@@ -47,6 +48,8 @@ pub struct Physics {
     pub gravity: DVec3,
     /// Morris's cap on the artificial relative velocity factor.
     pub beta_max: f64,
+    /// Scalar or vector pair arithmetic ([`crate::simd`]); the results are the same bits.
+    pub lanes: Lanes,
 }
 
 /// The self term of the density [9], `ρ_i = m_i W(0)`, for particles `start..`: the start of
@@ -70,32 +73,35 @@ pub fn density_block(
     block: (usize, usize),
     rho: &Shared<'_, f64>,
 ) {
+    assert!(kind.len() >= pos.len(), "density_block: a kind per particle");
     let kinds = &phys.kinds;
     let mut spans = [EMPTY_SPAN; MAX_RANGES];
     let mut hits = Hits::default();
+    let mut terms = DensityTerms::default();
     grid.for_each_cell_in_block(block.0, block.1, |c| {
         let m = grid.forward_spans(c, &mut spans);
         let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
         for i in c0..c1 {
             let m_i = kinds.mass(kind[i]);
             let mut sum = 0.0;
+            let mut add = |hits: &Hits| {
+                // SAFETY: the scans over `pos` leave indices into `pos`, and `kind` is as
+                // long.
+                unsafe { simd::density_terms(phys.lanes, phys, kind, hits, &mut terms) };
+                for k in 0..hits.len {
+                    sum += terms.mw[k];
+                    // SAFETY: j is in this block or a neighbour that no other block of this
+                    // color touches (`Blocks`).
+                    unsafe { *rho.get(hits.j[k] as usize) += m_i * terms.w[k] };
+                }
+            };
             for (s, span) in spans[..m].iter().enumerate() {
                 let lo = if s == 0 { i + 1 } else { span.start as usize };
-                grid.scan(
-                    pos[i] - span.shift,
-                    pos,
-                    lo,
-                    span.end as usize,
-                    &mut hits,
-                    |j, _d, r2| {
-                        let w = phys.kernel.w(libm::sqrt(r2));
-                        sum += kinds.mass(kind[j]) * w;
-                        // SAFETY: j is in this block or a neighbour that no other block of this
-                        // color touches (`Blocks`).
-                        unsafe { *rho.get(j) += m_i * w };
-                    },
-                );
+                let x = pos[i] - span.shift;
+                grid.gather(x, pos, lo, span.end as usize, &mut hits, &mut add);
             }
+            add(&hits);
+            hits.len = 0;
             // SAFETY: as above; i is in this block.
             unsafe { *rho.get(i) += sum };
         }
@@ -159,64 +165,75 @@ pub fn forces_block<const NO_SLIP: bool>(
     block: (usize, usize),
     acc: &Shared<'_, DVec3>,
 ) {
+    let n = inp.pos.len();
+    assert!(
+        inp.vel.len() >= n && inp.inv_rho.len() >= n && inp.pres.len() >= n && inp.kind.len() >= n,
+        "forces_block: velocity, 1/rho, pressure and kind per particle"
+    );
+    assert!(!NO_SLIP || inp.wall_d.len() >= n, "forces_block: a wall distance per particle");
     let kinds = &phys.kinds;
+    let partners = Partners {
+        pres: inp.pres,
+        inv_rho: inp.inv_rho,
+        kind: inp.kind,
+    };
     let mut spans = [EMPTY_SPAN; MAX_RANGES];
     let mut hits = Hits::default();
+    let mut t = ForceTerms::default();
     grid.for_each_cell_in_block(block.0, block.1, |c| {
         let m = grid.forward_spans(c, &mut spans);
         let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
         for i in c0..c1 {
             let ki = inp.kind[i];
             let mob_i = kinds.mobile(ki);
-            let (m_i, inv_m_i) = (kinds.mass(ki), kinds.inv_mass(ki));
             let inv_rho_i = inp.inv_rho[i];
-            let p_i = inp.pres[i] * inv_rho_i * inv_rho_i;
-            let eta_i = kinds.viscosity(ki);
+            let side = Side {
+                kind: ki,
+                m: kinds.mass(ki),
+                inv_m: kinds.inv_mass(ki),
+                p_over_rho2: inp.pres[i] * inv_rho_i * inv_rho_i,
+                inv_rho: inv_rho_i,
+                eta: kinds.viscosity(ki),
+            };
             let v_i = inp.vel[i];
             let d_i = if NO_SLIP { inp.wall_d[i] } else { 0.0 };
             let mut a = DVec3::ZERO;
-            for (s, span) in spans[..m].iter().enumerate() {
-                let lo = if s == 0 { i + 1 } else { span.start as usize };
-                let x = inp.pos[i] - span.shift;
-                grid.scan(x, inp.pos, lo, span.end as usize, &mut hits, |j, d, r2| {
-                    let kj = inp.kind[j];
-                    let mob_j = kinds.mobile(kj);
+            let mut add = |hits: &Hits| {
+                // SAFETY: the scans over `pos` leave indices into `pos`, and the partner
+                // arrays are as long (checked above).
+                unsafe { simd::force_terms(phys.lanes, phys, &side, &partners, hits, &mut t) };
+                for k in 0..hits.len {
+                    let (j, d) = (hits.j[k] as usize, hits.d[k]);
+                    let mob_j = kinds.mobile(inp.kind[j]);
                     if !(mob_i || mob_j) {
-                        return;
+                        continue;
                     }
-                    let r = libm::sqrt(r2);
-                    let inv_r = 1.0 / r.max(f64::MIN_POSITIVE);
-                    // (1/r) dW/dr: ∇_i W_ij = r_ij (1/r) dW/dr.
-                    let g = phys.kernel.dw_dr(r) * inv_r;
-                    let (m_j, inv_m_j) = (kinds.mass(kj), kinds.inv_mass(kj));
-                    let inv_rho_j = inp.inv_rho[j];
-                    let p_j = inp.pres[j] * inv_rho_j * inv_rho_j;
-                    // Along r_ij: pressure (P_i/ρ_i² + P_j/ρ_j²) (1/r) dW/dr per unit partner
-                    // mass, and the pairwise force s_ij cos(..)/r.
-                    let press = (p_i + p_j) * g;
-                    let pair = kinds.interaction(ki, kj) * phys.pair.profile(r) * inv_r;
-                    // Along v_ij: (η_i + η_j)/(ρ_i ρ_j) (1/r) dW/dr per unit partner mass.
-                    let visc = (eta_i + kinds.viscosity(kj)) * inv_rho_i * inv_rho_j * g;
                     // SAFETY (every `acc.get` below): j is in this block or a neighbour that
                     // no other block of this color touches (`Blocks`).
                     if NO_SLIP && !(mob_i && mob_j) {
                         if mob_i {
                             let beta = morris_beta(d_i, inp.wall_d[j], phys.beta_max);
-                            a += (m_j * visc * beta) * v_i + (inv_m_i * pair - m_j * press) * d;
+                            a += (t.ci_v[k] * beta) * v_i + t.ci_d[k] * d;
                         } else {
                             let beta = morris_beta(inp.wall_d[j], d_i, phys.beta_max);
-                            let a_j = (m_i * visc * beta) * inp.vel[j]
-                                + (m_i * press - inv_m_j * pair) * d;
+                            let a_j = (t.cj_v[k] * beta) * inp.vel[j] + t.cj_d[k] * d;
                             unsafe { *acc.get(j) += a_j };
                         }
                     } else {
                         let v_ij = v_i - inp.vel[j];
-                        a += (m_j * visc) * v_ij + (inv_m_i * pair - m_j * press) * d;
-                        let a_j = (m_i * press - inv_m_j * pair) * d - (m_i * visc) * v_ij;
+                        a += t.ci_v[k] * v_ij + t.ci_d[k] * d;
+                        let a_j = t.cj_d[k] * d - t.cj_v[k] * v_ij;
                         unsafe { *acc.get(j) += a_j };
                     }
-                });
+                }
+            };
+            for (s, span) in spans[..m].iter().enumerate() {
+                let lo = if s == 0 { i + 1 } else { span.start as usize };
+                let x = inp.pos[i] - span.shift;
+                grid.gather(x, inp.pos, lo, span.end as usize, &mut hits, &mut add);
             }
+            add(&hits);
+            hits.len = 0;
             // SAFETY: as above; i is in this block.
             unsafe { *acc.get(i) += a };
         }

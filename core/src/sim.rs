@@ -35,6 +35,7 @@ use crate::kernel::Kernel;
 use crate::kinds::{Kind, KindId, KindTable};
 use crate::pairwise::PairForce;
 use crate::params;
+use crate::simd::Lanes;
 use crate::passes::{self, Drift, ForceInputs, Physics};
 use crate::scatter::Shared;
 use crate::storage::Buffers;
@@ -172,6 +173,7 @@ impl<'a> Simulation<'a> {
                 kinds: KindTable::new(),
                 gravity: config.gravity,
                 beta_max: 1.5,
+                lanes: Lanes::detect(),
             },
             config,
             spec,
@@ -195,6 +197,12 @@ impl<'a> Simulation<'a> {
     /// The kernel.
     pub fn kernel(&self) -> &Kernel {
         &self.physics.kernel
+    }
+
+    /// Runs the pair arithmetic on `lanes` ([`crate::simd`]): [`Lanes::detect`] (the default)
+    /// or [`Lanes::scalar`]. The results are bitwise the same; only the speed differs.
+    pub fn set_lanes(&mut self, lanes: Lanes) {
+        self.physics.lanes = lanes;
     }
 
     /// The constants the passes use.

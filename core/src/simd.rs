@@ -1,0 +1,424 @@
+//! The pair arithmetic of the density [9] and force [8] passes, four pairs at a time.
+//!
+//! The pair passes ([`crate::passes::density_block`], [`crate::passes::forces_block`]) work on
+//! batches of hits ([`crate::grid::Hits`]). For each batch this module computes every pair's
+//! scalar factors: the kernel `W(r)` [5] and `m_j W` for the density; for the forces the four
+//! coefficients of the two accelerations (below), from `r = √r²`, `(1/r) dW/dr`, the
+//! pressures [10], the viscosities and the pairwise force's `s_ij cos(1.5 π r/3h)/r` [11].
+//! The passes then add them up pair by pair, in order, as before.
+//!
+//! With AVX2 (found at run time, [`Lanes::detect`]) four pairs share each instruction. The
+//! vector code performs the same IEEE operations in the same order as the scalar code
+//! ([`crate::kernel::Kernel`], [`crate::pairwise::PairForce`]): `+ - × ÷ √` are correctly
+//! rounded in both, no operation is fused (no FMA), and `max(x, 0)` is the scalar `x > 0 ? x :
+//! 0`. So the lanes are bitwise equal to the scalar code (tested here on random batches, and
+//! end to end by the golden hash of `host/tests/determinism.rs`), and results do not depend on
+//! the machine. Without AVX2, or off x86-64, the scalar code runs.
+//!
+//! The force coefficients of a pair `i, j` (`d = x_i - x_j`, `v_ij = v_i - v_j`, `g = (1/r)
+//! dW/dr`, `press = (P_i/ρ_i² + P_j/ρ_j²) g`, `visc = (η_i + η_j)/(ρ_i ρ_j) g`, `pair = s_ij
+//! cos(..)/r`):
+//!
+//! * `a_i += ci_v v_ij + ci_d d` with `ci_v = m_j visc`, `ci_d = pair/m_i - m_j press`;
+//! * `a_j += cj_d d - cj_v v_ij` with `cj_d = m_i press - pair/m_j`, `cj_v = m_i visc`.
+#![allow(unsafe_code)]
+
+use crate::grid::{Hits, HIT_CAPACITY as BATCH};
+use crate::kinds::MAX_KINDS;
+use crate::passes::Physics;
+
+/// Which code the pair arithmetic runs: the scalar code, or four lanes of AVX2. Only
+/// [`Lanes::detect`] hands out the vector lanes, and only on a CPU that has them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Lanes {
+    avx2: bool,
+}
+
+impl Lanes {
+    /// The scalar code.
+    pub const fn scalar() -> Self {
+        Lanes { avx2: false }
+    }
+
+    /// The widest lanes this CPU and operating system support: AVX2 if the CPU reports it
+    /// and the OS saves the `ymm` registers, else scalar. Costs a few `cpuid`s: call it once.
+    pub fn detect() -> Self {
+        Lanes { avx2: avx2_usable() }
+    }
+
+    /// Whether the vector lanes are in use.
+    pub fn is_vector(&self) -> bool {
+        self.avx2
+    }
+}
+
+impl Default for Lanes {
+    fn default() -> Self {
+        Self::detect()
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+fn avx2_usable() -> bool {
+    if cfg!(target_feature = "avx2") {
+        return true;
+    }
+    use core::arch::x86_64::__cpuid_count;
+    // cpuid exists on every x86-64 CPU.
+    #[allow(unused_unsafe)]
+    let (max_leaf, l1) = unsafe { (__cpuid_count(0, 0).eax, __cpuid_count(1, 0)) };
+    let (osxsave, avx) = (l1.ecx & (1 << 27) != 0, l1.ecx & (1 << 28) != 0);
+    if max_leaf < 7 || !osxsave || !avx {
+        return false;
+    }
+    // SAFETY: OSXSAVE is set, so `xgetbv` exists.
+    let xcr0 = unsafe { xcr0() };
+    #[allow(unused_unsafe)]
+    let l7 = unsafe { __cpuid_count(7, 0) };
+    // The OS saves the xmm (bit 1) and ymm (bit 2) state, and the CPU has AVX2 (leaf 7, ebx 5).
+    xcr0 & 0b110 == 0b110 && l7.ebx & (1 << 5) != 0
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "xsave")]
+unsafe fn xcr0() -> u64 {
+    // SAFETY: the caller checked OSXSAVE.
+    unsafe { core::arch::x86_64::_xgetbv(0) }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn avx2_usable() -> bool {
+    false
+}
+
+/// The density factors of a [`Hits`]: `W(r)` and `m_j W(r)` of each hit.
+#[derive(Clone, Debug)]
+pub(crate) struct DensityTerms {
+    pub w: [f64; BATCH],
+    pub mw: [f64; BATCH],
+}
+
+impl Default for DensityTerms {
+    fn default() -> Self {
+        DensityTerms {
+            w: [0.0; BATCH],
+            mw: [0.0; BATCH],
+        }
+    }
+}
+
+/// The force coefficients of a [`Hits`] (see the module docs).
+#[derive(Clone, Debug)]
+pub(crate) struct ForceTerms {
+    pub ci_v: [f64; BATCH],
+    pub ci_d: [f64; BATCH],
+    pub cj_d: [f64; BATCH],
+    pub cj_v: [f64; BATCH],
+}
+
+impl Default for ForceTerms {
+    fn default() -> Self {
+        ForceTerms {
+            ci_v: [0.0; BATCH],
+            ci_d: [0.0; BATCH],
+            cj_d: [0.0; BATCH],
+            cj_v: [0.0; BATCH],
+        }
+    }
+}
+
+/// What the force coefficients need of particle `i`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Side {
+    /// Kind index.
+    pub kind: u8,
+    /// `m_i` and `1/m_i`.
+    pub m: f64,
+    pub inv_m: f64,
+    /// `P_i/ρ_i²`.
+    pub p_over_rho2: f64,
+    /// `1/ρ_i`.
+    pub inv_rho: f64,
+    /// `η_i`.
+    pub eta: f64,
+}
+
+/// What the force coefficients read of the partners: whole per-particle arrays, indexed by
+/// the hits.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Partners<'a> {
+    pub pres: &'a [f64],
+    pub inv_rho: &'a [f64],
+    pub kind: &'a [u8],
+}
+
+/// `W` and `m_j W` of the hits (and of the rest of their group of four).
+///
+/// # Safety
+/// Every entry of `hits.j`, past `len` too, indexes `kind` (as [`crate::grid::GridView::gather`] leaves
+/// them when it scans particles of `kind`'s length).
+#[inline(always)]
+pub(crate) unsafe fn density_terms(
+    lanes: Lanes,
+    phys: &Physics,
+    kind: &[u8],
+    hits: &Hits,
+    out: &mut DensityTerms,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if lanes.avx2 {
+        // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2; the hits
+        // index `kind` (the caller's promise).
+        unsafe { density_terms_avx2(phys, kind, hits, out) };
+        return;
+    }
+    let _ = lanes;
+    for k in 0..hits.len {
+        let j = hits.j[k] as usize;
+        let w = phys.kernel.w(libm::sqrt(hits.r2[k]));
+        out.w[k] = w;
+        out.mw[k] = phys.kinds.mass(kind[j]) * w;
+    }
+}
+
+/// The force coefficients of the hits (and of the rest of their group of four).
+///
+/// # Safety
+/// Every entry of `hits.j`, past `len` too, indexes the three partner arrays.
+#[inline(always)]
+pub(crate) unsafe fn force_terms(
+    lanes: Lanes,
+    phys: &Physics,
+    side: &Side,
+    partners: &Partners<'_>,
+    hits: &Hits,
+    out: &mut ForceTerms,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if lanes.avx2 {
+        // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2; the hits
+        // index the partner arrays (the caller's promise).
+        unsafe { force_terms_avx2(phys, side, partners, hits, out) };
+        return;
+    }
+    let _ = lanes;
+    let kinds = &phys.kinds;
+    for k in 0..hits.len {
+        let j = hits.j[k] as usize;
+        let kj = partners.kind[j];
+        let r = libm::sqrt(hits.r2[k]);
+        let inv_r = 1.0 / r.max(f64::MIN_POSITIVE);
+        let g = phys.kernel.dw_dr(r) * inv_r;
+        let inv_rho_j = partners.inv_rho[j];
+        let p_j = partners.pres[j] * inv_rho_j * inv_rho_j;
+        let press = (side.p_over_rho2 + p_j) * g;
+        let pair = kinds.interaction(side.kind, kj) * phys.pair.profile(r) * inv_r;
+        let visc = (side.eta + kinds.viscosity(kj)) * side.inv_rho * inv_rho_j * g;
+        let (m_j, inv_m_j) = (kinds.mass(kj), kinds.inv_mass(kj));
+        out.ci_v[k] = m_j * visc;
+        out.ci_d[k] = side.inv_m * pair - m_j * press;
+        out.cj_d[k] = side.m * press - inv_m_j * pair;
+        out.cj_v[k] = side.m * visc;
+    }
+}
+
+/// The kind indices of the hits, their count rounded up to four, masked into the kind tables.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn kind_indices(kind: &[u8], hits: &Hits) -> [i32; BATCH] {
+    let mut kj = [0i32; BATCH];
+    for k in 0..hits.len.next_multiple_of(4) {
+        kj[k] = (kind[hits.j[k] as usize] as usize & (MAX_KINDS - 1)) as i32;
+    }
+    kj
+}
+
+/// # Safety
+/// The CPU has AVX2; every `hits.j` indexes `kind`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn density_terms_avx2(
+    phys: &Physics,
+    kind: &[u8],
+    hits: &Hits,
+    out: &mut DensityTerms,
+) {
+    use core::arch::x86_64::*;
+    let m = hits.len;
+    let kj = kind_indices(kind, hits);
+    let k = &phys.kernel;
+    let (inv_h, support, alpha) = (
+        _mm256_set1_pd(k.inv_h()),
+        _mm256_set1_pd(k.support()),
+        _mm256_set1_pd(k.alpha()),
+    );
+    let (zero, one, two, three) = (
+        _mm256_setzero_pd(),
+        _mm256_set1_pd(1.0),
+        _mm256_set1_pd(2.0),
+        _mm256_set1_pd(3.0),
+    );
+    let (six, fifteen) = (_mm256_set1_pd(6.0), _mm256_set1_pd(15.0));
+    let mass = phys.kinds.masses().as_ptr();
+    let mut g = 0;
+    while g < m {
+        // SAFETY: g + 4 <= BATCH (m <= HIT_CAPACITY, a multiple of 4); kind indices are below
+        // MAX_KINDS, the length of the mass table.
+        unsafe {
+            let r = _mm256_sqrt_pd(_mm256_loadu_pd(hits.r2.as_ptr().add(g)));
+            let q = _mm256_mul_pd(r, inv_h);
+            let a = _mm256_max_pd(_mm256_sub_pd(three, q), zero);
+            let b = _mm256_max_pd(_mm256_sub_pd(two, q), zero);
+            let c = _mm256_max_pd(_mm256_sub_pd(one, q), zero);
+            let sum = _mm256_add_pd(
+                _mm256_sub_pd(pow5(a), _mm256_mul_pd(six, pow5(b))),
+                _mm256_mul_pd(fifteen, pow5(c)),
+            );
+            let w = _mm256_mul_pd(alpha, sum);
+            // W = 0 from r = 3h on.
+            let w = _mm256_andnot_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(r, support), w);
+            let ki = _mm_loadu_si128(kj.as_ptr().add(g).cast());
+            let m_j = _mm256_i32gather_pd::<8>(mass, ki);
+            _mm256_storeu_pd(out.w.as_mut_ptr().add(g), w);
+            _mm256_storeu_pd(out.mw.as_mut_ptr().add(g), _mm256_mul_pd(m_j, w));
+        }
+        g += 4;
+    }
+}
+
+/// # Safety
+/// The CPU has AVX2; every `hits.j` indexes the partner arrays.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn force_terms_avx2(
+    phys: &Physics,
+    side: &Side,
+    partners: &Partners<'_>,
+    hits: &Hits,
+    out: &mut ForceTerms,
+) {
+    use core::arch::x86_64::*;
+    let m = hits.len;
+    let kj = kind_indices(partners.kind, hits);
+    let kern = &phys.kernel;
+    let pf = &phys.pair;
+    let set = |x: f64| _mm256_set1_pd(x);
+    let (inv_h, support, dw_factor) = (
+        set(kern.inv_h()),
+        set(kern.support()),
+        set(kern.dw_dr_factor()),
+    );
+    let (pair_support, wavenumber, per_radian) =
+        (set(pf.support()), set(pf.wavenumber()), set(pf.per_radian()));
+    let (zero, one, two, three) = (_mm256_setzero_pd(), set(1.0), set(2.0), set(3.0));
+    let (six, fifteen, tiny) = (set(6.0), set(15.0), set(f64::MIN_POSITIVE));
+    let [c1, c2, c3] = crate::pairwise::COS_SERIES.map(set);
+    let [s1, s2, s3] = crate::pairwise::SIN_SERIES.map(set);
+    let (p_i, eta_i, inv_rho_i) = (set(side.p_over_rho2), set(side.eta), set(side.inv_rho));
+    let (m_i, inv_m_i) = (set(side.m), set(side.inv_m));
+    let kinds = &phys.kinds;
+    let (mass, inv_mass, visc_of, strength) = (
+        kinds.masses().as_ptr(),
+        kinds.inv_masses().as_ptr(),
+        kinds.viscosities().as_ptr(),
+        kinds.strengths(side.kind).as_ptr(),
+    );
+    let table = pf.table().as_ptr().cast::<f64>();
+    let last = _mm_set1_epi32(crate::pairwise::TABLE as i32 - 1);
+    let (pres, inv_rho) = (partners.pres.as_ptr(), partners.inv_rho.as_ptr());
+    let mut g = 0;
+    while g < m {
+        // SAFETY: g + 4 <= BATCH (m <= HIT_CAPACITY, a multiple of 4); the hits index the partner
+        // arrays, kind indices are below MAX_KINDS (the kind tables' length), and table
+        // indices are clamped to the table.
+        unsafe {
+            let r = _mm256_sqrt_pd(_mm256_loadu_pd(hits.r2.as_ptr().add(g)));
+            let inv_r = _mm256_div_pd(one, _mm256_max_pd(r, tiny));
+            // (1/r) dW/dr [5].
+            let q = _mm256_mul_pd(r, inv_h);
+            let a = _mm256_max_pd(_mm256_sub_pd(three, q), zero);
+            let b = _mm256_max_pd(_mm256_sub_pd(two, q), zero);
+            let c = _mm256_max_pd(_mm256_sub_pd(one, q), zero);
+            let sum = _mm256_add_pd(
+                _mm256_sub_pd(pow4(a), _mm256_mul_pd(six, pow4(b))),
+                _mm256_mul_pd(fifteen, pow4(c)),
+            );
+            let dw = _mm256_mul_pd(dw_factor, sum);
+            let dw = _mm256_andnot_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(r, support), dw);
+            let gr = _mm256_mul_pd(dw, inv_r);
+            // Pressure [8], [10].
+            let j = _mm_loadu_si128(hits.j.as_ptr().add(g).cast());
+            let inv_rho_j = _mm256_i32gather_pd::<8>(inv_rho, j);
+            let p_j = _mm256_mul_pd(
+                _mm256_mul_pd(_mm256_i32gather_pd::<8>(pres, j), inv_rho_j),
+                inv_rho_j,
+            );
+            let press = _mm256_mul_pd(_mm256_add_pd(p_i, p_j), gr);
+            // The pairwise force [11]: cos θ from the table and its series.
+            let theta = _mm256_mul_pd(wavenumber, r);
+            let t = _mm256_cvttpd_epi32(_mm256_mul_pd(theta, per_radian));
+            let t = _mm_min_epi32(_mm_max_epi32(t, _mm_setzero_si128()), last);
+            let t3 = _mm_add_epi32(_mm_add_epi32(t, t), t);
+            let centre = _mm256_i32gather_pd::<8>(table, t3);
+            let cos_a = _mm256_i32gather_pd::<8>(table.add(1), t3);
+            let sin_a = _mm256_i32gather_pd::<8>(table.add(2), t3);
+            let v = _mm256_sub_pd(theta, centre);
+            let v2 = _mm256_mul_pd(v, v);
+            let cos_v_1 = _mm256_mul_pd(
+                v2,
+                _mm256_add_pd(c1, _mm256_mul_pd(v2, _mm256_add_pd(c2, _mm256_mul_pd(v2, c3)))),
+            );
+            let sin_v = _mm256_mul_pd(
+                v,
+                _mm256_add_pd(
+                    one,
+                    _mm256_mul_pd(
+                        v2,
+                        _mm256_add_pd(s1, _mm256_mul_pd(v2, _mm256_add_pd(s2, _mm256_mul_pd(v2, s3)))),
+                    ),
+                ),
+            );
+            let cos = _mm256_add_pd(
+                cos_a,
+                _mm256_sub_pd(_mm256_mul_pd(cos_a, cos_v_1), _mm256_mul_pd(sin_a, sin_v)),
+            );
+            let profile = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(r, pair_support), cos);
+            let ki = _mm_loadu_si128(kj.as_ptr().add(g).cast());
+            let s_ij = _mm256_i32gather_pd::<8>(strength, ki);
+            let pair = _mm256_mul_pd(_mm256_mul_pd(s_ij, profile), inv_r);
+            // Morris viscosity [8].
+            let eta_j = _mm256_i32gather_pd::<8>(visc_of, ki);
+            let visc = _mm256_mul_pd(
+                _mm256_mul_pd(_mm256_mul_pd(_mm256_add_pd(eta_i, eta_j), inv_rho_i), inv_rho_j),
+                gr,
+            );
+            let m_j = _mm256_i32gather_pd::<8>(mass, ki);
+            let inv_m_j = _mm256_i32gather_pd::<8>(inv_mass, ki);
+            let ci_d = _mm256_sub_pd(_mm256_mul_pd(inv_m_i, pair), _mm256_mul_pd(m_j, press));
+            let cj_d = _mm256_sub_pd(_mm256_mul_pd(m_i, press), _mm256_mul_pd(inv_m_j, pair));
+            _mm256_storeu_pd(out.ci_v.as_mut_ptr().add(g), _mm256_mul_pd(m_j, visc));
+            _mm256_storeu_pd(out.ci_d.as_mut_ptr().add(g), ci_d);
+            _mm256_storeu_pd(out.cj_d.as_mut_ptr().add(g), cj_d);
+            _mm256_storeu_pd(out.cj_v.as_mut_ptr().add(g), _mm256_mul_pd(m_i, visc));
+        }
+        g += 4;
+    }
+}
+
+/// `x⁴` as the scalar kernel rounds it: `(x²)²`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn pow4(x: core::arch::x86_64::__m256d) -> core::arch::x86_64::__m256d {
+    use core::arch::x86_64::_mm256_mul_pd;
+    let x2 = _mm256_mul_pd(x, x);
+    _mm256_mul_pd(x2, x2)
+}
+
+/// `x⁵` as the scalar kernel rounds it: `x⁴ x`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn pow5(x: core::arch::x86_64::__m256d) -> core::arch::x86_64::__m256d {
+    core::arch::x86_64::_mm256_mul_pd(pow4(x), x)
+}
