@@ -94,6 +94,12 @@ impl GridSpec {
         })
     }
 
+    /// The squared support `(3h)²`: partners are closer.
+    #[inline(always)]
+    pub(crate) fn support2(&self) -> f64 {
+        self.support2
+    }
+
     /// Total number of cells.
     pub fn cells(&self) -> usize {
         self.n[0] * self.n[1] * self.n[2]
@@ -425,7 +431,7 @@ impl GridView<'_> {
     ) {
         let mut each = |h: &Hits| {
             for k in 0..h.len {
-                f(h.j[k] as usize, h.d[k], h.r2[k]);
+                f(h.j[k] as usize, h.d(k), h.r2[k]);
             }
         };
         hits.len = 0;
@@ -440,7 +446,7 @@ impl GridView<'_> {
     /// all its spans and treat them together. Every entry of `hits.j`, also past `len`, is an
     /// index into `pos` (the vector lanes of [`crate::simd`] read whole groups of four).
     #[inline(always)]
-    pub(crate) fn gather<F: FnMut(&Hits)>(
+    pub(crate) fn gather<F: FnMut(&Hits) + ?Sized>(
         &self,
         x: DVec3,
         pos: &[DVec3],
@@ -461,7 +467,7 @@ impl GridView<'_> {
                 let d = x - xj;
                 let r2 = d.dot(d);
                 hits.j[m] = (base + k) as u32;
-                hits.d[m] = d;
+                (hits.dx[m], hits.dy[m], hits.dz[m]) = (d.x, d.y, d.z);
                 hits.r2[m] = r2;
                 m += (r2 < support2) as usize;
             }
@@ -482,8 +488,18 @@ pub(crate) const HIT_CAPACITY: usize = 128;
 pub struct Hits {
     pub(crate) len: usize,
     pub(crate) j: [u32; HIT_CAPACITY],
-    pub(crate) d: [DVec3; HIT_CAPACITY],
+    pub(crate) dx: [f64; HIT_CAPACITY],
+    pub(crate) dy: [f64; HIT_CAPACITY],
+    pub(crate) dz: [f64; HIT_CAPACITY],
     pub(crate) r2: [f64; HIT_CAPACITY],
+}
+
+impl Hits {
+    /// The separation `x_i - x_j` of hit `k`.
+    #[inline(always)]
+    pub(crate) fn d(&self, k: usize) -> DVec3 {
+        DVec3::new(self.dx[k], self.dy[k], self.dz[k])
+    }
 }
 
 impl Default for Hits {
@@ -491,7 +507,9 @@ impl Default for Hits {
         Hits {
             len: 0,
             j: [0; HIT_CAPACITY],
-            d: [DVec3::ZERO; HIT_CAPACITY],
+            dx: [0.0; HIT_CAPACITY],
+            dy: [0.0; HIT_CAPACITY],
+            dz: [0.0; HIT_CAPACITY],
             r2: [0.0; HIT_CAPACITY],
         }
     }

@@ -28,8 +28,9 @@ pub struct PairForce {
     /// `1.5 π / (3h)`.
     wavenumber: f64,
     support: f64,
-    /// Intervals per radian.
+    /// Intervals per radian, and the interval width.
     per_radian: f64,
+    width: f64,
     /// Per interval: centre `a`, `cos a`, `sin a`.
     table: [[f64; 3]; TABLE],
 }
@@ -47,6 +48,7 @@ impl PairForce {
             wavenumber: 1.5 * PI / support,
             support,
             per_radian: 1.0 / width,
+            width,
             table,
         }
     }
@@ -92,6 +94,12 @@ impl PairForce {
     #[inline(always)]
     pub(crate) fn per_radian(&self) -> f64 {
         self.per_radian
+    }
+
+    /// The width of a table interval: interval `k` is centred on `(k + 0.5) width`.
+    #[inline(always)]
+    pub(crate) fn width(&self) -> f64 {
+        self.width
     }
 
     /// The table: per interval its centre `a`, `cos a` and `sin a`.

@@ -95,11 +95,8 @@ pub fn density_block(
                     unsafe { *rho.get(hits.j[k] as usize) += m_i * terms.w[k] };
                 }
             };
-            for (s, span) in spans[..m].iter().enumerate() {
-                let lo = if s == 0 { i + 1 } else { span.start as usize };
-                let x = pos[i] - span.shift;
-                grid.gather(x, pos, lo, span.end as usize, &mut hits, &mut add);
-            }
+            let lanes = phys.lanes;
+            simd::gather_spans(lanes, grid, pos[i], &spans[..m], i + 1, pos, &mut hits, &mut add);
             add(&hits);
             hits.len = 0;
             // SAFETY: as above; i is in this block.
@@ -203,7 +200,7 @@ pub fn forces_block<const NO_SLIP: bool>(
                 // arrays are as long (checked above).
                 unsafe { simd::force_terms(phys.lanes, phys, &side, &partners, hits, &mut t) };
                 for k in 0..hits.len {
-                    let (j, d) = (hits.j[k] as usize, hits.d[k]);
+                    let (j, d) = (hits.j[k] as usize, hits.d(k));
                     let mob_j = kinds.mobile(inp.kind[j]);
                     if !(mob_i || mob_j) {
                         continue;
@@ -227,11 +224,8 @@ pub fn forces_block<const NO_SLIP: bool>(
                     }
                 }
             };
-            for (s, span) in spans[..m].iter().enumerate() {
-                let lo = if s == 0 { i + 1 } else { span.start as usize };
-                let x = inp.pos[i] - span.shift;
-                grid.gather(x, inp.pos, lo, span.end as usize, &mut hits, &mut add);
-            }
+            let (lanes, pos) = (phys.lanes, inp.pos);
+            simd::gather_spans(lanes, grid, pos[i], &spans[..m], i + 1, pos, &mut hits, &mut add);
             add(&hits);
             hits.len = 0;
             // SAFETY: as above; i is in this block.

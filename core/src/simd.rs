@@ -23,7 +23,8 @@
 //! * `a_j += cj_d d - cj_v v_ij` with `cj_d = m_i press - pair/m_j`, `cj_v = m_i visc`.
 #![allow(unsafe_code)]
 
-use crate::grid::{Hits, HIT_CAPACITY as BATCH};
+use crate::grid::{GridView, Hits, Span, HIT_CAPACITY as BATCH};
+use glam::DVec3;
 use crate::kinds::MAX_KINDS;
 use crate::passes::Physics;
 
@@ -222,6 +223,146 @@ pub(crate) unsafe fn force_terms(
     }
 }
 
+/// Appends to `hits` the partners of the particle at `x` among the candidates of `spans`
+/// (the first span from particle `first` on), in order, as [`GridView::gather`] over each
+/// span would: the same hits with the same `x - x_j` and `r²`. When `hits` is full it goes to
+/// `flush` first.
+#[inline(always)]
+pub(crate) fn gather_spans<F: FnMut(&Hits)>(
+    lanes: Lanes,
+    grid: &GridView<'_>,
+    x: DVec3,
+    spans: &[Span],
+    first: usize,
+    pos: &[DVec3],
+    hits: &mut Hits,
+    flush: &mut F,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if lanes.avx2 {
+        let support2 = grid.spec.support2();
+        // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2.
+        unsafe { gather_spans_avx2(support2, x, spans, first, pos, hits, flush) };
+        return;
+    }
+    let _ = lanes;
+    for (s, span) in spans.iter().enumerate() {
+        let lo = if s == 0 { first } else { span.start as usize };
+        grid.gather(x - span.shift, pos, lo, span.end as usize, hits, flush);
+    }
+}
+
+/// Per 4-bit hit mask: the `f64` lanes of the hits first, as pairs of `f32` lane indices for
+/// `vpermps`, and the same for `u32` lanes; and the number of hits.
+#[cfg(target_arch = "x86_64")]
+const COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16], [usize; 16]) = {
+    let mut wide = [[0i32; 8]; 16];
+    let mut narrow = [[0i32; 8]; 16];
+    let mut count = [0usize; 16];
+    let mut bits = 0;
+    while bits < 16 {
+        let mut n = 0;
+        let mut lane = 0;
+        while lane < 4 {
+            if bits & (1 << lane) != 0 {
+                wide[bits][2 * n] = 2 * lane as i32;
+                wide[bits][2 * n + 1] = 2 * lane as i32 + 1;
+                narrow[bits][n] = lane as i32;
+                n += 1;
+            }
+            lane += 1;
+        }
+        count[bits] = n;
+        bits += 1;
+    }
+    (wide, narrow, count)
+};
+
+/// # Safety
+/// The CPU has AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
+    support2: f64,
+    x: DVec3,
+    spans: &[Span],
+    first: usize,
+    pos: &[DVec3],
+    hits: &mut Hits,
+    flush: &mut F,
+) {
+    use core::arch::x86_64::*;
+    let s2 = _mm256_set1_pd(support2);
+    let step = _mm_setr_epi32(0, 1, 2, 3);
+    let (wide, narrow, count) = &COMPRESS;
+    for (s, span) in spans.iter().enumerate() {
+        let lo = if s == 0 { first } else { span.start as usize };
+        let hi = (span.end as usize).min(pos.len());
+        let xs = x - span.shift;
+        let (xv, yv, zv) = (
+            _mm256_set1_pd(xs.x),
+            _mm256_set1_pd(xs.y),
+            _mm256_set1_pd(xs.z),
+        );
+        let mut k = lo;
+        while k < hi {
+            if hits.len + 4 > BATCH {
+                flush(hits);
+                hits.len = 0;
+            }
+            let m = hits.len;
+            if k + 4 <= hi {
+                // SAFETY: candidates k..k + 4 are in `pos` (hi <= pos.len()), a `DVec3` is
+                // three `f64`, and hits m..m + 4 fit (checked above).
+                unsafe {
+                    let p = pos.as_ptr().add(k).cast::<f64>();
+                    // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+                    let (a, b, c) = (
+                        _mm256_loadu_pd(p),
+                        _mm256_loadu_pd(p.add(4)),
+                        _mm256_loadu_pd(p.add(8)),
+                    );
+                    let u = _mm256_permute2f128_pd::<0x30>(a, b); // x0 y0 x2 y2
+                    let v = _mm256_permute2f128_pd::<0x21>(a, c); // z0 x1 z2 x3
+                    let w = _mm256_permute2f128_pd::<0x30>(b, c); // y1 z1 y3 z3
+                    let dx = _mm256_sub_pd(xv, _mm256_shuffle_pd::<0b1010>(u, v));
+                    let dy = _mm256_sub_pd(yv, _mm256_shuffle_pd::<0b0101>(u, w));
+                    let dz = _mm256_sub_pd(zv, _mm256_shuffle_pd::<0b1010>(v, w));
+                    // r² as `DVec3::dot` rounds it: (dx² + dy²) + dz².
+                    let r2 = _mm256_add_pd(
+                        _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                        _mm256_mul_pd(dz, dz),
+                    );
+                    let bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, s2)) as usize;
+                    let perm = _mm256_loadu_si256(wide[bits].as_ptr().cast());
+                    let pack = |v: __m256d| {
+                        _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm))
+                    };
+                    _mm256_storeu_pd(hits.dx.as_mut_ptr().add(m), pack(dx));
+                    _mm256_storeu_pd(hits.dy.as_mut_ptr().add(m), pack(dy));
+                    _mm256_storeu_pd(hits.dz.as_mut_ptr().add(m), pack(dz));
+                    _mm256_storeu_pd(hits.r2.as_mut_ptr().add(m), pack(r2));
+                    let j = _mm_add_epi32(_mm_set1_epi32(k as i32), step);
+                    let jperm = _mm256_loadu_si256(narrow[bits].as_ptr().cast());
+                    let j = _mm256_permutevar8x32_epi32(_mm256_castsi128_si256(j), jperm);
+                    _mm_storeu_si128(hits.j.as_mut_ptr().add(m).cast(), _mm256_castsi256_si128(j));
+                    hits.len = m + count[bits];
+                }
+                k += 4;
+            } else {
+                let d = xs - pos[k];
+                let r2 = d.dot(d);
+                hits.j[m] = k as u32;
+                (hits.dx[m], hits.dy[m], hits.dz[m]) = (d.x, d.y, d.z);
+                hits.r2[m] = r2;
+                hits.len = m + (r2 < support2) as usize;
+                k += 1;
+            }
+        }
+    }
+}
+
 /// The kind indices of the hits, their count rounded up to four, masked into the kind tables.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
@@ -260,6 +401,10 @@ unsafe fn density_terms_avx2(
     );
     let (six, fifteen) = (_mm256_set1_pd(6.0), _mm256_set1_pd(15.0));
     let mass = phys.kinds.masses().as_ptr();
+    // Partners of one kind (the usual case) take its mass without a gather.
+    let k0 = kj[0] as usize;
+    let one_kind = kj[..m.next_multiple_of(4)].iter().all(|&k| k as usize == k0);
+    let m_one = _mm256_set1_pd(phys.kinds.masses()[k0]);
     let mut g = 0;
     while g < m {
         // SAFETY: g + 4 <= BATCH (m <= HIT_CAPACITY, a multiple of 4); kind indices are below
@@ -277,8 +422,11 @@ unsafe fn density_terms_avx2(
             let w = _mm256_mul_pd(alpha, sum);
             // W = 0 from r = 3h on.
             let w = _mm256_andnot_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(r, support), w);
-            let ki = _mm_loadu_si128(kj.as_ptr().add(g).cast());
-            let m_j = _mm256_i32gather_pd::<8>(mass, ki);
+            let m_j = if one_kind {
+                m_one
+            } else {
+                _mm256_i32gather_pd::<8>(mass, _mm_loadu_si128(kj.as_ptr().add(g).cast()))
+            };
             _mm256_storeu_pd(out.w.as_mut_ptr().add(g), w);
             _mm256_storeu_pd(out.mw.as_mut_ptr().add(g), _mm256_mul_pd(m_j, w));
         }
@@ -323,14 +471,24 @@ unsafe fn force_terms_avx2(
         kinds.viscosities().as_ptr(),
         kinds.strengths(side.kind).as_ptr(),
     );
+    // Partners of one kind (the usual case) take its constants without gathers.
+    let k0 = kj[0] as usize;
+    let one_kind = kj[..m.next_multiple_of(4)].iter().all(|&k| k as usize == k0);
+    let (m_one, inv_m_one, eta_one, s_one) = (
+        set(kinds.masses()[k0]),
+        set(kinds.inv_masses()[k0]),
+        set(kinds.viscosities()[k0]),
+        set(kinds.strengths(side.kind)[k0]),
+    );
     let table = pf.table().as_ptr().cast::<f64>();
-    let last = _mm_set1_epi32(crate::pairwise::TABLE as i32 - 1);
+    let width = set(pf.width());
+    let (half, last) = (set(0.5), _mm_set1_epi32(crate::pairwise::TABLE as i32 - 1));
     let (pres, inv_rho) = (partners.pres.as_ptr(), partners.inv_rho.as_ptr());
     let mut g = 0;
     while g < m {
-        // SAFETY: g + 4 <= BATCH (m <= HIT_CAPACITY, a multiple of 4); the hits index the partner
-        // arrays, kind indices are below MAX_KINDS (the kind tables' length), and table
-        // indices are clamped to the table.
+        // SAFETY: g + 4 <= HIT_CAPACITY (m <= HIT_CAPACITY, a multiple of 4); the hits index
+        // the partner arrays, kind indices are below MAX_KINDS (the kind tables' length), and
+        // table indices are clamped to the table.
         unsafe {
             let r = _mm256_sqrt_pd(_mm256_loadu_pd(hits.r2.as_ptr().add(g)));
             let inv_r = _mm256_div_pd(one, _mm256_max_pd(r, tiny));
@@ -354,12 +512,13 @@ unsafe fn force_terms_avx2(
                 inv_rho_j,
             );
             let press = _mm256_mul_pd(_mm256_add_pd(p_i, p_j), gr);
-            // The pairwise force [11]: cos θ from the table and its series.
+            // The pairwise force [11]: cos θ from the table and its series. The interval's
+            // centre is computed as the table computed it.
             let theta = _mm256_mul_pd(wavenumber, r);
             let t = _mm256_cvttpd_epi32(_mm256_mul_pd(theta, per_radian));
             let t = _mm_min_epi32(_mm_max_epi32(t, _mm_setzero_si128()), last);
             let t3 = _mm_add_epi32(_mm_add_epi32(t, t), t);
-            let centre = _mm256_i32gather_pd::<8>(table, t3);
+            let centre = _mm256_mul_pd(_mm256_add_pd(_mm256_cvtepi32_pd(t), half), width);
             let cos_a = _mm256_i32gather_pd::<8>(table.add(1), t3);
             let sin_a = _mm256_i32gather_pd::<8>(table.add(2), t3);
             let v = _mm256_sub_pd(theta, centre);
@@ -383,17 +542,23 @@ unsafe fn force_terms_avx2(
                 _mm256_sub_pd(_mm256_mul_pd(cos_a, cos_v_1), _mm256_mul_pd(sin_a, sin_v)),
             );
             let profile = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(r, pair_support), cos);
-            let ki = _mm_loadu_si128(kj.as_ptr().add(g).cast());
-            let s_ij = _mm256_i32gather_pd::<8>(strength, ki);
+            let (m_j, inv_m_j, eta_j, s_ij) = if one_kind {
+                (m_one, inv_m_one, eta_one, s_one)
+            } else {
+                let ki = _mm_loadu_si128(kj.as_ptr().add(g).cast());
+                (
+                    _mm256_i32gather_pd::<8>(mass, ki),
+                    _mm256_i32gather_pd::<8>(inv_mass, ki),
+                    _mm256_i32gather_pd::<8>(visc_of, ki),
+                    _mm256_i32gather_pd::<8>(strength, ki),
+                )
+            };
             let pair = _mm256_mul_pd(_mm256_mul_pd(s_ij, profile), inv_r);
             // Morris viscosity [8].
-            let eta_j = _mm256_i32gather_pd::<8>(visc_of, ki);
             let visc = _mm256_mul_pd(
                 _mm256_mul_pd(_mm256_mul_pd(_mm256_add_pd(eta_i, eta_j), inv_rho_i), inv_rho_j),
                 gr,
             );
-            let m_j = _mm256_i32gather_pd::<8>(mass, ki);
-            let inv_m_j = _mm256_i32gather_pd::<8>(inv_mass, ki);
             let ci_d = _mm256_sub_pd(_mm256_mul_pd(inv_m_i, pair), _mm256_mul_pd(m_j, press));
             let cj_d = _mm256_sub_pd(_mm256_mul_pd(m_i, press), _mm256_mul_pd(inv_m_j, pair));
             _mm256_storeu_pd(out.ci_v.as_mut_ptr().add(g), _mm256_mul_pd(m_j, visc));
