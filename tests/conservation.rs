@@ -5,7 +5,8 @@
 //!   term with `η_i + η_j`, the pairwise force [11] with a symmetric `s_ij`), for kinds of
 //!   different mass and viscosity too.
 //! * A periodic run is translation invariant (to round-off: the summation order changes).
-//! * Cutting the passes into chunks changes no bit.
+//! * Cutting the passes into chunks changes no bit, and neither do the vector lanes of the
+//!   pair arithmetic (`meniscus_core::simd`).
 
 mod common;
 
@@ -177,6 +178,52 @@ fn chunked_passes_are_bitwise_equal_to_serial() {
             hashes.iter().all(|&h| h == hashes[0]),
             "{dim:?}: {hashes:x?}"
         );
+    }
+}
+
+#[test]
+fn vector_lanes_are_bitwise_equal_to_scalar() {
+    let lanes = meniscus_core::simd::Lanes::detect();
+    if !lanes.is_vector() {
+        eprintln!("this CPU has no AVX2: only the scalar code runs, the comparison is vacuous");
+    }
+    // Two fluid kinds, a layer of boundary particles and a no-slip wall over it: every
+    // branch of the force pass, the kind gathers and the one-kind shortcut.
+    for (dim, side) in [(Dim::Two, 4.0), (Dim::Three, 3.2)] {
+        let particles = liquid(dim, side, 5, 0.3);
+        let up = if dim == Dim::Two { 1 } else { 2 };
+        let mut hashes = Vec::new();
+        for l in [meniscus_core::simd::Lanes::scalar(), lanes] {
+            let mut store = HostStorage::new(particles.len(), 1 << 14);
+            let mut sim = make(&mut store, dim, side, &particles, DVec3::ZERO);
+            sim.set_lanes(l);
+            let wall = sim.add_kind(Kind::boundary(1.2, 1.0)).unwrap();
+            let fluids: Vec<KindId> = (0..2).map(KindId).collect();
+            for &f in &fluids {
+                sim.set_interaction(f, wall, 0.006).unwrap();
+            }
+            let mut normal = DVec3::ZERO;
+            normal[up] = 1.0;
+            sim.walls_mut()
+                .add_no_slip(NoSlipWall {
+                    point: 0.6 * normal,
+                    normal,
+                })
+                .unwrap();
+            let below: Vec<usize> = (0..sim.len())
+                .filter(|&i| sim.positions()[i][up] < 0.6)
+                .collect();
+            sim.retain(|i, _| !below.contains(&i));
+            for &i in &below {
+                sim.add_particle(Particle::at_rest(particles[i].0, wall)).unwrap();
+            }
+            sim.set_gravity(-0.01 * normal).unwrap();
+            for _ in 0..30 {
+                sim.step().unwrap();
+            }
+            hashes.push(state_hash(&sim));
+        }
+        assert_eq!(hashes[0], hashes[1], "{dim:?}: scalar {:x}, vector {:x}", hashes[0], hashes[1]);
     }
 }
 
