@@ -187,9 +187,15 @@ fn vector_lanes_are_bitwise_equal_to_scalar() {
     if !lanes.is_vector() {
         eprintln!("this CPU has no AVX2: only the scalar code runs, the comparison is vacuous");
     }
-    // Two fluid kinds, a layer of boundary particles and a no-slip wall over it: every
-    // branch of the force pass, the kind gathers and the one-kind shortcut.
-    for (dim, side) in [(Dim::Two, 4.0), (Dim::Three, 3.2)] {
+    // Two fluid kinds and a layer of boundary particles, with and without a no-slip wall over
+    // it: every branch of the force pass, the kind gathers and the one-kind shortcut. In 3D
+    // some particles have more partners than a hit buffer holds, so it is flushed midway.
+    for (dim, side, no_slip) in [
+        (Dim::Two, 4.0, true),
+        (Dim::Three, 3.2, true),
+        (Dim::Two, 4.0, false),
+        (Dim::Three, 3.2, false),
+    ] {
         let particles = liquid(dim, side, 5, 0.3);
         let up = if dim == Dim::Two { 1 } else { 2 };
         let mut hashes = Vec::new();
@@ -204,12 +210,14 @@ fn vector_lanes_are_bitwise_equal_to_scalar() {
             }
             let mut normal = DVec3::ZERO;
             normal[up] = 1.0;
-            sim.walls_mut()
-                .add_no_slip(NoSlipWall {
-                    point: 0.6 * normal,
-                    normal,
-                })
-                .unwrap();
+            if no_slip {
+                sim.walls_mut()
+                    .add_no_slip(NoSlipWall {
+                        point: 0.6 * normal,
+                        normal,
+                    })
+                    .unwrap();
+            }
             let below: Vec<usize> = (0..sim.len())
                 .filter(|&i| sim.positions()[i][up] < 0.6)
                 .collect();
@@ -223,7 +231,11 @@ fn vector_lanes_are_bitwise_equal_to_scalar() {
             }
             hashes.push(state_hash(&sim));
         }
-        assert_eq!(hashes[0], hashes[1], "{dim:?}: scalar {:x}, vector {:x}", hashes[0], hashes[1]);
+        assert_eq!(
+            hashes[0], hashes[1],
+            "{dim:?}, no-slip {no_slip}: scalar {:x}, vector {:x}",
+            hashes[0], hashes[1]
+        );
     }
 }
 

@@ -441,8 +441,8 @@ impl GridView<'_> {
     }
 
     /// Appends the hits among `lo..hi` (as [`Self::scan`] finds them) to `hits`, in order.
-    /// When `hits` could not take another batch of candidates it first hands them to
-    /// `flush` and empties itself. So a pass can collect the partners of one particle over
+    /// When `hits` could not take another batch of candidates it first hands its whole groups
+    /// of four to `flush` ([`Hits::flush_groups`]). So a pass can collect the partners of one particle over
     /// all its spans and treat them together. Every entry of `hits.j`, also past `len`, is an
     /// index into `pos` (the vector lanes of [`crate::simd`] read whole groups of four).
     #[inline(always)]
@@ -459,8 +459,7 @@ impl GridView<'_> {
         let mut base = lo;
         for batch in pos[lo..hi].chunks(BATCH) {
             if hits.len + BATCH > HIT_CAPACITY {
-                flush(hits);
-                hits.len = 0;
+                hits.flush_groups(flush);
             }
             let mut m = hits.len;
             for (k, &xj) in batch.iter().enumerate() {
@@ -495,6 +494,25 @@ pub struct Hits {
 }
 
 impl Hits {
+    /// Hands the hits up to the last whole group of four to `flush`, then keeps only the rest
+    /// (at most three), moved to the front. So every hit is handed over at an index that is
+    /// its count among a particle's hits modulo four, wherever the flushes fall: the lanes of
+    /// the partial sums in [`crate::simd`] do not depend on when the buffer fills.
+    #[inline(always)]
+    pub(crate) fn flush_groups<F: FnMut(&Hits) + ?Sized>(&mut self, flush: &mut F) {
+        let (len, whole) = (self.len, self.len & !3);
+        self.len = whole;
+        flush(self);
+        for (to, from) in (whole..len).enumerate() {
+            self.j[to] = self.j[from];
+            self.dx[to] = self.dx[from];
+            self.dy[to] = self.dy[from];
+            self.dz[to] = self.dz[from];
+            self.r2[to] = self.r2[from];
+        }
+        self.len = len - whole;
+    }
+
     /// The separation `x_i - x_j` of hit `k`.
     #[inline(always)]
     pub(crate) fn d(&self, k: usize) -> DVec3 {

@@ -83,13 +83,14 @@ pub fn density_block(
         let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
         for i in c0..c1 {
             let m_i = kinds.mass(kind[i]);
-            let mut sum = 0.0;
+            let mut sums = [0.0; 4];
             let mut add = |hits: &Hits| {
                 // SAFETY: the scans over `pos` leave indices into `pos`, and `kind` is as
                 // long.
-                unsafe { simd::density_terms(phys.lanes, phys, kind, hits, &mut terms) };
+                unsafe {
+                    simd::density_terms(phys.lanes, phys, kind, hits, &mut terms, &mut sums)
+                };
                 for k in 0..hits.len {
-                    sum += terms.mw[k];
                     // SAFETY: j is in this block or a neighbour that no other block of this
                     // color touches (`Blocks`).
                     unsafe { *rho.get(hits.j[k] as usize) += m_i * terms.w[k] };
@@ -100,7 +101,7 @@ pub fn density_block(
             add(&hits);
             hits.len = 0;
             // SAFETY: as above; i is in this block.
-            unsafe { *rho.get(i) += sum };
+            unsafe { *rho.get(i) += simd::total(&sums) };
         }
     });
 }
@@ -194,23 +195,38 @@ pub fn forces_block<const NO_SLIP: bool>(
             };
             let v_i = inp.vel[i];
             let d_i = if NO_SLIP { inp.wall_d[i] } else { 0.0 };
-            let mut a = DVec3::ZERO;
+            let mut sums = [[0.0; 4]; 3];
             let mut add = |hits: &Hits| {
                 // SAFETY: the scans over `pos` leave indices into `pos`, and the partner
                 // arrays are as long (checked above).
                 unsafe { simd::force_terms(phys.lanes, phys, &side, &partners, hits, &mut t) };
+                if !NO_SLIP {
+                    // Pairs of two immobile particles add to immobile particles only, which
+                    // `forces_finish` sets to zero: no need to skip them.
+                    // SAFETY: as above.
+                    unsafe {
+                        simd::pair_accelerations(phys.lanes, hits, &mut t, v_i, inp.vel, &mut sums)
+                    };
+                    for k in 0..hits.len {
+                        let a_j = DVec3::new(t.a_j[0][k], t.a_j[1][k], t.a_j[2][k]);
+                        // SAFETY: j is in this block or a neighbour that no other block of
+                        // this color touches (`Blocks`).
+                        unsafe { *acc.get(hits.j[k] as usize) += a_j };
+                    }
+                    return;
+                }
                 for k in 0..hits.len {
                     let (j, d) = (hits.j[k] as usize, hits.d(k));
                     let mob_j = kinds.mobile(inp.kind[j]);
                     if !(mob_i || mob_j) {
                         continue;
                     }
-                    // SAFETY (every `acc.get` below): j is in this block or a neighbour that
-                    // no other block of this color touches (`Blocks`).
-                    if NO_SLIP && !(mob_i && mob_j) {
+                    let mut a = DVec3::ZERO;
+                    // SAFETY (every `acc.get` below): as above.
+                    if !(mob_i && mob_j) {
                         if mob_i {
                             let beta = morris_beta(d_i, inp.wall_d[j], phys.beta_max);
-                            a += (t.ci_v[k] * beta) * v_i + t.ci_d[k] * d;
+                            a = (t.ci_v[k] * beta) * v_i + t.ci_d[k] * d;
                         } else {
                             let beta = morris_beta(inp.wall_d[j], d_i, phys.beta_max);
                             let a_j = (t.cj_v[k] * beta) * inp.vel[j] + t.cj_d[k] * d;
@@ -218,9 +234,12 @@ pub fn forces_block<const NO_SLIP: bool>(
                         }
                     } else {
                         let v_ij = v_i - inp.vel[j];
-                        a += t.ci_v[k] * v_ij + t.ci_d[k] * d;
+                        a = t.ci_v[k] * v_ij + t.ci_d[k] * d;
                         let a_j = t.cj_d[k] * d - t.cj_v[k] * v_ij;
                         unsafe { *acc.get(j) += a_j };
+                    }
+                    for (axis, sum) in sums.iter_mut().enumerate() {
+                        sum[k % 4] += a[axis];
                     }
                 }
             };
@@ -228,6 +247,7 @@ pub fn forces_block<const NO_SLIP: bool>(
             simd::gather_spans(lanes, grid, pos[i], &spans[..m], i + 1, pos, &mut hits, &mut add);
             add(&hits);
             hits.len = 0;
+            let a = DVec3::new(simd::total(&sums[0]), simd::total(&sums[1]), simd::total(&sums[2]));
             // SAFETY: as above; i is in this block.
             unsafe { *acc.get(i) += a };
         }

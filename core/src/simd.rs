@@ -92,20 +92,27 @@ fn avx2_usable() -> bool {
     false
 }
 
-/// The density factors of a [`Hits`]: `W(r)` and `m_j W(r)` of each hit.
+/// The density factors of a [`Hits`]: `W(r)` of each hit.
 #[derive(Clone, Debug)]
 pub(crate) struct DensityTerms {
     pub w: [f64; BATCH],
-    pub mw: [f64; BATCH],
 }
 
 impl Default for DensityTerms {
     fn default() -> Self {
-        DensityTerms {
-            w: [0.0; BATCH],
-            mw: [0.0; BATCH],
-        }
+        DensityTerms { w: [0.0; BATCH] }
     }
+}
+
+/// Four partial sums of a particle's pair terms: hit `k` of a [`Hits`] adds to lane `k % 4`,
+/// the lanes of the vector code, which the scalar code follows so that both round alike.
+/// Four sums also break the chain of dependent additions one sum would be.
+pub(crate) type LaneSums = [f64; 4];
+
+/// The total of [`LaneSums`]: `(s0 + s1) + (s2 + s3)`.
+#[inline(always)]
+pub(crate) fn total(s: &LaneSums) -> f64 {
+    (s[0] + s[1]) + (s[2] + s[3])
 }
 
 /// The force coefficients of a [`Hits`] (see the module docs).
@@ -115,6 +122,8 @@ pub(crate) struct ForceTerms {
     pub ci_d: [f64; BATCH],
     pub cj_d: [f64; BATCH],
     pub cj_v: [f64; BATCH],
+    /// The partner's acceleration `a_j` of each hit, by axis ([`pair_accelerations`]).
+    pub a_j: [[f64; BATCH]; 3],
 }
 
 impl Default for ForceTerms {
@@ -124,6 +133,7 @@ impl Default for ForceTerms {
             ci_d: [0.0; BATCH],
             cj_d: [0.0; BATCH],
             cj_v: [0.0; BATCH],
+            a_j: [[0.0; BATCH]; 3],
         }
     }
 }
@@ -153,7 +163,7 @@ pub(crate) struct Partners<'a> {
     pub kind: &'a [u8],
 }
 
-/// `W` and `m_j W` of the hits (and of the rest of their group of four).
+/// `W` of the hits (and of the rest of their group of four); adds `m_j W` to `sums`.
 ///
 /// # Safety
 /// Every entry of `hits.j`, past `len` too, indexes `kind` (as [`crate::grid::GridView::gather`] leaves
@@ -165,12 +175,13 @@ pub(crate) unsafe fn density_terms(
     kind: &[u8],
     hits: &Hits,
     out: &mut DensityTerms,
+    sums: &mut LaneSums,
 ) {
     #[cfg(target_arch = "x86_64")]
     if lanes.avx2 {
         // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2; the hits
         // index `kind` (the caller's promise).
-        unsafe { density_terms_avx2(phys, kind, hits, out) };
+        unsafe { density_terms_avx2(phys, kind, hits, out, sums) };
         return;
     }
     let _ = lanes;
@@ -178,7 +189,7 @@ pub(crate) unsafe fn density_terms(
         let j = hits.j[k] as usize;
         let w = phys.kernel.w(libm::sqrt(hits.r2[k]));
         out.w[k] = w;
-        out.mw[k] = phys.kinds.mass(kind[j]) * w;
+        sums[k % 4] += phys.kinds.mass(kind[j]) * w;
     }
 }
 
@@ -220,6 +231,98 @@ pub(crate) unsafe fn force_terms(
         out.ci_d[k] = side.inv_m * pair - m_j * press;
         out.cj_d[k] = side.m * press - inv_m_j * pair;
         out.cj_v[k] = side.m * visc;
+    }
+}
+
+/// The accelerations of the hits' pairs from their coefficients `t` (no Morris walls): adds
+/// `ci_v v_ij + ci_d d` to `sums` (by axis) and stores `a_j = cj_d d - cj_v v_ij` in `t.a_j`.
+///
+/// # Safety
+/// Every entry of `hits.j`, past `len` too, indexes `vel`.
+#[inline(always)]
+pub(crate) unsafe fn pair_accelerations(
+    lanes: Lanes,
+    hits: &Hits,
+    t: &mut ForceTerms,
+    v_i: DVec3,
+    vel: &[DVec3],
+    sums: &mut [LaneSums; 3],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if lanes.avx2 {
+        // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2; the hits
+        // index `vel` (the caller's promise).
+        unsafe { pair_accelerations_avx2(hits, t, v_i, vel, sums) };
+        return;
+    }
+    let _ = lanes;
+    for k in 0..hits.len {
+        let (j, d) = (hits.j[k] as usize, hits.d(k));
+        let v_ij = v_i - vel[j];
+        let a = t.ci_v[k] * v_ij + t.ci_d[k] * d;
+        let a_j = t.cj_d[k] * d - t.cj_v[k] * v_ij;
+        for (axis, (sum, aj)) in sums.iter_mut().zip(t.a_j.iter_mut()).enumerate() {
+            sum[k % 4] += a[axis];
+            aj[k] = a_j[axis];
+        }
+    }
+}
+
+/// # Safety
+/// The CPU has AVX2; every `hits.j` indexes `vel`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn pair_accelerations_avx2(
+    hits: &Hits,
+    t: &mut ForceTerms,
+    v_i: DVec3,
+    vel: &[DVec3],
+    sums: &mut [LaneSums; 3],
+) {
+    use core::arch::x86_64::*;
+    let m = hits.len;
+    let v = vel.as_ptr().cast::<f64>();
+    let (lane, count) = (_mm256_setr_pd(0.0, 1.0, 2.0, 3.0), _mm256_set1_pd(m as f64));
+    let vi = [v_i.x, v_i.y, v_i.z].map(|x| _mm256_set1_pd(x));
+    // SAFETY: four f64 each.
+    let mut sum = sums.map(|s| unsafe { _mm256_loadu_pd(s.as_ptr()) });
+    let mut g = 0;
+    while g < m {
+        // SAFETY: g + 4 <= HIT_CAPACITY (m <= HIT_CAPACITY, a multiple of 4); the hits index
+        // `vel`, three f64 per particle, with 64-bit offsets.
+        unsafe {
+            let j = _mm256_cvtepu32_epi64(_mm_loadu_si128(hits.j.as_ptr().add(g).cast()));
+            let j3 = _mm256_add_epi64(_mm256_add_epi64(j, j), j);
+            let vj = [
+                _mm256_i64gather_pd::<8>(v, j3),
+                _mm256_i64gather_pd::<8>(v.add(1), j3),
+                _mm256_i64gather_pd::<8>(v.add(2), j3),
+            ];
+            let d = [
+                _mm256_loadu_pd(hits.dx.as_ptr().add(g)),
+                _mm256_loadu_pd(hits.dy.as_ptr().add(g)),
+                _mm256_loadu_pd(hits.dz.as_ptr().add(g)),
+            ];
+            let ci_v = _mm256_loadu_pd(t.ci_v.as_ptr().add(g));
+            let ci_d = _mm256_loadu_pd(t.ci_d.as_ptr().add(g));
+            let cj_d = _mm256_loadu_pd(t.cj_d.as_ptr().add(g));
+            let cj_v = _mm256_loadu_pd(t.cj_v.as_ptr().add(g));
+            // Only hits g.. below m add to their lanes.
+            let live =
+                _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_add_pd(_mm256_set1_pd(g as f64), lane), count);
+            for axis in 0..3 {
+                let v_ij = _mm256_sub_pd(vi[axis], vj[axis]);
+                let a = _mm256_add_pd(_mm256_mul_pd(ci_v, v_ij), _mm256_mul_pd(ci_d, d[axis]));
+                sum[axis] = _mm256_blendv_pd(sum[axis], _mm256_add_pd(sum[axis], a), live);
+                let a_j = _mm256_sub_pd(_mm256_mul_pd(cj_d, d[axis]), _mm256_mul_pd(cj_v, v_ij));
+                _mm256_storeu_pd(t.a_j[axis].as_mut_ptr().add(g), a_j);
+            }
+        }
+        g += 4;
+    }
+    for (s, v) in sums.iter_mut().zip(sum) {
+        // SAFETY: four f64.
+        unsafe { _mm256_storeu_pd(s.as_mut_ptr(), v) };
     }
 }
 
@@ -308,8 +411,7 @@ unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
         let mut k = lo;
         while k < hi {
             if hits.len + 4 > BATCH {
-                flush(hits);
-                hits.len = 0;
+                hits.flush_groups(flush);
             }
             let m = hits.len;
             if k + 4 <= hi {
@@ -383,6 +485,7 @@ unsafe fn density_terms_avx2(
     kind: &[u8],
     hits: &Hits,
     out: &mut DensityTerms,
+    sums: &mut LaneSums,
 ) {
     use core::arch::x86_64::*;
     let m = hits.len;
@@ -405,6 +508,9 @@ unsafe fn density_terms_avx2(
     let k0 = kj[0] as usize;
     let one_kind = kj[..m.next_multiple_of(4)].iter().all(|&k| k as usize == k0);
     let m_one = _mm256_set1_pd(phys.kinds.masses()[k0]);
+    let (lane, count) = (_mm256_setr_pd(0.0, 1.0, 2.0, 3.0), _mm256_set1_pd(m as f64));
+    // SAFETY: four f64.
+    let mut acc = unsafe { _mm256_loadu_pd(sums.as_ptr()) };
     let mut g = 0;
     while g < m {
         // SAFETY: g + 4 <= BATCH (m <= HIT_CAPACITY, a multiple of 4); kind indices are below
@@ -428,10 +534,14 @@ unsafe fn density_terms_avx2(
                 _mm256_i32gather_pd::<8>(mass, _mm_loadu_si128(kj.as_ptr().add(g).cast()))
             };
             _mm256_storeu_pd(out.w.as_mut_ptr().add(g), w);
-            _mm256_storeu_pd(out.mw.as_mut_ptr().add(g), _mm256_mul_pd(m_j, w));
+            // Only hits g.. below m add to their lanes.
+            let live = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_add_pd(_mm256_set1_pd(g as f64), lane), count);
+            acc = _mm256_blendv_pd(acc, _mm256_add_pd(acc, _mm256_mul_pd(m_j, w)), live);
         }
         g += 4;
     }
+    // SAFETY: four f64.
+    unsafe { _mm256_storeu_pd(sums.as_mut_ptr(), acc) };
 }
 
 /// # Safety

@@ -11,7 +11,7 @@ use meniscus_core::exec::{Executor, Serial};
 /// Computed once with `Serial` and pinned: a change means the core's arithmetic or its order
 /// changed. If that was intended (a core change), put the value the failure prints here; the
 /// executors must still agree with each other.
-const GOLDEN: u64 = 0xffcc_4b06_1fab_ffd6;
+const GOLDEN: u64 = 0x8629_43e0_c9de_8b91;
 
 fn run_with<E: Executor>(ex: &E) -> (u64, usize) {
     let exp = Scenario::from_toml(common::SMALL_3D)
