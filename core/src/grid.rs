@@ -431,7 +431,7 @@ impl GridView<'_> {
     ) {
         let mut each = |h: &Hits| {
             for k in 0..h.len {
-                f(h.j[k] as usize, h.d(k), h.r2[k]);
+                f(h.j[k] as usize, h.d(k), h.r2(k));
             }
         };
         hits.len = 0;
@@ -467,7 +467,6 @@ impl GridView<'_> {
                 let r2 = d.dot(d);
                 hits.j[m] = (base + k) as u32;
                 (hits.dx[m], hits.dy[m], hits.dz[m]) = (d.x, d.y, d.z);
-                hits.r2[m] = r2;
                 m += (r2 < support2) as usize;
             }
             hits.len = m;
@@ -479,7 +478,8 @@ impl GridView<'_> {
 /// Hits [`Hits`] holds (a multiple of the vector lanes' 4, and at least a batch).
 pub(crate) const HIT_CAPACITY: usize = 128;
 
-/// Scratch for [`GridView::scan`]: compacted hits, up to [`HIT_CAPACITY`]. Make one per task
+/// Scratch for [`GridView::scan`]: compacted hits, up to [`HIT_CAPACITY`], as partner index
+/// and separation (`r²` is recomputed from it: a store costs more). Make one per task
 /// and reuse it (clearing it per call would cost more than the scan of a short run). Its
 /// indices start at 0, so they stay valid for any non-empty particle array a scan fills them
 /// from.
@@ -490,7 +490,6 @@ pub struct Hits {
     pub(crate) dx: [f64; HIT_CAPACITY],
     pub(crate) dy: [f64; HIT_CAPACITY],
     pub(crate) dz: [f64; HIT_CAPACITY],
-    pub(crate) r2: [f64; HIT_CAPACITY],
 }
 
 impl Hits {
@@ -508,9 +507,15 @@ impl Hits {
             self.dx[to] = self.dx[from];
             self.dy[to] = self.dy[from];
             self.dz[to] = self.dz[from];
-            self.r2[to] = self.r2[from];
         }
         self.len = len - whole;
+    }
+
+    /// `r²` of hit `k`, as the search rounded it (`DVec3::dot`: `(dx² + dy²) + dz²`).
+    #[inline(always)]
+    pub(crate) fn r2(&self, k: usize) -> f64 {
+        let d = self.d(k);
+        d.dot(d)
     }
 
     /// The separation `x_i - x_j` of hit `k`.
@@ -528,7 +533,6 @@ impl Default for Hits {
             dx: [0.0; HIT_CAPACITY],
             dy: [0.0; HIT_CAPACITY],
             dz: [0.0; HIT_CAPACITY],
-            r2: [0.0; HIT_CAPACITY],
         }
     }
 }

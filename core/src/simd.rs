@@ -187,7 +187,7 @@ pub(crate) unsafe fn density_terms(
     let _ = lanes;
     for k in 0..hits.len {
         let j = hits.j[k] as usize;
-        let w = phys.kernel.w(libm::sqrt(hits.r2[k]));
+        let w = phys.kernel.w(libm::sqrt(hits.r2(k)));
         out.w[k] = w;
         sums[k % 4] += phys.kinds.mass(kind[j]) * w;
     }
@@ -218,7 +218,7 @@ pub(crate) unsafe fn force_terms(
     for k in 0..hits.len {
         let j = hits.j[k] as usize;
         let kj = partners.kind[j];
-        let r = libm::sqrt(hits.r2[k]);
+        let r = libm::sqrt(hits.r2(k));
         let inv_r = 1.0 / r.max(f64::MIN_POSITIVE);
         let g = phys.kernel.dw_dr(r) * inv_r;
         let inv_rho_j = partners.inv_rho[j];
@@ -444,7 +444,6 @@ unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
                     _mm256_storeu_pd(hits.dx.as_mut_ptr().add(m), pack(dx));
                     _mm256_storeu_pd(hits.dy.as_mut_ptr().add(m), pack(dy));
                     _mm256_storeu_pd(hits.dz.as_mut_ptr().add(m), pack(dz));
-                    _mm256_storeu_pd(hits.r2.as_mut_ptr().add(m), pack(r2));
                     let j = _mm_add_epi32(_mm_set1_epi32(k as i32), step);
                     let jperm = _mm256_loadu_si256(narrow[bits].as_ptr().cast());
                     let j = _mm256_permutevar8x32_epi32(_mm256_castsi128_si256(j), jperm);
@@ -457,7 +456,6 @@ unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
                 let r2 = d.dot(d);
                 hits.j[m] = k as u32;
                 (hits.dx[m], hits.dy[m], hits.dz[m]) = (d.x, d.y, d.z);
-                hits.r2[m] = r2;
                 hits.len = m + (r2 < support2) as usize;
                 k += 1;
             }
@@ -516,7 +514,7 @@ unsafe fn density_terms_avx2(
         // SAFETY: g + 4 <= BATCH (m <= HIT_CAPACITY, a multiple of 4); kind indices are below
         // MAX_KINDS, the length of the mass table.
         unsafe {
-            let r = _mm256_sqrt_pd(_mm256_loadu_pd(hits.r2.as_ptr().add(g)));
+            let r = _mm256_sqrt_pd(r2_of(hits, g));
             let q = _mm256_mul_pd(r, inv_h);
             let a = _mm256_max_pd(_mm256_sub_pd(three, q), zero);
             let b = _mm256_max_pd(_mm256_sub_pd(two, q), zero);
@@ -600,7 +598,7 @@ unsafe fn force_terms_avx2(
         // the partner arrays, kind indices are below MAX_KINDS (the kind tables' length), and
         // table indices are clamped to the table.
         unsafe {
-            let r = _mm256_sqrt_pd(_mm256_loadu_pd(hits.r2.as_ptr().add(g)));
+            let r = _mm256_sqrt_pd(r2_of(hits, g));
             let inv_r = _mm256_div_pd(one, _mm256_max_pd(r, tiny));
             // (1/r) dW/dr [5].
             let q = _mm256_mul_pd(r, inv_h);
@@ -678,6 +676,29 @@ unsafe fn force_terms_avx2(
         }
         g += 4;
     }
+}
+
+/// `r²` of hits `g..g + 4` as the search rounds it: `(dx² + dy²) + dz²`.
+///
+/// # Safety
+/// `g + 4 <= HIT_CAPACITY`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn r2_of(hits: &Hits, g: usize) -> core::arch::x86_64::__m256d {
+    use core::arch::x86_64::*;
+    // SAFETY: the caller's promise.
+    let (dx, dy, dz) = unsafe {
+        (
+            _mm256_loadu_pd(hits.dx.as_ptr().add(g)),
+            _mm256_loadu_pd(hits.dy.as_ptr().add(g)),
+            _mm256_loadu_pd(hits.dz.as_ptr().add(g)),
+        )
+    };
+    _mm256_add_pd(
+        _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+        _mm256_mul_pd(dz, dz),
+    )
 }
 
 /// `x⁴` as the scalar kernel rounds it: `(x²)²`.
