@@ -183,10 +183,11 @@ fn chunked_passes_are_bitwise_equal_to_serial() {
 
 #[test]
 fn vector_lanes_are_bitwise_equal_to_scalar() {
-    let lanes = meniscus_core::simd::Lanes::detect();
-    if !lanes.is_vector() {
-        eprintln!("this CPU has no AVX2: only the scalar code runs, the comparison is vacuous");
-    }
+    use meniscus_core::simd::Lanes;
+    let lanes = Lanes::detect();
+    // On a CPU without AVX2 (or AVX-512) the variants it lacks are the scalar code again.
+    eprintln!("comparing the scalar code with {}", lanes.name());
+    let variants = [Lanes::scalar(), lanes.at_most_avx2(), lanes];
     // Two fluid kinds and a layer of boundary particles, with and without a no-slip wall over
     // it: every branch of the force pass, the kind gathers and the one-kind shortcut. In 3D
     // some particles have more partners than a hit buffer holds, so it is flushed midway.
@@ -199,7 +200,7 @@ fn vector_lanes_are_bitwise_equal_to_scalar() {
         let particles = liquid(dim, side, 5, 0.3);
         let up = if dim == Dim::Two { 1 } else { 2 };
         let mut hashes = Vec::new();
-        for l in [meniscus_core::simd::Lanes::scalar(), lanes] {
+        for l in variants {
             let mut store = HostStorage::new(particles.len(), 1 << 14);
             let mut sim = make(&mut store, dim, side, &particles, DVec3::ZERO);
             sim.set_lanes(l);
@@ -231,10 +232,10 @@ fn vector_lanes_are_bitwise_equal_to_scalar() {
             }
             hashes.push(state_hash(&sim));
         }
-        assert_eq!(
-            hashes[0], hashes[1],
-            "{dim:?}, no-slip {no_slip}: scalar {:x}, vector {:x}",
-            hashes[0], hashes[1]
+        assert!(
+            hashes.iter().all(|&h| h == hashes[0]),
+            "{dim:?}, no-slip {no_slip}: scalar, avx2, {}: {hashes:x?}",
+            lanes.name()
         );
     }
 }

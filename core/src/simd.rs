@@ -28,28 +28,55 @@ use glam::DVec3;
 use crate::kinds::MAX_KINDS;
 use crate::passes::Physics;
 
-/// Which code the pair arithmetic runs: the scalar code, or four lanes of AVX2. Only
-/// [`Lanes::detect`] hands out the vector lanes, and only on a CPU that has them.
+/// Which code the pair passes run: the scalar code; four lanes of AVX2 for the pair
+/// arithmetic; and, with AVX-512, eight candidates at a time in the neighbour search. Only
+/// [`Lanes::detect`] hands out vector lanes, and only those the CPU has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Lanes {
     avx2: bool,
+    avx512: bool,
 }
 
 impl Lanes {
     /// The scalar code.
     pub const fn scalar() -> Self {
-        Lanes { avx2: false }
+        Lanes {
+            avx2: false,
+            avx512: false,
+        }
     }
 
     /// The widest lanes this CPU and operating system support: AVX2 if the CPU reports it
-    /// and the OS saves the `ymm` registers, else scalar. Costs a few `cpuid`s: call it once.
+    /// and the OS saves the `ymm` registers, AVX-512 (F and VL) if it also saves the `zmm`
+    /// and mask registers. Costs a few `cpuid`s: call it once.
     pub fn detect() -> Self {
-        Lanes { avx2: avx2_usable() }
+        let (avx2, avx512) = cpu_features();
+        Lanes {
+            avx2,
+            avx512: avx2 && avx512,
+        }
     }
 
-    /// Whether the vector lanes are in use.
+    /// These lanes without AVX-512 (for comparing the two searches).
+    pub const fn at_most_avx2(self) -> Self {
+        Lanes {
+            avx2: self.avx2,
+            avx512: false,
+        }
+    }
+
+    /// Whether vector lanes are in use.
     pub fn is_vector(&self) -> bool {
         self.avx2
+    }
+
+    /// `"scalar"`, `"avx2"` or `"avx2+avx512"`.
+    pub fn name(&self) -> &'static str {
+        match (self.avx2, self.avx512) {
+            (false, _) => "scalar",
+            (true, false) => "avx2",
+            (true, true) => "avx2+avx512",
+        }
     }
 }
 
@@ -59,25 +86,29 @@ impl Default for Lanes {
     }
 }
 
+/// Whether the CPU and OS support AVX2, and AVX-512 F with VL.
 #[cfg(target_arch = "x86_64")]
-fn avx2_usable() -> bool {
-    if cfg!(target_feature = "avx2") {
-        return true;
-    }
+fn cpu_features() -> (bool, bool) {
     use core::arch::x86_64::__cpuid_count;
     // cpuid exists on every x86-64 CPU.
     #[allow(unused_unsafe)]
     let (max_leaf, l1) = unsafe { (__cpuid_count(0, 0).eax, __cpuid_count(1, 0)) };
     let (osxsave, avx) = (l1.ecx & (1 << 27) != 0, l1.ecx & (1 << 28) != 0);
     if max_leaf < 7 || !osxsave || !avx {
-        return false;
+        return (false, false);
     }
     // SAFETY: OSXSAVE is set, so `xgetbv` exists.
     let xcr0 = unsafe { xcr0() };
     #[allow(unused_unsafe)]
     let l7 = unsafe { __cpuid_count(7, 0) };
-    // The OS saves the xmm (bit 1) and ymm (bit 2) state, and the CPU has AVX2 (leaf 7, ebx 5).
-    xcr0 & 0b110 == 0b110 && l7.ebx & (1 << 5) != 0
+    // The OS saves the xmm (bit 1) and ymm (bit 2) state, and the CPU has AVX2 (leaf 7,
+    // ebx bit 5); for AVX-512 also the opmask and zmm state (bits 5 to 7), and F (ebx bit 16)
+    // and VL (ebx bit 31).
+    let avx2 = xcr0 & 0b110 == 0b110 && l7.ebx & (1 << 5) != 0;
+    let avx512 = xcr0 & 0b1110_0110 == 0b1110_0110
+        && l7.ebx & (1 << 16) != 0
+        && l7.ebx & (1 << 31) != 0;
+    (avx2, avx512)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -88,8 +119,8 @@ unsafe fn xcr0() -> u64 {
 }
 
 #[cfg(not(target_arch = "x86_64"))]
-fn avx2_usable() -> bool {
-    false
+fn cpu_features() -> (bool, bool) {
+    (false, false)
 }
 
 /// The density factors of a [`Hits`]: `W(r)` of each hit.
@@ -342,6 +373,13 @@ pub(crate) fn gather_spans<F: FnMut(&Hits)>(
     flush: &mut F,
 ) {
     #[cfg(target_arch = "x86_64")]
+    if lanes.avx512 {
+        let support2 = grid.spec.support2();
+        // SAFETY: `lanes.avx512` comes from `Lanes::detect`, so the CPU has AVX-512 F and VL.
+        unsafe { gather_spans_avx512(support2, x, spans, first, pos, hits, flush) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
     if lanes.avx2 {
         let support2 = grid.spec.support2();
         // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2.
@@ -459,6 +497,96 @@ unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
                 hits.len = m + (r2 < support2) as usize;
                 k += 1;
             }
+        }
+    }
+}
+
+/// [`gather_spans`] eight candidates at a time: the positions deinterleaved by two
+/// permutes per axis, the hits packed by `vcompresspd`, and a span's last few candidates
+/// read by masked loads, which never touch memory past the span.
+///
+/// # Safety
+/// The CPU has AVX-512 F and VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
+    support2: f64,
+    x: DVec3,
+    spans: &[Span],
+    first: usize,
+    pos: &[DVec3],
+    hits: &mut Hits,
+    flush: &mut F,
+) {
+    use core::arch::x86_64::*;
+    let s2 = _mm512_set1_pd(support2);
+    let step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    // Candidates k..k + 8 are 24 f64: a = x0 y0 z0 x1 y1 z1 x2 y2, b = z2 x3 y3 z3 x4 y4 z4 x5,
+    // c = y5 z5 x6 y6 z6 x7 y7 z7. Per axis, the first permute takes what a and b hold, the
+    // second the rest from c.
+    let ab = [
+        _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0),
+        _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0),
+        _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0),
+    ];
+    let tc = [
+        _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13),
+        _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14),
+        _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15),
+    ];
+    for (s, span) in spans.iter().enumerate() {
+        let lo = if s == 0 { first } else { span.start as usize };
+        let hi = (span.end as usize).min(pos.len());
+        let xs = x - span.shift;
+        let xi = [xs.x, xs.y, xs.z].map(|v| _mm512_set1_pd(v));
+        let mut k = lo;
+        while k < hi {
+            if hits.len + 8 > BATCH {
+                hits.flush_groups(flush);
+            }
+            let m = hits.len;
+            // SAFETY: the loads read candidates k..min(k + 8, hi), inside `pos` (hi <=
+            // pos.len()), a `DVec3` being three `f64`; masked-off lanes are not read. Hits
+            // m..m + 8 fit (checked above).
+            unsafe {
+                let p = pos.as_ptr().add(k).cast::<f64>();
+                let rest = hi - k;
+                let (a, b, c, live) = if rest >= 8 {
+                    let a = _mm512_loadu_pd(p);
+                    (a, _mm512_loadu_pd(p.add(8)), _mm512_loadu_pd(p.add(16)), 0xff)
+                } else {
+                    let n = 3 * rest as u32;
+                    let mask = |skip: u32| ((1u32 << n.saturating_sub(skip).min(8)) - 1) as u8;
+                    (
+                        _mm512_maskz_loadu_pd(mask(0), p),
+                        _mm512_maskz_loadu_pd(mask(8), p.add(8)),
+                        _mm512_maskz_loadu_pd(mask(16), p.add(16)),
+                        ((1u32 << rest) - 1) as u8,
+                    )
+                };
+                let mut d = [_mm512_setzero_pd(); 3];
+                for axis in 0..3 {
+                    let t = _mm512_permutex2var_pd(a, ab[axis], b);
+                    d[axis] = _mm512_sub_pd(xi[axis], _mm512_permutex2var_pd(t, tc[axis], c));
+                }
+                // r² as `DVec3::dot` rounds it: (dx² + dy²) + dz².
+                let r2 = _mm512_add_pd(
+                    _mm512_add_pd(_mm512_mul_pd(d[0], d[0]), _mm512_mul_pd(d[1], d[1])),
+                    _mm512_mul_pd(d[2], d[2]),
+                );
+                let hit = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(r2, s2) & live;
+                _mm512_storeu_pd(hits.dx.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[0]));
+                _mm512_storeu_pd(hits.dy.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[1]));
+                _mm512_storeu_pd(hits.dz.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[2]));
+                let j = _mm256_add_epi32(_mm256_set1_epi32(k as i32), step);
+                _mm256_storeu_si256(
+                    hits.j.as_mut_ptr().add(m).cast(),
+                    _mm256_maskz_compress_epi32(hit, j),
+                );
+                hits.len = m + hit.count_ones() as usize;
+            }
+            k += 8;
         }
     }
 }
@@ -717,4 +845,90 @@ fn pow4(x: core::arch::x86_64::__m256d) -> core::arch::x86_64::__m256d {
 #[inline]
 fn pow5(x: core::arch::x86_64::__m256d) -> core::arch::x86_64::__m256d {
     core::arch::x86_64::_mm256_mul_pd(pow4(x), x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::{Dim, Domain};
+    use crate::grid::{self, GridSpec, MAX_RANGES};
+    use proptest::prelude::*;
+
+    /// Runs every search over the forward spans of every particle and checks that they find
+    /// the same hits, in the same order, with the same separations, handed over in groups
+    /// of four. Returns whether some particle filled its buffer.
+    fn compare_searches(domain: &Domain, dim: Dim, pos: &[DVec3]) -> Result<bool, TestCaseError> {
+        let spec = GridSpec::with_reach(domain, dim, 1.0, 2).unwrap();
+        let mut pos = pos.to_vec();
+        let mut cell_of = std::vec![0u32; pos.len()];
+        grid::cell_pass(&spec, &pos, 0, &mut cell_of);
+        let mut cell_start = std::vec![0u32; spec.cells() + 1];
+        let mut order = std::vec![0u32; pos.len()];
+        grid::sort_pass(&spec, &cell_of, &mut cell_start, &mut order);
+        grid::permute(&mut order, &mut pos);
+        grid::permute(&mut order, &mut cell_of);
+        let view = GridView { spec, cell_start: &cell_start, cell_of: &cell_of };
+        let detected = Lanes::detect();
+        let mut spans = [Span { start: 0, end: 0, shift: DVec3::ZERO }; MAX_RANGES];
+        let mut flushed = false;
+        for c in 0..spec.cells() {
+            let m = view.forward_spans(c, &mut spans);
+            for i in cell_start[c] as usize..cell_start[c + 1] as usize {
+                let mut found = std::vec::Vec::new();
+                for lanes in [Lanes::scalar(), detected.at_most_avx2(), detected] {
+                    let mut groups = std::vec::Vec::new();
+                    let mut hits = Hits::default();
+                    let mut take = |h: &Hits| {
+                        let g: std::vec::Vec<(u32, [u64; 3])> = (0..h.len)
+                            .map(|k| (h.j[k], [h.dx[k].to_bits(), h.dy[k].to_bits(), h.dz[k].to_bits()]))
+                            .collect();
+                        groups.push(g);
+                    };
+                    gather_spans(lanes, &view, pos[i], &spans[..m], i + 1, &pos, &mut hits, &mut take);
+                    take(&hits);
+                    prop_assert!(groups[..groups.len() - 1].iter().all(|g| g.len() % 4 == 0));
+                    flushed |= groups.len() > 1;
+                    found.push(groups.concat());
+                }
+                prop_assert_eq!(&found[0], &found[1]);
+                prop_assert_eq!(&found[0], &found[2]);
+            }
+        }
+        Ok(flushed)
+    }
+
+    proptest! {
+        #[test]
+        fn every_search_finds_the_same_hits(
+            pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0), 1..400),
+            px in any::<bool>(), py in any::<bool>(), pz in any::<bool>(),
+            three in any::<bool>(),
+            lx in 0.5f64..6.0, ly in 0.5f64..6.0, lz in 0.5f64..5.0,
+        ) {
+            let dim = if three { Dim::Three } else { Dim::Two };
+            let fit = |l: f64, p: bool| if p { 3.0 + 0.5 * l } else { l };
+            let (lx, ly, lz) = (fit(lx, px), fit(ly, py), fit(lz, pz));
+            let domain = Domain { lo: DVec3::new(0.5, -1.0, 2.0), hi: DVec3::new(0.5 + lx, -1.0 + ly, 2.0 + lz), periodic: [px, py, pz] };
+            let pos: std::vec::Vec<DVec3> = pts.iter().map(|&(a, b, c)| {
+                let mut p = domain.lo + DVec3::new(a, b, c) * domain.size();
+                if dim == Dim::Two { p.z = 0.0; }
+                p
+            }).collect();
+            compare_searches(&domain, dim, &pos)?;
+        }
+    }
+
+    #[test]
+    fn every_search_agrees_when_the_hit_buffer_fills() {
+        // 1000 particles in a cube of side 1.2 (support 1): each has hundreds of partners.
+        let domain = Domain { lo: DVec3::ZERO, hi: DVec3::splat(4.0), periodic: [true; 3] };
+        let mut state = 7u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pos: std::vec::Vec<DVec3> =
+            (0..1000).map(|_| DVec3::new(next(), next(), next()) * 1.2 + DVec3::splat(1.0)).collect();
+        assert!(compare_searches(&domain, Dim::Three, &pos).unwrap());
+    }
 }
