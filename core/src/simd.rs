@@ -137,7 +137,8 @@ impl Default for DensityTerms {
 
 /// Four partial sums of a particle's pair terms: hit `k` of a [`Hits`] adds to lane `k % 4`,
 /// the lanes of the vector code, which the scalar code follows so that both round alike.
-/// Four sums also break the chain of dependent additions one sum would be.
+/// Four sums also break the chain of dependent additions one sum would be. Each starts at
+/// `+0`, so none is ever `-0` and adding `+0` (a masked-off lane) leaves it unchanged.
 pub(crate) type LaneSums = [f64; 4];
 
 /// The total of [`LaneSums`]: `(s0 + s1) + (s2 + s3)`.
@@ -338,13 +339,14 @@ unsafe fn pair_accelerations_avx2(
             let ci_d = _mm256_loadu_pd(t.ci_d.as_ptr().add(g));
             let cj_d = _mm256_loadu_pd(t.cj_d.as_ptr().add(g));
             let cj_v = _mm256_loadu_pd(t.cj_v.as_ptr().add(g));
-            // Only hits g.. below m add to their lanes.
+            // Only hits below m add to their lanes; the others add +0, which changes no sum
+            // (each starts at +0 and so is never -0).
             let live =
                 _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_add_pd(_mm256_set1_pd(g as f64), lane), count);
             for axis in 0..3 {
                 let v_ij = _mm256_sub_pd(vi[axis], vj[axis]);
                 let a = _mm256_add_pd(_mm256_mul_pd(ci_v, v_ij), _mm256_mul_pd(ci_d, d[axis]));
-                sum[axis] = _mm256_blendv_pd(sum[axis], _mm256_add_pd(sum[axis], a), live);
+                sum[axis] = _mm256_add_pd(sum[axis], _mm256_and_pd(live, a));
                 let a_j = _mm256_sub_pd(_mm256_mul_pd(cj_d, d[axis]), _mm256_mul_pd(cj_v, v_ij));
                 _mm256_storeu_pd(t.a_j[axis].as_mut_ptr().add(g), a_j);
             }
@@ -591,15 +593,23 @@ unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
     }
 }
 
-/// The kind indices of the hits, their count rounded up to four, masked into the kind tables.
+/// The kind indices of the hits, their count rounded up to four, masked into the kind
+/// tables; and the one kind they all have, if so (then the indices are not filled in). With
+/// a single kind defined, every particle has it and no index is read.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn kind_indices(kind: &[u8], hits: &Hits) -> [i32; BATCH] {
+fn kind_indices(kinds: &crate::kinds::KindTable, kind: &[u8], hits: &Hits) -> ([i32; BATCH], Option<usize>) {
     let mut kj = [0i32; BATCH];
-    for k in 0..hits.len.next_multiple_of(4) {
-        kj[k] = (kind[hits.j[k] as usize] as usize & (MAX_KINDS - 1)) as i32;
+    if kinds.len() <= 1 {
+        return (kj, Some(0));
     }
-    kj
+    let n = hits.len.next_multiple_of(4);
+    let mut same = true;
+    for k in 0..n {
+        kj[k] = (kind[hits.j[k] as usize] as usize & (MAX_KINDS - 1)) as i32;
+        same &= kj[k] == kj[0];
+    }
+    (kj, same.then_some(kj[0] as usize))
 }
 
 /// # Safety
@@ -615,7 +625,7 @@ unsafe fn density_terms_avx2(
 ) {
     use core::arch::x86_64::*;
     let m = hits.len;
-    let kj = kind_indices(kind, hits);
+    let (kj, one_kind) = kind_indices(&phys.kinds, kind, hits);
     let k = &phys.kernel;
     let (inv_h, support, alpha) = (
         _mm256_set1_pd(k.inv_h()),
@@ -631,9 +641,9 @@ unsafe fn density_terms_avx2(
     let (six, fifteen) = (_mm256_set1_pd(6.0), _mm256_set1_pd(15.0));
     let mass = phys.kinds.masses().as_ptr();
     // Partners of one kind (the usual case) take its mass without a gather.
-    let k0 = kj[0] as usize;
-    let one_kind = kj[..m.next_multiple_of(4)].iter().all(|&k| k as usize == k0);
+    let k0 = one_kind.unwrap_or(0);
     let m_one = _mm256_set1_pd(phys.kinds.masses()[k0]);
+    let one_kind = one_kind.is_some();
     let (lane, count) = (_mm256_setr_pd(0.0, 1.0, 2.0, 3.0), _mm256_set1_pd(m as f64));
     // SAFETY: four f64.
     let mut acc = unsafe { _mm256_loadu_pd(sums.as_ptr()) };
@@ -660,9 +670,10 @@ unsafe fn density_terms_avx2(
                 _mm256_i32gather_pd::<8>(mass, _mm_loadu_si128(kj.as_ptr().add(g).cast()))
             };
             _mm256_storeu_pd(out.w.as_mut_ptr().add(g), w);
-            // Only hits g.. below m add to their lanes.
+            // Only hits below m add to their lanes; the others add +0, which changes no sum
+            // (each starts at +0 and so is never -0).
             let live = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_add_pd(_mm256_set1_pd(g as f64), lane), count);
-            acc = _mm256_blendv_pd(acc, _mm256_add_pd(acc, _mm256_mul_pd(m_j, w)), live);
+            acc = _mm256_add_pd(acc, _mm256_and_pd(live, _mm256_mul_pd(m_j, w)));
         }
         g += 4;
     }
@@ -683,7 +694,7 @@ unsafe fn force_terms_avx2(
 ) {
     use core::arch::x86_64::*;
     let m = hits.len;
-    let kj = kind_indices(partners.kind, hits);
+    let (kj, one_kind) = kind_indices(&phys.kinds, partners.kind, hits);
     let kern = &phys.kernel;
     let pf = &phys.pair;
     let set = |x: f64| _mm256_set1_pd(x);
@@ -708,8 +719,8 @@ unsafe fn force_terms_avx2(
         kinds.strengths(side.kind).as_ptr(),
     );
     // Partners of one kind (the usual case) take its constants without gathers.
-    let k0 = kj[0] as usize;
-    let one_kind = kj[..m.next_multiple_of(4)].iter().all(|&k| k as usize == k0);
+    let k0 = one_kind.unwrap_or(0);
+    let one_kind = one_kind.is_some();
     let (m_one, inv_m_one, eta_one, s_one) = (
         set(kinds.masses()[k0]),
         set(kinds.inv_masses()[k0]),
