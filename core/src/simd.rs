@@ -102,12 +102,13 @@ fn cpu_features() -> (bool, bool) {
     #[allow(unused_unsafe)]
     let l7 = unsafe { __cpuid_count(7, 0) };
     // The OS saves the xmm (bit 1) and ymm (bit 2) state, and the CPU has AVX2 (leaf 7,
-    // ebx bit 5); for AVX-512 also the opmask and zmm state (bits 5 to 7), and F (ebx bit 16)
-    // and VL (ebx bit 31).
+    // ebx bit 5); for AVX-512 also the opmask and zmm state (bits 5 to 7), F (ebx bit 16),
+    // VL (ebx bit 31) and POPCNT (leaf 1, ecx bit 23).
     let avx2 = xcr0 & 0b110 == 0b110 && l7.ebx & (1 << 5) != 0;
     let avx512 = xcr0 & 0b1110_0110 == 0b1110_0110
         && l7.ebx & (1 << 16) != 0
-        && l7.ebx & (1 << 31) != 0;
+        && l7.ebx & (1 << 31) != 0
+        && l1.ecx & (1 << 23) != 0;
     (avx2, avx512)
 }
 
@@ -377,7 +378,8 @@ pub(crate) fn gather_spans<F: FnMut(&Hits)>(
     #[cfg(target_arch = "x86_64")]
     if lanes.avx512 {
         let support2 = grid.spec.support2();
-        // SAFETY: `lanes.avx512` comes from `Lanes::detect`, so the CPU has AVX-512 F and VL.
+        // SAFETY: `lanes.avx512` comes from `Lanes::detect`, so the CPU has AVX-512 F and VL,
+        // and POPCNT.
         unsafe { gather_spans_avx512(support2, x, spans, first, pos, hits, flush) };
         return;
     }
@@ -508,9 +510,9 @@ unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
 /// read by masked loads, which never touch memory past the span.
 ///
 /// # Safety
-/// The CPU has AVX-512 F and VL.
+/// The CPU has AVX-512 F and VL, and POPCNT.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl")]
+#[target_feature(enable = "avx512f,avx512vl,popcnt")]
 #[allow(clippy::too_many_arguments)]
 unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
     support2: f64,
@@ -577,7 +579,7 @@ unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
                     _mm512_add_pd(_mm512_mul_pd(d[0], d[0]), _mm512_mul_pd(d[1], d[1])),
                     _mm512_mul_pd(d[2], d[2]),
                 );
-                let hit = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(r2, s2) & live;
+                let hit = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(live, r2, s2);
                 _mm512_storeu_pd(hits.dx.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[0]));
                 _mm512_storeu_pd(hits.dy.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[1]));
                 _mm512_storeu_pd(hits.dz.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[2]));
