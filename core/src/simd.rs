@@ -240,6 +240,13 @@ pub(crate) unsafe fn force_terms(
     out: &mut ForceTerms,
 ) {
     #[cfg(target_arch = "x86_64")]
+    if lanes.avx512 {
+        // SAFETY: `lanes.avx512` comes from `Lanes::detect`, so the CPU has AVX-512 F; the
+        // hits index the partner arrays (the caller's promise).
+        unsafe { force_terms_avx512(phys, side, partners, hits, out) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
     if lanes.avx2 {
         // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2; the hits
         // index the partner arrays (the caller's promise).
@@ -595,7 +602,7 @@ unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
     }
 }
 
-/// The kind indices of the hits, their count rounded up to four, masked into the kind
+/// The kind indices of the hits, their count rounded up to eight, masked into the kind
 /// tables; and the one kind they all have, if so (then the indices are not filled in). With
 /// a single kind defined, every particle has it and no index is read.
 #[cfg(target_arch = "x86_64")]
@@ -605,7 +612,7 @@ fn kind_indices(kinds: &crate::kinds::KindTable, kind: &[u8], hits: &Hits) -> ([
     if kinds.len() <= 1 {
         return (kj, Some(0));
     }
-    let n = hits.len.next_multiple_of(4);
+    let n = hits.len.next_multiple_of(8);
     let mut same = true;
     for k in 0..n {
         kj[k] = (kind[hits.j[k] as usize] as usize & (MAX_KINDS - 1)) as i32;
@@ -817,6 +824,177 @@ unsafe fn force_terms_avx2(
         }
         g += 4;
     }
+}
+
+/// [`force_terms`] eight hits at a time: the AVX2 code's operations on AVX-512 registers.
+///
+/// # Safety
+/// The CPU has AVX-512 F; every `hits.j` indexes the partner arrays.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn force_terms_avx512(
+    phys: &Physics,
+    side: &Side,
+    partners: &Partners<'_>,
+    hits: &Hits,
+    out: &mut ForceTerms,
+) {
+    use core::arch::x86_64::*;
+    let m = hits.len;
+    let (kj, one_kind) = kind_indices(&phys.kinds, partners.kind, hits);
+    let kern = &phys.kernel;
+    let pf = &phys.pair;
+    let set = |x: f64| _mm512_set1_pd(x);
+    let (inv_h, support, dw_factor) = (
+        set(kern.inv_h()),
+        set(kern.support()),
+        set(kern.dw_dr_factor()),
+    );
+    let (pair_support, wavenumber, per_radian) =
+        (set(pf.support()), set(pf.wavenumber()), set(pf.per_radian()));
+    let (zero, one, two, three) = (_mm512_setzero_pd(), set(1.0), set(2.0), set(3.0));
+    let (six, fifteen, tiny) = (set(6.0), set(15.0), set(f64::MIN_POSITIVE));
+    let [c1, c2, c3] = crate::pairwise::COS_SERIES.map(set);
+    let [s1, s2, s3] = crate::pairwise::SIN_SERIES.map(set);
+    let (p_i, eta_i, inv_rho_i) = (set(side.p_over_rho2), set(side.eta), set(side.inv_rho));
+    let (m_i, inv_m_i) = (set(side.m), set(side.inv_m));
+    let kinds = &phys.kinds;
+    let (mass, inv_mass, visc_of, strength) = (
+        kinds.masses().as_ptr(),
+        kinds.inv_masses().as_ptr(),
+        kinds.viscosities().as_ptr(),
+        kinds.strengths(side.kind).as_ptr(),
+    );
+    // Partners of one kind (the usual case) take its constants without gathers.
+    let k0 = one_kind.unwrap_or(0);
+    let one_kind = one_kind.is_some();
+    let (m_one, inv_m_one, eta_one, s_one) = (
+        set(kinds.masses()[k0]),
+        set(kinds.inv_masses()[k0]),
+        set(kinds.viscosities()[k0]),
+        set(kinds.strengths(side.kind)[k0]),
+    );
+    let table = pf.table().as_ptr().cast::<f64>();
+    let width = set(pf.width());
+    let (half, last) = (set(0.5), _mm256_set1_epi32(crate::pairwise::TABLE as i32 - 1));
+    let (pres, inv_rho) = (partners.pres.as_ptr(), partners.inv_rho.as_ptr());
+    let mut g = 0;
+    while g < m {
+        // SAFETY: g + 8 <= HIT_CAPACITY (m <= HIT_CAPACITY, a multiple of 8); the hits index
+        // the partner arrays, kind indices are below MAX_KINDS (the kind tables' length), and
+        // table indices are clamped to the table.
+        unsafe {
+            let r = _mm512_sqrt_pd(r2_of8(hits, g));
+            let inv_r = _mm512_div_pd(one, _mm512_max_pd(r, tiny));
+            // (1/r) dW/dr [5].
+            let q = _mm512_mul_pd(r, inv_h);
+            let a = _mm512_max_pd(_mm512_sub_pd(three, q), zero);
+            let b = _mm512_max_pd(_mm512_sub_pd(two, q), zero);
+            let c = _mm512_max_pd(_mm512_sub_pd(one, q), zero);
+            let sum = _mm512_add_pd(
+                _mm512_sub_pd(pow4_8(a), _mm512_mul_pd(six, pow4_8(b))),
+                _mm512_mul_pd(fifteen, pow4_8(c)),
+            );
+            let dw = _mm512_mul_pd(dw_factor, sum);
+            let dw = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask::<_CMP_LT_OQ>(r, support), dw);
+            let gr = _mm512_mul_pd(dw, inv_r);
+            // Pressure [8], [10].
+            let j = _mm256_loadu_si256(hits.j.as_ptr().add(g).cast());
+            let inv_rho_j = _mm512_i32gather_pd::<8>(j, inv_rho);
+            let p_j = _mm512_mul_pd(
+                _mm512_mul_pd(_mm512_i32gather_pd::<8>(j, pres), inv_rho_j),
+                inv_rho_j,
+            );
+            let press = _mm512_mul_pd(_mm512_add_pd(p_i, p_j), gr);
+            // The pairwise force [11]: cos θ from the table and its series. The interval's
+            // centre is computed as the table computed it.
+            let theta = _mm512_mul_pd(wavenumber, r);
+            let t = _mm512_cvttpd_epi32(_mm512_mul_pd(theta, per_radian));
+            let t = _mm256_min_epi32(_mm256_max_epi32(t, _mm256_setzero_si256()), last);
+            let t3 = _mm256_add_epi32(_mm256_add_epi32(t, t), t);
+            let centre = _mm512_mul_pd(_mm512_add_pd(_mm512_cvtepi32_pd(t), half), width);
+            let cos_a = _mm512_i32gather_pd::<8>(t3, table.add(1));
+            let sin_a = _mm512_i32gather_pd::<8>(t3, table.add(2));
+            let v = _mm512_sub_pd(theta, centre);
+            let v2 = _mm512_mul_pd(v, v);
+            let cos_v_1 = _mm512_mul_pd(
+                v2,
+                _mm512_add_pd(c1, _mm512_mul_pd(v2, _mm512_add_pd(c2, _mm512_mul_pd(v2, c3)))),
+            );
+            let sin_v = _mm512_mul_pd(
+                v,
+                _mm512_add_pd(
+                    one,
+                    _mm512_mul_pd(
+                        v2,
+                        _mm512_add_pd(s1, _mm512_mul_pd(v2, _mm512_add_pd(s2, _mm512_mul_pd(v2, s3)))),
+                    ),
+                ),
+            );
+            let cos = _mm512_add_pd(
+                cos_a,
+                _mm512_sub_pd(_mm512_mul_pd(cos_a, cos_v_1), _mm512_mul_pd(sin_a, sin_v)),
+            );
+            let profile = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask::<_CMP_LE_OQ>(r, pair_support), cos);
+            let (m_j, inv_m_j, eta_j, s_ij) = if one_kind {
+                (m_one, inv_m_one, eta_one, s_one)
+            } else {
+                let ki = _mm256_loadu_si256(kj.as_ptr().add(g).cast());
+                (
+                    _mm512_i32gather_pd::<8>(ki, mass),
+                    _mm512_i32gather_pd::<8>(ki, inv_mass),
+                    _mm512_i32gather_pd::<8>(ki, visc_of),
+                    _mm512_i32gather_pd::<8>(ki, strength),
+                )
+            };
+            let pair = _mm512_mul_pd(_mm512_mul_pd(s_ij, profile), inv_r);
+            // Morris viscosity [8].
+            let visc = _mm512_mul_pd(
+                _mm512_mul_pd(_mm512_mul_pd(_mm512_add_pd(eta_i, eta_j), inv_rho_i), inv_rho_j),
+                gr,
+            );
+            let ci_d = _mm512_sub_pd(_mm512_mul_pd(inv_m_i, pair), _mm512_mul_pd(m_j, press));
+            let cj_d = _mm512_sub_pd(_mm512_mul_pd(m_i, press), _mm512_mul_pd(inv_m_j, pair));
+            _mm512_storeu_pd(out.ci_v.as_mut_ptr().add(g), _mm512_mul_pd(m_j, visc));
+            _mm512_storeu_pd(out.ci_d.as_mut_ptr().add(g), ci_d);
+            _mm512_storeu_pd(out.cj_d.as_mut_ptr().add(g), cj_d);
+            _mm512_storeu_pd(out.cj_v.as_mut_ptr().add(g), _mm512_mul_pd(m_i, visc));
+        }
+        g += 8;
+    }
+}
+
+/// `r²` of hits `g..g + 8` as the search rounds it: `(dx² + dy²) + dz²`.
+///
+/// # Safety
+/// `g + 8 <= HIT_CAPACITY`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn r2_of8(hits: &Hits, g: usize) -> core::arch::x86_64::__m512d {
+    use core::arch::x86_64::*;
+    // SAFETY: the caller's promise.
+    let (dx, dy, dz) = unsafe {
+        (
+            _mm512_loadu_pd(hits.dx.as_ptr().add(g)),
+            _mm512_loadu_pd(hits.dy.as_ptr().add(g)),
+            _mm512_loadu_pd(hits.dz.as_ptr().add(g)),
+        )
+    };
+    _mm512_add_pd(
+        _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+        _mm512_mul_pd(dz, dz),
+    )
+}
+
+/// `x⁴` as the scalar kernel rounds it: `(x²)²`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn pow4_8(x: core::arch::x86_64::__m512d) -> core::arch::x86_64::__m512d {
+    use core::arch::x86_64::_mm512_mul_pd;
+    let x2 = _mm512_mul_pd(x, x);
+    _mm512_mul_pd(x2, x2)
 }
 
 /// `r²` of hits `g..g + 4` as the search rounds it: `(dx² + dy²) + dz²`.
