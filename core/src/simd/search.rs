@@ -1,0 +1,206 @@
+//! The neighbour search of the pair passes in vector lanes ([`super::gather_spans`]): four
+//! candidates at a time with AVX2, eight with AVX-512. Both find the hits of the scalar
+//! search ([`crate::grid::GridView::gather`]) in its order, with the same separations: the
+//! distance arithmetic is the same IEEE operations, and only the packing of the hits into
+//! the buffer differs.
+
+use crate::grid::{Hits, Span, HIT_CAPACITY as BATCH};
+use glam::DVec3;
+
+/// Per 4-bit hit mask: the `f64` lanes of the hits first, as pairs of `f32` lane indices for
+/// `vpermps`, and the same for `u32` lanes; and the number of hits.
+#[cfg(target_arch = "x86_64")]
+const COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16], [usize; 16]) = {
+    let mut wide = [[0i32; 8]; 16];
+    let mut narrow = [[0i32; 8]; 16];
+    let mut count = [0usize; 16];
+    let mut bits = 0;
+    while bits < 16 {
+        let mut n = 0;
+        let mut lane = 0;
+        while lane < 4 {
+            if bits & (1 << lane) != 0 {
+                wide[bits][2 * n] = 2 * lane as i32;
+                wide[bits][2 * n + 1] = 2 * lane as i32 + 1;
+                narrow[bits][n] = lane as i32;
+                n += 1;
+            }
+            lane += 1;
+        }
+        count[bits] = n;
+        bits += 1;
+    }
+    (wide, narrow, count)
+};
+
+/// # Safety
+/// The CPU has AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+pub(super) unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
+    support2: f64,
+    x: DVec3,
+    spans: &[Span],
+    first: usize,
+    pos: &[DVec3],
+    hits: &mut Hits,
+    flush: &mut F,
+) {
+    use core::arch::x86_64::*;
+    let s2 = _mm256_set1_pd(support2);
+    let step = _mm_setr_epi32(0, 1, 2, 3);
+    let (wide, narrow, count) = &COMPRESS;
+    for (s, span) in spans.iter().enumerate() {
+        let lo = if s == 0 { first } else { span.start as usize };
+        let hi = (span.end as usize).min(pos.len());
+        let xs = x - span.shift;
+        let (xv, yv, zv) = (
+            _mm256_set1_pd(xs.x),
+            _mm256_set1_pd(xs.y),
+            _mm256_set1_pd(xs.z),
+        );
+        let mut k = lo;
+        while k < hi {
+            if hits.len + 4 > BATCH {
+                hits.flush_groups(flush);
+            }
+            let m = hits.len;
+            if k + 4 <= hi {
+                // SAFETY: candidates k..k + 4 are in `pos` (hi <= pos.len()), a `DVec3` is
+                // three `f64`, and hits m..m + 4 fit (checked above).
+                unsafe {
+                    let p = pos.as_ptr().add(k).cast::<f64>();
+                    // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+                    let (a, b, c) = (
+                        _mm256_loadu_pd(p),
+                        _mm256_loadu_pd(p.add(4)),
+                        _mm256_loadu_pd(p.add(8)),
+                    );
+                    let u = _mm256_permute2f128_pd::<0x30>(a, b); // x0 y0 x2 y2
+                    let v = _mm256_permute2f128_pd::<0x21>(a, c); // z0 x1 z2 x3
+                    let w = _mm256_permute2f128_pd::<0x30>(b, c); // y1 z1 y3 z3
+                    let dx = _mm256_sub_pd(xv, _mm256_shuffle_pd::<0b1010>(u, v));
+                    let dy = _mm256_sub_pd(yv, _mm256_shuffle_pd::<0b0101>(u, w));
+                    let dz = _mm256_sub_pd(zv, _mm256_shuffle_pd::<0b1010>(v, w));
+                    // r² as `DVec3::dot` rounds it: (dx² + dy²) + dz².
+                    let r2 = _mm256_add_pd(
+                        _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                        _mm256_mul_pd(dz, dz),
+                    );
+                    let bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, s2)) as usize;
+                    let perm = _mm256_loadu_si256(wide[bits].as_ptr().cast());
+                    let pack = |v: __m256d| {
+                        _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm))
+                    };
+                    _mm256_storeu_pd(hits.dx.as_mut_ptr().add(m), pack(dx));
+                    _mm256_storeu_pd(hits.dy.as_mut_ptr().add(m), pack(dy));
+                    _mm256_storeu_pd(hits.dz.as_mut_ptr().add(m), pack(dz));
+                    let j = _mm_add_epi32(_mm_set1_epi32(k as i32), step);
+                    let jperm = _mm256_loadu_si256(narrow[bits].as_ptr().cast());
+                    let j = _mm256_permutevar8x32_epi32(_mm256_castsi128_si256(j), jperm);
+                    _mm_storeu_si128(hits.j.as_mut_ptr().add(m).cast(), _mm256_castsi256_si128(j));
+                    hits.len = m + count[bits];
+                }
+                k += 4;
+            } else {
+                let d = xs - pos[k];
+                let r2 = d.dot(d);
+                hits.j[m] = k as u32;
+                (hits.dx[m], hits.dy[m], hits.dz[m]) = (d.x, d.y, d.z);
+                hits.len = m + (r2 < support2) as usize;
+                k += 1;
+            }
+        }
+    }
+}
+
+/// [`super::gather_spans`] eight candidates at a time: the positions deinterleaved by two
+/// permutes per axis, the hits packed by `vcompresspd`, and a span's last few candidates
+/// read by masked loads, which never touch memory past the span.
+///
+/// # Safety
+/// The CPU has AVX-512 F and VL, and POPCNT.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,popcnt")]
+#[allow(clippy::too_many_arguments)]
+pub(super) unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
+    support2: f64,
+    x: DVec3,
+    spans: &[Span],
+    first: usize,
+    pos: &[DVec3],
+    hits: &mut Hits,
+    flush: &mut F,
+) {
+    use core::arch::x86_64::*;
+    let s2 = _mm512_set1_pd(support2);
+    let step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    // Candidates k..k + 8 are 24 f64: a = x0 y0 z0 x1 y1 z1 x2 y2, b = z2 x3 y3 z3 x4 y4 z4 x5,
+    // c = y5 z5 x6 y6 z6 x7 y7 z7. Per axis, the first permute takes what a and b hold, the
+    // second the rest from c.
+    let ab = [
+        _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0),
+        _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0),
+        _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0),
+    ];
+    let tc = [
+        _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13),
+        _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14),
+        _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15),
+    ];
+    for (s, span) in spans.iter().enumerate() {
+        let lo = if s == 0 { first } else { span.start as usize };
+        let hi = (span.end as usize).min(pos.len());
+        let xs = x - span.shift;
+        let xi = [xs.x, xs.y, xs.z].map(|v| _mm512_set1_pd(v));
+        let mut k = lo;
+        while k < hi {
+            if hits.len + 8 > BATCH {
+                hits.flush_groups(flush);
+            }
+            let m = hits.len;
+            // SAFETY: the loads read candidates k..min(k + 8, hi), inside `pos` (hi <=
+            // pos.len()), a `DVec3` being three `f64`; masked-off lanes are not read. Hits
+            // m..m + 8 fit (checked above).
+            unsafe {
+                let p = pos.as_ptr().add(k).cast::<f64>();
+                let rest = hi - k;
+                let (a, b, c, live) = if rest >= 8 {
+                    let a = _mm512_loadu_pd(p);
+                    (a, _mm512_loadu_pd(p.add(8)), _mm512_loadu_pd(p.add(16)), 0xff)
+                } else {
+                    let n = 3 * rest as u32;
+                    let mask = |skip: u32| ((1u32 << n.saturating_sub(skip).min(8)) - 1) as u8;
+                    (
+                        _mm512_maskz_loadu_pd(mask(0), p),
+                        _mm512_maskz_loadu_pd(mask(8), p.add(8)),
+                        _mm512_maskz_loadu_pd(mask(16), p.add(16)),
+                        ((1u32 << rest) - 1) as u8,
+                    )
+                };
+                let mut d = [_mm512_setzero_pd(); 3];
+                for axis in 0..3 {
+                    let t = _mm512_permutex2var_pd(a, ab[axis], b);
+                    d[axis] = _mm512_sub_pd(xi[axis], _mm512_permutex2var_pd(t, tc[axis], c));
+                }
+                // r² as `DVec3::dot` rounds it: (dx² + dy²) + dz².
+                let r2 = _mm512_add_pd(
+                    _mm512_add_pd(_mm512_mul_pd(d[0], d[0]), _mm512_mul_pd(d[1], d[1])),
+                    _mm512_mul_pd(d[2], d[2]),
+                );
+                let hit = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(live, r2, s2);
+                _mm512_storeu_pd(hits.dx.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[0]));
+                _mm512_storeu_pd(hits.dy.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[1]));
+                _mm512_storeu_pd(hits.dz.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[2]));
+                let j = _mm256_add_epi32(_mm256_set1_epi32(k as i32), step);
+                _mm256_storeu_si256(
+                    hits.j.as_mut_ptr().add(m).cast(),
+                    _mm256_maskz_compress_epi32(hit, j),
+                );
+                hits.len = m + hit.count_ones() as usize;
+            }
+            k += 8;
+        }
+    }
+}
