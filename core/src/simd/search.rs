@@ -116,7 +116,7 @@ pub(super) unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
 }
 
 /// [`super::gather_spans`] eight candidates at a time: the positions deinterleaved by two
-/// permutes per axis, the hits packed by `vcompresspd`, and a span's last few candidates
+/// blends and a permute per axis, the hits packed by `vcompresspd`, and a span's last few candidates
 /// read by masked loads, which never touch memory past the span.
 ///
 /// # Safety
@@ -135,19 +135,16 @@ pub(super) unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
 ) {
     use core::arch::x86_64::*;
     let s2 = _mm512_set1_pd(support2);
-    let step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let (step, eight) = (_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(8));
     // Candidates k..k + 8 are 24 f64: a = x0 y0 z0 x1 y1 z1 x2 y2, b = z2 x3 y3 z3 x4 y4 z4 x5,
-    // c = y5 z5 x6 y6 z6 x7 y7 z7. Per axis, the first permute takes what a and b hold, the
-    // second the rest from c.
-    let ab = [
-        _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0),
-        _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0),
-        _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0),
-    ];
-    let tc = [
-        _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13),
-        _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14),
-        _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15),
+    // c = y5 z5 x6 y6 z6 x7 y7 z7. Each axis's eight values sit at distinct lanes of a, b and
+    // c (x at 0 3 6 of a, 1 4 7 of b, 2 5 of c), so two blends gather them into one register
+    // and one permute puts them in order: cheaper than two two-source permutes.
+    let from = [(0x92u8, 0x24u8), (0x24, 0x49), (0x49, 0x92)];
+    let order = [
+        _mm512_setr_epi64(0, 3, 6, 1, 4, 7, 2, 5),
+        _mm512_setr_epi64(1, 4, 7, 2, 5, 0, 3, 6),
+        _mm512_setr_epi64(2, 5, 0, 3, 6, 1, 4, 7),
     ];
     for (s, span) in spans.iter().enumerate() {
         let lo = if s == 0 { first } else { span.start as usize };
@@ -155,6 +152,9 @@ pub(super) unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
         let xs = x - span.shift;
         let xi = [xs.x, xs.y, xs.z].map(|v| _mm512_set1_pd(v));
         let mut k = lo;
+        // The candidates' indices, stepped along (a broadcast per batch would take the
+        // shuffle port the compresses need).
+        let mut j = _mm256_add_epi32(_mm256_set1_epi32(k as i32), step);
         while k < hi {
             if hits.len + 8 > BATCH {
                 hits.flush_groups(flush);
@@ -181,8 +181,9 @@ pub(super) unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
                 };
                 let mut d = [_mm512_setzero_pd(); 3];
                 for axis in 0..3 {
-                    let t = _mm512_permutex2var_pd(a, ab[axis], b);
-                    d[axis] = _mm512_sub_pd(xi[axis], _mm512_permutex2var_pd(t, tc[axis], c));
+                    let (kb, kc) = from[axis];
+                    let mixed = _mm512_mask_blend_pd(kc, _mm512_mask_blend_pd(kb, a, b), c);
+                    d[axis] = _mm512_sub_pd(xi[axis], _mm512_permutexvar_pd(order[axis], mixed));
                 }
                 // r² as `DVec3::dot` rounds it: (dx² + dy²) + dz².
                 let r2 = _mm512_add_pd(
@@ -193,7 +194,6 @@ pub(super) unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
                 _mm512_storeu_pd(hits.dx.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[0]));
                 _mm512_storeu_pd(hits.dy.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[1]));
                 _mm512_storeu_pd(hits.dz.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[2]));
-                let j = _mm256_add_epi32(_mm256_set1_epi32(k as i32), step);
                 _mm256_storeu_si256(
                     hits.j.as_mut_ptr().add(m).cast(),
                     _mm256_maskz_compress_epi32(hit, j),
@@ -201,6 +201,7 @@ pub(super) unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
                 hits.len = m + hit.count_ones() as usize;
             }
             k += 8;
+            j = _mm256_add_epi32(j, eight);
         }
     }
 }
