@@ -224,7 +224,8 @@ fn vector_lanes_are_bitwise_equal_to_scalar() {
                 .collect();
             sim.retain(|i, _| !below.contains(&i));
             for &i in &below {
-                sim.add_particle(Particle::at_rest(particles[i].0, wall)).unwrap();
+                sim.add_particle(Particle::at_rest(particles[i].0, wall))
+                    .unwrap();
             }
             sim.set_gravity(-0.01 * normal).unwrap();
             for _ in 0..30 {

@@ -73,7 +73,10 @@ pub fn density_block(
     block: (usize, usize),
     rho: &Shared<'_, f64>,
 ) {
-    assert!(kind.len() >= pos.len(), "density_block: a kind per particle");
+    assert!(
+        kind.len() >= pos.len(),
+        "density_block: a kind per particle"
+    );
     let kinds = &phys.kinds;
     let mut spans = [EMPTY_SPAN; MAX_RANGES];
     let mut hits = Hits::default();
@@ -87,9 +90,7 @@ pub fn density_block(
             let mut add = |hits: &Hits| {
                 // SAFETY: the scans over `pos` leave indices into `pos`, and `kind` is as
                 // long.
-                unsafe {
-                    simd::density_terms(phys.lanes, phys, kind, hits, &mut terms, &mut sums)
-                };
+                unsafe { simd::density_terms(phys.lanes, phys, kind, hits, &mut terms, &mut sums) };
                 for k in 0..hits.len {
                     // SAFETY: j is in this block or a neighbour that no other block of this
                     // color touches (`Blocks`).
@@ -97,7 +98,16 @@ pub fn density_block(
                 }
             };
             let lanes = phys.lanes;
-            simd::gather_spans(lanes, grid, pos[i], &spans[..m], i + 1, pos, &mut hits, &mut add);
+            simd::gather_spans(
+                lanes,
+                grid,
+                pos[i],
+                &spans[..m],
+                i + 1,
+                pos,
+                &mut hits,
+                &mut add,
+            );
             add(&hits);
             hits.len = 0;
             // SAFETY: as above; i is in this block.
@@ -168,7 +178,10 @@ pub fn forces_block<const NO_SLIP: bool>(
         inp.vel.len() >= n && inp.inv_rho.len() >= n && inp.pres.len() >= n && inp.kind.len() >= n,
         "forces_block: velocity, 1/rho, pressure and kind per particle"
     );
-    assert!(!NO_SLIP || inp.wall_d.len() >= n, "forces_block: a wall distance per particle");
+    assert!(
+        !NO_SLIP || inp.wall_d.len() >= n,
+        "forces_block: a wall distance per particle"
+    );
     let kinds = &phys.kinds;
     let partners = Partners {
         pres: inp.pres,
@@ -244,10 +257,23 @@ pub fn forces_block<const NO_SLIP: bool>(
                 }
             };
             let (lanes, pos) = (phys.lanes, inp.pos);
-            simd::gather_spans(lanes, grid, pos[i], &spans[..m], i + 1, pos, &mut hits, &mut add);
+            simd::gather_spans(
+                lanes,
+                grid,
+                pos[i],
+                &spans[..m],
+                i + 1,
+                pos,
+                &mut hits,
+                &mut add,
+            );
             add(&hits);
             hits.len = 0;
-            let a = DVec3::new(simd::total(&sums[0]), simd::total(&sums[1]), simd::total(&sums[2]));
+            let a = DVec3::new(
+                simd::total(&sums[0]),
+                simd::total(&sums[1]),
+                simd::total(&sums[2]),
+            );
             // SAFETY: as above; i is in this block.
             unsafe { *acc.get(i) += a };
         }

@@ -31,9 +31,9 @@ mod ops;
 mod pairs;
 #[cfg(target_arch = "x86_64")]
 mod search;
-use glam::DVec3;
 use crate::kinds::MAX_KINDS;
 use crate::passes::Physics;
+use glam::DVec3;
 
 /// Which code the pair passes run: the scalar code; four lanes of AVX2 for the pair
 /// arithmetic; and, with AVX-512, eight candidates at a time in the neighbour search. Only
@@ -329,7 +329,6 @@ pub(crate) unsafe fn pair_accelerations(
     }
 }
 
-
 /// Appends to `hits` the partners of the particle at `x` among the candidates of `spans`
 /// (the first span from particle `first` on), in order, as [`GridView::gather`] over each
 /// span would: the same hits with the same `x - x_j` and `r²`. When `hits` is full it goes to
@@ -367,15 +366,16 @@ pub(crate) fn gather_spans<F: FnMut(&Hits)>(
     }
 }
 
-
-
-
 /// The kind indices of the hits, their count rounded up to eight, masked into the kind
 /// tables; and the one kind they all have, if so (then the indices are not filled in). With
 /// a single kind defined, every particle has it and no index is read.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn kind_indices(kinds: &crate::kinds::KindTable, kind: &[u8], hits: &Hits) -> ([i32; BATCH], Option<usize>) {
+fn kind_indices(
+    kinds: &crate::kinds::KindTable,
+    kind: &[u8],
+    hits: &Hits,
+) -> ([i32; BATCH], Option<usize>) {
     let mut kj = [0i32; BATCH];
     if kinds.len() <= 1 {
         return (kj, Some(0));
@@ -388,14 +388,6 @@ fn kind_indices(kinds: &crate::kinds::KindTable, kind: &[u8], hits: &Hits) -> ([
     }
     (kj, same.then_some(kj[0] as usize))
 }
-
-
-
-
-
-
-
-
 
 #[cfg(test)]
 mod tests {
@@ -417,9 +409,17 @@ mod tests {
         grid::sort_pass(&spec, &cell_of, &mut cell_start, &mut order);
         grid::permute(&mut order, &mut pos);
         grid::permute(&mut order, &mut cell_of);
-        let view = GridView { spec, cell_start: &cell_start, cell_of: &cell_of };
+        let view = GridView {
+            spec,
+            cell_start: &cell_start,
+            cell_of: &cell_of,
+        };
         let detected = Lanes::detect();
-        let mut spans = [Span { start: 0, end: 0, shift: DVec3::ZERO }; MAX_RANGES];
+        let mut spans = [Span {
+            start: 0,
+            end: 0,
+            shift: DVec3::ZERO,
+        }; MAX_RANGES];
         let mut flushed = false;
         for c in 0..spec.cells() {
             let m = view.forward_spans(c, &mut spans);
@@ -430,11 +430,25 @@ mod tests {
                     let mut hits = Hits::default();
                     let mut take = |h: &Hits| {
                         let g: std::vec::Vec<(u32, [u64; 3])> = (0..h.len)
-                            .map(|k| (h.j[k], [h.dx[k].to_bits(), h.dy[k].to_bits(), h.dz[k].to_bits()]))
+                            .map(|k| {
+                                (
+                                    h.j[k],
+                                    [h.dx[k].to_bits(), h.dy[k].to_bits(), h.dz[k].to_bits()],
+                                )
+                            })
                             .collect();
                         groups.push(g);
                     };
-                    gather_spans(lanes, &view, pos[i], &spans[..m], i + 1, &pos, &mut hits, &mut take);
+                    gather_spans(
+                        lanes,
+                        &view,
+                        pos[i],
+                        &spans[..m],
+                        i + 1,
+                        &pos,
+                        &mut hits,
+                        &mut take,
+                    );
                     take(&hits);
                     prop_assert!(groups[..groups.len() - 1].iter().all(|g| g.len() % 4 == 0));
                     flushed |= groups.len() > 1;
@@ -471,14 +485,21 @@ mod tests {
     #[test]
     fn every_search_agrees_when_the_hit_buffer_fills() {
         // 1000 particles in a cube of side 1.2 (support 1): each has hundreds of partners.
-        let domain = Domain { lo: DVec3::ZERO, hi: DVec3::splat(4.0), periodic: [true; 3] };
+        let domain = Domain {
+            lo: DVec3::ZERO,
+            hi: DVec3::splat(4.0),
+            periodic: [true; 3],
+        };
         let mut state = 7u64;
         let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
-        let pos: std::vec::Vec<DVec3> =
-            (0..1000).map(|_| DVec3::new(next(), next(), next()) * 1.2 + DVec3::splat(1.0)).collect();
+        let pos: std::vec::Vec<DVec3> = (0..1000)
+            .map(|_| DVec3::new(next(), next(), next()) * 1.2 + DVec3::splat(1.0))
+            .collect();
         assert!(compare_searches(&domain, Dim::Three, &pos).unwrap());
     }
 }

@@ -68,7 +68,10 @@ pub(super) mod x4 {
     #[target_feature(enable = "avx2")]
     pub fn live(g: usize, m: usize) -> Live {
         let lane = _mm256_setr_pd(0.0, 1.0, 2.0, 3.0);
-        _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_add_pd(_mm256_set1_pd(g as f64), lane), _mm256_set1_pd(m as f64))
+        _mm256_cmp_pd::<_CMP_LT_OQ>(
+            _mm256_add_pd(_mm256_set1_pd(g as f64), lane),
+            _mm256_set1_pd(m as f64),
+        )
     }
     /// `sums + x` in the live lanes (hit `g + l` to lane `l`); the others add `+0`.
     #[inline]
@@ -206,7 +209,11 @@ pub(super) mod x8 {
     #[inline]
     #[target_feature(enable = "avx2,avx512f")]
     pub fn zero_where_ge(a: V, b: V, x: V) -> V {
-        _mm512_mask_mov_pd(x, _mm512_cmp_pd_mask::<_CMP_GE_OQ>(a, b), _mm512_setzero_pd())
+        _mm512_mask_mov_pd(
+            x,
+            _mm512_cmp_pd_mask::<_CMP_GE_OQ>(a, b),
+            _mm512_setzero_pd(),
+        )
     }
     /// `x` where `a <= b`, else 0.
     #[inline]
@@ -284,7 +291,10 @@ pub(super) mod x8 {
     #[target_feature(enable = "avx2,avx512f")]
     pub fn index_of(x: V, last: i32) -> I {
         let t = _mm512_cvttpd_epi32(x);
-        _mm256_min_epi32(_mm256_max_epi32(t, _mm256_setzero_si256()), _mm256_set1_epi32(last))
+        _mm256_min_epi32(
+            _mm256_max_epi32(t, _mm256_setzero_si256()),
+            _mm256_set1_epi32(last),
+        )
     }
     #[inline]
     #[target_feature(enable = "avx2,avx512f")]

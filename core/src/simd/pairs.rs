@@ -94,16 +94,25 @@ macro_rules! force_terms_fn {
             let m = hits.len;
             let (kj, one_kind) = kind_indices(&phys.kinds, partners.kind, hits);
             let (kern, pf, kinds) = (&phys.kernel, &phys.pair, &phys.kinds);
-            let (inv_h, support, dw_factor) =
-                (splat(kern.inv_h()), splat(kern.support()), splat(kern.dw_dr_factor()));
-            let (pair_support, wavenumber, per_radian) =
-                (splat(pf.support()), splat(pf.wavenumber()), splat(pf.per_radian()));
+            let (inv_h, support, dw_factor) = (
+                splat(kern.inv_h()),
+                splat(kern.support()),
+                splat(kern.dw_dr_factor()),
+            );
+            let (pair_support, wavenumber, per_radian) = (
+                splat(pf.support()),
+                splat(pf.wavenumber()),
+                splat(pf.per_radian()),
+            );
             let (zero, one, two, three) = (splat(0.0), splat(1.0), splat(2.0), splat(3.0));
             let (six, fifteen, tiny) = (splat(6.0), splat(15.0), splat(f64::MIN_POSITIVE));
             let [c1, c2, c3] = crate::pairwise::COS_SERIES.map(|c| splat(c));
             let [s1, s2, s3] = crate::pairwise::SIN_SERIES.map(|c| splat(c));
-            let (p_i, eta_i, inv_rho_i) =
-                (splat(side.p_over_rho2), splat(side.eta), splat(side.inv_rho));
+            let (p_i, eta_i, inv_rho_i) = (
+                splat(side.p_over_rho2),
+                splat(side.eta),
+                splat(side.inv_rho),
+            );
             let (m_i, inv_m_i) = (splat(side.m), splat(side.inv_m));
             let (mass, inv_mass, visc_of, strength) = (
                 kinds.masses().as_ptr(),

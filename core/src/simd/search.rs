@@ -135,7 +135,10 @@ pub(super) unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
 ) {
     use core::arch::x86_64::*;
     let s2 = _mm512_set1_pd(support2);
-    let (step, eight) = (_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(8));
+    let (step, eight) = (
+        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+        _mm256_set1_epi32(8),
+    );
     // Candidates k..k + 8 are 24 f64: a = x0 y0 z0 x1 y1 z1 x2 y2, b = z2 x3 y3 z3 x4 y4 z4 x5,
     // c = y5 z5 x6 y6 z6 x7 y7 z7. Each axis's eight values sit at distinct lanes of a, b and
     // c (x at 0 3 6 of a, 1 4 7 of b, 2 5 of c), so two blends gather them into one register
@@ -168,7 +171,12 @@ pub(super) unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
                 let rest = hi - k;
                 let (a, b, c, live) = if rest >= 8 {
                     let a = _mm512_loadu_pd(p);
-                    (a, _mm512_loadu_pd(p.add(8)), _mm512_loadu_pd(p.add(16)), 0xff)
+                    (
+                        a,
+                        _mm512_loadu_pd(p.add(8)),
+                        _mm512_loadu_pd(p.add(16)),
+                        0xff,
+                    )
                 } else {
                     let n = 3 * rest as u32;
                     let mask = |skip: u32| ((1u32 << n.saturating_sub(skip).min(8)) - 1) as u8;
@@ -191,9 +199,18 @@ pub(super) unsafe fn gather_spans_avx512<F: FnMut(&Hits)>(
                     _mm512_mul_pd(d[2], d[2]),
                 );
                 let hit = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(live, r2, s2);
-                _mm512_storeu_pd(hits.dx.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[0]));
-                _mm512_storeu_pd(hits.dy.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[1]));
-                _mm512_storeu_pd(hits.dz.as_mut_ptr().add(m), _mm512_maskz_compress_pd(hit, d[2]));
+                _mm512_storeu_pd(
+                    hits.dx.as_mut_ptr().add(m),
+                    _mm512_maskz_compress_pd(hit, d[0]),
+                );
+                _mm512_storeu_pd(
+                    hits.dy.as_mut_ptr().add(m),
+                    _mm512_maskz_compress_pd(hit, d[1]),
+                );
+                _mm512_storeu_pd(
+                    hits.dz.as_mut_ptr().add(m),
+                    _mm512_maskz_compress_pd(hit, d[2]),
+                );
                 _mm256_storeu_si256(
                     hits.j.as_mut_ptr().add(m).cast(),
                     _mm256_maskz_compress_epi32(hit, j),
