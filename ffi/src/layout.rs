@@ -105,7 +105,7 @@ mod tests {
             assert!(start >= end && start % align == 0);
             end = start + len;
         }
-        assert!(l.total >= end && l.total % MENISCUS_SIM_ALIGN == 0);
+        assert!(l.total >= end && l.total.is_multiple_of(MENISCUS_SIM_ALIGN));
         assert!(Layout::new(usize::MAX / 8, 1).is_none());
         assert!(Layout::new(1, usize::MAX).is_none());
     }

@@ -521,7 +521,7 @@ pub unsafe extern "C" fn meniscus_sim_init_in(
         // SAFETY: as in meniscus_cells_needed.
         let c = check_params(unsafe { &params.read() })?;
         let l = layout_of(&c)?;
-        if memory as usize % MENISCUS_SIM_ALIGN != 0 {
+        if !(memory as usize).is_multiple_of(MENISCUS_SIM_ALIGN) {
             return fail!(
                 Misaligned,
                 "memory at {memory:p} is not aligned to {MENISCUS_SIM_ALIGN} bytes"

@@ -334,6 +334,7 @@ pub(crate) unsafe fn pair_accelerations(
 /// span would: the same hits with the same `x - x_j` and `r²`. When `hits` is full it goes to
 /// `flush` first.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn gather_spans<F: FnMut(&Hits)>(
     lanes: Lanes,
     grid: &GridView<'_>,

@@ -17,12 +17,12 @@ const COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16], [usize; 16]) = {
     let mut bits = 0;
     while bits < 16 {
         let mut n = 0;
-        let mut lane = 0;
+        let mut lane: i32 = 0;
         while lane < 4 {
             if bits & (1 << lane) != 0 {
-                wide[bits][2 * n] = 2 * lane as i32;
-                wide[bits][2 * n + 1] = 2 * lane as i32 + 1;
-                narrow[bits][n] = lane as i32;
+                wide[bits][2 * n] = 2 * lane;
+                wide[bits][2 * n + 1] = 2 * lane + 1;
+                narrow[bits][n] = lane;
                 n += 1;
             }
             lane += 1;
