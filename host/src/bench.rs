@@ -34,6 +34,8 @@ pub struct BenchSetup {
     pub steps: u64,
     /// Threads (0: all cores).
     pub threads: usize,
+    /// The lanes of the pair passes (`meniscus_core::simd`): `Lanes::detect()` normally.
+    pub lanes: meniscus_core::simd::Lanes,
 }
 
 /// What was measured.
@@ -55,6 +57,8 @@ pub struct BenchResult {
     pub passes: Vec<(String, f64)>,
     /// Which parameter set's EOS was used.
     pub eos: String,
+    /// The lanes the pair passes ran on: `scalar`, `avx2` or `avx2+avx512`.
+    pub lanes: String,
 }
 
 struct Timed<'a> {
@@ -128,6 +132,7 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
     let n = if dim == Dim::Two { m * m } else { m * m * m };
     let mut storage = HostStorage::for_config(&config, n).expect("benchmark box is valid");
     let mut sim = Simulation::new(config, storage.buffers()).expect("benchmark box is valid");
+    sim.set_lanes(setup.lanes);
     let fluid = sim.add_kind(Kind::fluid(1.0, 1.0)).expect("one kind");
     sim.set_interaction(fluid, fluid, 0.01).expect("finite");
     let mut rng = crate::rng::SplitMix64::new(7);
@@ -196,6 +201,7 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
         bytes_per_particle: peak.map(|b| b as f64 / n as f64).unwrap_or(f64::NAN),
         passes,
         eos: eos_name.to_string(),
+        lanes: setup.lanes.name().to_string(),
     })
 }
 

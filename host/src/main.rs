@@ -104,6 +104,10 @@ enum Command {
         /// Threads (default: all cores).
         #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=1024))]
         threads: u16,
+        /// The vector lanes of the pair passes: the widest this CPU has (auto), at most AVX2,
+        /// or none. The results are the same bits; only the speed differs.
+        #[arg(long, value_enum, default_value_t = LanesArg::Auto)]
+        lanes: LanesArg,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -115,6 +119,28 @@ enum Command {
         /// The built-in's name.
         name: String,
     },
+}
+
+/// `meniscus bench --lanes`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum LanesArg {
+    /// The widest lanes this CPU has.
+    Auto,
+    /// AVX2 at most.
+    Avx2,
+    /// The scalar code.
+    Scalar,
+}
+
+impl LanesArg {
+    fn lanes(self) -> meniscus_core::simd::Lanes {
+        use meniscus_core::simd::Lanes;
+        match self {
+            LanesArg::Auto => Lanes::detect(),
+            LanesArg::Avx2 => Lanes::detect().at_most_avx2(),
+            LanesArg::Scalar => Lanes::scalar(),
+        }
+    }
 }
 
 static INTERRUPT: Interrupt = Interrupt::new();
@@ -290,6 +316,7 @@ fn bench(
     neighbors: f64,
     steps: u64,
     threads: usize,
+    lanes: meniscus_core::simd::Lanes,
     json: bool,
 ) -> Result<()> {
     anyhow::ensure!(
@@ -306,6 +333,7 @@ fn bench(
         neighbors,
         steps,
         threads,
+        lanes,
     };
     let r = meniscus::bench::run(setup)?;
     if json {
@@ -325,15 +353,17 @@ fn bench(
                 "bytes_per_particle": r.bytes_per_particle,
                 "passes": passes,
                 "eos": r.eos,
+                "lanes": r.lanes,
             })
         );
     } else {
         say!(
-            "{} particles, {} threads, {} steps, {} set EOS",
+            "{} particles, {} threads, {} steps, {} set EOS, {} lanes",
             r.particles,
             r.threads,
             r.steps,
-            r.eos
+            r.eos,
+            r.lanes
         );
         say!("  particle-steps/s   {:.4e}", r.particle_steps_per_s);
         say!("  neighbours         {:.1}", r.neighbors_measured);
@@ -439,8 +469,17 @@ fn dispatch(cli: Cli) -> Result<()> {
             neighbors,
             steps,
             threads,
+            lanes,
             json,
-        }) => bench(dim, particles, neighbors, steps, usize::from(threads), json),
+        }) => bench(
+            dim,
+            particles,
+            neighbors,
+            steps,
+            usize::from(threads),
+            lanes.lanes(),
+            json,
+        ),
         Some(Command::Scenarios) => {
             for (name, line, _) in meniscus::builtin::BUILTINS {
                 say!("{name:<30} {line}");
