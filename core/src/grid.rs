@@ -181,8 +181,8 @@ impl GridSpec {
         }
     }
 
-    /// Blocks along one axis: as many of `reach` cells as fit, the last taking the rest, so
-    /// a cell's forward partners lie in its own block or the next. On a periodic axis with
+    /// Blocks along one axis: as many of `reach` cells as fit (the cells shared out evenly,
+    /// [`Blocks::span`]), so a cell's forward partners lie in its own block or the next. On a periodic axis with
     /// more than `colors` blocks the count is a multiple of `colors`, so blocks of one color
     /// never write to the same block across the wrap.
     fn blocks_along(&self, a: usize, colors: usize) -> usize {
@@ -297,16 +297,15 @@ impl Blocks {
         (co + 2 * (t / per_m), cm + 3 * (t % per_m))
     }
 
-    /// The cell range of block `b` along axis `which` (0: outer, 1: middle).
+    /// The cell range of block `b` along axis `which` (0: outer, 1: middle). The cells are
+    /// shared out evenly: every block has `n / count` cells (at least `reach`), and the first
+    /// `n % count` one more, so consecutive blocks, which have different colors, take the
+    /// extra cells in turn and every color has about the same work.
     pub fn span(&self, which: usize, b: usize) -> core::ops::Range<usize> {
-        let size = self.reach.min(self.cells[which]).max(1);
-        let start = b * size;
-        let end = if b + 1 == self.count[which] {
-            self.cells[which]
-        } else {
-            start + size
-        };
-        start..end
+        let (n, count) = (self.cells[which], self.count[which].max(1));
+        let (base, extra) = (n / count, n % count);
+        let start = b * base + b.min(extra);
+        start..start + base + usize::from(b < extra)
     }
 }
 

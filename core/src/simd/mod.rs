@@ -1,19 +1,28 @@
-//! The pair arithmetic of the density [9] and force [8] passes, four pairs at a time.
+//! The inner loops of the density [9] and force [8] passes in vector lanes.
 //!
-//! The pair passes ([`crate::passes::density_block`], [`crate::passes::forces_block`]) work on
-//! batches of hits ([`crate::grid::Hits`]). For each batch this module computes every pair's
-//! scalar factors: the kernel `W(r)` [5] and `m_j W` for the density; for the forces the four
-//! coefficients of the two accelerations (below), from `r = √r²`, `(1/r) dW/dr`, the
-//! pressures [10], the viscosities and the pairwise force's `s_ij cos(1.5 π r/3h)/r` [11].
-//! The passes then add them up pair by pair, in order, as before.
+//! The pair passes ([`crate::passes::density_block`], [`crate::passes::forces_block`]) take
+//! one particle at a time. [`gather_spans`] collects its partners over all its forward spans
+//! into a buffer of hits ([`crate::grid::Hits`]); then, per buffer, [`density_terms`] gives
+//! the kernel `W(r)` [5] and adds `m_j W` to the particle's density, [`force_terms`] the four
+//! coefficients of the two accelerations (below) from `r = √r²`, `(1/r) dW/dr`, the pressures
+//! [10], the viscosities and the pairwise force's `s_ij cos(1.5 π r/3h)/r` [11], and
+//! [`pair_accelerations`] the two accelerations. The passes then add the partners' shares to
+//! the partners one by one.
 //!
-//! With AVX2 (found at run time, [`Lanes::detect`]) four pairs share each instruction. The
-//! vector code performs the same IEEE operations in the same order as the scalar code
-//! ([`crate::kernel::Kernel`], [`crate::pairwise::PairForce`]): `+ - × ÷ √` are correctly
-//! rounded in both, no operation is fused (no FMA), and `max(x, 0)` is the scalar `x > 0 ? x :
-//! 0`. So the lanes are bitwise equal to the scalar code (tested here on random batches, and
-//! end to end by the golden hash of `host/tests/determinism.rs`), and results do not depend on
+//! [`Lanes::detect`] finds at run time what the CPU has. With AVX2 the search tests four
+//! candidates and the arithmetic treats four hits per instruction; with AVX-512, eight
+//! ([`ops`], [`pairs`], [`search`]). The vector code performs the same IEEE operations in the
+//! same order as the scalar code ([`crate::kernel::Kernel`], [`crate::pairwise::PairForce`]):
+//! `+ - × ÷ √` are correctly rounded in both, no operation is fused (no FMA), and `max(x, 0)`
+//! is the scalar `x > 0 ? x : 0`. So every width gives the scalar code's bits (tested here
+//! hit by hit, and over whole runs in `tests/conservation.rs`), and results do not depend on
 //! the machine. Without AVX2, or off x86-64, the scalar code runs.
+//!
+//! A particle's own sums are four partial sums ([`LaneSums`]): hit `k` of a buffer adds to
+//! lane `k mod 4`, and a full buffer is handed over in whole groups of four
+//! ([`crate::grid::Hits::flush_groups`]), so a hit's lane is its rank among the particle's
+//! hits modulo four wherever the buffer fills. The scalar code sums the same way; four sums
+//! also break the chain of dependent additions a single sum would be.
 //!
 //! The force coefficients of a pair `i, j` (`d = x_i - x_j`, `v_ij = v_i - v_j`, `g = (1/r)
 //! dW/dr`, `press = (P_i/ρ_i² + P_j/ρ_j²) g`, `visc = (η_i + η_j)/(ρ_i ρ_j) g`, `pair = s_ij
