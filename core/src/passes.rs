@@ -97,19 +97,8 @@ pub fn density_block(
                     unsafe { *rho.get(hits.j[k] as usize) += m_i * terms.w[k] };
                 }
             };
-            let lanes = phys.lanes;
-            simd::gather_spans(
-                lanes,
-                grid,
-                pos[i],
-                &spans[..m],
-                i + 1,
-                pos,
-                &mut hits,
-                &mut add,
-            );
-            add(&hits);
-            hits.len = 0;
+            let (lanes, x) = (phys.lanes, pos[i]);
+            simd::gather_spans(lanes, grid, x, &spans[..m], i + 1, pos, &mut hits, &mut add);
             // SAFETY: as above; i is in this block.
             unsafe { *rho.get(i) += simd::total(&sums) };
         }
@@ -267,8 +256,6 @@ pub fn forces_block<const NO_SLIP: bool>(
                 &mut hits,
                 &mut add,
             );
-            add(&hits);
-            hits.len = 0;
             let a = DVec3::new(
                 simd::total(&sums[0]),
                 simd::total(&sums[1]),

@@ -338,10 +338,11 @@ pub(crate) unsafe fn pair_accelerations(
     }
 }
 
-/// Appends to `hits` the partners of the particle at `x` among the candidates of `spans`
-/// (the first span from particle `first` on), in order, as [`GridView::gather`] over each
-/// span would: the same hits with the same `x - x_j` and `r²`. When `hits` is full it goes to
-/// `flush` first.
+/// Hands the partners of the particle at `x` among the candidates of `spans` (the first span
+/// from particle `first` on) to `flush`, in order, as [`GridView::gather`] over each span
+/// would find them: the same hits with the same `x - x_j` and `r²`. `hits` (empty on entry)
+/// goes to `flush` whenever it fills, in whole groups of four, and once more at the end with
+/// the rest; it is left empty.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn gather_spans<F: FnMut(&Hits)>(
@@ -354,22 +355,37 @@ pub(crate) fn gather_spans<F: FnMut(&Hits)>(
     hits: &mut Hits,
     flush: &mut F,
 ) {
+    let support2 = grid.spec.support2();
+    let _ = (lanes, support2);
     #[cfg(target_arch = "x86_64")]
     if lanes.avx512 {
-        let support2 = grid.spec.support2();
         // SAFETY: `lanes.avx512` comes from `Lanes::detect`, so the CPU has AVX-512 F and VL,
         // and POPCNT.
         unsafe { search::gather_spans_avx512(support2, x, spans, first, pos, hits, flush) };
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if lanes.avx2 {
-        let support2 = grid.spec.support2();
+    } else if lanes.avx2 {
         // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2.
         unsafe { search::gather_spans_avx2(support2, x, spans, first, pos, hits, flush) };
-        return;
+    } else {
+        scalar_spans(grid, x, spans, first, pos, hits, flush);
     }
-    let _ = lanes;
+    #[cfg(not(target_arch = "x86_64"))]
+    scalar_spans(grid, x, spans, first, pos, hits, flush);
+    flush(hits);
+    hits.len = 0;
+}
+
+/// [`gather_spans`] by the scalar search.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn scalar_spans<F: FnMut(&Hits)>(
+    grid: &GridView<'_>,
+    x: DVec3,
+    spans: &[Span],
+    first: usize,
+    pos: &[DVec3],
+    hits: &mut Hits,
+    flush: &mut F,
+) {
     for (s, span) in spans.iter().enumerate() {
         let lo = if s == 0 { first } else { span.start as usize };
         grid.gather(x - span.shift, pos, lo, span.end as usize, hits, flush);
@@ -459,7 +475,6 @@ mod tests {
                         &mut hits,
                         &mut take,
                     );
-                    take(&hits);
                     prop_assert!(groups[..groups.len() - 1].iter().all(|g| g.len() % 4 == 0));
                     flushed |= groups.len() > 1;
                     found.push(groups.concat());
