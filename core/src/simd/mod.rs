@@ -212,6 +212,28 @@ pub(crate) struct Partners<'a> {
     pub kind: &'a [u8],
 }
 
+/// In a dispatching function: runs the AVX-512 body `$x8` or the AVX2 body `$x4` of the pair
+/// arithmetic when `lanes` has them, and returns; otherwise falls through to the scalar code.
+macro_rules! run_in_lanes {
+    ($lanes:expr, $x8:path, $x4:path, ($($arg:expr),*)) => {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if $lanes.avx512 {
+                // SAFETY: `avx512` comes from `Lanes::detect`, so the CPU has AVX-512 F (and
+                // AVX2); the hits index the arrays read (the dispatching function's contract).
+                unsafe { $x8($($arg),*) };
+                return;
+            }
+            if $lanes.avx2 {
+                // SAFETY: `avx2` comes from `Lanes::detect`, so the CPU has AVX2; as above.
+                unsafe { $x4($($arg),*) };
+                return;
+            }
+        }
+        let _ = $lanes;
+    };
+}
+
 /// `W` of the hits (and of the rest of their group of four); adds `m_j W` to `sums`.
 ///
 /// # Safety
@@ -226,21 +248,12 @@ pub(crate) unsafe fn density_terms(
     out: &mut DensityTerms,
     sums: &mut LaneSums,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if lanes.avx512 {
-        // SAFETY: `lanes.avx512` comes from `Lanes::detect`, so the CPU has AVX-512 F (and
-        // AVX2); the hits index the arrays read (the caller's promise).
-        unsafe { pairs::density_terms_x8(phys, kind, hits, out, sums) };
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if lanes.avx2 {
-        // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2; the hits
-        // index the arrays read (the caller's promise).
-        unsafe { pairs::density_terms_x4(phys, kind, hits, out, sums) };
-        return;
-    }
-    let _ = lanes;
+    run_in_lanes!(
+        lanes,
+        pairs::density_terms_x8,
+        pairs::density_terms_x4,
+        (phys, kind, hits, out, sums)
+    );
     for k in 0..hits.len {
         let j = hits.j[k] as usize;
         let w = phys.kernel.w(libm::sqrt(hits.r2(k)));
@@ -262,21 +275,12 @@ pub(crate) unsafe fn force_terms(
     hits: &Hits,
     out: &mut ForceTerms,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if lanes.avx512 {
-        // SAFETY: `lanes.avx512` comes from `Lanes::detect`, so the CPU has AVX-512 F (and
-        // AVX2); the hits index the arrays read (the caller's promise).
-        unsafe { pairs::force_terms_x8(phys, side, partners, hits, out) };
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if lanes.avx2 {
-        // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2; the hits
-        // index the arrays read (the caller's promise).
-        unsafe { pairs::force_terms_x4(phys, side, partners, hits, out) };
-        return;
-    }
-    let _ = lanes;
+    run_in_lanes!(
+        lanes,
+        pairs::force_terms_x8,
+        pairs::force_terms_x4,
+        (phys, side, partners, hits, out)
+    );
     let kinds = &phys.kinds;
     for k in 0..hits.len {
         let j = hits.j[k] as usize;
@@ -311,21 +315,12 @@ pub(crate) unsafe fn pair_accelerations(
     vel: &[DVec3],
     sums: &mut [LaneSums; 3],
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if lanes.avx512 {
-        // SAFETY: `lanes.avx512` comes from `Lanes::detect`, so the CPU has AVX-512 F (and
-        // AVX2); the hits index the arrays read (the caller's promise).
-        unsafe { pairs::pair_accelerations_x8(hits, t, v_i, vel, sums) };
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if lanes.avx2 {
-        // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2; the hits
-        // index the arrays read (the caller's promise).
-        unsafe { pairs::pair_accelerations_x4(hits, t, v_i, vel, sums) };
-        return;
-    }
-    let _ = lanes;
+    run_in_lanes!(
+        lanes,
+        pairs::pair_accelerations_x8,
+        pairs::pair_accelerations_x4,
+        (hits, t, v_i, vel, sums)
+    );
     for k in 0..hits.len {
         let (j, d) = (hits.j[k] as usize, hits.d(k));
         let v_ij = v_i - vel[j];
