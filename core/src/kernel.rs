@@ -82,6 +82,7 @@ impl Kernel {
     }
 
     /// `1/h`.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn inv_h(&self) -> f64 {
         self.inv_h

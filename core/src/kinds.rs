@@ -206,24 +206,28 @@ impl KindTable {
     }
 
     /// Masses by kind index, for the vector lanes ([`crate::simd`]).
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn masses(&self) -> &[f64; MAX_KINDS] {
         &self.mass
     }
 
     /// `1 / mass` by kind index.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn inv_masses(&self) -> &[f64; MAX_KINDS] {
         &self.inv_mass
     }
 
     /// Viscosities by kind index.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn viscosities(&self) -> &[f64; MAX_KINDS] {
         &self.viscosity
     }
 
     /// The row `s_a·` of the interaction matrix.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn strengths(&self, a: u8) -> &[f64; MAX_KINDS] {
         &self.strength[a as usize & (MAX_KINDS - 1)]

@@ -79,30 +79,35 @@ impl PairForce {
     }
 
     /// `1.5 π / 3h`: `θ = wavenumber · r`.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn wavenumber(&self) -> f64 {
         self.wavenumber
     }
 
     /// The support `3h`.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn support(&self) -> f64 {
         self.support
     }
 
     /// Table intervals per radian of `θ`.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn per_radian(&self) -> f64 {
         self.per_radian
     }
 
     /// The width of a table interval: interval `k` is centred on `(k + 0.5) width`.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn width(&self) -> f64 {
         self.width
     }
 
     /// The table: per interval its centre `a`, `cos a` and `sin a`.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     pub(crate) fn table(&self) -> &[[f64; 3]; TABLE] {
         &self.table

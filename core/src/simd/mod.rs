@@ -40,6 +40,7 @@ mod ops;
 mod pairs;
 #[cfg(target_arch = "x86_64")]
 mod search;
+#[cfg(target_arch = "x86_64")]
 use crate::kinds::MAX_KINDS;
 use crate::passes::Physics;
 use glam::DVec3;
