@@ -214,27 +214,29 @@ impl GridSpec {
         let cy = (c / self.n[0]) % self.n[1];
         let cz = c / (self.n[0] * self.n[1]);
         let mut m = 0;
-        let mut push_row = |out: &mut [(usize, usize, DVec3); MAX_RANGES],
-                            zc: usize,
-                            yc: usize,
-                            zsh: f64,
-                            ysh: f64,
-                            xlo: i64,
-                            xhi: i64| {
-            let row = (zc * self.n[1] + yc) * self.n[0];
-            let (xs, nx) = self.axis_span(0, cx, xlo, xhi);
-            for &(x0, x1, xsh) in &xs[..nx] {
-                out[m] = (row + x0, row + x1, DVec3::new(xsh, ysh, zsh));
-                m += 1;
-            }
-        };
+        // The x runs of the own row (offsets 0..=reach) and of every other row (-reach..=reach).
+        let own = self.axis_span(0, cx, 0, k);
+        let full = self.axis_span(0, cx, -k, k);
+        let mut push_row =
+            |out: &mut [(usize, usize, DVec3); MAX_RANGES],
+             zc: usize,
+             yc: usize,
+             zsh: f64,
+             ysh: f64,
+             (xs, nx): &([(usize, usize, f64); 3], usize)| {
+                let row = (zc * self.n[1] + yc) * self.n[0];
+                for &(x0, x1, xsh) in &xs[..*nx] {
+                    out[m] = (row + x0, row + x1, DVec3::new(xsh, ysh, zsh));
+                    m += 1;
+                }
+            };
         // Own row, offsets 0..=reach (the own cell first).
-        push_row(out, cz, cy, 0.0, 0.0, 0, k);
+        push_row(out, cz, cy, 0.0, 0.0, &own);
         // Same layer, rows above.
         let (ys, ny) = self.axis_span(1, cy, 1, k);
         for &(y0, y1, ysh) in &ys[..ny] {
             for yc in y0..=y1 {
-                push_row(out, cz, yc, 0.0, ysh, -k, k);
+                push_row(out, cz, yc, 0.0, ysh, &full);
             }
         }
         // Layers above, every row.
@@ -244,7 +246,7 @@ impl GridSpec {
             for zc in z0..=z1 {
                 for &(y0, y1, ysh) in &ys[..ny] {
                     for yc in y0..=y1 {
-                        push_row(out, zc, yc, zsh, ysh, -k, k);
+                        push_row(out, zc, yc, zsh, ysh, &full);
                     }
                 }
             }
@@ -515,6 +517,20 @@ impl Hits {
     pub(crate) fn r2(&self, k: usize) -> f64 {
         let d = self.d(k);
         d.dot(d)
+    }
+
+    /// Replaces these hits by those of `from` whose partner passes `keep`, in order (without
+    /// a branch per hit). Every index stays one of `from`'s.
+    #[inline(always)]
+    pub(crate) fn keep_from<F: Fn(usize) -> bool>(&mut self, from: &Hits, keep: F) {
+        let mut m = 0;
+        for k in 0..from.len {
+            let j = from.j[k];
+            self.j[m] = j;
+            (self.dx[m], self.dy[m], self.dz[m]) = (from.dx[k], from.dy[k], from.dz[k]);
+            m += keep(j as usize) as usize;
+        }
+        self.len = m;
     }
 
     /// The separation `x_i - x_j` of hit `k`.

@@ -82,8 +82,11 @@ pub fn density_block(
     let mut hits = Hits::default();
     let mut terms = DensityTerms::default();
     grid.for_each_cell_in_block(block.0, block.1, |c| {
-        let m = grid.forward_spans(c, &mut spans);
         let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
+        if c0 == c1 {
+            return;
+        }
+        let m = grid.forward_spans(c, &mut spans);
         for i in c0..c1 {
             let m_i = kinds.mass(kind[i]);
             let mut sums = [0.0; 4];
@@ -178,11 +181,14 @@ pub fn forces_block<const NO_SLIP: bool>(
         kind: inp.kind,
     };
     let mut spans = [EMPTY_SPAN; MAX_RANGES];
-    let mut hits = Hits::default();
+    let (mut hits, mut mobile) = (Hits::default(), Hits::default());
     let mut t = ForceTerms::default();
     grid.for_each_cell_in_block(block.0, block.1, |c| {
-        let m = grid.forward_spans(c, &mut spans);
         let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
+        if c0 == c1 {
+            return;
+        }
+        let m = grid.forward_spans(c, &mut spans);
         for i in c0..c1 {
             let ki = inp.kind[i];
             let mob_i = kinds.mobile(ki);
@@ -199,12 +205,19 @@ pub fn forces_block<const NO_SLIP: bool>(
             let d_i = if NO_SLIP { inp.wall_d[i] } else { 0.0 };
             let mut sums = [[0.0; 4]; 3];
             let mut add = |hits: &Hits| {
+                // An immobile particle keeps only its mobile partners: pairs of two immobile
+                // particles would add to immobile particles only, which `forces_finish` sets to
+                // zero (in the walls of a fracture, most pairs).
+                let hits = if mob_i {
+                    hits
+                } else {
+                    mobile.keep_from(hits, |j| kinds.mobile(inp.kind[j]));
+                    &mobile
+                };
                 // SAFETY: the scans over `pos` leave indices into `pos`, and the partner
                 // arrays are as long (checked above).
                 unsafe { simd::force_terms(phys.lanes, phys, &side, &partners, hits, &mut t) };
                 if !NO_SLIP {
-                    // Pairs of two immobile particles add to immobile particles only, which
-                    // `forces_finish` sets to zero: no need to skip them.
                     // SAFETY: as above.
                     unsafe {
                         simd::pair_accelerations(phys.lanes, hits, &mut t, v_i, inp.vel, &mut sums)
