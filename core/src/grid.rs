@@ -443,9 +443,10 @@ impl GridView<'_> {
 
     /// Appends the hits among `lo..hi` (as [`Self::scan`] finds them) to `hits`, in order.
     /// When `hits` could not take another batch of candidates it first hands its whole groups
-    /// of four to `flush` ([`Hits::flush_groups`]). So a pass can collect the partners of one particle over
-    /// all its spans and treat them together. Every entry of `hits.j`, also past `len`, is an
-    /// index into `pos` (the vector lanes of [`crate::simd`] read whole groups of four).
+    /// of four to `flush` ([`Hits::flush_groups`]). So a pass can collect the partners of one
+    /// particle over all its spans and treat them together. Every entry of `hits.j`, also past
+    /// `len`, is an index into `pos` (the vector lanes of [`crate::simd`] read whole groups of
+    /// four).
     #[inline(always)]
     pub(crate) fn gather<F: FnMut(&Hits) + ?Sized>(
         &self,

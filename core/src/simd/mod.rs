@@ -238,8 +238,8 @@ macro_rules! run_in_lanes {
 /// `W` of the hits (and of the rest of their group of four); adds `m_j W` to `sums`.
 ///
 /// # Safety
-/// Every entry of `hits.j`, past `len` too, indexes `kind` (as [`crate::grid::GridView::gather`] leaves
-/// them when it scans particles of `kind`'s length).
+/// Every entry of `hits.j`, past `len` too, indexes `kind` (as
+/// [`crate::grid::GridView::gather`] leaves them when it scans particles of `kind`'s length).
 #[inline(always)]
 pub(crate) unsafe fn density_terms(
     lanes: Lanes,

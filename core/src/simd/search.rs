@@ -116,8 +116,8 @@ pub(super) unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
 }
 
 /// [`super::gather_spans`] eight candidates at a time: the positions deinterleaved by two
-/// blends and a permute per axis, the hits packed by `vcompresspd`, and a span's last few candidates
-/// read by masked loads, which never touch memory past the span.
+/// blends and a permute per axis, the hits packed by `vcompresspd`, and a span's last few
+/// candidates read by masked loads, which never touch memory past the span.
 ///
 /// # Safety
 /// The CPU has AVX-512 F and VL, and POPCNT.
