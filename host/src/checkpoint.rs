@@ -8,7 +8,7 @@
 //! | 8 | magic `MENISCUS` |
 //! | 4 | format version ([`FORMAT_VERSION`]) |
 //! | 8 | payload length `n` |
-//! | n | payload: scenario TOML, snapshots, config, kinds and `s_ij`, walls, clock, particles (positions, velocities, accelerations, kinds, ids) and the next id |
+//! | n | payload: scenario TOML, run id, phase, the protocol's own state (operator counters, random generator states, its snapshot list), snapshots, config, kinds and `s_ij`, walls, clock, particles (positions, velocities, accelerations, kinds, ids) and the next id |
 //! | 4 | CRC-32 (IEEE) of the payload |
 //!
 //! Writing is atomic: the bytes go to `NAME.tmp`, are synced, then renamed over `NAME`, so a
@@ -25,55 +25,64 @@ use meniscus_core::kinds::{Kind, KindId, KindTable, MAX_KINDS};
 use meniscus_core::walls::{Cylinder, NoSlipWall, Plane, WallMotion};
 use meniscus_core::{Config, DVec3};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The file's magic bytes.
 pub const MAGIC: &[u8; 8] = b"MENISCUS";
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8;
 
 /// A checkpoint's content.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Checkpoint {
-    /// The scenario, as TOML.
+    /// The scenario, as TOML (after any `--set` overrides).
     pub scenario: String,
+    /// The run this checkpoint belongs to (its output folder's manifest names the same).
+    pub run_id: String,
+    /// The phase of the experiment the state is in ([`crate::run::Protocol::phases`]).
+    pub phase: u32,
+    /// The protocol's own state ([`crate::run::Protocol::save`]): its operators' counters
+    /// and random generators, so a resumed run continues them bit for bit.
+    pub protocol: Vec<u8>,
     /// Snapshots written so far: `(time, step)`.
     pub snapshots: Vec<(f64, u64)>,
     /// The state.
     pub state: State,
 }
 
-struct Out(Vec<u8>);
+/// Little-endian encoder of checkpoint payloads (also for a protocol's own state).
+#[derive(Debug, Default)]
+pub(crate) struct Out(pub(crate) Vec<u8>);
 
 impl Out {
-    fn u8(&mut self, v: u8) {
+    pub(crate) fn u8(&mut self, v: u8) {
         self.0.push(v);
     }
-    fn u32(&mut self, v: u32) {
+    pub(crate) fn u32(&mut self, v: u32) {
         self.0.extend_from_slice(&v.to_le_bytes());
     }
-    fn u64(&mut self, v: u64) {
+    pub(crate) fn u64(&mut self, v: u64) {
         self.0.extend_from_slice(&v.to_le_bytes());
     }
-    fn f64(&mut self, v: f64) {
+    pub(crate) fn f64(&mut self, v: f64) {
         self.u64(v.to_bits());
     }
-    fn vec3(&mut self, v: DVec3) {
+    pub(crate) fn vec3(&mut self, v: DVec3) {
         self.f64(v.x);
         self.f64(v.y);
         self.f64(v.z);
     }
-    fn bytes(&mut self, b: &[u8]) {
+    pub(crate) fn bytes(&mut self, b: &[u8]) {
         self.u64(b.len() as u64);
         self.0.extend_from_slice(b);
     }
-    fn motion(&mut self, m: WallMotion) {
+    pub(crate) fn motion(&mut self, m: WallMotion) {
         self.f64(m.speed);
         self.f64(m.start);
         self.f64(m.stop);
     }
-    fn opt_f64(&mut self, v: Option<f64>) {
+    pub(crate) fn opt_f64(&mut self, v: Option<f64>) {
         match v {
             Some(x) => {
                 self.u8(1);
@@ -87,20 +96,32 @@ impl Out {
     }
 }
 
-struct In<'a> {
+/// The decoder matching [`Out`]: every read checks what remains.
+pub(crate) struct In<'a> {
     b: &'a [u8],
     at: usize,
     path: &'a Path,
 }
 
-impl In<'_> {
-    fn bad(&self, what: impl Into<String>) -> CheckpointError {
+impl<'a> In<'a> {
+    /// Reads `b`; `path` names the file in errors.
+    pub(crate) fn new(b: &'a [u8], path: &'a Path) -> Self {
+        In { b, at: 0, path }
+    }
+    /// Fails unless every byte was read.
+    pub(crate) fn finish(&self, what: &str) -> Result<(), CheckpointError> {
+        if self.at != self.b.len() {
+            return Err(self.bad(format!("{what}: {} unread bytes", self.b.len() - self.at)));
+        }
+        Ok(())
+    }
+    pub(crate) fn bad(&self, what: impl Into<String>) -> CheckpointError {
         CheckpointError::Malformed {
             path: self.path.to_path_buf(),
             what: what.into(),
         }
     }
-    fn take(&mut self, n: usize, what: &str) -> Result<&[u8], CheckpointError> {
+    pub(crate) fn take(&mut self, n: usize, what: &str) -> Result<&[u8], CheckpointError> {
         if self.b.len() - self.at < n {
             return Err(self.bad(format!("{what} runs past the end of the payload")));
         }
@@ -108,37 +129,37 @@ impl In<'_> {
         self.at += n;
         Ok(s)
     }
-    fn u8(&mut self, what: &str) -> Result<u8, CheckpointError> {
+    pub(crate) fn u8(&mut self, what: &str) -> Result<u8, CheckpointError> {
         Ok(self.take(1, what)?[0])
     }
-    fn bool(&mut self, what: &str) -> Result<bool, CheckpointError> {
+    pub(crate) fn bool(&mut self, what: &str) -> Result<bool, CheckpointError> {
         match self.u8(what)? {
             0 => Ok(false),
             1 => Ok(true),
             v => Err(self.bad(format!("{what}: {v} is not a boolean"))),
         }
     }
-    fn u32(&mut self, what: &str) -> Result<u32, CheckpointError> {
+    pub(crate) fn u32(&mut self, what: &str) -> Result<u32, CheckpointError> {
         let s = self.take(4, what)?;
         Ok(u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
     }
-    fn u64(&mut self, what: &str) -> Result<u64, CheckpointError> {
+    pub(crate) fn u64(&mut self, what: &str) -> Result<u64, CheckpointError> {
         let s = self.take(8, what)?;
         let mut a = [0u8; 8];
         a.copy_from_slice(s);
         Ok(u64::from_le_bytes(a))
     }
-    fn f64(&mut self, what: &str) -> Result<f64, CheckpointError> {
+    pub(crate) fn f64(&mut self, what: &str) -> Result<f64, CheckpointError> {
         Ok(f64::from_bits(self.u64(what)?))
     }
-    fn vec3(&mut self, what: &str) -> Result<DVec3, CheckpointError> {
+    pub(crate) fn vec3(&mut self, what: &str) -> Result<DVec3, CheckpointError> {
         Ok(DVec3::new(
             self.f64(what)?,
             self.f64(what)?,
             self.f64(what)?,
         ))
     }
-    fn count(&mut self, what: &str, item_bytes: usize) -> Result<usize, CheckpointError> {
+    pub(crate) fn count(&mut self, what: &str, item_bytes: usize) -> Result<usize, CheckpointError> {
         let n = self.u64(what)?;
         let left = (self.b.len() - self.at) as u64;
         if item_bytes > 0 && n > left / item_bytes as u64 {
@@ -148,14 +169,14 @@ impl In<'_> {
         }
         Ok(n as usize)
     }
-    fn motion(&mut self) -> Result<WallMotion, CheckpointError> {
+    pub(crate) fn motion(&mut self) -> Result<WallMotion, CheckpointError> {
         Ok(WallMotion {
             speed: self.f64("motion")?,
             start: self.f64("motion")?,
             stop: self.f64("motion")?,
         })
     }
-    fn opt_f64(&mut self, what: &str) -> Result<Option<f64>, CheckpointError> {
+    pub(crate) fn opt_f64(&mut self, what: &str) -> Result<Option<f64>, CheckpointError> {
         let set = self.bool(what)?;
         let v = self.f64(what)?;
         Ok(set.then_some(v))
@@ -167,6 +188,9 @@ impl Checkpoint {
     pub fn encode(&self) -> Vec<u8> {
         let mut o = Out(Vec::with_capacity(256 + self.state.len() * 80));
         o.bytes(self.scenario.as_bytes());
+        o.bytes(self.run_id.as_bytes());
+        o.u32(self.phase);
+        o.bytes(&self.protocol);
         o.u64(self.snapshots.len() as u64);
         for &(t, s) in &self.snapshots {
             o.f64(t);
@@ -318,6 +342,12 @@ impl Checkpoint {
         let n = r.count("scenario", 1)?;
         let scenario = String::from_utf8(r.take(n, "scenario")?.to_vec())
             .map_err(|_| r.bad("scenario is not UTF-8"))?;
+        let n = r.count("run id", 1)?;
+        let run_id = String::from_utf8(r.take(n, "run id")?.to_vec())
+            .map_err(|_| r.bad("run id is not UTF-8"))?;
+        let phase = r.u32("phase")?;
+        let n = r.count("protocol state", 1)?;
+        let protocol = r.take(n, "protocol state")?.to_vec();
         let ns = r.count("snapshots", 16)?;
         let mut snapshots = Vec::with_capacity(ns);
         for _ in 0..ns {
@@ -435,6 +465,9 @@ impl Checkpoint {
         }
         Ok(Checkpoint {
             scenario,
+            run_id,
+            phase,
+            protocol,
             snapshots,
             state: State {
                 config,
@@ -453,25 +486,16 @@ impl Checkpoint {
         })
     }
 
-    /// Writes atomically: `PATH.tmp`, sync, rename.
+    /// Writes atomically ([`crate::atomic::write`]: `PATH.tmp`, sync, rename; a failed
+    /// write removes `PATH.tmp` and keeps the previous checkpoint).
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
-        let io = |source| CheckpointError::Io {
-            path: path.to_path_buf(),
-            source,
-        };
-        let mut tmp: PathBuf = path.to_path_buf();
-        let mut name = tmp
-            .file_name()
-            .map(|n| n.to_os_string())
-            .unwrap_or_default();
-        name.push(".tmp");
-        tmp.set_file_name(name);
-        {
-            let mut f = std::fs::File::create(&tmp).map_err(io)?;
-            f.write_all(&self.encode()).map_err(io)?;
-            f.sync_all().map_err(io)?;
-        }
-        std::fs::rename(&tmp, path).map_err(io)
+        let bytes = self.encode();
+        crate::atomic::write(path, |f| f.write_all(&bytes)).map_err(|source| {
+            CheckpointError::Io {
+                path: path.to_path_buf(),
+                source,
+            }
+        })
     }
 
     /// Reads and checks a file.

@@ -34,8 +34,9 @@ impl DiagnosticsCsv {
     }
 
     /// Continues an existing file after `step`: rows of later steps (written after the
-    /// checkpoint by a run that then stopped) are dropped. A missing file is started anew.
-    pub fn resume(path: &Path, kind_names: &[String], step: u64) -> io::Result<Self> {
+    /// checkpoint by a run that then stopped) are dropped; `None` drops every row. A
+    /// missing file is started anew.
+    pub fn resume(path: &Path, kind_names: &[String], step: Option<u64>) -> io::Result<Self> {
         let Ok(text) = std::fs::read_to_string(path) else {
             return Self::create(path, kind_names);
         };
@@ -50,7 +51,7 @@ impl DiagnosticsCsv {
         }
         for line in lines {
             let s: Option<u64> = line.split(',').nth(1).and_then(|s| s.parse().ok());
-            if s.is_some_and(|s| s <= step) {
+            if s.is_some_and(|s| step.is_some_and(|step| s <= step)) {
                 keep.push_str(line);
                 keep.push('\n');
             }

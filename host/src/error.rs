@@ -69,7 +69,7 @@ impl ScenarioError {
 #[non_exhaustive]
 pub enum CheckpointError {
     /// Reading or writing failed.
-    #[error("checkpoint {path}")]
+    #[error("checkpoint {path}: {source}")]
     Io {
         /// The file.
         path: PathBuf,
@@ -157,9 +157,18 @@ pub enum Fault {
         /// The upper bound.
         hi: f64,
     },
+    /// An operator of the experiment failed or found the run inconsistent (a mass balance
+    /// that does not close, more particles removed in a step than can move there).
+    #[error("step {step}: {message}")]
+    Operator {
+        /// The step.
+        step: u64,
+        /// What went wrong and the likely cause.
+        message: String,
+    },
     /// A density past the equation of state's co-volume limit.
     #[error(
-        "step {step}: particle {particle} ({kind}) has density {density:.4}, beyond the EOS limit {limit:.4} (0.95/covolume): the fluid is crushed, likely the time step is too large for the sound speed, or particles start too close"
+        "step {step}: particle {particle} ({kind}) at ({:.3}, {:.3}, {:.3}) has density {density:.4}, beyond the EOS limit {limit:.4} (0.95/covolume): the fluid is crushed, likely the time step is too large for the sound speed, or particles start too close", position.x, position.y, position.z
     )]
     Density {
         /// The step.
@@ -168,6 +177,8 @@ pub enum Fault {
         particle: usize,
         /// Its kind's name.
         kind: String,
+        /// Its position.
+        position: meniscus_core::DVec3,
         /// Its density.
         density: f64,
         /// The EOS limit.
@@ -197,9 +208,20 @@ pub enum HostError {
         #[source]
         source: std::io::Error,
     },
+    /// An output folder that this run may not write into.
+    #[error("output folder {dir}: {message}")]
+    Folder {
+        /// The folder.
+        dir: PathBuf,
+        /// Why, and the fix.
+        message: String,
+    },
     /// The thread pool could not start.
     #[error(transparent)]
     Pool(#[from] crate::exec::PoolError),
+    /// A fracture invasion cannot be set up.
+    #[error(transparent)]
+    Invasion(#[from] crate::fracture::invasion::InvasionError),
     /// The run went unstable; the last good checkpoint is kept.
     #[error("the run stopped: {fault}{}", match checkpoint { Some(p) => format!("\nthe last good checkpoint is {}", p.display()), None => String::from("\nno checkpoint was written before the fault") })]
     Fault {

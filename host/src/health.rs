@@ -8,7 +8,7 @@
 use crate::error::Fault;
 use meniscus_core::error::StepError;
 use meniscus_core::exec::Executor;
-use meniscus_core::Simulation;
+use meniscus_core::{DVec3, Simulation};
 
 /// How far beyond a non-periodic face a particle may stray, in kernel ranges.
 pub const OUTSIDE_RANGES: f64 = 2.0;
@@ -37,6 +37,17 @@ fn name(names: &[String], k: u8) -> String {
 
 /// Checks positions and densities; the first offending particle is reported.
 pub fn check(sim: &Simulation<'_>, names: &[String]) -> Result<(), Fault> {
+    check_with(sim, names, &|_| true)
+}
+
+/// [`check`], with the density limit checked only at positions where `density` is true (a
+/// random fill being relaxed starts with overlapping particles, past the limit until they
+/// part; so do particles just put into an inlet pool).
+pub fn check_with(
+    sim: &Simulation<'_>,
+    names: &[String],
+    density: &dyn Fn(DVec3) -> bool,
+) -> Result<(), Fault> {
     let c = sim.config();
     let d = &c.domain;
     let margin = OUTSIDE_RANGES * 3.0 * c.h;
@@ -68,11 +79,12 @@ pub fn check(sim: &Simulation<'_>, names: &[String]) -> Result<(), Fault> {
                 });
             }
         }
-        if kinds.mobile(k) && rho > limit {
+        if kinds.mobile(k) && rho > limit && density(*p) {
             return Err(Fault::Density {
                 step: sim.steps(),
                 particle: i,
                 kind: name(names, k),
+                position: *p,
                 density: rho,
                 limit,
             });
@@ -89,4 +101,15 @@ pub fn advance<E: Executor>(
 ) -> Result<(), Fault> {
     sim.step_with(ex).map_err(|e| step_fault(sim, e, names))?;
     check(sim, names)
+}
+
+/// [`advance`] with [`check_with`]'s choice of the density check.
+pub fn advance_with<E: Executor>(
+    sim: &mut Simulation<'_>,
+    ex: &E,
+    names: &[String],
+    density: &dyn Fn(DVec3) -> bool,
+) -> Result<(), Fault> {
+    sim.step_with(ex).map_err(|e| step_fault(sim, e, names))?;
+    check_with(sim, names, density)
 }

@@ -7,15 +7,28 @@
 //! * [`exec`]: a rayon executor for core's passes, bitwise equal to the serial step.
 //! * [`scenario`], [`validate`], [`builtin`]: TOML scenario files, their checks, the built-ins.
 //! * [`setup`], [`state`], [`storage`], [`rng`]: from a scenario to a live simulation.
-//! * [`run`], [`health`], [`progress`], [`interrupt`]: the run loop, fault detection,
-//!   progress display, Ctrl-C.
+//! * [`run`]: the one run driver (phases, operators, observers, checkpoints, faults,
+//!   interruption) that every simulation goes through; [`health`], [`progress`],
+//!   [`interrupt`]: its fault detection, progress display and Ctrl-C/SIGTERM.
 //! * [`output`], [`vtu`], [`pvd`], [`diagnostics`], [`picture`], [`font`]: what a run leaves.
+//! * [`atomic`]: whole files written to a temporary name and renamed.
 //! * [`checkpoint`]: binary, versioned, checksummed, atomically written checkpoints.
 //! * [`error`]: the typed errors.
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 #![allow(clippy::std_instead_of_core, clippy::alloc_instead_of_core)]
 
+/// A line on standard error, prefixed `[meniscus]`. Unlike `eprintln!` it never panics: a
+/// closed or full standard error (`meniscus run 2>&1 | head -1`) loses the line, not the run.
+#[macro_export]
+macro_rules! note {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), "[meniscus] {}", format_args!($($t)*));
+    }};
+}
+
+pub mod atomic;
 pub mod bench;
 pub mod builtin;
 pub mod checkpoint;
@@ -58,7 +71,21 @@ pub fn load_scenario_file(arg: &str) -> Result<scenario::ScenarioFile, ScenarioE
     load(arg, scenario::ScenarioFile::from_toml)
 }
 
-fn load<T>(arg: &str, read: fn(&str) -> Result<T, ScenarioError>) -> Result<T, ScenarioError> {
+/// Reads a scenario of either form from a file path or a built-in name, with `--set`
+/// overrides applied ([`scenario::with_overrides`]) before it is read and checked.
+pub fn load_scenario_with(
+    arg: &str,
+    sets: &[String],
+) -> Result<scenario::ScenarioFile, ScenarioError> {
+    load(arg, |text| {
+        scenario::ScenarioFile::from_toml(&scenario::with_overrides(text, sets)?)
+    })
+}
+
+fn load<T>(
+    arg: &str,
+    read: impl Fn(&str) -> Result<T, ScenarioError>,
+) -> Result<T, ScenarioError> {
     let path = std::path::Path::new(arg);
     if path.is_file() {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {

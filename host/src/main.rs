@@ -4,11 +4,12 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use meniscus::interrupt::{Interrupt, Press};
+use meniscus::interrupt::Interrupt;
 use meniscus::progress::ProgressMode;
 use meniscus::run::{RunOptions, Start};
-use meniscus::scenario::{InvasionScenario, ScenarioFile};
+use meniscus::scenario::ScenarioFile;
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 /// `println!` that ends the program quietly when stdout is closed early (`meniscus bench |
 /// head`), where `println!` would panic; any other write error ends it with a message.
@@ -51,19 +52,23 @@ enum Command {
         /// Plain log lines instead of a progress bar.
         #[arg(long)]
         plain: bool,
-        /// Invasion scenarios only: gravity along x (replaces `invasion.gravity`; the paper:
-        /// 0.01 and 0.0001 non-wetting, 0.01 and 0.001 wetting).
-        #[arg(long, allow_negative_numbers = true)]
-        g: Option<f64>,
-        /// Invasion scenarios only: invasion steps (replaces `invasion.steps`; the pictures
-        /// move to a third, two thirds and the end).
+        /// Override a key of the scenario, as a dotted TOML path: `--set invasion.g=0.0001`,
+        /// `--set time.end_time=20`, `--set kinds[0].viscosity=2` (repeatable; checked exactly
+        /// like the file).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Clear the output folder first if it holds another run (a meniscus output folder
+        /// only).
         #[arg(long)]
-        steps: Option<u64>,
+        force: bool,
     },
     /// Check a scenario file (or built-in) without running it.
     Check {
         /// A scenario file or a built-in name.
         file: String,
+        /// Override a key, as for `meniscus run` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
     },
     /// Make a self-affine fracture and write its aperture field (PNG, CSV, VTU).
     Fracture(meniscus::fracture::cli::FractureArgs),
@@ -145,82 +150,82 @@ impl LanesArg {
 
 static INTERRUPT: Interrupt = Interrupt::new();
 
-fn install_ctrlc() {
-    let res = ctrlc::set_handler(|| {
-        match INTERRUPT.press() {
-        Press::First => eprintln!(
-            "\n[meniscus] stopping after this step and writing a checkpoint (Ctrl-C again to quit at once)"
-        ),
-        Press::Again => {
-            eprintln!("\n[meniscus] quitting now");
-            std::process::exit(130);
-        }
-    }
-    });
-    if let Err(e) = res {
-        eprintln!(
-            "[meniscus] warning: Ctrl-C cannot be caught ({e}); it will stop without a checkpoint"
+fn install_signals() {
+    if let Err(e) = INTERRUPT.install() {
+        meniscus::note!(
+            "warning: Ctrl-C and SIGTERM cannot be caught ({e}); they will stop without a checkpoint"
         );
     }
 }
 
+/// What a scenario comes from: a file or built-in name, or TOML text made by a front
+/// (`meniscus invade`).
+enum Source {
+    /// A file path or a built-in name.
+    Named(String),
+    /// Scenario text.
+    Text(String),
+}
+
 /// What `meniscus run` was given.
 struct RunArgs {
-    scenario: Option<String>,
+    source: Option<Source>,
     out: Option<PathBuf>,
     threads: usize,
     resume: Option<PathBuf>,
     plain: bool,
-    g: Option<f64>,
-    steps: Option<u64>,
+    sets: Vec<String>,
+    force: bool,
 }
 
-fn run(a: RunArgs) -> Result<()> {
-    let invasion_only = |what: &str| {
-        anyhow::anyhow!(
-            "`{what}` applies to invasion scenarios only (files with an [invasion] table, \
-             e.g. `meniscus run fracture-wetting {what} ...`)"
-        )
-    };
-    let (start, name) = match (&a.resume, &a.scenario) {
+fn load(source: &Source, sets: &[String]) -> Result<ScenarioFile> {
+    Ok(match source {
+        Source::Named(n) => meniscus::load_scenario_with(n, sets)?,
+        Source::Text(t) => {
+            ScenarioFile::from_toml(&meniscus::scenario::with_overrides(t, sets)?)?
+        }
+    })
+}
+
+/// `meniscus run`: any scenario (particles or an invasion) through the one run driver.
+fn run(a: RunArgs) -> Result<ExitCode> {
+    let (start, name, default_out) = match (&a.resume, &a.source) {
         (Some(ck), given) => {
-            if a.g.is_some() {
-                return Err(invasion_only("--g"));
-            }
-            if a.steps.is_some() {
-                return Err(invasion_only("--steps"));
-            }
-            let (_, exp) = meniscus::run::load_checkpoint(ck)?;
+            anyhow::ensure!(
+                a.sets.is_empty(),
+                "--set cannot change a run being resumed (the checkpoint holds its scenario); \
+                 start a new run instead"
+            );
+            let (_, s) = meniscus::run::load_checkpoint(ck)?;
             if let Some(g) = given {
-                let s = meniscus::load_scenario(g)?;
+                let given = load(g, &[])?;
                 anyhow::ensure!(
-                    s.name == exp.scenario.name,
+                    given.name() == s.name(),
                     "the checkpoint holds scenario `{}`, not `{}`; leave out the scenario to resume it",
-                    exp.scenario.name,
-                    s.name
+                    s.name(),
+                    given.name()
                 );
             }
-            (Start::Resume(ck.clone()), exp.scenario.name.clone())
+            // By default a run resumes into the folder of its checkpoint.
+            let dir = ck
+                .parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .map_or_else(|| PathBuf::from("."), PathBuf::from);
+            (Start::Resume(ck.clone()), s.name().to_string(), dir)
         }
         (None, given) => {
-            match meniscus::load_scenario_file(given.as_deref().unwrap_or("quickstart"))? {
-                ScenarioFile::Invasion(s) => return run_invasion(s, &a),
-                ScenarioFile::Particles(s) => {
-                    if a.g.is_some() {
-                        return Err(invasion_only("--g"));
-                    }
-                    if a.steps.is_some() {
-                        return Err(invasion_only("--steps"));
-                    }
-                    let exp = s.validate()?;
-                    let name = exp.scenario.name.clone();
-                    (Start::Fresh(Box::new(exp)), name)
-                }
-            }
+            let source = match given {
+                Some(s) => s,
+                None => &Source::Named("quickstart".into()),
+            };
+            let s = load(source, &a.sets)?;
+            let name = s.name().to_string();
+            let start = Start::fresh(s).with_context(|| format!("`{name}` cannot run"))?;
+            (start, name.clone(), PathBuf::from("out").join(&name))
         }
     };
-    let out_dir = a.out.unwrap_or_else(|| PathBuf::from("out").join(&name));
-    install_ctrlc();
+    let out_dir = a.out.unwrap_or(default_out);
+    install_signals();
     let opts = RunOptions {
         out_dir: out_dir.clone(),
         threads: a.threads,
@@ -230,57 +235,25 @@ fn run(a: RunArgs) -> Result<()> {
             ProgressMode::Auto
         },
         stop: INTERRUPT.stop_flag(),
-        stop_at_step: None,
+        stop_at: None,
+        force: a.force,
     };
-    eprintln!("[meniscus] running `{name}` into {}", out_dir.display());
+    meniscus::note!("running `{name}` into {}", out_dir.display());
     let report = meniscus::run::run(start, &opts)?;
-    say!("outputs in {}:", report.out_dir.display());
-    say!(
-        "  {}.pvd (open in ParaView), snapshots/*.vtu, pictures/*.png, diagnostics.csv, checkpoint.bin",
-        name
-    );
+    say!("outputs in {}", report.out_dir.display());
+    if !report.detail.is_empty() {
+        say!("{}", report.detail);
+    }
     say!("{}", report.summary_line());
-    Ok(())
-}
-
-/// `meniscus run` of an invasion scenario: the file's experiment with the command line's
-/// `--g`, `--steps`, `--threads` and `--out`, run by the invasion driver. It has no
-/// checkpoints; Ctrl-C stops at once and `invasion.csv` keeps every record written so far.
-fn run_invasion(mut s: InvasionScenario, a: &RunArgs) -> Result<()> {
-    let c = &mut s.invasion;
-    if let Some(g) = a.g {
-        c.gravity = g;
+    if report.interrupted {
+        meniscus::note!("stopped early; continue with: {}", report.resume_command());
+        return Ok(ExitCode::from(
+            INTERRUPT
+                .exit_code()
+                .unwrap_or(meniscus::interrupt::SIGINT_EXIT),
+        ));
     }
-    if let Some(n) = a.steps {
-        c.set_steps(n);
-    }
-    if a.threads != 0 {
-        c.threads = a.threads;
-    }
-    if let Some(out) = &a.out {
-        c.out = Some(out.clone());
-    } else if c.out.is_none() {
-        c.out = Some(PathBuf::from("out").join(&s.name));
-    }
-    c.verbose = true;
-    s.validate()
-        .with_context(|| format!("`{}` cannot run", s.name))?;
-    let c = &s.invasion;
-    eprintln!(
-        "[meniscus] running invasion `{}` (g = {}, {} steps) into {}",
-        s.name,
-        c.gravity,
-        c.steps,
-        c.out
-            .as_deref()
-            .unwrap_or(std::path::Path::new("."))
-            .display()
-    );
-    let t = std::time::Instant::now();
-    let rep = meniscus::fracture::invasion::run(c)?;
-    meniscus::fracture::cli::print_report(&rep, c)?;
-    say!("{}: {:.1} s wall time", s.name, t.elapsed().as_secs_f64());
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
 
 fn validate(
@@ -378,26 +351,27 @@ fn bench(
     Ok(())
 }
 
-fn main() -> std::process::ExitCode {
+fn main() -> ExitCode {
     match dispatch(Cli::parse()) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
+            meniscus::note!("error: {e:#}");
+            ExitCode::FAILURE
         }
     }
 }
 
-fn dispatch(cli: Cli) -> Result<()> {
+fn dispatch(cli: Cli) -> Result<ExitCode> {
+    let ok = |r: Result<()>| r.map(|()| ExitCode::SUCCESS);
     match cli.command {
         None => run(RunArgs {
-            scenario: None,
+            source: None,
             out: None,
             threads: 0,
             resume: None,
             plain: false,
-            g: None,
-            steps: None,
+            sets: Vec::new(),
+            force: false,
         }),
         Some(Command::Run {
             scenario,
@@ -405,19 +379,82 @@ fn dispatch(cli: Cli) -> Result<()> {
             threads,
             resume,
             plain,
-            g,
-            steps,
+            sets,
+            force,
         }) => run(RunArgs {
-            scenario,
+            source: scenario.map(Source::Named),
             out,
             threads: usize::from(threads),
             resume,
             plain,
-            g,
-            steps,
+            sets,
+            force,
         }),
-        Some(Command::Check { file }) => {
-            let s = match meniscus::load_scenario_file(&file)? {
+        Some(Command::Check { file, sets }) => ok(check(&file, &sets)),
+        Some(Command::Fracture(args)) => ok(meniscus::fracture::cli::fracture(&args)),
+        Some(Command::Invade(args)) => {
+            let (text, sets) = meniscus::fracture::cli::invade_scenario(&args)?;
+            if args.print_config {
+                let s = load(&Source::Text(text), &sets)?;
+                print!("{}", s.to_toml());
+                return Ok(ExitCode::SUCCESS);
+            }
+            run(RunArgs {
+                source: Some(Source::Text(text)),
+                out: args.out.clone(),
+                threads: args.threads,
+                resume: None,
+                plain: false,
+                sets,
+                force: args.force,
+            })
+        }
+        Some(Command::Validate {
+            name,
+            out,
+            quick,
+            threads,
+            json,
+        }) => ok(validate(&name, out, quick, usize::from(threads), json)),
+        Some(Command::Bench {
+            dim,
+            particles,
+            neighbors,
+            steps,
+            threads,
+            lanes,
+            json,
+        }) => ok(bench(
+            dim,
+            particles,
+            neighbors,
+            steps,
+            usize::from(threads),
+            lanes.lanes(),
+            json,
+        )),
+        Some(Command::Scenarios) => {
+            for (name, line, _) in meniscus::builtin::BUILTINS {
+                say!("{name:<30} {line}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Scenario { name }) => {
+            let text = meniscus::builtin::text(&name).with_context(|| {
+                format!(
+                    "no built-in scenario `{name}`; built-ins: {}",
+                    meniscus::builtin::names().collect::<Vec<_>>().join(", ")
+                )
+            })?;
+            print!("{text}");
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+/// `meniscus check`: reads and checks a scenario (with overrides) without running it.
+fn check(file: &str, sets: &[String]) -> Result<()> {
+            let s = match meniscus::load_scenario_with(file, sets)? {
                 ScenarioFile::Particles(s) => s,
                 ScenarioFile::Invasion(s) => {
                     let f = s
@@ -434,8 +471,17 @@ fn dispatch(cli: Cli) -> Result<()> {
                         st.min,
                         st.max,
                         c.density * c.fracture.lx * c.fracture.ly * c.fracture.thickness,
-                        c.gravity,
+                        c.g,
                         c.steps
+                    );
+                    let l = c.stable_dt();
+                    say!(
+                        "  dt = {} against Morris's limits at the fill density: sound {:.4e}, \
+                         viscous {:.4e}, gravity {:.4e}",
+                        c.dt,
+                        l.sound,
+                        l.viscous,
+                        l.force
                     );
                     return Ok(());
                 }
@@ -454,47 +500,4 @@ fn dispatch(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
-        Some(Command::Fracture(args)) => meniscus::fracture::cli::fracture(&args),
-        Some(Command::Invade(args)) => meniscus::fracture::cli::invade(&args),
-        Some(Command::Validate {
-            name,
-            out,
-            quick,
-            threads,
-            json,
-        }) => validate(&name, out, quick, usize::from(threads), json),
-        Some(Command::Bench {
-            dim,
-            particles,
-            neighbors,
-            steps,
-            threads,
-            lanes,
-            json,
-        }) => bench(
-            dim,
-            particles,
-            neighbors,
-            steps,
-            usize::from(threads),
-            lanes.lanes(),
-            json,
-        ),
-        Some(Command::Scenarios) => {
-            for (name, line, _) in meniscus::builtin::BUILTINS {
-                say!("{name:<30} {line}");
-            }
-            Ok(())
-        }
-        Some(Command::Scenario { name }) => {
-            let text = meniscus::builtin::text(&name).with_context(|| {
-                format!(
-                    "no built-in scenario `{name}`; built-ins: {}",
-                    meniscus::builtin::names().collect::<Vec<_>>().join(", ")
-                )
-            })?;
-            print!("{text}");
-            Ok(())
-        }
-    }
-}
+

@@ -7,14 +7,18 @@
 //! OUT/diagnostics.csv
 //! OUT/checkpoint.bin         the latest checkpoint (written atomically)
 //! OUT/fault.vtu              the state at a fault, for inspection (only after a fault)
+//! OUT/manifest.toml          which run the folder holds ([`crate::run::manifest`])
 //! ```
+//!
+//! Every whole file is written atomically ([`crate::atomic`]); `diagnostics.csv` is appended
+//! and, on a resume, cut back to the checkpoint's step.
 
 use crate::checkpoint::Checkpoint;
 use crate::diagnostics::DiagnosticsCsv;
 use crate::error::HostError;
 use crate::picture::{self, View};
 use crate::state::State;
-use crate::validate::{Experiment, OutputPlan};
+use crate::validate::{OutputPlan, WallDef};
 use crate::{pvd, vtu};
 use meniscus_core::Simulation;
 use std::path::{Path, PathBuf};
@@ -28,6 +32,9 @@ pub struct ResumePoint<'a> {
     pub step: u64,
     /// The checkpoint file (the last good one until a new one is written).
     pub checkpoint: &'a Path,
+    /// Whether the checkpoint is in the last phase (the one that writes diagnostics and
+    /// snapshots); if not, every row and snapshot in the folder came after it.
+    pub last_phase: bool,
 }
 
 /// Writes a run's files.
@@ -38,6 +45,7 @@ pub struct Outputs {
     plan: OutputPlan,
     names: Vec<String>,
     scenario: String,
+    run_id: String,
     snapshots: Vec<(f64, u64)>,
     csv: DiagnosticsCsv,
     last_snapshot: Option<u64>,
@@ -58,38 +66,50 @@ fn out_err(path: &Path) -> impl FnOnce(std::io::Error) -> HostError + '_ {
 }
 
 impl Outputs {
-    /// Opens `dir` for `exp`. A resumed run passes its checkpoint's snapshots and step and the
-    /// checkpoint it came from (the last good one until a new one is written).
+    /// Opens `dir` for a run of scenario `name` (TOML `scenario`, run `run_id`) with kinds
+    /// `kind_names` (the header of `diagnostics.csv`). A resumed run passes its checkpoint's
+    /// snapshots and step and the checkpoint it came from (the last good one until a new one
+    /// is written).
     pub fn open(
         dir: &Path,
-        exp: &Experiment,
+        name: &str,
+        kind_names: Vec<String>,
+        plan: OutputPlan,
+        scenario: String,
+        run_id: String,
         resumed: Option<ResumePoint<'_>>,
     ) -> Result<Self, HostError> {
-        for sub in ["snapshots", "pictures"] {
-            let p = dir.join(sub);
-            std::fs::create_dir_all(&p).map_err(out_err(&p))?;
+        for (sub, on) in [("snapshots", plan.vtu), ("pictures", plan.png), ("", true)] {
+            if on {
+                let p = dir.join(sub);
+                std::fs::create_dir_all(&p).map_err(out_err(&p))?;
+            }
         }
         let csv_path = dir.join("diagnostics.csv");
         let (csv, snapshots, last, ck) = match resumed {
-            Some(r) => (
-                DiagnosticsCsv::resume(&csv_path, &exp.kind_names, r.step)
-                    .map_err(out_err(&csv_path))?,
-                // A run resumed into another folder lists only the snapshots present there.
-                r.snapshots
-                    .iter()
-                    .copied()
-                    .filter(|&(_, step)| {
-                        !exp.output.vtu
-                            || dir
-                                .join(format!("snapshots/{}.vtu", stem(&exp.scenario.name, step)))
-                                .is_file()
-                    })
-                    .collect(),
-                Some(r.step),
-                Some(r.checkpoint.to_path_buf()),
-            ),
+            Some(r) => {
+                // Rows of a later phase than the checkpoint's all came after it.
+                let keep = if r.last_phase { Some(r.step) } else { None };
+                (
+                    DiagnosticsCsv::resume(&csv_path, &kind_names, keep)
+                        .map_err(out_err(&csv_path))?,
+                    // A run resumed into another folder lists only the snapshots present there.
+                    r.snapshots
+                        .iter()
+                        .copied()
+                        .filter(|&(_, step)| {
+                            !plan.vtu
+                                || dir
+                                    .join(format!("snapshots/{}.vtu", stem(name, step)))
+                                    .is_file()
+                        })
+                        .collect(),
+                    keep,
+                    Some(r.checkpoint.to_path_buf()),
+                )
+            }
             None => (
-                DiagnosticsCsv::create(&csv_path, &exp.kind_names).map_err(out_err(&csv_path))?,
+                DiagnosticsCsv::create(&csv_path, &kind_names).map_err(out_err(&csv_path))?,
                 Vec::new(),
                 None,
                 None,
@@ -97,10 +117,11 @@ impl Outputs {
         };
         Ok(Outputs {
             dir: dir.to_path_buf(),
-            name: exp.scenario.name.clone(),
-            plan: exp.output,
-            names: exp.kind_names.clone(),
-            scenario: exp.scenario.to_toml(),
+            name: name.to_string(),
+            plan,
+            names: kind_names,
+            scenario,
+            run_id,
             snapshots,
             csv,
             last_snapshot: last,
@@ -201,17 +222,24 @@ impl Outputs {
         Ok(())
     }
 
-    /// Writes the checkpoint for `sim` atomically.
+    /// Writes the checkpoint for `sim` atomically: the state (with the experiment's
+    /// `walls` and Morris's cap), its `phase` and the protocol's own state.
     pub fn checkpoint(
         &mut self,
         sim: &Simulation<'_>,
-        exp: &Experiment,
+        walls: &[WallDef],
+        beta_max: f64,
+        phase: u32,
+        protocol: Vec<u8>,
     ) -> Result<PathBuf, HostError> {
         self.flush()?;
         let ck = Checkpoint {
             scenario: self.scenario.clone(),
+            run_id: self.run_id.clone(),
+            phase,
+            protocol,
             snapshots: self.snapshots.clone(),
-            state: State::capture(sim, &exp.walls, exp.beta_max),
+            state: State::capture(sim, walls, beta_max),
         };
         let path = self.checkpoint_path();
         ck.write(&path)?;

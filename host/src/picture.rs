@@ -124,15 +124,16 @@ impl Canvas {
         }
     }
 
-    /// Encodes as an 8-bit RGB PNG.
+    /// Encodes as an 8-bit RGB PNG, written atomically ([`crate::atomic::write`]).
     pub fn write_png(&self, path: &Path) -> io::Result<()> {
-        let file = io::BufWriter::new(std::fs::File::create(path)?);
-        let mut enc = png::Encoder::new(file, self.width as u32, self.height as u32);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut w = enc.write_header().map_err(io::Error::other)?;
-        w.write_image_data(&self.rgb).map_err(io::Error::other)?;
-        w.finish().map_err(io::Error::other)
+        crate::atomic::write(path, |file| {
+            let mut enc = png::Encoder::new(file, self.width as u32, self.height as u32);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut w = enc.write_header().map_err(io::Error::other)?;
+            w.write_image_data(&self.rgb).map_err(io::Error::other)?;
+            w.finish().map_err(io::Error::other)
+        })
     }
 }
 

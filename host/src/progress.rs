@@ -75,8 +75,8 @@ impl Progress {
             } else {
                 f64::NAN
             };
-            eprintln!(
-                "[meniscus] {:5.1}%  t = {time:.4}  step {steps}  {rate:.0} steps/s  ETA {eta:.0} s",
+            crate::note!(
+                "{:5.1}%  t = {time:.4}  step {steps}  {rate:.0} steps/s  ETA {eta:.0} s",
                 100.0 * fraction
             );
         }
@@ -86,7 +86,7 @@ impl Progress {
     pub fn note(&self, text: &str) {
         match &self.bar {
             Some(b) => b.println(text),
-            None if self.lines => eprintln!("[meniscus] {text}"),
+            None if self.lines => crate::note!("{text}"),
             None => {}
         }
     }

@@ -14,10 +14,5 @@ pub fn write_file(path: &Path, entries: &[(f64, String)]) -> io::Result<()> {
         ));
     }
     x.push_str("  </Collection>\n</VTKFile>\n");
-    let tmp = path.with_extension("pvd.tmp");
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(x.as_bytes())?;
-    }
-    std::fs::rename(tmp, path)
+    crate::atomic::write(path, |f| f.write_all(x.as_bytes()))
 }

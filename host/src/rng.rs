@@ -16,6 +16,12 @@ impl SplitMix64 {
     pub fn new(seed: u64) -> Self {
         SplitMix64 { state: seed }
     }
+
+    /// The current state: [`SplitMix64::new`] of it continues the same sequence (what a
+    /// checkpoint stores).
+    pub fn state(&self) -> u64 {
+        self.state
+    }
 }
 
 impl RngCore for SplitMix64 {

@@ -513,3 +513,90 @@ impl ScenarioFile {
         }
     }
 }
+
+/// Applies `--set KEY=VALUE` overrides to scenario TOML `text` and returns the new text.
+/// `KEY` is a dotted path as the file spells it (`invasion.g`, `time.end_time`,
+/// `kinds[0].viscosity`); every part but the last must exist in the file, the last may be
+/// new (an optional key). `VALUE` is read as a TOML value (`0.01`, `true`, `[1, 2]`,
+/// `"text"`) and, failing that, as a string. The result is then read and checked exactly
+/// like a file, so a wrong type or range is named by its key.
+pub fn with_overrides(text: &str, sets: &[String]) -> Result<String, ScenarioError> {
+    if sets.is_empty() {
+        return Ok(text.to_string());
+    }
+    let mut doc: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ScenarioError::Parse(e.to_string()))?;
+    for set in sets {
+        let bad = |why: String| ScenarioError::Parse(format!("--set {set}: {why}"));
+        let (key, value) = set
+            .split_once('=')
+            .ok_or_else(|| bad("give KEY=VALUE, e.g. --set invasion.g=0.0001".into()))?;
+        let (key, value) = (key.trim(), value.trim());
+        let value: toml::Value = match format!("v = {value}").parse::<toml::Table>() {
+            Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(value.to_string())),
+            Err(_) => toml::Value::String(value.to_string()),
+        };
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(bad(format!("`{key}` is not a dotted key")));
+        }
+        let mut table = &mut doc;
+        let mut path = String::new();
+        for (i, part) in parts.iter().enumerate() {
+            let (name, index) = match part.split_once('[') {
+                Some((n, rest)) => {
+                    let idx = rest
+                        .strip_suffix(']')
+                        .and_then(|r| r.parse::<usize>().ok())
+                        .ok_or_else(|| bad(format!("`{part}` is not NAME[INDEX]")))?;
+                    (n, Some(idx))
+                }
+                None => (*part, None),
+            };
+            let here = if path.is_empty() {
+                part.to_string()
+            } else {
+                format!("{path}.{part}")
+            };
+            let keys = |t: &toml::Table| t.keys().cloned().collect::<Vec<_>>().join(", ");
+            if i + 1 == parts.len() && index.is_none() {
+                table.insert(name.to_string(), value.clone());
+                break;
+            }
+            let known = keys(table);
+            let entry = table.get_mut(name).ok_or_else(|| {
+                bad(format!(
+                    "there is no `{here}` in the scenario{}",
+                    if path.is_empty() {
+                        format!(" (its top-level keys: {known})")
+                    } else {
+                        format!(" (`{path}` holds: {known})")
+                    }
+                ))
+            })?;
+            let entry = match index {
+                Some(k) => {
+                    let arr = entry
+                        .as_array_mut()
+                        .ok_or_else(|| bad(format!("`{name}` is not an array")))?;
+                    let len = arr.len();
+                    let item = arr.get_mut(k).ok_or_else(|| {
+                        bad(format!("`{name}` has {len} entries, so `{part}` does not exist"))
+                    })?;
+                    if i + 1 == parts.len() {
+                        *item = value.clone();
+                        break;
+                    }
+                    item
+                }
+                None => entry,
+            };
+            table = entry
+                .as_table_mut()
+                .ok_or_else(|| bad(format!("`{here}` is a value, not a table")))?;
+            path = here;
+        }
+    }
+    toml::to_string(&doc).map_err(|e| ScenarioError::Parse(format!("--set: {e}")))
+}

@@ -272,15 +272,7 @@ impl InvasionScenario {
                 field,
                 value,
                 allowed,
-            }) => {
-                let key = match field {
-                    "aperture min" => "aperture[0]",
-                    "aperture max" => "aperture[1]",
-                    "contact clamp" => "contact.clamp",
-                    f => f,
-                };
-                ScenarioError::invalid(format!("invasion.fracture.{key}"), value, allowed)
-            }
+            }) => ScenarioError::invalid(format!("invasion.fracture.{field}"), value, allowed),
             InvasionError::Aperture(ApertureError::Surface(SurfaceError::Hurst(h))) => {
                 ScenarioError::invalid("invasion.fracture.hurst", h, "must lie in (0, 1)")
             }

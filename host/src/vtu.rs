@@ -165,9 +165,7 @@ pub fn write<W: Write>(w: &mut W, snap: &Snapshot<'_>) -> io::Result<()> {
     w.write_all(b"\n  </AppendedData>\n</VTKFile>\n")
 }
 
-/// Writes `snap` to the file `path`.
+/// Writes `snap` to the file `path` atomically ([`crate::atomic::write`]).
 pub fn write_file(path: &Path, snap: &Snapshot<'_>) -> io::Result<()> {
-    let mut f = io::BufWriter::new(std::fs::File::create(path)?);
-    write(&mut f, snap)?;
-    f.flush()
+    crate::atomic::write(path, |f| write(f, snap))
 }

@@ -162,14 +162,14 @@ impl Fracture {
             "1 to 64 grid points per unit",
         )?;
         let (a_min, a_max) = spec.aperture;
-        check("aperture min", a_min, true, "must be finite")?;
+        check("aperture[0]", a_min, true, "must be finite")?;
         check(
-            "aperture max",
+            "aperture[1]",
             a_max,
             a_max >= a_min,
             "must be >= the minimum",
         )?;
-        check("aperture max", a_max, a_max > 0.0, "must be > 0")?;
+        check("aperture[1]", a_max, a_max > 0.0, "must be > 0")?;
         check(
             "thickness",
             spec.thickness,
@@ -177,7 +177,7 @@ impl Fracture {
             "must be > 0",
         )?;
         if let Contact::Clamp(m) = spec.contact {
-            check("contact clamp", m, m >= 0.0, "must be >= 0")?;
+            check("contact.clamp", m, m >= 0.0, "must be >= 0")?;
         }
         let nx = (spec.lx * spec.resolution as f64).round().max(2.0) as usize;
         let ny = (spec.ly * spec.resolution as f64).round().max(2.0) as usize;

@@ -118,19 +118,23 @@ pub enum Scale {
     Reduced,
 }
 
-/// `meniscus invade`: the paper's fracture invasion experiment.
+/// `meniscus invade`: a short front of `meniscus run` for the paper's fracture invasion. It
+/// makes the scenario that its options describe (a preset of the scale and fluid, with
+/// `--g`, `--steps` and the rest as `--set` overrides) and runs it through the same driver,
+/// with checkpoints, fault checks and `--resume` like any scenario.
 #[derive(clap::Args, Debug, Clone)]
 pub struct InvadeArgs {
     /// The invading fluid.
     #[arg(long, value_enum, default_value_t = Fluid::Nonwetting)]
     pub fluid: Fluid,
     /// Gravity along x (the paper: 0.01 and 0.0001 non-wetting, 0.01 and 0.001 wetting).
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     pub g: f64,
     /// Paper, small (rough) or reduced (parallel plates) scale.
     #[arg(long, value_enum, default_value_t = Scale::Reduced)]
     pub scale: Scale,
-    /// Invasion steps (default: the scale's).
+    /// Invasion steps (default: the scale's; the pictures move to a third, two thirds and
+    /// the end).
     #[arg(long)]
     pub steps: Option<u64>,
     /// Relaxation steps (default: the scale's).
@@ -152,16 +156,22 @@ pub struct InvadeArgs {
     /// Output folder (default: out/invade-FLUID-SCALE).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Run the experiment a TOML file describes (see --print-config) instead.
+    /// Run this scenario file instead of a preset (`--set` still applies).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Print the experiment the options describe as TOML, and stop.
+    /// Override a key of the scenario (`--set invasion.wall_layer=1.5`; repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Clear the output folder first if it holds another run.
+    #[arg(long)]
+    pub force: bool,
+    /// Print the scenario the options describe as TOML, and stop.
     #[arg(long)]
     pub print_config: bool,
 }
 
 impl InvadeArgs {
-    /// The experiment these arguments describe.
+    /// The experiment of the preset these arguments pick, before the overrides.
     pub fn config(&self) -> super::invasion::InvasionConfig {
         use super::invasion::{InvasionConfig, Resident, Wettability};
         let fluid = match self.fluid {
@@ -187,93 +197,36 @@ impl InvadeArgs {
         }
         c.seed = self.seed;
         c.return_from_walls = self.return_from_walls;
-        c.threads = self.threads;
-        c.verbose = true;
-        let name = format!(
+        c
+    }
+
+    /// The scenario's name: `invade-FLUID-SCALE`.
+    pub fn name(&self) -> String {
+        format!(
             "invade-{}-{}",
             format!("{:?}", self.fluid).to_lowercase(),
             format!("{:?}", self.scale).to_lowercase()
-        );
-        c.out = Some(
-            self.out
-                .clone()
-                .unwrap_or_else(|| PathBuf::from("out").join(name)),
-        );
-        c
+        )
     }
 }
 
-/// Runs `meniscus invade`.
-pub fn invade(args: &InvadeArgs) -> Result<()> {
-    let mut c = args.config();
-    if let Some(path) = &args.config {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        let out = c.out.take();
-        // A scenario file with an [invasion] table, or a bare experiment.
-        c = match crate::scenario::ScenarioFile::from_toml(&text) {
-            Ok(crate::scenario::ScenarioFile::Invasion(s)) => s.invasion,
-            _ => toml::from_str(&text)
-                .with_context(|| format!("{} is not an invasion", path.display()))?,
-        };
-        if args.out.is_some() || c.out.is_none() {
-            c.out = out;
+/// The scenario text `meniscus invade` runs and its overrides: the file of `--config`, or
+/// the preset the options describe.
+pub fn invade_scenario(args: &InvadeArgs) -> Result<(String, Vec<String>)> {
+    let text = match &args.config {
+        Some(path) => {
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?
         }
-        // The options that can tell "given" from "default" still apply.
-        if let Some(n) = args.steps {
-            c.set_steps(n);
+        None => crate::scenario::InvasionScenario {
+            name: args.name(),
+            description: format!(
+                "meniscus invade --fluid {:?} --scale {:?} --g {}",
+                args.fluid, args.scale, args.g
+            )
+            .to_lowercase(),
+            invasion: args.config(),
         }
-        if let Some(n) = args.relax_steps {
-            c.relax_steps = n;
-        }
-        if args.threads != 0 {
-            c.threads = args.threads;
-        }
-        if args.return_from_walls {
-            c.return_from_walls = true;
-        }
-        c.verbose = true;
-    }
-    if args.print_config {
-        print!("{}", toml::to_string(&c)?);
-        return Ok(());
-    }
-    let rep = super::invasion::run(&c)?;
-    print_report(&rep, &c)
-}
-
-/// Prints what an invasion run did (`meniscus invade`, and `meniscus run` of an invasion
-/// scenario).
-pub fn print_report(
-    rep: &super::invasion::InvasionReport,
-    c: &super::invasion::InvasionConfig,
-) -> Result<()> {
-    let last = rep.last().context("no record")?;
-    println!(
-        "{} particles filled (relaxed in {:.1} s), {} boundary, pool {}, at most {} at once",
-        rep.filled, rep.relax_seconds, rep.boundary, rep.pool, rep.max_particles
-    );
-    println!(
-        "after {} steps (t = {:.1}, {:.1} s): saturation {:.3}, front leading {:.2} mean {:.2}, \
-         mid {:.2} wall {:.2}, curvature {:+.3}, inflow {}, outflow {}, leaked {}",
-        last.step,
-        last.time,
-        rep.invade_seconds,
-        last.saturation,
-        last.front_leading,
-        last.front_mean,
-        last.front_mid,
-        last.front_wall,
-        last.curvature,
-        last.inflow,
-        last.outflow,
-        last.leaked
-    );
-    if let Some(out) = &c.out {
-        println!(
-            "wrote {}/invasion.csv, invasion.pvd, aperture.png, pictures/*.png, snapshot_*.vtu",
-            out.display()
-        );
-    }
-    Ok(())
+        .to_toml(),
+    };
+    Ok((text, args.sets.clone()))
 }

@@ -1,0 +1,414 @@
+//! The invasion's scenario schema, `[invasion]` of a scenario file: the fracture, the
+//! fluids, gravity, the time step, the phases' lengths, the pool, the sink, the wall layer
+//! and the records' cadence; the paper's presets; and the checks that name the key.
+//! Run options (threads, the output folder, the progress display) are not part of it: they
+//! are the command line's ([`crate::run::RunOptions`]).
+
+use super::super::aperture::{ApertureError, ApertureSpec, Fracture};
+use crate::exec::PoolError;
+use meniscus_core::error::{AddError, ConfigError, KindError, StepError, WallError};
+use meniscus_core::params;
+
+/// The smoothing length of the fracture set: a kernel range `3h` of one unit.
+pub const H: f64 = 1.0 / 3.0;
+
+/// Pairwise strengths `s_ij` of a fluid (MODEL.md [11]-[12]).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wettability {
+    /// Fluid-fluid `s_ff`.
+    pub fluid: f64,
+    /// Fluid-boundary `s_fb`.
+    pub boundary: f64,
+}
+
+impl Wettability {
+    /// The paper's non-wetting fluid: `s_nn = 0.01`, `s_nb = 0.001`.
+    pub const NON_WETTING: Wettability = Wettability {
+        fluid: 0.01,
+        boundary: 0.001,
+    };
+    /// The paper's wetting fluid: `s_ww = 0.01`, `s_wb = 0.02`.
+    pub const WETTING: Wettability = Wettability {
+        fluid: 0.01,
+        boundary: 0.02,
+    };
+}
+
+/// A second fluid filling the fracture beyond the pool at the start.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resident {
+    /// Its own strengths.
+    pub wettability: Wettability,
+    /// `s` between it and the invading fluid.
+    pub cross: f64,
+}
+
+/// The invasion experiment, as the `[invasion]` table of a scenario file holds it (serde,
+/// unknown keys refused). Only the experiment: how it is run (threads, the output folder,
+/// progress) is given to the driver ([`crate::run::RunOptions`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InvasionConfig {
+    /// The fracture.
+    pub fracture: ApertureSpec,
+    /// The invading fluid.
+    pub fluid: Wettability,
+    /// A resident fluid to displace (none: the fracture starts empty).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resident: Option<Resident>,
+    /// Gravity `g` along `+x` (the paper: 0.01 and 0.0001 non-wetting, 0.01 and 0.001
+    /// wetting).
+    pub g: f64,
+    /// Liquid number density of the random fill (fracture set: 38).
+    pub density: f64,
+    /// Viscosity `η` of the fluids (fracture set: 1).
+    pub viscosity: f64,
+    /// Time step of the invasion.
+    pub dt: f64,
+    /// Relaxation steps (at `dt / 2`).
+    pub relax_steps: u64,
+    /// Velocity damping factor applied after every relaxation step.
+    pub relax_damping: f64,
+    /// Invasion steps.
+    pub steps: u64,
+    /// Length of the inlet pool (the paper: 1).
+    pub pool_length: f64,
+    /// Length of the outflow sink at the far end.
+    pub outflow_length: f64,
+    /// Thickness of the frozen wall layer (the paper: 3h = 1).
+    pub wall_layer: f64,
+    /// Put fluid particles that cross a fracture surface into the solid back into the
+    /// aperture after each step (mirrored across the surface, normal velocity reversed), so
+    /// no fluid seeps into or through the random wall layer. Off (the paper's walls of
+    /// boundary particles alone, and the default when the key is absent), the wetting fluid
+    /// seeps through a little.
+    #[serde(default)]
+    pub return_from_walls: bool,
+    /// Bin length along `x` for the fronts.
+    pub bin: f64,
+    /// Seed of the fill and of the pool's additions and removals.
+    pub seed: u64,
+    /// A record every this many steps.
+    pub record_every: u64,
+    /// Steps at which to draw the X-Z and X-Y pictures (and VTU snapshots, collected in
+    /// `invasion.pvd`); 0 draws the start.
+    pub picture_steps: Vec<u64>,
+    /// Checkpoint every this many invasion steps (0: only at the end and on a stop).
+    /// Optional in a file (default 200).
+    #[serde(default = "default_checkpoint_every")]
+    pub checkpoint_every: u64,
+}
+
+fn default_checkpoint_every() -> u64 {
+    200
+}
+
+impl InvasionConfig {
+    /// Sets the invasion steps to `n` and moves the pictures to a third, two thirds and the
+    /// end (and the start, if it was drawn).
+    pub fn set_steps(&mut self, n: u64) {
+        let start = self.picture_steps.contains(&0);
+        self.steps = n;
+        self.picture_steps = vec![n / 3, 2 * n / 3, n];
+        if start {
+            self.picture_steps.insert(0, 0);
+        }
+        self.picture_steps.dedup();
+    }
+
+    /// The paper's experiment: the 32 x 32 x 16 fracture of aperture 0.5-9, `g` along x.
+    pub fn paper(fluid: Wettability, g: f64) -> Self {
+        InvasionConfig {
+            fracture: ApertureSpec::paper(),
+            fluid,
+            resident: None,
+            g,
+            density: 38.0,
+            viscosity: params::FRACTURE.viscosity,
+            dt: 0.025,
+            relax_steps: 200,
+            relax_damping: 0.9,
+            steps: 4000,
+            pool_length: 1.0,
+            outflow_length: 1.0,
+            wall_layer: 1.0,
+            return_from_walls: false,
+            bin: 0.5,
+            seed: 1,
+            record_every: 20,
+            picture_steps: vec![1000, 2000, 4000],
+            checkpoint_every: default_checkpoint_every(),
+        }
+    }
+
+    /// A small self-affine fracture (H = 0.7, 16 x 8 x 8, aperture 1 to 4) that runs in a few
+    /// minutes on 2 cores.
+    pub fn small(fluid: Wettability, g: f64) -> Self {
+        InvasionConfig {
+            fracture: ApertureSpec {
+                lx: 16.0,
+                ly: 8.0,
+                shift: (4.0, 2.0),
+                aperture: (1.0, 4.0),
+                thickness: 8.0,
+                ..ApertureSpec::paper()
+            },
+            relax_steps: 60,
+            steps: 2000,
+            picture_steps: vec![700, 1400, 2000],
+            ..InvasionConfig::paper(fluid, g)
+        }
+    }
+
+    /// A reduced fracture that runs in about a minute on 2 cores: a thin slab (12 x 3 x 6)
+    /// between parallel plates of aperture 3 (the front's shape across the aperture is the
+    /// point; the slab is periodic across its width).
+    pub fn reduced(fluid: Wettability, g: f64) -> Self {
+        InvasionConfig {
+            fracture: ApertureSpec {
+                lx: 12.0,
+                ly: 3.0,
+                aperture: (3.0, 3.0),
+                thickness: 6.0,
+                ..ApertureSpec::paper()
+            },
+            relax_steps: 100,
+            steps: 1200,
+            picture_steps: vec![400, 800, 1200],
+            ..InvasionConfig::paper(fluid, g)
+        }
+    }
+}
+
+/// Why an invasion cannot run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum InvasionError {
+    /// The fracture cannot be made.
+    #[error(transparent)]
+    Aperture(#[from] ApertureError),
+    /// A setting the core refuses.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A kind or strength the core refuses.
+    #[error(transparent)]
+    Kind(#[from] KindError),
+    /// A wall the core refuses.
+    #[error(transparent)]
+    Wall(#[from] WallError),
+    /// A step failed.
+    #[error(transparent)]
+    Step(#[from] StepError),
+    /// A particle could not be added.
+    #[error("adding a particle: {0:?}")]
+    Add(AddError),
+    /// No thread pool.
+    #[error(transparent)]
+    Pool(#[from] PoolError),
+    /// Writing output.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// A bad setting of the experiment.
+    #[error("{0}")]
+    Invalid(String),
+    /// A setting outside what is allowed, named by its key in [`InvasionConfig`].
+    #[error("`{key}` = {value} is not allowed: {allowed}")]
+    Setting {
+        /// The dotted key (`pool_length`, `fracture.thickness`).
+        key: &'static str,
+        /// The value.
+        value: String,
+        /// What is allowed (and the fix).
+        allowed: String,
+    },
+}
+
+impl From<AddError> for InvasionError {
+    fn from(e: AddError) -> Self {
+        InvasionError::Add(e)
+    }
+}
+
+fn setting(key: &'static str, value: impl std::fmt::Display, allowed: &str) -> InvasionError {
+    InvasionError::Setting {
+        key,
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}
+
+fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
+    let lx = c.fracture.lx;
+    let pos = |v: f64| v.is_finite() && v > 0.0;
+    let need = |ok: bool, key: &'static str, v: f64, allowed: &str| {
+        if ok {
+            Ok(())
+        } else {
+            Err(setting(key, v, allowed))
+        }
+    };
+    need(
+        pos(c.density) && c.density < 1.0e4,
+        "density",
+        c.density,
+        "must be in (0, 1e4) (the fracture set's liquid: 38)",
+    )?;
+    need(pos(c.dt), "dt", c.dt, "must be > 0 (the paper: 0.025)")?;
+    need(c.g.is_finite(), "g", c.g, "must be finite")?;
+    need(
+        c.viscosity.is_finite() && c.viscosity >= 0.0,
+        "viscosity",
+        c.viscosity,
+        "must be finite and >= 0",
+    )?;
+    need(
+        (0.0..=1.0).contains(&c.relax_damping),
+        "relax_damping",
+        c.relax_damping,
+        "must be in [0, 1]",
+    )?;
+    need(
+        pos(c.pool_length),
+        "pool_length",
+        c.pool_length,
+        "must be > 0",
+    )?;
+    need(
+        pos(c.outflow_length),
+        "outflow_length",
+        c.outflow_length,
+        "must be > 0",
+    )?;
+    need(pos(c.wall_layer), "wall_layer", c.wall_layer, "must be > 0")?;
+    need(
+        c.bin.is_finite() && c.bin >= 0.05,
+        "bin",
+        c.bin,
+        "must be >= 0.05",
+    )?;
+    if c.pool_length + c.outflow_length >= lx {
+        return Err(setting(
+            "pool_length",
+            c.pool_length,
+            &format!(
+                "the pool and the outflow ({}) leave no fracture in fracture.lx = {lx}: \
+                 shorten them or lengthen the fracture",
+                c.outflow_length
+            ),
+        ));
+    }
+    let between = lx - c.pool_length - c.outflow_length;
+    if c.bin > between {
+        return Err(setting(
+            "bin",
+            c.bin,
+            &format!(
+                "must be at most the fracture between the pool and the sink ({between}): \
+                 the paper's fronts use 0.5"
+            ),
+        ));
+    }
+    let limits = c.stable_dt();
+    if c.dt > limits.dt() {
+        let (which, value) = [
+            ("sound speed, 0.25 h / c", limits.sound),
+            ("viscosity, 0.125 h^2 / nu", limits.viscous),
+            ("gravity, 0.25 (h / g)^(1/2)", limits.force),
+        ]
+        .into_iter()
+        .fold(("", f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+        return Err(setting(
+            "dt",
+            c.dt,
+            &format!(
+                "must be at most {value:.4e}, Morris's limit of {which} at the fill density \
+                 {} (MODEL.md [14]-[15]): use a smaller dt{}",
+                c.density,
+                if which.starts_with("gravity") { " or a smaller g" } else { "" }
+            ),
+        ));
+    }
+    if c.checkpoint_every > 0 && c.checkpoint_every > c.steps.max(1) * 1000 {
+        return Err(setting(
+            "checkpoint_every",
+            c.checkpoint_every,
+            "must be 0 (only at the end) or at most 1000 times the steps",
+        ));
+    }
+    if c.record_every == 0 {
+        return Err(setting("record_every", 0, "must be >= 1"));
+    }
+    if let Some(r) = &c.resident {
+        for (key, v) in [
+            ("resident.wettability.fluid", r.wettability.fluid),
+            ("resident.wettability.boundary", r.wettability.boundary),
+            ("resident.cross", r.cross),
+        ] {
+            need(v.is_finite(), key, v, "must be finite")?;
+        }
+    }
+    need(
+        c.fluid.fluid.is_finite(),
+        "fluid.fluid",
+        c.fluid.fluid,
+        "must be finite",
+    )?;
+    need(
+        c.fluid.boundary.is_finite(),
+        "fluid.boundary",
+        c.fluid.boundary,
+        "must be finite",
+    )?;
+    let volume = c.fracture.lx * c.fracture.ly * c.fracture.thickness;
+    // NaN (an infinite side times zero) is refused too.
+    if volume * c.density > 5.0e7 || (volume * c.density).is_nan() {
+        return Err(setting(
+            "fracture",
+            format!("{:.0} particles", volume * c.density),
+            "the fill (lx * ly * thickness * density) may hold at most 5e7 particles",
+        ));
+    }
+    Ok(())
+}
+
+impl InvasionConfig {
+    /// Morris's three limits on the time step (MODEL.md [14]-[15]) at the fill density:
+    /// the sound speed of the fracture set's van der Waals equation [10] there, the
+    /// kinematic viscosity `η / ρ`, and gravity as the least acceleration.
+    pub fn stable_dt(&self) -> meniscus_core::timestep::TimeStepLimits {
+        let eos = params::FRACTURE.eos(Default::default());
+        let c2 = eos.slope(self.density).max(eos.kt);
+        let nu = if self.density > 0.0 {
+            self.viscosity / self.density
+        } else {
+            0.0
+        };
+        meniscus_core::timestep::TimeStepLimits::morris(H, c2.sqrt(), nu, self.g.abs())
+    }
+
+    /// Checks every setting and builds the fracture, without running anything: what `run`
+    /// does first. A rejected setting is named by its key ([`InvasionError::Setting`]).
+    pub fn check(&self) -> Result<Fracture, InvasionError> {
+        validate(self)?;
+        let f = Fracture::new(&self.fracture)?;
+        let st = f.stats();
+        if st.lower_min < self.wall_layer
+            || st.upper_max > self.fracture.thickness - self.wall_layer
+        {
+            return Err(setting(
+                "fracture.thickness",
+                self.fracture.thickness,
+                &format!(
+                    "the walls (z from {:.2} to {:.2}) and their layers of wall_layer = {} do \
+                     not fit: use a larger thickness, a thinner wall_layer or a smaller \
+                     aperture range",
+                    st.lower_min, st.upper_max, self.wall_layer
+                ),
+            ));
+        }
+        Ok(f)
+    }
+}
+

@@ -1,0 +1,995 @@
+//! The paper's fracture invasion experiment (MODEL.md, experiment 3; Tartakovsky & Meakin
+//! 2005, "Flow in Fracture Apertures" and Figs. 8-11), as a [`Protocol`] of the one run
+//! driver ([`crate::run::drive`]): the schema is [`InvasionConfig`] (`[invasion]` of a
+//! scenario file), the phases are *relax* and *invade*, the operators are the constant-head
+//! pool, the outflow sink, leak removal and `return_from_walls`, and the observers write
+//! `invasion.csv`, `diagnostics.csv`, the pictures and the VTU snapshots. Checkpoints hold the
+//! phase, the particles, the random generator and every counter, so a run stopped at any
+//! step and resumed ends bitwise equal to one never stopped.
+//!
+//! **Procedure** (the paper's, in order):
+//!
+//! 1. *Fill and relax.* The box `[0, lx) x [0, ly) x [0, thickness)` is filled with particles
+//!    at uniformly random, seeded positions at the liquid number density (38 per unit volume
+//!    for the fracture set, MODEL.md "The paper's parameter sets") and relaxed in a periodic
+//!    box without gravity: velocity Verlet [14]-[15] with the forces [8], [11]-[12], and after
+//!    every step all velocities are multiplied by a damping factor, until the liquid is
+//!    uniform.
+//! 2. *Impose the fracture.* Particles on the solid side within `wall_layer` (one kernel range
+//!    `3h = 1`) of a wall are frozen as boundary particles (immobile, in the density sum [9]
+//!    and in [8] and [12]). The distance is the true distance to the wall surface, sampled
+//!    laterally ([`Fracture::solid_distance`]), not the vertical one, so steep walls keep a
+//!    full layer. All other particles are removed except those in the open aperture with
+//!    `x < pool_length`: the fluid pool at the inlet. (The paper keeps "particles with x
+//!    coordinate less than unity"; particles deep inside the solid at `x < 1` would have
+//!    nothing to hold them, so only the pool inside the aperture is kept.)
+//! 3. *Invade.* Gravity `g` along `+x` drives the flow; the `x` axis is not periodic, `y` is.
+//!    A bounce-back plane at `x = 0` keeps particles from leaving against the flow.
+//!    **Constant head:** after every step the number of fluid particles in the pool
+//!    (`x < pool_length`, open aperture) is restored to its initial value: missing particles
+//!    are added at seeded random positions in the pool's open space (the best of a few
+//!    random candidates, the one farthest from its nearest fluid neighbour, so no two
+//!    particles land on top of each other), moving with the pool's mean velocity; surplus
+//!    particles, chosen at random, are removed. **Outflow:** the last `outflow_length` of the
+//!    fracture (`x >= lx - outflow_length`) is a sink: fluid particles that reach it are
+//!    removed after the step and counted. The walls continue through the sink, so the fluid
+//!    leaves as it would into a longer fracture, with no wall or plate at the outlet.
+//!    Fluid particles that get through a wall layer into the solid beyond it are removed and
+//!    counted as leaked. The frozen layer is a random liquid packing, not a lattice: the
+//!    non-wetting fluid almost never gets through it (45 of 97,764 particles in 3600
+//!    paper-scale steps), but the wetting fluid, drawn in by
+//!    `s_wb = 2 s_ww`, seeps through a little (measured: about 8% of the inflow at paper
+//!    scale, g = 0.01, 1500 steps; 7% at the small scale), and more of it sits inside the
+//!    layer (`in_walls` in `invasion.csv`). At the reduced scale (g = 0.01, 1200 steps) 13
+//!    particles leaked and 147 sat in the walls, 11% of the inflow of 1403; a thicker layer
+//!    (`wall_layer = 1.5`) stops the leak (0) but not the seepage into it (144 in the walls).
+//!    **`return_from_walls`** (off by default: the paper's walls are boundary particles
+//!    alone) puts every fluid particle that crosses a surface back after the step, mirrored
+//!    across the surface at the same `(x, y)` with its normal velocity reversed, like the
+//!    bounce-back plane at `x = 0`: no fluid in or through the walls (0 of 1533 at the
+//!    reduced scale, 2877 returns). It changes the wetting front: concave early as without
+//!    it (mean curvature -0.36 over steps 400-900, against -0.52), it flattens as the front
+//!    advances (-0.06 over steps 700-1100, against -0.40; +0.6 at step 1200): the fluid held
+//!    inside the layer had drawn more fluid along the walls. At the small scale (rough
+//!    walls, g = 0.01, 2000 steps) without it 473 particles leaked (7.4% of the inflow of
+//!    6417) and 610 sat in the walls (9.5%), mean curvature -0.38 over steps 700-2000; with
+//!    it none (about 220,000 returns) and the front turns convex (+0.23). So the concave
+//!    wetting front of this model is carried in part by fluid inside the random wall layer.
+//!    Which front is the paper's is open, so the built-ins keep it off.
+//!
+//! **Measures** (written to `invasion.csv`, one row every `record_every` steps):
+//!
+//! * *saturation*: fluid particles in the fracture between the pool and the sink divided by
+//!   the liquid density times the open volume there (`n / (ρ₀ V)`);
+//! * *front*: the fracture is cut into bins of `bin` along `x` and, across `y`, into columns
+//!   of width 1 (or one column if narrower). A bin's fill is its particle count over the
+//!   count of a full bin (the pool's measured density times the bin's open volume). A
+//!   column's front is `pool_length + Σ min(fill, 1) · bin` over the bins from the inlet up to
+//!   the first nearly empty one (fill < 0.1): a filled length that ignores stray vapour
+//!   particles ahead. *Leading* is the largest column front, *mean* their mean;
+//! * *front curvature* across the aperture: the same filled length computed separately for
+//!   particles at mid-aperture (`0.3 < ζ < 0.7`, `ζ = (z - lower)/(upper - lower)`) and next
+//!   to the walls (`ζ < 0.2` or `ζ > 0.8`), each normalised by its own density in the pool
+//!   (non-wetting fluid is depleted next to the walls, wetting fluid enriched). `curvature =
+//!   front_mid - front_wall`: positive for a front convex in the flow direction (middle
+//!   ahead, non-wetting), negative for a concave one (fluid creeping ahead along the walls,
+//!   wetting);
+//! * *in_walls*, *leaked*, *returned*: invading fluid particles inside the solid now,
+//!   removed beyond a wall layer so far, and put back across a surface so far.
+//!
+//! **Two fluids.** With a [`Resident`] fluid, the open aperture beyond the pool starts full of
+//! a second fluid kind (with its own strengths and `s` against the invader) and the
+//! invader displaces it; saturation and fronts refer to the invader.
+//!
+//! **Faults.** Besides the driver's checks after every step (non-finite values, a particle
+//! escaped from the box, a density past the EOS limit), the invasion checks its own books
+//! after every step: the mobile particles must equal those at the start of the invasion plus
+//! the inflow, minus the outflow and the leaks (a mass balance that no correct step can
+//! break), and no step may remove more particles than a slab one kernel range thick across
+//! the whole box holds (by Morris's limits no particle moves that far in a stable step). A
+//! time step beyond Morris's limits at the fill density is refused before anything runs
+//! ([`InvasionConfig::stable_dt`]).
+
+mod config;
+mod fronts;
+
+pub use config::{InvasionConfig, InvasionError, Resident, Wettability, H};
+pub use fronts::{Fronts, Record, FLUID, RESIDENT, WALL};
+
+use super::aperture::Fracture;
+use super::figures::{self, Projection};
+use crate::checkpoint::{In, Out};
+use crate::error::{CheckpointError, Fault, HostError};
+use crate::exec::AnyExecutor;
+use crate::output::Outputs;
+use crate::rng::SplitMix64;
+use crate::run::{Next, Protocol, RunOptions, RunReport};
+use crate::scenario::InvasionScenario;
+use crate::state::State;
+use crate::validate::{OutputPlan, WallDef};
+use meniscus_core::domain::{Dim, Domain};
+use meniscus_core::kinds::{Kind, KindTable};
+use meniscus_core::params;
+use meniscus_core::placement::uniform;
+use meniscus_core::walls::Plane;
+use meniscus_core::{Config, DVec3, Particle, Simulation};
+use rand_core::RngCore;
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+/// What a run reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InvasionReport {
+    /// The records of this invocation (a resumed run: those after its checkpoint).
+    pub records: Vec<Record>,
+    /// Particles of the random fill.
+    pub filled: usize,
+    /// Boundary particles.
+    pub boundary: usize,
+    /// Pool particles (the constant head).
+    pub pool: usize,
+    /// Most particles at once during the invasion.
+    pub max_particles: usize,
+    /// Wall time of the relaxation in this invocation, seconds.
+    pub relax_seconds: f64,
+    /// Wall time of the invasion in this invocation, seconds.
+    pub invade_seconds: f64,
+}
+
+impl InvasionReport {
+    /// The last record.
+    pub fn last(&self) -> Option<&Record> {
+        self.records.last()
+    }
+}
+
+const RELAX: usize = 0;
+const INVADE: usize = 1;
+const PHASES: &[&str] = &["relax", "invade"];
+const CSV: &str = "invasion.csv";
+const PVD: &str = "invasion.pvd";
+
+/// The operators' counters: everything after a step depends on, saved in checkpoints.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Books {
+    /// Pool particles to keep (the constant head).
+    target: u64,
+    /// Mobile particles at the start of the invasion.
+    mobile0: u64,
+    /// Boundary particles.
+    boundary: u64,
+    /// Particles of the fill.
+    filled: u64,
+    /// Added to the pool, net of removals.
+    inflow: i64,
+    /// Invading fluid removed in the sink.
+    outflow: u64,
+    /// Resident fluid removed in the sink.
+    outflow_resident: u64,
+    /// Removed beyond a wall layer.
+    leaked: u64,
+    /// Put back across a surface.
+    returned: u64,
+    /// Most particles at once.
+    max_particles: u64,
+}
+
+/// The fracture invasion experiment as a driver protocol.
+#[derive(Debug)]
+pub struct Invasion {
+    s: InvasionScenario,
+    f: Fracture,
+    fronts: Fronts,
+    open_volume: f64,
+    sink: f64,
+    walls: Vec<WallDef>,
+    rng: SplitMix64,
+    books: Books,
+    /// VTU snapshots so far, `(time, file)`, for `invasion.pvd`.
+    collection: Vec<(f64, String)>,
+    records: Vec<Record>,
+    csv: Option<std::io::BufWriter<std::fs::File>>,
+    dir: std::path::PathBuf,
+    started: Instant,
+    relax_seconds: f64,
+    invade_started: Option<Instant>,
+}
+
+fn op_fault(step: u64, what: impl std::fmt::Display) -> Fault {
+    Fault::Operator {
+        step,
+        message: what.to_string(),
+    }
+}
+
+fn out_err(path: &Path) -> impl FnOnce(std::io::Error) -> HostError + '_ {
+    move |source| HostError::Output {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+impl Invasion {
+    /// The protocol of a checked invasion scenario (the fracture is built here).
+    pub fn new(s: InvasionScenario) -> Result<Self, HostError> {
+        let f = s.validate()?;
+        let c = &s.invasion;
+        let sink = c.fracture.lx - c.outflow_length;
+        let fronts = Fronts::new(&f, c.pool_length, sink, c.bin);
+        let open_volume = f.volume_between(c.pool_length, sink);
+        Ok(Invasion {
+            rng: SplitMix64::new(c.seed),
+            walls: vec![WallDef::Plane {
+                plane: Plane::new(DVec3::ZERO, DVec3::X),
+                until: None,
+            }],
+            f,
+            fronts,
+            open_volume,
+            sink,
+            s,
+            books: Books::default(),
+            collection: Vec::new(),
+            records: Vec::new(),
+            csv: None,
+            dir: std::path::PathBuf::new(),
+            started: Instant::now(),
+            relax_seconds: 0.0,
+            invade_started: None,
+        })
+    }
+
+    fn c(&self) -> &InvasionConfig {
+        &self.s.invasion
+    }
+
+    /// What the run did, for this invocation.
+    pub fn report(&self) -> InvasionReport {
+        InvasionReport {
+            records: self.records.clone(),
+            filled: self.books.filled as usize,
+            boundary: self.books.boundary as usize,
+            pool: self.books.target as usize,
+            max_particles: self.books.max_particles as usize,
+            relax_seconds: self.relax_seconds,
+            invade_seconds: self
+                .invade_started
+                .map_or(0.0, |t| t.elapsed().as_secs_f64()),
+        }
+    }
+
+    fn record(&self, sim: &Simulation<'_>) -> Record {
+        let (c, f, b) = (self.c(), &self.f, &self.books);
+        let (pos, kind) = (sim.positions(), sim.kind_indices());
+        let in_walls = pos
+            .iter()
+            .zip(kind)
+            .filter(|(p, &k)| k == FLUID.0 && (p.z < f.bottom(p.x, p.y) || p.z > f.top(p.x, p.y)))
+            .count();
+        let in_fracture = pos
+            .iter()
+            .zip(kind)
+            .filter(|(p, &k)| k == FLUID.0 && p.x >= c.pool_length && p.x < self.sink)
+            .count();
+        let fluid = kind.iter().filter(|&&k| k == FLUID.0).count();
+        let [front_leading, front_mean, front_mid, front_wall] =
+            self.fronts.measure(f, pos, kind, c.density);
+        Record {
+            step: sim.steps(),
+            time: sim.time(),
+            saturation: in_fracture as f64 / (c.density * self.open_volume),
+            front_leading,
+            front_mean,
+            front_mid,
+            front_wall,
+            curvature: front_mid - front_wall,
+            fluid,
+            inflow: b.inflow,
+            outflow: b.outflow,
+            outflow_resident: b.outflow_resident,
+            leaked: b.leaked,
+            in_walls,
+            returned: b.returned,
+        }
+    }
+
+    fn write_record(&mut self, r: Record) -> Result<(), HostError> {
+        let path = self.dir.join(CSV);
+        if let Some(w) = self.csv.as_mut() {
+            writeln!(w, "{}", r.csv())
+                .and_then(|_| w.flush())
+                .map_err(out_err(&path))?;
+        }
+        self.records.push(r);
+        Ok(())
+    }
+
+    /// The pictures and the VTU snapshot of this step, and the collection rewritten.
+    fn picture(&mut self, sim: &Simulation<'_>) -> Result<(), HostError> {
+        let entry = draw(&self.f, sim, &self.dir, self.c())?;
+        self.collection.retain(|(_, n)| *n != entry.1);
+        self.collection.push(entry);
+        let path = self.dir.join(PVD);
+        crate::pvd::write_file(&path, &self.collection).map_err(out_err(&path))
+    }
+
+    /// The state of the fracture imposed on the relaxed fill `filled`.
+    fn impose(&mut self, filled: &[DVec3]) -> Result<State, HostError> {
+        let c = self.s.invasion.clone();
+        let f = &self.f;
+        let (dx, _) = f.spacing();
+        let sample = (0.5 * dx).min(0.125);
+        let (lx, ly, lz) = (c.fracture.lx, c.fracture.ly, c.fracture.thickness);
+        let (mut walls, mut pool, mut resident) = (Vec::new(), Vec::new(), Vec::new());
+        for &p in filled {
+            if f.is_open(p.x, p.y, p.z) {
+                if p.x < c.pool_length {
+                    pool.push(p);
+                } else if c.resident.is_some() && p.x < self.sink {
+                    resident.push(p);
+                }
+            } else if f.solid_distance(p.x, p.y, p.z, c.wall_layer, sample) <= c.wall_layer {
+                walls.push(p);
+            }
+        }
+        let config = Config {
+            dim: Dim::Three,
+            domain: Domain {
+                lo: DVec3::ZERO,
+                hi: DVec3::new(lx, ly, lz),
+                periodic: [false, true, false],
+            },
+            h: H,
+            eos: params::FRACTURE.eos(Default::default()),
+            gravity: DVec3::new(c.g, 0.0, 0.0),
+            dt: c.dt,
+        };
+        let core = |e: &dyn std::fmt::Display| HostError::Core(format!("invasion kinds: {e}"));
+        let mut kinds = KindTable::new();
+        kinds.add(Kind::fluid(1.0, c.viscosity)).map_err(|e| core(&e))?;
+        kinds.add(Kind::boundary(1.0, c.viscosity)).map_err(|e| core(&e))?;
+        kinds.set_interaction(FLUID, FLUID, c.fluid.fluid).map_err(|e| core(&e))?;
+        kinds.set_interaction(FLUID, WALL, c.fluid.boundary).map_err(|e| core(&e))?;
+        if let Some(r) = c.resident {
+            kinds.add(Kind::fluid(1.0, c.viscosity)).map_err(|e| core(&e))?;
+            kinds
+                .set_interaction(RESIDENT, RESIDENT, r.wettability.fluid)
+                .map_err(|e| core(&e))?;
+            kinds
+                .set_interaction(RESIDENT, WALL, r.wettability.boundary)
+                .map_err(|e| core(&e))?;
+            kinds.set_interaction(RESIDENT, FLUID, r.cross).map_err(|e| core(&e))?;
+        }
+        let n = walls.len() + pool.len() + resident.len();
+        let mut kind = vec![WALL.0; walls.len()];
+        kind.extend(std::iter::repeat_n(FLUID.0, pool.len()));
+        kind.extend(std::iter::repeat_n(RESIDENT.0, resident.len()));
+        self.books = Books {
+            target: pool.len() as u64,
+            mobile0: (pool.len() + resident.len()) as u64,
+            boundary: walls.len() as u64,
+            filled: filled.len() as u64,
+            max_particles: n as u64,
+            ..Books::default()
+        };
+        crate::note!(
+            "fill of {} particles relaxed in {:.1} s; {} boundary, pool {}, resident {}; open \
+             volume {:.1}",
+            filled.len(),
+            self.relax_seconds,
+            walls.len(),
+            pool.len(),
+            resident.len(),
+            self.open_volume
+        );
+        let mut pos = walls;
+        pos.extend(pool);
+        pos.extend(resident);
+        Ok(State {
+            config,
+            kinds,
+            walls: self.walls.clone(),
+            beta_max: 1.5,
+            vel: vec![DVec3::ZERO; n],
+            acc: None,
+            kind,
+            id: (0..n as u32).collect(),
+            next_id: n as u32,
+            pos,
+            time: 0.0,
+            steps: 0,
+        })
+    }
+
+    /// The sink, the leaks and `return_from_walls`, then the constant head: the operators
+    /// after an invasion step. Returns the particles removed.
+    fn operate(&mut self, sim: &mut Simulation<'_>) -> Result<u64, Fault> {
+        let step = sim.steps();
+        let c = self.s.invasion.clone();
+        let f = &self.f;
+        let sink = self.sink;
+        let (ly, lz) = (c.fracture.ly, c.fracture.thickness);
+        // Outflow sink, leaks and (with `return_from_walls`) fluid that crossed a surface.
+        let (mut out_f, mut out_r, mut leak) = (0u64, 0u64, 0u64);
+        let mut back: Vec<Particle> = Vec::new();
+        sim.retain(|_, p| {
+            if p.kind == WALL {
+                return true;
+            }
+            if p.pos.x >= sink {
+                if p.kind == FLUID {
+                    out_f += 1;
+                } else {
+                    out_r += 1;
+                }
+                return false;
+            }
+            let (b, t) = (f.bottom(p.pos.x, p.pos.y), f.top(p.pos.x, p.pos.y));
+            if p.pos.z < b - c.wall_layer || p.pos.z > t + c.wall_layer {
+                leak += 1;
+                return false;
+            }
+            if c.return_from_walls && (p.pos.z < b || p.pos.z > t) {
+                // Mirrored across the surface at the same (x, y), normal velocity reversed:
+                // the bounce-back of the x = 0 plane, applied to the fracture's walls.
+                let z = if p.pos.z < b {
+                    2.0 * b - p.pos.z
+                } else {
+                    2.0 * t - p.pos.z
+                };
+                let z = if z > b && z < t { z } else { 0.5 * (b + t) };
+                back.push(Particle {
+                    pos: DVec3::new(p.pos.x, p.pos.y, z),
+                    vel: DVec3::new(p.vel.x, p.vel.y, -p.vel.z),
+                    kind: p.kind,
+                });
+                return false;
+            }
+            true
+        });
+        let b = &mut self.books;
+        b.returned += back.len() as u64;
+        for p in back {
+            sim.add_particle(p)
+                .map_err(|e| op_fault(step, format!("putting a particle back: {e:?}")))?;
+        }
+        b.outflow += out_f;
+        b.outflow_resident += out_r;
+        b.leaked += leak;
+        let mut removed = out_f + out_r + leak;
+        // Constant head.
+        let target = b.target as usize;
+        let pool_idx: Vec<usize> = sim
+            .positions()
+            .iter()
+            .zip(sim.kind_indices())
+            .enumerate()
+            .filter(|(_, (p, &k))| k == FLUID.0 && p.x < c.pool_length)
+            .map(|(i, _)| i)
+            .collect();
+        let count = pool_idx.len();
+        let rng = &mut self.rng;
+        if count > target {
+            let mut drop = vec![false; sim.len()];
+            let mut idx = pool_idx.clone();
+            for k in 0..count - target {
+                let r = k + (rng.next_u64() % (idx.len() - k) as u64) as usize;
+                idx.swap(k, r);
+                drop[idx[k]] = true;
+            }
+            sim.retain(|i, _| !drop[i]);
+            b.inflow -= (count - target) as i64;
+            removed += (count - target) as u64;
+        } else if count < target {
+            let pos = sim.positions();
+            let mut pts: Vec<DVec3> = pool_idx.iter().map(|&i| pos[i]).collect();
+            let vel = pool_idx
+                .iter()
+                .map(|&i| sim.velocities()[i])
+                .fold(DVec3::ZERO, |a, v| a + v)
+                / count.max(1) as f64;
+            let mut new = Vec::new();
+            for _ in 0..target - count {
+                let mut best = (f64::NEG_INFINITY, DVec3::ZERO);
+                let (mut tries, mut draws) = (0, 0);
+                // Eight candidates in the open pool (and a bound on the draws, should the
+                // pool's open space be tiny).
+                while tries < 8 && draws < 100_000 {
+                    draws += 1;
+                    let p = DVec3::new(
+                        uniform(rng) * c.pool_length,
+                        uniform(rng) * ly,
+                        uniform(rng) * lz,
+                    );
+                    if !f.is_open(p.x, p.y, p.z) {
+                        continue;
+                    }
+                    tries += 1;
+                    let d2 = pts
+                        .iter()
+                        .map(|q| {
+                            let mut d = *q - p;
+                            d.y -= ly * (d.y / ly).round();
+                            d.length_squared()
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    if d2 > best.0 {
+                        best = (d2, p);
+                    }
+                }
+                if tries == 0 {
+                    break;
+                }
+                pts.push(best.1);
+                new.push(best.1);
+            }
+            b.inflow += new.len() as i64;
+            for p in new {
+                sim.add_particle(Particle {
+                    pos: p,
+                    vel,
+                    kind: FLUID,
+                })
+                .map_err(|e| {
+                    op_fault(
+                        step,
+                        format!(
+                            "adding to the pool: {:?} ({} particles, capacity {})",
+                            e.kind,
+                            sim.len(),
+                            sim.capacity()
+                        ),
+                    )
+                })?;
+            }
+        }
+        b.max_particles = b.max_particles.max(sim.len() as u64);
+        Ok(removed)
+    }
+
+    /// The invasion's books after a step: the mass balance and the bound on removals.
+    fn check_books(&self, sim: &Simulation<'_>, removed: u64) -> Result<(), Fault> {
+        let step = sim.steps();
+        let b = &self.books;
+        let mobile = sim.kind_indices().iter().filter(|&&k| k != WALL.0).count() as i64;
+        let expected = b.mobile0 as i64 + b.inflow
+            - b.outflow as i64
+            - b.outflow_resident as i64
+            - b.leaked as i64;
+        if mobile != expected {
+            return Err(op_fault(
+                step,
+                format!(
+                    "the mass balance does not close: {mobile} fluid particles, but the start's \
+                     {} + inflow {} - outflow {} - resident outflow {} - leaked {} = {expected}",
+                    b.mobile0, b.inflow, b.outflow, b.outflow_resident, b.leaked
+                ),
+            ));
+        }
+        let c = self.c();
+        let bound = (c.density * c.fracture.ly * c.fracture.thickness * 3.0 * H).ceil() as u64;
+        if removed > bound {
+            return Err(op_fault(
+                step,
+                format!(
+                    "{removed} particles were removed in one step (sink, leaks and pool), more \
+                     than the {bound} of a slab one kernel range thick across the box: the flow \
+                     is unstable; use a smaller dt or g"
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Protocol for Invasion {
+    fn name(&self) -> &str {
+        &self.s.name
+    }
+
+    fn scenario_toml(&self) -> String {
+        self.s.to_toml()
+    }
+
+    fn phases(&self) -> &'static [&'static str] {
+        PHASES
+    }
+
+    fn kind_names(&self, phase: usize) -> Vec<String> {
+        let mut names = vec!["fluid".to_string()];
+        if phase == INVADE {
+            names.push("wall".to_string());
+            if self.c().resident.is_some() {
+                names.push("resident".to_string());
+            }
+        }
+        names
+    }
+
+    fn output_plan(&self) -> OutputPlan {
+        let c = self.c();
+        OutputPlan {
+            snapshot_every: u64::MAX,
+            diagnostics_every: c.record_every,
+            checkpoint_every: c.checkpoint_every,
+            vtu: false,
+            png: false,
+            png_width: 0,
+            view: 1,
+        }
+    }
+
+    fn initial(&mut self) -> Result<State, HostError> {
+        let c = self.s.invasion.clone();
+        let s = &c.fracture;
+        let hi = DVec3::new(s.lx, s.ly, s.thickness);
+        let mut config = Config::periodic_box(Dim::Three, DVec3::ZERO, hi);
+        config.domain.periodic = [true, true, true];
+        config.dt = 0.5 * c.dt;
+        let spec = config
+            .validate()
+            .map_err(|e| HostError::Core(format!("the relaxation box: {e}")))?;
+        let n = (c.density * s.lx * s.ly * s.thickness).round() as usize;
+        let rng = &mut self.rng;
+        let mut pos: Vec<DVec3> = (0..n)
+            .map(|_| DVec3::new(uniform(rng), uniform(rng), uniform(rng)) * hi)
+            .collect();
+        // In the grid's cell order: neighbours then sit close in memory (a random order makes
+        // large fills several times slower through cache misses). The fill stays uniform.
+        pos.sort_by_key(|&p| spec.cell_of(p));
+        let mut kinds = KindTable::new();
+        let core = |e: &dyn std::fmt::Display| HostError::Core(format!("the fill's kind: {e}"));
+        let fluid = kinds.add(Kind::fluid(1.0, c.viscosity)).map_err(|e| core(&e))?;
+        kinds
+            .set_interaction(fluid, fluid, c.fluid.fluid)
+            .map_err(|e| core(&e))?;
+        Ok(State {
+            config,
+            kinds,
+            walls: Vec::new(),
+            beta_max: 1.5,
+            vel: vec![DVec3::ZERO; n],
+            acc: None,
+            kind: vec![fluid.0; n],
+            id: (0..n as u32).collect(),
+            next_id: n as u32,
+            pos,
+            time: 0.0,
+            steps: 0,
+        })
+    }
+
+    fn spare(&self, phase: usize, state: &State) -> usize {
+        if phase == RELAX {
+            return 0;
+        }
+        let c = self.c();
+        // Room for the pool's fluid filling the whole open fracture, with a margin.
+        let capacity = self.books.boundary as usize
+            + ((self.open_volume + self.f.volume_between(0.0, c.pool_length))
+                * c.density
+                * 1.6) as usize
+            + 1024
+            + if c.resident.is_some() {
+                (self.books.mobile0 - self.books.target) as usize
+            } else {
+                0
+            };
+        capacity.saturating_sub(state.len())
+    }
+
+    fn walls(&self, phase: usize) -> (&[WallDef], f64) {
+        if phase == RELAX {
+            (&[], 1.5)
+        } else {
+            (&self.walls, 1.5)
+        }
+    }
+
+    fn enter(
+        &mut self,
+        phase: usize,
+        sim: &mut Simulation<'_>,
+        ex: &AnyExecutor,
+        out: &mut Outputs,
+    ) -> Result<(), HostError> {
+        self.dir = out.dir().to_path_buf();
+        if phase == RELAX {
+            let path = self.dir.join("aperture.png");
+            figures::aperture_map(&self.f)
+                .write_png(&path)
+                .map_err(out_err(&path))?;
+            return Ok(());
+        }
+        sim.refresh(ex);
+        let path = self.dir.join(CSV);
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&path).map_err(out_err(&path))?);
+        writeln!(w, "{}", Record::HEADER).map_err(out_err(&path))?;
+        self.csv = Some(w);
+        let first = self.record(sim);
+        self.write_record(first)?;
+        out.diagnostics(sim)?;
+        if self.c().picture_steps.contains(&0) {
+            self.picture(sim)?;
+        }
+        Ok(())
+    }
+
+    fn done(&self, phase: usize, sim: &Simulation<'_>) -> bool {
+        let c = self.c();
+        sim.steps() >= if phase == RELAX { c.relax_steps } else { c.steps }
+    }
+
+    fn fraction(&self, phase: usize, sim: &Simulation<'_>) -> f64 {
+        let c = self.c();
+        let n = if phase == RELAX { c.relax_steps } else { c.steps };
+        sim.steps() as f64 / n.max(1) as f64
+    }
+
+    fn after_step(
+        &mut self,
+        phase: usize,
+        sim: &mut Simulation<'_>,
+        _ex: &AnyExecutor,
+    ) -> Result<(), Fault> {
+        if phase == RELAX {
+            let step = sim.steps();
+            return sim
+                .damp_velocities(self.c().relax_damping)
+                .map_err(|e| op_fault(step, e));
+        }
+        if self.invade_started.is_none() {
+            self.invade_started = Some(Instant::now());
+        }
+        let removed = self.operate(sim)?;
+        self.check_books(sim, removed)
+    }
+
+    fn observe(
+        &mut self,
+        phase: usize,
+        sim: &Simulation<'_>,
+        out: &mut Outputs,
+    ) -> Result<(), HostError> {
+        if phase == RELAX {
+            return Ok(());
+        }
+        let (step, c) = (sim.steps(), self.c());
+        let (record_every, steps) = (c.record_every, c.steps);
+        let picture = c.picture_steps.contains(&step);
+        if step % record_every == 0 || step == steps {
+            let r = self.record(sim);
+            self.write_record(r)?;
+            out.diagnostics(sim)?;
+        }
+        if picture {
+            self.picture(sim)?;
+        }
+        Ok(())
+    }
+
+    fn leave(
+        &mut self,
+        _phase: usize,
+        sim: &mut Simulation<'_>,
+        _ex: &AnyExecutor,
+    ) -> Result<Next, HostError> {
+        self.relax_seconds = self.started.elapsed().as_secs_f64();
+        let filled = sim.positions().to_vec();
+        Ok(Next::Rebuild(Box::new(self.impose(&filled)?)))
+    }
+
+    fn finish(
+        &mut self,
+        _sim: &Simulation<'_>,
+        _out: &mut Outputs,
+        _interrupted: bool,
+    ) -> Result<(), HostError> {
+        let path = self.dir.join(CSV);
+        if let Some(w) = self.csv.as_mut() {
+            w.flush().map_err(out_err(&path))?;
+        }
+        Ok(())
+    }
+
+    fn save(&self) -> Vec<u8> {
+        let mut o = Out::default();
+        let b = &self.books;
+        o.u64(self.rng.state());
+        for v in [
+            b.target,
+            b.mobile0,
+            b.boundary,
+            b.filled,
+            b.inflow as u64,
+            b.outflow,
+            b.outflow_resident,
+            b.leaked,
+            b.returned,
+            b.max_particles,
+        ] {
+            o.u64(v);
+        }
+        o.u64(self.collection.len() as u64);
+        for (t, name) in &self.collection {
+            o.f64(*t);
+            o.bytes(name.as_bytes());
+        }
+        o.0
+    }
+
+    fn restore(&mut self, bytes: &[u8], path: &Path) -> Result<(), CheckpointError> {
+        let mut r = In::new(bytes, path);
+        self.rng = SplitMix64::new(r.u64("random generator")?);
+        let mut v = [0u64; 10];
+        for x in &mut v {
+            *x = r.u64("invasion counters")?;
+        }
+        self.books = Books {
+            target: v[0],
+            mobile0: v[1],
+            boundary: v[2],
+            filled: v[3],
+            inflow: v[4] as i64,
+            outflow: v[5],
+            outflow_resident: v[6],
+            leaked: v[7],
+            returned: v[8],
+            max_particles: v[9],
+        };
+        let n = r.count("snapshot list", 16)?;
+        self.collection.clear();
+        for _ in 0..n {
+            let t = r.f64("snapshot time")?;
+            let len = r.count("snapshot name", 1)?;
+            let name = String::from_utf8(r.take(len, "snapshot name")?.to_vec())
+                .map_err(|_| r.bad("a snapshot name is not UTF-8"))?;
+            self.collection.push((t, name));
+        }
+        r.finish("invasion state")
+    }
+
+    fn density_checked(&self, phase: usize, pos: DVec3) -> bool {
+        // The random fill overlaps until the relaxation parts it, and the constant head puts
+        // particles into the pool wherever it has most room, which may still overlap: the
+        // EOS continues its tangent there, and the fluid parts within a few steps.
+        phase == INVADE && pos.x >= self.c().pool_length + 3.0 * H
+    }
+
+    fn summary(&self) -> String {
+        let b = &self.books;
+        let Some(r) = self.records.last() else {
+            return format!("relaxing the fill of {} particles", b.filled);
+        };
+        format!(
+            "invasion at step {} (t = {:.1}): saturation {:.3}, front leading {:.2} mean {:.2}, \
+             mid {:.2} wall {:.2}, curvature {:+.3}; inflow {}, outflow {}, leaked {}; {} \
+             boundary particles, pool {}, at most {} particles; files: invasion.csv, \
+             diagnostics.csv, invasion.pvd, snapshot_*.vtu, pictures/*.png, aperture.png",
+            r.step,
+            r.time,
+            r.saturation,
+            r.front_leading,
+            r.front_mean,
+            r.front_mid,
+            r.front_wall,
+            r.curvature,
+            r.inflow,
+            r.outflow,
+            r.leaked,
+            b.boundary,
+            b.target,
+            b.max_particles
+        )
+    }
+
+    fn resume_files(&mut self, dir: &Path, phase: usize, step: u64) -> Result<(), HostError> {
+        self.dir = dir.to_path_buf();
+        if phase == RELAX {
+            // Nothing of the invasion is valid yet: its files start when it does.
+            return Ok(());
+        }
+        // Records of later steps (a killed run's) are dropped; a missing file starts anew.
+        let path = dir.join(CSV);
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        let mut keep = format!("{}\n", Record::HEADER);
+        for line in text.lines().skip(1) {
+            let s: Option<u64> = line.split(',').next().and_then(|s| s.parse().ok());
+            if s.is_some_and(|s| s <= step) {
+                keep.push_str(line);
+                keep.push('\n');
+            }
+        }
+        crate::atomic::write(&path, |w| w.write_all(keep.as_bytes())).map_err(out_err(&path))?;
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(out_err(&path))?;
+        self.csv = Some(std::io::BufWriter::new(file));
+        let pvd = dir.join(PVD);
+        crate::pvd::write_file(&pvd, &self.collection).map_err(out_err(&pvd))
+    }
+}
+
+/// Runs the invasion of `s` through the driver and returns the driver's report and the
+/// invasion's own.
+pub fn run(
+    s: InvasionScenario,
+    opts: &RunOptions<'_>,
+) -> Result<(RunReport, InvasionReport), HostError> {
+    let mut p = Invasion::new(s)?;
+    let r = crate::run::drive(&mut p, None, opts)?;
+    Ok((r, p.report()))
+}
+
+/// The X-Z cross-section and X-Y top view at the current step (`xz_STEP.png`, `xy_STEP.png`
+/// and both in `views_STEP.png`), and a VTU snapshot; returns the snapshot's time and file
+/// name (for the `.pvd` collection).
+fn draw(
+    f: &Fracture,
+    sim: &Simulation<'_>,
+    out: &Path,
+    c: &InvasionConfig,
+) -> Result<(f64, String), HostError> {
+    let (lx, ly, lz) = (c.fracture.lx, c.fracture.ly, c.fracture.thickness);
+    let (pos, kind) = (sim.positions(), sim.kind_indices());
+    let fluid: Vec<bool> = kind.iter().map(|&k| k != WALL.0).collect();
+    let second: Vec<bool> = kind.iter().map(|&k| k == RESIDENT.0).collect();
+    let step = sim.steps();
+    let t = sim.time();
+    let half = (0.5 * ly).min(0.5);
+    let pictures = out.join("pictures");
+    std::fs::create_dir_all(&pictures).map_err(out_err(&pictures))?;
+    let xz = figures::particles(
+        f,
+        Projection::CrossSection {
+            y0: 0.5 * ly,
+            half_width: half,
+        },
+        pos,
+        &fluid,
+        &second,
+        lx,
+        ly,
+        lz,
+        &format!("x-z section, t = {t:.1}"),
+    );
+    let write = |canvas: &crate::picture::Canvas, name: String| {
+        let path = pictures.join(name);
+        canvas.write_png(&path).map_err(out_err(&path))
+    };
+    write(&xz, format!("xz_{step:06}.png"))?;
+    let xy = figures::particles(
+        f,
+        Projection::TopView,
+        pos,
+        &fluid,
+        &second,
+        lx,
+        ly,
+        lz,
+        &format!("x-y top view, t = {t:.1}"),
+    );
+    write(&xy, format!("xy_{step:06}.png"))?;
+    write(
+        &crate::picture::Canvas::stack(&[&xz, &xy]),
+        format!("views_{step:06}.png"),
+    )?;
+    let name = format!("snapshot_{step:06}.vtu");
+    let path = out.join(&name);
+    crate::vtu::write_file(
+        &path,
+        &crate::vtu::Snapshot {
+            time: t,
+            pos,
+            vel: sim.velocities(),
+            rho: sim.densities(),
+            pres: sim.pressures(),
+            kind,
+            id: sim.ids(),
+        },
+    )
+    .map_err(out_err(&path))?;
+    Ok((t, name))
+}

@@ -1,0 +1,442 @@
+//! The one run driver. Every simulation the host runs goes through [`drive`]: particle
+//! scenarios ([`particles::Particles`]), the fracture invasion
+//! ([`crate::fracture::invasion::Invasion`]) and, through [`step`], the validation studies.
+//! The driver owns what every run needs:
+//!
+//! * stepping: velocity Verlet [14]-[15] by the core, then the fault checks of
+//!   [`crate::health`] after every step (non-finite values, escaped particles, density past
+//!   the EOS limit [10]) and the protocol's own checks (an open system's mass balance);
+//! * the phases of the experiment, in order, each to its end;
+//! * checkpoints on the protocol's cadence, holding the whole experiment (phase, the
+//!   protocol's operator state, the particles), and a bitwise resume from any of them;
+//! * interruption: a stop request (Ctrl-C, SIGTERM) ends the current step, writes a
+//!   checkpoint and returns [`RunReport::interrupted`];
+//! * progress, the output folder's manifest ([`manifest`]), `diagnostics.csv` and the state
+//!   at a fault (`fault.vtu`).
+//!
+//! What makes an experiment different is a [`Protocol`]: its phases (fill and relax, freeze
+//! the walls, invade; relax, run), the operators it applies after each step (a constant-head
+//! pool, an outflow sink, walls that vanish with time, an automatic time step) and the
+//! observers that write its records, pictures and snapshots.
+//!
+//! Ordering that keeps a resume bitwise identical: after each step the operators run first,
+//! then the observers, then the checkpoint; so a checkpoint holds exactly the state the next
+//! step starts from, and the files written up to it. A resumed run truncates the records
+//! written after its checkpoint (by a run that was killed) and rewrites them as they come.
+
+pub mod manifest;
+pub mod particles;
+
+use crate::checkpoint::Checkpoint;
+use crate::error::{CheckpointError, Fault, HostError};
+use crate::exec::AnyExecutor;
+use crate::health;
+use crate::output::{Outputs, ResumePoint};
+use crate::progress::{Progress, ProgressMode};
+use crate::scenario::{InvasionScenario, ScenarioFile};
+use crate::state::State;
+use crate::validate::{Experiment, OutputPlan, WallDef};
+use meniscus_core::{DVec3, Simulation};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Where a run starts.
+#[derive(Clone, Debug)]
+pub enum Start {
+    /// A fresh run of a particle scenario.
+    Fresh(Box<Experiment>),
+    /// A fresh run of a fracture invasion.
+    Invasion(Box<InvasionScenario>),
+    /// From a checkpoint file (either form; the scenario inside it is used).
+    Resume(PathBuf),
+}
+
+impl Start {
+    /// A fresh run of either form of scenario, checked.
+    pub fn fresh(s: ScenarioFile) -> Result<Self, HostError> {
+        Ok(match s {
+            ScenarioFile::Particles(s) => Start::Fresh(Box::new(s.validate()?)),
+            ScenarioFile::Invasion(s) => {
+                s.validate()?;
+                Start::Invasion(Box::new(s))
+            }
+        })
+    }
+}
+
+/// How to run.
+#[derive(Debug)]
+pub struct RunOptions<'a> {
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// Threads (0: all cores).
+    pub threads: usize,
+    /// Progress display.
+    pub progress: ProgressMode,
+    /// Set to stop after the current step (with a checkpoint).
+    pub stop: &'a AtomicBool,
+    /// Stop as if asked once phase `.0` (an index into [`Protocol::phases`]) has taken
+    /// `.1` steps (tests, staged runs).
+    pub stop_at: Option<(usize, u64)>,
+    /// A fresh run may clear a folder that holds another run's files.
+    pub force: bool,
+}
+
+/// What a run did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunReport {
+    /// Scenario name.
+    pub name: String,
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// The phase the run ended in.
+    pub phase: String,
+    /// Steps at the end (of the phase it ended in).
+    pub steps: u64,
+    /// Simulated time at the end.
+    pub time: f64,
+    /// Particles.
+    pub particles: usize,
+    /// Threads used.
+    pub threads: usize,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+    /// Steps taken by this invocation, over all phases.
+    pub steps_run: u64,
+    /// Particle-steps taken by this invocation (particles in each step, summed).
+    pub particle_steps: u64,
+    /// Snapshots in the collection.
+    pub snapshots: usize,
+    /// The final checkpoint.
+    pub checkpoint: PathBuf,
+    /// Stopped on request before the end.
+    pub interrupted: bool,
+    /// Kinetic energy at the end.
+    pub kinetic_energy: f64,
+    /// Largest speed at the end.
+    pub max_speed: f64,
+    /// The protocol's own summary ([`Protocol::summary`]).
+    pub detail: String,
+}
+
+impl RunReport {
+    /// The command that continues an interrupted run.
+    pub fn resume_command(&self) -> String {
+        format!("meniscus run --resume {}", self.checkpoint.display())
+    }
+
+    /// One line of what happened.
+    pub fn summary_line(&self) -> String {
+        format!(
+            "{}: {} {} particles to t = {:.4} ({} steps of {}; {} this run) in {:.1} s on {} thread{} ({:.0} steps/s, {:.3e} particle-steps/s); kinetic energy {:.4e}, max speed {:.4e}{}",
+            self.name,
+            if self.interrupted { "stopped early with" } else { "ran" },
+            self.particles,
+            self.time,
+            self.steps,
+            self.phase,
+            self.steps_run,
+            self.seconds,
+            self.threads,
+            if self.threads == 1 { "" } else { "s" },
+            self.steps_run as f64 / self.seconds.max(1e-9),
+            self.particle_steps as f64 / self.seconds.max(1e-9),
+            self.kinetic_energy,
+            self.max_speed,
+            if self.interrupted {
+                format!("; resume with `{}`", self.resume_command())
+            } else {
+                String::new()
+            },
+        )
+    }
+}
+
+/// After a phase: how the next one starts.
+#[derive(Debug)]
+pub enum Next {
+    /// With the same simulation.
+    Same,
+    /// From a new state (a new box, new kinds: the invasion's fracture imposed on the
+    /// relaxed fill).
+    Rebuild(Box<State>),
+}
+
+/// What an experiment plugs into [`drive`]. Every method gets the index of the current phase
+/// (into [`Protocol::phases`]).
+pub trait Protocol {
+    /// The scenario's name.
+    fn name(&self) -> &str;
+    /// The scenario as TOML (what a checkpoint holds and a resume reads back).
+    fn scenario_toml(&self) -> String;
+    /// The phase names, in order.
+    fn phases(&self) -> &'static [&'static str];
+    /// Kind names in kind-index order of phase `phase`, for messages and `diagnostics.csv`.
+    fn kind_names(&self, phase: usize) -> Vec<String>;
+    /// Output cadence (`diagnostics.csv`, particle snapshots, checkpoints).
+    fn output_plan(&self) -> OutputPlan;
+    /// The state the first phase starts from.
+    fn initial(&mut self) -> Result<State, HostError>;
+    /// Room to leave beyond a state's particles in `phase` (particles it may add).
+    fn spare(&self, phase: usize, state: &State) -> usize;
+    /// The walls of `phase` and Morris's cap (what a checkpoint stores).
+    fn walls(&self, phase: usize) -> (&[WallDef], f64);
+    /// The start of `phase` (not called when a run resumes inside it): time step, first
+    /// records and snapshots.
+    fn enter(
+        &mut self,
+        phase: usize,
+        sim: &mut Simulation<'_>,
+        ex: &AnyExecutor,
+        out: &mut Outputs,
+    ) -> Result<(), HostError>;
+    /// Whether `phase` has run to its end.
+    fn done(&self, phase: usize, sim: &Simulation<'_>) -> bool;
+    /// The fraction of `phase` done, for the progress display.
+    fn fraction(&self, phase: usize, sim: &Simulation<'_>) -> f64;
+    /// The operators after each step; an error is a fault of the run.
+    fn after_step(
+        &mut self,
+        phase: usize,
+        sim: &mut Simulation<'_>,
+        ex: &AnyExecutor,
+    ) -> Result<(), Fault>;
+    /// The observers after the operators (records, pictures, snapshots on their cadence).
+    fn observe(
+        &mut self,
+        phase: usize,
+        sim: &Simulation<'_>,
+        out: &mut Outputs,
+    ) -> Result<(), HostError>;
+    /// The end of `phase` (not the last): how the next phase starts.
+    fn leave(
+        &mut self,
+        phase: usize,
+        sim: &mut Simulation<'_>,
+        ex: &AnyExecutor,
+    ) -> Result<Next, HostError>;
+    /// The end of the run (the last phase done, or interrupted): final records.
+    fn finish(
+        &mut self,
+        sim: &Simulation<'_>,
+        out: &mut Outputs,
+        interrupted: bool,
+    ) -> Result<(), HostError>;
+    /// The protocol's own state for a checkpoint (counters, random generators, its own
+    /// snapshot list).
+    fn save(&self) -> Vec<u8>;
+    /// Restores [`Protocol::save`]'s bytes; `path` names the checkpoint in errors.
+    fn restore(&mut self, bytes: &[u8], path: &Path) -> Result<(), CheckpointError>;
+    /// Whether a particle at `pos` in `phase` is checked against the EOS density limit
+    /// after each step (everywhere but where the experiment itself overlaps particles: a
+    /// random fill being relaxed, an inlet pool it tops up).
+    fn density_checked(&self, _phase: usize, _pos: DVec3) -> bool {
+        true
+    }
+    /// A line of what the experiment measured at the end (printed after the run).
+    fn summary(&self) -> String {
+        String::new()
+    }
+    /// A resumed run's own files in `dir`: drop what was written after the checkpoint's
+    /// `phase` and `step` (a killed run's later rows), keep the rest.
+    fn resume_files(&mut self, dir: &Path, phase: usize, step: u64) -> Result<(), HostError>;
+}
+
+/// One step and the checks after it: the unit every loop repeats (the driver, the
+/// validation studies). The core's own errors and [`health::check`]'s faults are returned
+/// as a [`Fault`] naming the step and the particle.
+pub fn step(sim: &mut Simulation<'_>, ex: &AnyExecutor, names: &[String]) -> Result<(), Fault> {
+    health::advance(sim, ex, names)
+}
+
+/// Loads a checkpoint and the scenario inside it.
+pub fn load_checkpoint(path: &Path) -> Result<(Checkpoint, ScenarioFile), HostError> {
+    let ck = Checkpoint::read(path)?;
+    let s = ScenarioFile::from_toml(&ck.scenario)?;
+    Ok((ck, s))
+}
+
+/// Runs to the end (or a stop request) and reports: the entry of `meniscus run`.
+pub fn run(start: Start, opts: &RunOptions<'_>) -> Result<RunReport, HostError> {
+    match start {
+        Start::Fresh(exp) => drive(&mut particles::Particles::new(*exp), None, opts),
+        Start::Invasion(s) => {
+            drive(&mut crate::fracture::invasion::Invasion::new(*s)?, None, opts)
+        }
+        Start::Resume(path) => {
+            let (ck, s) = load_checkpoint(&path)?;
+            match s {
+                ScenarioFile::Particles(s) => {
+                    let mut p = particles::Particles::new(s.validate()?);
+                    p.restore(&ck.protocol, &path)?;
+                    drive(&mut p, Some((ck, &path)), opts)
+                }
+                ScenarioFile::Invasion(s) => {
+                    let mut p = crate::fracture::invasion::Invasion::new(s)?;
+                    p.restore(&ck.protocol, &path)?;
+                    drive(&mut p, Some((ck, &path)), opts)
+                }
+            }
+        }
+    }
+}
+
+fn malformed(path: &Path, what: impl Into<String>) -> HostError {
+    HostError::Checkpoint(CheckpointError::Malformed {
+        path: path.to_path_buf(),
+        what: what.into(),
+    })
+}
+
+/// Runs protocol `p` from its start or from a checkpoint (already restored into `p`) into
+/// `opts.out_dir`.
+pub fn drive<P: Protocol>(
+    p: &mut P,
+    resume: Option<(Checkpoint, &Path)>,
+    opts: &RunOptions<'_>,
+) -> Result<RunReport, HostError> {
+    let ex = AnyExecutor::with_threads(opts.threads)?;
+    let phases = p.phases();
+    let scenario = p.scenario_toml();
+    let (run_id, mut phase, mut state, resumed) = match resume {
+        Some((ck, path)) => {
+            if ck.phase as usize >= phases.len() {
+                return Err(malformed(
+                    path,
+                    format!(
+                        "phase {} of an experiment with {}",
+                        ck.phase,
+                        phases.len()
+                    ),
+                ));
+            }
+            let names = p.kind_names(ck.phase as usize);
+            if ck.state.kinds.len() != names.len() {
+                return Err(malformed(path, "the state does not match its scenario"));
+            }
+            manifest::open_for_resume(&opts.out_dir, &ck.run_id, &scenario)?;
+            (
+                ck.run_id,
+                ck.phase as usize,
+                ck.state,
+                Some((ck.snapshots, path.to_path_buf())),
+            )
+        }
+        None => {
+            let id = manifest::open_fresh(&opts.out_dir, p.name(), &scenario, opts.force)?;
+            (id, 0, p.initial()?, None)
+        }
+    };
+    if resumed.is_some() {
+        p.resume_files(&opts.out_dir, phase, state.steps)?;
+    }
+    let mut out = Outputs::open(
+        &opts.out_dir,
+        p.name(),
+        p.kind_names(phases.len() - 1),
+        p.output_plan(),
+        scenario,
+        run_id,
+        resumed.as_ref().map(|(s, path)| ResumePoint {
+            snapshots: s,
+            step: state.steps,
+            checkpoint: path,
+            last_phase: phase == phases.len() - 1,
+        }),
+    )?;
+    let started = Instant::now();
+    let (mut steps_run, mut particle_steps) = (0u64, 0u64);
+    let mut enter = resumed.is_none();
+    let plan = p.output_plan();
+    loop {
+        let mut store = state.storage(p.spare(phase, &state))?;
+        let mut sim = state.instantiate(&mut store)?;
+        loop {
+            let names = p.kind_names(phase);
+            let last = phase + 1 == phases.len();
+            let mut progress = Progress::new(opts.progress, sim.steps());
+            if phases.len() > 1 && !p.done(phase, &sim) {
+                progress.note(&format!(
+                    "phase {} of {}: {}",
+                    phase + 1,
+                    phases.len(),
+                    phases[phase]
+                ));
+            }
+            let fault = |out: &mut Outputs, sim: &Simulation<'_>, f: Fault| {
+                if let Some(d) = out.fault_snapshot(sim) {
+                    crate::note!("the state at the fault is in {}", d.display());
+                }
+                HostError::Fault {
+                    fault: f,
+                    checkpoint: out.last_checkpoint().map(Path::to_path_buf),
+                }
+            };
+            if enter {
+                p.enter(phase, &mut sim, &ex, &mut out)?;
+            }
+            enter = true;
+            let mut interrupted = false;
+            while !p.done(phase, &sim) {
+                if opts.stop.load(Ordering::Relaxed)
+                    || opts.stop_at.is_some_and(|(k, s)| k == phase && sim.steps() >= s)
+                {
+                    interrupted = true;
+                    break;
+                }
+                particle_steps += sim.len() as u64;
+                let checked = |pos| p.density_checked(phase, pos);
+                if let Err(f) = health::advance_with(&mut sim, &ex, &names, &checked) {
+                    progress.finish();
+                    return Err(fault(&mut out, &sim, f));
+                }
+                steps_run += 1;
+                if let Err(f) = p.after_step(phase, &mut sim, &ex) {
+                    progress.finish();
+                    return Err(fault(&mut out, &sim, f));
+                }
+                p.observe(phase, &sim, &mut out)?;
+                if plan.checkpoint_every > 0 && sim.steps() % plan.checkpoint_every == 0 {
+                    let (walls, beta) = p.walls(phase);
+                    out.checkpoint(&sim, walls, beta, phase as u32, p.save())?;
+                }
+                progress.update(p.fraction(phase, &sim), sim.time(), sim.steps());
+            }
+            progress.finish();
+            if interrupted || last {
+                p.finish(&sim, &mut out, interrupted)?;
+                let (walls, beta) = p.walls(phase);
+                let checkpoint = out.checkpoint(&sim, walls, beta, phase as u32, p.save())?;
+                let s = sim.summary();
+                return Ok(RunReport {
+                    name: p.name().to_string(),
+                    out_dir: out.dir().to_path_buf(),
+                    phase: phases[phase].to_string(),
+                    steps: sim.steps(),
+                    time: sim.time(),
+                    particles: sim.len(),
+                    threads: ex.threads(),
+                    seconds: started.elapsed().as_secs_f64(),
+                    steps_run,
+                    particle_steps,
+                    snapshots: out.snapshots().len(),
+                    checkpoint,
+                    interrupted,
+                    kinetic_energy: s.kinetic_energy,
+                    max_speed: s.max_speed,
+                    detail: p.summary(),
+                });
+            }
+            let next = p.leave(phase, &mut sim, &ex)?;
+            phase += 1;
+            match next {
+                Next::Same => continue,
+                Next::Rebuild(st) => {
+                    state = *st;
+                    break;
+                }
+            }
+        }
+    }
+}

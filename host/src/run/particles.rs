@@ -1,0 +1,261 @@
+//! The particle scenario (`[domain]`, `[[kinds]]`, `[[fills]]`, ...) as a [`Protocol`] of
+//! the driver. Two phases:
+//!
+//! 1. *relax* (only with `[relax]`): steps with every velocity zeroed every `damp_every`
+//!    steps; at its end the fluid is put at rest and the clock back to zero.
+//! 2. *run*: to `end_time` or `steps`. Operators after each step: an automatic time step
+//!    (`safety ×` Morris's limits [14]-[15], every `every` steps) and the walls that appear or
+//!    vanish with time. Observers: `diagnostics.csv` and snapshots (VTU, PNG, the `.pvd`) on
+//!    their cadence.
+//!
+//! The protocol's checkpointed state is the activity of each wall (the mask the next step's
+//! wall changes are detected against).
+
+use super::{Next, Protocol};
+use crate::checkpoint::{In, Out};
+use crate::error::{CheckpointError, Fault, HostError};
+use crate::exec::AnyExecutor;
+use crate::output::Outputs;
+use crate::state::{apply_walls, wall_mask, State};
+use crate::validate::{DtRule, End, Experiment, OutputPlan, WallDef};
+use meniscus_core::{DVec3, Simulation};
+use std::path::Path;
+
+const RELAX: usize = 0;
+const PHASES: &[&str] = &["relax", "run"];
+
+/// A checked particle scenario, run by the driver.
+#[derive(Debug)]
+pub struct Particles {
+    exp: Experiment,
+    mask: Vec<bool>,
+}
+
+impl Particles {
+    /// The protocol of `exp`.
+    pub fn new(exp: Experiment) -> Self {
+        Particles {
+            mask: wall_mask(&exp.walls, 0.0),
+            exp,
+        }
+    }
+
+    /// The experiment.
+    pub fn experiment(&self) -> &Experiment {
+        &self.exp
+    }
+}
+
+fn auto_dt(
+    sim: &mut Simulation<'_>,
+    ex: &AnyExecutor,
+    safety: f64,
+    refresh: bool,
+) -> Result<(), HostError> {
+    if refresh {
+        sim.refresh(ex);
+    }
+    let dt = safety * sim.stable_dt().dt();
+    sim.set_dt(dt)
+        .map_err(|e| HostError::Core(format!("automatic time step {dt}: {e}")))
+}
+
+fn zero_velocities(sim: &mut Simulation<'_>) {
+    for i in 0..sim.len() {
+        // In range and finite: cannot fail.
+        let _ = sim.set_velocity(i, DVec3::ZERO);
+    }
+}
+
+impl Protocol for Particles {
+    fn name(&self) -> &str {
+        &self.exp.scenario.name
+    }
+
+    fn scenario_toml(&self) -> String {
+        self.exp.scenario.to_toml()
+    }
+
+    fn phases(&self) -> &'static [&'static str] {
+        PHASES
+    }
+
+    fn kind_names(&self, _phase: usize) -> Vec<String> {
+        self.exp.kind_names.clone()
+    }
+
+    fn output_plan(&self) -> OutputPlan {
+        self.exp.output
+    }
+
+    fn initial(&mut self) -> Result<State, HostError> {
+        self.exp.initial_state()
+    }
+
+    fn spare(&self, _phase: usize, _state: &State) -> usize {
+        0
+    }
+
+    fn walls(&self, _phase: usize) -> (&[WallDef], f64) {
+        (&self.exp.walls, self.exp.beta_max)
+    }
+
+    fn enter(
+        &mut self,
+        phase: usize,
+        sim: &mut Simulation<'_>,
+        ex: &AnyExecutor,
+        out: &mut Outputs,
+    ) -> Result<(), HostError> {
+        let relaxed = self.exp.relax.is_some();
+        if phase == RELAX || relaxed {
+            // Once at the start, and again after a relaxation (the fluid is at rest now).
+            if let DtRule::Auto { safety, .. } = self.exp.dt {
+                auto_dt(sim, ex, safety, true)?;
+            }
+        }
+        if phase != RELAX {
+            self.mask = wall_mask(&self.exp.walls, sim.time());
+            sim.ensure_fresh(ex);
+            out.diagnostics(sim)?;
+            out.snapshot(sim)?;
+        }
+        Ok(())
+    }
+
+    fn done(&self, phase: usize, sim: &Simulation<'_>) -> bool {
+        if phase == RELAX {
+            return self.exp.relax.as_ref().is_none_or(|r| sim.steps() >= r.steps);
+        }
+        match self.exp.end {
+            End::Time(t) => sim.time() + 0.5 * sim.config().dt >= t,
+            End::Steps(s) => sim.steps() >= s,
+        }
+    }
+
+    fn fraction(&self, phase: usize, sim: &Simulation<'_>) -> f64 {
+        if phase == RELAX {
+            return match &self.exp.relax {
+                Some(r) => sim.steps() as f64 / r.steps.max(1) as f64,
+                None => 1.0,
+            };
+        }
+        match self.exp.end {
+            End::Time(t) => sim.time() / t,
+            End::Steps(s) => sim.steps() as f64 / s as f64,
+        }
+    }
+
+    fn after_step(
+        &mut self,
+        phase: usize,
+        sim: &mut Simulation<'_>,
+        ex: &AnyExecutor,
+    ) -> Result<(), Fault> {
+        let steps = sim.steps();
+        let operator = |e: HostError| Fault::Operator {
+            step: steps,
+            message: e.to_string(),
+        };
+        if phase == RELAX {
+            if let Some(r) = &self.exp.relax {
+                if steps % r.damp_every == 0 {
+                    zero_velocities(sim);
+                }
+            }
+            return Ok(());
+        }
+        if let DtRule::Auto { safety, every } = self.exp.dt {
+            if every > 0 && steps % every == 0 {
+                auto_dt(sim, ex, safety, false).map_err(operator)?;
+            }
+        }
+        let now = wall_mask(&self.exp.walls, sim.time());
+        if now != self.mask {
+            let t = sim.time();
+            apply_walls(sim, &self.exp.walls, self.exp.beta_max, t).map_err(operator)?;
+            crate::note!("walls changed at t = {t:.4}");
+            self.mask = now;
+        }
+        Ok(())
+    }
+
+    fn observe(
+        &mut self,
+        phase: usize,
+        sim: &Simulation<'_>,
+        out: &mut Outputs,
+    ) -> Result<(), HostError> {
+        if phase == RELAX {
+            return Ok(());
+        }
+        let plan = self.exp.output;
+        let steps = sim.steps();
+        if steps % plan.diagnostics_every == 0 {
+            out.diagnostics(sim)?;
+        }
+        if steps % plan.snapshot_every == 0 {
+            out.snapshot(sim)?;
+        }
+        Ok(())
+    }
+
+    fn leave(
+        &mut self,
+        _phase: usize,
+        sim: &mut Simulation<'_>,
+        _ex: &AnyExecutor,
+    ) -> Result<Next, HostError> {
+        if self.exp.relax.is_some() {
+            zero_velocities(sim);
+            // The clock is finite: cannot fail.
+            let _ = sim.set_clock(0.0, 0);
+            crate::note!("relaxed; the run starts");
+        }
+        Ok(Next::Same)
+    }
+
+    fn finish(
+        &mut self,
+        sim: &Simulation<'_>,
+        out: &mut Outputs,
+        interrupted: bool,
+    ) -> Result<(), HostError> {
+        if !interrupted {
+            // An interrupted run writes only its checkpoint, so that a resumed run leaves
+            // the same files as one that was never stopped.
+            out.diagnostics(sim)?;
+            out.snapshot(sim)?;
+        }
+        Ok(())
+    }
+
+    fn save(&self) -> Vec<u8> {
+        let mut o = Out::default();
+        o.u32(self.mask.len() as u32);
+        for &m in &self.mask {
+            o.u8(u8::from(m));
+        }
+        o.0
+    }
+
+    fn restore(&mut self, bytes: &[u8], path: &Path) -> Result<(), CheckpointError> {
+        let mut r = In::new(bytes, path);
+        let n = r.u32("wall mask")? as usize;
+        if n != self.exp.walls.len() {
+            return Err(r.bad(format!(
+                "{n} walls in the checkpoint, {} in its scenario",
+                self.exp.walls.len()
+            )));
+        }
+        self.mask = (0..n)
+            .map(|_| r.bool("wall mask"))
+            .collect::<Result<_, _>>()?;
+        r.finish("particle protocol state")
+    }
+
+    fn resume_files(&mut self, _dir: &Path, _phase: usize, _step: u64) -> Result<(), HostError> {
+        // Its files (diagnostics.csv, snapshots) are the driver's outputs.
+        Ok(())
+    }
+}
