@@ -139,6 +139,11 @@ pub(crate) fn save(h: &Handle, path: &Path) -> Result<(), Failure> {
     };
     let checkpoint = Checkpoint {
         scenario: h.host.scenario.clone(),
+        // Made through C, not by a `meniscus run`: no output folder's run; in the particle
+        // protocol's run phase with the walls active now, so `meniscus run --resume` takes it.
+        run_id: String::from("c-api"),
+        phase: meniscus::run::particles::RUN_PHASE,
+        protocol: meniscus::run::particles::protocol_state(&wall_mask(&walls, h.sim.time())),
         snapshots: h.host.snapshots.clone(),
         state: State::capture(&h.sim, &walls, beta_max),
     };

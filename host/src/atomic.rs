@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 
 /// The temporary name of `path`: `NAME.tmp` beside it.
 pub fn temporary(path: &Path) -> PathBuf {
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
     name.push(".tmp");
     path.with_file_name(name)
 }

@@ -159,7 +159,11 @@ impl<'a> In<'a> {
             self.f64(what)?,
         ))
     }
-    pub(crate) fn count(&mut self, what: &str, item_bytes: usize) -> Result<usize, CheckpointError> {
+    pub(crate) fn count(
+        &mut self,
+        what: &str,
+        item_bytes: usize,
+    ) -> Result<usize, CheckpointError> {
         let n = self.u64(what)?;
         let left = (self.b.len() - self.at) as u64;
         if item_bytes > 0 && n > left / item_bytes as u64 {
@@ -490,11 +494,9 @@ impl Checkpoint {
     /// write removes `PATH.tmp` and keeps the previous checkpoint).
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
         let bytes = self.encode();
-        crate::atomic::write(path, |f| f.write_all(&bytes)).map_err(|source| {
-            CheckpointError::Io {
-                path: path.to_path_buf(),
-                source,
-            }
+        crate::atomic::write(path, |f| f.write_all(&bytes)).map_err(|source| CheckpointError::Io {
+            path: path.to_path_buf(),
+            source,
         })
     }
 

@@ -73,7 +73,11 @@ impl Interrupt {
             .name("meniscus-signals".into())
             .spawn(move || {
                 for sig in signals.forever() {
-                    let code = if sig == SIGTERM { SIGTERM_EXIT } else { SIGINT_EXIT };
+                    let code = if sig == SIGTERM {
+                        SIGTERM_EXIT
+                    } else {
+                        SIGINT_EXIT
+                    };
                     match self.press(code) {
                         Press::First => crate::note!(
                             "stopping after this step and writing a checkpoint (once more to \

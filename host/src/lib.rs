@@ -82,10 +82,7 @@ pub fn load_scenario_with(
     })
 }
 
-fn load<T>(
-    arg: &str,
-    read: impl Fn(&str) -> Result<T, ScenarioError>,
-) -> Result<T, ScenarioError> {
+fn load<T>(arg: &str, read: impl Fn(&str) -> Result<T, ScenarioError>) -> Result<T, ScenarioError> {
     let path = std::path::Path::new(arg);
     if path.is_file() {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {

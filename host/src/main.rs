@@ -181,9 +181,7 @@ struct RunArgs {
 fn load(source: &Source, sets: &[String]) -> Result<ScenarioFile> {
     Ok(match source {
         Source::Named(n) => meniscus::load_scenario_with(n, sets)?,
-        Source::Text(t) => {
-            ScenarioFile::from_toml(&meniscus::scenario::with_overrides(t, sets)?)?
-        }
+        Source::Text(t) => ScenarioFile::from_toml(&meniscus::scenario::with_overrides(t, sets)?)?,
     })
 }
 
@@ -454,50 +452,49 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
 
 /// `meniscus check`: reads and checks a scenario (with overrides) without running it.
 fn check(file: &str, sets: &[String]) -> Result<()> {
-            let s = match meniscus::load_scenario_with(file, sets)? {
-                ScenarioFile::Particles(s) => s,
-                ScenarioFile::Invasion(s) => {
-                    let f = s
-                        .validate()
-                        .with_context(|| format!("{file} is not a valid scenario"))?;
-                    let (c, st) = (&s.invasion, f.stats());
-                    say!(
-                        "{file}: ok: invasion `{}`, fracture {} x {} x {} (aperture {:.2} to {:.2}), \
-                         about {:.0} particles in the fill, g = {}, {} steps",
-                        s.name,
-                        c.fracture.lx,
-                        c.fracture.ly,
-                        c.fracture.thickness,
-                        st.min,
-                        st.max,
-                        c.density * c.fracture.lx * c.fracture.ly * c.fracture.thickness,
-                        c.g,
-                        c.steps
-                    );
-                    let l = c.stable_dt();
-                    say!(
-                        "  dt = {} against Morris's limits at the fill density: sound {:.4e}, \
-                         viscous {:.4e}, gravity {:.4e}",
-                        c.dt,
-                        l.sound,
-                        l.viscous,
-                        l.force
-                    );
-                    return Ok(());
-                }
-            };
-            let exp = s
+    let s = match meniscus::load_scenario_with(file, sets)? {
+        ScenarioFile::Particles(s) => s,
+        ScenarioFile::Invasion(s) => {
+            let f = s
                 .validate()
                 .with_context(|| format!("{file} is not a valid scenario"))?;
-            let st = exp.initial_state()?;
+            let (c, st) = (&s.invasion, f.stats());
             say!(
-                "{file}: ok: `{}`, {}D, {} kinds, {} particles, {} walls",
-                exp.scenario.name,
-                exp.config.dim.count(),
-                exp.kinds.len(),
-                st.len(),
-                exp.walls.len()
+                "{file}: ok: invasion `{}`, fracture {} x {} x {} (aperture {:.2} to {:.2}), \
+                         about {:.0} particles in the fill, g = {}, {} steps",
+                s.name,
+                c.fracture.lx,
+                c.fracture.ly,
+                c.fracture.thickness,
+                st.min,
+                st.max,
+                c.density * c.fracture.lx * c.fracture.ly * c.fracture.thickness,
+                c.g,
+                c.steps
             );
-            Ok(())
+            let l = c.stable_dt();
+            say!(
+                "  dt = {} against Morris's limits at the fill density: sound {:.4e}, \
+                         viscous {:.4e}, gravity {:.4e}",
+                c.dt,
+                l.sound,
+                l.viscous,
+                l.force
+            );
+            return Ok(());
         }
-
+    };
+    let exp = s
+        .validate()
+        .with_context(|| format!("{file} is not a valid scenario"))?;
+    let st = exp.initial_state()?;
+    say!(
+        "{file}: ok: `{}`, {}D, {} kinds, {} particles, {} walls",
+        exp.scenario.name,
+        exp.config.dim.count(),
+        exp.kinds.len(),
+        st.len(),
+        exp.walls.len()
+    );
+    Ok(())
+}

@@ -534,7 +534,9 @@ pub fn with_overrides(text: &str, sets: &[String]) -> Result<String, ScenarioErr
             .ok_or_else(|| bad("give KEY=VALUE, e.g. --set invasion.g=0.0001".into()))?;
         let (key, value) = (key.trim(), value.trim());
         let value: toml::Value = match format!("v = {value}").parse::<toml::Table>() {
-            Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(value.to_string())),
+            Ok(mut t) => t
+                .remove("v")
+                .unwrap_or(toml::Value::String(value.to_string())),
             Err(_) => toml::Value::String(value.to_string()),
         };
         let parts: Vec<&str> = key.split('.').collect();
@@ -582,7 +584,9 @@ pub fn with_overrides(text: &str, sets: &[String]) -> Result<String, ScenarioErr
                         .ok_or_else(|| bad(format!("`{name}` is not an array")))?;
                     let len = arr.len();
                     let item = arr.get_mut(k).ok_or_else(|| {
-                        bad(format!("`{name}` has {len} entries, so `{part}` does not exist"))
+                        bad(format!(
+                            "`{name}` has {len} entries, so `{part}` does not exist"
+                        ))
                     })?;
                     if i + 1 == parts.len() {
                         *item = value.clone();

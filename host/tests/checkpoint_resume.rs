@@ -18,7 +18,8 @@ fn opts(dir: &Path, stop_at_step: Option<u64>) -> RunOptions<'static> {
         threads: 2,
         progress: ProgressMode::Quiet,
         stop: &NO_STOP,
-        stop_at_step,
+        stop_at: stop_at_step.map(|s| (1, s)),
+        force: true,
     }
 }
 

@@ -1,4 +1,5 @@
-//! Ctrl-C (SIGINT) stops a run after the current step with a checkpoint that resumes.
+//! Ctrl-C (SIGINT) stops a run after the current step with a checkpoint that resumes, and
+//! exits 130 with the resume command.
 
 mod common;
 
@@ -56,9 +57,15 @@ fn sigint_writes_a_checkpoint_and_stops() {
     let output = child.wait_with_output().unwrap();
     let stdout = String::from_utf8_lossy(&output.stdout);
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(status.success(), "{stderr}");
+    // Stopped early: not a success, but the shell's code for SIGINT, and the way on.
+    assert_eq!(status.code(), Some(130), "{stderr}");
     assert!(stdout.contains("stopped early"), "{stdout}");
     assert!(stderr.contains("writing a checkpoint"), "{stderr}");
+    let resume = format!(
+        "meniscus run --resume {}",
+        out.join("checkpoint.bin").display()
+    );
+    assert!(stderr.contains(&resume), "{stderr}");
     let ck = Checkpoint::read(&out.join("checkpoint.bin")).unwrap();
     assert!(ck.state.steps > 0 && ck.state.steps < 1_000_000);
 }

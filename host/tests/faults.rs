@@ -19,7 +19,8 @@ fn go(text: &str, name: &str) -> (HostError, std::path::PathBuf) {
         threads: 1,
         progress: ProgressMode::Quiet,
         stop: &NO_STOP,
-        stop_at_step: None,
+        stop_at: None,
+        force: true,
     };
     (run(Start::Fresh(Box::new(exp)), &o).unwrap_err(), dir)
 }

@@ -36,7 +36,7 @@ fn invade_command_prints_and_reads_its_config() {
         .unwrap();
     assert!(out.status.success());
     let c: InvasionConfig = toml::from_str(&String::from_utf8_lossy(&out.stdout)).unwrap();
-    assert_eq!(c.gravity, 0.0001);
+    assert_eq!(c.g, 0.0001);
     assert_eq!(c.fluid, Wettability::NON_WETTING);
     assert_eq!(c.fracture.aperture, (0.5, 9.0));
     // A bad experiment is refused before anything runs.

@@ -7,17 +7,46 @@
 //! one thread each, about 20 s apiece at opt-level 3 (8,208 particles filled and relaxed,
 //! 2,732 of them frozen as walls, pool 351, at most about 4,000 particles).
 
-use meniscus::fracture::invasion::{run, InvasionConfig, InvasionReport, Wettability};
+mod common;
+
+use meniscus::fracture::invasion::{InvasionConfig, InvasionReport, Wettability};
+use meniscus::progress::ProgressMode;
+use meniscus::run::RunOptions;
+use meniscus::scenario::InvasionScenario;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Runs `c` on `threads` through the driver into a fresh folder.
+fn run(c: &InvasionConfig, threads: usize) -> InvasionReport {
+    static RUNS: AtomicUsize = AtomicUsize::new(0);
+    static NO_STOP: AtomicBool = AtomicBool::new(false);
+    let k = RUNS.fetch_add(1, Ordering::SeqCst);
+    let dir = common::temp_dir(&format!("fracture-invasion-{k}"));
+    let s = InvasionScenario {
+        name: "test".into(),
+        description: "fracture_invasion test".into(),
+        invasion: c.clone(),
+    };
+    let opts = RunOptions {
+        out_dir: dir.clone(),
+        threads,
+        progress: ProgressMode::Quiet,
+        stop: &NO_STOP,
+        stop_at: None,
+        force: true,
+    };
+    let (_, rep) = meniscus::fracture::invasion::run(s, &opts).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    rep
+}
 
 fn reduced(fluid: Wettability) -> InvasionReport {
     let mut c = InvasionConfig::reduced(fluid, 0.01);
     c.relax_steps = 60;
     c.steps = 900;
-    c.threads = 1;
     c.record_every = 20;
     c.picture_steps.clear();
     let t = std::time::Instant::now();
-    let rep = run(&c).unwrap();
+    let rep = run(&c, 1);
     let last = rep.last().unwrap();
     eprintln!(
         "{fluid:?}: {} filled, {} boundary, pool {}, at most {}; {:.1} s; last {last:?}",
@@ -81,11 +110,9 @@ fn same_seed_same_invasion_and_two_fluids_run() {
     let mut c = InvasionConfig::reduced(Wettability::WETTING, 0.01);
     c.relax_steps = 20;
     c.steps = 60;
-    c.threads = 1;
     c.picture_steps.clear();
-    let a = run(&c).unwrap();
-    c.threads = 2;
-    let b = run(&c).unwrap();
+    let a = run(&c, 1);
+    let b = run(&c, 2);
     assert_eq!(
         a.records, b.records,
         "not reproducible across thread counts"
@@ -95,7 +122,7 @@ fn same_seed_same_invasion_and_two_fluids_run() {
         wettability: Wettability::NON_WETTING,
         cross: 0.005,
     });
-    let two = run(&c).unwrap();
+    let two = run(&c, 2);
     let (first, last) = (&two.records[0], two.last().unwrap());
     assert!(
         two.max_particles > a.max_particles + 2000,
@@ -168,11 +195,10 @@ fn returned_wetting_fluid_stays_out_of_the_walls() {
     let mut c = InvasionConfig::reduced(Wettability::WETTING, 0.01);
     c.relax_steps = 20;
     c.steps = 300;
-    c.threads = 1;
     c.picture_steps.clear();
-    let off = run(&c).unwrap();
+    let off = run(&c, 1);
     c.return_from_walls = true;
-    let on = run(&c).unwrap();
+    let on = run(&c, 1);
     let (a, b) = (off.last().unwrap(), on.last().unwrap());
     eprintln!("off: {a:?}\non: {b:?}");
     assert!(a.in_walls > 0, "no seepage to stop: {a:?}");

@@ -34,8 +34,7 @@ fn invasion_scenario_round_trips() {
     }
     // Run settings are optional in the file and survive too.
     let mut s = invasion(&quickstart());
-    s.invasion.threads = 1;
-    s.invasion.out = Some("somewhere".into());
+    s.invasion.return_from_walls = true;
     assert_eq!(invasion(&s.to_toml()), s);
 }
 
@@ -151,19 +150,31 @@ fn a_tiny_invasion_from_a_file_writes_a_growing_saturation() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("ok: invasion `tiny`"));
-    // --g and --steps replace the file's values; the output goes to --out.
+    // `--set` replaces the file's values, checked like the file; `check` takes it too.
+    let out = std::process::Command::new(exe)
+        .arg("check")
+        .arg(&file)
+        .args(["--set", "invasion.steps=240", "--set", "invasion.g=0.02"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("g = 0.02, 240 steps"), "{stdout}");
+    // The output goes to --out.
     let run = dir.join("run");
     let t = std::time::Instant::now();
     let out = std::process::Command::new(exe)
         .arg("run")
         .arg(&file)
-        .args(["--threads", "1", "--steps", "240", "--g", "0.02", "--out"])
+        .args(["--threads", "1", "--set", "invasion.steps=240", "--set"])
+        .arg("invasion.picture_steps=[0, 240]")
+        .args(["--set", "invasion.g=0.02", "--out"])
         .arg(&run)
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
-    assert!(stderr.contains("g = 0.02, 240 steps"), "{stderr}");
+    let ck = meniscus::checkpoint::Checkpoint::read(&run.join("checkpoint.bin")).unwrap();
+    assert!(ck.scenario.contains("g = 0.02"), "{}", ck.scenario);
     eprintln!(
         "tiny invasion: {:.1} s\n{}",
         t.elapsed().as_secs_f64(),
@@ -198,14 +209,15 @@ fn a_tiny_invasion_from_a_file_writes_a_growing_saturation() {
     ] {
         assert!(run.join(f).exists(), "{f}");
     }
-    // Particle-only options are refused for a particle scenario, and vice versa.
+    // An invasion key set on a particle scenario is named, and nothing is written.
     let out = std::process::Command::new(exe)
-        .args(["run", "drop-2d", "--g", "0.1", "--out"])
+        .args(["run", "drop-2d", "--set", "invasion.g=0.1", "--out"])
         .arg(dir.join("no"))
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("invasion scenarios only"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("no `invasion`"), "{stderr}");
     assert!(!dir.join("no").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -80,7 +80,8 @@ fn collection_diagnostics_and_pictures() {
         threads: 2,
         progress: ProgressMode::Quiet,
         stop: &NO_STOP,
-        stop_at_step: None,
+        stop_at: None,
+        force: true,
     };
     let r = run(Start::Fresh(Box::new(exp)), &o).unwrap();
     assert_eq!((r.steps, r.snapshots), (40, 5));

@@ -25,7 +25,8 @@ fn relaxation_moves_particles_and_resets_the_clock() {
         threads: 2,
         progress: ProgressMode::Quiet,
         stop: &NO_STOP,
-        stop_at_step: Some(0),
+        stop_at: Some((1, 0)),
+        force: true,
     };
     let r = run(Start::Fresh(Box::new(exp)), &o).unwrap();
     assert_eq!((r.steps, r.time), (0, 0.0));

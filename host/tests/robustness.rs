@@ -19,6 +19,9 @@ fn small_checkpoint() -> Vec<u8> {
     let state = exp.initial_state().unwrap();
     Checkpoint {
         scenario: common::SMALL_3D.to_string(),
+        run_id: "test".into(),
+        phase: 1,
+        protocol: meniscus::run::particles::protocol_state(&[false, false]),
         snapshots: vec![(0.0, 0)],
         state,
     }

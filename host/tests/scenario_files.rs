@@ -124,11 +124,12 @@ fn builtins_are_valid_and_equal_the_shipped_files() {
             }
             ScenarioFile::Invasion(i) => {
                 i.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
-                // Run settings stay on the command line.
-                assert!(
-                    i.invasion.out.is_none() && i.invasion.threads == 0,
-                    "{name}"
-                );
+                // Run settings are not part of the schema: a file naming them is refused.
+                let with_threads = i
+                    .to_toml()
+                    .replace("[invasion]\n", "[invasion]\nthreads = 2\n");
+                let e = meniscus::scenario::ScenarioFile::from_toml(&with_threads).unwrap_err();
+                assert!(e.to_string().contains("threads"), "{name}: {e}");
                 invasions += 1;
             }
         }

@@ -113,7 +113,12 @@ fn new_manifest(run_id: String, name: &str, scenario: &str) -> Manifest {
 /// Prepares `dir` for a fresh run of scenario `name` (TOML `scenario`) and returns the new
 /// run's id. A folder with files is refused, or cleared with `force` if it is a meniscus
 /// output folder.
-pub fn open_fresh(dir: &Path, name: &str, scenario: &str, force: bool) -> Result<String, HostError> {
+pub fn open_fresh(
+    dir: &Path,
+    name: &str,
+    scenario: &str,
+    force: bool,
+) -> Result<String, HostError> {
     if !is_empty(dir)? {
         let m = read(dir).ok().flatten();
         if !force {
@@ -175,7 +180,8 @@ mod tests {
     use super::*;
 
     fn temp(name: &str) -> std::path::PathBuf {
-        let d = std::env::temp_dir().join(format!("meniscus-manifest-{name}-{}", std::process::id()));
+        let d =
+            std::env::temp_dir().join(format!("meniscus-manifest-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         d
     }
@@ -185,7 +191,9 @@ mod tests {
         let d = temp("fresh");
         let id = open_fresh(&d, "a", "name = 'a'", false).unwrap();
         std::fs::write(d.join("diagnostics.csv"), "x").unwrap();
-        let e = open_fresh(&d, "a", "name = 'a'", false).unwrap_err().to_string();
+        let e = open_fresh(&d, "a", "name = 'a'", false)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("--force") && e.contains(&id), "{e}");
         let id2 = open_fresh(&d, "a", "name = 'a'", true).unwrap();
         assert_ne!(id, id2);
@@ -209,7 +217,9 @@ mod tests {
         let d = temp("resume");
         let id = open_fresh(&d, "a", "name = 'a'", false).unwrap();
         open_for_resume(&d, &id, "name = 'a'").unwrap();
-        let e = open_for_resume(&d, "other", "name = 'a'").unwrap_err().to_string();
+        let e = open_for_resume(&d, "other", "name = 'a'")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("not run other"), "{e}");
         let fresh = temp("resume-new");
         open_for_resume(&fresh, "other", "name = 'a'").unwrap();

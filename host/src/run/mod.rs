@@ -261,9 +261,11 @@ pub fn load_checkpoint(path: &Path) -> Result<(Checkpoint, ScenarioFile), HostEr
 pub fn run(start: Start, opts: &RunOptions<'_>) -> Result<RunReport, HostError> {
     match start {
         Start::Fresh(exp) => drive(&mut particles::Particles::new(*exp), None, opts),
-        Start::Invasion(s) => {
-            drive(&mut crate::fracture::invasion::Invasion::new(*s)?, None, opts)
-        }
+        Start::Invasion(s) => drive(
+            &mut crate::fracture::invasion::Invasion::new(*s)?,
+            None,
+            opts,
+        ),
         Start::Resume(path) => {
             let (ck, s) = load_checkpoint(&path)?;
             match s {
@@ -304,11 +306,7 @@ pub fn drive<P: Protocol>(
             if ck.phase as usize >= phases.len() {
                 return Err(malformed(
                     path,
-                    format!(
-                        "phase {} of an experiment with {}",
-                        ck.phase,
-                        phases.len()
-                    ),
+                    format!("phase {} of an experiment with {}", ck.phase, phases.len()),
                 ));
             }
             let names = p.kind_names(ck.phase as usize);
@@ -380,7 +378,9 @@ pub fn drive<P: Protocol>(
             let mut interrupted = false;
             while !p.done(phase, &sim) {
                 if opts.stop.load(Ordering::Relaxed)
-                    || opts.stop_at.is_some_and(|(k, s)| k == phase && sim.steps() >= s)
+                    || opts
+                        .stop_at
+                        .is_some_and(|(k, s)| k == phase && sim.steps() >= s)
                 {
                     interrupted = true;
                     break;

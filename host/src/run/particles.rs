@@ -22,7 +22,21 @@ use meniscus_core::{DVec3, Simulation};
 use std::path::Path;
 
 const RELAX: usize = 0;
+/// The index of the run phase (what a checkpoint made outside the driver, through the C
+/// API, names).
+pub const RUN_PHASE: u32 = 1;
 const PHASES: &[&str] = &["relax", "run"];
+
+/// The protocol state of a particle run whose walls have activity `mask` (what
+/// [`Protocol::save`] writes).
+pub fn protocol_state(mask: &[bool]) -> Vec<u8> {
+    let mut o = Out::default();
+    o.u32(mask.len() as u32);
+    for &m in mask {
+        o.u8(u8::from(m));
+    }
+    o.0
+}
 
 /// A checked particle scenario, run by the driver.
 #[derive(Debug)]
@@ -125,7 +139,11 @@ impl Protocol for Particles {
 
     fn done(&self, phase: usize, sim: &Simulation<'_>) -> bool {
         if phase == RELAX {
-            return self.exp.relax.as_ref().is_none_or(|r| sim.steps() >= r.steps);
+            return self
+                .exp
+                .relax
+                .as_ref()
+                .is_none_or(|r| sim.steps() >= r.steps);
         }
         match self.exp.end {
             End::Time(t) => sim.time() + 0.5 * sim.config().dt >= t,
@@ -231,12 +249,7 @@ impl Protocol for Particles {
     }
 
     fn save(&self) -> Vec<u8> {
-        let mut o = Out::default();
-        o.u32(self.mask.len() as u32);
-        for &m in &self.mask {
-            o.u8(u8::from(m));
-        }
-        o.0
+        protocol_state(&self.mask)
     }
 
     fn restore(&mut self, bytes: &[u8], path: &Path) -> Result<(), CheckpointError> {

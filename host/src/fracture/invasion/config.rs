@@ -326,7 +326,11 @@ fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
                 "must be at most {value:.4e}, Morris's limit of {which} at the fill density \
                  {} (MODEL.md [14]-[15]): use a smaller dt{}",
                 c.density,
-                if which.starts_with("gravity") { " or a smaller g" } else { "" }
+                if which.starts_with("gravity") {
+                    " or a smaller g"
+                } else {
+                    ""
+                }
             ),
         ));
     }
@@ -411,4 +415,3 @@ impl InvasionConfig {
         Ok(f)
     }
 }
-

@@ -68,7 +68,6 @@ impl Record {
     }
 }
 
-
 /// The invading fluid's kind in an invasion run.
 pub const FLUID: KindId = KindId(0);
 /// The walls' (boundary particles') kind.

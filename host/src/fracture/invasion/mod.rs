@@ -347,19 +347,31 @@ impl Invasion {
         };
         let core = |e: &dyn std::fmt::Display| HostError::Core(format!("invasion kinds: {e}"));
         let mut kinds = KindTable::new();
-        kinds.add(Kind::fluid(1.0, c.viscosity)).map_err(|e| core(&e))?;
-        kinds.add(Kind::boundary(1.0, c.viscosity)).map_err(|e| core(&e))?;
-        kinds.set_interaction(FLUID, FLUID, c.fluid.fluid).map_err(|e| core(&e))?;
-        kinds.set_interaction(FLUID, WALL, c.fluid.boundary).map_err(|e| core(&e))?;
+        kinds
+            .add(Kind::fluid(1.0, c.viscosity))
+            .map_err(|e| core(&e))?;
+        kinds
+            .add(Kind::boundary(1.0, c.viscosity))
+            .map_err(|e| core(&e))?;
+        kinds
+            .set_interaction(FLUID, FLUID, c.fluid.fluid)
+            .map_err(|e| core(&e))?;
+        kinds
+            .set_interaction(FLUID, WALL, c.fluid.boundary)
+            .map_err(|e| core(&e))?;
         if let Some(r) = c.resident {
-            kinds.add(Kind::fluid(1.0, c.viscosity)).map_err(|e| core(&e))?;
+            kinds
+                .add(Kind::fluid(1.0, c.viscosity))
+                .map_err(|e| core(&e))?;
             kinds
                 .set_interaction(RESIDENT, RESIDENT, r.wettability.fluid)
                 .map_err(|e| core(&e))?;
             kinds
                 .set_interaction(RESIDENT, WALL, r.wettability.boundary)
                 .map_err(|e| core(&e))?;
-            kinds.set_interaction(RESIDENT, FLUID, r.cross).map_err(|e| core(&e))?;
+            kinds
+                .set_interaction(RESIDENT, FLUID, r.cross)
+                .map_err(|e| core(&e))?;
         }
         let n = walls.len() + pool.len() + resident.len();
         let mut kind = vec![WALL.0; walls.len()];
@@ -640,7 +652,9 @@ impl Protocol for Invasion {
         pos.sort_by_key(|&p| spec.cell_of(p));
         let mut kinds = KindTable::new();
         let core = |e: &dyn std::fmt::Display| HostError::Core(format!("the fill's kind: {e}"));
-        let fluid = kinds.add(Kind::fluid(1.0, c.viscosity)).map_err(|e| core(&e))?;
+        let fluid = kinds
+            .add(Kind::fluid(1.0, c.viscosity))
+            .map_err(|e| core(&e))?;
         kinds
             .set_interaction(fluid, fluid, c.fluid.fluid)
             .map_err(|e| core(&e))?;
@@ -667,9 +681,8 @@ impl Protocol for Invasion {
         let c = self.c();
         // Room for the pool's fluid filling the whole open fracture, with a margin.
         let capacity = self.books.boundary as usize
-            + ((self.open_volume + self.f.volume_between(0.0, c.pool_length))
-                * c.density
-                * 1.6) as usize
+            + ((self.open_volume + self.f.volume_between(0.0, c.pool_length)) * c.density * 1.6)
+                as usize
             + 1024
             + if c.resident.is_some() {
                 (self.books.mobile0 - self.books.target) as usize
@@ -718,12 +731,21 @@ impl Protocol for Invasion {
 
     fn done(&self, phase: usize, sim: &Simulation<'_>) -> bool {
         let c = self.c();
-        sim.steps() >= if phase == RELAX { c.relax_steps } else { c.steps }
+        sim.steps()
+            >= if phase == RELAX {
+                c.relax_steps
+            } else {
+                c.steps
+            }
     }
 
     fn fraction(&self, phase: usize, sim: &Simulation<'_>) -> f64 {
         let c = self.c();
-        let n = if phase == RELAX { c.relax_steps } else { c.steps };
+        let n = if phase == RELAX {
+            c.relax_steps
+        } else {
+            c.steps
+        };
         sim.steps() as f64 / n.max(1) as f64
     }
 
@@ -860,7 +882,7 @@ impl Protocol for Invasion {
     fn summary(&self) -> String {
         let b = &self.books;
         let Some(r) = self.records.last() else {
-            return format!("relaxing the fill of {} particles", b.filled);
+            return "still relaxing the fill: the invasion has not started".to_string();
         };
         format!(
             "invasion at step {} (t = {:.1}): saturation {:.3}, front leading {:.2} mean {:.2}, \
