@@ -222,6 +222,15 @@ pub enum HostError {
     /// A fracture invasion cannot be set up.
     #[error(transparent)]
     Invasion(#[from] crate::fracture::invasion::InvasionError),
+    /// Writing an output failed during a run (a full disk); the last good checkpoint is
+    /// kept.
+    #[error("{error}{}", match checkpoint { Some(p) => format!("\nthe last good checkpoint is {}: resume with `meniscus run --resume {}`", p.display(), p.display()), None => String::from("\nno checkpoint was written yet") })]
+    Interrupted {
+        /// What failed.
+        error: Box<HostError>,
+        /// The last good checkpoint.
+        checkpoint: Option<PathBuf>,
+    },
     /// The run went unstable; the last good checkpoint is kept.
     #[error("the run stopped: {fault}{}", match checkpoint { Some(p) => format!("\nthe last good checkpoint is {}", p.display()), None => String::from("\nno checkpoint was written before the fault") })]
     Fault {

@@ -116,7 +116,9 @@ fn a_crushed_fluid_is_named_with_the_likely_cause() {
             checkpoint,
         } => {
             assert!(step > 0 && density > limit, "{msg}");
-            assert!(checkpoint.is_none());
+            // The run's start is always kept as a good checkpoint to fall back on.
+            let ck = Checkpoint::read(&checkpoint.expect("the start's checkpoint")).unwrap();
+            assert!(ck.state.steps < step, "{msg}");
         }
         other => panic!("{other}"),
     }

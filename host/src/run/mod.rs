@@ -371,8 +371,17 @@ pub fn drive<P: Protocol>(
                     checkpoint: out.last_checkpoint().map(Path::to_path_buf),
                 }
             };
+            let during = |out: &Outputs, e: HostError| HostError::Interrupted {
+                error: Box::new(e),
+                checkpoint: out.last_checkpoint().map(Path::to_path_buf),
+            };
             if enter {
-                p.enter(phase, &mut sim, &ex, &mut out)?;
+                p.enter(phase, &mut sim, &ex, &mut out)
+                    .map_err(|e| during(&out, e))?;
+                // Every phase starts with a good checkpoint to fall back on.
+                let (walls, beta) = p.walls(phase);
+                out.checkpoint(&sim, walls, beta, phase as u32, p.save())
+                    .map_err(|e| during(&out, e))?;
             }
             enter = true;
             let mut interrupted = false;
@@ -396,18 +405,23 @@ pub fn drive<P: Protocol>(
                     progress.finish();
                     return Err(fault(&mut out, &sim, f));
                 }
-                p.observe(phase, &sim, &mut out)?;
+                p.observe(phase, &sim, &mut out)
+                    .map_err(|e| during(&out, e))?;
                 if plan.checkpoint_every > 0 && sim.steps() % plan.checkpoint_every == 0 {
                     let (walls, beta) = p.walls(phase);
-                    out.checkpoint(&sim, walls, beta, phase as u32, p.save())?;
+                    out.checkpoint(&sim, walls, beta, phase as u32, p.save())
+                        .map_err(|e| during(&out, e))?;
                 }
                 progress.update(p.fraction(phase, &sim), sim.time(), sim.steps());
             }
             progress.finish();
             if interrupted || last {
-                p.finish(&sim, &mut out, interrupted)?;
+                p.finish(&sim, &mut out, interrupted)
+                    .map_err(|e| during(&out, e))?;
                 let (walls, beta) = p.walls(phase);
-                let checkpoint = out.checkpoint(&sim, walls, beta, phase as u32, p.save())?;
+                let checkpoint = out
+                    .checkpoint(&sim, walls, beta, phase as u32, p.save())
+                    .map_err(|e| during(&out, e))?;
                 let s = sim.summary();
                 return Ok(RunReport {
                     name: p.name().to_string(),
@@ -428,7 +442,7 @@ pub fn drive<P: Protocol>(
                     detail: p.summary(),
                 });
             }
-            let next = p.leave(phase, &mut sim, &ex)?;
+            let next = p.leave(phase, &mut sim, &ex).map_err(|e| during(&out, e))?;
             phase += 1;
             match next {
                 Next::Same => continue,
