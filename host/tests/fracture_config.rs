@@ -2,6 +2,7 @@
 
 use meniscus::fracture::aperture::Contact;
 use meniscus::fracture::invasion::{InvasionConfig, Resident, Wettability};
+use meniscus::scenario::InvasionScenario;
 
 #[test]
 fn invasion_config_round_trips_through_toml() {
@@ -35,7 +36,10 @@ fn invade_command_prints_and_reads_its_config() {
         .output()
         .unwrap();
     assert!(out.status.success());
-    let c: InvasionConfig = toml::from_str(&String::from_utf8_lossy(&out.stdout)).unwrap();
+    // It prints the scenario it would run (a front of `meniscus run`).
+    let s: InvasionScenario = toml::from_str(&String::from_utf8_lossy(&out.stdout)).unwrap();
+    assert_eq!(s.name, "invade-nonwetting-paper");
+    let c = s.invasion;
     assert_eq!(c.g, 0.0001);
     assert_eq!(c.fluid, Wettability::NON_WETTING);
     assert_eq!(c.fracture.aperture, (0.5, 9.0));
@@ -45,7 +49,12 @@ fn invade_command_prints_and_reads_its_config() {
     let bad = dir.join("bad.toml");
     let mut c = c;
     c.pool_length = 40.0;
-    std::fs::write(&bad, toml::to_string(&c).unwrap()).unwrap();
+    let s = InvasionScenario {
+        name: "bad".into(),
+        description: String::new(),
+        invasion: c,
+    };
+    std::fs::write(&bad, s.to_toml()).unwrap();
     let out = std::process::Command::new(bin)
         .args(["invade", "--config"])
         .arg(&bad)
@@ -54,6 +63,15 @@ fn invade_command_prints_and_reads_its_config() {
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("pool"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("invasion.pool_length"));
+    // `--set` overrides the preset, checked like a file.
+    let out = std::process::Command::new(bin)
+        .args(["invade", "--set", "invasion.bin=1e300", "--out"])
+        .arg(dir.join("run2"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("`invasion.bin`"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
