@@ -409,9 +409,12 @@ fn parse<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ScenarioError>
 }
 
 /// Whether TOML text has a top-level `invasion` key (false for text that is not TOML).
+/// Only the document's structure is read, not its values, so an out-of-range number inside
+/// `[invasion]` (`relax_steps = 99999999999999999999`) still makes it an invasion, and the
+/// schema error then names the key.
 fn has_invasion(text: &str) -> bool {
-    text.parse::<toml::Table>()
-        .is_ok_and(|t| t.contains_key("invasion"))
+    toml::de::DeTable::parse(text)
+        .is_ok_and(|t| t.get_ref().keys().any(|k| k.get_ref() == "invasion"))
 }
 
 impl Scenario {
