@@ -290,6 +290,11 @@ fn validate(
     threads: usize,
     json: bool,
 ) -> Result<()> {
+    use meniscus::studies::suite::{StudyError, STUDIES};
+    // The name first: an unknown study announces nothing and creates no folder.
+    if !STUDIES.iter().any(|(n, _)| *n == name) {
+        return Err(StudyError::Unknown(name.to_string()).into());
+    }
     let out = out.unwrap_or_else(|| PathBuf::from("out").join("validate").join(name));
     let ex = meniscus::Rayon::new(threads)?;
     if !json {

@@ -55,9 +55,7 @@ pub const STUDIES: [(&str, &str); 5] = [
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {
     /// Not a study.
-    #[error(
-        "unknown study `{0}`: choose one of poiseuille, laplace, oscillation, contact-angle, contact-angle-3d"
-    )]
+    #[error("unknown study `{0}`: choose one of {names}", names = study_names())]
     Unknown(String),
     /// An output file could not be written.
     #[error("could not write {path}: {source}")]
@@ -67,6 +65,12 @@ pub enum StudyError {
         /// Why.
         source: std::io::Error,
     },
+}
+
+/// The names of [`STUDIES`], comma-separated.
+fn study_names() -> String {
+    let names: Vec<&str> = STUDIES.iter().map(|(n, _)| *n).collect();
+    names.join(", ")
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
@@ -87,13 +91,16 @@ fn write_csv(path: &Path, header: &str, rows: &[Vec<f64>]) -> Result<(), StudyEr
     f.flush().map_err(io_err(path))
 }
 
-/// Runs study `name` into `out`.
+/// Runs study `name` into `out` (created only once the name is known to be a study).
 pub fn run<E: Executor + Sync>(
     name: &str,
     quick: bool,
     out: &Path,
     ex: &E,
 ) -> Result<Verdict, StudyError> {
+    if !STUDIES.iter().any(|(n, _)| *n == name) {
+        return Err(StudyError::Unknown(name.to_string()));
+    }
     std::fs::create_dir_all(out).map_err(io_err(out))?;
     let start = Instant::now();
     let mut v = match name {
