@@ -241,6 +241,34 @@ fn config_error(e: ConfigError) -> ScenarioError {
     }
 }
 
+/// A fixed `dt` must not exceed `end_time`, and `end_time` must be a whole number of steps
+/// (to a relative 1e-9 of the step count, so 10 / 0.025 passes); otherwise the run would
+/// stop at the nearest whole step without a word.
+fn check_end_time(dt: f64, end_time: f64) -> Result<(), ScenarioError> {
+    if dt > end_time {
+        return Err(ScenarioError::invalid(
+            "time.dt",
+            dt,
+            format!("at most time.end_time = {end_time} (the run would take no step)"),
+        ));
+    }
+    let steps = end_time / dt;
+    if (steps - steps.round()).abs() > 1e-9 * steps {
+        let (below, above) = (steps.floor(), steps.ceil());
+        return Err(ScenarioError::invalid(
+            "time.end_time",
+            end_time,
+            format!(
+                "a whole multiple of time.dt = {dt}: the nearest are {} ({below} steps) and {} \
+                 ({above} steps)",
+                below * dt,
+                above * dt
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn check_name(name: &str) -> Result<(), ScenarioError> {
     if name.is_empty()
         || !name
@@ -426,6 +454,9 @@ impl Scenario {
                 ))
             }
         };
+        if let (DtRule::Fixed(step), End::Time(t)) = (dt, end) {
+            check_end_time(step, t)?;
+        }
 
         let config = Config {
             dim,
@@ -1064,15 +1095,31 @@ fn shape(cx: &Ctx, domain: &Domain, key: &str, s: &ShapeSpec) -> Result<Shape, S
             Shape::Box { lo, hi }
         }
     };
+    // Inside the domain on every axis: on a periodic one the points beyond it would wrap
+    // onto those inside (a box to 80.5 in a 12-wide box stacks 45 copies of the fill).
     let (lo, hi) = shape.bounds();
     for a in 0..cx.n {
-        if !domain.periodic[a] && (lo[a] < domain.lo[a] - 1e-9 || hi[a] > domain.hi[a] + 1e-9) {
+        let below = lo[a] < domain.lo[a] - 1e-9;
+        if below || hi[a] > domain.hi[a] + 1e-9 {
+            let (field, value) = match s.kind {
+                ShapeKind::Box if below => ("lo", fmt_vec(s.lo.as_deref().unwrap_or(&[]))),
+                ShapeKind::Box => ("hi", fmt_vec(s.hi.as_deref().unwrap_or(&[]))),
+                ShapeKind::Slab if below => ("from", lo[a].to_string()),
+                ShapeKind::Slab => ("to", hi[a].to_string()),
+                ShapeKind::Sphere | ShapeKind::Disc => {
+                    ("radius", s.radius.unwrap_or_default().to_string())
+                }
+            };
             return Err(ScenarioError::invalid(
-                key,
-                format!("[{}, {}] on axis {}", lo[a], hi[a], ["x", "y", "z"][a]),
+                k(field),
+                value,
                 format!(
-                    "inside the domain [{}, {}] on a non-periodic axis",
-                    domain.lo[a], domain.hi[a]
+                    "a shape inside the domain: it spans [{}, {}] on {}, the domain [{}, {}]",
+                    lo[a],
+                    hi[a],
+                    ["x", "y", "z"][a],
+                    domain.lo[a],
+                    domain.hi[a]
                 ),
             ));
         }

@@ -3,13 +3,32 @@
 //! big for memory, absurd `meniscus fracture` options, unknown study names, too many cells
 //! and out-of-range invasion settings.
 
-use meniscus::builtin;
+use meniscus::{builtin, Scenario};
 use std::process::Command;
 
 mod common;
 
 fn exe() -> Command {
     Command::new(env!("CARGO_BIN_EXE_meniscus"))
+}
+
+/// The small 2D particle scenario (dt = 0.02, end_time = 60, a 12 x 12 periodic box).
+fn drop_2d() -> String {
+    builtin::text("drop-2d").unwrap().to_string()
+}
+
+/// The message a particle scenario is refused with.
+fn reject(text: &str) -> String {
+    match Scenario::from_toml(text).and_then(|s| s.validate().map(|_| ())) {
+        Ok(()) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn accept(text: &str) {
+    if let Err(e) = Scenario::from_toml(text).and_then(|s| s.validate().map(|_| ())) {
+        panic!("refused: {e}\n{text}");
+    }
 }
 use meniscus::scenario::ScenarioFile;
 
@@ -56,4 +75,75 @@ fn an_unknown_study_creates_no_folder_and_lists_the_studies() {
     let e = meniscus::studies::suite::run("nosuch", true, &out, &ex).unwrap_err();
     assert!(e.to_string().contains("contact-angle-3d"), "{e}");
     assert!(!out.exists());
+}
+
+#[test]
+fn a_time_step_must_divide_the_run() {
+    assert!(drop_2d().contains("end_time = 60.0") && drop_2d().contains("dt = 0.02"));
+    let msg = reject(&drop_2d().replace("dt = 0.02", "dt = 100.0"));
+    assert!(msg.contains("`time.dt` = 100"), "{msg}");
+    assert!(msg.contains("end_time = 60"), "{msg}");
+    let msg = reject(&drop_2d().replace("end_time = 60.0", "end_time = 60.01"));
+    assert!(msg.contains("`time.end_time` = 60.01"), "{msg}");
+    assert!(msg.contains("60 (3000 steps)"), "the multiple below: {msg}");
+    assert!(
+        msg.contains("60.02 (3001 steps)"),
+        "the multiple above: {msg}"
+    );
+    // Floating point: 10 / 0.025 and 0.3 / 0.1 are whole numbers of steps.
+    accept(
+        &drop_2d()
+            .replace("end_time = 60.0", "end_time = 10.0")
+            .replace("dt = 0.02", "dt = 0.025"),
+    );
+    accept(
+        &drop_2d()
+            .replace("end_time = 60.0", "end_time = 0.3")
+            .replace("dt = 0.02", "dt = 0.1"),
+    );
+    accept(&drop_2d().replace("dt = 0.02", "dt = 60.0"));
+    // An automatic time step is not checked against the end.
+    accept(
+        &drop_2d()
+            .replace("dt = 0.02", "auto_dt = { safety = 0.5 }")
+            .replace("end_time = 60.0", "end_time = 60.01"),
+    );
+}
+
+#[test]
+fn a_fill_outside_the_domain_is_refused() {
+    let good = "shape = { type = \"box\", lo = [3.5, 3.5], hi = [8.5, 8.5] }";
+    assert!(drop_2d().contains(good));
+    // Periodic axes too: the points beyond would wrap onto the others.
+    let msg = reject(&drop_2d().replace(
+        good,
+        "shape = { type = \"box\", lo = [3.5, 3.5], hi = [80.5, 80.5] }",
+    ));
+    assert!(
+        msg.contains("`particles[0].shape.hi` = [80.5, 80.5]"),
+        "{msg}"
+    );
+    assert!(msg.contains("[0, 12]"), "the domain's bounds: {msg}");
+    let msg = reject(&drop_2d().replace(
+        good,
+        "shape = { type = \"box\", lo = [-30.0, 3.5], hi = [-20.0, 8.5] }",
+    ));
+    assert!(
+        msg.contains("`particles[0].shape.lo` = [-30, 3.5]"),
+        "{msg}"
+    );
+    let msg = reject(&drop_2d().replace(
+        good,
+        "shape = { type = \"disc\", center = [6.0, 6.0], radius = 7.0 }",
+    ));
+    assert!(msg.contains("`particles[0].shape.radius` = 7"), "{msg}");
+    let msg = reject(&drop_2d().replace(
+        good,
+        "shape = { type = \"slab\", axis = \"x\", from = 2.0, to = 13.0 }",
+    ));
+    assert!(msg.contains("`particles[0].shape.to` = 13"), "{msg}");
+    accept(&drop_2d().replace(
+        good,
+        "shape = { type = \"box\", lo = [0.0, 0.0], hi = [12.0, 12.0] }",
+    ));
 }
