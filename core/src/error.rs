@@ -43,7 +43,7 @@ pub enum ConfigError {
     },
     /// The domain needs more neighbour cells than the cell buffers hold.
     TooManyCells {
-        /// Cells the domain needs.
+        /// Cells the domain needs (`usize::MAX`: more than can be counted).
         needed: usize,
         /// Cells the buffers hold.
         capacity: usize,
@@ -65,9 +65,13 @@ impl fmt::Display for ConfigError {
             ConfigError::BufferTooSmall { buffer, needed, got } => {
                 write!(f, "buffer `{buffer}` holds {got} items; {needed} are needed")
             }
+            ConfigError::TooManyCells { needed: usize::MAX, capacity } => write!(
+                f,
+                "the domain needs more neighbour cells than can be counted; the cell capacity is {capacity}: use a larger h or shrink the domain"
+            ),
             ConfigError::TooManyCells { needed, capacity } => write!(
                 f,
-                "the domain needs {needed} neighbour cells but the cell capacity is {capacity}: raise the cell capacity or shrink the domain"
+                "the domain needs {needed} neighbour cells but the cell capacity is {capacity}: raise the cell capacity, use a larger h or shrink the domain"
             ),
         }
     }

@@ -51,8 +51,7 @@ impl GridSpec {
     ) -> Result<Self, ConfigError> {
         let reach = reach.clamp(1, 2);
         let len = domain.size();
-        let mut n = [1usize; 3];
-        let mut inv_cell = DVec3::ZERO;
+        let mut cells = [1.0f64; 3];
         for a in 0..dim.count() {
             if domain.periodic[a] && len[a] < 3.0 * support {
                 return Err(ConfigError::PeriodicAxisTooShort {
@@ -61,23 +60,23 @@ impl GridSpec {
                     minimum: 3.0 * support,
                 });
             }
-            let cells = libm::floor(len[a] * reach as f64 / support);
-            let cells = if cells >= 1.0 { cells } else { 1.0 };
-            if cells > 1.0e7 {
-                return Err(ConfigError::TooManyCells {
-                    needed: usize::MAX,
-                    capacity: 0,
-                });
-            }
-            n[a] = cells as usize;
-            inv_cell[a] = cells / len[a];
+            let c = libm::floor(len[a] * reach as f64 / support);
+            cells[a] = if c >= 1.0 { c } else { 1.0 };
         }
-        let total = n[0].saturating_mul(n[1]).saturating_mul(n[2]);
-        if total >= u32::MAX as usize {
+        // Counted in floating point: the product of three large axes overflows `usize`
+        // (`as` then saturates to `usize::MAX`, which the error reports as uncountable).
+        let total = cells[0] * cells[1] * cells[2];
+        if total >= u32::MAX as f64 {
             return Err(ConfigError::TooManyCells {
-                needed: total,
+                needed: total as usize,
                 capacity: u32::MAX as usize - 1,
             });
+        }
+        let mut n = [1usize; 3];
+        let mut inv_cell = DVec3::ZERO;
+        for a in 0..dim.count() {
+            n[a] = cells[a] as usize;
+            inv_cell[a] = cells[a] / len[a];
         }
         let mut periodic = domain.periodic;
         if dim == Dim::Two {

@@ -232,10 +232,19 @@ fn config_error(e: ConfigError) -> ScenarioError {
             format!("length {length}"),
             format!("a periodic axis needs at least {minimum} (three kernel ranges)"),
         ),
-        ConfigError::TooManyCells { needed, capacity } => ScenarioError::invalid(
+        // The host's own allocation limit binds, whatever capacity the core reported.
+        ConfigError::TooManyCells { needed, .. } => ScenarioError::invalid(
             "domain",
-            format!("{needed} neighbour cells"),
-            format!("at most {capacity} cells: shrink the domain or raise kernel.range"),
+            if needed == usize::MAX {
+                "more neighbour cells than can be counted".to_string()
+            } else {
+                format!("{needed} neighbour cells")
+            },
+            format!(
+                "at most {} cells (the cells scale with the domain over kernel.range): use a \
+                 larger kernel.range or a smaller domain",
+                crate::storage::MAX_CELLS
+            ),
         ),
         other => ScenarioError::invalid("config", other, "a valid setting"),
     }

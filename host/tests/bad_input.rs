@@ -147,3 +147,25 @@ fn a_fill_outside_the_domain_is_refused() {
         "shape = { type = \"box\", lo = [0.0, 0.0], hi = [12.0, 12.0] }",
     ));
 }
+
+#[test]
+fn too_many_cells_says_how_many_and_the_limit() {
+    let domain = "hi = [12.0, 12.0]";
+    assert!(drop_2d().contains(domain));
+    // 4e7 x 24 cells of side 1/2: more than the host allocates.
+    let msg = reject(&drop_2d().replace(domain, "hi = [2.0e7, 12.0]"));
+    assert!(
+        msg.contains("`domain` = 960000000 neighbour cells"),
+        "{msg}"
+    );
+    assert!(msg.contains("at most 67108864 cells"), "{msg}");
+    assert!(msg.contains("larger kernel.range"), "{msg}");
+    // 1e15 x 1e15 cells: the count itself overflows.
+    let msg = reject(&drop_2d().replace(domain, "hi = [1.0e15, 1.0e15]"));
+    assert!(
+        msg.contains("more neighbour cells than can be counted"),
+        "{msg}"
+    );
+    assert!(!msg.contains("18446744073709551615"), "{msg}");
+    assert!(msg.contains("at most 67108864 cells"), "{msg}");
+}
