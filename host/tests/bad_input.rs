@@ -169,3 +169,32 @@ fn too_many_cells_says_how_many_and_the_limit() {
     assert!(!msg.contains("18446744073709551615"), "{msg}");
     assert!(msg.contains("at most 67108864 cells"), "{msg}");
 }
+
+#[test]
+fn fracture_options_must_be_finite_and_in_range() {
+    let dir = common::temp_dir("fracture-options");
+    let cases: [(&[&str], &str, &str); 8] = [
+        (&["--shift", "nan", "0"], "--shift", "[-1000, 1000]"),
+        (&["--shift", "1e300", "0"], "--shift", "[-1000, 1000]"),
+        (&["--size", "1e300", "32"], "--size", "(0, 1000]"),
+        (&["--aperture", "0.5", "inf"], "--aperture", "[-1000, 1000]"),
+        (&["--hurst", "nan"], "--hurst", "(0, 1)"),
+        (&["--thickness", "1e300"], "--thickness", "(0, 1000]"),
+        (&["--clamp", "nan"], "--clamp", "[0, 1000]"),
+        (&["--resolution", "100000"], "--resolution", "1 to 64"),
+    ];
+    for (args, option, range) in cases {
+        let out = exe()
+            .current_dir(&dir)
+            .arg("fracture")
+            .args(args)
+            .args(["--out", "f"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(&format!("{option} ")), "{args:?}: {err}");
+        assert!(err.contains(range), "{args:?}: {err}");
+        assert!(!dir.join("f").exists(), "{args:?} wrote output");
+    }
+}

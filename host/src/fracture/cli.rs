@@ -39,7 +39,73 @@ pub struct FractureArgs {
     pub out: PathBuf,
 }
 
+/// Largest magnitude of the length options of `meniscus fracture` (`--size`, `--aperture`,
+/// `--shift`, `--thickness`, `--clamp`), in units of 3h: the paper's fracture is 32 long.
+pub const MAX_LENGTH: f64 = 1000.0;
+
+/// Refuses `option` unless every one of `values` passes `ok`, naming the option, the values
+/// and `allowed`.
+fn bounded(option: &str, values: &[f64], ok: impl Fn(f64) -> bool, allowed: &str) -> Result<()> {
+    if values.iter().all(|&x| ok(x)) {
+        return Ok(());
+    }
+    let given: Vec<String> = values.iter().map(|x| x.to_string()).collect();
+    anyhow::bail!("{option} {} is out of range: {allowed}", given.join(" "))
+}
+
 impl FractureArgs {
+    /// Checks every numeric option: finite and within its range (NaN, infinities and
+    /// absurdly large values are refused with the option's name and the allowed range).
+    pub fn check(&self) -> Result<()> {
+        let m = MAX_LENGTH;
+        let length = |x: f64| x > 0.0 && x <= m;
+        let signed = |x: f64| (-m..=m).contains(&x);
+        bounded(
+            "--hurst",
+            &[self.hurst],
+            |h| h > 0.0 && h < 1.0,
+            "give a number in (0, 1)",
+        )?;
+        bounded(
+            "--size",
+            &self.size,
+            length,
+            &format!("give two numbers in (0, {m}]"),
+        )?;
+        bounded(
+            "--aperture",
+            &self.aperture,
+            signed,
+            &format!("give two numbers in [-{m}, {m}]"),
+        )?;
+        bounded(
+            "--shift",
+            &self.shift,
+            signed,
+            &format!("give two numbers in [-{m}, {m}]"),
+        )?;
+        bounded(
+            "--thickness",
+            &[self.thickness],
+            length,
+            &format!("give a number in (0, {m}]"),
+        )?;
+        if let Some(c) = self.clamp {
+            bounded(
+                "--clamp",
+                &[c],
+                |x| (0.0..=m).contains(&x),
+                &format!("give a number in [0, {m}]"),
+            )?;
+        }
+        anyhow::ensure!(
+            (1..=64).contains(&self.resolution),
+            "--resolution {} is out of range: give 1 to 64 grid points per unit length",
+            self.resolution
+        );
+        Ok(())
+    }
+
     /// The fracture these arguments describe.
     pub fn spec(&self) -> ApertureSpec {
         ApertureSpec {
@@ -75,6 +141,7 @@ pub fn write_fracture(spec: &ApertureSpec, out: &std::path::Path) -> Result<Frac
 
 /// Runs `meniscus fracture`.
 pub fn fracture(args: &FractureArgs) -> Result<()> {
+    args.check()?;
     let f = write_fracture(&args.spec(), &args.out)?;
     let st = f.stats();
     println!(
