@@ -967,7 +967,7 @@ impl Scenario {
             ));
         }
 
-        Ok(Experiment {
+        let experiment = Experiment {
             scenario: self.clone(),
             config,
             kind_names,
@@ -980,8 +980,64 @@ impl Scenario {
             dt,
             end,
             output,
-        })
+        };
+        check_memory(&experiment, available_memory())?;
+        Ok(experiment)
     }
+}
+
+/// Bytes the host's [`State`](crate::state::State) keeps per particle besides the core's
+/// buffers: position, velocity and acceleration, kind and id.
+pub const STATE_BYTES_PER_PARTICLE: usize = 3 * std::mem::size_of::<DVec3>() + 1 + 4;
+
+/// About how many bytes a run of `exp` holds: its particles (the upper estimate of every
+/// fill) times the core's buffers ([`Buffers::BYTES_PER_PARTICLE`]) and the host's state
+/// ([`STATE_BYTES_PER_PARTICLE`]), plus the neighbour cells ([`Buffers::BYTES_PER_CELL`]).
+///
+/// [`Buffers::BYTES_PER_PARTICLE`]: meniscus_core::storage::Buffers::BYTES_PER_PARTICLE
+/// [`Buffers::BYTES_PER_CELL`]: meniscus_core::storage::Buffers::BYTES_PER_CELL
+pub fn memory_estimate(exp: &Experiment) -> u64 {
+    use meniscus_core::storage::Buffers;
+    let particles: f64 = exp
+        .fills
+        .iter()
+        .map(|f| estimate_count(&f.shape, exp.config.dim, &f.method))
+        .sum();
+    let cells = exp.config.validate().map_or(0, |spec| spec.cells() + 1);
+    let per_particle = (Buffers::BYTES_PER_PARTICLE + STATE_BYTES_PER_PARTICLE) as f64;
+    // `as` saturates: an absurd estimate stays absurd rather than wrapping.
+    (particles * per_particle + (cells * Buffers::BYTES_PER_CELL) as f64) as u64
+}
+
+/// The memory available to a new process: `MemAvailable` of `/proc/meminfo` in bytes, or
+/// `None` where that cannot be read (not Linux).
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
+/// Refuses `exp` when its [`memory_estimate`] exceeds `available` bytes (no check when
+/// `available` is `None`), with both figures in GiB.
+pub fn check_memory(exp: &Experiment, available: Option<u64>) -> Result<(), ScenarioError> {
+    let Some(available) = available else {
+        return Ok(());
+    };
+    let need = memory_estimate(exp);
+    if need <= available {
+        return Ok(());
+    }
+    let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+    Err(ScenarioError::invalid(
+        "particles",
+        format!("about {:.1} GiB of particles and cells", gib(need)),
+        format!(
+            "at most the {:.1} GiB of memory available: use a larger spacing, fewer particles \
+             or a smaller domain",
+            gib(available)
+        ),
+    ))
 }
 
 fn nonzero(key: &str, v: DVec3) -> Result<DVec3, ScenarioError> {

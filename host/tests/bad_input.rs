@@ -198,3 +198,40 @@ fn fracture_options_must_be_finite_and_in_range() {
         assert!(!dir.join("f").exists(), "{args:?} wrote output");
     }
 }
+
+#[test]
+fn a_scenario_too_big_for_memory_is_refused() {
+    use meniscus::validate::{available_memory, check_memory, memory_estimate};
+    let exp = Scenario::from_toml(&drop_2d()).unwrap().validate().unwrap();
+    let need = memory_estimate(&exp);
+    let particles = exp.initial_state().unwrap().len() as u64;
+    assert!(
+        need > 141 * particles,
+        "at least the core's buffers: {need}"
+    );
+    assert!(need < 1 << 20, "{need} bytes for {particles} particles");
+    assert!(check_memory(&exp, Some(need)).is_ok());
+    assert!(check_memory(&exp, None).is_ok(), "no figure, no check");
+    let msg = check_memory(&exp, Some(need / 2)).unwrap_err().to_string();
+    assert!(msg.contains("`particles`"), "{msg}");
+    assert!(msg.contains("GiB of particles and cells"), "{msg}");
+    assert!(msg.contains("GiB of memory available"), "{msg}");
+    // Through `validate`, with this machine's memory: 50 million random particles need
+    // about 10 GiB, refused where less is available.
+    let big = drop_2d().replace(
+        "fill = \"lattice\"\nspacing = 0.15",
+        "fill = \"random\"\ncount = 50000000\nseed = 1",
+    );
+    assert!(big.contains("count = 50000000"), "the fill was replaced");
+    let s = Scenario::from_toml(&big).unwrap();
+    match (s.validate(), available_memory()) {
+        (Ok(exp), Some(avail)) => assert!(memory_estimate(&exp) <= avail),
+        (Err(e), Some(avail)) => {
+            assert!(
+                e.to_string().contains("GiB of memory available"),
+                "{e} ({avail} B)"
+            )
+        }
+        (r, None) => assert!(r.is_ok(), "no figure, no check"),
+    }
+}
