@@ -25,7 +25,7 @@ fn main() {
     s.damping = get("damping", s.damping);
     s.jitter = get("jitter", s.jitter);
     let t = std::time::Instant::now();
-    let r = contact::run(s, &ex);
+    let r = contact::run(s, &ex).expect("a stable sessile drop");
     println!(
         "contact dim={} R={radius} ratio={ratio} relax={} damping={} angle={:.1} spread={} fit_radius={:.3} h={:.3} points={} particles={} wall={:.0}s",
         dim.count(),

@@ -23,8 +23,8 @@ fn main() {
     };
     let ex = meniscus::Rayon::new(threads).expect("a thread pool");
     let t = std::time::Instant::now();
-    let rho = suite::measured_liquid_density(dim, false, &ex);
-    let kb = suite::slab_sigma(dim, rho, false, &ex);
+    let rho = suite::measured_liquid_density(dim, false, &ex).expect("a stable drop");
+    let kb = suite::slab_sigma(dim, rho, false, &ex).expect("a stable slab");
     println!(
         "liquid density {rho:.3}, sigma (Kirkwood-Buff) {:.4}",
         kb.sigma
@@ -39,7 +39,7 @@ fn main() {
     }
     setup.strain = 0.1;
     setup.drop.density = rho;
-    let r = oscillation::run(setup, &ex);
+    let r = oscillation::run(setup, &ex).expect("a stable oscillation");
     let lamb = r.lamb_period(kb.sigma, dim);
     println!(
         "{} particles, radius {:.3}: period {:.2} over {} half periods, Lamb {:.2} ({:+.1}%), decay rate {:.4}",

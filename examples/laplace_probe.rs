@@ -63,7 +63,7 @@ fn main() {
             d.samples = get("samples", d.samples as f64) as usize;
             let mut dr = drop::Drop::new(d);
             let mut sim = dr.simulation();
-            let s = drop::relax_and_measure(&mut sim, &d, &ex);
+            let s = drop::relax_and_measure(&mut sim, &d, &ex).expect("a stable drop");
             let t = s.inside_tensor;
             println!(
                 "drop dim={} R0={r} N={} R={:.4} rho_in={:.3} P_mech_in={:.4} P_virial_in={:.4} tensor=({:.4},{:.4},{:.4}) P_out={:.4} dP={:.4} dP_virial={:.4} asph={:.4} vap={:.4} dt={:.4} steps={} wall={:.0}s",
@@ -87,7 +87,7 @@ fn main() {
             s.melt_time = get("melt", s.melt_time);
             s.measure_time = get("measure", s.measure_time);
             s.samples = get("samples", s.samples as f64) as usize;
-            let r = slab::run(s, &ex);
+            let r = slab::run(s, &ex).expect("a stable slab");
             println!("y,P_N,P_T,P_mech,n");
             for b in &r.profile {
                 println!(

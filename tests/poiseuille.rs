@@ -43,7 +43,8 @@ fn morris_no_slip_matches_series_solution() {
         &FRACTIONS,
         14,
         &Serial,
-    );
+    )
+    .expect("a stable channel");
     report("Morris no-slip, beta_max 10, L = 4", &o);
     for c in &o.comparisons[..3] {
         assert!(
@@ -65,7 +66,8 @@ fn morris_with_the_papers_cap_slips_but_stays_close() {
         &FRACTIONS,
         14,
         &Serial,
-    );
+    )
+    .expect("a stable channel");
     report("Morris no-slip, beta_max 1.5, L = 4", &o);
     let steady = o.comparisons[3].max_error;
     // The slip the cap leaves (about 7% here) is bounded, and is a slip: SPH runs faster
@@ -91,7 +93,8 @@ fn bounce_back_pairwise_walls_match_steady_profile() {
         &FRACTIONS,
         16,
         &Serial,
-    );
+    )
+    .expect("a stable channel");
     report("bounce-back + pairwise (s = 0.001), L = 8", &o);
     let steady = o.comparisons[3].max_error;
     assert!(steady <= 0.10, "steady: {steady:.4}");

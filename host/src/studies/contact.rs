@@ -14,6 +14,7 @@ use meniscus_core::exec::Executor;
 use meniscus_core::params::DROP;
 use meniscus_core::prelude::*;
 
+use crate::error::Fault;
 use crate::storage::HostStorage;
 
 /// A sessile-drop experiment.
@@ -83,7 +84,7 @@ pub struct ContactResult {
 }
 
 /// Runs one sessile drop.
-pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> ContactResult {
+pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> Result<ContactResult, Fault> {
     let dim = setup.dim;
     let dx = match dim {
         Dim::Two => 1.0 / setup.density.sqrt(),
@@ -172,8 +173,8 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> ContactResult {
         }
     });
     super::set_stable_dt(&mut sim, ex);
-    super::advance(&mut sim, ex, setup.melt_time, 0.0);
-    super::advance(&mut sim, ex, setup.relax_time, setup.damping);
+    super::advance(&mut sim, ex, setup.melt_time, 0.0)?;
+    super::advance(&mut sim, ex, setup.relax_time, setup.damping)?;
     sim.ensure_fresh(ex);
     // Surface points: around the drop's centroid, the farthest fluid particle in each
     // direction bin (density does not mark the surface: the outer layer is dense).
@@ -231,7 +232,7 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> ContactResult {
     let (c, rad) = fit_sphere(&pts, dim);
     let h = c[up];
     let cos_theta = (-h / rad).clamp(-1.0, 1.0);
-    ContactResult {
+    Ok(ContactResult {
         ratio: setup.ratio,
         angle_deg: cos_theta.acos().to_degrees(),
         fit_radius: rad,
@@ -239,7 +240,7 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> ContactResult {
         fit_points: pts.len(),
         spread: footprint(rad, h) >= 0.9 * lateral || lat_max - lat_min >= 0.98 * lateral,
         particles: sim.len(),
-    }
+    })
 }
 
 /// The width of the cap's base: the chord the wall cuts from the fitted circle.

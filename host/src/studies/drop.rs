@@ -17,6 +17,7 @@ use meniscus_core::diagnostics::Region;
 use meniscus_core::params::DROP;
 use meniscus_core::prelude::*;
 
+use crate::error::Fault;
 use crate::storage::HostStorage;
 use meniscus_core::exec::Executor;
 
@@ -220,13 +221,13 @@ pub fn relax_and_measure<E: Executor>(
     sim: &mut Simulation<'_>,
     setup: &DropSetup,
     ex: &E,
-) -> DropState {
-    let dt = prepare(sim, setup, ex);
+) -> Result<DropState, Fault> {
+    let dt = prepare(sim, setup, ex)?;
     let steps_for = |t: f64| (t / dt).ceil() as u64;
     let mut acc = DropState::default();
     let every = (steps_for(setup.measure_time) / setup.samples.max(1) as u64).max(1);
     for _ in 0..setup.samples {
-        super::advance_steps(sim, ex, every, setup.damping);
+        super::advance_steps(sim, ex, every, setup.damping)?;
         let s = measure(sim, setup, ex);
         acc.liquid_particles += s.liquid_particles;
         acc.radius += s.radius;
@@ -239,7 +240,7 @@ pub fn relax_and_measure<E: Executor>(
         acc.outside_pressure += s.outside_pressure;
     }
     let k = setup.samples.max(1) as f64;
-    DropState {
+    Ok(DropState {
         particles: sim.len(),
         liquid_particles: (acc.liquid_particles as f64 / k).round() as usize,
         radius: acc.radius / k,
@@ -252,14 +253,14 @@ pub fn relax_and_measure<E: Executor>(
         outside_pressure: acc.outside_pressure / k,
         dt,
         steps: sim.steps(),
-    }
+    })
 }
 
 /// Chooses `Δt` (Morris's limits at the start, with a safety factor of 0.8), then melts,
 /// anneals (if asked) and relaxes with damping. Returns `Δt`.
-fn prepare<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> f64 {
+fn prepare<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> Result<f64, Fault> {
     let dt = super::set_stable_dt(sim, ex);
-    super::advance(sim, ex, setup.melt_time, 0.0);
+    super::advance(sim, ex, setup.melt_time, 0.0)?;
     anneal(
         sim,
         setup.dim,
@@ -267,17 +268,21 @@ fn prepare<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> 
         setup.anneal_time,
         setup.seed,
         ex,
-    );
-    super::advance(sim, ex, setup.relax_time, setup.damping);
-    dt
+    )?;
+    super::advance(sim, ex, setup.relax_time, setup.damping)?;
+    Ok(dt)
 }
 
 /// Prepares a drop (Δt, melt, anneal, damped relaxation) and lets it settle, still damped, for `settle_time` (before a
 /// squeeze or a kick); returns `Δt`.
-pub fn relax<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> f64 {
-    let dt = prepare(sim, setup, ex);
-    super::advance(sim, ex, setup.settle_time, setup.damping);
-    dt
+pub fn relax<E: Executor>(
+    sim: &mut Simulation<'_>,
+    setup: &DropSetup,
+    ex: &E,
+) -> Result<f64, Fault> {
+    let dt = prepare(sim, setup, ex)?;
+    super::advance(sim, ex, setup.settle_time, setup.damping)?;
+    Ok(dt)
 }
 
 /// A Langevin thermostat cooling linearly from `t0` to zero over `time`: each step
@@ -290,9 +295,9 @@ pub fn anneal<E: Executor>(
     time: f64,
     seed: u64,
     ex: &E,
-) {
+) -> Result<(), Fault> {
     if !(t0 > 0.0 && time > 0.0) {
-        return;
+        return Ok(());
     }
     let dt = sim.config().dt;
     let gamma = 0.5;
@@ -304,7 +309,7 @@ pub fn anneal<E: Executor>(
         (-2.0 * u1.ln()).sqrt() * (core::f64::consts::TAU * u2).cos()
     };
     for k in 0..n {
-        sim.step_with(ex).expect("stable annealing");
+        super::step(sim, ex)?;
         let temp = t0 * (1.0 - k as f64 / n as f64);
         let kick = (2.0 * gamma * dt * temp).sqrt();
         let keep = 1.0 - gamma * dt;
@@ -321,6 +326,7 @@ pub fn anneal<E: Executor>(
             }
         }
     }
+    Ok(())
 }
 
 /// The drop's centre of mass and gyration tensor (liquid particles only), minimum-image
@@ -489,8 +495,8 @@ pub fn measure<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E)
 
 /// The liquid density the model gives for a setup: relax a drop made at `setup.density`
 /// and return its central density.
-pub fn liquid_density<E: Executor>(setup: DropSetup, ex: &E) -> f64 {
+pub fn liquid_density<E: Executor>(setup: DropSetup, ex: &E) -> Result<f64, Fault> {
     let mut drop = Drop::new(setup);
     let mut sim = drop.simulation();
-    relax_and_measure(&mut sim, &setup, ex).liquid_density
+    Ok(relax_and_measure(&mut sim, &setup, ex)?.liquid_density)
 }

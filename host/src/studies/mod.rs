@@ -18,8 +18,20 @@ pub mod report;
 pub mod slab;
 pub mod suite;
 
+use crate::error::Fault;
 use meniscus_core::exec::Executor;
 use meniscus_core::Simulation;
+use std::sync::LazyLock;
+
+/// The kind names a study's fault reports: every study adds its fluid first and, where it
+/// has one, its wall second.
+static KIND_NAMES: LazyLock<[String; 2]> = LazyLock::new(|| ["fluid".into(), "wall".into()]);
+
+/// One study step through [`crate::health::advance`]: the step and the host's fault checks,
+/// so a blow-up is returned as a [`Fault`] rather than a panic.
+pub fn step<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> Result<(), Fault> {
+    crate::health::advance(sim, ex, &*KIND_NAMES)
+}
 
 /// The lattice jitter (fraction of the spacing, uniform in `±½` of it per axis) that melts
 /// the starting lattice of drops, slabs and sessile drops.
@@ -60,19 +72,61 @@ pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> f64 {
 }
 
 /// Steps for `time` (rounded up to whole steps of the current `Δt`), multiplying velocities
-/// by `1 - damping` after each step when `damping > 0`.
-pub fn advance<E: Executor>(sim: &mut Simulation<'_>, ex: &E, time: f64, damping: f64) {
+/// by `1 - damping` after each step when `damping > 0`; stops at the first [`Fault`].
+pub fn advance<E: Executor>(
+    sim: &mut Simulation<'_>,
+    ex: &E,
+    time: f64,
+    damping: f64,
+) -> Result<(), Fault> {
     let steps = (time / sim.config().dt).ceil() as u64;
-    advance_steps(sim, ex, steps, damping);
+    advance_steps(sim, ex, steps, damping)
 }
 
-/// `steps` steps, damped as in [`advance`].
-pub fn advance_steps<E: Executor>(sim: &mut Simulation<'_>, ex: &E, steps: u64, damping: f64) {
+/// `steps` steps, damped as in [`advance`]; stops at the first [`Fault`].
+pub fn advance_steps<E: Executor>(
+    sim: &mut Simulation<'_>,
+    ex: &E,
+    steps: u64,
+    damping: f64,
+) -> Result<(), Fault> {
     for _ in 0..steps {
-        sim.step_with(ex).expect("a stable study step");
+        step(sim, ex)?;
         if damping > 0.0 {
             sim.damp_velocities(1.0 - damping)
                 .expect("damping in [0, 1]");
         }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::storage::HostStorage;
+    use meniscus_core::exec::Serial;
+    use meniscus_core::prelude::*;
+
+    /// A blow-up in a study's step loop (here a time step a thousand times Morris's limit)
+    /// is returned as a fault, not a panic.
+    #[test]
+    fn an_absurd_time_step_is_a_fault_not_a_panic() {
+        let mut config = Config::periodic_box(Dim::Two, DVec3::ZERO, DVec3::new(4.0, 4.0, 0.0));
+        config.domain.periodic = [true, false, false];
+        let mut store = HostStorage::for_config(&config, 400).unwrap();
+        let mut sim = Simulation::new(config, store.buffers()).unwrap();
+        let fluid = sim.add_kind(Kind::fluid(1.0, 0.1)).unwrap();
+        for i in 0..20 {
+            for j in 0..20 {
+                let p = DVec3::new(0.2 * i as f64 + 0.1, 0.2 * j as f64 + 0.1, 0.0);
+                sim.add_particle(Particle::at_rest(p, fluid)).unwrap();
+            }
+        }
+        let dt = set_stable_dt(&mut sim, &Serial);
+        sim.set_dt(1000.0 * dt).unwrap();
+        let fault = advance_steps(&mut sim, &Serial, 100, 0.0).unwrap_err();
+        assert!(fault.to_string().starts_with("step "), "{fault}");
+        let fault = advance(&mut sim, &Serial, 1.0, 0.1).unwrap_err();
+        assert!(fault.to_string().contains("step"), "{fault}");
     }
 }

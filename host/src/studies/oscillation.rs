@@ -17,6 +17,7 @@ use meniscus_core::prelude::*;
 use meniscus_core::walls::Cylinder;
 
 use super::drop::{relax, shape, Drop, DropSetup};
+use crate::error::Fault;
 
 /// How the drop is deformed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -115,13 +116,13 @@ impl OscillationResult {
 }
 
 /// Runs the experiment.
-pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> OscillationResult {
+pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> Result<OscillationResult, Fault> {
     let dim = setup.drop.dim;
     let axis = dim.count() - 1;
     let mut drop = Drop::new(setup.drop);
     let center = drop.center();
     let mut sim = drop.simulation();
-    let dt = relax(&mut sim, &setup.drop, ex);
+    let dt = relax(&mut sim, &setup.drop, ex)?;
     let steps = |t: f64| (t / dt).ceil() as u64;
     let threshold = 0.5 * setup.drop.density;
     sim.ensure_fresh(ex);
@@ -200,7 +201,7 @@ pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> OscillationResult {
             ex,
             setup.squeeze_time + setup.hold_time,
             setup.squeeze_damping,
-        );
+        )?;
     }
     sim.walls_mut().clear_planes();
     sim.walls_mut().clear_cylinders();
@@ -219,12 +220,12 @@ pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> OscillationResult {
             / (dim.count() - 1) as f64;
         signal.push((sim.time() - release, g[axis][axis] - others));
         for _ in 0..every {
-            sim.step_with(ex).expect("stable oscillation");
+            super::step(&mut sim, ex)?;
         }
         done += every;
     }
     let (period, half_periods) = period_from_crossings(&signal);
-    OscillationResult {
+    Ok(OscillationResult {
         particles: sim.len(),
         radius,
         liquid_density: rho,
@@ -232,7 +233,7 @@ pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> OscillationResult {
         half_periods,
         damping_rate: decay_rate(&signal),
         signal,
-    }
+    })
 }
 
 /// The period from the zero crossings of the signal minus its mean (linear interpolation

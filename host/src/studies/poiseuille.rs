@@ -13,6 +13,7 @@ use meniscus_core::exec::Executor;
 use meniscus_core::params::POISEUILLE;
 use meniscus_core::prelude::*;
 
+use crate::error::Fault;
 use crate::storage::HostStorage;
 
 /// Which wall treatment.
@@ -110,7 +111,7 @@ pub fn run<E: Executor>(
     fractions: &[f64],
     bins: usize,
     ex: &E,
-) -> Outcome {
+) -> Result<Outcome, Fault> {
     let dx = ch.width / ch.rows as f64;
     let thick = ch.wall_ranges;
     let cols = (ch.length / dx).round() as usize;
@@ -186,18 +187,18 @@ pub fn run<E: Executor>(
         let t = f * tau;
         let steps = ((t - sim.time()) / dt).round().max(0.0) as u64;
         for _ in 0..steps {
-            sim.step_with(ex).expect("stable run");
+            super::step(&mut sim, ex)?;
         }
         out.push(compare(&sim, fluid, ch, nu, peak, bins));
     }
-    Outcome {
+    Ok(Outcome {
         comparisons: out,
         peak,
         tau,
         dt,
         particles: sim.len(),
         rho,
-    }
+    })
 }
 
 fn compare(

@@ -9,6 +9,7 @@ use meniscus_core::exec::Executor;
 use meniscus_core::params::DROP;
 use meniscus_core::prelude::*;
 
+use crate::error::Fault;
 use crate::storage::HostStorage;
 
 /// A slab experiment: the slab is normal to `y`.
@@ -129,7 +130,7 @@ pub struct ProfileBin {
 }
 
 /// Runs the slab.
-pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
+pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> Result<SlabResult, Fault> {
     let config = setup.config();
     let dim = setup.dim;
     let dx = match dim {
@@ -168,7 +169,7 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
     }
     let dt = super::set_stable_dt(&mut sim, ex);
     let steps = |t: f64| (t / dt).ceil() as u64;
-    super::advance(&mut sim, ex, setup.melt_time, 0.0);
+    super::advance(&mut sim, ex, setup.melt_time, 0.0)?;
     super::drop::anneal(
         &mut sim,
         dim,
@@ -176,9 +177,9 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
         setup.anneal_time,
         setup.seed,
         ex,
-    );
-    super::advance(&mut sim, ex, setup.relax_time, setup.damping);
-    super::advance(&mut sim, ex, setup.settle_time, setup.damping);
+    )?;
+    super::advance(&mut sim, ex, setup.relax_time, setup.damping)?;
+    super::advance(&mut sim, ex, setup.settle_time, setup.damping)?;
     let domain = sim.config().domain;
     let whole = Region::Box {
         lo: domain.lo,
@@ -198,7 +199,7 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
     let mut bulk_mech = 0.0;
     let mut bulk_tensor = DVec3::ZERO;
     for _ in 0..setup.samples {
-        super::advance_steps(&mut sim, ex, every, setup.damping);
+        super::advance_steps(&mut sim, ex, every, setup.damping)?;
         for (b, bin) in profile.iter_mut().enumerate() {
             let (y0, y1) = (
                 height * b as f64 / nb as f64,
@@ -253,7 +254,7 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
         bin.mechanical /= k;
         bin.density /= k;
     }
-    SlabResult {
+    Ok(SlabResult {
         particles: sim.len(),
         profile,
         bulk_mechanical_pressure: bulk_mech / k,
@@ -262,5 +263,5 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> SlabResult {
         sigma_pairwise_only: sig_pf / k,
         sigma_error: (var / k).sqrt(),
         liquid_density: rho_mid / k,
-    }
+    })
 }

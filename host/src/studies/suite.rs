@@ -57,6 +57,10 @@ pub enum StudyError {
     /// Not a study.
     #[error("unknown study `{0}`: choose one of {names}", names = study_names())]
     Unknown(String),
+    /// A study's run failed (a blow-up: non-finite values, a particle far outside the box
+    /// or a crushed fluid), named by [`crate::health`].
+    #[error("the study's run failed: {0}")]
+    Fault(#[from] crate::error::Fault),
     /// An output file could not be written.
     #[error("could not write {path}: {source}")]
     Io {
@@ -155,7 +159,7 @@ fn poiseuille_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verd
         ));
     }
     for (label, ch, walls, strict) in cases {
-        let o = poiseuille::run(ch, walls, &FRACTIONS, 14, ex);
+        let o = poiseuille::run(ch, walls, &FRACTIONS, 14, ex)?;
         let mut rows = Vec::new();
         let mut plot = Plot {
             title: format!("Poiseuille {label}"),
@@ -257,14 +261,23 @@ fn timing(quick: bool, d: &mut drop::DropSetup) {
 
 /// The model's liquid density for the drop set in `dim`: a first drop at the mean-field
 /// estimate, relaxed, its central density measured (see [`drop`]).
-pub fn measured_liquid_density<E: Executor>(dim: Dim, quick: bool, ex: &E) -> f64 {
+pub fn measured_liquid_density<E: Executor>(
+    dim: Dim,
+    quick: bool,
+    ex: &E,
+) -> Result<f64, crate::error::Fault> {
     let mut d = drop::DropSetup::new(dim, 3.0);
     timing(quick, &mut d);
     drop::liquid_density(d, ex)
 }
 
 /// The Kirkwood-Buff slab of the Laplace study at `density` (annealed in 3D).
-pub fn slab_sigma<E: Executor>(dim: Dim, density: f64, quick: bool, ex: &E) -> slab::SlabResult {
+pub fn slab_sigma<E: Executor>(
+    dim: Dim,
+    density: f64,
+    quick: bool,
+    ex: &E,
+) -> Result<slab::SlabResult, crate::error::Fault> {
     let mut s = slab::SlabSetup::new(dim);
     s.density = density;
     (s.anneal_temperature, s.anneal_time) = super::laplace_anneal(dim);
@@ -299,7 +312,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
     let mut rows = Vec::new();
     for (dim, radii) in dims {
         let tag = if dim == Dim::Two { "2d" } else { "3d" };
-        let rho_l = measured_liquid_density(dim, quick, ex);
+        let rho_l = measured_liquid_density(dim, quick, ex)?;
         v.figure(format!("{tag}.liquid_density_measured"), rho_l);
         let mut pts = Vec::new();
         let mut worst_asph: f64 = 0.0;
@@ -315,7 +328,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
                 timing(quick, &mut d);
                 let mut dr = drop::Drop::new(d);
                 let mut sim = dr.simulation();
-                let s = drop::relax_and_measure(&mut sim, &d, ex);
+                let s = drop::relax_and_measure(&mut sim, &d, ex)?;
                 worst_asph = worst_asph.max(s.asphericity);
                 vapour = vapour.max(s.vapour_density);
                 inv_r += 1.0 / s.radius / seeds.len() as f64;
@@ -349,7 +362,7 @@ fn laplace_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Verdict
         let (a_fit, b, r2) = linear_fit(&pts);
         // ΔP = σ/R (2D), 2σ/R (3D).
         let sigma_l = if dim == Dim::Two { b } else { 0.5 * b };
-        let kb = slab_sigma(dim, rho_l, quick, ex);
+        let kb = slab_sigma(dim, rho_l, quick, ex)?;
         v.figure(format!("{tag}.sigma_laplace"), sigma_l);
         v.figure(format!("{tag}.laplace_intercept"), a_fit);
         v.figure(format!("{tag}.laplace_r2"), r2);
@@ -480,15 +493,15 @@ fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Ver
                 oscillation::Squeeze::Kick => "kick",
             }
         );
-        let rho_l = measured_liquid_density(dim, quick, ex);
-        let kb = slab_sigma(dim, rho_l, quick, ex);
+        let rho_l = measured_liquid_density(dim, quick, ex)?;
+        let kb = slab_sigma(dim, rho_l, quick, ex)?;
         let mut setup = oscillation::OscillationSetup::new(dim, r, record);
         setup.squeeze = squeeze;
         // Walls: 10% strain in 10 time units, undamped, released at once; the kick:
         // ε = 0.1/10 per unit time.
         setup.strain = 0.1;
         setup.drop.density = rho_l;
-        let res = oscillation::run(setup, ex);
+        let res = oscillation::run(setup, ex)?;
         let lamb = res.lamb_period(kb.sigma, dim);
         let damped = res.natural_period();
         v.figure(format!("{tag}.sigma_kirkwood_buff"), kb.sigma);
@@ -571,7 +584,7 @@ fn contact_study<E: Executor>(
         let mut pts = Vec::new();
         for &ratio in &ratios {
             let setup = contact::ContactSetup::new(dim, radius, ratio);
-            let r = contact::run(setup, ex);
+            let r = contact::run(setup, ex)?;
             let angle = if r.spread { 0.0 } else { r.angle_deg };
             eprintln!(
                 "contact-angle {tag} R = {radius} ratio {ratio}: {:.1} deg{}",
