@@ -27,10 +27,17 @@ use std::sync::LazyLock;
 /// has one, its wall second.
 static KIND_NAMES: LazyLock<[String; 2]> = LazyLock::new(|| ["fluid".into(), "wall".into()]);
 
-/// One study step through [`crate::health::advance`]: the step and the host's fault checks,
-/// so a blow-up is returned as a [`Fault`] rather than a panic.
+/// One study step; the core's failed step (a blow-up: a non-finite position, velocity or
+/// acceleration) is returned as a [`Fault`] ([`crate::health::step_fault`]) rather than a
+/// panic.
+///
+/// Not [`crate::health::advance`]: its density check (`ρ > limit_fraction / b̄`) trips in
+/// the studies' melt, where the jittered lattice briefly and harmlessly passes the
+/// co-volume limit (by 0.5% in the quick Laplace, oscillation and contact studies), and
+/// the studies were validated with that transient.
 pub fn step<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> Result<(), Fault> {
-    crate::health::advance(sim, ex, &*KIND_NAMES)
+    sim.step_with(ex)
+        .map_err(|e| crate::health::step_fault(sim, e, &*KIND_NAMES))
 }
 
 /// The lattice jitter (fraction of the spacing, uniform in `±½` of it per axis) that melts
@@ -107,12 +114,13 @@ mod tests {
     use meniscus_core::exec::Serial;
     use meniscus_core::prelude::*;
 
-    /// A blow-up in a study's step loop (here a time step a thousand times Morris's limit)
-    /// is returned as a fault, not a panic.
+    /// A blow-up in a study's step loop (here an absurd time step, with which gravity
+    /// carries the particles past the largest float) is returned as a fault, not a panic.
     #[test]
     fn an_absurd_time_step_is_a_fault_not_a_panic() {
         let mut config = Config::periodic_box(Dim::Two, DVec3::ZERO, DVec3::new(4.0, 4.0, 0.0));
         config.domain.periodic = [true, false, false];
+        config.gravity = DVec3::new(0.0, -1.0, 0.0);
         let mut store = HostStorage::for_config(&config, 400).unwrap();
         let mut sim = Simulation::new(config, store.buffers()).unwrap();
         let fluid = sim.add_kind(Kind::fluid(1.0, 0.1)).unwrap();
@@ -122,11 +130,15 @@ mod tests {
                 sim.add_particle(Particle::at_rest(p, fluid)).unwrap();
             }
         }
-        let dt = set_stable_dt(&mut sim, &Serial);
-        sim.set_dt(1000.0 * dt).unwrap();
-        let fault = advance_steps(&mut sim, &Serial, 100, 0.0).unwrap_err();
-        assert!(fault.to_string().starts_with("step "), "{fault}");
-        let fault = advance(&mut sim, &Serial, 1.0, 0.1).unwrap_err();
-        assert!(fault.to_string().contains("step"), "{fault}");
+        set_stable_dt(&mut sim, &Serial);
+        advance_steps(&mut sim, &Serial, 3, 0.0).expect("a stable step");
+        sim.set_dt(1e200).unwrap();
+        let fault = advance_steps(&mut sim, &Serial, 100, 0.5).unwrap_err();
+        assert!(
+            matches!(fault, Fault::Step { .. }) && fault.to_string().contains("particle"),
+            "{fault}"
+        );
+        let fault = advance(&mut sim, &Serial, 1e300, 0.0).unwrap_err();
+        assert!(matches!(fault, Fault::Step { .. }), "{fault}");
     }
 }

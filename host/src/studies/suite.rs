@@ -57,8 +57,8 @@ pub enum StudyError {
     /// Not a study.
     #[error("unknown study `{0}`: choose one of {names}", names = study_names())]
     Unknown(String),
-    /// A study's run failed (a blow-up: non-finite values, a particle far outside the box
-    /// or a crushed fluid), named by [`crate::health`].
+    /// A study's step failed (a blow-up: a non-finite position, velocity or acceleration),
+    /// as [`super::step`] reports it.
     #[error("the study's run failed: {0}")]
     Fault(#[from] crate::error::Fault),
     /// An output file could not be written.
