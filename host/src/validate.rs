@@ -232,13 +232,50 @@ fn config_error(e: ConfigError) -> ScenarioError {
             format!("length {length}"),
             format!("a periodic axis needs at least {minimum} (three kernel ranges)"),
         ),
-        ConfigError::TooManyCells { needed, capacity } => ScenarioError::invalid(
+        // The host's own allocation limit binds, whatever capacity the core reported.
+        ConfigError::TooManyCells { needed, .. } => ScenarioError::invalid(
             "domain",
-            format!("{needed} neighbour cells"),
-            format!("at most {capacity} cells: shrink the domain or raise kernel.range"),
+            if needed == usize::MAX {
+                "more neighbour cells than can be counted".to_string()
+            } else {
+                format!("{needed} neighbour cells")
+            },
+            format!(
+                "at most {} cells (the cells scale with the domain over kernel.range): use a \
+                 larger kernel.range or a smaller domain",
+                crate::storage::MAX_CELLS
+            ),
         ),
         other => ScenarioError::invalid("config", other, "a valid setting"),
     }
+}
+
+/// A fixed `dt` must not exceed `end_time`, and `end_time` must be a whole number of steps
+/// (to a relative 1e-9 of the step count, so 10 / 0.025 passes); otherwise the run would
+/// stop at the nearest whole step without a word.
+fn check_end_time(dt: f64, end_time: f64) -> Result<(), ScenarioError> {
+    if dt > end_time {
+        return Err(ScenarioError::invalid(
+            "time.dt",
+            dt,
+            format!("at most time.end_time = {end_time} (the run would take no step)"),
+        ));
+    }
+    let steps = end_time / dt;
+    if (steps - steps.round()).abs() > 1e-9 * steps {
+        let (below, above) = (steps.floor(), steps.ceil());
+        return Err(ScenarioError::invalid(
+            "time.end_time",
+            end_time,
+            format!(
+                "a whole multiple of time.dt = {dt}: the nearest are {} ({below} steps) and {} \
+                 ({above} steps)",
+                below * dt,
+                above * dt
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn check_name(name: &str) -> Result<(), ScenarioError> {
@@ -418,6 +455,9 @@ impl Scenario {
                 ))
             }
         };
+        if let (DtRule::Fixed(step), End::Time(t)) = (dt, end) {
+            check_end_time(step, t)?;
+        }
 
         let config = Config {
             dim,
@@ -919,7 +959,7 @@ impl Scenario {
             ));
         }
 
-        Ok(Experiment {
+        let experiment = Experiment {
             scenario: self.clone(),
             config,
             kind_names,
@@ -932,8 +972,64 @@ impl Scenario {
             dt,
             end,
             output,
-        })
+        };
+        check_memory(&experiment, available_memory())?;
+        Ok(experiment)
     }
+}
+
+/// Bytes the host's [`State`](crate::state::State) keeps per particle besides the core's
+/// buffers: position, velocity and acceleration, kind and id.
+pub const STATE_BYTES_PER_PARTICLE: usize = 3 * std::mem::size_of::<DVec3>() + 1 + 4;
+
+/// About how many bytes a run of `exp` holds: its particles (the upper estimate of every
+/// fill) times the core's buffers ([`Buffers::BYTES_PER_PARTICLE`]) and the host's state
+/// ([`STATE_BYTES_PER_PARTICLE`]), plus the neighbour cells ([`Buffers::BYTES_PER_CELL`]).
+///
+/// [`Buffers::BYTES_PER_PARTICLE`]: meniscus_core::storage::Buffers::BYTES_PER_PARTICLE
+/// [`Buffers::BYTES_PER_CELL`]: meniscus_core::storage::Buffers::BYTES_PER_CELL
+pub fn memory_estimate(exp: &Experiment) -> u64 {
+    use meniscus_core::storage::Buffers;
+    let particles: f64 = exp
+        .fills
+        .iter()
+        .map(|f| estimate_count(&f.shape, exp.config.dim, &f.method))
+        .sum();
+    let cells = exp.config.validate().map_or(0, |spec| spec.cells() + 1);
+    let per_particle = (Buffers::BYTES_PER_PARTICLE + STATE_BYTES_PER_PARTICLE) as f64;
+    // `as` saturates: an absurd estimate stays absurd rather than wrapping.
+    (particles * per_particle + (cells * Buffers::BYTES_PER_CELL) as f64) as u64
+}
+
+/// The memory available to a new process: `MemAvailable` of `/proc/meminfo` in bytes, or
+/// `None` where that cannot be read (not Linux).
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
+/// Refuses `exp` when its [`memory_estimate`] exceeds `available` bytes (no check when
+/// `available` is `None`), with both figures in GiB.
+pub fn check_memory(exp: &Experiment, available: Option<u64>) -> Result<(), ScenarioError> {
+    let Some(available) = available else {
+        return Ok(());
+    };
+    let need = memory_estimate(exp);
+    if need <= available {
+        return Ok(());
+    }
+    let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+    Err(ScenarioError::invalid(
+        "particles",
+        format!("about {:.1} GiB of particles and cells", gib(need)),
+        format!(
+            "at most the {:.1} GiB of memory available: use a larger spacing, fewer particles \
+             or a smaller domain",
+            gib(available)
+        ),
+    ))
 }
 
 fn nonzero(key: &str, v: DVec3) -> Result<DVec3, ScenarioError> {
@@ -1056,15 +1152,31 @@ fn shape(cx: &Ctx, domain: &Domain, key: &str, s: &ShapeSpec) -> Result<Shape, S
             Shape::Box { lo, hi }
         }
     };
+    // Inside the domain on every axis: on a periodic one the points beyond it would wrap
+    // onto those inside (a box to 80.5 in a 12-wide box stacks 45 copies of the fill).
     let (lo, hi) = shape.bounds();
     for a in 0..cx.n {
-        if !domain.periodic[a] && (lo[a] < domain.lo[a] - 1e-9 || hi[a] > domain.hi[a] + 1e-9) {
+        let below = lo[a] < domain.lo[a] - 1e-9;
+        if below || hi[a] > domain.hi[a] + 1e-9 {
+            let (field, value) = match s.kind {
+                ShapeKind::Box if below => ("lo", fmt_vec(s.lo.as_deref().unwrap_or(&[]))),
+                ShapeKind::Box => ("hi", fmt_vec(s.hi.as_deref().unwrap_or(&[]))),
+                ShapeKind::Slab if below => ("from", lo[a].to_string()),
+                ShapeKind::Slab => ("to", hi[a].to_string()),
+                ShapeKind::Sphere | ShapeKind::Disc => {
+                    ("radius", s.radius.unwrap_or_default().to_string())
+                }
+            };
             return Err(ScenarioError::invalid(
-                key,
-                format!("[{}, {}] on axis {}", lo[a], hi[a], ["x", "y", "z"][a]),
+                k(field),
+                value,
                 format!(
-                    "inside the domain [{}, {}] on a non-periodic axis",
-                    domain.lo[a], domain.hi[a]
+                    "a shape inside the domain: it spans [{}, {}] on {}, the domain [{}, {}]",
+                    lo[a],
+                    hi[a],
+                    ["x", "y", "z"][a],
+                    domain.lo[a],
+                    domain.hi[a]
                 ),
             ));
         }
