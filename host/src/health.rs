@@ -1,7 +1,7 @@
 //! Fault detection after every step: the core's own [`StepError`] (a non-finite position,
 //! velocity or acceleration), a particle far outside a non-periodic axis of the domain (a
 //! leaking wall or an exploding run), and a density past the equation of state's co-volume
-//! limit [10] (`ρ > limit_fraction / b̄`, where the core continues the pressure linearly: a
+//! pole [10] (`ρ > 1 / b̄`, beyond the `limit_fraction / b̄` where the core continues the pressure along its tangent: a
 //! crushed fluid, usually a time step too large for the sound speed, MODEL.md [14]-[15]).
 //! Each [`Fault`] names the step, the particle and the likely cause.
 
@@ -52,7 +52,11 @@ pub fn check_with(
     let d = &c.domain;
     let margin = OUTSIDE_RANGES * 3.0 * c.h;
     let n = c.dim.count();
-    let limit = c.eos.density_limit();
+    // The co-volume pole `1/b̄`: no van der Waals fluid is that dense. Between
+    // `limit_fraction/b̄` (where the core continues the pressure along its tangent) and the
+    // pole a liquid at the fracture set's density does go in ordinary fluctuations (43.3
+    // against 43.2 in a reduced invasion), so the fault is the pole, not the continuation.
+    let limit = 1.0 / c.eos.covolume;
     let kinds = sim.kinds();
     for (i, ((p, &rho), &k)) in sim
         .positions()

@@ -27,17 +27,16 @@ use std::sync::LazyLock;
 /// has one, its wall second.
 static KIND_NAMES: LazyLock<[String; 2]> = LazyLock::new(|| ["fluid".into(), "wall".into()]);
 
-/// One study step; the core's failed step (a blow-up: a non-finite position, velocity or
-/// acceleration) is returned as a [`Fault`] ([`crate::health::step_fault`]) rather than a
-/// panic.
+/// One study step: the run driver's step unit ([`crate::health::advance_with`]), so a
+/// blow-up (a non-finite position, velocity or acceleration, a particle escaped from the
+/// box) is returned as a [`Fault`] rather than a panic.
 ///
-/// Not [`crate::health::advance`]: its density check (`ρ > limit_fraction / b̄`) trips in
-/// the studies' melt, where the jittered lattice briefly and harmlessly passes the
-/// co-volume limit (by 0.5% in the quick Laplace, oscillation and contact studies), and
-/// the studies were validated with that transient.
+/// Without the density check (`ρ > limit_fraction / b̄`): it trips in the studies' melt,
+/// where the jittered lattice briefly and harmlessly passes the co-volume limit (by 0.5% in
+/// the quick Laplace, oscillation and contact studies), and the studies were validated
+/// with that transient; the EOS continues its tangent there.
 pub fn step<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> Result<(), Fault> {
-    sim.step_with(ex)
-        .map_err(|e| crate::health::step_fault(sim, e, &*KIND_NAMES))
+    crate::health::advance_with(sim, ex, &*KIND_NAMES, &|_| false)
 }
 
 /// The lattice jitter (fraction of the spacing, uniform in `±½` of it per axis) that melts
