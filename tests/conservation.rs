@@ -11,7 +11,7 @@
 mod common;
 
 use common::{state_hash, SplitMix};
-use meniscus::storage::HostStorage;
+use meniscus::run::storage::HostStorage;
 use meniscus_core::exec::Chunked;
 use meniscus_core::params::FRACTURE;
 use meniscus_core::placement::uniform;

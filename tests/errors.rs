@@ -1,7 +1,7 @@
 //! Typed errors: capacity overflow hands the item back, non-finite input and invalid
 //! parameters are rejected with the field named, and nothing panics.
 
-use meniscus::storage::HostStorage;
+use meniscus::run::storage::HostStorage;
 use meniscus_core::error::AddErrorKind;
 use meniscus_core::prelude::*;
 

@@ -10,11 +10,11 @@
 
 use crate::sim::{checked_config, meniscus_sim_free, new_heap, Handle};
 use crate::status::{fail, meniscus_status, Failure};
-use meniscus::checkpoint::Checkpoint;
 use meniscus::error::{CheckpointError, HostError, ScenarioError};
 use meniscus::exec::AnyExecutor;
-use meniscus::state::{apply_walls, wall_mask, State};
-use meniscus::validate::WallDef;
+use meniscus::run::checkpoint::Checkpoint;
+use meniscus::run::state::{apply_walls, wall_mask, State};
+use meniscus::scenario::check::WallDef;
 use meniscus::Scenario;
 use meniscus_core::kinds::KindId;
 use meniscus_core::{Particle, Simulation};
@@ -73,7 +73,7 @@ fn make(
     }
 }
 
-/// What `meniscus::state::State::instantiate` does, over the handle's own buffers.
+/// What `meniscus::run::state::State::instantiate` does, over the handle's own buffers.
 fn fill(
     h: &mut Handle,
     state: State,

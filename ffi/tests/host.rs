@@ -29,7 +29,7 @@ fn from_scenario(text: &str) -> Result<*mut meniscus_sim, (meniscus_status, Stri
 }
 
 fn quickstart() -> *mut meniscus_sim {
-    from_scenario(meniscus::builtin::text("drop-2d").unwrap()).unwrap()
+    from_scenario(meniscus::scenario::builtin::text("drop-2d").unwrap()).unwrap()
 }
 
 fn step(sim: *mut meniscus_sim, n: u64) {

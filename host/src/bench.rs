@@ -19,7 +19,7 @@ use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
 use crate::exec::AnyExecutor;
-use crate::storage::HostStorage;
+use crate::run::storage::HostStorage;
 
 /// What to measure.
 #[derive(Clone, Copy, Debug)]

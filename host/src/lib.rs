@@ -4,15 +4,17 @@
 //! (MODEL.md's pairwise-force SPH, equations [1]-[15]) into a tool that runs described
 //! experiments on all cores and leaves results ParaView and a person can read.
 //!
-//! * [`exec`]: a rayon executor for core's passes, bitwise equal to the serial step.
-//! * [`scenario`], [`validate`], [`builtin`]: TOML scenario files, their checks, the built-ins.
-//! * [`setup`], [`state`], [`storage`], [`rng`]: from a scenario to a live simulation.
-//! * [`run`]: the one run driver (phases, operators, observers, checkpoints, faults,
-//!   interruption) that every simulation goes through; [`health`], [`progress`],
-//!   [`interrupt`]: its fault detection, progress display and Ctrl-C/SIGTERM.
-//! * [`output`], [`vtu`], [`pvd`], [`diagnostics`], [`picture`], [`font`]: what a run leaves.
-//! * [`atomic`]: whole files written to a temporary name and renamed.
-//! * [`checkpoint`]: binary, versioned, checksummed, atomically written checkpoints.
+//! * [`run`]: the one run driver that every simulation goes through (phases, operators,
+//!   observers, checkpoints, fault detection, interruption), with the particle scenario's
+//!   protocol; the invasion's is in [`fracture::invasion`].
+//! * [`scenario`]: TOML scenario files (the schema), their checks, the built-ins, and the
+//!   initial state of a particle scenario.
+//! * [`output`]: what a run leaves: VTU, PVD, CSV, PNG pictures and plots, written
+//!   atomically.
+//! * [`fracture`]: self-affine surfaces, apertures, the invasion experiment.
+//! * [`studies`]: the validation studies against theory.
+//! * [`exec`]: a rayon executor for core's passes, bitwise equal to the serial step;
+//!   [`bench`]: `meniscus bench`; [`rng`]: seeded SplitMix64.
 //! * [`error`]: the typed errors.
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
@@ -28,36 +30,20 @@ macro_rules! note {
     }};
 }
 
-pub mod atomic;
 pub mod bench;
-pub mod builtin;
-pub mod checkpoint;
-pub mod diagnostics;
 pub mod error;
 pub mod exec;
-pub mod font;
 pub mod fracture;
-pub mod health;
-pub mod interrupt;
 pub mod output;
-pub mod picture;
-pub mod plot;
-pub mod progress;
-pub mod pvd;
 pub mod rng;
 pub mod run;
 pub mod scenario;
-pub mod setup;
-pub mod state;
-pub mod storage;
 pub mod studies;
-pub mod validate;
-pub mod vtu;
 
 pub use error::{CheckpointError, Fault, HostError, ScenarioError};
 pub use exec::Rayon;
+pub use scenario::check::Experiment;
 pub use scenario::Scenario;
-pub use validate::Experiment;
 
 /// Reads a particle scenario from a file path, or a built-in by name (an invasion is refused
 /// with a pointer to [`load_scenario_file`]).
@@ -94,7 +80,7 @@ fn load<T>(arg: &str, read: impl Fn(&str) -> Result<T, ScenarioError>) -> Result
             other => other,
         });
     }
-    match builtin::text(arg) {
+    match scenario::builtin::text(arg) {
         Some(text) => read(text),
         None => Err(ScenarioError::Unknown(arg.to_string())),
     }

@@ -4,8 +4,8 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use meniscus::interrupt::Interrupt;
-use meniscus::progress::ProgressMode;
+use meniscus::run::interrupt::Interrupt;
+use meniscus::run::progress::ProgressMode;
 use meniscus::run::{RunOptions, Start};
 use meniscus::scenario::ScenarioFile;
 use std::path::PathBuf;
@@ -248,7 +248,7 @@ fn run(a: RunArgs) -> Result<ExitCode> {
         return Ok(ExitCode::from(
             INTERRUPT
                 .exit_code()
-                .unwrap_or(meniscus::interrupt::SIGINT_EXIT),
+                .unwrap_or(meniscus::run::interrupt::SIGINT_EXIT),
         ));
     }
     Ok(ExitCode::SUCCESS)
@@ -437,16 +437,18 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             json,
         )),
         Some(Command::Scenarios) => {
-            for (name, line, _) in meniscus::builtin::BUILTINS {
+            for (name, line, _) in meniscus::scenario::builtin::BUILTINS {
                 say!("{name:<30} {line}");
             }
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Scenario { name }) => {
-            let text = meniscus::builtin::text(&name).with_context(|| {
+            let text = meniscus::scenario::builtin::text(&name).with_context(|| {
                 format!(
                     "no built-in scenario `{name}`; built-ins: {}",
-                    meniscus::builtin::names().collect::<Vec<_>>().join(", ")
+                    meniscus::scenario::builtin::names()
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )
             })?;
             print!("{text}");

@@ -3,7 +3,8 @@
 //! big for memory, absurd `meniscus fracture` options, unknown study names, too many cells
 //! and out-of-range invasion settings.
 
-use meniscus::{builtin, Scenario};
+use meniscus::scenario::builtin;
+use meniscus::Scenario;
 use std::process::Command;
 
 mod common;
@@ -201,7 +202,7 @@ fn fracture_options_must_be_finite_and_in_range() {
 
 #[test]
 fn a_scenario_too_big_for_memory_is_refused() {
-    use meniscus::validate::{available_memory, check_memory, memory_estimate};
+    use meniscus::scenario::check::{available_memory, check_memory, memory_estimate};
     let exp = Scenario::from_toml(&drop_2d()).unwrap().validate().unwrap();
     let need = memory_estimate(&exp);
     let particles = exp.initial_state().unwrap().len() as u64;

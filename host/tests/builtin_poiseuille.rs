@@ -3,7 +3,8 @@
 //! rayon executor and the automatic time step.
 
 use meniscus::exec::Rayon;
-use meniscus::{builtin, Scenario};
+use meniscus::scenario::builtin;
+use meniscus::Scenario;
 use meniscus_core::DVec3;
 
 fn series(y: f64, t: f64, g: f64, nu: f64, l: f64) -> f64 {
@@ -22,7 +23,7 @@ fn series(y: f64, t: f64, g: f64, nu: f64, l: f64) -> f64 {
 fn error_at(name: &str, t_end: f64) -> f64 {
     let text = builtin::text(name).unwrap();
     let exp = Scenario::from_toml(text).unwrap().validate().unwrap();
-    let meniscus::validate::DtRule::Auto { safety, .. } = exp.dt else {
+    let meniscus::scenario::check::DtRule::Auto { safety, .. } = exp.dt else {
         panic!("auto dt")
     };
     let state = exp.initial_state().unwrap();

@@ -3,8 +3,8 @@
 
 mod common;
 
-use meniscus::checkpoint::{Checkpoint, FORMAT_VERSION};
-use meniscus::progress::ProgressMode;
+use meniscus::run::checkpoint::{Checkpoint, FORMAT_VERSION};
+use meniscus::run::progress::ProgressMode;
 use meniscus::run::{run, RunOptions, RunReport, Start};
 use meniscus::{CheckpointError, HostError, Scenario};
 use std::path::{Path, PathBuf};

@@ -3,7 +3,7 @@
 
 mod common;
 
-use meniscus::checkpoint::Checkpoint;
+use meniscus::run::checkpoint::Checkpoint;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 

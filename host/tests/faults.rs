@@ -3,10 +3,11 @@
 
 mod common;
 
-use meniscus::checkpoint::Checkpoint;
-use meniscus::progress::ProgressMode;
+use meniscus::run::checkpoint::Checkpoint;
+use meniscus::run::progress::ProgressMode;
 use meniscus::run::{run, RunOptions, Start};
-use meniscus::{builtin, Fault, HostError, Scenario};
+use meniscus::scenario::builtin;
+use meniscus::{Fault, HostError, Scenario};
 use std::sync::atomic::AtomicBool;
 
 static NO_STOP: AtomicBool = AtomicBool::new(false);

@@ -10,7 +10,7 @@
 mod common;
 
 use meniscus::fracture::invasion::{InvasionConfig, InvasionReport, Wettability};
-use meniscus::progress::ProgressMode;
+use meniscus::run::progress::ProgressMode;
 use meniscus::run::RunOptions;
 use meniscus::scenario::InvasionScenario;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};

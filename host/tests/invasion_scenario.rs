@@ -5,7 +5,7 @@
 
 mod common;
 
-use meniscus::builtin;
+use meniscus::scenario::builtin;
 use meniscus::scenario::{InvasionScenario, ScenarioFile};
 use meniscus::{Scenario, ScenarioError};
 
@@ -173,7 +173,7 @@ fn a_tiny_invasion_from_a_file_writes_a_growing_saturation() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
-    let ck = meniscus::checkpoint::Checkpoint::read(&run.join("checkpoint.bin")).unwrap();
+    let ck = meniscus::run::checkpoint::Checkpoint::read(&run.join("checkpoint.bin")).unwrap();
     assert!(ck.scenario.contains("g = 0.02"), "{}", ck.scenario);
     eprintln!(
         "tiny invasion: {:.1} s\n{}",

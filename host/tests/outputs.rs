@@ -4,7 +4,7 @@
 
 mod common;
 
-use meniscus::progress::ProgressMode;
+use meniscus::run::progress::ProgressMode;
 use meniscus::run::{run, RunOptions, Start};
 use meniscus::Scenario;
 use quick_xml::events::Event;

@@ -2,7 +2,7 @@
 
 mod common;
 
-use meniscus::progress::ProgressMode;
+use meniscus::run::progress::ProgressMode;
 use meniscus::run::{run, RunOptions, Start};
 use meniscus::Scenario;
 use std::sync::atomic::AtomicBool;
@@ -37,7 +37,7 @@ fn relaxation_moves_particles_and_resets_the_clock() {
         ("0", "0", "0"),
         "t = 0, step 0, at rest: {csv}"
     );
-    let ck = meniscus::checkpoint::Checkpoint::read(&r.checkpoint).unwrap();
+    let ck = meniscus::run::checkpoint::Checkpoint::read(&r.checkpoint).unwrap();
     assert!(ck
         .state
         .vel

@@ -4,10 +4,11 @@
 
 mod common;
 
-use meniscus::checkpoint::Checkpoint;
 use meniscus::rng::SplitMix64;
+use meniscus::run::checkpoint::Checkpoint;
+use meniscus::scenario::builtin;
 use meniscus::scenario::ScenarioFile;
-use meniscus::{builtin, Scenario};
+use meniscus::Scenario;
 use rand_core::RngCore;
 use std::path::Path;
 

@@ -6,10 +6,10 @@
 
 mod common;
 
-use meniscus::builtin;
-use meniscus::checkpoint::Checkpoint;
-use meniscus::progress::ProgressMode;
+use meniscus::run::checkpoint::Checkpoint;
+use meniscus::run::progress::ProgressMode;
 use meniscus::run::{run, RunOptions, RunReport, Start};
+use meniscus::scenario::builtin;
 use meniscus::scenario::{with_overrides, ScenarioFile};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

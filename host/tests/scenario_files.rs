@@ -4,9 +4,10 @@
 
 mod common;
 
+use meniscus::scenario::builtin;
 use meniscus::scenario::ScenarioFile;
 use meniscus::Scenario;
-use meniscus::{builtin, ScenarioError};
+use meniscus::ScenarioError;
 use std::path::Path;
 
 /// The small 2D particle scenario (the old quickstart; the quickstart is now an invasion).

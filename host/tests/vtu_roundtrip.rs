@@ -3,7 +3,7 @@
 
 mod common;
 
-use meniscus::vtu::{self, Snapshot};
+use meniscus::output::vtu::{self, Snapshot};
 use meniscus_core::DVec3;
 use quick_xml::events::Event;
 use quick_xml::Reader;

@@ -1,5 +1,5 @@
 //! Shared helpers for the integration tests: a state hash and a small seeded generator.
-//! (Heap-backed buffers come from the host crate: `meniscus::storage::HostStorage`.)
+//! (Heap-backed buffers come from the host crate: `meniscus::run::storage::HostStorage`.)
 #![allow(dead_code)]
 
 use meniscus_core::prelude::*;

@@ -5,7 +5,7 @@
 //! Drawing uses the host's [`Canvas`].
 
 use super::aperture::Fracture;
-use crate::picture::{Canvas, Rgb};
+use crate::output::picture::{Canvas, Rgb};
 use meniscus_core::DVec3;
 
 const STOPS: [Rgb; 5] = [

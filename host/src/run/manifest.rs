@@ -67,7 +67,7 @@ fn write(dir: &Path, m: &Manifest) -> Result<(), HostError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let path = dir.join(FILE);
     let text = toml::to_string(m).unwrap_or_default();
-    crate::atomic::write(&path, |w| std::io::Write::write_all(w, text.as_bytes()))
+    crate::output::atomic::write(&path, |w| std::io::Write::write_all(w, text.as_bytes()))
         .map_err(io_err(&path))
 }
 

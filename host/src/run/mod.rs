@@ -4,7 +4,7 @@
 //! The driver owns what every run needs:
 //!
 //! * stepping: velocity Verlet [14]-[15] by the core, then the fault checks of
-//!   [`crate::health`] after every step (non-finite values, escaped particles, density past
+//!   [`crate::run::faults`] after every step (non-finite values, escaped particles, density past
 //!   the EOS limit [10]) and the protocol's own checks (an open system's mass balance);
 //! * the phases of the experiment, in order, each to its end;
 //! * checkpoints on the protocol's cadence, holding the whole experiment (phase, the
@@ -24,18 +24,23 @@
 //! step starts from, and the files written up to it. A resumed run truncates the records
 //! written after its checkpoint (by a run that was killed) and rewrites them as they come.
 
+pub mod checkpoint;
+pub mod faults;
+pub mod interrupt;
 pub mod manifest;
 pub mod particles;
+pub mod progress;
+pub mod state;
+pub mod storage;
 
-use crate::checkpoint::Checkpoint;
 use crate::error::{CheckpointError, Fault, HostError};
 use crate::exec::AnyExecutor;
-use crate::health;
 use crate::output::{Outputs, ResumePoint};
-use crate::progress::{Progress, ProgressMode};
+use crate::run::checkpoint::Checkpoint;
+use crate::run::progress::{Progress, ProgressMode};
+use crate::run::state::State;
+use crate::scenario::check::{Experiment, OutputPlan, WallDef};
 use crate::scenario::{InvasionScenario, ScenarioFile};
-use crate::state::State;
-use crate::validate::{Experiment, OutputPlan, WallDef};
 use meniscus_core::{DVec3, Simulation};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -244,10 +249,10 @@ pub trait Protocol {
 }
 
 /// One step and the checks after it: the unit every loop repeats (the driver, the
-/// validation studies). The core's own errors and [`health::check`]'s faults are returned
+/// validation studies). The core's own errors and [`faults::check`]'s faults are returned
 /// as a [`Fault`] naming the step and the particle.
 pub fn step(sim: &mut Simulation<'_>, ex: &AnyExecutor, names: &[String]) -> Result<(), Fault> {
-    health::advance(sim, ex, names)
+    faults::advance(sim, ex, names)
 }
 
 /// Loads a checkpoint and the scenario inside it.
@@ -396,7 +401,7 @@ pub fn drive<P: Protocol>(
                 }
                 particle_steps += sim.len() as u64;
                 let checked = |pos| p.density_checked(phase, pos);
-                if let Err(f) = health::advance_with(&mut sim, &ex, &names, &checked) {
+                if let Err(f) = faults::advance_with(&mut sim, &ex, &names, &checked) {
                     progress.finish();
                     return Err(fault(&mut out, &sim, f));
                 }

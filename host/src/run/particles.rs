@@ -12,12 +12,12 @@
 //! wall changes are detected against).
 
 use super::{Next, Protocol};
-use crate::checkpoint::{In, Out};
 use crate::error::{CheckpointError, Fault, HostError};
 use crate::exec::AnyExecutor;
 use crate::output::Outputs;
-use crate::state::{apply_walls, wall_mask, State};
-use crate::validate::{DtRule, End, Experiment, OutputPlan, WallDef};
+use crate::run::checkpoint::{In, Out};
+use crate::run::state::{apply_walls, wall_mask, State};
+use crate::scenario::check::{DtRule, End, Experiment, OutputPlan, WallDef};
 use meniscus_core::{DVec3, Simulation};
 use std::path::Path;
 

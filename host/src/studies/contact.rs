@@ -15,7 +15,7 @@ use meniscus_core::params::DROP;
 use meniscus_core::prelude::*;
 
 use crate::error::Fault;
-use crate::storage::HostStorage;
+use crate::run::storage::HostStorage;
 
 /// A sessile-drop experiment.
 #[derive(Clone, Copy, Debug)]

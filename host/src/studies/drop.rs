@@ -18,7 +18,7 @@ use meniscus_core::params::DROP;
 use meniscus_core::prelude::*;
 
 use crate::error::Fault;
-use crate::storage::HostStorage;
+use crate::run::storage::HostStorage;
 use meniscus_core::exec::Executor;
 
 /// One drop experiment.

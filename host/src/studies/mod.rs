@@ -27,7 +27,7 @@ use std::sync::LazyLock;
 /// has one, its wall second.
 static KIND_NAMES: LazyLock<[String; 2]> = LazyLock::new(|| ["fluid".into(), "wall".into()]);
 
-/// One study step: the run driver's step unit ([`crate::health::advance_with`]), so a
+/// One study step: the run driver's step unit ([`crate::run::faults::advance_with`]), so a
 /// blow-up (a non-finite position, velocity or acceleration, a particle escaped from the
 /// box) is returned as a [`Fault`] rather than a panic.
 ///
@@ -36,7 +36,7 @@ static KIND_NAMES: LazyLock<[String; 2]> = LazyLock::new(|| ["fluid".into(), "wa
 /// the quick Laplace, oscillation and contact studies), and the studies were validated
 /// with that transient; the EOS continues its tangent there.
 pub fn step<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> Result<(), Fault> {
-    crate::health::advance_with(sim, ex, &*KIND_NAMES, &|_| false)
+    crate::run::faults::advance_with(sim, ex, &*KIND_NAMES, &|_| false)
 }
 
 /// The lattice jitter (fraction of the spacing, uniform in `±½` of it per axis) that melts
@@ -109,7 +109,7 @@ pub fn advance_steps<E: Executor>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::storage::HostStorage;
+    use crate::run::storage::HostStorage;
     use meniscus_core::exec::Serial;
     use meniscus_core::prelude::*;
 

@@ -14,7 +14,7 @@ use meniscus_core::params::POISEUILLE;
 use meniscus_core::prelude::*;
 
 use crate::error::Fault;
-use crate::storage::HostStorage;
+use crate::run::storage::HostStorage;
 
 /// Which wall treatment.
 #[derive(Clone, Copy, Debug, PartialEq)]

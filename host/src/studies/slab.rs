@@ -10,7 +10,7 @@ use meniscus_core::params::DROP;
 use meniscus_core::prelude::*;
 
 use crate::error::Fault;
-use crate::storage::HostStorage;
+use crate::run::storage::HostStorage;
 
 /// A slab experiment: the slab is normal to `y`.
 #[derive(Clone, Copy, Debug)]

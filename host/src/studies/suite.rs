@@ -25,7 +25,7 @@ use std::time::Instant;
 
 use super::report::{Check, Verdict};
 use super::{contact, drop, oscillation, poiseuille, slab};
-use crate::plot::{self, Plot, Series, Style};
+use crate::output::plot::{self, Plot, Series, Style};
 
 /// The studies by name, with a line each.
 pub const STUDIES: [(&str, &str); 5] = [

@@ -98,15 +98,15 @@ pub use fronts::{Fronts, Record, FLUID, RESIDENT, WALL};
 
 use super::aperture::Fracture;
 use super::figures::{self, Projection};
-use crate::checkpoint::{In, Out};
 use crate::error::{CheckpointError, Fault, HostError};
 use crate::exec::AnyExecutor;
 use crate::output::Outputs;
 use crate::rng::SplitMix64;
+use crate::run::checkpoint::{In, Out};
+use crate::run::state::State;
 use crate::run::{Next, Protocol, RunOptions, RunReport};
+use crate::scenario::check::{OutputPlan, WallDef};
 use crate::scenario::InvasionScenario;
-use crate::state::State;
-use crate::validate::{OutputPlan, WallDef};
 use meniscus_core::domain::{Dim, Domain};
 use meniscus_core::kinds::{Kind, KindTable};
 use meniscus_core::params;
@@ -311,7 +311,7 @@ impl Invasion {
         self.collection.retain(|(_, n)| *n != entry.1);
         self.collection.push(entry);
         let path = self.dir.join(PVD);
-        crate::pvd::write_file(&path, &self.collection).map_err(out_err(&path))
+        crate::output::pvd::write_file(&path, &self.collection).map_err(out_err(&path))
     }
 
     /// The state of the fracture imposed on the relaxed fill `filled`.
@@ -923,14 +923,15 @@ impl Protocol for Invasion {
                 keep.push('\n');
             }
         }
-        crate::atomic::write(&path, |w| w.write_all(keep.as_bytes())).map_err(out_err(&path))?;
+        crate::output::atomic::write(&path, |w| w.write_all(keep.as_bytes()))
+            .map_err(out_err(&path))?;
         let file = std::fs::OpenOptions::new()
             .append(true)
             .open(&path)
             .map_err(out_err(&path))?;
         self.csv = Some(std::io::BufWriter::new(file));
         let pvd = dir.join(PVD);
-        crate::pvd::write_file(&pvd, &self.collection).map_err(out_err(&pvd))
+        crate::output::pvd::write_file(&pvd, &self.collection).map_err(out_err(&pvd))
     }
 }
 
@@ -977,7 +978,7 @@ fn draw(
         lz,
         &format!("x-z section, t = {t:.1}"),
     );
-    let write = |canvas: &crate::picture::Canvas, name: String| {
+    let write = |canvas: &crate::output::picture::Canvas, name: String| {
         let path = pictures.join(name);
         canvas.write_png(&path).map_err(out_err(&path))
     };
@@ -995,14 +996,14 @@ fn draw(
     );
     write(&xy, format!("xy_{step:06}.png"))?;
     write(
-        &crate::picture::Canvas::stack(&[&xz, &xy]),
+        &crate::output::picture::Canvas::stack(&[&xz, &xy]),
         format!("views_{step:06}.png"),
     )?;
     let name = format!("snapshot_{step:06}.vtu");
     let path = out.join(&name);
-    crate::vtu::write_file(
+    crate::output::vtu::write_file(
         &path,
-        &crate::vtu::Snapshot {
+        &crate::output::vtu::Snapshot {
             time: t,
             pos,
             vel: sim.velocities(),

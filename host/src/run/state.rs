@@ -1,5 +1,5 @@
 //! [`State`]: everything needed to make a [`Simulation`] that continues bit for bit, in host
-//! memory. Both a fresh setup ([`crate::setup`]) and a checkpoint ([`crate::checkpoint`])
+//! memory. Both a fresh setup ([`crate::scenario::setup`]) and a checkpoint ([`crate::run::checkpoint`])
 //! produce one; [`State::instantiate`] lends storage to the core and rebuilds the run.
 //!
 //! Restoring follows the core's contract for velocity Verlet [14]-[15]: positions, velocities
@@ -8,8 +8,8 @@
 //! evaluation, so the next step is the same as in the uninterrupted run.
 
 use crate::error::HostError;
-use crate::storage::HostStorage;
-use crate::validate::WallDef;
+use crate::run::storage::HostStorage;
+use crate::scenario::check::WallDef;
 use meniscus_core::kinds::{KindId, KindTable};
 use meniscus_core::{Config, DVec3, Particle, Simulation};
 

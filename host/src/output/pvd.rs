@@ -14,5 +14,5 @@ pub fn write_file(path: &Path, entries: &[(f64, String)]) -> io::Result<()> {
         ));
     }
     x.push_str("  </Collection>\n</VTKFile>\n");
-    crate::atomic::write(path, |f| f.write_all(x.as_bytes()))
+    crate::output::atomic::write(path, |f| f.write_all(x.as_bytes()))
 }

@@ -165,7 +165,7 @@ pub fn write<W: Write>(w: &mut W, snap: &Snapshot<'_>) -> io::Result<()> {
     w.write_all(b"\n  </AppendedData>\n</VTKFile>\n")
 }
 
-/// Writes `snap` to the file `path` atomically ([`crate::atomic::write`]).
+/// Writes `snap` to the file `path` atomically ([`crate::output::atomic::write`]).
 pub fn write_file(path: &Path, snap: &Snapshot<'_>) -> io::Result<()> {
-    crate::atomic::write(path, |f| write(f, snap))
+    crate::output::atomic::write(path, |f| write(f, snap))
 }

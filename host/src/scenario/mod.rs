@@ -2,8 +2,8 @@
 //!
 //! This module is the file's schema, read with serde and `deny_unknown_fields` everywhere, so a
 //! misspelt key is an error rather than a silent default. Vectors (`lo`, `gravity`, `center`,
-//! ...) have one number per dimension. [`crate::validate`] turns a [`Scenario`] into a checked
-//! [`crate::validate::Experiment`] before anything runs; a rejected value is named by its key,
+//! ...) have one number per dimension. [`crate::scenario::check`] turns a [`Scenario`] into a checked
+//! [`crate::scenario::check::Experiment`] before anything runs; a rejected value is named by its key,
 //! its value and what is allowed.
 //!
 //! The physics parameters map onto MODEL.md: `eos` is the van der Waals law [10] by meaning
@@ -18,6 +18,10 @@
 //! [`crate::fracture::invasion::InvasionConfig`] (with `[invasion.fracture]`,
 //! `[invasion.fluid]` and, for two fluids, `[invasion.resident]`). [`ScenarioFile`] reads
 //! either; `meniscus run` runs the one it finds.
+
+pub mod builtin;
+pub mod check;
+pub mod setup;
 
 use crate::error::ScenarioError;
 use crate::fracture::invasion::InvasionConfig;
@@ -418,7 +422,7 @@ fn has_invasion(text: &str) -> bool {
 }
 
 impl Scenario {
-    /// Reads a scenario from TOML text (syntax and schema only; see [`crate::validate`]).
+    /// Reads a scenario from TOML text (syntax and schema only; see [`crate::scenario::check`]).
     /// A schema error names the dotted key (`kinds[0].viscosity`) before toml's message,
     /// which shows the line and what was expected. Text with an `[invasion]` table is
     /// refused with a pointer to [`ScenarioFile`] (`meniscus run` runs it).

@@ -29,62 +29,62 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
     (
         "quickstart",
         "a non-wetting fluid invading a small fracture, convex front (under two minutes on 2 cores)",
-        include_str!("scenarios/quickstart.toml"),
+        include_str!("../scenarios/quickstart.toml"),
     ),
     (
         "drop-2d",
         "2D square of liquid rounding into a drop (small: under two minutes on 2 cores)",
-        include_str!("scenarios/drop-2d.toml"),
+        include_str!("../scenarios/drop-2d.toml"),
     ),
     (
         "poiseuille",
         "2D transient Poiseuille flow between Morris no-slip walls (Poiseuille set)",
-        include_str!("scenarios/poiseuille.toml"),
+        include_str!("../scenarios/poiseuille.toml"),
     ),
     (
         "poiseuille-bounce-back",
         "2D transient Poiseuille flow with bounce-back walls and pairwise forces (s = 0.001)",
-        include_str!("scenarios/poiseuille-bounce-back.toml"),
+        include_str!("../scenarios/poiseuille-bounce-back.toml"),
     ),
     (
         "drop",
         "3D drop of radius 5 (drop set): relaxed, squeezed between plates, released to oscillate",
-        include_str!("scenarios/drop.toml"),
+        include_str!("../scenarios/drop.toml"),
     ),
     (
         "drop-prolate",
         "3D drop of radius 5 (drop set): relaxed, squeezed in a shrinking cylinder, released",
-        include_str!("scenarios/drop-prolate.toml"),
+        include_str!("../scenarios/drop-prolate.toml"),
     ),
     (
         "fracture-nonwetting",
         "paper's fracture invaded by a non-wetting fluid (s_nn 0.01, s_nb 0.001), g = 0.01 (--g)",
-        include_str!("scenarios/fracture-nonwetting.toml"),
+        include_str!("../scenarios/fracture-nonwetting.toml"),
     ),
     (
         "fracture-wetting",
         "paper's fracture invaded by a wetting fluid (s_ww 0.01, s_wb 0.02), g = 0.01 (--g)",
-        include_str!("scenarios/fracture-wetting.toml"),
+        include_str!("../scenarios/fracture-wetting.toml"),
     ),
     (
         "fracture-displacement",
         "paper's fracture: wetting fluid displacing a non-wetting one (s_wn 0.005), g = 0.01",
-        include_str!("scenarios/fracture-displacement.toml"),
+        include_str!("../scenarios/fracture-displacement.toml"),
     ),
     (
         "fracture-nonwetting-reduced",
         "reduced fracture (plates, aperture 3), non-wetting fluid, g = 0.01 (about a minute)",
-        include_str!("scenarios/fracture-nonwetting-reduced.toml"),
+        include_str!("../scenarios/fracture-nonwetting-reduced.toml"),
     ),
     (
         "fracture-wetting-reduced",
         "reduced fracture (plates, aperture 3), wetting fluid, g = 0.01 (about a minute)",
-        include_str!("scenarios/fracture-wetting-reduced.toml"),
+        include_str!("../scenarios/fracture-wetting-reduced.toml"),
     ),
     (
         "fracture-displacement-reduced",
         "reduced fracture (plates, aperture 3), wetting displacing non-wetting, g = 0.01",
-        include_str!("scenarios/fracture-displacement-reduced.toml"),
+        include_str!("../scenarios/fracture-displacement-reduced.toml"),
     ),
 ];
 

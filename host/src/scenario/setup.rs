@@ -6,8 +6,8 @@
 
 use crate::error::{HostError, ScenarioError};
 use crate::rng::SplitMix64;
-use crate::state::State;
-use crate::validate::{Experiment, Method, MAX_PARTICLES};
+use crate::run::state::State;
+use crate::scenario::check::{Experiment, Method, MAX_PARTICLES};
 use meniscus_core::kinds::{KindId, KindTable};
 use meniscus_core::placement;
 use meniscus_core::DVec3;

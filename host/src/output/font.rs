@@ -1,4 +1,4 @@
-//! A 5×7 bitmap font for the labels of [`crate::picture`]: digits, lower-case letters (upper
+//! A 5×7 bitmap font for the labels of [`crate::output::picture`]: digits, lower-case letters (upper
 //! case is drawn as lower case) and the punctuation numbers and labels need. Each glyph is
 //! seven rows; bit 4 of a row is its leftmost pixel.
 

@@ -2,8 +2,8 @@
 //! the tolerance drawn as a band around it. Drawn on [`Canvas`] with its built-in font; axes
 //! get "nice" ticks.
 
-use crate::font;
-use crate::picture::{Canvas, Rgb};
+use crate::output::font;
+use crate::output::picture::{Canvas, Rgb};
 use std::io;
 use std::path::Path;
 

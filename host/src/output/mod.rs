@@ -10,17 +10,24 @@
 //! OUT/manifest.toml          which run the folder holds ([`crate::run::manifest`])
 //! ```
 //!
-//! Every whole file is written atomically ([`crate::atomic`]); `diagnostics.csv` is appended
+//! Every whole file is written atomically ([`crate::output::atomic`]); `diagnostics.csv` is appended
 //! and, on a resume, cut back to the checkpoint's step.
 
-use crate::checkpoint::Checkpoint;
-use crate::diagnostics::DiagnosticsCsv;
+pub mod atomic;
+pub mod diagnostics;
+pub mod font;
+pub mod picture;
+pub mod plot;
+pub mod pvd;
+pub mod vtu;
+
 use crate::error::HostError;
-use crate::picture::{self, View};
-use crate::state::State;
-use crate::validate::{OutputPlan, WallDef};
-use crate::{pvd, vtu};
+use crate::output::diagnostics::DiagnosticsCsv;
+use crate::run::checkpoint::Checkpoint;
+use crate::run::state::State;
+use crate::scenario::check::{OutputPlan, WallDef};
 use meniscus_core::Simulation;
+use picture::View;
 use std::path::{Path, PathBuf};
 
 /// Where a resumed run picks up: its checkpoint's snapshot list, its step, and the file.

@@ -2,9 +2,9 @@
 //! axis (3D) or the x-y plane (2D), coloured by kind (fluids in colours, boundary kinds in
 //! greys; in 3D nearer particles are drawn last and brighter), with the time, a scale bar in
 //! the paper's unit of length (the kernel range `3h`, MODEL.md "Units") and a legend. The
-//! rasterizer is a few filled rectangles and discs on an RGB buffer; text uses [`crate::font`].
+//! rasterizer is a few filled rectangles and discs on an RGB buffer; text uses [`crate::output::font`].
 
-use crate::font;
+use crate::output::font;
 use meniscus_core::domain::{Dim, Domain};
 use meniscus_core::kinds::KindTable;
 use meniscus_core::walls::Walls;
@@ -124,9 +124,9 @@ impl Canvas {
         }
     }
 
-    /// Encodes as an 8-bit RGB PNG, written atomically ([`crate::atomic::write`]).
+    /// Encodes as an 8-bit RGB PNG, written atomically ([`crate::output::atomic::write`]).
     pub fn write_png(&self, path: &Path) -> io::Result<()> {
-        crate::atomic::write(path, |file| {
+        crate::output::atomic::write(path, |file| {
             let mut enc = png::Encoder::new(file, self.width as u32, self.height as u32);
             enc.set_color(png::ColorType::Rgb);
             enc.set_depth(png::BitDepth::Eight);

@@ -243,7 +243,7 @@ fn config_error(e: ConfigError) -> ScenarioError {
             format!(
                 "at most {} cells (the cells scale with the domain over kernel.range): use a \
                  larger kernel.range or a smaller domain",
-                crate::storage::MAX_CELLS
+                crate::run::storage::MAX_CELLS
             ),
         ),
         other => ScenarioError::invalid("config", other, "a valid setting"),
@@ -471,10 +471,10 @@ impl Scenario {
             },
         };
         let spec = config.validate().map_err(config_error)?;
-        if spec.cells() > crate::storage::MAX_CELLS {
+        if spec.cells() > crate::run::storage::MAX_CELLS {
             return Err(config_error(ConfigError::TooManyCells {
                 needed: spec.cells(),
-                capacity: crate::storage::MAX_CELLS,
+                capacity: crate::run::storage::MAX_CELLS,
             }));
         }
 
@@ -978,7 +978,7 @@ impl Scenario {
     }
 }
 
-/// Bytes the host's [`State`](crate::state::State) keeps per particle besides the core's
+/// Bytes the host's [`State`](crate::run::state::State) keeps per particle besides the core's
 /// buffers: position, velocity and acceleration, kind and id.
 pub const STATE_BYTES_PER_PARTICLE: usize = 3 * std::mem::size_of::<DVec3>() + 1 + 4;
 

@@ -17,8 +17,8 @@
 //! truncated, corrupted or foreign file is a [`CheckpointError`] and changes nothing.
 
 use crate::error::CheckpointError;
-use crate::state::State;
-use crate::validate::WallDef;
+use crate::run::state::State;
+use crate::scenario::check::WallDef;
 use meniscus_core::domain::{Dim, Domain};
 use meniscus_core::eos::VanDerWaals;
 use meniscus_core::kinds::{Kind, KindId, KindTable, MAX_KINDS};
@@ -490,13 +490,15 @@ impl Checkpoint {
         })
     }
 
-    /// Writes atomically ([`crate::atomic::write`]: `PATH.tmp`, sync, rename; a failed
+    /// Writes atomically ([`crate::output::atomic::write`]: `PATH.tmp`, sync, rename; a failed
     /// write removes `PATH.tmp` and keeps the previous checkpoint).
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
         let bytes = self.encode();
-        crate::atomic::write(path, |f| f.write_all(&bytes)).map_err(|source| CheckpointError::Io {
-            path: path.to_path_buf(),
-            source,
+        crate::output::atomic::write(path, |f| f.write_all(&bytes)).map_err(|source| {
+            CheckpointError::Io {
+                path: path.to_path_buf(),
+                source,
+            }
         })
     }
 
