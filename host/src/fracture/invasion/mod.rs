@@ -1016,3 +1016,55 @@ fn draw(
     .map_err(out_err(&path))?;
     Ok((t, name))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::ScenarioFile;
+
+    fn quickstart() -> Invasion {
+        let text = crate::scenario::builtin::text("quickstart").unwrap();
+        match ScenarioFile::from_toml(text).unwrap() {
+            ScenarioFile::Invasion(s) => Invasion::new(s).unwrap(),
+            ScenarioFile::Particles(_) => unreachable!("the quickstart is an invasion"),
+        }
+    }
+
+    /// The books' checks on a state of the fill: a balance that closes passes; one particle
+    /// unaccounted for, or more removals in a step than a kernel-range slab holds, is a fault.
+    #[test]
+    fn books_that_do_not_balance_are_a_fault() {
+        let mut p = quickstart();
+        let st = p.initial().unwrap();
+        let mut store = st.storage(0).unwrap();
+        let sim = st.instantiate(&mut store).unwrap();
+        p.books.mobile0 = sim.len() as u64;
+        p.check_books(&sim, 0).unwrap();
+        p.books.inflow = 1;
+        let e = p.check_books(&sim, 0).unwrap_err().to_string();
+        assert!(e.contains("mass balance"), "{e}");
+        p.books.inflow = 0;
+        let e = p.check_books(&sim, 1_000_000).unwrap_err().to_string();
+        assert!(e.contains("removed in one step"), "{e}");
+    }
+
+    /// The protocol's own state survives a save and a restore, and a truncated one is an
+    /// error, not a panic.
+    #[test]
+    fn protocol_state_round_trips() {
+        let mut p = quickstart();
+        p.books.inflow = -3;
+        p.books.leaked = 7;
+        p.collection.push((1.5, "snapshot_000060.vtu".into()));
+        let _ = p.rng.next_u64();
+        let bytes = p.save();
+        let mut q = quickstart();
+        q.restore(&bytes, Path::new("x")).unwrap();
+        assert_eq!(q.books, p.books);
+        assert_eq!(q.collection, p.collection);
+        assert_eq!(q.rng, p.rng);
+        assert!(q
+            .restore(&bytes[..bytes.len() - 1], Path::new("x"))
+            .is_err());
+    }
+}
