@@ -168,7 +168,7 @@ pub enum Fault {
     },
     /// A density past the equation of state's co-volume limit.
     #[error(
-        "step {step}: particle {particle} ({kind}) at ({:.3}, {:.3}, {:.3}) has density {density:.4}, beyond the co-volume limit {limit:.4} (1/covolume) of the EOS: the fluid is crushed, likely the time step is too large for the sound speed, or particles start too close", position.x, position.y, position.z
+        "step {step}: particle {particle} ({kind}) at ({:.3}, {:.3}, {:.3}) has density {density:.4}, beyond {limit:.4}, 10% past the EOS's co-volume pole 1/covolume: the fluid is crushed, likely the time step is too large for the sound speed, or particles start too close", position.x, position.y, position.z
     )]
     Density {
         /// The step.

@@ -94,7 +94,8 @@ shape = { type = "box", lo = [1.0, 1.0], hi = [2.0, 2.0] }
 #[test]
 fn a_crushed_fluid_is_named_with_the_likely_cause() {
     // The 2D drop with the drop set's co-volume and a dense lattice: the liquid is
-    // compressed past the EOS's limit within a few tens of steps.
+    // compressed 10% past the EOS's co-volume pole within a few tens of steps (at dt = 0.1
+    // it only touches the pole and runs stably).
     let text = builtin::text("drop-2d")
         .unwrap()
         .replace("kt = 0.08", "kt = 0.067")
@@ -102,7 +103,7 @@ fn a_crushed_fluid_is_named_with_the_likely_cause() {
         .replace("covolume = 0.017", "covolume = 0.014")
         .replace("strength = 0.003", "strength = 0.01")
         .replace("spacing = 0.15", "spacing = 0.14")
-        .replace("dt = 0.02", "dt = 0.1");
+        .replace("dt = 0.02", "dt = 0.15");
     let (err, _) = go(&text, "crushed");
     let msg = err.to_string();
     match err {

@@ -1,7 +1,8 @@
 //! Fault detection after every step: the core's own [`StepError`] (a non-finite position,
 //! velocity or acceleration), a particle far outside a non-periodic axis of the domain (a
 //! leaking wall or an exploding run), and a density past the equation of state's co-volume
-//! pole [10] (`ρ > 1 / b̄`, beyond the `limit_fraction / b̄` where the core continues the pressure along its tangent: a
+//! pole [10] by [`CRUSH_MARGIN`] (`ρ > 1.1 / b̄`, well beyond the `limit_fraction / b̄` where the
+//! core continues the pressure along its tangent: a
 //! crushed fluid, usually a time step too large for the sound speed, MODEL.md [14]-[15]).
 //! Each [`Fault`] names the step, the particle and the likely cause.
 
@@ -9,6 +10,9 @@ use crate::error::Fault;
 use meniscus_core::error::StepError;
 use meniscus_core::exec::Executor;
 use meniscus_core::{DVec3, Simulation};
+
+/// How far past the co-volume pole `1/b̄` [10] a density is a fault (a crushed fluid).
+pub const CRUSH_MARGIN: f64 = 0.1;
 
 /// How far beyond a non-periodic face a particle may stray, in kernel ranges.
 pub const OUTSIDE_RANGES: f64 = 2.0;
@@ -52,11 +56,13 @@ pub fn check_with(
     let d = &c.domain;
     let margin = OUTSIDE_RANGES * 3.0 * c.h;
     let n = c.dim.count();
-    // The co-volume pole `1/b̄`: no van der Waals fluid is that dense. Between
-    // `limit_fraction/b̄` (where the core continues the pressure along its tangent) and the
-    // pole a liquid at the fracture set's density does go in ordinary fluctuations (43.3
-    // against 43.2 in a reduced invasion), so the fault is the pole, not the continuation.
-    let limit = 1.0 / c.eos.covolume;
+    // No van der Waals fluid is denser than the co-volume pole `1/b̄`; past
+    // `limit_fraction/b̄` the core continues the pressure along its tangent, and a liquid does
+    // touch the pole in ordinary runs (the paper-scale wetting invasion: 45.49 against 45.45
+    // at a wall; a dense 2D drop at dt = 0.1: 71.5 against 71.4, and it runs stably to the
+    // end). A crushed fluid (dt = 0.15 there) goes on past it: the fault is CRUSH_MARGIN
+    // beyond the pole.
+    let limit = (1.0 + CRUSH_MARGIN) / c.eos.covolume;
     let kinds = sim.kinds();
     for (i, ((p, &rho), &k)) in sim
         .positions()
