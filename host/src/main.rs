@@ -72,6 +72,15 @@ enum Command {
     },
     /// Make a self-affine fracture and write its aperture field (PNG, CSV, VTU).
     Fracture(meniscus::fracture::cli::FractureArgs),
+    /// Compose the figure of an invasion run (its stages and its saturation and curvature
+    /// against time), as the paper's Figs. 8-11, into DIR/figure.png.
+    Figure {
+        /// The run's output folder.
+        dir: PathBuf,
+        /// The title (default: the folder's name).
+        #[arg(long)]
+        title: Option<String>,
+    },
     /// Run the paper's fracture invasion experiment (writes invasion.csv and pictures).
     Invade(meniscus::fracture::cli::InvadeArgs),
     /// Run a validation study against theory: poiseuille, laplace, oscillation, contact-angle,
@@ -417,6 +426,16 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             force,
         }),
         Some(Command::Check { file, sets }) => ok(check(&file, &sets)),
+        Some(Command::Figure { dir, title }) => {
+            let title = title.unwrap_or_else(|| dir.display().to_string());
+            let c = meniscus::fracture::paper::figure(&dir, &title)
+                .with_context(|| format!("composing the figure of {}", dir.display()))?;
+            let path = dir.join("figure.png");
+            c.write_png(&path)
+                .with_context(|| format!("writing {}", path.display()))?;
+            say!("wrote {}", path.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Some(Command::Fracture(args)) => ok(meniscus::fracture::cli::fracture(&args)),
         Some(Command::Invade(args)) => {
             let (text, sets) = meniscus::fracture::cli::invade_scenario(&args)?;

@@ -340,14 +340,25 @@ fn the_default_folder_of_a_second_run_moves_on() {
     let root = common::temp_dir("driver-default");
     for _ in 0..2 {
         let o = Command::new(env!("CARGO_BIN_EXE_meniscus"))
-            .args(["run", "drop-2d", "--set", "time.end_time=0.5", "--threads", "1"])
+            .args([
+                "run",
+                "drop-2d",
+                "--set",
+                "time.end_time=0.5",
+                "--threads",
+                "1",
+            ])
             .current_dir(&root)
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    let a = meniscus::run::manifest::read(&root.join("out/drop-2d")).unwrap().unwrap();
-    let b = meniscus::run::manifest::read(&root.join("out/drop-2d-2")).unwrap().unwrap();
+    let a = meniscus::run::manifest::read(&root.join("out/drop-2d"))
+        .unwrap()
+        .unwrap();
+    let b = meniscus::run::manifest::read(&root.join("out/drop-2d-2"))
+        .unwrap()
+        .unwrap();
     assert_ne!(a.run_id, b.run_id);
     let _ = std::fs::remove_dir_all(&root);
 }

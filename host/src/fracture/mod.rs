@@ -38,4 +38,5 @@ pub mod cli;
 pub mod export;
 pub mod figures;
 pub mod invasion;
+pub mod paper;
 pub mod surface;

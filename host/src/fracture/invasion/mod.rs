@@ -244,6 +244,15 @@ impl Invasion {
         &self.s.invasion
     }
 
+    /// The title of the run's figure: name, fluid strengths and gravity.
+    pub fn title(&self) -> String {
+        let c = self.c();
+        format!(
+            "{}: s_ff = {}, s_fb = {}, g = {}",
+            self.s.name, c.fluid.fluid, c.fluid.boundary, c.g
+        )
+    }
+
     /// What the run did, for this invocation.
     pub fn report(&self) -> InvasionReport {
         InvasionReport {
@@ -806,11 +815,17 @@ impl Protocol for Invasion {
         &mut self,
         _sim: &Simulation<'_>,
         _out: &mut Outputs,
-        _interrupted: bool,
+        interrupted: bool,
     ) -> Result<(), HostError> {
         let path = self.dir.join(CSV);
         if let Some(w) = self.csv.as_mut() {
             w.flush().map_err(out_err(&path))?;
+        }
+        if !interrupted && !self.c().picture_steps.is_empty() {
+            let path = self.dir.join("figure.png");
+            super::paper::figure(&self.dir, &self.title())
+                .and_then(|c| c.write_png(&path))
+                .map_err(out_err(&path))?;
         }
         Ok(())
     }
