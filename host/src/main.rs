@@ -80,6 +80,10 @@ enum Command {
         /// The title (default: the folder's name).
         #[arg(long)]
         title: Option<String>,
+        /// Also draw the set-up of the run's scenario (the paper's Fig. 7) into
+        /// DIR/setup.png.
+        #[arg(long)]
+        setup: bool,
     },
     /// Run the paper's fracture invasion experiment (writes invasion.csv and pictures).
     Invade(meniscus::fracture::cli::InvadeArgs),
@@ -426,7 +430,25 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             force,
         }),
         Some(Command::Check { file, sets }) => ok(check(&file, &sets)),
-        Some(Command::Figure { dir, title }) => {
+        Some(Command::Figure { dir, title, setup }) => {
+            if setup {
+                let (_, s) = meniscus::run::load_checkpoint(&dir.join("checkpoint.bin"))?;
+                let ScenarioFile::Invasion(s) = s else {
+                    anyhow::bail!("{} holds no invasion run", dir.display());
+                };
+                let f = s.validate()?;
+                let c = &s.invasion;
+                let path = dir.join("setup.png");
+                meniscus::fracture::paper::sketch(
+                    &f,
+                    c.pool_length,
+                    c.outflow_length,
+                    c.wall_layer,
+                )
+                .write_png(&path)
+                .with_context(|| format!("writing {}", path.display()))?;
+                say!("wrote {}", path.display());
+            }
             let title = title.unwrap_or_else(|| dir.display().to_string());
             let c = meniscus::fracture::paper::figure(&dir, &title)
                 .with_context(|| format!("composing the figure of {}", dir.display()))?;

@@ -174,3 +174,109 @@ fn half_if_wide(c: &Canvas, width: usize) -> Canvas {
         c.clone()
     }
 }
+
+/// Fig. 7, the set-up, drawn from the fracture `f` (its X-Z section at `y = ly/2`): the two
+/// walls with their frozen layers `wall_layer` thick, the inlet pool `x < pool_length` filled,
+/// the bounce-back plane at `x = 0`, gravity along `+x`, and the outflow sink
+/// `x >= lx - outflow_length`.
+pub fn sketch(
+    f: &super::aperture::Fracture,
+    pool_length: f64,
+    outflow_length: f64,
+    wall_layer: f64,
+) -> Canvas {
+    const INK: [u8; 3] = [20, 20, 20];
+    const WALL: [u8; 3] = [70, 70, 70];
+    const SOLID: [u8; 3] = [200, 200, 200];
+    const FLUID: [u8; 3] = [120, 190, 250];
+    const SINK: [u8; 3] = [250, 215, 160];
+    let (lx, lz) = (f.lower.lx, f.thickness);
+    let y0 = 0.5 * f.lower.ly;
+    let (ml, mt, w) = (70usize, 100usize, 900usize);
+    let h = (w as f64 * lz / lx).round() as usize;
+    let mut c = Canvas::new(ml + w + 40, mt + h + 90);
+    let px = |x: f64| ml as f64 + x / lx * w as f64;
+    for i in 0..w {
+        let x = (i as f64 + 0.5) / w as f64 * lx;
+        let (b, t) = (f.bottom(x, y0), f.top(x, y0));
+        let col = |z: f64| {
+            if z < b - wall_layer || z > t + wall_layer {
+                SOLID
+            } else if z < b || z > t {
+                WALL
+            } else if x < pool_length {
+                FLUID
+            } else if x >= lx - outflow_length {
+                SINK
+            } else {
+                [255, 255, 255]
+            }
+        };
+        for j in 0..h {
+            let z = (1.0 - (j as f64 + 0.5) / h as f64) * lz;
+            c.put((ml + i) as i64, (mt + j) as i64, col(z));
+        }
+    }
+    // The bounce-back plane at x = 0 and the frame.
+    c.rect(ml as i64 - 3, mt as i64, ml as i64, (mt + h) as i64, INK);
+    c.rect(
+        ml as i64,
+        (mt + h) as i64,
+        (ml + w) as i64,
+        (mt + h) as i64 + 1,
+        INK,
+    );
+    c.rect(
+        (ml + w) as i64,
+        mt as i64,
+        (ml + w) as i64 + 1,
+        (mt + h) as i64,
+        INK,
+    );
+    c.rect(ml as i64, mt as i64 - 1, (ml + w) as i64, mt as i64, INK);
+    // Gravity along +x: an arrow above the box.
+    let (ax0, ax1, ay) = (px(0.35 * lx) as i64, px(0.65 * lx) as i64, mt as i64 - 30);
+    c.rect(ax0, ay - 1, ax1, ay + 2, INK);
+    for k in 0..10 {
+        c.rect(ax1 - k, ay - k, ax1 - k + 1, ay + k + 1, INK);
+    }
+    c.text(ax0 - 30, ay - 8, "g", 2, INK);
+    c.text(
+        10,
+        10,
+        "Fig. 7: the set-up (X-Z section at y = ly/2)",
+        2,
+        INK,
+    );
+    let below = (mt + h) as i64 + 12;
+    c.text(
+        ml as i64 - 10,
+        below,
+        "x = 0: inlet pool (constant head),",
+        1,
+        INK,
+    );
+    c.text(ml as i64 - 10, below + 12, "bounce-back plane", 1, INK);
+    c.text(
+        px(0.4 * lx) as i64,
+        below,
+        "walls: frozen boundary particles",
+        1,
+        INK,
+    );
+    c.text(
+        px(lx - outflow_length) as i64 - 150,
+        below + 24,
+        "outflow sink",
+        1,
+        INK,
+    );
+    c.text(
+        px(0.4 * lx) as i64,
+        below + 12,
+        "(dark: one kernel range 3h thick, grey: solid)",
+        1,
+        INK,
+    );
+    c
+}
