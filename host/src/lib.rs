@@ -63,9 +63,26 @@ pub fn load_scenario_with(
     arg: &str,
     sets: &[String],
 ) -> Result<scenario::ScenarioFile, ScenarioError> {
-    load(arg, |text| {
+    let mut s = load(arg, |text| {
         scenario::ScenarioFile::from_toml(&scenario::with_overrides(text, sets)?)
-    })
+    })?;
+    // The files a scenario file names are relative to it.
+    let base = std::path::Path::new(arg)
+        .parent()
+        .filter(|_| std::path::Path::new(arg).is_file());
+    if let (Some(base), scenario::ScenarioFile::Invasion(inv)) = (base, &mut s) {
+        if let Some(m) = inv.invasion.fracture.measured.as_mut() {
+            for p in [&mut m.aperture, &mut m.lower, &mut m.upper]
+                .into_iter()
+                .flatten()
+            {
+                if p.is_relative() {
+                    *p = base.join(&*p);
+                }
+            }
+        }
+    }
+    Ok(s)
 }
 
 fn load<T>(arg: &str, read: impl Fn(&str) -> Result<T, ScenarioError>) -> Result<T, ScenarioError> {

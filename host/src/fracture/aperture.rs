@@ -34,7 +34,7 @@ pub enum Contact {
 }
 
 /// How to build a fracture.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ApertureSpec {
     /// Hurst exponent of the surface (the paper: 0.7).
@@ -55,6 +55,11 @@ pub struct ApertureSpec {
     pub thickness: f64,
     /// Seed of the surface.
     pub seed: u64,
+    /// A measured fracture read from files ([`super::import`]) in place of the synthetic
+    /// walls: `hurst`, `shift`, `aperture` and `seed` are then unused, and `lx` and `ly`
+    /// must equal the file's footprint.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured: Option<super::import::Measured>,
 }
 
 impl ApertureSpec {
@@ -70,6 +75,7 @@ impl ApertureSpec {
             contact: Contact::Closed,
             thickness: 16.0,
             seed: 1,
+            measured: None,
         }
     }
 }
@@ -81,6 +87,19 @@ pub enum ApertureError {
     /// The surface generator refused.
     #[error(transparent)]
     Surface(#[from] SurfaceError),
+    /// A measured fracture cannot be read.
+    #[error(transparent)]
+    Import(#[from] super::import::ImportError),
+    /// The footprint does not match the measured map's.
+    #[error("{key} = {given}: the measured map's footprint is {file} (after its edges are made periodic): set {key} = {file}")]
+    Footprint {
+        /// `lx` or `ly`.
+        key: &'static str,
+        /// The value given.
+        given: f64,
+        /// The map's.
+        file: f64,
+    },
     /// A bad number.
     #[error("{field} = {value}: {allowed}")]
     Invalid {
@@ -181,6 +200,9 @@ impl Fracture {
         }
         let nx = (spec.lx * spec.resolution as f64).round().max(2.0) as usize;
         let ny = (spec.ly * spec.resolution as f64).round().max(2.0) as usize;
+        if let Some(m) = &spec.measured {
+            return Self::measured(spec, m, nx, ny);
+        }
         let h = SelfAffine {
             hurst: spec.hurst,
             nx,
@@ -232,9 +254,40 @@ impl Fracture {
             lower: surf(lower_h),
             upper: surf(upper_h),
             thickness: spec.thickness,
-            spec: *spec,
+            spec: spec.clone(),
             roughness: s,
             shift_steps: (sx, sy),
+        })
+    }
+
+    fn measured(
+        spec: &ApertureSpec,
+        m: &super::import::Measured,
+        nx: usize,
+        ny: usize,
+    ) -> Result<Self, ApertureError> {
+        let (lx, ly) = super::import::footprint(m)?;
+        for (key, given, file) in [("lx", spec.lx, lx), ("ly", spec.ly, ly)] {
+            if (given - file).abs() > 1e-9 * file {
+                return Err(ApertureError::Footprint { key, given, file });
+            }
+        }
+        let (lower, upper) = super::import::walls(m, nx, ny, spec.thickness)?;
+        let surf = |heights| Surface {
+            nx,
+            ny,
+            lx: spec.lx,
+            ly: spec.ly,
+            heights,
+        };
+        let lower = surf(lower);
+        Ok(Fracture {
+            roughness: lower.rms(),
+            lower,
+            upper: surf(upper),
+            thickness: spec.thickness,
+            spec: spec.clone(),
+            shift_steps: (0, 0),
         })
     }
 

@@ -37,6 +37,25 @@ pub struct FractureArgs {
     /// Output folder.
     #[arg(long, default_value = "out/fracture")]
     pub out: PathBuf,
+    /// A measured aperture field (CSV grid or ESRI ASCII `.asc`) instead of a synthetic
+    /// fracture; `--size`, `--hurst`, `--shift`, `--aperture` and `--seed` are then unused.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["lower", "upper"])]
+    pub from: Option<PathBuf>,
+    /// A measured lower wall (with `--upper`): a surface pair.
+    #[arg(long, value_name = "FILE", requires = "upper")]
+    pub lower: Option<PathBuf>,
+    /// A measured upper wall (with `--lower`).
+    #[arg(long, value_name = "FILE", requires = "lower")]
+    pub upper: Option<PathBuf>,
+    /// The measured map's grid spacing in its own unit (CSV; `.asc` files give `cellsize`).
+    #[arg(long)]
+    pub spacing: Option<f64>,
+    /// One model unit (the kernel range 3h) in the measured map's unit.
+    #[arg(long, default_value_t = 1.0)]
+    pub unit: f64,
+    /// How the measured map's edges across the flow are made periodic.
+    #[arg(long, value_enum, default_value_t = EdgesArg::Mirror)]
+    pub edges: EdgesArg,
 }
 
 /// Largest magnitude of the length options of `meniscus fracture` (`--size`, `--aperture`,
@@ -51,6 +70,15 @@ fn bounded(option: &str, values: &[f64], ok: impl Fn(f64) -> bool, allowed: &str
     }
     let given: Vec<String> = values.iter().map(|x| x.to_string()).collect();
     anyhow::bail!("{option} {} is out of range: {allowed}", given.join(" "))
+}
+
+/// `--edges`.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EdgesArg {
+    /// Mirrored across the last row (the width doubles).
+    Mirror,
+    /// Taken as periodic as they are.
+    Periodic,
 }
 
 impl FractureArgs {
@@ -121,7 +149,23 @@ impl FractureArgs {
             },
             thickness: self.thickness,
             seed: self.seed,
+            measured: None,
         }
+    }
+
+    /// The measured fracture these arguments name, if any.
+    pub fn measured(&self) -> Option<super::import::Measured> {
+        (self.from.is_some() || self.lower.is_some()).then(|| super::import::Measured {
+            aperture: self.from.clone(),
+            lower: self.lower.clone(),
+            upper: self.upper.clone(),
+            spacing: self.spacing,
+            unit: self.unit,
+            edges: match self.edges {
+                EdgesArg::Mirror => super::import::Edges::Mirror,
+                EdgesArg::Periodic => super::import::Edges::Periodic,
+            },
+        })
     }
 }
 
@@ -142,7 +186,13 @@ pub fn write_fracture(spec: &ApertureSpec, out: &std::path::Path) -> Result<Frac
 /// Runs `meniscus fracture`.
 pub fn fracture(args: &FractureArgs) -> Result<()> {
     args.check()?;
-    let f = write_fracture(&args.spec(), &args.out)?;
+    let mut spec = args.spec();
+    if let Some(m) = args.measured() {
+        let (lx, ly) = super::import::footprint(&m)?;
+        (spec.lx, spec.ly) = (lx, ly);
+        spec.measured = Some(m);
+    }
+    let f = write_fracture(&spec, &args.out)?;
     let st = f.stats();
     println!(
         "fracture H = {}, {} x {} (grid {} x {}), shift {:?} grid steps, seed {}",

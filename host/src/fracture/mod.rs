@@ -37,6 +37,7 @@ pub mod aperture;
 pub mod cli;
 pub mod export;
 pub mod figures;
+pub mod import;
 pub mod invasion;
 pub mod paper;
 pub mod surface;

@@ -9,6 +9,7 @@
 
 use crate::error::ScenarioError;
 use crate::fracture::aperture::{ApertureError, Fracture};
+use crate::fracture::import::ImportError;
 use crate::fracture::invasion::InvasionError;
 use crate::fracture::surface::SurfaceError;
 use crate::scenario::*;
@@ -312,6 +313,15 @@ impl InvasionScenario {
             }) => ScenarioError::invalid(format!("invasion.fracture.{field}"), value, allowed),
             InvasionError::Aperture(ApertureError::Surface(SurfaceError::Hurst(h))) => {
                 ScenarioError::invalid("invasion.fracture.hurst", h, "must lie in (0, 1)")
+            }
+            InvasionError::Aperture(e @ ApertureError::Footprint { key, given, .. }) => {
+                ScenarioError::invalid(format!("invasion.fracture.{key}"), given, e.to_string())
+            }
+            InvasionError::Aperture(ApertureError::Import(ImportError::Setting { key, what })) => {
+                ScenarioError::invalid(format!("invasion.fracture.measured.{key}"), "", what)
+            }
+            InvasionError::Aperture(ApertureError::Import(e)) => {
+                ScenarioError::invalid("invasion.fracture.measured", "(the files)", e.to_string())
             }
             other => ScenarioError::invalid(
                 "invasion.fracture",
