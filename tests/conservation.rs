@@ -6,7 +6,7 @@
 //!   different mass and viscosity too.
 //! * A periodic run is translation invariant (to round-off: the summation order changes).
 //! * Cutting the passes into chunks changes no bit, and neither do the vector lanes of the
-//!   pair arithmetic (`meniscus_core::simd`).
+//!   pair arithmetic (`meniscus_core::Lanes`).
 
 mod common;
 
@@ -183,7 +183,7 @@ fn chunked_passes_are_bitwise_equal_to_serial() {
 
 #[test]
 fn vector_lanes_are_bitwise_equal_to_scalar() {
-    use meniscus_core::simd::Lanes;
+    use meniscus_core::Lanes;
     let lanes = Lanes::detect();
     // On a CPU without AVX2 (or AVX-512) the variants it lacks are the scalar code again.
     eprintln!("comparing the scalar code with {}", lanes.name());

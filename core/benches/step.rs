@@ -6,14 +6,15 @@
 //! the cell sort, the density pass and the force pass on their own.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use meniscus_core::grid::{self, Blocks, GridSpec, GridView};
+use meniscus_core::internals::{
+    self as passes, blocks, cell_pass, permute, sort_pass, Blocks, ForceInputs, GridView, Physics,
+    Shared,
+};
 use meniscus_core::kernel::Kernel;
 use meniscus_core::kinds::KindTable;
 use meniscus_core::pairwise::PairForce;
 use meniscus_core::params::FRACTURE;
-use meniscus_core::passes::{self, ForceInputs, Physics};
 use meniscus_core::prelude::*;
-use meniscus_core::scatter::Shared;
 
 struct Store {
     v: [Vec<DVec3>; 4],
@@ -127,7 +128,7 @@ fn passes(c: &mut Criterion) {
         kinds,
         gravity: DVec3::ZERO,
         beta_max: 1.5,
-        lanes: meniscus_core::simd::Lanes::detect(),
+        lanes: Lanes::detect(),
     };
     let spec = GridSpec::with_reach(&domain, Dim::Three, 3.0 * h, 2).unwrap();
     let mut pos = jittered_lattice(side, dx);
@@ -137,10 +138,10 @@ fn passes(c: &mut Criterion) {
     let mut cell_start = vec![0u32; spec.cells() + 1];
     let sort =
         |pos: &mut Vec<DVec3>, cell_of: &mut Vec<u32>, order: &mut Vec<u32>, cs: &mut Vec<u32>| {
-            grid::cell_pass(&spec, pos, 0, cell_of);
-            grid::sort_pass(&spec, cell_of, cs, order);
-            grid::permute(order, pos);
-            grid::permute(order, cell_of);
+            cell_pass(&spec, pos, 0, cell_of);
+            sort_pass(&spec, cell_of, cs, order);
+            permute(order, pos);
+            permute(order, cell_of);
         };
     sort(&mut pos, &mut cell_of, &mut order, &mut cell_start);
     let kind = vec![0u8; n];
@@ -148,7 +149,7 @@ fn passes(c: &mut Criterion) {
     let wall_d = vec![f64::INFINITY; n];
     let (mut rho, mut pres, mut inv_rho) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut acc = vec![DVec3::ZERO; n];
-    let blocks = spec.blocks();
+    let blocks = blocks(&spec);
 
     let mut group = c.benchmark_group("core_passes_3d_20k_serial");
     group.throughput(Throughput::Elements(n as u64));
@@ -163,7 +164,8 @@ fn passes(c: &mut Criterion) {
     };
     let density = |rho: &mut [f64], pres: &mut [f64], inv_rho: &mut [f64]| {
         passes::density_init(&phys, &kind, 0, rho);
-        let shared = Shared::new(rho);
+        // SAFETY: the blocks run one after the other on this thread.
+        let shared = unsafe { Shared::new(rho) };
         for color in 0..Blocks::COLORS {
             for t in 0..blocks.in_color(color) {
                 passes::density_block(&phys, &view, &pos, &kind, blocks.block(color, t), &shared);
@@ -186,7 +188,8 @@ fn passes(c: &mut Criterion) {
     group.bench_function("forces", |b| {
         b.iter(|| {
             acc.fill(DVec3::ZERO);
-            let shared = Shared::new(&mut acc);
+            // SAFETY: the blocks run one after the other on this thread.
+            let shared = unsafe { Shared::new(&mut acc) };
             for color in 0..Blocks::COLORS {
                 for t in 0..blocks.in_color(color) {
                     passes::forces_block::<false>(

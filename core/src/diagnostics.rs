@@ -3,14 +3,14 @@
 //! * [`Summary`]: kinetic energy `Σ ½ m v²`, total momentum `Σ m v`, count per kind, largest
 //!   speed and density (mobile particles for the first three and the speed).
 //! * [`Simulation::mechanical_pressure`]: the mechanical pressure averaged over a region, the
-//!   quantity of the Laplace law (MODEL.md, "Validation targets"): the EOS pressure [10] plus
-//!   the virial of the pairwise forces [11],
+//!   quantity of the Laplace law (MODEL.md, "Validation targets"): the EOS pressure \[10\] plus
+//!   the virial of the pairwise forces \[11\],
 //!   `P = (1/V) [Σ_{i∈R} (m_i/ρ_i) P_i + (1/d) Σ_{i∈R} ½ Σ_j r_ij · F_ij]`,
 //!   with `d` the dimension and `V` the region's area or volume. The particles' own
 //!   (kinetic) motion is not counted: the EOS pressure already stands for the thermal part.
 //! * [`Simulation::pressure_tensor`]: the diagonal of the pressure tensor over a region from
-//!   the virial of every pair force of [8]: the SPH pressure term
-//!   `F^P_ij = -m_i m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij` and the pairwise force [11], plus the
+//!   the virial of every pair force of \[8\]: the SPH pressure term
+//!   `F^P_ij = -m_i m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij` and the pairwise force \[11\], plus the
 //!   kinetic part `Σ m v_α v_α`. Its normal minus tangential part integrated across a planar
 //!   interface gives the surface tension (Kirkwood-Buff, MODEL.md "Validation targets").
 
@@ -138,7 +138,7 @@ impl MechanicalPressure {
 pub struct PressureTensor {
     /// Virial of the SPH pressure term's pair forces.
     pub eos_pairs: DVec3,
-    /// Virial of the pairwise forces [11].
+    /// Virial of the pairwise forces \[11\].
     pub pairwise: DVec3,
     /// `Σ m v_α v_α` of mobile particles.
     pub kinetic: DVec3,

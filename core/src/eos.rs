@@ -1,4 +1,4 @@
-//! The van der Waals equation of state, MODEL.md [10] (Nugent & Posch 2000):
+//! The van der Waals equation of state, MODEL.md \[10\] (Nugent & Posch 2000):
 //!
 //! `P = ρ k̄T / (1 - b̄ρ) - ā ρ²`
 //!

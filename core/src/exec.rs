@@ -1,6 +1,6 @@
 //! How a step runs its passes.
 //!
-//! A per-particle pass of a step ([`crate::passes`]) reads shared state and writes a disjoint
+//! A per-particle pass of a step reads shared state and writes a disjoint
 //! range of per-particle outputs, so a pass over `0..n` may be cut into chunks run in any
 //! order, on any thread, with bitwise the same result ([`Executor::run`]). A pair pass runs
 //! color by color; the blocks of one color write to disjoint particles and run as independent
@@ -64,15 +64,39 @@ impl<A: Chunk, B: Chunk, C: Chunk, D: Chunk> Chunk for (A, B, C, D) {
     }
 }
 
-/// Runs `f(start, chunk)` over disjoint chunks covering `data`; `start` is the index of the
-/// chunk's first particle.
-pub trait Executor {
+/// Runs the passes of a step: `f(start, chunk)` over disjoint chunks covering `data`
+/// ([`Executor::run`]), and `f(task)` for the tasks of one color of a scatter pass
+/// ([`Executor::run_tasks`]).
+///
+/// # Safety
+///
+/// The pair passes of [`crate::Simulation::step_with`] write to particles outside their own
+/// block through shared pointers; what keeps those writes free of data races is that only
+/// blocks of one color run at once and that no block runs twice at once. An implementation
+/// must therefore keep, for every call:
+///
+/// * [`Executor::run_tasks`]`(count, f)` calls `f(t)` exactly once for each task index `t`
+///   in `0..count` and never with an index outside `0..count`; a task never runs
+///   concurrently with itself (the calls for *different* indices may run at once, on any
+///   threads, in any order); and every call of `f` has returned before `run_tasks` returns.
+/// * [`Executor::run`]`(data, f)` hands `f` chunks obtained from `data` by
+///   [`Chunk::split_at`] only, so the chunks are disjoint, cover `data` exactly once, and each
+///   comes with `start`, the index of its first particle in `data`; `f` is called once per
+///   chunk and every call has returned before `run` returns.
+///
+/// Safe code cannot break the disjointness of [`Executor::run`]'s chunks (they are unique
+/// borrows), but the step relies on the coverage and the offsets to leave every buffer the
+/// unsafe pair code reads fully and correctly written. An executor that only delegates to
+/// another one that keeps this contract (or runs everything in order on the calling
+/// thread, like [`Serial`]) keeps it too.
+#[allow(unsafe_code)]
+pub unsafe trait Executor {
     /// Runs the pass.
     fn run<C: Chunk, F: Fn(usize, C) + Sync>(&self, data: C, f: F);
 
-    /// Runs `f(task)` for every task in `0..count`, in any order or at once: the tasks of
-    /// one call write to disjoint data (the blocks of one color of a scatter pass,
-    /// [`crate::grid::Blocks`]). The default runs them in order on the calling thread.
+    /// Runs `f(task)` for every task in `0..count`, in any order or at once, each exactly
+    /// once: the tasks of one call write to disjoint data (the blocks of one color of a
+    /// scatter pass). The default runs them in order on the calling thread.
     fn run_tasks<F: Fn(usize) + Sync>(&self, count: usize, f: F) {
         for t in 0..count {
             f(t);
@@ -84,7 +108,10 @@ pub trait Executor {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Serial;
 
-impl Executor for Serial {
+// SAFETY: one chunk (all of `data`, start 0) and the default `run_tasks` (every task once,
+// in order, on the calling thread): the contract holds trivially.
+#[allow(unsafe_code)]
+unsafe impl Executor for Serial {
     fn run<C: Chunk, F: Fn(usize, C) + Sync>(&self, data: C, f: F) {
         f(0, data)
     }
@@ -98,7 +125,10 @@ pub struct Chunked {
     pub size: usize,
 }
 
-impl Executor for Chunked {
+// SAFETY: the chunks come from `split_at` and cover `data` once with their true offsets;
+// the tasks run once each, last first, one after the other on the calling thread.
+#[allow(unsafe_code)]
+unsafe impl Executor for Chunked {
     fn run<C: Chunk, F: Fn(usize, C) + Sync>(&self, data: C, f: F) {
         let size = self.size.max(1);
         let mut rest = data;

@@ -194,7 +194,7 @@ impl GridSpec {
     }
 
     /// The block decomposition of the scatter passes ([`Blocks`]).
-    pub fn blocks(&self) -> Blocks {
+    pub(crate) fn blocks(&self) -> Blocks {
         let (oa, ma) = self.block_axes();
         Blocks {
             count: [self.blocks_along(oa, 2), self.blocks_along(ma, 3)],

@@ -1,4 +1,4 @@
-//! The quintic spline kernel, MODEL.md [5].
+//! The quintic spline kernel, MODEL.md \[5\].
 //!
 //! `W(q) = α [(3-q)^5 - 6(2-q)^5 + 15(1-q)^5]` on `[0,1)`, dropping the last and then the
 //! middle term on `[1,2)` and `[2,3)`, zero from `q = 3`, with `q = r/h`. The normalisations

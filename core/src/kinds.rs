@@ -1,8 +1,8 @@
 //! Particle kinds and the interaction matrix.
 //!
-//! A kind carries the mass `m` and dynamic viscosity `η` that enter [8] and [9], and whether
+//! A kind carries the mass `m` and dynamic viscosity `η` that enter \[8\] and \[9\], and whether
 //! its particles move (fluid) or are immobile boundary particles (MODEL.md, "Boundaries").
-//! The strengths `s_ij` of the pairwise force [11] form a symmetric matrix over kinds; the
+//! The strengths `s_ij` of the pairwise force \[11\] form a symmetric matrix over kinds; the
 //! ratio of fluid-boundary to fluid-fluid strength sets the contact angle.
 
 use crate::error::KindError;

@@ -3,20 +3,19 @@
 //! The allocation-free, `no_std` pairwise-force SPH solver of Tartakovsky & Meakin (2005),
 //! as written down in the workspace's `MODEL.md` (equation numbers `[n]` below refer to it).
 //!
-//! * [`kernel`]: the quintic spline [5] and its derivative.
-//! * [`eos`]: the van der Waals equation of state [10].
-//! * [`pairwise`]: the surface-tension and wetting force [11]-[12].
+//! * [`kernel`]: the quintic spline \[5\] and its derivative.
+//! * [`eos`]: the van der Waals equation of state \[10\].
+//! * [`pairwise`]: the surface-tension and wetting force \[11\]-\[12\].
 //! * [`kinds`]: particle kinds (mass, viscosity, mobile or boundary) and the symmetric
 //!   interaction matrix `s_ij`.
 //! * [`domain`]: the box, its periodic axes, wrapping and minimum images.
-//! * [`grid`]: the cell-linked neighbour search in caller-lent buffers.
-//! * [`walls`]: reflecting (bounce-back) planes and cylinders, Morris no-slip walls [13].
-//! * [`passes`]: one SPH step split into passes over ranges of particles: density [9],
-//!   forces [8], and the two halves of velocity Verlet [14]-[15].
-//! * [`scatter`]: shared writes for the pair-once passes (`unsafe`).
-//! * [`simd`]: the pair arithmetic four pairs at a time with AVX2, bitwise equal to the scalar
-//!   code (`unsafe`: intrinsics).
-//! * [`exec`]: how a step runs its passes (serially here; on threads in the host crate).
+//! * [`GridSpec`]: the cell lattice of the neighbour search (size cell buffers with
+//!   [`GridSpec::cells`]).
+//! * [`walls`]: reflecting (bounce-back) planes and cylinders, Morris no-slip walls \[13\].
+//! * [`Lanes`]: scalar or vector pair arithmetic (AVX2, and AVX-512 where the CPU has it),
+//!   bitwise equal to the scalar code.
+//! * [`exec`]: how a step runs its passes (serially here; on threads in the host crate):
+//!   the `unsafe trait` [`Executor`](exec::Executor) and its contract.
 //! * [`sim`]: [`Simulation`], which owns nothing: it borrows its buffers ([`storage`]).
 //! * [`timestep`], [`diagnostics`], [`placement`], [`params`], [`error`].
 //!
@@ -32,9 +31,31 @@
 //! sim.step().unwrap();
 //! assert_eq!(sim.len(), 1);
 //! ```
+//!
+//! ## Soundness
+//!
+//! The step's internals (the passes, the neighbour grid's traversal, the shared writes of the
+//! pair passes and the vector code) are private: the pair passes write to other blocks'
+//! particles through shared pointers and are sound only when run one color at a time, so
+//! safe code outside the crate cannot call them.
+//!
+//! ```compile_fail
+//! // The pair passes are not reachable from outside the crate...
+//! use meniscus_core::passes::density_block;
+//! ```
+//!
+//! ```compile_fail
+//! // ...nor is the shared-write handle they go through.
+//! let mut rho = [0.0f64; 4];
+//! let _shared = meniscus_core::scatter::Shared::new(&mut rho[..]);
+//! ```
+//!
+//! What a step's executor must keep is the contract of the `unsafe trait`
+//! [`Executor`](exec::Executor).
 #![cfg_attr(not(test), no_std)]
 #![deny(missing_docs)]
 #![deny(unsafe_code)]
+#![deny(clippy::undocumented_unsafe_blocks)]
 #![warn(clippy::std_instead_of_core, clippy::alloc_instead_of_core)]
 
 pub mod diagnostics;
@@ -42,22 +63,43 @@ pub mod domain;
 pub mod eos;
 pub mod error;
 pub mod exec;
-pub mod grid;
+mod grid;
 pub mod kernel;
 pub mod kinds;
 pub mod pairwise;
 pub mod params;
-pub mod passes;
+mod passes;
 pub mod placement;
-pub mod scatter;
+mod scatter;
 pub mod sim;
-pub mod simd;
+mod simd;
 pub mod storage;
 pub mod timestep;
 pub mod walls;
 
 pub use glam::DVec3;
+pub use grid::GridSpec;
 pub use sim::{Config, Particle, Simulation};
+pub use simd::Lanes;
+
+/// The step's internals, for the crate's own criterion bench (`core/benches/step.rs`) only:
+/// present with the `bench-internals` feature, hidden from the docs, and not part of the
+/// API (no stability, no semver). [`internals::Shared::new`] is `unsafe`: its contract is
+/// what keeps the pair passes free of data races.
+#[cfg(feature = "bench-internals")]
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::grid::{cell_pass, permute, sort_pass, Blocks, GridView};
+    pub use crate::passes::{
+        density_block, density_init, forces_block, forces_finish, pressure, ForceInputs, Physics,
+    };
+    pub use crate::scatter::Shared;
+
+    /// The block decomposition of the scatter passes for `spec`.
+    pub fn blocks(spec: &crate::GridSpec) -> Blocks {
+        spec.blocks()
+    }
+}
 
 /// The names most programs need.
 pub mod prelude {
@@ -66,9 +108,11 @@ pub mod prelude {
     pub use crate::eos::VanDerWaals;
     pub use crate::error::{AddError, ConfigError, KindError, StepError, WallError};
     pub use crate::exec::{Executor, Serial};
+    pub use crate::grid::GridSpec;
     pub use crate::kernel::Kernel;
     pub use crate::kinds::{Kind, KindId, KindTable, MAX_KINDS};
     pub use crate::sim::{Config, Particle, Simulation};
+    pub use crate::simd::Lanes;
     pub use crate::storage::{Buffers, FixedStorage};
     pub use crate::walls::{Cylinder, NoSlipWall, Plane, WallMotion};
     pub use glam::DVec3;

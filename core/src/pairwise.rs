@@ -1,4 +1,4 @@
-//! The pairwise interaction force, MODEL.md [11]-[12]:
+//! The pairwise interaction force, MODEL.md \[11\]-\[12\]:
 //!
 //! `F_ij = s_ij cos(1.5 π r / (3h)) e_ij` for `r <= 3h`, zero beyond.
 //!

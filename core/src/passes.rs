@@ -8,14 +8,14 @@
 //! every sum runs in an order fixed by the grid alone.
 //!
 //! * [`density_init`], [`density_block`], [`pressure`]: `ρ_i = Σ_j m_j W_ij` over every
-//!   particle in range, `i` and boundary particles included [9]; then `P_i` from the equation
-//!   of state [10] and `1/ρ_i`.
-//! * [`forces_block`], [`forces_finish`]: the acceleration [8]: Monaghan's symmetric pressure
-//!   term, Morris's viscous term, the pairwise force [11]-[12] divided by the particle's
+//!   particle in range, `i` and boundary particles included \[9\]; then `P_i` from the equation
+//!   of state \[10\] and `1/ρ_i`.
+//! * [`forces_block`], [`forces_finish`]: the acceleration \[8\]: Monaghan's symmetric pressure
+//!   term, Morris's viscous term, the pairwise force \[11\]-\[12\] divided by the particle's
 //!   mass, and gravity. Immobile particles get zero. With `NO_SLIP`, a boundary partner's
-//!   velocity in the viscous term is Morris's artificial one [13]; the flag is a const generic
+//!   velocity in the viscous term is Morris's artificial one \[13\]; the flag is a const generic
 //!   so the usual loop carries no branch for it.
-//! * [`drift`] and [`kick`]: velocity Verlet [14]-[15].
+//! * [`drift`] and [`kick`]: velocity Verlet \[14\]-\[15\].
 //!
 //! **How `a(t+Δt)` treats viscosity.** [`drift`] stores the predicted velocity
 //! `v* = v(t) + Δt a(t)`; [`forces`] evaluates the viscous term of `a(t+Δt)` with `v*`
@@ -36,11 +36,11 @@ use glam::DVec3;
 /// The constants a step needs: kernel, pairwise force, EOS, kinds, gravity, Morris's `β_max`.
 #[derive(Clone, Copy, Debug)]
 pub struct Physics {
-    /// The kernel [5].
+    /// The kernel \[5\].
     pub kernel: Kernel,
-    /// The pairwise force shape [11].
+    /// The pairwise force shape \[11\].
     pub pair: PairForce,
-    /// The equation of state [10].
+    /// The equation of state \[10\].
     pub eos: VanDerWaals,
     /// Kinds and interaction strengths.
     pub kinds: KindTable,
@@ -52,7 +52,7 @@ pub struct Physics {
     pub lanes: Lanes,
 }
 
-/// The self term of the density [9], `ρ_i = m_i W(0)`, for particles `start..`: the start of
+/// The self term of the density \[9\], `ρ_i = m_i W(0)`, for particles `start..`: the start of
 /// the sum [`density_block`] completes.
 pub fn density_init(phys: &Physics, kind: &[u8], start: usize, rho: &mut [f64]) {
     let w0 = phys.kernel.w(0.0);
@@ -61,7 +61,7 @@ pub fn density_init(phys: &Physics, kind: &[u8], start: usize, rho: &mut [f64]) 
     }
 }
 
-/// The pairs of block `(outer, middle)` in the density sum [9]: `ρ_i += m_j W_ij` and
+/// The pairs of block `(outer, middle)` in the density sum \[9\]: `ρ_i += m_j W_ij` and
 /// `ρ_j += m_i W_ij`, each pair once. Run only blocks of one [`crate::grid::Blocks`] color at
 /// a time: they write to disjoint particles.
 #[allow(unsafe_code)]
@@ -108,7 +108,7 @@ pub fn density_block(
     });
 }
 
-/// The pressure [10] and `1/ρ` of particles `start..` from their densities.
+/// The pressure \[10\] and `1/ρ` of particles `start..` from their densities.
 pub fn pressure(phys: &Physics, rho: &[f64], start: usize, pres: &mut [f64], inv_rho: &mut [f64]) {
     for (k, (p, inv)) in pres.iter_mut().zip(inv_rho.iter_mut()).enumerate() {
         let r = rho[start + k];
@@ -134,7 +134,7 @@ pub struct ForceInputs<'a> {
     pub wall_d: &'a [f64],
 }
 
-/// Morris's factor [13] for a mobile particle at wall distance `d_i` and a boundary partner
+/// Morris's factor \[13\] for a mobile particle at wall distance `d_i` and a boundary partner
 /// at signed distance `d_j` (negative inside the wall).
 #[inline(always)]
 fn morris_beta(d_i: f64, d_j: f64, beta_max: f64) -> f64 {
@@ -145,16 +145,16 @@ fn morris_beta(d_i: f64, d_j: f64, beta_max: f64) -> f64 {
     }
 }
 
-/// The pairs of block `(outer, middle)` in the acceleration [8], each pair once and added to
+/// The pairs of block `(outer, middle)` in the acceleration \[8\], each pair once and added to
 /// both (`acc` starts at zero; [`forces_finish`] adds gravity and zeroes immobile particles):
 ///
 /// * Monaghan's pressure term: `a_i -= m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij`, and the opposite
 ///   with `m_i` for `j`;
 /// * Morris's viscous term: `a_i += m_j (η_i + η_j)/(ρ_i ρ_j) v_ij (1/r) dW/dr`, and for `j`
 ///   with `m_i` and `v_ji = -v_ij`. With `NO_SLIP`, a pair of a mobile and a boundary
-///   particle uses Morris's artificial velocity `β v` [13] of the mobile one (a const
+///   particle uses Morris's artificial velocity `β v` \[13\] of the mobile one (a const
 ///   generic, so the usual loop carries no branch for it);
-/// * the pairwise force [11]: `s_ij cos(1.5 π r / 3h) e_ij`, divided by each one's mass.
+/// * the pairwise force \[11\]: `s_ij cos(1.5 π r / 3h) e_ij`, divided by each one's mass.
 ///
 /// Pairs of two immobile particles are skipped. Run only blocks of one color at a time.
 #[allow(unsafe_code)]
@@ -237,7 +237,6 @@ pub fn forces_block<const NO_SLIP: bool>(
                         continue;
                     }
                     let mut a = DVec3::ZERO;
-                    // SAFETY (every `acc.get` below): as above.
                     if !(mob_i && mob_j) {
                         if mob_i {
                             let beta = morris_beta(d_i, inp.wall_d[j], phys.beta_max);
@@ -245,12 +244,15 @@ pub fn forces_block<const NO_SLIP: bool>(
                         } else {
                             let beta = morris_beta(inp.wall_d[j], d_i, phys.beta_max);
                             let a_j = (t.cj_v[k] * beta) * inp.vel[j] + t.cj_d[k] * d;
+                            // SAFETY: j is in this block or a neighbour that no other block
+                            // of this color touches (`Blocks`).
                             unsafe { *acc.get(j) += a_j };
                         }
                     } else {
                         let v_ij = v_i - inp.vel[j];
                         a = t.ci_v[k] * v_ij + t.ci_d[k] * d;
                         let a_j = t.cj_d[k] * d - t.cj_v[k] * v_ij;
+                        // SAFETY: as above: j is written by no other block of this color.
                         unsafe { *acc.get(j) += a_j };
                     }
                     for (axis, sum) in sums.iter_mut().enumerate() {
@@ -280,7 +282,7 @@ pub fn forces_block<const NO_SLIP: bool>(
     });
 }
 
-/// The end of the acceleration [8] for particles `start..`: gravity added to mobile
+/// The end of the acceleration \[8\] for particles `start..`: gravity added to mobile
 /// particles, immobile ones set to zero.
 pub fn forces_finish(phys: &Physics, kind: &[u8], start: usize, acc: &mut [DVec3]) {
     for (k, a) in acc.iter_mut().enumerate() {
@@ -322,7 +324,7 @@ pub struct Drift<'a> {
     pub kind: &'a [u8],
 }
 
-/// First half of velocity Verlet for particles `start..`: `r += Δt v + ½Δt² a` [14],
+/// First half of velocity Verlet for particles `start..`: `r += Δt v + ½Δt² a` \[14\],
 /// bounce-back, periodic wrap, `v* = v + Δt a`, and the first half kick `v += ½Δt a`.
 pub fn drift(
     c: &Drift<'_>,
@@ -352,7 +354,7 @@ pub fn drift(
     }
 }
 
-/// Second half kick for particles `start..`: `v += ½Δt a(t+Δt)` [15].
+/// Second half kick for particles `start..`: `v += ½Δt a(t+Δt)` \[15\].
 /// `acc` and `kind` are whole arrays; `vel` is the chunk.
 pub fn kick(
     dt: f64,

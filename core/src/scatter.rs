@@ -5,7 +5,9 @@
 //! particles outside its own range. [`crate::grid::Blocks`] colors the blocks so that tasks of
 //! one color write to disjoint particles; [`Shared`] is the one place that turns that
 //! guarantee into concurrent `&mut` access. Indices are bounds-checked, so a mistake in the
-//! coloring could give wrong sums but never an access outside the array.
+//! coloring cannot reach outside the array, but it is a data race (two threads writing one
+//! particle's sum at once), which is undefined behaviour: hence [`Shared::new`] is `unsafe`
+//! and the module is private to the crate.
 #![allow(unsafe_code)]
 
 use core::marker::PhantomData;
@@ -26,7 +28,13 @@ unsafe impl<T: Send> Send for Shared<'_, T> {}
 
 impl<'a, T> Shared<'a, T> {
     /// Borrows `data` for the length of the pass.
-    pub fn new(data: &'a mut [T]) -> Self {
+    ///
+    /// # Safety
+    /// While the handle lives, no element may be accessed through it ([`Self::get`], or the
+    /// pair passes that take it) from two threads at once: only blocks of one
+    /// [`crate::grid::Blocks`] color may run concurrently, and never one block twice at once
+    /// (what an [`crate::exec::Executor`] promises for the tasks of one `run_tasks` call).
+    pub unsafe fn new(data: &'a mut [T]) -> Self {
         Shared {
             ptr: data.as_mut_ptr(),
             len: data.len(),

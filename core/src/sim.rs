@@ -2,19 +2,19 @@
 //!
 //! A step ([`Simulation::step_with`]) is, in order (MODEL.md equation numbers):
 //!
-//! 1. drift [14]: `r += Δt v + ½Δt² a`, bounce-back at reflecting walls, periodic wrap,
+//! 1. drift \[14\]: `r += Δt v + ½Δt² a`, bounce-back at reflecting walls, periodic wrap,
 //!    predicted `v* = v + Δt a`, first half kick `v += ½Δt a`;
 //! 2. neighbour grid: each particle's cell, a stable counting sort, and the particles moved
 //!    into cell order (every per-particle array; [`Simulation::ids`] follow them);
-//! 3. density [9] and pressure [10];
-//! 4. (Morris walls only) each particle's distance to its nearest no-slip wall [13];
-//! 5. forces [8], [11]-[12] with `v*` in the viscous term;
-//! 6. second half kick [15]: `v += ½Δt a(t+Δt)`;
+//! 3. density \[9\] and pressure \[10\];
+//! 4. (Morris walls only) each particle's distance to its nearest no-slip wall \[13\];
+//! 5. forces \[8\], \[11\]-\[12\] with `v*` in the viscous term;
+//! 6. second half kick \[15\]: `v += ½Δt a(t+Δt)`;
 //! 7. a scan for non-finite values.
 //!
 //! Passes 1, 2 (cells), 3, 4, 5 and 6 run through an [`Executor`]: per-particle passes in
 //! chunks, the pair sums of 3 and 5 (each pair visited once and added to both) block by block,
-//! one color of [`crate::grid::Blocks`] at a time. The first step, or the first after
+//! one color of blocks at a time (blocks of one color write to disjoint particles). The first step, or the first after
 //! [`Simulation::refresh`], computes `a(t)` first.
 //!
 //! **Particle order.** Sorting by cell keeps a particle's partners close in memory and lets the
@@ -199,14 +199,14 @@ impl<'a> Simulation<'a> {
         &self.physics.kernel
     }
 
-    /// Runs the pair arithmetic on `lanes` ([`crate::simd`]): [`Lanes::detect`] (the default)
+    /// Runs the pair arithmetic on `lanes`: [`Lanes::detect`] (the default)
     /// or [`Lanes::scalar`]. The results are bitwise the same; only the speed differs.
     pub fn set_lanes(&mut self, lanes: Lanes) {
         self.physics.lanes = lanes;
     }
 
     /// The constants the passes use.
-    pub fn physics(&self) -> &Physics {
+    pub(crate) fn physics(&self) -> &Physics {
         &self.physics
     }
 
@@ -584,8 +584,9 @@ impl<'a> Simulation<'a> {
     }
 
     /// Rebuilds the grid, sorts the particles by cell (every per-particle array moves with
-    /// them; [`Self::ids`] keeps track), then densities [9] and pressures [10]. With
+    /// them; [`Self::ids`] keeps track), then densities \[9\] and pressures \[10\]. With
     /// `forces_follow`, `a(t)` is about to be overwritten and is not moved.
+    #[allow(unsafe_code)] // `Shared::new`, with its contract argued at the call.
     fn update_grid_and_density<E: Executor>(&mut self, ex: &E, forces_follow: bool) {
         let n = self.len;
         let spec = self.spec;
@@ -620,7 +621,10 @@ impl<'a> Simulation<'a> {
             passes::density_init(phys, kind, s, r)
         });
         {
-            let rho = Shared::new(&mut b.rho[..n]);
+            // SAFETY: the handle is used only by the tasks below, one color at a time; the
+            // tasks of one color write to disjoint particles (`Blocks`), and `E: Executor`
+            // promises that every task runs once and never concurrently with itself.
+            let rho = unsafe { Shared::new(&mut b.rho[..n]) };
             let blocks = spec.blocks();
             for color in 0..Blocks::COLORS {
                 ex.run_tasks(blocks.in_color(color), |t| {
@@ -635,6 +639,7 @@ impl<'a> Simulation<'a> {
         self.fresh = true;
     }
 
+    #[allow(unsafe_code)] // `Shared::new`, with its contract argued at the call.
     fn update_forces<E: Executor>(&mut self, ex: &E) {
         self.update_grid_and_density(ex, true);
         let n = self.len;
@@ -663,7 +668,8 @@ impl<'a> Simulation<'a> {
         let phys = &self.physics;
         ex.run(&mut b.acc[..n], |_, a| a.fill(DVec3::ZERO));
         {
-            let acc = Shared::new(&mut b.acc[..n]);
+            // SAFETY: as for the density: one color at a time, each task once (`Executor`).
+            let acc = unsafe { Shared::new(&mut b.acc[..n]) };
             let blocks = self.spec.blocks();
             for color in 0..Blocks::COLORS {
                 let tasks = blocks.in_color(color);

@@ -1,4 +1,4 @@
-//! The stable time step of Morris, Fox & Zhu (1997) (MODEL.md [14]-[15]):
+//! The stable time step of Morris, Fox & Zhu (1997) (MODEL.md \[14\]-\[15\]):
 //!
 //! `Δt <= 0.25 h / c`, `Δt <= 0.125 h² / ν`, `Δt <= 0.25 (h / |a|_max)^½`,
 //! with `c² = dP/dρ` and `ν = η/ρ`.

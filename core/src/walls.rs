@@ -5,7 +5,7 @@
 //!   surface's own normal velocity, is reversed; its acceleration is mirrored too, so the
 //!   second half of velocity Verlet stays consistent. Both may move with a [`WallMotion`]
 //!   (the drop-shaping plates close in, the cylinder shrinks).
-//! * [`NoSlipWall`]s for Morris's artificial velocity [13]: in the viscous term of [8] only, a
+//! * [`NoSlipWall`]s for Morris's artificial velocity \[13\]: in the viscous term of \[8\] only, a
 //!   boundary particle `b` seen from fluid particle `i` moves with `v_b = -(d_b/d_i) v_i`, so
 //!   `v_ib = β v_i` with `β = min(β_max, 1 + d_b/d_i)` (Morris, Fox & Zhu 1997, β_max = 1.5).
 //!   `d` is the normal distance to the wall nearest to the particle.

@@ -18,6 +18,7 @@
 //! support `3h`).
 
 #![deny(missing_docs)]
+#![deny(clippy::undocumented_unsafe_blocks)]
 // Failures carry their message in a fixed buffer (no allocation), so their `Err` is large
 // by design; it never travels further than the boundary.
 #![allow(clippy::result_large_err)]

@@ -27,10 +27,10 @@ use core::ptr;
 use core::slice;
 use meniscus_core::domain::{Dim, Domain};
 use meniscus_core::eos::VanDerWaals;
-use meniscus_core::grid::GridSpec;
 use meniscus_core::kinds::{Kind, KindId};
 use meniscus_core::params;
 use meniscus_core::storage::Buffers;
+use meniscus_core::GridSpec;
 use meniscus_core::{Config, DVec3, Particle, Simulation};
 use std::alloc;
 
@@ -1010,8 +1010,9 @@ fn copy_out<T: Copy>(out: *mut T, len: usize, values: &[T], what: &str) -> Resul
 }
 
 fn flat(v: &[DVec3]) -> &[f64] {
-    // SAFETY: DVec3 is `#[repr(C)]` with three f64 fields and no padding (size 24, align 8).
     const _: () = assert!(core::mem::size_of::<DVec3>() == 24);
+    // SAFETY: DVec3 is `#[repr(C)]` with three f64 fields and no padding (size 24, align 8,
+    // checked above), so `v` is `3 * v.len()` initialised f64s, borrowed for as long as `v`.
     unsafe { slice::from_raw_parts(v.as_ptr().cast::<f64>(), 3 * v.len()) }
 }
 

@@ -190,6 +190,7 @@ mod tests {
             assert!(s.describe().ends_with('\0'));
             assert_eq!(meniscus_status_str(*s as u32), s.describe().as_ptr().cast());
         }
+        // SAFETY: `meniscus_status_str` returns a static NUL-terminated string for any code.
         let unknown = unsafe { core::ffi::CStr::from_ptr(meniscus_status_str(9999)) };
         assert_eq!(unknown.to_str().unwrap(), "unknown status");
     }

@@ -35,7 +35,7 @@ pub struct BenchSetup {
     /// Threads (0: all cores).
     pub threads: usize,
     /// The lanes of the pair passes (`meniscus_core::simd`): `Lanes::detect()` normally.
-    pub lanes: meniscus_core::simd::Lanes,
+    pub lanes: meniscus_core::Lanes,
 }
 
 /// What was measured.
@@ -66,7 +66,10 @@ struct Timed<'a> {
     calls: RefCell<Vec<Duration>>,
 }
 
-impl Executor for Timed<'_> {
+// SAFETY: delegates every call unchanged to `AnyExecutor`, which keeps the contract; the
+// timing around the calls touches no particle data.
+#[allow(unsafe_code)]
+unsafe impl Executor for Timed<'_> {
     fn run<C: Chunk, F: Fn(usize, C) + Sync>(&self, data: C, f: F) {
         let t = Instant::now();
         self.inner.run(data, f);

@@ -83,7 +83,13 @@ fn split<C: Chunk, F: Fn(usize, C) + Sync>(data: C, start: usize, grain: usize, 
     );
 }
 
-impl Executor for Rayon {
+// SAFETY: `run` hands out only chunks made by `Chunk::split_at` (recursive halving), each
+// with the offset of its first particle, each to exactly one call of `f`, and `rayon::join`
+// returns only when both halves are done. `run_tasks` runs every index of `0..count` once:
+// serially, or as the items of one `into_par_iter().for_each`, which visits each item once
+// and returns when all are done; `install` blocks until then.
+#[allow(unsafe_code)]
+unsafe impl Executor for Rayon {
     fn run<C: Chunk, F: Fn(usize, C) + Sync>(&self, data: C, f: F) {
         let n = data.len();
         let grain = self.grain(n);
@@ -133,7 +139,10 @@ impl AnyExecutor {
     }
 }
 
-impl Executor for AnyExecutor {
+// SAFETY: `Serial` runs one chunk and every task once, in order, here; `Rayon` keeps the
+// contract (see its impl) and is delegated to unchanged.
+#[allow(unsafe_code)]
+unsafe impl Executor for AnyExecutor {
     fn run<C: Chunk, F: Fn(usize, C) + Sync>(&self, data: C, f: F) {
         match self {
             AnyExecutor::Serial => f(0, data),

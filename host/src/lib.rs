@@ -17,7 +17,9 @@
 //!   [`bench`]: `meniscus bench`; [`rng`]: seeded SplitMix64.
 //! * [`error`]: the typed errors.
 #![deny(missing_docs)]
-#![forbid(unsafe_code)]
+// `deny`, not `forbid`: the executors' `unsafe impl Executor` (the core's contract for the
+// pair passes) are allowed one by one, each with its `SAFETY:` argument; nothing else is.
+#![deny(unsafe_code)]
 #![allow(clippy::std_instead_of_core, clippy::alloc_instead_of_core)]
 
 /// A line on standard error, prefixed `[meniscus]`. Unlike `eprintln!` it never panics: a

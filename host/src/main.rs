@@ -151,8 +151,8 @@ enum LanesArg {
 }
 
 impl LanesArg {
-    fn lanes(self) -> meniscus_core::simd::Lanes {
-        use meniscus_core::simd::Lanes;
+    fn lanes(self) -> meniscus_core::Lanes {
+        use meniscus_core::Lanes;
         match self {
             LanesArg::Auto => Lanes::detect(),
             LanesArg::Avx2 => Lanes::detect().at_most_avx2(),
@@ -328,7 +328,7 @@ fn bench(
     neighbors: f64,
     steps: u64,
     threads: usize,
-    lanes: meniscus_core::simd::Lanes,
+    lanes: meniscus_core::Lanes,
     json: bool,
 ) -> Result<()> {
     anyhow::ensure!(

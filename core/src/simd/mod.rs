@@ -1,11 +1,11 @@
-//! The inner loops of the density [9] and force [8] passes in vector lanes.
+//! The inner loops of the density \[9\] and force \[8\] passes in vector lanes.
 //!
 //! The pair passes ([`crate::passes::density_block`], [`crate::passes::forces_block`]) take
 //! one particle at a time. [`gather_spans`] collects its partners over all its forward spans
 //! into a buffer of hits ([`crate::grid::Hits`]); then, per buffer, [`density_terms`] gives
-//! the kernel `W(r)` [5] and adds `m_j W` to the particle's density, [`force_terms`] the four
+//! the kernel `W(r)` \[5\] and adds `m_j W` to the particle's density, [`force_terms`] the four
 //! coefficients of the two accelerations (below) from `r = √r²`, `(1/r) dW/dr`, the pressures
-//! [10], the viscosities and the pairwise force's `s_ij cos(1.5 π r/3h)/r` [11], and
+//! \[10\], the viscosities and the pairwise force's `s_ij cos(1.5 π r/3h)/r` \[11\], and
 //! [`pair_accelerations`] the two accelerations. The passes then add the partners' shares to
 //! the partners one by one.
 //!
@@ -107,8 +107,8 @@ impl Default for Lanes {
 #[cfg(target_arch = "x86_64")]
 fn cpu_features() -> (bool, bool) {
     use core::arch::x86_64::__cpuid_count;
-    // cpuid exists on every x86-64 CPU.
     #[allow(unused_unsafe)]
+    // SAFETY: cpuid exists on every x86-64 CPU (leaves 0 and 1 always).
     let (max_leaf, l1) = unsafe { (__cpuid_count(0, 0).eax, __cpuid_count(1, 0)) };
     let (osxsave, avx) = (l1.ecx & (1 << 27) != 0, l1.ecx & (1 << 28) != 0);
     if max_leaf < 7 || !osxsave || !avx {
@@ -117,6 +117,7 @@ fn cpu_features() -> (bool, bool) {
     // SAFETY: OSXSAVE is set, so `xgetbv` exists.
     let xcr0 = unsafe { xcr0() };
     #[allow(unused_unsafe)]
+    // SAFETY: cpuid exists on every x86-64 CPU, and leaf 7 is at most `max_leaf`.
     let l7 = unsafe { __cpuid_count(7, 0) };
     // The OS saves the xmm (bit 1) and ymm (bit 2) state, and the CPU has AVX2 (leaf 7,
     // ebx bit 5); for AVX-512 also the opmask and zmm state (bits 5 to 7), F (ebx bit 16),

@@ -3,8 +3,8 @@
 //! [`HostStorage`] holds one `Vec` per core buffer, sized once for a particle capacity and a
 //! cell count, and lends them as [`Buffers`]. Nothing grows during a run.
 
-use meniscus_core::grid::GridSpec;
 use meniscus_core::storage::Buffers;
+use meniscus_core::GridSpec;
 use meniscus_core::{Config, DVec3};
 
 /// Most neighbour cells the host allocates (256 MiB of cell starts).
