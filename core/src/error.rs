@@ -3,6 +3,7 @@
 
 use crate::kinds::Kind;
 use crate::sim::Particle;
+use crate::walls::Wall;
 use core::fmt;
 
 /// An invalid simulation setting or buffer, found before anything runs.
@@ -41,6 +42,28 @@ pub enum ConfigError {
         /// Its length.
         got: usize,
     },
+    /// A particle index at or past the number of particles.
+    NoSuchParticle {
+        /// The index.
+        index: usize,
+        /// The number of particles.
+        len: usize,
+    },
+    /// A 2D simulation got a non-zero `z` component in `field`.
+    OutOfPlane {
+        /// The setting or argument.
+        field: &'static str,
+    },
+    /// A slice that must hold exactly one value per particle has another length (longer or
+    /// shorter).
+    LengthMismatch {
+        /// Which slice.
+        what: &'static str,
+        /// Its needed length (the number of particles).
+        expected: usize,
+        /// Its length.
+        got: usize,
+    },
     /// The domain needs more neighbour cells than the cell buffers hold.
     TooManyCells {
         /// Cells the domain needs (`usize::MAX`: more than can be counted).
@@ -65,6 +88,17 @@ impl fmt::Display for ConfigError {
             ConfigError::BufferTooSmall { buffer, needed, got } => {
                 write!(f, "buffer `{buffer}` holds {got} items; {needed} are needed")
             }
+            ConfigError::NoSuchParticle { index, len } => write!(
+                f,
+                "particle index {index} is out of range: there are {len} particles"
+            ),
+            ConfigError::OutOfPlane { field } => {
+                write!(f, "{field} must have z = 0 in a 2D simulation")
+            }
+            ConfigError::LengthMismatch { what, expected, got } => write!(
+                f,
+                "`{what}` holds {got} values; exactly {expected} (one per particle) are needed"
+            ),
             ConfigError::TooManyCells { needed: usize::MAX, capacity } => write!(
                 f,
                 "the domain needs more neighbour cells than can be counted; the cell capacity is {capacity}: use a larger h or shrink the domain"
@@ -91,6 +125,9 @@ pub enum AddErrorKind {
     UnknownKind,
     /// A 2D simulation got a non-zero `z` position or velocity.
     OutOfPlane,
+    /// A coordinate on a periodic axis is finite but so far outside the box that wrapping it
+    /// back into the box overflows or loses it (`x = -f64::MAX`).
+    CannotWrap,
 }
 
 /// A rejected particle, handed back.
@@ -116,6 +153,10 @@ impl fmt::Display for AddError {
             AddErrorKind::OutOfPlane => {
                 write!(f, "a 2D simulation needs z = 0 for position and velocity")
             }
+            AddErrorKind::CannotWrap => write!(
+                f,
+                "particle position is too far outside the box to be wrapped into it along a periodic axis"
+            ),
         }
     }
 }
@@ -161,8 +202,9 @@ impl core::error::Error for KindError {}
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum WallError {
-    /// The wall list of this type is full.
-    Full,
+    /// The wall list of this type is full; the wall is handed back (as it would have been
+    /// stored: its normal or axis normalised).
+    Full(Wall),
     /// A wall parameter is NaN, infinite or out of range.
     Invalid {
         /// The field.
@@ -175,7 +217,7 @@ pub enum WallError {
 impl fmt::Display for WallError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            WallError::Full => write!(f, "no room for another wall of this type"),
+            WallError::Full(w) => write!(f, "no room for another {} wall", w.type_name()),
             WallError::Invalid { field, allowed } => write!(f, "wall {field}: {allowed}"),
         }
     }

@@ -114,6 +114,6 @@ pub mod prelude {
     pub use crate::sim::{Config, Particle, Simulation};
     pub use crate::simd::Lanes;
     pub use crate::storage::{Buffers, FixedStorage};
-    pub use crate::walls::{Cylinder, NoSlipWall, Plane, WallMotion};
+    pub use crate::walls::{Cylinder, NoSlipWall, Plane, Wall, WallMotion};
     pub use glam::DVec3;
 }

@@ -337,6 +337,14 @@ impl<'a> Simulation<'a> {
         &self.buf.id[..self.len]
     }
 
+    /// The index of the particle with id `id`, or `None` if no particle has it (the first
+    /// such index if restored ids repeat). A linear scan over [`Self::ids`]: O(n) reads of
+    /// a `u32`, no allocation. Like every index, it is good until the next grid rebuild
+    /// (the next step): look it up again after stepping.
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.ids().iter().position(|&x| x == id)
+    }
+
     /// The id the next added particle gets (restoring a checkpoint sets it back).
     pub fn next_id(&self) -> u32 {
         self.next_id
@@ -347,8 +355,10 @@ impl<'a> Simulation<'a> {
         self.primed
     }
 
-    /// Adds a particle; a full buffer, a non-finite value, an unknown kind or a non-zero `z`
-    /// in 2D hands it back. Returns its index.
+    /// Adds a particle; a full buffer, a non-finite value, an unknown kind, a non-zero `z`
+    /// in 2D or a position that cannot be wrapped into the box along a periodic axis
+    /// ([`AddErrorKind::CannotWrap`]: checked after wrapping) hands it back. Returns its
+    /// index.
     pub fn add_particle(&mut self, p: Particle) -> Result<usize, AddError> {
         let reject = |kind| Err(AddError { kind, particle: p });
         if !self.physics.kinds.contains(p.kind) {
@@ -363,9 +373,18 @@ impl<'a> Simulation<'a> {
         if self.len == self.capacity {
             return reject(AddErrorKind::Full);
         }
+        let domain = &self.config.domain;
+        let pos = domain.wrap(p.pos);
+        // A huge finite coordinate overflows in the wrap (`l * floor((x - lo) / l)`) or
+        // lands far from the box: what the wrap gives must lie in the box on periodic axes.
+        let wrapped =
+            (0..3).all(|a| !domain.periodic[a] || (domain.lo[a]..domain.hi[a]).contains(&pos[a]));
+        if !wrapped {
+            return reject(AddErrorKind::CannotWrap);
+        }
         let i = self.len;
         let mobile = self.physics.kinds.mobile(p.kind.0);
-        self.buf.pos[i] = self.config.domain.wrap(p.pos);
+        self.buf.pos[i] = pos;
         self.buf.vel[i] = p.vel;
         self.buf.vel_pred[i] = p.vel;
         self.buf.acc[i] = if mobile {
@@ -384,17 +403,21 @@ impl<'a> Simulation<'a> {
         Ok(i)
     }
 
-    /// Sets one particle's velocity.
+    /// Sets one particle's velocity. Fails with [`ConfigError::NoSuchParticle`] for an index
+    /// at or past [`Self::len`], [`ConfigError::NonFinite`] for a NaN or infinite component
+    /// and [`ConfigError::OutOfPlane`] for a non-zero `z` in 2D.
     pub fn set_velocity(&mut self, i: usize, v: DVec3) -> Result<(), ConfigError> {
         if i >= self.len {
-            return Err(ConfigError::OutOfRange {
-                field: "particle index",
-                value: i as f64,
-                allowed: "must be below the particle count",
+            return Err(ConfigError::NoSuchParticle {
+                index: i,
+                len: self.len,
             });
         }
-        if !v.is_finite() || (self.config.dim == Dim::Two && v.z != 0.0) {
+        if !v.is_finite() {
             return Err(ConfigError::NonFinite { field: "velocity" });
+        }
+        if self.config.dim == Dim::Two && v.z != 0.0 {
+            return Err(ConfigError::OutOfPlane { field: "velocity" });
         }
         self.buf.vel[i] = v;
         self.primed = false;
@@ -427,9 +450,9 @@ impl<'a> Simulation<'a> {
     /// Overwrites `a(t)` of every particle (restoring a checkpoint) and marks it current.
     pub fn restore_accelerations(&mut self, acc: &[DVec3]) -> Result<(), ConfigError> {
         if acc.len() != self.len {
-            return Err(ConfigError::BufferTooSmall {
-                buffer: "accelerations",
-                needed: self.len,
+            return Err(ConfigError::LengthMismatch {
+                what: "accelerations",
+                expected: self.len,
                 got: acc.len(),
             });
         }
@@ -447,9 +470,9 @@ impl<'a> Simulation<'a> {
     /// checkpoint). Ids need not be unique for the core; a checkpoint's are.
     pub fn restore_ids(&mut self, ids: &[u32], next_id: u32) -> Result<(), ConfigError> {
         if ids.len() != self.len {
-            return Err(ConfigError::BufferTooSmall {
-                buffer: "ids",
-                needed: self.len,
+            return Err(ConfigError::LengthMismatch {
+                what: "ids",
+                expected: self.len,
                 got: ids.len(),
             });
         }
@@ -719,5 +742,122 @@ impl<'a> Simulation<'a> {
     /// Diagnostics that need no neighbour search: see [`diagnostics::Summary`].
     pub fn summary(&self) -> diagnostics::Summary {
         diagnostics::summary(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::AddErrorKind;
+    use crate::storage::FixedStorage;
+
+    fn box2() -> Config {
+        Config::periodic_box(Dim::Two, DVec3::ZERO, DVec3::new(3.0, 3.0, 0.0))
+    }
+
+    #[test]
+    fn index_of_finds_a_particle_by_id_after_the_cell_sort() {
+        let mut store = FixedStorage::<64, 64>::new();
+        let mut sim = Simulation::new(box2(), store.buffers()).unwrap();
+        let k = sim.add_kind(Kind::fluid(1.0, 1.0)).unwrap();
+        // Added from the last cell to the first, so the cell sort reverses them.
+        let at = |id: u32| DVec3::new(2.9 - 0.3 * id as f64, 2.9 - 0.3 * id as f64, 0.0);
+        for id in 0..8 {
+            sim.add_particle(Particle::at_rest(at(id), k)).unwrap();
+        }
+        sim.set_dt(1e-6).unwrap();
+        sim.step().unwrap();
+        assert_ne!(
+            sim.ids(),
+            &[0, 1, 2, 3, 4, 5, 6, 7][..],
+            "the sort moved them"
+        );
+        for id in 0..8 {
+            let i = sim.index_of(id).expect("present");
+            assert_eq!(sim.ids()[i], id);
+            assert!((sim.positions()[i] - at(id)).length() < 1e-6);
+        }
+        assert_eq!(sim.index_of(8), None);
+        sim.retain(|_, p| p.pos.x > 1.5);
+        assert_eq!(sim.index_of(7), None);
+        assert!(sim.index_of(0).is_some());
+    }
+
+    #[test]
+    fn precise_errors() {
+        let mut store = FixedStorage::<64, 64>::new();
+        let mut sim = Simulation::new(box2(), store.buffers()).unwrap();
+        let k = sim.add_kind(Kind::fluid(1.0, 1.0)).unwrap();
+        sim.add_particle(Particle::at_rest(DVec3::new(1.0, 1.0, 0.0), k))
+            .unwrap();
+        assert_eq!(
+            sim.set_velocity(1, DVec3::ZERO),
+            Err(ConfigError::NoSuchParticle { index: 1, len: 1 })
+        );
+        assert_eq!(
+            sim.set_velocity(0, DVec3::Z),
+            Err(ConfigError::OutOfPlane { field: "velocity" })
+        );
+        assert_eq!(
+            sim.set_velocity(0, DVec3::new(f64::NAN, 0.0, 0.0)),
+            Err(ConfigError::NonFinite { field: "velocity" })
+        );
+        for got in [0, 2] {
+            assert_eq!(
+                sim.restore_accelerations(&vec![DVec3::ZERO; got]),
+                Err(ConfigError::LengthMismatch {
+                    what: "accelerations",
+                    expected: 1,
+                    got
+                })
+            );
+            assert_eq!(
+                sim.restore_ids(&vec![0; got], 1),
+                Err(ConfigError::LengthMismatch {
+                    what: "ids",
+                    expected: 1,
+                    got
+                })
+            );
+        }
+    }
+
+    #[test]
+    fn a_coordinate_that_cannot_be_wrapped_is_rejected() {
+        let mut store = FixedStorage::<64, 64>::new();
+        let mut sim = Simulation::new(box2(), store.buffers()).unwrap();
+        let k = sim.add_kind(Kind::fluid(1.0, 1.0)).unwrap();
+        // The case: -f64::MAX on a periodic axis overflowed to +inf in the wrap.
+        for pos in [
+            DVec3::new(-f64::MAX, 1.0, 0.0),
+            DVec3::new(1.0, -f64::MAX, 0.0),
+        ] {
+            let e = sim.add_particle(Particle::at_rest(pos, k)).unwrap_err();
+            assert_eq!(e.kind, AddErrorKind::CannotWrap, "{pos}");
+            assert_eq!(e.particle.pos, pos);
+        }
+        assert!(sim.is_empty());
+        // Other huge values either fail the same way or land in the box (never outside,
+        // never infinite).
+        for x in [f64::MAX, 1e300, -1e300, 1e200, -7e250, f64::MAX / 3.0] {
+            for pos in [DVec3::new(x, 1.0, 0.0), DVec3::new(1.0, x, 0.0)] {
+                match sim.add_particle(Particle::at_rest(pos, k)) {
+                    Ok(i) => {
+                        let p = sim.positions()[i];
+                        assert!((0.0..3.0).contains(&p.x) && (0.0..3.0).contains(&p.y));
+                    }
+                    Err(e) => assert_eq!(e.kind, AddErrorKind::CannotWrap, "{pos}"),
+                }
+            }
+        }
+        sim.clear();
+        assert!(sim.is_empty());
+        // A far but wrappable coordinate is wrapped into the box.
+        let i = sim
+            .add_particle(Particle::at_rest(DVec3::new(-299.5, 1.0, 0.0), k))
+            .unwrap();
+        assert!((sim.positions()[i].x - 0.5).abs() < 1e-9);
+        sim.step().unwrap();
+        assert!(sim.positions()[0].is_finite());
     }
 }

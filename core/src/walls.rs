@@ -162,13 +162,42 @@ fn unit(v: DVec3, field: &'static str) -> Result<DVec3, WallError> {
     Ok(v / l)
 }
 
-/// All walls of a simulation, in fixed capacity.
-#[derive(Clone, Debug, Default)]
+/// A wall of any type: what [`WallError::Full`] hands back.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Wall {
+    /// A reflecting plane.
+    Plane(Plane),
+    /// A reflecting cylinder.
+    Cylinder(Cylinder),
+    /// A no-slip wall.
+    NoSlip(NoSlipWall),
+}
+
+impl Wall {
+    /// `plane`, `cylinder` or `no-slip`.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Wall::Plane(_) => "plane",
+            Wall::Cylinder(_) => "cylinder",
+            Wall::NoSlip(_) => "no-slip",
+        }
+    }
+}
+
+/// All walls of a simulation, in fixed capacity. [`Walls::default`] is [`Walls::new`].
+#[derive(Clone, Debug)]
 pub struct Walls {
     planes: ArrayVec<Plane, MAX_PLANES>,
     cylinders: ArrayVec<Cylinder, MAX_CYLINDERS>,
     no_slip: ArrayVec<NoSlipWall, MAX_NO_SLIP>,
     beta_max: f64,
+}
+
+impl Default for Walls {
+    /// No walls; `β_max = 1.5` (as [`Walls::new`]).
+    fn default() -> Self {
+        Walls::new()
+    }
 }
 
 impl Walls {
@@ -192,7 +221,9 @@ impl Walls {
         }
         plane.normal = unit(plane.normal, "plane.normal")?;
         plane.motion.validate()?;
-        self.planes.try_push(plane).map_err(|_| WallError::Full)?;
+        self.planes
+            .try_push(plane)
+            .map_err(|e| WallError::Full(Wall::Plane(e.element())))?;
         Ok(self.planes.len() - 1)
     }
 
@@ -212,7 +243,9 @@ impl Walls {
             });
         }
         cyl.motion.validate()?;
-        self.cylinders.try_push(cyl).map_err(|_| WallError::Full)?;
+        self.cylinders
+            .try_push(cyl)
+            .map_err(|e| WallError::Full(Wall::Cylinder(e.element())))?;
         Ok(self.cylinders.len() - 1)
     }
 
@@ -225,7 +258,9 @@ impl Walls {
             });
         }
         wall.normal = unit(wall.normal, "no_slip.normal")?;
-        self.no_slip.try_push(wall).map_err(|_| WallError::Full)?;
+        self.no_slip
+            .try_push(wall)
+            .map_err(|e| WallError::Full(Wall::NoSlip(e.element())))?;
         Ok(self.no_slip.len() - 1)
     }
 
@@ -398,10 +433,23 @@ mod tests {
         for _ in 0..MAX_PLANES {
             w.add_plane(Plane::new(DVec3::ZERO, DVec3::X)).unwrap();
         }
+        // The rejected wall comes back, normalised as it would have been stored.
         assert_eq!(
-            w.add_plane(Plane::new(DVec3::ZERO, DVec3::X)),
-            Err(WallError::Full)
+            w.add_plane(Plane::new(DVec3::ZERO, 2.0 * DVec3::X)),
+            Err(WallError::Full(Wall::Plane(Plane::new(
+                DVec3::ZERO,
+                DVec3::X
+            ))))
         );
         assert!(w.set_beta_max(0.5).is_err());
+    }
+
+    #[test]
+    fn default_walls_are_new_walls() {
+        let (d, n) = (Walls::default(), Walls::new());
+        assert_eq!(d.beta_max(), 1.5);
+        assert_eq!(d.beta_max(), n.beta_max());
+        let mut d = d;
+        assert!(d.set_beta_max(d.beta_max()).is_ok());
     }
 }

@@ -32,7 +32,7 @@ pub struct meniscus_wall_motion {
 impl From<WallError> for Failure {
     fn from(e: WallError) -> Self {
         let status = match e {
-            WallError::Full => meniscus_status::Full,
+            WallError::Full(_) => meniscus_status::Full,
             _ => meniscus_status::InvalidParameter,
         };
         Failure::new(status, format_args!("{e}"))
