@@ -44,6 +44,12 @@
 #define MENISCUS_MAX_KINDS 8
 
 /**
+ * Most threads `meniscus_sim_set_threads` accepts; a larger count is refused with
+ * `MENISCUS_STATUS_INVALID_PARAMETER` (each thread is a real OS thread with its own stack).
+ */
+#define MENISCUS_MAX_THREADS 1024
+
+/**
  * Longest message `meniscus_last_error` can return, in bytes without the NUL.
  */
 #define MENISCUS_MESSAGE_CAPACITY 256
@@ -356,11 +362,13 @@ meniscus_status meniscus_sim_from_scenario(const char *text, size_t len, struct 
 
 /**
  * Uses `threads` threads for the steps of `sim` (0: one per core; 1: serial on the calling
- * thread, the default). Results are bitwise the same for every count. A thread pool
- * allocates, so keep the default for allocation-free use of `meniscus_sim_init_in`.
+ * thread, the default; at most `MENISCUS_MAX_THREADS`). Results are bitwise the same for
+ * every count. A thread pool allocates, so keep the default for allocation-free use of
+ * `meniscus_sim_init_in`.
  *
- * Returns `MENISCUS_STATUS_INVALID_PARAMETER` (the pool could not be made) and, in builds
- * without the host crate, `MENISCUS_STATUS_UNSUPPORTED` for any count but 1.
+ * Returns `MENISCUS_STATUS_INVALID_PARAMETER` (more than `MENISCUS_MAX_THREADS`, in every
+ * build, or the pool could not be made; the handle keeps its threads) and, in builds
+ * without the host crate, `MENISCUS_STATUS_UNSUPPORTED` for any other count but 1.
  *
  * Thread safety: no other call on `sim` may overlap.
  *
@@ -615,7 +623,9 @@ meniscus_status meniscus_sim_set_interactions(struct meniscus_sim *sim,
  *
  * Returns `MENISCUS_STATUS_NULL_PARAMETER` (`positions` or `kinds` NULL with `count > 0`),
  * `MENISCUS_STATUS_FULL` (beyond the particle capacity), `MENISCUS_STATUS_UNKNOWN_KIND` or
- * `MENISCUS_STATUS_INVALID_PARAMETER` (non-finite value, non-zero z in 2D).
+ * `MENISCUS_STATUS_INVALID_PARAMETER` (non-finite value, non-zero z in 2D, or a finite
+ * coordinate on a periodic axis too far outside the box to be wrapped into it, such as
+ * `-DBL_MAX`).
  *
  * Thread safety: no other call on `sim` may overlap.
  *

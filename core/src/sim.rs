@@ -370,9 +370,6 @@ impl<'a> Simulation<'a> {
         if self.config.dim == Dim::Two && (p.pos.z != 0.0 || p.vel.z != 0.0) {
             return reject(AddErrorKind::OutOfPlane);
         }
-        if self.len == self.capacity {
-            return reject(AddErrorKind::Full);
-        }
         let domain = &self.config.domain;
         let pos = domain.wrap(p.pos);
         // A huge finite coordinate overflows in the wrap (`l * floor((x - lo) / l)`) or
@@ -381,6 +378,9 @@ impl<'a> Simulation<'a> {
             (0..3).all(|a| !domain.periodic[a] || (domain.lo[a]..domain.hi[a]).contains(&pos[a]));
         if !wrapped {
             return reject(AddErrorKind::CannotWrap);
+        }
+        if self.len == self.capacity {
+            return reject(AddErrorKind::Full);
         }
         let i = self.len;
         let mobile = self.physics.kinds.mobile(p.kind.0);

@@ -91,6 +91,8 @@ fn fill(
             kind: KindId(state.kind[i]),
         })?;
     }
+    // Ids and the next id as saved (adding renumbered them 0, 1, 2, ...).
+    sim.restore_ids(&state.id, state.next_id)?;
     sim.set_clock(state.time, state.steps)?;
     if let Some(acc) = &state.acc {
         sim.restore_accelerations(acc)?;

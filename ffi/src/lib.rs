@@ -45,6 +45,10 @@ use core::ffi::c_char;
 pub const MENISCUS_MAX_KINDS: usize = 8;
 const _: () = assert!(MENISCUS_MAX_KINDS == meniscus_core::kinds::MAX_KINDS);
 
+/// Most threads `meniscus_sim_set_threads` accepts; a larger count is refused with
+/// `MENISCUS_STATUS_INVALID_PARAMETER` (each thread is a real OS thread with its own stack).
+pub const MENISCUS_MAX_THREADS: usize = 1024;
+
 /// Longest message `meniscus_last_error` can return, in bytes without the NUL.
 pub const MENISCUS_MESSAGE_CAPACITY: usize = 256;
 const _: () = assert!(MENISCUS_MESSAGE_CAPACITY == message::MESSAGE_CAPACITY);

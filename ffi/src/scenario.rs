@@ -97,11 +97,13 @@ unsafe fn path_of<'a>(path: *const c_char) -> Result<&'a Path, Failure> {
 }
 
 /// Uses `threads` threads for the steps of `sim` (0: one per core; 1: serial on the calling
-/// thread, the default). Results are bitwise the same for every count. A thread pool
-/// allocates, so keep the default for allocation-free use of `meniscus_sim_init_in`.
+/// thread, the default; at most `MENISCUS_MAX_THREADS`). Results are bitwise the same for
+/// every count. A thread pool allocates, so keep the default for allocation-free use of
+/// `meniscus_sim_init_in`.
 ///
-/// Returns `MENISCUS_STATUS_INVALID_PARAMETER` (the pool could not be made) and, in builds
-/// without the host crate, `MENISCUS_STATUS_UNSUPPORTED` for any count but 1.
+/// Returns `MENISCUS_STATUS_INVALID_PARAMETER` (more than `MENISCUS_MAX_THREADS`, in every
+/// build, or the pool could not be made; the handle keeps its threads) and, in builds
+/// without the host crate, `MENISCUS_STATUS_UNSUPPORTED` for any other count but 1.
 ///
 /// Thread safety: no other call on `sim` may overlap.
 ///
@@ -114,6 +116,13 @@ pub unsafe extern "C" fn meniscus_sim_set_threads(
     threads: usize,
 ) -> meniscus_status {
     boundary::with_sim_mut(sim, |_h| {
+        if threads > crate::MENISCUS_MAX_THREADS {
+            return fail!(
+                InvalidParameter,
+                "threads = {threads}: at most MENISCUS_MAX_THREADS = {}",
+                crate::MENISCUS_MAX_THREADS
+            );
+        }
         #[cfg(feature = "host")]
         return crate::host::set_threads(_h, threads);
         #[cfg(not(feature = "host"))]

@@ -768,7 +768,9 @@ pub unsafe extern "C" fn meniscus_sim_set_interactions(
 ///
 /// Returns `MENISCUS_STATUS_NULL_PARAMETER` (`positions` or `kinds` NULL with `count > 0`),
 /// `MENISCUS_STATUS_FULL` (beyond the particle capacity), `MENISCUS_STATUS_UNKNOWN_KIND` or
-/// `MENISCUS_STATUS_INVALID_PARAMETER` (non-finite value, non-zero z in 2D).
+/// `MENISCUS_STATUS_INVALID_PARAMETER` (non-finite value, non-zero z in 2D, or a finite
+/// coordinate on a periodic axis too far outside the box to be wrapped into it, such as
+/// `-DBL_MAX`).
 ///
 /// Thread safety: no other call on `sim` may overlap.
 ///

@@ -189,3 +189,88 @@ fn invalid_scenarios_and_checkpoints_get_their_statuses() {
     }
     assert!(sim.is_null());
 }
+
+fn ids(sim: *const meniscus_sim) -> Vec<u32> {
+    // SAFETY: live handle, a buffer of the reported size.
+    unsafe {
+        let mut n = 0;
+        assert_eq!(meniscus_sim_len(sim, &mut n), meniscus_status::Ok);
+        let mut out = vec![0u32; n];
+        assert_eq!(
+            meniscus_sim_ids(sim, out.as_mut_ptr(), n),
+            meniscus_status::Ok
+        );
+        out
+    }
+}
+
+fn positions(sim: *const meniscus_sim) -> Vec<[f64; 3]> {
+    // SAFETY: live handle, a buffer of the reported size.
+    unsafe {
+        let mut n = 0;
+        assert_eq!(meniscus_sim_len(sim, &mut n), meniscus_status::Ok);
+        let mut out = vec![0.0; 3 * n];
+        let s = meniscus_sim_positions(sim, out.as_mut_ptr(), out.len());
+        assert_eq!(s, meniscus_status::Ok);
+        out.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
+    }
+}
+
+#[test]
+fn ids_and_the_next_id_survive_a_checkpoint() {
+    let a = quickstart();
+    // Remove every third particle, so ids are no longer 0..n, then let the cell sort move
+    // the rest.
+    let n = ids(a).len();
+    let keep: Vec<u8> = (0..n).map(|i| u8::from(i % 3 != 0)).collect();
+    // SAFETY: live handle, `keep` of the particle count.
+    let s = unsafe { meniscus_sim_remove_particles(a, keep.as_ptr(), n, ptr::null_mut()) };
+    assert_eq!(s, meniscus_status::Ok);
+    step(a, 3);
+    let before = ids(a);
+    assert!(before.iter().any(|&id| id as usize >= before.len()));
+    let path = tmp("ffi-ids.ckpt");
+    let again = tmp("ffi-ids-again.ckpt");
+    // SAFETY: live handles, NUL-terminated paths, writable out.
+    let b = unsafe {
+        assert_eq!(
+            meniscus_sim_save_checkpoint(a, path.as_ptr()),
+            meniscus_status::Ok
+        );
+        let mut b = ptr::null_mut();
+        assert_eq!(
+            meniscus_sim_load_checkpoint(path.as_ptr(), &mut b),
+            meniscus_status::Ok
+        );
+        assert_eq!(
+            meniscus_sim_save_checkpoint(b, again.as_ptr()),
+            meniscus_status::Ok
+        );
+        b
+    };
+    assert_eq!(
+        ids(b),
+        before,
+        "the loaded particles keep their ids, in order"
+    );
+    // By id: each id's position is the one saved.
+    let (pa, pb) = (positions(a), positions(b));
+    for (k, id) in ids(b).iter().enumerate() {
+        let i = ids(a).iter().position(|x| x == id).unwrap();
+        assert_eq!(pa[i], pb[k], "id {id}");
+    }
+    // The next id too: the checkpoint of the loaded simulation carries the original's.
+    let read = |p: &CString| {
+        meniscus::run::checkpoint::Checkpoint::read(std::path::Path::new(p.to_str().unwrap()))
+            .unwrap()
+            .state
+    };
+    let (sa, sb) = (read(&path), read(&again));
+    assert_eq!(sa.next_id as usize, n);
+    assert_eq!((sb.id, sb.next_id), (sa.id, sa.next_id));
+    step(a, 2);
+    step(b, 2);
+    assert_eq!(ids(a), ids(b));
+    free(a);
+    free(b);
+}

@@ -128,3 +128,40 @@ fn ids_are_a_permutation_that_follows_the_particles() {
         assert_eq!(meniscus_sim_free(sim.0), meniscus_status::Ok);
     }
 }
+
+#[test]
+fn a_thread_count_past_the_limit_is_refused_at_once() {
+    let sim = make();
+    let start = std::time::Instant::now();
+    for threads in [usize::MAX, MENISCUS_MAX_THREADS + 1] {
+        // SAFETY: a live handle.
+        let s = unsafe { meniscus_sim_set_threads(sim.0, threads) };
+        assert_eq!(s, meniscus_status::InvalidParameter, "{threads}");
+    }
+    assert!(start.elapsed() < std::time::Duration::from_secs(1));
+    // The handle still steps (serially, as before).
+    let bits = run(sim);
+    assert_eq!(bits, run(make()));
+}
+
+#[test]
+fn a_far_coordinate_on_a_periodic_axis_is_refused() {
+    let sim = make();
+    // SAFETY: a live handle; arrays of one particle, or of the particle count.
+    unsafe {
+        // Room for one more.
+        let mut keep = [1u8; 64];
+        keep[0] = 0;
+        let s = meniscus_sim_remove_particles(sim.0, keep.as_ptr(), 64, ptr::null_mut());
+        assert_eq!(s, meniscus_status::Ok);
+        for pos in [[-f64::MAX, 1.0, 0.0], [1.0, -f64::MAX, 0.0]] {
+            let s = meniscus_sim_add_particles(sim.0, 1, pos.as_ptr(), ptr::null(), [0u8].as_ptr());
+            assert_eq!(s, meniscus_status::InvalidParameter, "{pos:?}");
+        }
+        let mut n = 0;
+        assert_eq!(meniscus_sim_len(sim.0, &mut n), meniscus_status::Ok);
+        assert_eq!(n, 63);
+        assert_eq!(meniscus_sim_step(sim.0, 2), meniscus_status::Ok);
+        assert_eq!(meniscus_sim_free(sim.0), meniscus_status::Ok);
+    }
+}
