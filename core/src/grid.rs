@@ -1,14 +1,20 @@
 //! Neighbour search: a cell-linked list over particles kept in cell order, in caller-lent
 //! buffers (MODEL.md, "Neighbour search").
 //!
-//! The box is cut into `n_x × n_y × n_z` cells of side at least the kernel support `3h`
-//! (`n_z = 1` in 2D), so every partner of a particle lies in its own or an adjacent cell.
+//! The box is cut into `n_x × n_y × n_z` cells (`n_z = 1` in 2D) of side at least
+//! `support / reach`, the kernel support being `3h`. The default is reach 2: cells of side at
+//! least `1.5h` ([`crate::Config::validate`]); [`crate::Simulation::new`] falls back to
+//! reach 1 (cells of side `>= 3h`, eight times fewer in 3D) when the lent cell buffer is too
+//! small. Every partner of a particle lies within `reach` cells of its own along each axis:
+//! a full query ([`GridView::for_each_neighbor`]) visits the `(2 reach + 1)^d` cells around
+//! it (125 in 3D at reach 2, 27 at reach 1), and the pair passes visit each pair once through
+//! the forward half of that stencil ([`GridView::forward_spans`]).
 //! [`sort_pass`] is a stable counting sort: `order` lists particle indices cell by cell,
 //! ascending within a cell, and [`permute`] then moves every per-particle array into that
 //! order, so a cell's particles are one contiguous run and neighbour sums always run in the
 //! same order (determinism).
-//! Periodic axes need at least three cells (the 27 visited cells are then distinct) and each
-//! visited cell carries the image shift of its wrap, so no per-pair minimum-image test is
+//! Periodic axes need at least three supports (`3 reach` cells, so the visited cells are
+//! distinct) and each visited cell carries the image shift of its wrap, so no per-pair minimum-image test is
 //! needed. On non-periodic axes a particle outside the box is counted in the edge cell, which
 //! keeps the search exact.
 
@@ -203,7 +209,7 @@ impl GridSpec {
         }
     }
 
-    /// The runs of candidate cells forward of cell `c` (see [`GridView::forward_ranges`]):
+    /// The runs of candidate cells forward of cell `c` (see [`GridView::forward_spans`]):
     /// rows `(z cell, y cell, z shift, y shift)` and the x runs of each, as
     /// `(first cell index, last cell index, shift)`. The first entry is the own row from `c`
     /// on (x offsets `0..=reach`).

@@ -18,7 +18,7 @@
 //! * [`drift`] and [`kick`]: velocity Verlet \[14\]-\[15\].
 //!
 //! **How `a(t+Δt)` treats viscosity.** [`drift`] stores the predicted velocity
-//! `v* = v(t) + Δt a(t)`; [`forces`] evaluates the viscous term of `a(t+Δt)` with `v*`
+//! `v* = v(t) + Δt a(t)`; [`forces_block`] evaluates the viscous term of `a(t+Δt)` with `v*`
 //! (pressure and pairwise terms need only positions). The update is then
 //! `v(t+Δt) = v(t) + ½Δt [a(t) + a(t+Δt)]`, written as two half kicks.
 
