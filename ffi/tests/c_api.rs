@@ -1,7 +1,8 @@
 //! Tests through C (STYLE.md practices 10-11): the committed header against Cargo.toml and a
 //! fresh cbindgen run, the header as C99 and C++, and the C programs of `examples/c/` and
 //! `ffi/tests/c/` compiled against it, linked to the staticlib and run (and once under
-//! valgrind memcheck when valgrind is installed).
+//! valgrind memcheck when valgrind is installed). A missing cbindgen or valgrind skips its
+//! test with a note, or fails it when the environment variable `CI` is set.
 //!
 //! The staticlib is built by this test with the same cargo, profile and features as the test
 //! itself (`cargo build -p meniscus-ffi --profile <this one>`), which reuses the library cargo
@@ -206,18 +207,35 @@ fn version_macros_match_cargo_toml() {
     );
 }
 
+/// Whether this is a CI run: the environment variable `CI` is set (to anything but empty,
+/// `0` or `false`; `.ci/run` exports `CI=1`).
+fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| !matches!(v.trim(), "" | "0" | "false"))
+}
+
+/// A check that cannot run because `why`: a failure in CI, where every tool must be there,
+/// and a skip with a note on standard error elsewhere.
+fn cannot_run(check: &str, why: &str) {
+    assert!(
+        !in_ci(),
+        "{check}: {why}, and CI is set: in CI this check must run (install the tool)"
+    );
+    eprintln!("note: {check} skipped: {why} (with CI=1 this is a failure)");
+}
+
 /// The committed header equals a fresh generation (skipped, with a note, when the pinned
-/// cbindgen is not installed; `.ci/run` installs it and diffs as well).
+/// cbindgen is not installed, and failed then under `CI`; `.ci/run` installs it and diffs
+/// as well).
 #[test]
 fn committed_header_is_current() {
+    let what = "header freshness";
     let Ok(out) = Command::new("cbindgen").arg("--version").output() else {
-        eprintln!("cbindgen not installed: header freshness not checked");
-        return;
+        return cannot_run(what, "cbindgen is not installed");
     };
     let v = String::from_utf8_lossy(&out.stdout);
     if !v.contains(CBINDGEN_VERSION) {
-        eprintln!("cbindgen is {v}, not {CBINDGEN_VERSION}: header freshness not checked");
-        return;
+        let why = format!("cbindgen is {}, not {CBINDGEN_VERSION}", v.trim());
+        return cannot_run(what, &why);
     }
     let fresh = out_dir().join("meniscus.h");
     let out = Command::new("cbindgen")
@@ -332,8 +350,10 @@ fn memcheck(exe: &Path, args: &[&str]) -> String {
 #[test]
 fn c_programs_are_clean_under_valgrind() {
     if !valgrind() {
-        eprintln!("valgrind not installed: memcheck runs skipped");
-        return;
+        return cannot_run(
+            "valgrind memcheck of the C programs",
+            "valgrind is not installed",
+        );
     }
     let drop = build(&workspace().join("examples/c/drop.c"), "drop_for_valgrind");
     let embedded = build(
