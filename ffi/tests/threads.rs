@@ -146,22 +146,38 @@ fn a_thread_count_past_the_limit_is_refused_at_once() {
 
 #[test]
 fn a_far_coordinate_on_a_periodic_axis_is_refused() {
-    let sim = make();
-    // SAFETY: a live handle; arrays of one particle, or of the particle count.
+    // SAFETY: valid pointers throughout; arrays of one particle; the handle freed once.
     unsafe {
-        // Room for one more.
-        let mut keep = [1u8; 64];
-        keep[0] = 0;
-        let s = meniscus_sim_remove_particles(sim.0, keep.as_ptr(), 64, ptr::null_mut());
-        assert_eq!(s, meniscus_status::Ok);
+        let mut p = core::mem::MaybeUninit::uninit();
+        assert_eq!(meniscus_params_default(p.as_mut_ptr()), meniscus_status::Ok);
+        let mut p = p.assume_init();
+        p.dim = 2;
+        // Not a power of two: `l * floor((x - lo) / l)` overflows for x = -DBL_MAX (with
+        // l = 4 it is exact and -DBL_MAX wraps to 0, which is right).
+        p.box_hi = [3.0, 3.0, 0.0];
+        p.particle_capacity = 4;
+        let mut sim = ptr::null_mut();
+        assert_eq!(meniscus_sim_new(&p, &mut sim), meniscus_status::Ok);
+        let kind = meniscus_kind {
+            mass: 1.0,
+            viscosity: 0.0,
+            mobile: 1,
+        };
+        assert_eq!(
+            meniscus_sim_add_kind(sim, &kind, ptr::null_mut()),
+            meniscus_status::Ok
+        );
         for pos in [[-f64::MAX, 1.0, 0.0], [1.0, -f64::MAX, 0.0]] {
-            let s = meniscus_sim_add_particles(sim.0, 1, pos.as_ptr(), ptr::null(), [0u8].as_ptr());
+            let s = meniscus_sim_add_particles(sim, 1, pos.as_ptr(), ptr::null(), [0u8].as_ptr());
             assert_eq!(s, meniscus_status::InvalidParameter, "{pos:?}");
         }
-        let mut n = 0;
-        assert_eq!(meniscus_sim_len(sim.0, &mut n), meniscus_status::Ok);
-        assert_eq!(n, 63);
-        assert_eq!(meniscus_sim_step(sim.0, 2), meniscus_status::Ok);
-        assert_eq!(meniscus_sim_free(sim.0), meniscus_status::Ok);
+        let mut n = 1;
+        assert_eq!(meniscus_sim_len(sim, &mut n), meniscus_status::Ok);
+        assert_eq!(n, 0);
+        let pos = [1.0, 1.0, 0.0];
+        let s = meniscus_sim_add_particles(sim, 1, pos.as_ptr(), ptr::null(), [0u8].as_ptr());
+        assert_eq!(s, meniscus_status::Ok);
+        assert_eq!(meniscus_sim_step(sim, 2), meniscus_status::Ok);
+        assert_eq!(meniscus_sim_free(sim), meniscus_status::Ok);
     }
 }
