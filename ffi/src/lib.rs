@@ -18,6 +18,7 @@
 //! support `3h`).
 
 #![deny(missing_docs)]
+#![deny(clippy::undocumented_unsafe_blocks)]
 // Failures carry their message in a fixed buffer (no allocation), so their `Err` is large
 // by design; it never travels further than the boundary.
 #![allow(clippy::result_large_err)]
@@ -43,6 +44,10 @@ use core::ffi::c_char;
 /// Most particle kinds a simulation holds.
 pub const MENISCUS_MAX_KINDS: usize = 8;
 const _: () = assert!(MENISCUS_MAX_KINDS == meniscus_core::kinds::MAX_KINDS);
+
+/// Most threads `meniscus_sim_set_threads` accepts; a larger count is refused with
+/// `MENISCUS_STATUS_INVALID_PARAMETER` (each thread is a real OS thread with its own stack).
+pub const MENISCUS_MAX_THREADS: usize = 1024;
 
 /// Longest message `meniscus_last_error` can return, in bytes without the NUL.
 pub const MENISCUS_MESSAGE_CAPACITY: usize = 256;

@@ -128,3 +128,56 @@ fn ids_are_a_permutation_that_follows_the_particles() {
         assert_eq!(meniscus_sim_free(sim.0), meniscus_status::Ok);
     }
 }
+
+#[test]
+fn a_thread_count_past_the_limit_is_refused_at_once() {
+    let sim = make();
+    let start = std::time::Instant::now();
+    for threads in [usize::MAX, MENISCUS_MAX_THREADS + 1] {
+        // SAFETY: a live handle.
+        let s = unsafe { meniscus_sim_set_threads(sim.0, threads) };
+        assert_eq!(s, meniscus_status::InvalidParameter, "{threads}");
+    }
+    assert!(start.elapsed() < std::time::Duration::from_secs(1));
+    // The handle still steps (serially, as before).
+    let bits = run(sim);
+    assert_eq!(bits, run(make()));
+}
+
+#[test]
+fn a_far_coordinate_on_a_periodic_axis_is_refused() {
+    // SAFETY: valid pointers throughout; arrays of one particle; the handle freed once.
+    unsafe {
+        let mut p = core::mem::MaybeUninit::uninit();
+        assert_eq!(meniscus_params_default(p.as_mut_ptr()), meniscus_status::Ok);
+        let mut p = p.assume_init();
+        p.dim = 2;
+        // Not a power of two: `l * floor((x - lo) / l)` overflows for x = -DBL_MAX (with
+        // l = 4 it is exact and -DBL_MAX wraps to 0, which is right).
+        p.box_hi = [3.0, 3.0, 0.0];
+        p.particle_capacity = 4;
+        let mut sim = ptr::null_mut();
+        assert_eq!(meniscus_sim_new(&p, &mut sim), meniscus_status::Ok);
+        let kind = meniscus_kind {
+            mass: 1.0,
+            viscosity: 0.0,
+            mobile: 1,
+        };
+        assert_eq!(
+            meniscus_sim_add_kind(sim, &kind, ptr::null_mut()),
+            meniscus_status::Ok
+        );
+        for pos in [[-f64::MAX, 1.0, 0.0], [1.0, -f64::MAX, 0.0]] {
+            let s = meniscus_sim_add_particles(sim, 1, pos.as_ptr(), ptr::null(), [0u8].as_ptr());
+            assert_eq!(s, meniscus_status::InvalidParameter, "{pos:?}");
+        }
+        let mut n = 1;
+        assert_eq!(meniscus_sim_len(sim, &mut n), meniscus_status::Ok);
+        assert_eq!(n, 0);
+        let pos = [1.0, 1.0, 0.0];
+        let s = meniscus_sim_add_particles(sim, 1, pos.as_ptr(), ptr::null(), [0u8].as_ptr());
+        assert_eq!(s, meniscus_status::Ok);
+        assert_eq!(meniscus_sim_step(sim, 2), meniscus_status::Ok);
+        assert_eq!(meniscus_sim_free(sim), meniscus_status::Ok);
+    }
+}
