@@ -21,7 +21,7 @@ use proptest::prelude::*;
 /// A jittered lattice of two fluid kinds (different mass and viscosity) in a periodic box of
 /// side `side`, with random velocities. Returns the particles.
 fn liquid(dim: Dim, side: f64, seed: u64, speed: f64) -> Vec<(DVec3, DVec3, u8)> {
-    let mut rng = SplitMix(seed);
+    let mut rng = SplitMix::new(seed);
     // About the fracture set's liquid density (38 per unit volume, 45 per unit area).
     let dx = match dim {
         Dim::Two => 1.0 / 45f64.sqrt(),

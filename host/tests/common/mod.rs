@@ -13,14 +13,11 @@ pub fn temp_dir(name: &str) -> PathBuf {
 
 /// FNV-1a over the bits of every coordinate.
 pub fn fnv_bits(values: impl IntoIterator<Item = f64>) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for v in values {
-        for b in v.to_bits().to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    h
+    let bytes: Vec<u8> = values
+        .into_iter()
+        .flat_map(|v| v.to_bits().to_le_bytes())
+        .collect();
+    meniscus::run::manifest::fnv1a(&bytes)
 }
 
 /// A small 3D scenario: random fluid above a layer of boundary particles with a no-slip wall,
