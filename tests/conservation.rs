@@ -185,8 +185,27 @@ fn chunked_passes_are_bitwise_equal_to_serial() {
 fn vector_lanes_are_bitwise_equal_to_scalar() {
     use meniscus_core::Lanes;
     let lanes = Lanes::detect();
-    // On a CPU without AVX2 (or AVX-512) the variants it lacks are the scalar code again.
-    eprintln!("comparing the scalar code with {}", lanes.name());
+    // On a CPU without AVX2 (or AVX-512) the variants it lacks are the scalar code again:
+    // say which ran, and on a CPU that has the extensions make sure they were used (the
+    // test would otherwise compare the scalar code with itself).
+    eprintln!(
+        "comparing the scalar code with {} and {}",
+        lanes.at_most_avx2().name(),
+        lanes.name()
+    );
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            assert!(
+                lanes.is_vector(),
+                "the CPU has AVX2 but the lanes are {}",
+                lanes.name()
+            );
+        }
+        if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl") {
+            assert_eq!(lanes.name(), "avx2+avx512", "the CPU has AVX-512 F and VL");
+        }
+    }
     let variants = [Lanes::scalar(), lanes.at_most_avx2(), lanes];
     // Two fluid kinds and a layer of boundary particles, with and without a no-slip wall over
     // it: every branch of the force pass, the kind gathers and the one-kind shortcut. In 3D
