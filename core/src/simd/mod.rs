@@ -438,6 +438,20 @@ mod tests {
             cell_of: &cell_of,
         };
         let detected = Lanes::detect();
+        // Say which lanes are compared, and make sure a CPU's extensions were used (else the
+        // test compares the scalar search with itself).
+        std::eprintln!(
+            "search lanes: scalar, {}, {}",
+            detected.at_most_avx2().name(),
+            detected.name()
+        );
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            assert!(
+                detected.is_vector(),
+                "the CPU has AVX2 but the lanes are scalar"
+            );
+        }
         let mut spans = [Span {
             start: 0,
             end: 0,
