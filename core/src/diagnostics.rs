@@ -14,11 +14,10 @@
 //!   kinetic part `Σ m v_α v_α`. Its normal minus tangential part integrated across a planar
 //!   interface gives the surface tension (Kirkwood-Buff, MODEL.md "Validation targets").
 
-use crate::domain::Dim;
 use crate::exec::Executor;
 use crate::kinds::MAX_KINDS;
+use crate::placement::Shape;
 use crate::sim::Simulation;
-use core::f64::consts::PI;
 use glam::DVec3;
 
 /// Whole-system figures.
@@ -66,54 +65,6 @@ pub(crate) fn summary(sim: &Simulation<'_>) -> Summary {
     s
 }
 
-/// A region to average over.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Region {
-    /// A disc (2D) or sphere (3D).
-    Ball {
-        /// Centre.
-        center: DVec3,
-        /// Radius.
-        radius: f64,
-    },
-    /// An axis-aligned box (a rectangle in 2D).
-    Box {
-        /// Lower corner.
-        lo: DVec3,
-        /// Upper corner.
-        hi: DVec3,
-    },
-}
-
-impl Region {
-    /// Whether `p` lies inside.
-    pub fn contains(&self, p: DVec3, dim: Dim) -> bool {
-        match *self {
-            Region::Ball { center, radius } => {
-                let mut d = p - center;
-                if dim == Dim::Two {
-                    d.z = 0.0;
-                }
-                d.dot(d) <= radius * radius
-            }
-            Region::Box { lo, hi } => {
-                let n = dim.count();
-                (0..n).all(|a| p[a] >= lo[a] && p[a] < hi[a])
-            }
-        }
-    }
-
-    /// Area (2D) or volume (3D).
-    pub fn measure(&self, dim: Dim) -> f64 {
-        match (*self, dim) {
-            (Region::Ball { radius, .. }, Dim::Two) => PI * radius * radius,
-            (Region::Ball { radius, .. }, Dim::Three) => 4.0 / 3.0 * PI * radius * radius * radius,
-            (Region::Box { lo, hi }, Dim::Two) => (hi.x - lo.x) * (hi.y - lo.y),
-            (Region::Box { lo, hi }, Dim::Three) => (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z),
-        }
-    }
-}
-
 /// The mechanical pressure in a region, split into its parts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MechanicalPressure {
@@ -156,7 +107,7 @@ impl PressureTensor {
 impl Simulation<'_> {
     /// The pressure tensor's diagonal over `region`: half of each pair's virial is counted for
     /// each member inside. Rebuilds grid and densities first if particles changed.
-    pub fn pressure_tensor<E: Executor>(&mut self, ex: &E, region: Region) -> PressureTensor {
+    pub fn pressure_tensor<E: Executor>(&mut self, ex: &E, region: Shape) -> PressureTensor {
         self.ensure_fresh(ex);
         let dim = self.config().dim;
         let grid = self.grid_view();
@@ -214,7 +165,7 @@ impl Simulation<'_> {
     pub fn mechanical_pressure<E: Executor>(
         &mut self,
         ex: &E,
-        region: Region,
+        region: Shape,
     ) -> MechanicalPressure {
         self.ensure_fresh(ex);
         let dim = self.config().dim;

@@ -103,7 +103,7 @@ pub mod internals {
 
 /// The names most programs need.
 pub mod prelude {
-    pub use crate::diagnostics::{MechanicalPressure, PressureTensor, Region, Summary};
+    pub use crate::diagnostics::{MechanicalPressure, PressureTensor, Summary};
     pub use crate::domain::{Dim, Domain};
     pub use crate::eos::VanDerWaals;
     pub use crate::error::{AddError, ConfigError, KindError, StepError, WallError};
@@ -111,6 +111,7 @@ pub mod prelude {
     pub use crate::grid::GridSpec;
     pub use crate::kernel::Kernel;
     pub use crate::kinds::{Kind, KindId, KindTable, MAX_KINDS};
+    pub use crate::placement::Shape;
     pub use crate::sim::{Config, Particle, Simulation};
     pub use crate::simd::Lanes;
     pub use crate::storage::{Buffers, FixedStorage};

@@ -6,7 +6,9 @@ use crate::domain::Dim;
 use glam::DVec3;
 use rand_core::RngCore;
 
-/// A region to fill.
+/// A region of space: a box or a ball. Fills place particles in one
+/// ([`lattice`], [`random`]), and the diagnostics average over one
+/// ([`crate::Simulation::mechanical_pressure`], [`crate::Simulation::pressure_tensor`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
     /// Axis-aligned box `[lo, hi)`.
@@ -37,6 +39,17 @@ impl Shape {
                 }
                 d.dot(d) <= radius * radius
             }
+        }
+    }
+
+    /// Area (2D) or volume (3D).
+    pub fn measure(&self, dim: Dim) -> f64 {
+        use core::f64::consts::PI;
+        match (*self, dim) {
+            (Shape::Ball { radius, .. }, Dim::Two) => PI * radius * radius,
+            (Shape::Ball { radius, .. }, Dim::Three) => 4.0 / 3.0 * PI * radius * radius * radius,
+            (Shape::Box { lo, hi }, Dim::Two) => (hi.x - lo.x) * (hi.y - lo.y),
+            (Shape::Box { lo, hi }, Dim::Three) => (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z),
         }
     }
 

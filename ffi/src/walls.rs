@@ -8,9 +8,9 @@ use crate::boundary;
 use crate::sim::{meniscus_sim, Handle};
 use crate::status::{fail, meniscus_status, Failure};
 use core::slice;
-use meniscus_core::diagnostics::Region;
 use meniscus_core::error::WallError;
 use meniscus_core::exec::Serial;
+use meniscus_core::placement::Shape;
 use meniscus_core::walls::{Cylinder, NoSlipWall, Plane, WallMotion};
 use meniscus_core::DVec3;
 
@@ -238,7 +238,7 @@ pub unsafe extern "C" fn meniscus_sim_mechanical_pressure(
         }
         let p = h
             .sim
-            .mechanical_pressure(&Serial, Region::Ball { center, radius });
+            .mechanical_pressure(&Serial, Shape::Ball { center, radius });
         // SAFETY: each is NULL or writable by contract.
         unsafe {
             if !out_eos.is_null() {

@@ -13,8 +13,8 @@
 //! measured: it only removes motion (sound and shape oscillations that an inviscid drop
 //! would keep), and a state at rest is a force balance with or without it.
 
-use meniscus_core::diagnostics::Region;
 use meniscus_core::params::DROP;
+use meniscus_core::placement::Shape;
 use meniscus_core::prelude::*;
 
 use crate::error::Fault;
@@ -445,7 +445,7 @@ pub fn measure<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E)
         Dim::Three => (5.0 / 3.0 * trace).sqrt(),
     };
     // The interior: away from the interface by more than a kernel range and a half.
-    let inner = Region::Ball {
+    let inner = Shape::Ball {
         center,
         radius: (0.5 * radius).max(radius - 1.5),
     };
@@ -454,12 +454,12 @@ pub fn measure<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E)
     let p_in_virial = (tensor.x + tensor.y + tensor.z) / dim.count() as f64;
     // Outside: the whole box minus a ball of radius + 1.5, by differences of extensive sums.
     let domain = sim.config().domain;
-    let whole = Region::Box {
+    let whole = Shape::Box {
         lo: domain.lo,
         hi: domain.hi,
     };
     let far = radius + 1.5;
-    let near = Region::Ball {
+    let near = Shape::Ball {
         center,
         radius: far,
     };

@@ -4,9 +4,9 @@
 //! [8] (the SPH pressure term and the pairwise force [11]) plus the kinetic part.
 //! Averaged over the whole box, `∫ (P_N - P_T) dz = L_N ⟨P_N - P_T⟩`.
 
-use meniscus_core::diagnostics::Region;
 use meniscus_core::exec::Executor;
 use meniscus_core::params::DROP;
+use meniscus_core::placement::Shape;
 use meniscus_core::prelude::*;
 
 use crate::error::Fault;
@@ -181,7 +181,7 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> Result<SlabResult, Fault> {
     super::advance(&mut sim, ex, setup.relax_time, setup.damping)?;
     super::advance(&mut sim, ex, setup.settle_time, setup.damping)?;
     let domain = sim.config().domain;
-    let whole = Region::Box {
+    let whole = Shape::Box {
         lo: domain.lo,
         hi: domain.hi,
     };
@@ -192,7 +192,7 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> Result<SlabResult, Fault> {
     let mut rho_mid = 0.0;
     let nb = setup.profile_bins;
     let mut profile = vec![ProfileBin::default(); nb];
-    let bulk = Region::Box {
+    let bulk = Shape::Box {
         lo: DVec3::new(domain.lo.x, setup.gap + 0.25 * setup.thickness, domain.lo.z),
         hi: DVec3::new(domain.hi.x, setup.gap + 0.75 * setup.thickness, domain.hi.z),
     };
@@ -205,7 +205,7 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> Result<SlabResult, Fault> {
                 height * b as f64 / nb as f64,
                 height * (b + 1) as f64 / nb as f64,
             );
-            let region = Region::Box {
+            let region = Shape::Box {
                 lo: DVec3::new(domain.lo.x, y0, domain.lo.z),
                 hi: DVec3::new(domain.hi.x, y1, domain.hi.z),
             };
