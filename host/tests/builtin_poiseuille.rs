@@ -7,17 +7,7 @@ use meniscus::scenario::builtin;
 use meniscus::Scenario;
 use meniscus_core::DVec3;
 
-fn series(y: f64, t: f64, g: f64, nu: f64, l: f64) -> f64 {
-    let pi = std::f64::consts::PI;
-    let mut v = g * y * (l - y) / (2.0 * nu);
-    for n in 0..200 {
-        let k = (2 * n + 1) as f64;
-        v -= 4.0 * g * l * l / (nu * pi.powi(3) * k.powi(3))
-            * (k * pi * y / l).sin()
-            * (-(k * k) * pi * pi * nu * t / (l * l)).exp();
-    }
-    v
-}
+use meniscus::studies::poiseuille::series;
 
 /// Largest binned error against the series at `t`, as a fraction of the steady peak.
 fn error_at(name: &str, t_end: f64) -> f64 {
