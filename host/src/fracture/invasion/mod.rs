@@ -903,7 +903,7 @@ impl Protocol for Invasion {
             "invasion at step {} (t = {:.1}): saturation {:.3}, front leading {:.2} mean {:.2}, \
              mid {:.2} wall {:.2}, curvature {:+.3}; inflow {}, outflow {}, leaked {}; {} \
              boundary particles, pool {}, at most {} particles; files: invasion.csv, \
-             diagnostics.csv, invasion.pvd, snapshot_*.vtu, pictures/*.png, aperture.png",
+             diagnostics.csv, invasion.pvd, snapshot_*.vtu, pictures/*.png, figure.png, aperture.png",
             r.step,
             r.time,
             r.saturation,
