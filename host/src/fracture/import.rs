@@ -258,16 +258,16 @@ impl Grid {
         self
     }
 
-    /// Bilinear value at `(x, y)` in grid units, periodic.
-    fn sample(&self, fx: f64, fy: f64) -> f64 {
-        let s = Surface {
+    /// The grid as a periodic surface in grid units (for its bilinear
+    /// [`Surface::sample`]).
+    fn surface(self) -> Surface {
+        Surface {
             nx: self.nx,
             ny: self.ny,
             lx: self.nx as f64,
             ly: self.ny as f64,
-            heights: self.values.clone(),
-        };
-        s.sample(fx, fy)
+            heights: self.values,
+        }
     }
 }
 
@@ -342,19 +342,21 @@ pub fn walls(
     thickness: f64,
 ) -> Result<(Vec<f64>, Vec<f64>), ImportError> {
     let (first, _) = first_grid(m)?;
-    let resample = |g: &Grid| -> Vec<f64> {
+    // Each model grid point from the map's bilinear interpolation, heights in model units.
+    let resample = |g: Grid| -> Vec<f64> {
+        let s = g.surface();
         (0..ny)
             .flat_map(|j| (0..nx).map(move |i| (i, j)))
             .map(|(i, j)| {
-                let fx = i as f64 / nx as f64 * g.nx as f64;
-                let fy = j as f64 / ny as f64 * g.ny as f64;
-                g.sample(fx, fy) / m.unit
+                let fx = i as f64 / nx as f64 * s.lx;
+                let fy = j as f64 / ny as f64 * s.ly;
+                s.sample(fx, fy) / m.unit
             })
             .collect()
     };
     let (lower, aperture) = match (&m.aperture, &m.upper) {
         (Some(_), _) => {
-            let a = resample(&first.mirrored(m.edges));
+            let a = resample(first.mirrored(m.edges));
             let mean = a.iter().sum::<f64>() / a.len() as f64;
             (vec![0.5 * thickness - 0.5 * mean; a.len()], a)
         }
@@ -369,8 +371,8 @@ pub fn walls(
                     ),
                 ));
             }
-            let lo = resample(&first.mirrored(m.edges));
-            let hi = resample(&upper.mirrored(m.edges));
+            let lo = resample(first.mirrored(m.edges));
+            let hi = resample(upper.mirrored(m.edges));
             let a: Vec<f64> = lo.iter().zip(&hi).map(|(l, h)| h - l).collect();
             let centre =
                 lo.iter().zip(&hi).map(|(l, h)| 0.5 * (l + h)).sum::<f64>() / lo.len() as f64;

@@ -1,6 +1,7 @@
 //! The one run driver. Every simulation the host runs goes through [`drive`]: particle
 //! scenarios ([`particles::Particles`]), the fracture invasion
-//! ([`crate::fracture::invasion::Invasion`]) and, through [`step`], the validation studies.
+//! ([`crate::fracture::invasion::Invasion`]) and, through its step unit
+//! ([`faults::advance_with`]: `crate::studies::step`), the validation studies.
 //! The driver owns what every run needs:
 //!
 //! * stepping: velocity Verlet [14]-[15] by the core, then the fault checks of
@@ -246,13 +247,6 @@ pub trait Protocol {
     /// A resumed run's own files in `dir`: drop what was written after the checkpoint's
     /// `phase` and `step` (a killed run's later rows), keep the rest.
     fn resume_files(&mut self, dir: &Path, phase: usize, step: u64) -> Result<(), HostError>;
-}
-
-/// One step and the checks after it: the unit every loop repeats (the driver, the
-/// validation studies). The core's own errors and [`faults::check`]'s faults are returned
-/// as a [`Fault`] naming the step and the particle.
-pub fn step(sim: &mut Simulation<'_>, ex: &AnyExecutor, names: &[String]) -> Result<(), Fault> {
-    faults::advance(sim, ex, names)
 }
 
 /// Loads a checkpoint and the scenario inside it.

@@ -427,7 +427,7 @@ impl Invasion {
     /// after an invasion step. Returns the particles removed.
     fn operate(&mut self, sim: &mut Simulation<'_>) -> Result<u64, Fault> {
         let step = sim.steps();
-        let c = self.s.invasion.clone();
+        let c = &self.s.invasion;
         let f = &self.f;
         let sink = self.sink;
         let (ly, lz) = (c.fracture.ly, c.fracture.thickness);
