@@ -29,7 +29,7 @@ use crate::kernel::Kernel;
 use crate::kinds::KindTable;
 use crate::pairwise::PairForce;
 use crate::scatter::Shared;
-use crate::simd::{self, DensityTerms, ForceTerms, Lanes, Partners, Side};
+use crate::simd::{self, DensityTerms, ForceTerms, Lanes, Partners, Plan, Side};
 use crate::walls::Walls;
 use glam::DVec3;
 
@@ -81,12 +81,14 @@ pub fn density_block(
     let mut spans = [EMPTY_SPAN; MAX_RANGES];
     let mut hits = Hits::default();
     let mut terms = DensityTerms::default();
+    let mut plan = Plan::default();
     grid.for_each_cell_in_block(block.0, block.1, |c| {
         let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
         if c0 == c1 {
             return;
         }
         let m = grid.forward_spans(c, &mut spans);
+        let plan = simd::plan(phys.lanes, &spans[..m], pos.len(), &mut plan);
         for i in c0..c1 {
             let m_i = kinds.mass(kind[i]);
             let mut sums = [0.0; 4];
@@ -101,7 +103,7 @@ pub fn density_block(
                 }
             };
             let (lanes, x) = (phys.lanes, pos[i]);
-            simd::gather_spans(lanes, grid, x, &spans[..m], i + 1, pos, &mut hits, &mut add);
+            simd::gather_spans(lanes, grid, x, &spans[..m], plan, i + 1, pos, &mut hits, &mut add);
             // SAFETY: as above; i is in this block.
             unsafe { *rho.get(i) += simd::total(&sums) };
         }
@@ -183,12 +185,14 @@ pub fn forces_block<const NO_SLIP: bool>(
     let mut spans = [EMPTY_SPAN; MAX_RANGES];
     let (mut hits, mut mobile) = (Hits::default(), Hits::default());
     let mut t = ForceTerms::default();
+    let mut plan = Plan::default();
     grid.for_each_cell_in_block(block.0, block.1, |c| {
         let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
         if c0 == c1 {
             return;
         }
         let m = grid.forward_spans(c, &mut spans);
+        let plan = simd::plan(phys.lanes, &spans[..m], inp.pos.len(), &mut plan);
         for i in c0..c1 {
             let ki = inp.kind[i];
             let mob_i = kinds.mobile(ki);
@@ -266,6 +270,7 @@ pub fn forces_block<const NO_SLIP: bool>(
                 grid,
                 pos[i],
                 &spans[..m],
+                plan,
                 i + 1,
                 pos,
                 &mut hits,

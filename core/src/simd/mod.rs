@@ -335,6 +335,74 @@ pub(crate) unsafe fn pair_accelerations(
     }
 }
 
+/// The groups of four candidates of a cell's forward spans after the first (the same for
+/// every particle of the cell), flattened into one list so that the search of a particle is
+/// one loop rather than a loop per span: a span's end, which comes after a varying number
+/// of groups, is a mispredicted branch, and a particle has 12 such spans.
+#[derive(Clone, Debug)]
+pub(crate) struct Plan {
+    len: usize,
+    /// The particle count it was built for: its groups lie inside `0..n`.
+    n: usize,
+    /// Whether the list holds every group (else the search loops over the spans).
+    whole: bool,
+    /// First candidate of each group.
+    k: [u32; PLAN],
+    /// The group's span (low byte) and its live candidates (up to 4, second byte).
+    meta: [u16; PLAN],
+}
+
+/// Groups a [`Plan`] holds: 1024 candidates.
+const PLAN: usize = 256;
+
+impl Default for Plan {
+    fn default() -> Self {
+        Plan {
+            len: 0,
+            n: 0,
+            whole: false,
+            k: [0; PLAN],
+            meta: [0; PLAN],
+        }
+    }
+}
+
+impl Plan {
+    /// The groups of `spans[1..]` (candidates inside `0..n`); groups that would read past
+    /// `n` stop the list (the search then loops over the spans).
+    fn build(&mut self, spans: &[Span], n: usize) {
+        self.len = 0;
+        self.n = n;
+        self.whole = true;
+        for (s, span) in spans.iter().enumerate().skip(1) {
+            let (lo, hi) = (span.start as usize, (span.end as usize).min(n));
+            let mut k = lo;
+            while k < hi {
+                if self.len == PLAN || k + 4 > n {
+                    self.whole = false;
+                    return;
+                }
+                self.k[self.len] = k as u32;
+                self.meta[self.len] = (s as u16) | (((hi - k).min(4) as u16) << 8);
+                self.len += 1;
+                k += 4;
+            }
+        }
+    }
+}
+
+/// The [`Plan`] of a cell's `spans` over `n` particles for the lanes that use one (AVX2
+/// without AVX-512), built in `plan`; `None` for the others.
+#[inline(always)]
+pub(crate) fn plan<'p>(lanes: Lanes, spans: &[Span], n: usize, plan: &'p mut Plan) -> Option<&'p Plan> {
+    if lanes.avx2 && !lanes.avx512 {
+        plan.build(spans, n);
+        Some(plan)
+    } else {
+        None
+    }
+}
+
 /// Hands the partners of the particle at `x` among the candidates of `spans` (the first span
 /// from particle `first` on) to `flush`, in order, as [`GridView::gather`] over each span
 /// would find them: the same hits with the same `x - x_j` and `r²`. `hits` (empty on entry)
@@ -347,12 +415,14 @@ pub(crate) fn gather_spans<F: FnMut(&Hits)>(
     grid: &GridView<'_>,
     x: DVec3,
     spans: &[Span],
+    plan: Option<&Plan>,
     first: usize,
     pos: &[DVec3],
     hits: &mut Hits,
     flush: &mut F,
 ) {
     let support2 = grid.spec.support2();
+    let _ = plan;
     let _ = (lanes, support2);
     #[cfg(target_arch = "x86_64")]
     if lanes.avx512 {
@@ -361,7 +431,7 @@ pub(crate) fn gather_spans<F: FnMut(&Hits)>(
         unsafe { search::gather_spans_avx512(support2, x, spans, first, pos, hits, flush) };
     } else if lanes.avx2 {
         // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2.
-        unsafe { search::gather_spans_avx2(support2, x, spans, first, pos, hits, flush) };
+        unsafe { search::gather_spans_avx2(support2, x, spans, plan, first, pos, hits, flush) };
     } else {
         scalar_spans(grid, x, spans, first, pos, hits, flush);
     }
@@ -462,7 +532,19 @@ mod tests {
             let m = view.forward_spans(c, &mut spans);
             for i in cell_start[c] as usize..cell_start[c + 1] as usize {
                 let mut found = std::vec::Vec::new();
-                for lanes in [Lanes::scalar(), detected.at_most_avx2(), detected] {
+                let avx2 = detected.at_most_avx2();
+                for (lanes, planned) in [
+                    (Lanes::scalar(), false),
+                    (avx2, false),
+                    (avx2, true),
+                    (detected, true),
+                ] {
+                    let mut plan = Plan::default();
+                    let plan = if planned {
+                        super::plan(lanes, &spans[..m], pos.len(), &mut plan)
+                    } else {
+                        None
+                    };
                     let mut groups = std::vec::Vec::new();
                     let mut hits = Hits::default();
                     let mut take = |h: &Hits| {
@@ -481,6 +563,7 @@ mod tests {
                         &view,
                         pos[i],
                         &spans[..m],
+                        plan,
                         i + 1,
                         &pos,
                         &mut hits,
@@ -490,8 +573,9 @@ mod tests {
                     flushed |= groups.len() > 1;
                     found.push(groups.concat());
                 }
-                prop_assert_eq!(&found[0], &found[1]);
-                prop_assert_eq!(&found[0], &found[2]);
+                for other in &found[1..] {
+                    prop_assert_eq!(&found[0], other);
+                }
             }
         }
         Ok(flushed)

@@ -4,7 +4,8 @@
 //! distance arithmetic is the same IEEE operations, and only the packing of the hits into
 //! the buffer differs.
 
-use crate::grid::{Hits, Span, HIT_CAPACITY as BATCH};
+use super::Plan;
+use crate::grid::{Hits, Span, HIT_CAPACITY as BATCH, MAX_RANGES};
 use glam::DVec3;
 
 /// Per 4-bit hit mask: the `f64` lanes of the hits first, as pairs of `f32` lane indices for
@@ -33,8 +34,119 @@ const COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16], [usize; 16]) = {
     (wide, narrow, count)
 };
 
+/// One group of four candidates `k..k + 4` (all inside `pos`) against the point `(xv, yv,
+/// zv)`: the hits among the first `live` are appended to `hits` (which has room for four).
+/// The unused entries of `hits.j` past the new length are `k`, an index into `pos`.
+///
 /// # Safety
-/// The CPU has AVX2.
+/// The CPU has AVX2; `k + 4 <= pos.len()` (the caller's `n`), and `hits.len + 4 <= BATCH`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+#[allow(clippy::too_many_arguments)]
+unsafe fn test4(
+    p: *const f64,
+    k: usize,
+    live: usize,
+    xv: core::arch::x86_64::__m256d,
+    yv: core::arch::x86_64::__m256d,
+    zv: core::arch::x86_64::__m256d,
+    s2: core::arch::x86_64::__m256d,
+    hits: &mut Hits,
+) {
+    use core::arch::x86_64::*;
+    let (wide, narrow, count) = &COMPRESS;
+    let m = hits.len;
+    // SAFETY: candidates k..k + 4 are in `pos` and hits m..m + 4 fit (the caller's promise);
+    // a `DVec3` is three `f64`.
+    unsafe {
+        let p = p.add(3 * k);
+        // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
+        let (a, b, c) = (
+            _mm256_loadu_pd(p),
+            _mm256_loadu_pd(p.add(4)),
+            _mm256_loadu_pd(p.add(8)),
+        );
+        let u = _mm256_permute2f128_pd::<0x30>(a, b); // x0 y0 x2 y2
+        let v = _mm256_permute2f128_pd::<0x21>(a, c); // z0 x1 z2 x3
+        let w = _mm256_permute2f128_pd::<0x30>(b, c); // y1 z1 y3 z3
+        let dx = _mm256_sub_pd(xv, _mm256_shuffle_pd::<0b1010>(u, v));
+        let dy = _mm256_sub_pd(yv, _mm256_shuffle_pd::<0b0101>(u, w));
+        let dz = _mm256_sub_pd(zv, _mm256_shuffle_pd::<0b1010>(v, w));
+        // r² as `DVec3::dot` rounds it: (dx² + dy²) + dz².
+        let r2 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+            _mm256_mul_pd(dz, dz),
+        );
+        let bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, s2)) as usize
+            & ((1usize << live) - 1);
+        let perm = _mm256_loadu_si256(wide[bits].as_ptr().cast());
+        let pack =
+            |v: __m256d| _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm));
+        _mm256_storeu_pd(hits.dx.as_mut_ptr().add(m), pack(dx));
+        _mm256_storeu_pd(hits.dy.as_mut_ptr().add(m), pack(dy));
+        _mm256_storeu_pd(hits.dz.as_mut_ptr().add(m), pack(dz));
+        // The hits' indices: k plus the hit lanes, packed by the table (no permute).
+        let lanes = _mm_loadu_si128(narrow[bits].as_ptr().cast());
+        let j = _mm_add_epi32(_mm_set1_epi32(k as i32), lanes);
+        _mm_storeu_si128(hits.j.as_mut_ptr().add(m).cast(), j);
+        hits.len = m + count[bits];
+    }
+}
+
+/// The candidates `lo..hi` of one span seen from `xs`, four at a time; the last group reads
+/// past `hi` (masked off) while inside `pos`, and the very end of `pos` one by one.
+///
+/// # Safety
+/// The CPU has AVX2; `hi <= pos.len()`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+#[allow(clippy::too_many_arguments)]
+unsafe fn span4<F: FnMut(&Hits)>(
+    support2: f64,
+    xs: DVec3,
+    lo: usize,
+    hi: usize,
+    pos: &[DVec3],
+    hits: &mut Hits,
+    flush: &mut F,
+) {
+    use core::arch::x86_64::*;
+    let s2 = _mm256_set1_pd(support2);
+    let (xv, yv, zv) = (
+        _mm256_set1_pd(xs.x),
+        _mm256_set1_pd(xs.y),
+        _mm256_set1_pd(xs.z),
+    );
+    let (n, p) = (pos.len(), pos.as_ptr().cast::<f64>());
+    let mut k = lo;
+    while k < hi {
+        if hits.len + 4 > BATCH {
+            hits.flush_groups(flush);
+        }
+        if k + 4 <= n {
+            // SAFETY: k + 4 <= pos.len(), and the hits have room (flushed above).
+            unsafe { test4(p, k, (hi - k).min(4), xv, yv, zv, s2, hits) };
+            k += 4;
+        } else {
+            let m = hits.len;
+            let d = xs - pos[k];
+            let r2 = d.dot(d);
+            hits.j[m] = k as u32;
+            (hits.dx[m], hits.dy[m], hits.dz[m]) = (d.x, d.y, d.z);
+            hits.len = m + (r2 < support2) as usize;
+            k += 1;
+        }
+    }
+}
+
+/// [`super::gather_spans`] four candidates at a time; with a whole `plan` of `spans`, the
+/// spans after the first in one loop.
+///
+/// # Safety
+/// The CPU has AVX2. (A `plan` of other spans gives wrong hits but reads only inside
+/// `pos`: it is used only when built for at most `pos.len()` particles.)
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
@@ -42,76 +154,69 @@ pub(super) unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
     support2: f64,
     x: DVec3,
     spans: &[Span],
+    plan: Option<&Plan>,
     first: usize,
     pos: &[DVec3],
     hits: &mut Hits,
     flush: &mut F,
 ) {
     use core::arch::x86_64::*;
-    let s2 = _mm256_set1_pd(support2);
-    let step = _mm_setr_epi32(0, 1, 2, 3);
-    let (wide, narrow, count) = &COMPRESS;
-    for (s, span) in spans.iter().enumerate() {
-        let lo = if s == 0 { first } else { span.start as usize };
-        let hi = (span.end as usize).min(pos.len());
-        let xs = x - span.shift;
-        let (xv, yv, zv) = (
-            _mm256_set1_pd(xs.x),
-            _mm256_set1_pd(xs.y),
-            _mm256_set1_pd(xs.z),
-        );
-        let mut k = lo;
-        while k < hi {
-            if hits.len + 4 > BATCH {
-                hits.flush_groups(flush);
+    let n = pos.len();
+    let Some((span0, rest)) = spans.split_first() else {
+        return;
+    };
+    // SAFETY: the CPU has AVX2; the span's end is clamped into `pos`.
+    unsafe {
+        span4(
+            support2,
+            x - span0.shift,
+            first,
+            (span0.end as usize).min(n),
+            pos,
+            hits,
+            flush,
+        )
+    };
+    let plan = match plan {
+        Some(plan) if plan.whole && plan.n <= n => plan,
+        _ => {
+            for span in rest {
+                let (lo, hi) = (span.start as usize, (span.end as usize).min(n));
+                // SAFETY: as above.
+                unsafe { span4(support2, x - span.shift, lo, hi, pos, hits, flush) };
             }
-            let m = hits.len;
-            if k + 4 <= hi {
-                // SAFETY: candidates k..k + 4 are in `pos` (hi <= pos.len()), a `DVec3` is
-                // three `f64`, and hits m..m + 4 fit (checked above).
-                unsafe {
-                    let p = pos.as_ptr().add(k).cast::<f64>();
-                    // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
-                    let (a, b, c) = (
-                        _mm256_loadu_pd(p),
-                        _mm256_loadu_pd(p.add(4)),
-                        _mm256_loadu_pd(p.add(8)),
-                    );
-                    let u = _mm256_permute2f128_pd::<0x30>(a, b); // x0 y0 x2 y2
-                    let v = _mm256_permute2f128_pd::<0x21>(a, c); // z0 x1 z2 x3
-                    let w = _mm256_permute2f128_pd::<0x30>(b, c); // y1 z1 y3 z3
-                    let dx = _mm256_sub_pd(xv, _mm256_shuffle_pd::<0b1010>(u, v));
-                    let dy = _mm256_sub_pd(yv, _mm256_shuffle_pd::<0b0101>(u, w));
-                    let dz = _mm256_sub_pd(zv, _mm256_shuffle_pd::<0b1010>(v, w));
-                    // r² as `DVec3::dot` rounds it: (dx² + dy²) + dz².
-                    let r2 = _mm256_add_pd(
-                        _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                        _mm256_mul_pd(dz, dz),
-                    );
-                    let bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, s2)) as usize;
-                    let perm = _mm256_loadu_si256(wide[bits].as_ptr().cast());
-                    let pack = |v: __m256d| {
-                        _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm))
-                    };
-                    _mm256_storeu_pd(hits.dx.as_mut_ptr().add(m), pack(dx));
-                    _mm256_storeu_pd(hits.dy.as_mut_ptr().add(m), pack(dy));
-                    _mm256_storeu_pd(hits.dz.as_mut_ptr().add(m), pack(dz));
-                    let j = _mm_add_epi32(_mm_set1_epi32(k as i32), step);
-                    let jperm = _mm256_loadu_si256(narrow[bits].as_ptr().cast());
-                    let j = _mm256_permutevar8x32_epi32(_mm256_castsi128_si256(j), jperm);
-                    _mm_storeu_si128(hits.j.as_mut_ptr().add(m).cast(), _mm256_castsi256_si128(j));
-                    hits.len = m + count[bits];
-                }
-                k += 4;
-            } else {
-                let d = xs - pos[k];
-                let r2 = d.dot(d);
-                hits.j[m] = k as u32;
-                (hits.dx[m], hits.dy[m], hits.dz[m]) = (d.x, d.y, d.z);
-                hits.len = m + (r2 < support2) as usize;
-                k += 1;
-            }
+            return;
         }
+    };
+    // The point seen from each span (its image shift subtracted), as the scalar search
+    // computes it.
+    let mut xs = [[0.0f64; 3]; MAX_RANGES];
+    for (o, span) in xs.iter_mut().zip(spans) {
+        let p = x - span.shift;
+        *o = [p.x, p.y, p.z];
+    }
+    let s2 = _mm256_set1_pd(support2);
+    let p = pos.as_ptr().cast::<f64>();
+    for c in 0..plan.len {
+        if hits.len + 4 > BATCH {
+            hits.flush_groups(flush);
+        }
+        let (k, meta) = (plan.k[c] as usize, plan.meta[c] as usize);
+        let [px, py, pz] = xs[meta & 0xff];
+        // SAFETY: the plan's groups lie inside `pos` (`Plan::build`), and the hits have room
+        // (flushed above).
+        unsafe {
+            test4(
+                p,
+                k,
+                meta >> 8,
+                _mm256_set1_pd(px),
+                _mm256_set1_pd(py),
+                _mm256_set1_pd(pz),
+                s2,
+                hits,
+            )
+        };
     }
 }
 
