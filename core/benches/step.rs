@@ -21,6 +21,7 @@ struct Store {
     f: [Vec<f64>; 4],
     kind: Vec<u8>,
     u: [Vec<u32>; 4],
+    marks: Vec<u8>,
 }
 
 impl Store {
@@ -30,6 +31,7 @@ impl Store {
             f: std::array::from_fn(|_| vec![0.0; n]),
             kind: vec![0; n],
             u: [vec![0; n], vec![0; n], vec![0; n], vec![0; cells + 1]],
+            marks: vec![0; n * Buffers::PAIR_MARKS_PER_PARTICLE],
         }
     }
     fn buffers(&mut self) -> Buffers<'_> {
@@ -50,6 +52,7 @@ impl Store {
             cell_of,
             order,
             cell_start,
+            pair_marks: &mut self.marks,
         }
     }
 }

@@ -382,6 +382,18 @@ impl GridView<'_> {
     /// Calls `f(c)` for every cell of block `(outer, middle)` of [`GridSpec::blocks`], in
     /// ascending cell index.
     pub fn for_each_cell_in_block<F: FnMut(usize)>(&self, outer: usize, middle: usize, mut f: F) {
+        self.for_each_run_in_block(outer, middle, |run| run.for_each(&mut f));
+    }
+
+    /// Calls `f(cells)` for every run of consecutive cells of block `(outer, middle)`, in
+    /// ascending cell index: the block's rows along `x` in 3D, its part of each row in 2D.
+    /// A run's particles are one contiguous range, and no other block has a cell in it.
+    pub fn for_each_run_in_block<F: FnMut(core::ops::Range<usize>)>(
+        &self,
+        outer: usize,
+        middle: usize,
+        mut f: F,
+    ) {
         let s = &self.spec;
         let b = s.blocks();
         let (zo, ym) = (b.span(0, outer), b.span(1, middle));
@@ -389,16 +401,12 @@ impl GridView<'_> {
             for z in zo {
                 for y in ym.clone() {
                     let row = (z * s.n[1] + y) * s.n[0];
-                    for c in row..row + s.n[0] {
-                        f(c);
-                    }
+                    f(row..row + s.n[0]);
                 }
             }
         } else {
             for y in zo {
-                for x in ym.clone() {
-                    f(y * s.n[0] + x);
-                }
+                f(y * s.n[0] + ym.start..y * s.n[0] + ym.end);
             }
         }
     }

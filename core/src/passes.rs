@@ -29,7 +29,7 @@ use crate::kernel::Kernel;
 use crate::kinds::KindTable;
 use crate::pairwise::PairForce;
 use crate::scatter::Shared;
-use crate::simd::{self, DensityTerms, ForceTerms, Lanes, Partners, Plan, Side};
+use crate::simd::{self, DensityTerms, ForceTerms, Lanes, Marks, Partners, Plan, Side};
 use crate::walls::Walls;
 use glam::DVec3;
 
@@ -72,42 +72,101 @@ pub fn density_block(
     kind: &[u8],
     block: (usize, usize),
     rho: &Shared<'_, f64>,
+    marks: &MarksOut<'_, '_>,
 ) {
     assert!(
         kind.len() >= pos.len(),
         "density_block: a kind per particle"
     );
     let kinds = &phys.kinds;
+    let n = pos.len();
     let mut spans = [EMPTY_SPAN; MAX_RANGES];
     let mut hits = Hits::default();
     let mut terms = DensityTerms::default();
     let mut plan = Plan::default();
-    grid.for_each_cell_in_block(block.0, block.1, |c| {
-        let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
-        if c0 == c1 {
-            return;
-        }
-        let m = grid.forward_spans(c, &mut spans);
-        let plan = simd::plan(phys.lanes, &spans[..m], pos.len(), &mut plan);
-        for i in c0..c1 {
-            let m_i = kinds.mass(kind[i]);
-            let mut sums = [0.0; 4];
-            let mut add = |hits: &Hits| {
-                // SAFETY: the scans over `pos` leave indices into `pos`, and `kind` is as
-                // long.
-                unsafe { simd::density_terms(phys.lanes, phys, kind, hits, &mut terms, &mut sums) };
-                for k in 0..hits.len {
-                    // SAFETY: j is in this block or a neighbour that no other block of this
-                    // color touches (`Blocks`).
-                    unsafe { *rho.get(hits.j[k] as usize) += m_i * terms.w[k] };
-                }
-            };
-            let (lanes, x) = (phys.lanes, pos[i]);
-            simd::gather_spans(lanes, grid, x, &spans[..m], plan, i + 1, pos, &mut hits, &mut add);
-            // SAFETY: as above; i is in this block.
-            unsafe { *rho.get(i) += simd::total(&sums) };
+    grid.for_each_run_in_block(block.0, block.1, |run| {
+        let mut cursor = MarkCursor::new(grid, &run, marks.per);
+        for c in run {
+            let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
+            if c0 == c1 {
+                continue;
+            }
+            let m = grid.forward_spans(c, &mut spans);
+            let plan = simd::plan(phys.lanes, &spans[..m], n, &mut plan);
+            for i in c0..c1 {
+                let m_i = kinds.mass(kind[i]);
+                let mut sums = [0.0; 4];
+                let mut add = |hits: &Hits| {
+                    // SAFETY: the scans over `pos` leave indices into `pos`, and `kind` is as
+                    // long.
+                    unsafe {
+                        simd::density_terms(phys.lanes, phys, kind, hits, &mut terms, &mut sums)
+                    };
+                    for k in 0..hits.len {
+                        // SAFETY: j is in this block or a neighbour that no other block of this
+                        // color touches (`Blocks`).
+                        unsafe { *rho.get(hits.j[k] as usize) += m_i * terms.w[k] };
+                    }
+                };
+                let out = match cursor.take(simd::mark_bytes(plan, &spans[..m], i + 1, n)) {
+                    // SAFETY: the run's bytes belong to this block alone (its particles'
+                    // share, `MarkCursor`), and the cursor hands each byte out once.
+                    Some(r) => Marks::Write(unsafe { marks.bytes.slice(r) }),
+                    None => Marks::None,
+                };
+                let (lanes, x) = (phys.lanes, pos[i]);
+                let spans = &spans[..m];
+                simd::gather_spans(lanes, grid, x, spans, plan, out, i + 1, pos, &mut hits, &mut add);
+                // SAFETY: as above; i is in this block.
+                unsafe { *rho.get(i) += simd::total(&sums) };
+            }
         }
     });
+}
+
+/// Where the density pass keeps its hit masks for the force pass ([`simd::Marks`]): `per`
+/// bytes per particle, shared by the particles of each run of cells
+/// ([`GridView::for_each_run_in_block`]) in visiting order. A particle whose masks no longer
+/// fit in its run's share is searched again by the force pass. `per = 0` keeps none.
+#[derive(Debug)]
+pub struct MarksOut<'s, 'a> {
+    /// The masks' bytes (at least `per` per particle).
+    pub bytes: &'s Shared<'a, u8>,
+    /// Bytes per particle.
+    pub per: usize,
+}
+
+/// The bytes of the current run of cells that the next particle's masks take, in order: the
+/// same in the density pass, which writes them, and the force pass, which reads them.
+struct MarkCursor {
+    next: usize,
+    end: usize,
+}
+
+impl MarkCursor {
+    /// The share of the run `cells`: `per` bytes for each of its particles.
+    fn new(grid: &GridView<'_>, cells: &core::ops::Range<usize>, per: usize) -> Self {
+        let (p0, p1) = (
+            grid.cell_start[cells.start] as usize,
+            grid.cell_start[cells.end] as usize,
+        );
+        MarkCursor {
+            next: p0 * per,
+            end: p1 * per,
+        }
+    }
+
+    /// The bytes for a particle that needs `need` (none when it needs none or they no longer
+    /// fit).
+    #[inline(always)]
+    fn take(&mut self, need: Option<usize>) -> Option<core::ops::Range<usize>> {
+        let need = need?;
+        if self.next + need > self.end {
+            return None;
+        }
+        self.next += need;
+        Some(self.next - need..self.next)
+    }
 }
 
 /// The pressure \[10\] and `1/ρ` of particles `start..` from their densities.
@@ -134,6 +193,11 @@ pub struct ForceInputs<'a> {
     pub kind: &'a [u8],
     /// Signed distance to the nearest no-slip wall (read only with `NO_SLIP`).
     pub wall_d: &'a [f64],
+    /// The density pass's hit masks ([`MarksOut`], written over these positions and this
+    /// grid) and their bytes per particle (`0`: none).
+    pub marks: &'a [u8],
+    /// Bytes of `marks` per particle.
+    pub marks_per: usize,
 }
 
 /// Morris's factor \[13\] for a mobile particle at wall distance `d_i` and a boundary partner
@@ -186,13 +250,19 @@ pub fn forces_block<const NO_SLIP: bool>(
     let (mut hits, mut mobile) = (Hits::default(), Hits::default());
     let mut t = ForceTerms::default();
     let mut plan = Plan::default();
-    grid.for_each_cell_in_block(block.0, block.1, |c| {
+    assert!(
+        inp.marks.len() >= n * inp.marks_per,
+        "forces_block: marks_per bytes of marks per particle"
+    );
+    grid.for_each_run_in_block(block.0, block.1, |run| {
+    let mut cursor = MarkCursor::new(grid, &run, inp.marks_per);
+    for c in run {
         let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
         if c0 == c1 {
-            return;
+            continue;
         }
         let m = grid.forward_spans(c, &mut spans);
-        let plan = simd::plan(phys.lanes, &spans[..m], inp.pos.len(), &mut plan);
+        let plan = simd::plan(phys.lanes, &spans[..m], n, &mut plan);
         for i in c0..c1 {
             let ki = inp.kind[i];
             let mob_i = kinds.mobile(ki);
@@ -264,6 +334,10 @@ pub fn forces_block<const NO_SLIP: bool>(
                     }
                 }
             };
+            let marks = match cursor.take(simd::mark_bytes(plan, &spans[..m], i + 1, n)) {
+                Some(r) => Marks::Read(&inp.marks[r]),
+                None => Marks::None,
+            };
             let (lanes, pos) = (phys.lanes, inp.pos);
             simd::gather_spans(
                 lanes,
@@ -271,6 +345,7 @@ pub fn forces_block<const NO_SLIP: bool>(
                 pos[i],
                 &spans[..m],
                 plan,
+                marks,
                 i + 1,
                 pos,
                 &mut hits,
@@ -284,6 +359,7 @@ pub fn forces_block<const NO_SLIP: bool>(
             // SAFETY: as above; i is in this block.
             unsafe { *acc.get(i) += a };
         }
+    }
     });
 }
 

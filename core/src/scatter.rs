@@ -54,4 +54,20 @@ impl<'a, T> Shared<'a, T> {
         // SAFETY: in bounds (checked above); exclusive by the caller's contract.
         unsafe { &mut *self.ptr.add(i) }
     }
+
+    /// Elements `range`.
+    ///
+    /// # Safety
+    /// No other thread may access these elements while the slice lives (as for [`Self::get`]).
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn slice(&self, range: core::ops::Range<usize>) -> &mut [T] {
+        assert!(
+            range.start <= range.end && range.end <= self.len,
+            "scatter range {range:?} out of {}",
+            self.len
+        );
+        // SAFETY: in bounds (checked above); exclusive by the caller's contract.
+        unsafe { core::slice::from_raw_parts_mut(self.ptr.add(range.start), range.len()) }
+    }
 }

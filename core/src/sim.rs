@@ -648,10 +648,16 @@ impl<'a> Simulation<'a> {
             // tasks of one color write to disjoint particles (`Blocks`), and `E: Executor`
             // promises that every task runs once and never concurrently with itself.
             let rho = unsafe { Shared::new(&mut b.rho[..n]) };
+            // The hit masks for the force pass (`passes::MarksOut`).
+            let per = b.pair_marks.len() / n.max(1);
+            // SAFETY: as for `rho`: each block writes only the bytes of its own runs of cells.
+            let bytes = unsafe { Shared::new(&mut b.pair_marks[..n * per]) };
+            let marks = passes::MarksOut { bytes: &bytes, per };
             let blocks = spec.blocks();
             for color in 0..Blocks::COLORS {
                 ex.run_tasks(blocks.in_color(color), |t| {
-                    passes::density_block(phys, &view, pos, kind, blocks.block(color, t), &rho)
+                    let block = blocks.block(color, t);
+                    passes::density_block(phys, &view, pos, kind, block, &rho, &marks)
                 });
             }
         }
@@ -687,6 +693,9 @@ impl<'a> Simulation<'a> {
             pres: &b.pres[..n],
             kind: &b.kind[..n],
             wall_d: &b.wall_d[..n],
+            // Written by the density pass just above, over the same positions and grid.
+            marks: b.pair_marks,
+            marks_per: b.pair_marks.len() / n.max(1),
         };
         let phys = &self.physics;
         ex.run(&mut b.acc[..n], |_, a| a.fill(DVec3::ZERO));

@@ -37,6 +37,12 @@ pub struct Buffers<'a> {
     pub order: &'a mut [u32],
     /// Start of each cell's run of particles (cells + 1 entries).
     pub cell_start: &'a mut [u32],
+    /// Optional scratch (any length, may be empty): the density pass's hit masks, which the
+    /// force pass of the same step reads instead of searching again (AVX2 lanes). About 40
+    /// bytes per particle at 150 neighbours and 60 at 250 (half a byte per group of four
+    /// candidates); particles that do not fit in [`Self::PAIR_MARKS_PER_PARTICLE`]-style
+    /// shares are searched twice. The results are the same bits with or without it.
+    pub pair_marks: &'a mut [u8],
 }
 
 impl Buffers<'_> {
@@ -70,6 +76,9 @@ impl Buffers<'_> {
     pub const BYTES_PER_PARTICLE: usize = 4 * core::mem::size_of::<DVec3>() + 4 * 8 + 1 + 3 * 4;
     /// Bytes per cell.
     pub const BYTES_PER_CELL: usize = 4;
+    /// The bytes of [`Self::pair_marks`] per particle the host lends (not counted in
+    /// [`Self::BYTES_PER_PARTICLE`]: the scratch is optional).
+    pub const PAIR_MARKS_PER_PARTICLE: usize = 48;
 }
 
 /// Owned fixed-capacity storage for `N` particles and `C - 1` cells (`C` cell-start entries:
@@ -133,6 +142,7 @@ impl<const N: usize, const C: usize> FixedStorage<N, C> {
             cell_of: &mut self.cell_of,
             order: &mut self.order,
             cell_start: &mut self.cell_start,
+            pair_marks: &mut [],
         }
     }
 }

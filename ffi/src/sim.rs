@@ -334,6 +334,8 @@ unsafe fn place(
             cell_of: region(block, layout.cell_of, n),
             order: region(block, layout.order, n),
             cell_start: region(block, layout.cell_start, c + 1),
+            // The optional hit-mask scratch is not part of the C layout (yet).
+            pair_marks: &mut [],
         }
     };
     let sim = Simulation::new(config, buffers)?;

@@ -391,6 +391,33 @@ impl Plan {
     }
 }
 
+/// Hit masks of the density pass's search kept for the force pass's (AVX2): four bits per
+/// group of four candidates, in the order [`gather_spans`] tests them (the own span's groups,
+/// then the [`Plan`]'s), so that the force pass, which visits the same pairs over the same
+/// positions, copies the density pass's hits instead of testing `r²` again.
+#[derive(Debug)]
+pub(crate) enum Marks<'m> {
+    /// Test `r²`, keep nothing.
+    None,
+    /// Test `r²` and write the masks here ([`mark_bytes`] long).
+    Write(&'m mut [u8]),
+    /// Take the hits from these masks, written for the same particle, spans and positions.
+    Read(&'m [u8]),
+}
+
+/// The bytes of [`Marks`] the search of the particle whose own span starts at `first` needs,
+/// or `None` where it keeps none (no plan, or groups that would reach the end of the `n`
+/// particles).
+#[inline(always)]
+pub(crate) fn mark_bytes(plan: Option<&Plan>, spans: &[Span], first: usize, n: usize) -> Option<usize> {
+    let plan = plan.filter(|p| p.whole && p.n <= n)?;
+    let end0 = spans.first()?.end as usize;
+    if end0 + 3 > n {
+        return None;
+    }
+    Some((end0.saturating_sub(first).div_ceil(4) + plan.len).div_ceil(2))
+}
+
 /// The [`Plan`] of a cell's `spans` over `n` particles for the lanes that use one (AVX2
 /// without AVX-512), built in `plan`; `None` for the others.
 #[inline(always)]
@@ -407,7 +434,9 @@ pub(crate) fn plan<'p>(lanes: Lanes, spans: &[Span], n: usize, plan: &'p mut Pla
 /// from particle `first` on) to `flush`, in order, as [`GridView::gather`] over each span
 /// would find them: the same hits with the same `x - x_j` and `r²`. `hits` (empty on entry)
 /// goes to `flush` whenever it fills, in whole groups of four, and once more at the end with
-/// the rest; it is left empty.
+/// the rest; it is left empty. With the cell's `plan` ([`plan`]; AVX2 only) the search takes
+/// the spans after the first in one loop, and `marks` keeps the hit masks for a second
+/// search of the same pairs or takes them from the first ([`Marks`]; other lanes ignore them).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn gather_spans<F: FnMut(&Hits)>(
@@ -416,13 +445,14 @@ pub(crate) fn gather_spans<F: FnMut(&Hits)>(
     x: DVec3,
     spans: &[Span],
     plan: Option<&Plan>,
+    marks: Marks<'_>,
     first: usize,
     pos: &[DVec3],
     hits: &mut Hits,
     flush: &mut F,
 ) {
     let support2 = grid.spec.support2();
-    let _ = plan;
+    let _ = (plan, &marks);
     let _ = (lanes, support2);
     #[cfg(target_arch = "x86_64")]
     if lanes.avx512 {
@@ -431,7 +461,9 @@ pub(crate) fn gather_spans<F: FnMut(&Hits)>(
         unsafe { search::gather_spans_avx512(support2, x, spans, first, pos, hits, flush) };
     } else if lanes.avx2 {
         // SAFETY: `lanes.avx2` comes from `Lanes::detect`, so the CPU has AVX2.
-        unsafe { search::gather_spans_avx2(support2, x, spans, plan, first, pos, hits, flush) };
+        unsafe {
+            search::gather_spans_avx2(support2, x, spans, plan, marks, first, pos, hits, flush)
+        };
     } else {
         scalar_spans(grid, x, spans, first, pos, hits, flush);
     }
@@ -564,6 +596,7 @@ mod tests {
                         pos[i],
                         &spans[..m],
                         plan,
+                        Marks::None,
                         i + 1,
                         &pos,
                         &mut hits,

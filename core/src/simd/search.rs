@@ -4,7 +4,9 @@
 //! distance arithmetic is the same IEEE operations, and only the packing of the hits into
 //! the buffer differs.
 
-use super::Plan;
+use super::{Marks, Plan};
+#[cfg(target_arch = "x86_64")]
+use core::arch::x86_64::*;
 use crate::grid::{Hits, Span, HIT_CAPACITY as BATCH, MAX_RANGES};
 use glam::DVec3;
 
@@ -34,31 +36,15 @@ const COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16], [usize; 16]) = {
     (wide, narrow, count)
 };
 
-/// One group of four candidates `k..k + 4` (all inside `pos`) against the point `(xv, yv,
-/// zv)`: the hits among the first `live` are appended to `hits` (which has room for four).
-/// The unused entries of `hits.j` past the new length are `k`, an index into `pos`.
+/// The separations `xs - x_j` of candidates `k..k + 4` by axis.
 ///
 /// # Safety
-/// The CPU has AVX2; `k + 4 <= pos.len()` (the caller's `n`), and `hits.len + 4 <= BATCH`.
+/// The CPU has AVX2; candidates `k..k + 4` are in the array at `p` (three `f64` each).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-#[allow(clippy::too_many_arguments)]
-unsafe fn test4(
-    p: *const f64,
-    k: usize,
-    live: usize,
-    xv: core::arch::x86_64::__m256d,
-    yv: core::arch::x86_64::__m256d,
-    zv: core::arch::x86_64::__m256d,
-    s2: core::arch::x86_64::__m256d,
-    hits: &mut Hits,
-) {
-    use core::arch::x86_64::*;
-    let (wide, narrow, count) = &COMPRESS;
-    let m = hits.len;
-    // SAFETY: candidates k..k + 4 are in `pos` and hits m..m + 4 fit (the caller's promise);
-    // a `DVec3` is three `f64`.
+unsafe fn diff4(p: *const f64, k: usize, xs: &[__m256d; 3]) -> [__m256d; 3] {
+    // SAFETY: the caller's promise.
     unsafe {
         let p = p.add(3 * k);
         // x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3
@@ -70,32 +56,84 @@ unsafe fn test4(
         let u = _mm256_permute2f128_pd::<0x30>(a, b); // x0 y0 x2 y2
         let v = _mm256_permute2f128_pd::<0x21>(a, c); // z0 x1 z2 x3
         let w = _mm256_permute2f128_pd::<0x30>(b, c); // y1 z1 y3 z3
-        let dx = _mm256_sub_pd(xv, _mm256_shuffle_pd::<0b1010>(u, v));
-        let dy = _mm256_sub_pd(yv, _mm256_shuffle_pd::<0b0101>(u, w));
-        let dz = _mm256_sub_pd(zv, _mm256_shuffle_pd::<0b1010>(v, w));
-        // r² as `DVec3::dot` rounds it: (dx² + dy²) + dz².
-        let r2 = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-            _mm256_mul_pd(dz, dz),
-        );
-        let bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, s2)) as usize
-            & ((1usize << live) - 1);
+        [
+            _mm256_sub_pd(xs[0], _mm256_shuffle_pd::<0b1010>(u, v)),
+            _mm256_sub_pd(xs[1], _mm256_shuffle_pd::<0b0101>(u, w)),
+            _mm256_sub_pd(xs[2], _mm256_shuffle_pd::<0b1010>(v, w)),
+        ]
+    }
+}
+
+/// Which of the first `live` separations `d` are within the support (`r² < support²`, with
+/// `r²` rounded as `DVec3::dot` does: `(dx² + dy²) + dz²`), as bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn hit_bits(d: &[__m256d; 3], s2: __m256d, live: usize) -> usize {
+    let r2 = _mm256_add_pd(
+        _mm256_add_pd(_mm256_mul_pd(d[0], d[0]), _mm256_mul_pd(d[1], d[1])),
+        _mm256_mul_pd(d[2], d[2]),
+    );
+    _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, s2)) as usize & ((1usize << live) - 1)
+}
+
+/// Appends the candidates of `bits` among `k..k + 4` (separations `d`) to `hits`. The
+/// unused entries of `hits.j` past the new length are `k`, an index into `pos`.
+///
+/// # Safety
+/// The CPU has AVX2; `hits.len + 4 <= BATCH`; `bits < 16`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn pack4(d: &[__m256d; 3], k: usize, bits: usize, hits: &mut Hits) {
+    let (wide, narrow, count) = &COMPRESS;
+    let m = hits.len;
+    // SAFETY: hits m..m + 4 fit (the caller's promise).
+    unsafe {
         let perm = _mm256_loadu_si256(wide[bits].as_ptr().cast());
         let pack =
             |v: __m256d| _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm));
-        _mm256_storeu_pd(hits.dx.as_mut_ptr().add(m), pack(dx));
-        _mm256_storeu_pd(hits.dy.as_mut_ptr().add(m), pack(dy));
-        _mm256_storeu_pd(hits.dz.as_mut_ptr().add(m), pack(dz));
+        _mm256_storeu_pd(hits.dx.as_mut_ptr().add(m), pack(d[0]));
+        _mm256_storeu_pd(hits.dy.as_mut_ptr().add(m), pack(d[1]));
+        _mm256_storeu_pd(hits.dz.as_mut_ptr().add(m), pack(d[2]));
         // The hits' indices: k plus the hit lanes, packed by the table (no permute).
         let lanes = _mm_loadu_si128(narrow[bits].as_ptr().cast());
         let j = _mm_add_epi32(_mm_set1_epi32(k as i32), lanes);
         _mm_storeu_si128(hits.j.as_mut_ptr().add(m).cast(), j);
-        hits.len = m + count[bits];
+    }
+    hits.len = m + count[bits];
+}
+
+/// A particle's hit masks written four bits per group of candidates, in group order
+/// ([`Marks`]).
+struct MarkOut<'m> {
+    out: &'m mut [u8],
+    g: usize,
+}
+
+impl MarkOut<'_> {
+    #[inline(always)]
+    fn put(&mut self, bits: usize) {
+        let b = self.g >> 1;
+        if self.g & 1 == 0 {
+            self.out[b] = bits as u8;
+        } else {
+            self.out[b] |= (bits as u8) << 4;
+        }
+        self.g += 1;
     }
 }
 
+/// The bits of group `g` in masks written by [`MarkOut`].
+#[inline(always)]
+fn mark_at(marks: &[u8], g: usize) -> usize {
+    ((marks[g >> 1] >> ((g & 1) * 4)) & 15) as usize
+}
+
 /// The candidates `lo..hi` of one span seen from `xs`, four at a time; the last group reads
-/// past `hi` (masked off) while inside `pos`, and the very end of `pos` one by one.
+/// past `hi` (masked off) while inside `pos`, and the very end of `pos` one by one. With
+/// `out`, each group's bits are also written there (the caller makes sure no candidate is
+/// then taken one by one).
 ///
 /// # Safety
 /// The CPU has AVX2; `hi <= pos.len()`.
@@ -111,14 +149,10 @@ unsafe fn span4<F: FnMut(&Hits)>(
     pos: &[DVec3],
     hits: &mut Hits,
     flush: &mut F,
+    mut out: Option<&mut MarkOut<'_>>,
 ) {
-    use core::arch::x86_64::*;
     let s2 = _mm256_set1_pd(support2);
-    let (xv, yv, zv) = (
-        _mm256_set1_pd(xs.x),
-        _mm256_set1_pd(xs.y),
-        _mm256_set1_pd(xs.z),
-    );
+    let xv = [xs.x, xs.y, xs.z].map(|v| _mm256_set1_pd(v));
     let (n, p) = (pos.len(), pos.as_ptr().cast::<f64>());
     let mut k = lo;
     while k < hi {
@@ -127,7 +161,14 @@ unsafe fn span4<F: FnMut(&Hits)>(
         }
         if k + 4 <= n {
             // SAFETY: k + 4 <= pos.len(), and the hits have room (flushed above).
-            unsafe { test4(p, k, (hi - k).min(4), xv, yv, zv, s2, hits) };
+            unsafe {
+                let d = diff4(p, k, &xv);
+                let bits = hit_bits(&d, s2, (hi - k).min(4));
+                pack4(&d, k, bits, hits);
+                if let Some(out) = out.as_deref_mut() {
+                    out.put(bits);
+                }
+            }
             k += 4;
         } else {
             let m = hits.len;
@@ -142,7 +183,10 @@ unsafe fn span4<F: FnMut(&Hits)>(
 }
 
 /// [`super::gather_spans`] four candidates at a time; with a whole `plan` of `spans`, the
-/// spans after the first in one loop.
+/// spans after the first in one loop. With [`Marks::Write`] (and a plan), each group's hit
+/// bits are also written to the marks; with [`Marks::Read`] they are taken from there instead
+/// of testing `r²` (the marks being those this search wrote for the same particle, spans
+/// and positions), which gives the same hits with the same separations.
 ///
 /// # Safety
 /// The CPU has AVX2. (A `plan` of other spans gives wrong hits but reads only inside
@@ -155,39 +199,32 @@ pub(super) unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
     x: DVec3,
     spans: &[Span],
     plan: Option<&Plan>,
+    marks: Marks<'_>,
     first: usize,
     pos: &[DVec3],
     hits: &mut Hits,
     flush: &mut F,
 ) {
-    use core::arch::x86_64::*;
     let n = pos.len();
-    let Some((span0, rest)) = spans.split_first() else {
+    let Some(span0) = spans.first() else {
         return;
     };
-    // SAFETY: the CPU has AVX2; the span's end is clamped into `pos`.
-    unsafe {
-        span4(
-            support2,
-            x - span0.shift,
-            first,
-            (span0.end as usize).min(n),
-            pos,
-            hits,
-            flush,
-        )
-    };
+    let end0 = (span0.end as usize).min(n);
     let plan = match plan {
         Some(plan) if plan.whole && plan.n <= n => plan,
         _ => {
-            for span in rest {
-                let (lo, hi) = (span.start as usize, (span.end as usize).min(n));
-                // SAFETY: as above.
-                unsafe { span4(support2, x - span.shift, lo, hi, pos, hits, flush) };
+            for (s, span) in spans.iter().enumerate() {
+                let lo = if s == 0 { first } else { span.start as usize };
+                let hi = (span.end as usize).min(n);
+                // SAFETY: the CPU has AVX2; the span's end is clamped into `pos`.
+                unsafe { span4(support2, x - span.shift, lo, hi, pos, hits, flush, None) };
             }
             return;
         }
     };
+    // Marks only where every group of the own span is a whole vector ([`super::mark_bytes`]).
+    let marks = if end0 + 3 <= n { marks } else { Marks::None };
+    let p = pos.as_ptr().cast::<f64>();
     // The point seen from each span (its image shift subtracted), as the scalar search
     // computes it.
     let mut xs = [[0.0f64; 3]; MAX_RANGES];
@@ -195,28 +232,67 @@ pub(super) unsafe fn gather_spans_avx2<F: FnMut(&Hits)>(
         let p = x - span.shift;
         *o = [p.x, p.y, p.z];
     }
+    if let Marks::Read(marks) = marks {
+        let mut g = 0;
+        let x0v = xs[0].map(|v| _mm256_set1_pd(v));
+        let mut k = first;
+        while k < end0 {
+            if hits.len + 4 > BATCH {
+                hits.flush_groups(flush);
+            }
+            // SAFETY: k + 4 <= end0 + 3 <= n; the hits have room (flushed above), and
+            // `mark_at` is bounds-checked.
+            unsafe { pack4(&diff4(p, k, &x0v), k, mark_at(marks, g), hits) };
+            g += 1;
+            k += 4;
+        }
+        for c in 0..plan.len {
+            if hits.len + 4 > BATCH {
+                hits.flush_groups(flush);
+            }
+            let (k, meta) = (plan.k[c] as usize, plan.meta[c] as usize);
+            let xv = xs[meta & 0xff].map(|v| _mm256_set1_pd(v));
+            // SAFETY: the plan's groups lie inside `pos` (`Plan::build`), and the hits have
+            // room (flushed above).
+            unsafe { pack4(&diff4(p, k, &xv), k, mark_at(marks, g), hits) };
+            g += 1;
+        }
+        return;
+    }
+    let mut out = match marks {
+        Marks::Write(out) => Some(MarkOut { out, g: 0 }),
+        _ => None,
+    };
+    // SAFETY: the CPU has AVX2; the span's end is clamped into `pos`.
+    unsafe {
+        span4(
+            support2,
+            x - span0.shift,
+            first,
+            end0,
+            pos,
+            hits,
+            flush,
+            out.as_mut(),
+        )
+    };
     let s2 = _mm256_set1_pd(support2);
-    let p = pos.as_ptr().cast::<f64>();
     for c in 0..plan.len {
         if hits.len + 4 > BATCH {
             hits.flush_groups(flush);
         }
         let (k, meta) = (plan.k[c] as usize, plan.meta[c] as usize);
-        let [px, py, pz] = xs[meta & 0xff];
+        let xv = xs[meta & 0xff].map(|v| _mm256_set1_pd(v));
         // SAFETY: the plan's groups lie inside `pos` (`Plan::build`), and the hits have room
         // (flushed above).
         unsafe {
-            test4(
-                p,
-                k,
-                meta >> 8,
-                _mm256_set1_pd(px),
-                _mm256_set1_pd(py),
-                _mm256_set1_pd(pz),
-                s2,
-                hits,
-            )
-        };
+            let d = diff4(p, k, &xv);
+            let bits = hit_bits(&d, s2, meta >> 8);
+            pack4(&d, k, bits, hits);
+            if let Some(out) = out.as_mut() {
+                out.put(bits);
+            }
+        }
     }
 }
 

@@ -26,6 +26,7 @@ pub struct HostStorage {
     cell_of: Vec<u32>,
     order: Vec<u32>,
     cell_start: Vec<u32>,
+    pair_marks: Vec<u8>,
 }
 
 impl HostStorage {
@@ -45,6 +46,7 @@ impl HostStorage {
             cell_of: vec![0; particles],
             order: vec![0; particles],
             cell_start: vec![0; cells + 1],
+            pair_marks: vec![0; particles * Buffers::PAIR_MARKS_PER_PARTICLE],
         }
     }
 
@@ -68,6 +70,7 @@ impl HostStorage {
     pub fn bytes(&self) -> usize {
         self.pos.len() * Buffers::BYTES_PER_PARTICLE
             + self.cell_start.len() * Buffers::BYTES_PER_CELL
+            + self.pair_marks.len()
     }
 
     /// Lends every buffer.
@@ -86,6 +89,7 @@ impl HostStorage {
             cell_of: &mut self.cell_of,
             order: &mut self.order,
             cell_start: &mut self.cell_start,
+            pair_marks: &mut self.pair_marks,
         }
     }
 }
