@@ -261,6 +261,44 @@ fn vector_lanes_are_bitwise_equal_to_scalar() {
 }
 
 #[test]
+fn pair_marks_change_no_bit() {
+    use meniscus_core::Lanes;
+    // The density pass's hit masks, reused by the force pass (AVX2), with no scratch, a
+    // share too small for most particles (some fit, the rest are searched again), the
+    // default and plenty: same bits, for every lanes and on chunked executors. 6.4: several
+    // pair blocks per color, with runs of cells of many particles.
+    let lanes = Lanes::detect();
+    for (dim, side) in [(Dim::Two, 6.4), (Dim::Three, 6.4)] {
+        let particles = liquid(dim, side, 17, 0.3);
+        let mut hashes = Vec::new();
+        for (l, marks, size) in [
+            (Lanes::scalar(), 0, usize::MAX),
+            (lanes.at_most_avx2(), 0, usize::MAX),
+            (lanes.at_most_avx2(), 6, usize::MAX),
+            (lanes.at_most_avx2(), 48, usize::MAX),
+            (lanes.at_most_avx2(), 400, usize::MAX),
+            (lanes.at_most_avx2(), 48, 7),
+            (lanes.at_most_avx2(), 6, 1),
+            (lanes, 48, usize::MAX),
+        ] {
+            let mut store = HostStorage::new(particles.len(), 1 << 14).with_pair_marks(marks);
+            let mut sim = make(&mut store, dim, side, &particles, DVec3::ZERO);
+            sim.set_lanes(l);
+            sim.set_gravity(DVec3::new(0.01, -0.004, 0.0)).unwrap();
+            let ex = Chunked { size };
+            for _ in 0..15 {
+                sim.step_with(&ex).unwrap();
+            }
+            hashes.push(state_hash(&sim));
+        }
+        assert!(
+            hashes.iter().all(|&h| h == hashes[0]),
+            "{dim:?}: {hashes:x?}"
+        );
+    }
+}
+
+#[test]
 fn removing_particles_keeps_the_order_of_the_rest() {
     let particles = liquid(Dim::Two, 3.0, 3, 0.1);
     let mut store = HostStorage::new(particles.len(), 1024);

@@ -381,6 +381,7 @@ pub struct Span {
 impl GridView<'_> {
     /// Calls `f(c)` for every cell of block `(outer, middle)` of [`GridSpec::blocks`], in
     /// ascending cell index.
+    #[cfg(test)]
     pub fn for_each_cell_in_block<F: FnMut(usize)>(&self, outer: usize, middle: usize, mut f: F) {
         self.for_each_run_in_block(outer, middle, |run| run.for_each(&mut f));
     }

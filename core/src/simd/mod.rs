@@ -556,8 +556,13 @@ mod tests {
 
     /// Runs every search over the forward spans of every particle and checks that they find
     /// the same hits, in the same order, with the same separations, handed over in groups
-    /// of four. Returns whether some particle filled its buffer.
-    fn compare_searches(domain: &Domain, dim: Dim, pos: &[DVec3]) -> Result<bool, TestCaseError> {
+    /// of four; the AVX2 search also when it takes its hits from the masks it wrote. Returns
+    /// whether some particle filled its buffer, and how many took their hits from masks.
+    fn compare_searches(
+        domain: &Domain,
+        dim: Dim,
+        pos: &[DVec3],
+    ) -> Result<(bool, usize), TestCaseError> {
         let spec = GridSpec::with_reach(domain, dim, 1.0, 2).unwrap();
         let mut pos = pos.to_vec();
         let mut cell_of = std::vec![0u32; pos.len()];
@@ -593,22 +598,41 @@ mod tests {
             shift: DVec3::ZERO,
         }; MAX_RANGES];
         let mut flushed = false;
+        // Particles whose hits were taken from masks (on a CPU with AVX2).
+        let mut marked = 0usize;
         for c in 0..spec.cells() {
             let m = view.forward_spans(c, &mut spans);
             for i in cell_start[c] as usize..cell_start[c + 1] as usize {
                 let mut found = std::vec::Vec::new();
                 let avx2 = detected.at_most_avx2();
-                for (lanes, planned) in [
-                    (Lanes::scalar(), false),
-                    (avx2, false),
-                    (avx2, true),
-                    (detected, true),
+                // The masks a search writes (mode 2), read back by the next (mode 3).
+                let mut masks = std::vec::Vec::new();
+                for (lanes, planned, mode) in [
+                    (Lanes::scalar(), false, 0),
+                    (avx2, false, 0),
+                    (avx2, true, 0),
+                    (avx2, true, 2),
+                    (avx2, true, 3),
+                    (detected, true, 0),
                 ] {
                     let mut plan = Plan::default();
                     let plan = if planned {
                         super::plan(lanes, &spans[..m], pos.len(), &mut plan)
                     } else {
                         None
+                    };
+                    let need = mark_bytes(plan, &spans[..m], i + 1, pos.len());
+                    if mode == 2 {
+                        // Stale bytes, which the writer must overwrite.
+                        masks = std::vec![0xa5u8; need.unwrap_or(0)];
+                    }
+                    let marks = match (mode, need) {
+                        (2, Some(_)) => Marks::Write(&mut masks),
+                        (3, Some(_)) => {
+                            marked += 1;
+                            Marks::Read(&masks)
+                        }
+                        _ => Marks::None,
                     };
                     let mut groups = std::vec::Vec::new();
                     let mut hits = Hits::default();
@@ -629,7 +653,7 @@ mod tests {
                         pos[i],
                         &spans[..m],
                         plan,
-                        Marks::None,
+                        marks,
                         i + 1,
                         &pos,
                         &mut hits,
@@ -644,7 +668,7 @@ mod tests {
                 }
             }
         }
-        Ok(flushed)
+        Ok((flushed, marked))
     }
 
     proptest! {
@@ -686,6 +710,33 @@ mod tests {
         let pos: std::vec::Vec<DVec3> = (0..1000)
             .map(|_| DVec3::new(next(), next(), next()) * 1.2 + DVec3::splat(1.0))
             .collect();
-        assert!(compare_searches(&domain, Dim::Three, &pos).unwrap());
+        assert!(compare_searches(&domain, Dim::Three, &pos).unwrap().0);
+    }
+
+    #[test]
+    fn hits_taken_from_masks_are_the_searched_ones() {
+        // 2000 particles in a periodic box of side 6 (support 1): about 40 partners each,
+        // as in a liquid, so most particles keep masks (the rest: near the end of the array).
+        let domain = Domain {
+            lo: DVec3::ZERO,
+            hi: DVec3::splat(6.0),
+            periodic: [true; 3],
+        };
+        let mut state = 11u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pos: std::vec::Vec<DVec3> = (0..2000)
+            .map(|_| DVec3::new(next(), next(), next()) * 6.0)
+            .collect();
+        let (_, marked) = compare_searches(&domain, Dim::Three, &pos).unwrap();
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            assert!(marked > 1500, "only {marked} of 2000 particles took hits from masks");
+        }
+        let _ = marked;
     }
 }

@@ -50,6 +50,14 @@ impl HostStorage {
         }
     }
 
+    /// The same storage with `bytes` per particle of the optional hit-mask scratch
+    /// ([`Buffers::pair_marks`]; [`Buffers::PAIR_MARKS_PER_PARTICLE`] by default, 0 for none).
+    /// The results are the same bits for any size.
+    pub fn with_pair_marks(mut self, bytes: usize) -> Self {
+        self.pair_marks = vec![0; self.pos.len() * bytes];
+        self
+    }
+
     /// Storage for `particles` particles and exactly the cells `config`'s domain needs.
     pub fn for_config(
         config: &Config,
