@@ -169,9 +169,18 @@ fn passes(c: &mut Criterion) {
         passes::density_init(&phys, &kind, 0, rho);
         // SAFETY: the blocks run one after the other on this thread.
         let shared = unsafe { Shared::new(rho) };
+        // The pass on its own keeps no hit masks (the whole step above does).
+        let mut none: [u8; 0] = [];
+        // SAFETY: empty.
+        let bytes = unsafe { Shared::new(&mut none[..]) };
+        let marks = passes::MarksOut {
+            bytes: &bytes,
+            per: 0,
+        };
         for color in 0..Blocks::COLORS {
             for t in 0..blocks.in_color(color) {
-                passes::density_block(&phys, &view, &pos, &kind, blocks.block(color, t), &shared);
+                let block = blocks.block(color, t);
+                passes::density_block(&phys, &view, &pos, &kind, block, &shared, &marks);
             }
         }
         passes::pressure(&phys, rho, 0, pres, inv_rho);
@@ -187,6 +196,8 @@ fn passes(c: &mut Criterion) {
         pres: &pres,
         kind: &kind,
         wall_d: &wall_d,
+        marks: &[],
+        marks_per: 0,
     };
     group.bench_function("forces", |b| {
         b.iter(|| {

@@ -91,7 +91,8 @@ pub use simd::Lanes;
 pub mod internals {
     pub use crate::grid::{cell_pass, permute, sort_pass, Blocks, GridView};
     pub use crate::passes::{
-        density_block, density_init, forces_block, forces_finish, pressure, ForceInputs, Physics,
+        density_block, density_init, forces_block, forces_finish, pressure, ForceInputs, MarksOut,
+        Physics,
     };
     pub use crate::scatter::Shared;
 

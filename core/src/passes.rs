@@ -116,7 +116,18 @@ pub fn density_block(
                 };
                 let (lanes, x) = (phys.lanes, pos[i]);
                 let spans = &spans[..m];
-                simd::gather_spans(lanes, grid, x, spans, plan, out, i + 1, pos, &mut hits, &mut add);
+                simd::gather_spans(
+                    lanes,
+                    grid,
+                    x,
+                    spans,
+                    plan,
+                    out,
+                    i + 1,
+                    pos,
+                    &mut hits,
+                    &mut add,
+                );
                 // SAFETY: as above; i is in this block.
                 unsafe { *rho.get(i) += simd::total(&sums) };
             }
@@ -255,112 +266,114 @@ pub fn forces_block<const NO_SLIP: bool>(
         "forces_block: marks_per bytes of marks per particle"
     );
     grid.for_each_run_in_block(block.0, block.1, |run| {
-    let mut cursor = MarkCursor::new(grid, &run, inp.marks_per);
-    for c in run {
-        let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
-        if c0 == c1 {
-            continue;
-        }
-        let m = grid.forward_spans(c, &mut spans);
-        let plan = simd::plan(phys.lanes, &spans[..m], n, &mut plan);
-        for i in c0..c1 {
-            let ki = inp.kind[i];
-            let mob_i = kinds.mobile(ki);
-            let inv_rho_i = inp.inv_rho[i];
-            let side = Side {
-                kind: ki,
-                m: kinds.mass(ki),
-                inv_m: kinds.inv_mass(ki),
-                p_over_rho2: inp.pres[i] * inv_rho_i * inv_rho_i,
-                inv_rho: inv_rho_i,
-                eta: kinds.viscosity(ki),
-            };
-            let v_i = inp.vel[i];
-            let d_i = if NO_SLIP { inp.wall_d[i] } else { 0.0 };
-            let mut sums = [[0.0; 4]; 3];
-            let mut add = |hits: &Hits| {
-                // An immobile particle keeps only its mobile partners: pairs of two immobile
-                // particles would add to immobile particles only, which `forces_finish` sets to
-                // zero (in the walls of a fracture, most pairs).
-                let hits = if mob_i {
-                    hits
-                } else {
-                    mobile.keep_from(hits, |j| kinds.mobile(inp.kind[j]));
-                    &mobile
+        let mut cursor = MarkCursor::new(grid, &run, inp.marks_per);
+        for c in run {
+            let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
+            if c0 == c1 {
+                continue;
+            }
+            let m = grid.forward_spans(c, &mut spans);
+            let plan = simd::plan(phys.lanes, &spans[..m], n, &mut plan);
+            for i in c0..c1 {
+                let ki = inp.kind[i];
+                let mob_i = kinds.mobile(ki);
+                let inv_rho_i = inp.inv_rho[i];
+                let side = Side {
+                    kind: ki,
+                    m: kinds.mass(ki),
+                    inv_m: kinds.inv_mass(ki),
+                    p_over_rho2: inp.pres[i] * inv_rho_i * inv_rho_i,
+                    inv_rho: inv_rho_i,
+                    eta: kinds.viscosity(ki),
                 };
-                if !NO_SLIP {
-                    // SAFETY: the scans over `pos` leave indices into `pos`, and the partner
-                    // arrays and `vel` are as long (checked above).
-                    unsafe {
-                        let (lanes, vel) = (phys.lanes, inp.vel);
-                        simd::force_pairs(lanes, phys, &side, &partners, hits, &mut t, v_i, vel, &mut sums)
+                let v_i = inp.vel[i];
+                let d_i = if NO_SLIP { inp.wall_d[i] } else { 0.0 };
+                let mut sums = [[0.0; 4]; 3];
+                let mut add = |hits: &Hits| {
+                    // An immobile particle keeps only its mobile partners: pairs of two immobile
+                    // particles would add to immobile particles only, which `forces_finish` sets to
+                    // zero (in the walls of a fracture, most pairs).
+                    let hits = if mob_i {
+                        hits
+                    } else {
+                        mobile.keep_from(hits, |j| kinds.mobile(inp.kind[j]));
+                        &mobile
                     };
+                    if !NO_SLIP {
+                        // SAFETY: the scans over `pos` leave indices into `pos`, and the partner
+                        // arrays and `vel` are as long (checked above).
+                        unsafe {
+                            let (lanes, vel) = (phys.lanes, inp.vel);
+                            simd::force_pairs(
+                                lanes, phys, &side, &partners, hits, &mut t, v_i, vel, &mut sums,
+                            )
+                        };
+                        for k in 0..hits.len {
+                            let a_j = DVec3::new(t.a_j[0][k], t.a_j[1][k], t.a_j[2][k]);
+                            // SAFETY: j is in this block or a neighbour that no other block of
+                            // this color touches (`Blocks`).
+                            unsafe { *acc.get(hits.j[k] as usize) += a_j };
+                        }
+                        return;
+                    }
+                    // SAFETY: as above.
+                    unsafe { simd::force_terms(phys.lanes, phys, &side, &partners, hits, &mut t) };
                     for k in 0..hits.len {
-                        let a_j = DVec3::new(t.a_j[0][k], t.a_j[1][k], t.a_j[2][k]);
-                        // SAFETY: j is in this block or a neighbour that no other block of
-                        // this color touches (`Blocks`).
-                        unsafe { *acc.get(hits.j[k] as usize) += a_j };
-                    }
-                    return;
-                }
-                // SAFETY: as above.
-                unsafe { simd::force_terms(phys.lanes, phys, &side, &partners, hits, &mut t) };
-                for k in 0..hits.len {
-                    let (j, d) = (hits.j[k] as usize, hits.d(k));
-                    let mob_j = kinds.mobile(inp.kind[j]);
-                    if !(mob_i || mob_j) {
-                        continue;
-                    }
-                    let mut a = DVec3::ZERO;
-                    if !(mob_i && mob_j) {
-                        if mob_i {
-                            let beta = morris_beta(d_i, inp.wall_d[j], phys.beta_max);
-                            a = (t.ci_v[k] * beta) * v_i + t.ci_d[k] * d;
+                        let (j, d) = (hits.j[k] as usize, hits.d(k));
+                        let mob_j = kinds.mobile(inp.kind[j]);
+                        if !(mob_i || mob_j) {
+                            continue;
+                        }
+                        let mut a = DVec3::ZERO;
+                        if !(mob_i && mob_j) {
+                            if mob_i {
+                                let beta = morris_beta(d_i, inp.wall_d[j], phys.beta_max);
+                                a = (t.ci_v[k] * beta) * v_i + t.ci_d[k] * d;
+                            } else {
+                                let beta = morris_beta(inp.wall_d[j], d_i, phys.beta_max);
+                                let a_j = (t.cj_v[k] * beta) * inp.vel[j] + t.cj_d[k] * d;
+                                // SAFETY: j is in this block or a neighbour that no other block
+                                // of this color touches (`Blocks`).
+                                unsafe { *acc.get(j) += a_j };
+                            }
                         } else {
-                            let beta = morris_beta(inp.wall_d[j], d_i, phys.beta_max);
-                            let a_j = (t.cj_v[k] * beta) * inp.vel[j] + t.cj_d[k] * d;
-                            // SAFETY: j is in this block or a neighbour that no other block
-                            // of this color touches (`Blocks`).
+                            let v_ij = v_i - inp.vel[j];
+                            a = t.ci_v[k] * v_ij + t.ci_d[k] * d;
+                            let a_j = t.cj_d[k] * d - t.cj_v[k] * v_ij;
+                            // SAFETY: as above: j is written by no other block of this color.
                             unsafe { *acc.get(j) += a_j };
                         }
-                    } else {
-                        let v_ij = v_i - inp.vel[j];
-                        a = t.ci_v[k] * v_ij + t.ci_d[k] * d;
-                        let a_j = t.cj_d[k] * d - t.cj_v[k] * v_ij;
-                        // SAFETY: as above: j is written by no other block of this color.
-                        unsafe { *acc.get(j) += a_j };
+                        for (axis, sum) in sums.iter_mut().enumerate() {
+                            sum[k % 4] += a[axis];
+                        }
                     }
-                    for (axis, sum) in sums.iter_mut().enumerate() {
-                        sum[k % 4] += a[axis];
-                    }
-                }
-            };
-            let marks = match cursor.take(simd::mark_bytes(plan, &spans[..m], i + 1, n)) {
-                Some(r) => Marks::Read(&inp.marks[r]),
-                None => Marks::None,
-            };
-            let (lanes, pos) = (phys.lanes, inp.pos);
-            simd::gather_spans(
-                lanes,
-                grid,
-                pos[i],
-                &spans[..m],
-                plan,
-                marks,
-                i + 1,
-                pos,
-                &mut hits,
-                &mut add,
-            );
-            let a = DVec3::new(
-                simd::total(&sums[0]),
-                simd::total(&sums[1]),
-                simd::total(&sums[2]),
-            );
-            // SAFETY: as above; i is in this block.
-            unsafe { *acc.get(i) += a };
+                };
+                let marks = match cursor.take(simd::mark_bytes(plan, &spans[..m], i + 1, n)) {
+                    Some(r) => Marks::Read(&inp.marks[r]),
+                    None => Marks::None,
+                };
+                let (lanes, pos) = (phys.lanes, inp.pos);
+                simd::gather_spans(
+                    lanes,
+                    grid,
+                    pos[i],
+                    &spans[..m],
+                    plan,
+                    marks,
+                    i + 1,
+                    pos,
+                    &mut hits,
+                    &mut add,
+                );
+                let a = DVec3::new(
+                    simd::total(&sums[0]),
+                    simd::total(&sums[1]),
+                    simd::total(&sums[2]),
+                );
+                // SAFETY: as above; i is in this block.
+                unsafe { *acc.get(i) += a };
+            }
         }
-    }
     });
 }
 

@@ -282,7 +282,16 @@ pub(crate) unsafe fn force_terms(
         lanes,
         pairs::force_terms_x8::<false>,
         pairs::force_terms_x4::<false>,
-        (phys, side, partners, hits, out, DVec3::ZERO, &[], &mut no_sums)
+        (
+            phys,
+            side,
+            partners,
+            hits,
+            out,
+            DVec3::ZERO,
+            &[],
+            &mut no_sums
+        )
     );
     let _ = &mut no_sums;
     let kinds = &phys.kinds;
@@ -442,7 +451,12 @@ pub(crate) enum Marks<'m> {
 /// or `None` where it keeps none (no plan, or groups that would reach the end of the `n`
 /// particles).
 #[inline(always)]
-pub(crate) fn mark_bytes(plan: Option<&Plan>, spans: &[Span], first: usize, n: usize) -> Option<usize> {
+pub(crate) fn mark_bytes(
+    plan: Option<&Plan>,
+    spans: &[Span],
+    first: usize,
+    n: usize,
+) -> Option<usize> {
     let plan = plan.filter(|p| p.whole && p.n <= n)?;
     let end0 = spans.first()?.end as usize;
     if end0 + 3 > n {
@@ -454,7 +468,12 @@ pub(crate) fn mark_bytes(plan: Option<&Plan>, spans: &[Span], first: usize, n: u
 /// The [`Plan`] of a cell's `spans` over `n` particles for the lanes that use one (AVX2
 /// without AVX-512), built in `plan`; `None` for the others.
 #[inline(always)]
-pub(crate) fn plan<'p>(lanes: Lanes, spans: &[Span], n: usize, plan: &'p mut Plan) -> Option<&'p Plan> {
+pub(crate) fn plan<'p>(
+    lanes: Lanes,
+    spans: &[Span],
+    n: usize,
+    plan: &'p mut Plan,
+) -> Option<&'p Plan> {
     if lanes.avx2 && !lanes.avx512 {
         plan.build(spans, n);
         Some(plan)
@@ -735,7 +754,10 @@ mod tests {
         let (_, marked) = compare_searches(&domain, Dim::Three, &pos).unwrap();
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
-            assert!(marked > 1500, "only {marked} of 2000 particles took hits from masks");
+            assert!(
+                marked > 1500,
+                "only {marked} of 2000 particles took hits from masks"
+            );
         }
         let _ = marked;
     }

@@ -5,9 +5,9 @@
 //! the buffer differs.
 
 use super::{Marks, Plan};
+use crate::grid::{Hits, Span, HIT_CAPACITY as BATCH, MAX_RANGES};
 #[cfg(target_arch = "x86_64")]
 use core::arch::x86_64::*;
-use crate::grid::{Hits, Span, HIT_CAPACITY as BATCH, MAX_RANGES};
 use glam::DVec3;
 
 /// Per 4-bit hit mask: the `f64` lanes of the hits first, as pairs of `f32` lane indices for
