@@ -38,10 +38,11 @@ pub struct Buffers<'a> {
     /// Start of each cell's run of particles (cells + 1 entries).
     pub cell_start: &'a mut [u32],
     /// Optional scratch (any length, may be empty): the density pass's hit masks, which the
-    /// force pass of the same step reads instead of searching again (AVX2 lanes). About 40
-    /// bytes per particle at 150 neighbours and 60 at 250 (half a byte per group of four
-    /// candidates); particles that do not fit in [`Self::PAIR_MARKS_PER_PARTICLE`]-style
-    /// shares are searched twice. The results are the same bits with or without it.
+    /// force pass of the same step reads instead of testing the candidates again (AVX2 lanes;
+    /// `passes::MarksOut`). A particle needs half a byte per group of four candidates: about
+    /// 35 bytes at 155 neighbours, 56 at 250; those that do not fit in their run of cells'
+    /// share (`len / particles` bytes each) are searched twice. The results are the same bits
+    /// with or without it.
     pub pair_marks: &'a mut [u8],
 }
 
