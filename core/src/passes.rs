@@ -299,14 +299,14 @@ pub fn forces_block<const NO_SLIP: bool>(
                         mobile.keep_from(hits, |j| kinds.mobile(inp.kind[j]));
                         &mobile
                     };
+                    // SAFETY: the scans over `pos` leave indices into `pos`, and the partner
+                    // arrays are as long (checked above).
+                    unsafe { simd::force_terms(phys.lanes, phys, &side, &partners, hits, &mut t) };
                     if !NO_SLIP {
-                        // SAFETY: the scans over `pos` leave indices into `pos`, and the partner
-                        // arrays and `vel` are as long (checked above).
+                        // SAFETY: as above.
                         unsafe {
                             let (lanes, vel) = (phys.lanes, inp.vel);
-                            simd::force_pairs(
-                                lanes, phys, &side, &partners, hits, &mut t, v_i, vel, &mut sums,
-                            )
+                            simd::pair_accelerations(lanes, hits, &mut t, v_i, vel, &mut sums)
                         };
                         for k in 0..hits.len {
                             let a_j = DVec3::new(t.a_j[0][k], t.a_j[1][k], t.a_j[2][k]);
@@ -316,8 +316,6 @@ pub fn forces_block<const NO_SLIP: bool>(
                         }
                         return;
                     }
-                    // SAFETY: as above.
-                    unsafe { simd::force_terms(phys.lanes, phys, &side, &partners, hits, &mut t) };
                     for k in 0..hits.len {
                         let (j, d) = (hits.j[k] as usize, hits.d(k));
                         let mob_j = kinds.mobile(inp.kind[j]);

@@ -277,23 +277,12 @@ pub(crate) unsafe fn force_terms(
     hits: &Hits,
     out: &mut ForceTerms,
 ) {
-    let mut no_sums = [[0.0; 4]; 3];
     run_in_lanes!(
         lanes,
-        pairs::force_terms_x8::<false>,
-        pairs::force_terms_x4::<false>,
-        (
-            phys,
-            side,
-            partners,
-            hits,
-            out,
-            DVec3::ZERO,
-            &[],
-            &mut no_sums
-        )
+        pairs::force_terms_x8,
+        pairs::force_terms_x4,
+        (phys, side, partners, hits, out)
     );
-    let _ = &mut no_sums;
     let kinds = &phys.kinds;
     for k in 0..hits.len {
         let j = hits.j[k] as usize;
@@ -311,37 +300,6 @@ pub(crate) unsafe fn force_terms(
         out.ci_d[k] = side.inv_m * pair - m_j * press;
         out.cj_d[k] = side.m * press - inv_m_j * pair;
         out.cj_v[k] = side.m * visc;
-    }
-}
-
-/// [`force_terms`] then [`pair_accelerations`] (no Morris walls), in one loop in the vector
-/// lanes: the coefficients stay in registers.
-///
-/// # Safety
-/// Every entry of `hits.j`, past `len` too, indexes the three partner arrays and `vel`.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(crate) unsafe fn force_pairs(
-    lanes: Lanes,
-    phys: &Physics,
-    side: &Side,
-    partners: &Partners<'_>,
-    hits: &Hits,
-    t: &mut ForceTerms,
-    v_i: DVec3,
-    vel: &[DVec3],
-    sums: &mut [LaneSums; 3],
-) {
-    run_in_lanes!(
-        lanes,
-        pairs::force_terms_x8::<true>,
-        pairs::force_terms_x4::<true>,
-        (phys, side, partners, hits, t, v_i, vel, sums)
-    );
-    // SAFETY: the caller's promise.
-    unsafe {
-        force_terms(Lanes::scalar(), phys, side, partners, hits, t);
-        pair_accelerations(Lanes::scalar(), hits, t, v_i, vel, sums);
     }
 }
 

@@ -78,33 +78,21 @@ macro_rules! density_terms_fn {
 
 macro_rules! force_terms_fn {
     ($name:ident, $x:ident, $features:literal) => {
-        /// [`super::force_terms`] in vector lanes; with `FUSED`, [`super::force_pairs`]: the
-        /// accelerations of [`super::pair_accelerations`] straight from the coefficients
-        /// (`vel` and `sums` are read only then).
+        /// [`super::force_terms`] in vector lanes.
         ///
         /// # Safety
-        /// The CPU has the target features; every `hits.j` indexes the partner arrays and,
-        /// with `FUSED`, `vel`.
+        /// The CPU has the target features; every `hits.j` indexes the partner arrays.
         #[target_feature(enable = $features)]
-        #[allow(clippy::too_many_arguments)]
-        pub(super) unsafe fn $name<const FUSED: bool>(
+        pub(super) unsafe fn $name(
             phys: &Physics,
             side: &Side,
             partners: &Partners<'_>,
             hits: &Hits,
             out: &mut ForceTerms,
-            v_i: DVec3,
-            vel: &[DVec3],
-            sums: &mut [LaneSums; 3],
         ) {
             use super::ops::$x::*;
-            use core::arch::x86_64::{_mm256_loadu_pd, _mm256_storeu_pd};
             let m = hits.len;
             let (kj, one_kind) = kind_indices(&phys.kinds, partners.kind, hits);
-            let vel_p = vel.as_ptr().cast::<f64>();
-            let vi = [splat(v_i.x), splat(v_i.y), splat(v_i.z)];
-            // SAFETY: four f64 each.
-            let mut acc = sums.map(|s| unsafe { _mm256_loadu_pd(s.as_ptr()) });
             let (kern, pf, kinds) = (&phys.kernel, &phys.pair, &phys.kinds);
             let (inv_h, support, dw_factor) = (
                 splat(kern.inv_h()),
@@ -194,41 +182,12 @@ macro_rules! force_terms_fn {
                     let visc = mul(mul(mul(add(eta_i, eta_j), inv_rho_i), inv_rho_j), gr);
                     let ci_d = sub(mul(inv_m_i, pair), mul(m_j, press));
                     let cj_d = sub(mul(m_i, press), mul(inv_m_j, pair));
-                    let (ci_v, cj_v) = (mul(m_j, visc), mul(m_i, visc));
-                    if FUSED {
-                        // The accelerations as [`super::pair_accelerations`] makes them.
-                        let vj = [
-                            gather3(vel_p, j),
-                            gather3(vel_p.add(1), j),
-                            gather3(vel_p.add(2), j),
-                        ];
-                        let d = [
-                            load(hits.dx.as_ptr().add(g)),
-                            load(hits.dy.as_ptr().add(g)),
-                            load(hits.dz.as_ptr().add(g)),
-                        ];
-                        let live = live(g, m);
-                        for axis in 0..3 {
-                            let v_ij = sub(vi[axis], vj[axis]);
-                            let a = add(mul(ci_v, v_ij), mul(ci_d, d[axis]));
-                            acc[axis] = add_live(acc[axis], a, live);
-                            let a_j = sub(mul(cj_d, d[axis]), mul(cj_v, v_ij));
-                            store(out.a_j[axis].as_mut_ptr().add(g), a_j);
-                        }
-                    } else {
-                        store(out.ci_v.as_mut_ptr().add(g), ci_v);
-                        store(out.ci_d.as_mut_ptr().add(g), ci_d);
-                        store(out.cj_d.as_mut_ptr().add(g), cj_d);
-                        store(out.cj_v.as_mut_ptr().add(g), cj_v);
-                    }
+                    store(out.ci_v.as_mut_ptr().add(g), mul(m_j, visc));
+                    store(out.ci_d.as_mut_ptr().add(g), ci_d);
+                    store(out.cj_d.as_mut_ptr().add(g), cj_d);
+                    store(out.cj_v.as_mut_ptr().add(g), mul(m_i, visc));
                 }
                 g += LANES;
-            }
-            if FUSED {
-                for (s, a) in sums.iter_mut().zip(acc) {
-                    // SAFETY: four f64.
-                    unsafe { _mm256_storeu_pd(s.as_mut_ptr(), a) };
-                }
             }
         }
     };
