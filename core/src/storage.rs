@@ -79,7 +79,7 @@ impl Buffers<'_> {
     pub const BYTES_PER_CELL: usize = 4;
     /// The bytes of [`Self::pair_marks`] per particle the host lends (not counted in
     /// [`Self::BYTES_PER_PARTICLE`]: the scratch is optional).
-    pub const PAIR_MARKS_PER_PARTICLE: usize = 48;
+    pub const PAIR_MARKS_PER_PARTICLE: usize = 40;
 }
 
 /// Owned fixed-capacity storage for `N` particles and `C - 1` cells (`C` cell-start entries:
