@@ -198,22 +198,6 @@ fn load(source: &Source, sets: &[String]) -> Result<ScenarioFile> {
     })
 }
 
-/// `dir`, or the first of `dir-2`, `dir-3`, ... that is missing or empty.
-fn first_free(dir: &std::path::Path) -> PathBuf {
-    let free = |d: &std::path::Path| std::fs::read_dir(d).map_or(true, |mut e| e.next().is_none());
-    if free(dir) {
-        return dir.to_path_buf();
-    }
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    (2..)
-        .map(|k| dir.with_file_name(format!("{name}-{k}")))
-        .find(|d| free(d))
-        .unwrap_or_else(|| dir.to_path_buf())
-}
-
 /// `meniscus run`: any scenario (particles or an invasion) through the one run driver.
 fn run(a: RunArgs) -> Result<ExitCode> {
     let (start, name, default_out) = match (&a.resume, &a.source) {
@@ -256,7 +240,7 @@ fn run(a: RunArgs) -> Result<ExitCode> {
     // `out/NAME-3`, ... so that two runs never share one.
     let out_dir = match a.out {
         Some(d) => d,
-        None if a.resume.is_none() && !a.force => first_free(&default_out),
+        None if a.resume.is_none() && !a.force => meniscus::run::manifest::first_free(&default_out),
         None => default_out,
     };
     install_signals();

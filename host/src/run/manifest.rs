@@ -8,7 +8,7 @@
 //!   folder it writes its own manifest and continues there.
 
 use crate::error::HostError;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The file name.
 pub const FILE: &str = "manifest.toml";
@@ -227,4 +227,22 @@ mod tests {
         std::fs::remove_dir_all(&d).unwrap();
         std::fs::remove_dir_all(&fresh).unwrap();
     }
+}
+
+/// `dir`, or the first of `dir-2`, `dir-3`, ... that is missing or empty: where a fresh run
+/// with a default output folder goes (`meniscus run` and the Python package's
+/// `meniscus.run`), so that two runs never share one.
+pub fn first_free(dir: &Path) -> PathBuf {
+    let free = |d: &Path| std::fs::read_dir(d).map_or(true, |mut e| e.next().is_none());
+    if free(dir) {
+        return dir.to_path_buf();
+    }
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    (2..)
+        .map(|k| dir.with_file_name(format!("{name}-{k}")))
+        .find(|d| free(d))
+        .unwrap_or_else(|| dir.to_path_buf())
 }

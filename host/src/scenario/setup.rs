@@ -13,8 +13,8 @@ use meniscus_core::placement;
 use meniscus_core::DVec3;
 
 impl Experiment {
-    /// The initial state at `t = 0`.
-    pub fn initial_state(&self) -> Result<State, HostError> {
+    /// The kinds and the interaction matrix [11], in kind-index order.
+    pub fn kind_table(&self) -> Result<KindTable, HostError> {
         let mut kinds = KindTable::new();
         for k in &self.kinds {
             kinds
@@ -26,6 +26,12 @@ impl Experiment {
                 .set_interaction(KindId(a), KindId(b), s)
                 .map_err(|e| HostError::Core(format!("interactions: {e}")))?;
         }
+        Ok(kinds)
+    }
+
+    /// The initial state at `t = 0`.
+    pub fn initial_state(&self) -> Result<State, HostError> {
+        let kinds = self.kind_table()?;
         let dim = self.config.dim;
         let mut pos: Vec<DVec3> = Vec::new();
         let mut vel = Vec::new();

@@ -9,7 +9,7 @@ use meniscus_core::placement::Shape;
 use meniscus_core::DVec3;
 
 impl Scenario {
-    /// `[[particles]]`: at least one fill, each of a named kind, a shape inside the domain
+    /// `[[particles]]`: each fill of a named kind, a shape inside the domain
     /// ([`shape`]), a lattice or random placement ([`method`]) and a velocity (zero for a
     /// boundary kind).
     pub(super) fn fills(
@@ -18,12 +18,6 @@ impl Scenario {
         domain: &Domain,
         kinds: &KindTable,
     ) -> Result<Vec<Fill>, ScenarioError> {
-        if self.particles.is_empty() {
-            return Err(ScenarioError::missing(
-                "particles",
-                "at least one [[particles]] fill",
-            ));
-        }
         let mut fills = Vec::new();
         for (i, f) in self.particles.iter().enumerate() {
             let key = format!("particles[{i}]");

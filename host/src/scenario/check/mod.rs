@@ -292,6 +292,17 @@ impl Scenario {
     /// Checks everything and resolves names, section by section in this order (the first
     /// rejection is the one reported).
     pub fn validate(&self) -> Result<Experiment, ScenarioError> {
+        self.validate_with(true)
+    }
+
+    /// [`Scenario::validate`] for a front that brings its own particles (the Python
+    /// package's `Simulation.from_arrays`): an empty `particles` list is allowed, everything
+    /// else is checked the same way.
+    pub fn validate_setup(&self) -> Result<Experiment, ScenarioError> {
+        self.validate_with(false)
+    }
+
+    fn validate_with(&self, need_particles: bool) -> Result<Experiment, ScenarioError> {
         let cx = self.dim()?;
         check_name(&self.name)?;
         let domain = self.domain(&cx)?;
@@ -304,6 +315,12 @@ impl Scenario {
         self.relax()?;
         let kinds = self.kinds()?;
         let interactions = self.interactions(&kinds)?;
+        if need_particles && self.particles.is_empty() {
+            return Err(ScenarioError::missing(
+                "particles",
+                "at least one [[particles]] fill",
+            ));
+        }
         let mut fills = self.fills(&cx, &domain, &kinds)?;
         let walls = self.walls(&cx, &domain, &kinds)?;
         fills.extend(walls.layers);

@@ -1,0 +1,52 @@
+"""meniscus: pairwise-force SPH (Tartakovsky & Meakin 2005) for unsaturated flow in rock
+fractures, over the same Rust code as the ``meniscus`` command.
+
+* :class:`Scenario`: scenario files, built-ins and TOML, changed with ``set`` under the
+  command line's checks.
+* :func:`run`: a whole experiment through the run driver (outputs, checkpoints, resume).
+* :class:`Simulation`: a particle simulation stepped from Python, its state as numpy arrays.
+* :func:`fracture`, :class:`Fracture`: self-affine and measured fractures.
+* :func:`validate`: the validation studies, their figures as a dict.
+
+Errors are exceptions (:class:`ScenarioError`, :class:`InputError`, :class:`StepError`,
+:class:`CheckpointError`, :class:`RunError`, :class:`InternalError`), all of them
+:class:`MeniscusError`.
+"""
+
+from ._errors import (
+    CheckpointError,
+    InputError,
+    InternalError,
+    MeniscusError,
+    RunError,
+    ScenarioError,
+    StepError,
+)
+from ._meniscus import (
+    Fracture,
+    Scenario,
+    Simulation,
+    __version__,
+    fracture,
+    run,
+    studies,
+    validate,
+)
+
+__all__ = [
+    "CheckpointError",
+    "Fracture",
+    "InputError",
+    "InternalError",
+    "MeniscusError",
+    "RunError",
+    "Scenario",
+    "ScenarioError",
+    "Simulation",
+    "StepError",
+    "__version__",
+    "fracture",
+    "run",
+    "studies",
+    "validate",
+]

@@ -1,0 +1,103 @@
+//! The Python package `meniscus` (module `meniscus._meniscus`): the host library
+//! (crate `meniscus`) seen from Python, without subprocesses. See `python/README.md` and the
+//! stubs in `python/meniscus/__init__.pyi`.
+//!
+//! * [`scenario`]: `Scenario` (load, built-ins, TOML, `set` with the command line's checks)
+//!   and `run` (the host's run driver).
+//! * [`py_sim`] over [`sim`]: `Simulation`, stepped from Python with the GIL released.
+//! * [`fracture`]: `fracture()` and `Fracture` (synthetic and measured).
+//! * `validate`: the validation studies, their figures as a dict.
+//! * [`errors`]: the host's errors as the exceptions of `meniscus/_errors.py`.
+
+mod convert;
+mod errors;
+mod fracture;
+mod py_sim;
+mod scenario;
+mod sim;
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+/// Runs a validation study (``"poiseuille"``, ``"laplace"``, ``"oscillation"``,
+/// ``"contact-angle"``, ``"contact-angle-3d"``) as ``meniscus validate`` does, writing its CSV
+/// and PNG into ``out`` (default ``out/validate/NAME``), and returns what it measured:
+/// ``{"study", "quick", "passed", "seconds", "figures": {name: value}, "checks": [{"what",
+/// "measured", "limit", "relation", "passed"}], "files": [...]}``. A missed tolerance is
+/// reported by ``passed``, not raised.
+#[pyfunction]
+#[pyo3(signature = (name, *, quick=true, out=None, threads=0))]
+fn validate<'py>(
+    py: Python<'py>,
+    name: &str,
+    quick: bool,
+    out: Option<PathBuf>,
+    threads: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    use meniscus::studies::suite::{StudyError, STUDIES};
+    if !STUDIES.iter().any(|(n, _)| *n == name) {
+        return Err(errors::input(
+            py,
+            StudyError::Unknown(name.to_string()).to_string(),
+        ));
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join("validate").join(name));
+    let verdict = errors::guard(py, || {
+        let r = py.detach(|| -> Result<_, StudyError> {
+            let ex =
+                meniscus::Rayon::new(threads).map_err(|e| StudyError::Unknown(e.to_string()))?;
+            meniscus::studies::suite::run(name, quick, &out, &ex)
+        });
+        r.map_err(|e| match e {
+            StudyError::Fault(f) => errors::fault(py, &f, None),
+            other => errors::raise(py, "RunError", &other.to_string(), &[]),
+        })
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("study", &verdict.study)?;
+    d.set_item("quick", verdict.quick)?;
+    d.set_item("passed", verdict.passed)?;
+    d.set_item("seconds", verdict.seconds)?;
+    let figures = PyDict::new(py);
+    for (k, v) in &verdict.figures {
+        figures.set_item(k, v)?;
+    }
+    d.set_item("figures", figures)?;
+    let checks = serde_json::to_value(&verdict.checks)
+        .map_err(|e| errors::raise(py, "InternalError", &e.to_string(), &[]))?;
+    d.set_item("checks", convert::from_json(py, &checks)?)?;
+    let files: Vec<String> = verdict
+        .files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect();
+    d.set_item("files", files)?;
+    Ok(d)
+}
+
+/// The names and one-line descriptions of the validation studies.
+#[pyfunction]
+fn studies() -> Vec<(&'static str, &'static str)> {
+    meniscus::studies::suite::STUDIES.to_vec()
+}
+
+/// Panics inside Rust (for the test that a panic becomes ``InternalError``).
+#[pyfunction]
+fn _panic_for_test(py: Python<'_>) -> PyResult<()> {
+    errors::guard(py, || -> PyResult<()> { panic!("a deliberate panic") })
+}
+
+#[pymodule]
+fn _meniscus(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<py_sim::PySimulation>()?;
+    m.add_class::<fracture::PyFracture>()?;
+    m.add_function(wrap_pyfunction!(scenario::run, m)?)?;
+    m.add_function(wrap_pyfunction!(fracture::fracture, m)?)?;
+    m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(studies, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
