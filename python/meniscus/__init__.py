@@ -6,7 +6,8 @@ fractures, over the same Rust code as the ``meniscus`` command.
 * :func:`run`: a whole experiment through the run driver (outputs, checkpoints, resume).
 * :class:`Simulation`: a particle simulation stepped from Python, its state as numpy arrays.
 * :func:`fracture`, :class:`Fracture`: self-affine and measured fractures.
-* :func:`validate`: the validation studies, their figures as a dict.
+* :func:`validate`: the validation studies, their figures as a dict; :func:`contact_angle`:
+  one sessile drop of the contact-angle study.
 
 Errors are exceptions (:class:`ScenarioError`, :class:`InputError`, :class:`StepError`,
 :class:`CheckpointError`, :class:`RunError`, :class:`InternalError`), all of them
@@ -27,6 +28,7 @@ from ._meniscus import (
     Scenario,
     Simulation,
     __version__,
+    contact_angle,
     fracture,
     run,
     studies,
@@ -45,6 +47,7 @@ __all__ = [
     "Simulation",
     "StepError",
     "__version__",
+    "contact_angle",
     "fracture",
     "run",
     "studies",

@@ -76,6 +76,59 @@ fn validate<'py>(
     Ok(d)
 }
 
+/// One sessile drop of the ``contact-angle`` study (``host/src/studies/contact.rs``): a disc
+/// (2D) or ball (3D) of ``radius`` on a wall of boundary particles, with the fluid-wall
+/// strength ``s_fb = ratio · s_ff``, melted and relaxed, its surface fitted by a circle or
+/// sphere. Returns ``{"ratio", "angle_deg", "fit_radius", "fit_center_height",
+/// "fit_points", "spread", "particles"}``; a drop that spread over the wall has ``spread``
+/// true (its angle is then 0 in the study's figures).
+#[pyfunction]
+#[pyo3(signature = (ratio, *, dim=2, radius=2.0, threads=0))]
+fn contact_angle<'py>(
+    py: Python<'py>,
+    ratio: f64,
+    dim: u8,
+    radius: f64,
+    threads: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    use meniscus::studies::contact;
+    use meniscus_core::domain::Dim;
+    let dim = match dim {
+        2 => Dim::Two,
+        3 => Dim::Three,
+        d => return Err(errors::input(py, format!("dim = {d}: give 2 or 3"))),
+    };
+    if !(ratio.is_finite() && ratio >= 0.0) {
+        return Err(errors::input(
+            py,
+            format!("ratio = {ratio}: give a finite s_fb/s_ff >= 0"),
+        ));
+    }
+    if !(radius.is_finite() && (1.0..=6.0).contains(&radius)) {
+        return Err(errors::input(
+            py,
+            format!("radius = {radius}: give 1 to 6 (units of 3h)"),
+        ));
+    }
+    let r = errors::guard(py, || {
+        py.detach(|| -> Result<_, String> {
+            let ex = meniscus::Rayon::new(threads).map_err(|e| e.to_string())?;
+            contact::run(contact::ContactSetup::new(dim, radius, ratio), &ex)
+                .map_err(|f| f.to_string())
+        })
+        .map_err(|m| errors::raise(py, "StepError", &m, &[]))
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("ratio", r.ratio)?;
+    d.set_item("angle_deg", r.angle_deg)?;
+    d.set_item("fit_radius", r.fit_radius)?;
+    d.set_item("fit_center_height", r.fit_center_height)?;
+    d.set_item("fit_points", r.fit_points)?;
+    d.set_item("spread", r.spread)?;
+    d.set_item("particles", r.particles)?;
+    Ok(d)
+}
+
 /// The names and one-line descriptions of the validation studies.
 #[pyfunction]
 fn studies() -> Vec<(&'static str, &'static str)> {
@@ -97,6 +150,7 @@ fn _meniscus(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fracture::fracture, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(studies, m)?)?;
+    m.add_function(wrap_pyfunction!(contact_angle, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,0 +1,80 @@
+"""run(), fractures and the validation studies."""
+
+import numpy as np
+import pytest
+
+import meniscus
+from conftest import ROOT
+
+
+def test_run_writes_a_run_folder_and_resumes(small, tmp_path):
+    out = tmp_path / "run"
+    small.set("time.steps", 8).set("output.checkpoint_every", 4)
+    r = meniscus.run(small, out=out, threads=1, stop_at=(1, 4))
+    assert r["interrupted"] and r["steps"] == 4
+    assert (out / "checkpoint.bin").is_file() and (out / "diagnostics.csv").is_file()
+    r = meniscus.run(resume=out / "checkpoint.bin", threads=1)
+    assert not r["interrupted"] and r["steps"] == 8
+    # The whole run in one go agrees with the stopped and resumed one.
+    whole = meniscus.run(small, out=tmp_path / "whole", threads=1)
+    a = meniscus.Simulation.load(whole["checkpoint"])
+    b = meniscus.Simulation.load(r["checkpoint"])
+    assert np.array_equal(a.positions.view(np.uint64), b.positions.view(np.uint64))
+
+
+def test_run_refuses_a_folder_of_another_run(small, tmp_path):
+    meniscus.run(small, out=tmp_path / "x", threads=1)
+    other = meniscus.Scenario.builtin("drop-2d").set("time.end_time", 0.04)
+    with pytest.raises(meniscus.RunError, match="output folder"):
+        meniscus.run(other, out=tmp_path / "x", threads=1)
+
+
+def test_run_accepts_a_builtin_name_and_names_bad_progress(tmp_path):
+    with pytest.raises(meniscus.InputError, match="progress"):
+        meniscus.run("drop-2d", out=tmp_path / "p", progress="fancy")
+
+
+def test_fracture_arrays():
+    f = meniscus.fracture(hurst=0.7, size=(16.0, 8.0), aperture=(0.5, 3.0), seed=3)
+    a, lo, up = f.aperture, f.lower, f.upper
+    assert a.shape == lo.shape == up.shape == (32, 64)
+    assert f.x.shape == (64,) and f.y.shape == (32,)
+    assert np.array_equal(a, np.maximum(up - lo, 0.0))
+    s = f.stats()
+    assert abs(s["min"] - 0.5) < 1e-9 and abs(s["max"] - 3.0) < 1e-9
+    assert abs(s["mean"] - a.mean()) < 1e-9
+    # Seeded: the same seed, the same walls; another seed, others.
+    g = meniscus.fracture(hurst=0.7, size=(16.0, 8.0), aperture=(0.5, 3.0), seed=3)
+    assert np.array_equal(g.lower, lo)
+    h = meniscus.fracture(hurst=0.7, size=(16.0, 8.0), aperture=(0.5, 3.0), seed=4)
+    assert not np.array_equal(h.lower, lo)
+
+
+def test_fracture_ranges_are_named():
+    with pytest.raises(meniscus.InputError, match="Hurst"):
+        meniscus.fracture(hurst=1.5)
+    with pytest.raises(meniscus.InputError, match="lx"):
+        meniscus.fracture(size=(-1.0, 8.0))
+
+
+def test_a_measured_fracture_from_files():
+    d = ROOT / "examples" / "fractures"
+    f = meniscus.Fracture.from_file(d / "aperture.asc")
+    assert f.aperture.min() >= 0.0 and f.aperture.max() > 0.0
+    pair = meniscus.Fracture.from_file(lower=d / "lower.csv", upper=d / "upper.csv", spacing=0.25)
+    assert pair.lower.shape == pair.aperture.shape
+    with pytest.raises(meniscus.InputError, match="nope.asc"):
+        meniscus.Fracture.from_file(d / "nope.asc")
+
+
+def test_validate_returns_the_measured_figures(tmp_path):
+    r = meniscus.validate("contact-angle", quick=True, out=tmp_path, threads=2)
+    assert r["study"] == "contact-angle" and r["quick"]
+    angles = {k: v for k, v in r["figures"].items() if "angle_deg_ratio" in k}
+    assert len(angles) == 4
+    # The physics the study checks: the angle falls as the wall attracts more.
+    assert angles["2d.angle_deg_ratio_0.1"] > 90.0 > angles["2d.angle_deg_ratio_2"]
+    assert r["passed"] == all(c["passed"] for c in r["checks"])
+    assert all((tmp_path / p).exists() for p in r["files"])
+    with pytest.raises(meniscus.InputError, match="unknown study"):
+        meniscus.validate("no-such-study")
