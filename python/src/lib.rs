@@ -2,12 +2,12 @@
 //! (crate `meniscus`) seen from Python, without subprocesses. See `python/README.md` and the
 //! stubs in `python/meniscus/__init__.pyi`.
 //!
-//! * [`scenario`]: `Scenario` (load, built-ins, TOML, `set` with the command line's checks)
-//!   and `run` (the host's run driver).
-//! * [`py_sim`] over [`sim`]: `Simulation`, stepped from Python with the GIL released.
-//! * [`fracture`]: `fracture()` and `Fracture` (synthetic and measured).
-//! * `validate`: the validation studies, their figures as a dict.
-//! * [`errors`]: the host's errors as the exceptions of `meniscus/_errors.py`.
+//! * `Scenario` (load, built-ins, TOML, `set` with the command line's checks) and `run`
+//!   (the host's run driver) are in [`scenario`].
+//! * `Simulation`, stepped from Python with the GIL released, is [`py_sim`] over [`sim`].
+//! * `fracture()` and `Fracture` (synthetic and measured) are in [`fracture`].
+//! * `validate` and `contact_angle` run the validation studies, their figures as a dict.
+//! * The host's errors become the exceptions of `meniscus/_errors.py` in [`errors`].
 
 mod convert;
 mod errors;
