@@ -68,8 +68,9 @@ class Simulation:
     current order, which the cell sort changes at every step; ``ids`` follow a particle.
     """
 
-    def __init__(self, scenario: Scenario, *, threads: int = 0) -> None:
-        """The simulation of a particle scenario at ``t = 0`` (without its ``[relax]``)."""
+    def __init__(self, scenario: Scenario, *, threads: int = 0, relax: bool = True) -> None:
+        """The simulation of a particle scenario where ``meniscus run`` starts its run phase
+        (after ``[relax]``, unless ``relax=False``)."""
     @staticmethod
     def from_arrays(
         positions: _Rows,

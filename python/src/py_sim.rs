@@ -14,8 +14,8 @@ use std::path::PathBuf;
 
 /// A particle simulation driven step by step.
 ///
-/// Make one from a particle scenario (``Simulation(scenario)``: its initial fill at
-/// ``t = 0``, without the ``[relax]`` phase), from arrays (``Simulation.from_arrays``) or from a
+/// Make one from a particle scenario (``Simulation(scenario)``: at the start of its run
+/// phase, as ``meniscus run`` gets there), from arrays (``Simulation.from_arrays``) or from a
 /// checkpoint (``Simulation.load``). ``step(n)`` runs ``n`` steps of the run driver (the core
 /// step, the fault checks, the scenario's automatic time step and timed walls) with the GIL
 /// released, so other Python threads go on meanwhile.
@@ -24,6 +24,9 @@ use std::path::PathBuf;
 /// particles are re-sorted by neighbour cell at every step, so a view would change meaning
 /// under you. Rows are in the simulation's current order; ``ids`` follow a particle across
 /// steps. Positions and velocities are ``(n, 3)`` float64 (``z = 0`` in 2D).
+///
+/// While ``step`` runs in one thread, the simulation itself is busy: using it from another
+/// thread then raises ``RuntimeError`` (already borrowed) instead of waiting.
 #[pyclass(name = "Simulation", module = "meniscus")]
 pub struct PySimulation {
     s: Stepper,
@@ -166,12 +169,19 @@ fn step_err(py: Python<'_>, done: u64, f: StepFail) -> PyErr {
 
 #[pymethods]
 impl PySimulation {
-    /// The simulation of a particle scenario at ``t = 0`` (its initial fill; the
-    /// ``[relax]`` phase is not run: ``meniscus.run`` runs it). ``threads = 0`` uses every
-    /// core, ``1`` the serial step; the results are the same bits either way.
+    /// The simulation of a particle scenario where ``meniscus run`` starts its run phase:
+    /// after the ``[relax]`` phase if the scenario has one (``relax=False``: the initial fill
+    /// as it is), at ``t = 0``, with the scenario's time step. Stepping it then follows
+    /// ``meniscus run`` bit for bit. ``threads = 0`` uses every core, ``1`` the serial step;
+    /// the results are the same bits either way.
     #[new]
-    #[pyo3(signature = (scenario, *, threads=0))]
-    fn new(py: Python<'_>, scenario: PyRef<'_, PyScenario>, threads: usize) -> PyResult<Self> {
+    #[pyo3(signature = (scenario, *, threads=0, relax=true))]
+    fn new(
+        py: Python<'_>,
+        scenario: PyRef<'_, PyScenario>,
+        threads: usize,
+        relax: bool,
+    ) -> PyResult<Self> {
         let s = match &scenario.file {
             ScenarioFile::Particles(s) => s.clone(),
             ScenarioFile::Invasion(_) => {
@@ -186,8 +196,8 @@ impl PySimulation {
             }
         };
         let st = errors::guard(py, || {
-            py.detach(|| sim::from_scenario(&s, threads))
-                .map_err(|e| errors::host(py, &e))
+            py.detach(|| sim::from_scenario(&s, threads, relax))
+                .map_err(|f| step_err(py, 0, f))
         })?;
         Ok(PySimulation { s: st })
     }

@@ -216,7 +216,23 @@ fn report_dict<'py>(py: Python<'py>, r: &RunReport) -> PyResult<Bound<'py, PyDic
 }
 
 /// Runs a scenario to its end through the host's run driver, exactly as ``meniscus run``
-/// (same outputs, checkpoints and faults), and returns its report as a dict.
+/// (the same outputs, checkpoints and faults), and returns its report as a dict
+/// (``name``, ``out_dir``, ``phase``, ``steps``, ``time``, ``particles``, ``threads``,
+/// ``seconds``, ``steps_run``, ``particle_steps``, ``snapshots``, ``checkpoint``,
+/// ``interrupted``, ``kinetic_energy``, ``max_speed``, ``detail``, ``summary``).
+///
+/// ``scenario``: a ``Scenario``, a file path or a built-in name (default ``quickstart``).
+/// ``out``: the run's folder (default ``out/NAME``, or ``out/NAME-2``, ... when that one is
+/// used); a folder holding another run raises ``RunError`` unless ``force``. ``threads``: 0
+/// for every core. ``resume``: a checkpoint to continue (bit for bit) instead of a fresh
+/// run. ``progress``: ``None`` draws a bar when standard error is a terminal and nothing
+/// otherwise (a notebook), ``True``/``"bar"``, ``"lines"`` (a log line every few seconds),
+/// ``False``/``"none"``. ``stop_at = (phase, steps)`` stops as if asked once phase number
+/// ``phase`` has taken ``steps`` steps (staged runs; the report says ``interrupted``).
+///
+/// The GIL is released while it runs. Ctrl-C stops the run after the current step with a
+/// checkpoint (``run(resume=...)`` continues it), then raises ``KeyboardInterrupt``. A fault
+/// raises ``StepError`` (``checkpoint`` names the last good one).
 #[pyfunction]
 #[pyo3(signature = (scenario=None, *, out=None, threads=0, resume=None, force=false, progress=None, stop_at=None))]
 #[allow(clippy::too_many_arguments)]

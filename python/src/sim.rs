@@ -239,13 +239,44 @@ fn renumber(m: &str, offset: usize) -> String {
     m.to_string()
 }
 
-/// The simulation of a particle scenario at `t = 0` (without its relaxation phase).
-pub fn from_scenario(s: &Scenario, threads: usize) -> Result<Stepper, HostError> {
-    let exp = s.validate()?;
-    let state = exp.initial_state()?;
+/// The simulation of a particle scenario at the start of its run phase: with `relax` (and
+/// a `[relax]` section) after the relaxation, as the run driver gets there (the protocol's
+/// relaxation steps, its `leave`, the automatic time step again), else the initial fill.
+/// A fault of the relaxation is returned as such.
+pub fn from_scenario(s: &Scenario, threads: usize, relax: bool) -> Result<Stepper, StepFail> {
+    let exp = s.validate().map_err(HostError::from)?;
+    let mut state = exp.initial_state()?;
     let names = exp.kind_names.clone();
+    if relax && exp.relax.is_some() {
+        let ex = AnyExecutor::with_threads(threads).map_err(HostError::from)?;
+        let mut store = state.storage(0)?;
+        let mut sim = state.instantiate(&mut store)?;
+        let auto = |sim: &mut meniscus_core::Simulation<'_>| -> Result<(), HostError> {
+            if let DtRule::Auto { safety, .. } = exp.dt {
+                sim.refresh(&ex);
+                let dt = safety * sim.stable_dt().dt();
+                sim.set_dt(dt)
+                    .map_err(|e| HostError::Core(format!("automatic time step {dt}: {e}")))?;
+            }
+            Ok(())
+        };
+        auto(&mut sim)?;
+        let mut p = Particles::new(exp.clone());
+        const RELAX: usize = 0;
+        while !p.done(RELAX, &sim) {
+            let checked = |pos| p.density_checked(RELAX, pos);
+            faults::advance_with(&mut sim, &ex, &names, &checked).map_err(StepFail::Fault)?;
+            p.after_step(RELAX, &mut sim, &ex)
+                .map_err(StepFail::Fault)?;
+        }
+        p.leave(RELAX, &mut sim, &ex)?;
+        auto(&mut sim)?;
+        state = State::capture(&sim, &exp.walls, exp.beta_max);
+    }
     let toml = s.to_toml();
-    Stepper::new(state, names, Some(exp), toml, threads, true)
+    // The automatic time step of the start was set above when relaxed.
+    let again = !(relax && exp.relax.is_some());
+    Ok(Stepper::new(state, names, Some(exp), toml, threads, again)?)
 }
 
 /// The simulation of a checkpoint (either form of scenario; a fracture invasion's is

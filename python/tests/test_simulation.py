@@ -40,6 +40,34 @@ def test_steps_match_the_meniscus_command_bit_for_bit(small, cli, tmp_path):
     assert_same_state(sim, rust)
 
 
+# The small scenario with a relaxation phase and an automatic time step re-evaluated every
+# other step: the protocol's operators are part of what must agree.
+RELAXED = SMALL.replace("dt = 0.02", "auto_dt = { safety = 0.5, every = 2 }").replace(
+    "[output]", "[relax]\nsteps = 5\ndamp_every = 2\n\n[output]"
+)
+
+
+def test_a_relaxed_auto_dt_scenario_matches_the_meniscus_command(cli, tmp_path):
+    scenario = tmp_path / "relaxed.toml"
+    scenario.write_text(RELAXED)
+    out = tmp_path / "cli"
+    subprocess.run(
+        [cli, "run", str(scenario), "--out", str(out), "--threads", "1", "--plain"],
+        check=True,
+        capture_output=True,
+    )
+    rust = meniscus.Simulation.load(out / "checkpoint.bin")
+    sim = meniscus.Simulation(meniscus.Scenario.from_toml(RELAXED), threads=2)
+    assert sim.steps == 0 and sim.time == 0.0  # the clock restarts after the relaxation
+    assert np.abs(sim.velocities).max() == 0.0  # and the fluid is put at rest
+    sim.step(6)
+    assert_same_state(sim, rust)
+    # Without the relaxation the state differs (the comparison can fail).
+    raw = meniscus.Simulation(meniscus.Scenario.from_toml(RELAXED), threads=1, relax=False)
+    raw.step(6)
+    assert not np.array_equal(bits(raw.positions), bits(rust.positions))
+
+
 def test_steps_match_the_run_driver_bit_for_bit(small, tmp_path):
     report = meniscus.run(small, out=tmp_path / "run", threads=1)
     assert report["steps"] == 6 and not report["interrupted"]
