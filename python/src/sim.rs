@@ -4,7 +4,7 @@
 //! holds) and, for each `step(n)`, lends it to the core for `n` steps through the host's own
 //! [`State::instantiate`] and [`State::capture`], the pair a checkpoint resume goes through:
 //! `step(2); step(3)` is bitwise `step(5)`. Each step is the run driver's step unit
-//! ([`faults::advance_with`]: the core's velocity Verlet [14]-[15], then the fault checks)
+//! ([`faults::advance_with`]: the core's velocity Verlet \[14\]-\[15\], then the fault checks)
 //! followed by the particle protocol's operators of the run phase (the automatic time step,
 //! walls removed at their `until`), so a simulation made from a scenario without `[relax]`
 //! follows `meniscus run` step for step.

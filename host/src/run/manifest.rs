@@ -175,6 +175,24 @@ pub fn open_for_resume(dir: &Path, run_id: &str, scenario: &str) -> Result<(), H
     ))
 }
 
+/// `dir`, or the first of `dir-2`, `dir-3`, ... that is missing or empty: where a fresh run
+/// with a default output folder goes (`meniscus run` and the Python package's
+/// `meniscus.run`), so that two runs never share one.
+pub fn first_free(dir: &Path) -> PathBuf {
+    let free = |d: &Path| std::fs::read_dir(d).map_or(true, |mut e| e.next().is_none());
+    if free(dir) {
+        return dir.to_path_buf();
+    }
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    (2..)
+        .map(|k| dir.with_file_name(format!("{name}-{k}")))
+        .find(|d| free(d))
+        .unwrap_or_else(|| dir.to_path_buf())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -227,22 +245,4 @@ mod tests {
         std::fs::remove_dir_all(&d).unwrap();
         std::fs::remove_dir_all(&fresh).unwrap();
     }
-}
-
-/// `dir`, or the first of `dir-2`, `dir-3`, ... that is missing or empty: where a fresh run
-/// with a default output folder goes (`meniscus run` and the Python package's
-/// `meniscus.run`), so that two runs never share one.
-pub fn first_free(dir: &Path) -> PathBuf {
-    let free = |d: &Path| std::fs::read_dir(d).map_or(true, |mut e| e.next().is_none());
-    if free(dir) {
-        return dir.to_path_buf();
-    }
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    (2..)
-        .map(|k| dir.with_file_name(format!("{name}-{k}")))
-        .find(|d| free(d))
-        .unwrap_or_else(|| dir.to_path_buf())
 }
