@@ -4,7 +4,7 @@
  * SPDX-License-Identifier: MIT OR Apache-2.0
  *
  * Use:
- *   meniscus_params p; meniscus_params_default(&p);  (then set dim, box, capacity, ...)
+ *   meniscus_params p; meniscus_params_default(&p, sizeof p);  (then set dim, box, capacity, ...)
  *   meniscus_sim *sim; meniscus_sim_new(&p, &sim);    (or meniscus_sim_size +
  *                                                      meniscus_sim_init_in: no heap)
  *   meniscus_sim_add_kind, meniscus_sim_set_interaction, meniscus_sim_add_particles,
@@ -19,6 +19,33 @@
  * Thread safety: calls on one simulation must not overlap (it may move between threads);
  * different simulations are independent; functions without a simulation are thread-safe.
  * Each function's comment says which applies.
+ *
+ * ABI policy (0.x): any minor version may change the ABI. Compile against the header of the
+ * library you link (check meniscus_version_number() == MENISCUS_VERSION_NUMBER); the `size`
+ * field of meniscus_params (set by meniscus_params_default(&p, sizeof p)) is checked by
+ * every function that reads one, so a mismatched struct is refused, never misread.
+ *
+ * Handles: a NULL `sim` gives MENISCUS_STATUS_NULL_PARAMETER, except meniscus_sim_free
+ * (MENISCUS_STATUS_OK, a no-op) and meniscus_last_error (the thread's last failure). A
+ * handle freed in caller memory gives MENISCUS_STATUS_INVALID_HANDLE while that memory is
+ * unchanged; any use of a freed heap handle (meniscus_sim_new, a scenario or checkpoint) is
+ * undefined behaviour, and nothing is promised for it.
+ *
+ * Checks and their order: a call reports the first check that fails, in this order: (1) the
+ * handle (NULL, not live, poisoned by a panic); (2) counts and lengths against the
+ * simulation (MENISCUS_STATUS_BUFFER_TOO_SMALL, MENISCUS_STATUS_FULL for too many particles,
+ * MENISCUS_STATUS_INVALID_PARAMETER for a count that must match); (3) required pointers
+ * (MENISCUS_STATUS_NULL_PARAMETER; a pointer to zero elements may be NULL); (4) the values,
+ * element by element. A failed call changes nothing (a failed step: see meniscus_sim_step).
+ *
+ * The box: on a periodic axis positions are wrapped into [lo, hi). A closed axis has no
+ * wall of its own: a particle outside the box there (added there or moving there) is kept
+ * and counted in the edge neighbour cell, so it still interacts correctly but slowly; add
+ * planes (meniscus_sim_add_plane) to keep fluid inside.
+ *
+ * Scenario text (meniscus_sim_from_scenario) is the TOML of the `meniscus run` command: its
+ * keys are described in the project's docs/SCENARIOS.md, and `meniscus check FILE` names
+ * the key, value and allowed range of anything it refuses.
  */
 
 #ifndef MENISCUS_H
@@ -81,98 +108,56 @@
 #define MENISCUS_SIM_ALIGN 8
 
 /**
- * The result of every `meniscus_*` function. `MENISCUS_STATUS_OK` (0) is success; any other
- * value is a failure whose message `meniscus_last_error` copies out.
- */
-enum meniscus_status
-#ifdef __cplusplus
-  : uint32_t
-#endif // __cplusplus
- {
-  /**
-   * Success.
-   */
-  MENISCUS_STATUS_OK = 0,
-  /**
-   * A required pointer argument was NULL.
-   */
-  MENISCUS_STATUS_NULL_PARAMETER = 1,
-  /**
-   * A setting or argument is NaN, infinite or out of range (the message names it).
-   */
-  MENISCUS_STATUS_INVALID_PARAMETER = 2,
-  /**
-   * A caller buffer (an output array, or the memory for `meniscus_sim_init_in`) is too small.
-   */
-  MENISCUS_STATUS_BUFFER_TOO_SMALL = 3,
-  /**
-   * The memory given to `meniscus_sim_init_in` is not aligned to `MENISCUS_SIM_ALIGN`.
-   */
-  MENISCUS_STATUS_MISALIGNED = 4,
-  /**
-   * The cell capacity is below the number of neighbour cells the box needs.
-   */
-  MENISCUS_STATUS_CAPACITY_TOO_SMALL = 5,
-  /**
-   * The particle capacity or the kind table (`MENISCUS_MAX_KINDS`) is full.
-   */
-  MENISCUS_STATUS_FULL = 6,
-  /**
-   * A kind index that was not added.
-   */
-  MENISCUS_STATUS_UNKNOWN_KIND = 7,
-  /**
-   * A step produced a non-finite position, velocity or acceleration (the time step is
-   * probably too large); the state is that after the failing step.
-   */
-  MENISCUS_STATUS_STEP_FAILED = 8,
-  /**
-   * The handle is not a live simulation (already freed, or never made).
-   */
-  MENISCUS_STATUS_INVALID_HANDLE = 9,
-  /**
-   * The heap allocation for `meniscus_sim_new` failed.
-   */
-  MENISCUS_STATUS_ALLOCATION_FAILED = 10,
-  /**
-   * Scenario text that is not valid (not UTF-8, or rejected by the scenario parser).
-   */
-  MENISCUS_STATUS_INVALID_SCENARIO = 11,
-  /**
-   * The operation needs a part of meniscus this library was built without (scenario files
-   * and checkpoints need the host crate).
-   */
-  MENISCUS_STATUS_UNSUPPORTED = 12,
-  /**
-   * A file could not be read or written.
-   */
-  MENISCUS_STATUS_IO_ERROR = 13,
-  /**
-   * A checkpoint that is not valid.
-   */
-  MENISCUS_STATUS_INVALID_CHECKPOINT = 14,
-  /**
-   * A Rust panic was caught at the boundary (a bug in meniscus: please report it). A handle
-   * that panicked is poisoned: every later call on it returns this status; free it.
-   */
-  MENISCUS_STATUS_PANIC = 15,
-};
-#ifndef __cplusplus
-typedef uint32_t meniscus_status;
-#endif // __cplusplus
-
-/**
  * An opaque simulation. Made by `meniscus_sim_new` (heap) or `meniscus_sim_init_in` (caller
  * memory), released by `meniscus_sim_free`.
  */
 typedef struct meniscus_sim meniscus_sim;
 
 /**
- * The settings a simulation is made with. Fill it with `meniscus_params_default`, then
- * change what you need. Positions, box corners and gravity always have three components;
- * in 2D the `z` components are ignored (box) or must be 0 (gravity).
+ * The result of every `meniscus_*` function that can fail: `MENISCUS_STATUS_OK` (0) is
+ * success; any other value is a failure whose message `meniscus_last_error` copies out.
+ * A plain `uint32_t` with one constant per status (not a C enum, so the header is the same
+ * in C and C++); values are stable and new ones are only appended.
+ */
+typedef uint32_t meniscus_status;
+
+/**
+ * A particle kind.
+ */
+typedef struct meniscus_kind {
+  /**
+   * Particle mass (> 0; 1 in the paper's units).
+   */
+  double mass;
+  /**
+   * Dynamic viscosity `eta` (>= 0).
+   */
+  double viscosity;
+  /**
+   * Non-zero: fluid (moves); zero: boundary particle (immobile).
+   */
+  uint32_t mobile;
+} meniscus_kind;
+
+/**
+ * The settings a simulation is made with. Fill it with
+ * `meniscus_params_default(&p, sizeof p)`, then change what you need. Positions, box corners
+ * and gravity always have three components; in 2D the `z` components are ignored (box) or
+ * must be 0 (gravity).
+ *
+ * ABI policy (0.x): the layout of this struct may change in any minor version. Its first
+ * field, `size`, guards against a header that does not match the linked library: every
+ * function that reads a `meniscus_params` first checks that `size` equals the library's
+ * own `sizeof(meniscus_params)` and otherwise returns `MENISCUS_STATUS_INVALID_PARAMETER`
+ * without reading further. From 1.0 on, fields will only be appended and smaller sizes of
+ * older callers accepted.
  */
 typedef struct meniscus_params {
+  /**
+   * `sizeof(meniscus_params)` as the caller was compiled with: set by
+   * `meniscus_params_default`; do not change it.
+   */
+  size_t size;
   /**
    * Most particles the simulation can hold (fixed for its life; at most 2^32 - 1).
    */
@@ -224,28 +209,13 @@ typedef struct meniscus_params {
    */
   double gravity[3];
   /**
-   * Time step.
+   * Time step: finite, > 0 and at most `0.25 h / sqrt(eos_kt)`, Morris's sound-speed limit
+   * (MODEL.md eq. 14) at the ideal-gas sound speed `sqrt(kT)`, the largest step that limit
+   * allows at any density; a larger one is `MENISCUS_STATUS_INVALID_PARAMETER`. A stable
+   * run usually needs a smaller step (see `stable_dt` in `meniscus_sim_diagnostics`).
    */
   double dt;
 } meniscus_params;
-
-/**
- * A particle kind.
- */
-typedef struct meniscus_kind {
-  /**
-   * Particle mass (> 0; 1 in the paper's units).
-   */
-  double mass;
-  /**
-   * Dynamic viscosity `eta` (>= 0).
-   */
-  double viscosity;
-  /**
-   * Non-zero: fluid (moves); zero: boundary particle (immobile).
-   */
-  uint32_t mobile;
-} meniscus_kind;
 
 /**
  * Whole-system figures (`meniscus_sim_diagnostics`).
@@ -317,6 +287,91 @@ typedef struct meniscus_wall_motion {
   double stop;
 } meniscus_wall_motion;
 
+/**
+ * Success.
+ */
+#define MENISCUS_STATUS_OK 0
+
+/**
+ * A required pointer argument was NULL.
+ */
+#define MENISCUS_STATUS_NULL_PARAMETER 1
+
+/**
+ * A setting or argument is NaN, infinite or out of range (the message names it).
+ */
+#define MENISCUS_STATUS_INVALID_PARAMETER 2
+
+/**
+ * A caller buffer (an output array, or the memory for `meniscus_sim_init_in`) is too small.
+ */
+#define MENISCUS_STATUS_BUFFER_TOO_SMALL 3
+
+/**
+ * The memory given to `meniscus_sim_init_in` is not aligned to `MENISCUS_SIM_ALIGN`.
+ */
+#define MENISCUS_STATUS_MISALIGNED 4
+
+/**
+ * The cell capacity is below the number of neighbour cells the box needs.
+ */
+#define MENISCUS_STATUS_CAPACITY_TOO_SMALL 5
+
+/**
+ * The particle capacity or the kind table (`MENISCUS_MAX_KINDS`) is full.
+ */
+#define MENISCUS_STATUS_FULL 6
+
+/**
+ * A kind index that was not added.
+ */
+#define MENISCUS_STATUS_UNKNOWN_KIND 7
+
+/**
+ * A step produced a non-finite position, velocity or acceleration (the time step is
+ * probably too large); the state is that after the failing step.
+ */
+#define MENISCUS_STATUS_STEP_FAILED 8
+
+/**
+ * The handle is not a live simulation: freed in caller memory (`meniscus_sim_init_in`),
+ * or memory that never held one. A freed heap handle is not detected: using it is
+ * undefined behaviour.
+ */
+#define MENISCUS_STATUS_INVALID_HANDLE 9
+
+/**
+ * The heap allocation for `meniscus_sim_new` failed.
+ */
+#define MENISCUS_STATUS_ALLOCATION_FAILED 10
+
+/**
+ * Scenario text that is not valid (not UTF-8, or rejected by the scenario parser).
+ */
+#define MENISCUS_STATUS_INVALID_SCENARIO 11
+
+/**
+ * The operation needs a part of meniscus this library was built without (scenario files
+ * and checkpoints need the host crate).
+ */
+#define MENISCUS_STATUS_UNSUPPORTED 12
+
+/**
+ * A file could not be read or written.
+ */
+#define MENISCUS_STATUS_IO_ERROR 13
+
+/**
+ * A checkpoint that is not valid.
+ */
+#define MENISCUS_STATUS_INVALID_CHECKPOINT 14
+
+/**
+ * A Rust panic was caught at the boundary (a bug in meniscus: please report it). A handle
+ * that panicked is poisoned: every later call on it returns this status; free it.
+ */
+#define MENISCUS_STATUS_PANIC 15
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -336,6 +391,105 @@ const char *meniscus_version(void);
  * Thread safety: safe from any thread.
  */
 uint32_t meniscus_version_number(void);
+
+/**
+ * Writes the time step of the next `meniscus_sim_step` to `*out_dt`: the `dt` of the
+ * params, of the scenario's `[time] dt`, of the checkpoint, or of the last
+ * `meniscus_sim_set_dt`. A scenario with `[time] auto_dt` starts at the provisional
+ * `0.001` that `meniscus run` also starts from; the C API never changes the step by itself
+ * (the automatic step is not applied: read `stable_dt` from `meniscus_sim_diagnostics`
+ * after `meniscus_sim_refresh` and set a fraction of it with `meniscus_sim_set_dt`).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out_dt` is NULL or writable; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_dt(const struct meniscus_sim *sim, double *out_dt);
+
+/**
+ * Writes the smoothing length `h` to `*out_h` (the kernel's support is `3h`; a scenario's
+ * `[kernel] range` is `3h`).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out_h` is NULL or writable; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_h(const struct meniscus_sim *sim, double *out_h);
+
+/**
+ * Writes the box: its dimension (2 or 3) to `*out_dim`, the lower and upper corners to
+ * `out_lo` and `out_hi` (3 doubles each; in 2D the z components are those given, and
+ * ignored) and one flag per axis to `out_periodic` (3 values, 1 for a periodic axis).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` (any pointer NULL; nothing is written).
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out_dim` is NULL or writable, `out_lo`, `out_hi` and `out_periodic` are NULL or writable
+ * for 3 values each; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_box(const struct meniscus_sim *sim,
+                                 uint32_t *out_dim,
+                                 double *out_lo,
+                                 double *out_hi,
+                                 uint32_t *out_periodic);
+
+/**
+ * Writes gravity, the body force per unit mass, to `out` (3 doubles; z is 0 in 2D).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out` is NULL or writable for 3 doubles; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_gravity(const struct meniscus_sim *sim, double *out);
+
+/**
+ * Writes kind `kind` (an index below the `kinds` count of `meniscus_sim_diagnostics`) to
+ * `*out`.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` or `MENISCUS_STATUS_UNKNOWN_KIND` (nothing is
+ * written).
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out` is NULL or writable; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_kind(const struct meniscus_sim *sim,
+                                  uint8_t kind,
+                                  struct meniscus_kind *out);
+
+/**
+ * Writes the pairwise-force strength `s_ab` between kinds `a` and `b` (MODEL.md eq. 11) to
+ * `*out`.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` or `MENISCUS_STATUS_UNKNOWN_KIND`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out` is NULL or writable; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_interaction(const struct meniscus_sim *sim,
+                                         uint8_t a,
+                                         uint8_t b,
+                                         double *out);
 
 /**
  * Makes a simulation from scenario text (TOML, `len` bytes, need not be NUL-terminated) and
@@ -423,19 +577,20 @@ meniscus_status meniscus_sim_load_checkpoint(const char *path, struct meniscus_s
  * Fills `out` with defaults: 3D, periodic on every axis, the box [0, 10)^3, `h = 1/3`, the
  * paper's drop-oscillation equation of state (kT = 0.067, co-volume 0.014, attraction
  * 0.0052, limit fraction 0.95), no gravity, `dt = 0.005`, capacities 0 (set
- * `particle_capacity`; a cell capacity of 0 means "what the box needs").
+ * `particle_capacity`; a cell capacity of 0 means "what the box needs"), and `size`.
+ * Pass `size = sizeof *out`: a size other than the library's own `sizeof(meniscus_params)`
+ * (a header of another version) is refused and `*out` is left untouched.
  *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER` if `out` is NULL.
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` if `out` is NULL, then
+ * `MENISCUS_STATUS_INVALID_PARAMETER` for a wrong `size`.
  *
  * Thread safety: safe from any thread.
  *
  * # Safety
  *
- * Every pointer argument is NULL or valid for the reads and writes described above, and a
- * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
- * has not been freed.
+ * `out` is NULL or valid for writes of `size` bytes.
  */
-meniscus_status meniscus_params_default(struct meniscus_params *out);
+meniscus_status meniscus_params_default(struct meniscus_params *out, size_t size);
 
 /**
  * Writes to `*out_cells` the number of neighbour cells the box of `params` needs (the
@@ -532,17 +687,18 @@ meniscus_status meniscus_sim_init_in(void *memory,
 meniscus_status meniscus_sim_free(struct meniscus_sim *sim);
 
 /**
- * Copies the message of the last failed call into `buf` as a NUL-terminated string: the
- * last failure on `sim`, or with `sim` NULL the last failure of any call on this thread
- * (use this after a failed `meniscus_sim_new`). A successful call does not clear it; an
- * empty string means no failure yet. `*out_len` (if `out_len` is not NULL) gets the
+ * Copies a message into `buf` as a NUL-terminated string: with a `sim`, the message of the
+ * last call on `sim` (empty when that call succeeded: every successful call on a handle
+ * clears its message); with `sim` NULL, the last failure of any call on this thread, which
+ * later successes do not clear (use this after a failed `meniscus_sim_new`, or a call that
+ * failed because its `sim` was NULL or not live); an empty string means no failure yet. `*out_len` (if `out_len` is not NULL) gets the
  * message's full length in bytes, without the NUL. Messages are at most
  * `MENISCUS_MESSAGE_CAPACITY` bytes.
  *
  * Returns `MENISCUS_STATUS_BUFFER_TOO_SMALL` if the message was cut to fit (it is still
  * NUL-terminated when `len > 0`), `MENISCUS_STATUS_NULL_PARAMETER` if `buf` is NULL with
- * `len > 0`, and `MENISCUS_STATUS_INVALID_HANDLE` for a freed handle. Does not itself change
- * the last error.
+ * `len > 0`, and `MENISCUS_STATUS_INVALID_HANDLE` for a handle freed in caller memory (see
+ * `MENISCUS_STATUS_INVALID_HANDLE`). Does not itself change either message.
  *
  * Thread safety: as every call on `sim`; with `sim` NULL, safe from any thread.
  *
@@ -621,8 +777,9 @@ meniscus_status meniscus_sim_set_interactions(struct meniscus_sim *sim,
  * indices. All or nothing: on failure no particle is added. Positions along periodic axes
  * are wrapped into the box; in 2D every z must be 0.
  *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER` (`positions` or `kinds` NULL with `count > 0`),
- * `MENISCUS_STATUS_FULL` (beyond the particle capacity), `MENISCUS_STATUS_UNKNOWN_KIND` or
+ * Returns `MENISCUS_STATUS_FULL` (beyond the particle capacity),
+ * `MENISCUS_STATUS_NULL_PARAMETER` (`positions` or `kinds` NULL with `count > 0`),
+ * `MENISCUS_STATUS_UNKNOWN_KIND` or
  * `MENISCUS_STATUS_INVALID_PARAMETER` (non-finite value, non-zero z in 2D, or a finite
  * coordinate on a periodic axis too far outside the box to be wrapped into it, such as
  * `-DBL_MAX`).
@@ -683,7 +840,7 @@ meniscus_status meniscus_sim_refresh(struct meniscus_sim *sim);
  * or checkpoint follows the scenario's wall schedule. Stops at the first failing step.
  *
  * Returns `MENISCUS_STATUS_STEP_FAILED` (non-finite values: the state is that after the
- * failing step) or `MENISCUS_STATUS_INVALID_PARAMETER` (bad time step).
+ * failing step, and the steps before it stay taken).
  *
  * Thread safety: no other call on `sim` may overlap.
  *
@@ -713,7 +870,8 @@ meniscus_status meniscus_sim_set_gravity(struct meniscus_sim *sim, const double 
 /**
  * Sets the time step.
  *
- * Returns `MENISCUS_STATUS_INVALID_PARAMETER` unless `dt` is finite and > 0.
+ * Returns `MENISCUS_STATUS_INVALID_PARAMETER` unless `dt` is finite, > 0 and at most
+ * `0.25 h / sqrt(kT)` (see `meniscus_params.dt`).
  *
  * Thread safety: no other call on `sim` may overlap.
  *

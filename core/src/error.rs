@@ -64,6 +64,14 @@ pub enum ConfigError {
         /// Its length.
         got: usize,
     },
+    /// The time step is above [`crate::Config::max_dt`], Morris's sound-speed limit at the
+    /// smallest sound speed of the fluid: no state can be stepped stably with it.
+    TimeStepTooLarge {
+        /// The step asked for.
+        dt: f64,
+        /// The largest accepted step.
+        limit: f64,
+    },
     /// The domain needs more neighbour cells than the cell buffers hold.
     TooManyCells {
         /// Cells the domain needs (`usize::MAX`: more than can be counted).
@@ -99,6 +107,12 @@ impl fmt::Display for ConfigError {
                 f,
                 "`{what}` holds {got} values; exactly {expected} (one per particle) are needed"
             ),
+            ConfigError::TimeStepTooLarge { dt, limit } => write!(
+                f,
+                "dt = {} is above {}, Morris's sound-speed limit 0.25 h / sqrt(kT) at the smallest sound speed of this fluid: use a smaller dt",
+                Short(*dt),
+                Short(*limit)
+            ),
             ConfigError::TooManyCells { needed: usize::MAX, capacity } => write!(
                 f,
                 "the domain needs more neighbour cells than can be counted; the cell capacity is {capacity}: use a larger h or shrink the domain"
@@ -112,6 +126,21 @@ impl fmt::Display for ConfigError {
 }
 
 impl core::error::Error for ConfigError {}
+
+/// A number as a person writes it: plain between 1e-4 and 1e6, in exponent form otherwise
+/// (Rust's `{}` writes `1e300` with 301 digits).
+struct Short(f64);
+
+impl fmt::Display for Short {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || (1e-4..1e6).contains(&a) || !a.is_finite() {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
 
 /// Why a particle was rejected.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

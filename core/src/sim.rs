@@ -82,7 +82,8 @@ impl Config {
     /// when the lent cell buffer is too small for it.
     pub fn validate(&self) -> Result<GridSpec, ConfigError> {
         check("h", self.h, self.h > 0.0, "h must be > 0")?;
-        check("dt", self.dt, self.dt > 0.0, "dt must be > 0")?;
+        self.eos.validate()?;
+        self.check_dt(self.dt)?;
         check("gravity.x", self.gravity.x, true, "")?;
         check("gravity.y", self.gravity.y, true, "")?;
         check(
@@ -91,9 +92,29 @@ impl Config {
             self.dim == Dim::Three || self.gravity.z == 0.0,
             "gravity.z must be 0 in 2D",
         )?;
-        self.eos.validate()?;
         self.domain.validate(self.dim)?;
         GridSpec::with_reach(&self.domain, self.dim, 3.0 * self.h, 2)
+    }
+}
+
+impl Config {
+    /// The largest time step a simulation accepts: `0.25 h / sqrt(k̄T)`, Morris's sound-speed
+    /// limit \[14\] at the ideal-gas sound speed `sqrt(k̄T)`. That speed is the floor of the
+    /// one [`Simulation::stable_dt`] takes (MODEL.md \[10\]: inside the spinodal `dP/dρ` is
+    /// below it), so no state of this fluid allows a larger step; a stable run usually needs
+    /// a smaller one.
+    pub fn max_dt(&self) -> f64 {
+        0.25 * self.h / libm::sqrt(self.eos.kt)
+    }
+
+    /// `dt` finite, `> 0` and at most [`Config::max_dt`] (`h` and the EOS already checked).
+    fn check_dt(&self, dt: f64) -> Result<(), ConfigError> {
+        check("dt", dt, dt > 0.0, "dt must be > 0")?;
+        let limit = self.max_dt();
+        if dt > limit {
+            return Err(ConfigError::TimeStepTooLarge { dt, limit });
+        }
+        Ok(())
     }
 }
 
@@ -259,9 +280,9 @@ impl<'a> Simulation<'a> {
         Ok(())
     }
 
-    /// Sets the time step.
+    /// Sets the time step (finite, `> 0`, at most [`Config::max_dt`]).
     pub fn set_dt(&mut self, dt: f64) -> Result<(), ConfigError> {
-        check("dt", dt, dt > 0.0, "dt must be > 0")?;
+        self.config.check_dt(dt)?;
         self.config.dt = dt;
         Ok(())
     }
@@ -781,6 +802,43 @@ mod tests {
         sim.retain(|_, p| p.pos.x > 1.5);
         assert_eq!(sim.index_of(7), None);
         assert!(sim.index_of(0).is_some());
+    }
+
+    #[test]
+    fn a_time_step_beyond_the_sound_limit_at_the_ideal_gas_speed_is_refused() {
+        let mut c = box2();
+        let limit = c.max_dt();
+        assert_eq!(limit, 0.25 * c.h / libm::sqrt(c.eos.kt));
+        // Nothing slower than sqrt(kT): the limit of any state is at most this one.
+        for dt in [1e300, limit * (1.0 + 1e-12), 2.0 * limit] {
+            c.dt = dt;
+            assert_eq!(
+                c.validate(),
+                Err(ConfigError::TimeStepTooLarge { dt, limit })
+            );
+        }
+        let msg = format!("{}", ConfigError::TimeStepTooLarge { dt: 1e300, limit });
+        assert!(msg.starts_with(&format!("dt = 1e300 is above {limit},")), "{msg}");
+        c.dt = limit;
+        let mut store = FixedStorage::<64, 64>::new();
+        let mut sim = Simulation::new(c, store.buffers()).unwrap();
+        assert_eq!(
+            sim.set_dt(1e300),
+            Err(ConfigError::TimeStepTooLarge { dt: 1e300, limit })
+        );
+        assert_eq!(sim.config().dt, limit);
+        assert!(sim.set_dt(0.0).is_err() && sim.set_dt(f64::NAN).is_err());
+        sim.set_dt(0.5 * limit).unwrap();
+        assert_eq!(sim.config().dt, 0.5 * limit);
+        // The state's own sound limit (Morris) is never looser than the bound.
+        let k = sim.add_kind(Kind::fluid(1.0, 1.0)).unwrap();
+        for i in 0..20 {
+            let x = 0.5 + 0.1 * i as f64;
+            sim.add_particle(Particle::at_rest(DVec3::new(x, 1.5, 0.0), k))
+                .unwrap();
+        }
+        sim.step().unwrap();
+        assert!(sim.stable_dt().sound <= limit);
     }
 
     #[test]

@@ -75,7 +75,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "header %s but library %s\n", MENISCUS_VERSION, meniscus_version());
         return 1;
     }
-    CHECK(NULL, meniscus_params_default(&params));
+    CHECK(NULL, meniscus_params_default(&params, sizeof params));
     params.dim = 2;
     params.box_hi[0] = params.box_hi[1] = BOX;
     params.dt = 0.01;
@@ -85,8 +85,8 @@ int main(int argc, char **argv) {
     CHECK(sim, meniscus_sim_add_kind(sim, &water, &fluid));
     CHECK(sim, meniscus_sim_set_interaction(sim, fluid, fluid, 0.01));
 
-    pos = malloc(3 * cap * sizeof *pos);
-    kinds = malloc(cap);
+    pos = (double *)malloc(3 * cap * sizeof *pos);
+    kinds = (uint8_t *)malloc(cap);
     if (!pos || !kinds) {
         return 1;
     }

@@ -89,7 +89,7 @@ int main(int argc, char **argv) {
     if (n > MAX_PARTICLES) {
         return 1;
     }
-    CHECK(NULL, meniscus_params_default(&params));
+    CHECK(NULL, meniscus_params_default(&params, sizeof params));
     params.dim = 2;
     params.box_hi[0] = params.box_hi[1] = BOX;
     params.dt = 0.01;

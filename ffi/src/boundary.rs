@@ -2,11 +2,12 @@
 //!
 //! Each export runs its body through [`call`], [`with_sim`] or [`with_sim_mut`]:
 //! `catch_unwind` turns a panic into `MENISCUS_STATUS_PANIC` (and poisons the handle), and a
-//! failure's message is recorded on the handle and on the calling thread.
+//! failure's message is recorded on the handle and on the calling thread; a success on a
+//! handle clears the handle's message.
 
 use crate::message::{set_thread_last, Message};
 use crate::sim::{meniscus_sim, Handle};
-use crate::status::{meniscus_status, Failure};
+use crate::status::{meniscus_status, Failure, MENISCUS_STATUS_OK, MENISCUS_STATUS_PANIC};
 use core::any::Any;
 use core::panic::AssertUnwindSafe;
 use std::panic::catch_unwind;
@@ -22,10 +23,10 @@ fn panic_message(payload: &(dyn Any + Send)) -> Message {
 
 fn finish(r: Result<(), Failure>) -> meniscus_status {
     match r {
-        Ok(()) => meniscus_status::Ok,
+        Ok(()) => MENISCUS_STATUS_OK,
         Err(f) => {
             set_thread_last(f.message);
-            f.status
+            f.status.code()
         }
     }
 }
@@ -36,7 +37,7 @@ pub(crate) fn call<F: FnOnce() -> Result<(), Failure>>(f: F) -> meniscus_status 
         Ok(r) => finish(r),
         Err(payload) => {
             set_thread_last(panic_message(&*payload));
-            meniscus_status::Panic
+            MENISCUS_STATUS_PANIC
         }
     }
 }
@@ -81,11 +82,16 @@ fn run_on<F: FnOnce(*mut Handle) -> Result<(), Failure>>(
         Ok(Err(fail)) => return finish(Err(fail)),
         Err(payload) => {
             set_thread_last(panic_message(&*payload));
-            return meniscus_status::Panic;
+            return MENISCUS_STATUS_PANIC;
         }
     };
     match catch_unwind(AssertUnwindSafe(|| f(h))) {
-        Ok(Ok(())) => meniscus_status::Ok,
+        Ok(Ok(())) => {
+            // SAFETY: `h` is live and the borrow inside `f` has ended. A success clears the
+            // handle's last error (the thread's keeps its last failure).
+            unsafe { (*h).record(Message::EMPTY) };
+            MENISCUS_STATUS_OK
+        }
         Ok(Err(fail)) => {
             // SAFETY: `h` is live and the borrow inside `f` has ended.
             unsafe { (*h).record(fail.message) };
@@ -99,7 +105,7 @@ fn run_on<F: FnOnce(*mut Handle) -> Result<(), Failure>>(
                 (*h).record(m);
             }
             set_thread_last(m);
-            meniscus_status::Panic
+            MENISCUS_STATUS_PANIC
         }
     }
 }
@@ -134,8 +140,8 @@ mod tests {
         std::panic::set_hook(Box::new(|_| {}));
         let s = call(|| panic!("boom {}", 7));
         std::panic::set_hook(prev);
-        assert_eq!(s, meniscus_status::Panic);
+        assert_eq!(s, MENISCUS_STATUS_PANIC);
         assert_eq!(thread_last().as_str(), "panic in meniscus: boom 7");
-        assert_eq!(call(|| Ok(())), meniscus_status::Ok);
+        assert_eq!(call(|| Ok(())), MENISCUS_STATUS_OK);
     }
 }

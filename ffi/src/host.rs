@@ -9,7 +9,7 @@
 //! the C caller steps the simulation itself.
 
 use crate::sim::{checked_config, meniscus_sim_free, new_heap, Handle};
-use crate::status::{fail, meniscus_status, Failure};
+use crate::status::{fail, Failure, Status};
 use meniscus::error::{CheckpointError, HostError, ScenarioError};
 use meniscus::exec::AnyExecutor;
 use meniscus::run::checkpoint::Checkpoint;
@@ -39,17 +39,17 @@ pub(crate) struct HostParts {
 }
 
 fn scenario_failure(e: ScenarioError) -> Failure {
-    Failure::new(meniscus_status::InvalidScenario, format_args!("{e}"))
+    Failure::new(Status::InvalidScenario, format_args!("{e}"))
 }
 
-fn host_failure(status: meniscus_status, e: HostError) -> Failure {
+fn host_failure(status: Status, e: HostError) -> Failure {
     Failure::new(status, format_args!("{e}"))
 }
 
 fn checkpoint_failure(e: CheckpointError) -> Failure {
     let status = match e {
-        CheckpointError::Io { .. } => meniscus_status::IoError,
-        _ => meniscus_status::InvalidCheckpoint,
+        CheckpointError::Io { .. } => Status::IoError,
+        _ => Status::InvalidCheckpoint,
     };
     Failure::new(status, format_args!("{e}"))
 }
@@ -83,7 +83,7 @@ fn fill(
     let sim = &mut h.sim;
     *sim.kinds_mut() = state.kinds;
     apply_walls(sim, &state.walls, state.beta_max, state.time)
-        .map_err(|e| host_failure(meniscus_status::InvalidParameter, e))?;
+        .map_err(|e| host_failure(Status::InvalidParameter, e))?;
     for i in 0..state.len() {
         sim.add_particle(Particle {
             pos: state.pos[i],
@@ -114,7 +114,7 @@ pub(crate) fn from_scenario(text: &str) -> Result<*mut Handle, Failure> {
     let experiment = scenario.validate().map_err(scenario_failure)?;
     let state = experiment
         .initial_state()
-        .map_err(|e| host_failure(meniscus_status::InvalidScenario, e))?;
+        .map_err(|e| host_failure(Status::InvalidScenario, e))?;
     make(state, text.to_string(), Vec::new())
 }
 
@@ -189,7 +189,7 @@ pub(crate) fn step(h: &mut Handle, steps: u64) -> Result<(), Failure> {
             let now = wall_mask(walls, t);
             if now != h.host.mask {
                 apply_walls(&mut h.sim, walls, h.host.beta_max, t)
-                    .map_err(|e| host_failure(meniscus_status::InvalidParameter, e))?;
+                    .map_err(|e| host_failure(Status::InvalidParameter, e))?;
                 h.host.mask = now;
             }
         }

@@ -26,6 +26,7 @@
 mod boundary;
 #[cfg(feature = "host")]
 mod host;
+mod inspect;
 mod layout;
 mod message;
 mod scenario;
@@ -33,6 +34,7 @@ mod sim;
 mod status;
 mod walls;
 
+pub use inspect::*;
 pub use layout::MENISCUS_SIM_ALIGN;
 pub use scenario::*;
 pub use sim::*;

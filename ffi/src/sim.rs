@@ -19,7 +19,8 @@
 
 use crate::layout::{Layout, MENISCUS_SIM_ALIGN};
 use crate::message::{thread_last, Message};
-use crate::status::{fail, meniscus_status, Failure};
+use crate::status::*;
+use crate::status::fail;
 use crate::{boundary, MENISCUS_MAX_KINDS};
 use core::cell::Cell;
 use core::ffi::{c_char, c_void};
@@ -41,13 +42,24 @@ pub struct meniscus_sim {
     _private: [u8; 0],
 }
 
-/// The settings a simulation is made with. Fill it with `meniscus_params_default`, then
-/// change what you need. Positions, box corners and gravity always have three components;
-/// in 2D the `z` components are ignored (box) or must be 0 (gravity).
+/// The settings a simulation is made with. Fill it with
+/// `meniscus_params_default(&p, sizeof p)`, then change what you need. Positions, box corners
+/// and gravity always have three components; in 2D the `z` components are ignored (box) or
+/// must be 0 (gravity).
+///
+/// ABI policy (0.x): the layout of this struct may change in any minor version. Its first
+/// field, `size`, guards against a header that does not match the linked library: every
+/// function that reads a `meniscus_params` first checks that `size` equals the library's
+/// own `sizeof(meniscus_params)` and otherwise returns `MENISCUS_STATUS_INVALID_PARAMETER`
+/// without reading further. From 1.0 on, fields will only be appended and smaller sizes of
+/// older callers accepted.
 #[allow(non_camel_case_types)]
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct meniscus_params {
+    /// `sizeof(meniscus_params)` as the caller was compiled with: set by
+    /// `meniscus_params_default`; do not change it.
+    pub size: usize,
     /// Most particles the simulation can hold (fixed for its life; at most 2^32 - 1).
     pub particle_capacity: usize,
     /// Neighbour cells the buffers hold: 0 means exactly what the box needs (see
@@ -74,8 +86,36 @@ pub struct meniscus_params {
     pub eos_limit_fraction: f64,
     /// Body force per unit mass.
     pub gravity: [f64; 3],
-    /// Time step.
+    /// Time step: finite, > 0 and at most `0.25 h / sqrt(eos_kt)`, Morris's sound-speed limit
+    /// (MODEL.md eq. 14) at the ideal-gas sound speed `sqrt(kT)`, the largest step that limit
+    /// allows at any density; a larger one is `MENISCUS_STATUS_INVALID_PARAMETER`. A stable
+    /// run usually needs a smaller step (see `stable_dt` in `meniscus_sim_diagnostics`).
     pub dt: f64,
+}
+
+/// The library's own `sizeof(meniscus_params)`.
+const PARAMS_SIZE: usize = core::mem::size_of::<meniscus_params>();
+
+/// Reads a caller's `meniscus_params` after checking its `size` field (the 0.x ABI policy).
+///
+/// # Safety
+/// `p` is non-null and readable for its first `usize`, and for a whole `meniscus_params`
+/// when that `usize` equals `PARAMS_SIZE`.
+unsafe fn read_params(p: *const meniscus_params) -> Result<meniscus_params, Failure> {
+    // SAFETY: the first field is present in every version of the struct (caller contract).
+    let size = unsafe { ptr::addr_of!((*p).size).read_unaligned() };
+    if size != PARAMS_SIZE {
+        return fail!(
+            InvalidParameter,
+            "params.size = {size}, but this library's meniscus_params has {PARAMS_SIZE} bytes: \
+             fill it with meniscus_params_default(&p, sizeof p) and compile against the header \
+             of the linked library ({})",
+            env!("CARGO_PKG_VERSION")
+        );
+    }
+    // SAFETY: the sizes agree, so the caller's struct is a whole meniscus_params; every bit
+    // pattern is a valid one.
+    Ok(unsafe { p.read_unaligned() })
 }
 
 /// A particle kind.
@@ -161,7 +201,7 @@ impl Handle {
 }
 
 /// Checks a pointer argument.
-fn need<T>(p: *const T, name: &str) -> Result<(), Failure> {
+pub(crate) fn need<T>(p: *const T, name: &str) -> Result<(), Failure> {
     if p.is_null() {
         fail!(NullParameter, "`{name}` is NULL")
     } else {
@@ -356,23 +396,37 @@ unsafe fn place(
 /// Fills `out` with defaults: 3D, periodic on every axis, the box [0, 10)^3, `h = 1/3`, the
 /// paper's drop-oscillation equation of state (kT = 0.067, co-volume 0.014, attraction
 /// 0.0052, limit fraction 0.95), no gravity, `dt = 0.005`, capacities 0 (set
-/// `particle_capacity`; a cell capacity of 0 means "what the box needs").
+/// `particle_capacity`; a cell capacity of 0 means "what the box needs"), and `size`.
+/// Pass `size = sizeof *out`: a size other than the library's own `sizeof(meniscus_params)`
+/// (a header of another version) is refused and `*out` is left untouched.
 ///
-/// Returns `MENISCUS_STATUS_NULL_PARAMETER` if `out` is NULL.
+/// Returns `MENISCUS_STATUS_NULL_PARAMETER` if `out` is NULL, then
+/// `MENISCUS_STATUS_INVALID_PARAMETER` for a wrong `size`.
 ///
 /// Thread safety: safe from any thread.
 ///
 /// # Safety
 ///
-/// Every pointer argument is NULL or valid for the reads and writes described above, and a
-/// `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
-/// has not been freed.
+/// `out` is NULL or valid for writes of `size` bytes.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn meniscus_params_default(out: *mut meniscus_params) -> meniscus_status {
+pub unsafe extern "C" fn meniscus_params_default(
+    out: *mut meniscus_params,
+    size: usize,
+) -> meniscus_status {
     boundary::call(|| {
         need(out, "out")?;
+        if size != PARAMS_SIZE {
+            return fail!(
+                InvalidParameter,
+                "size = {size}, but this library's meniscus_params has {PARAMS_SIZE} bytes: \
+                 pass sizeof(meniscus_params) and compile against the header of the linked \
+                 library ({})",
+                env!("CARGO_PKG_VERSION")
+            );
+        }
         let eos = params::DROP.eos(Default::default());
         let p = meniscus_params {
+            size: PARAMS_SIZE,
             particle_capacity: 0,
             cell_capacity: 0,
             dim: 3,
@@ -414,8 +468,8 @@ pub unsafe extern "C" fn meniscus_cells_needed(
     boundary::call(|| {
         need(params, "params")?;
         need(out_cells, "out_cells")?;
-        // SAFETY: non-null and valid by contract; every bit pattern is a valid meniscus_params.
-        let mut p = unsafe { params.read() };
+        // SAFETY: non-null and valid by contract.
+        let mut p = unsafe { read_params(params)? };
         p.cell_capacity = 0;
         let c = check_params(&p)?;
         // SAFETY: non-null and writable by contract.
@@ -447,7 +501,7 @@ pub unsafe extern "C" fn meniscus_sim_size(
         need(params, "params")?;
         need(out_bytes, "out_bytes")?;
         // SAFETY: as in meniscus_cells_needed.
-        let c = check_params(unsafe { &params.read() })?;
+        let c = check_params(&unsafe { read_params(params)? })?;
         let l = layout_of(&c)?;
         // SAFETY: non-null and writable by contract.
         unsafe { out_bytes.write(l.total) };
@@ -479,7 +533,7 @@ pub unsafe extern "C" fn meniscus_sim_new(
         unsafe { out.write(ptr::null_mut()) };
         need(params, "params")?;
         // SAFETY: as in meniscus_cells_needed.
-        let c = check_params(unsafe { &params.read() })?;
+        let c = check_params(&unsafe { read_params(params)? })?;
         let h = new_heap(&c)?;
         // SAFETY: non-null and writable by contract.
         unsafe { out.write(h.cast()) };
@@ -519,7 +573,7 @@ pub unsafe extern "C" fn meniscus_sim_init_in(
         need(memory, "memory")?;
         need(params, "params")?;
         // SAFETY: as in meniscus_cells_needed.
-        let c = check_params(unsafe { &params.read() })?;
+        let c = check_params(&unsafe { read_params(params)? })?;
         let l = layout_of(&c)?;
         if !(memory as usize).is_multiple_of(MENISCUS_SIM_ALIGN) {
             return fail!(
@@ -558,7 +612,7 @@ pub unsafe extern "C" fn meniscus_sim_init_in(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn meniscus_sim_free(sim: *mut meniscus_sim) -> meniscus_status {
     if sim.is_null() {
-        return meniscus_status::Ok;
+        return MENISCUS_STATUS_OK;
     }
     boundary::call(|| {
         let h = sim.cast::<Handle>();
@@ -580,17 +634,18 @@ pub unsafe extern "C" fn meniscus_sim_free(sim: *mut meniscus_sim) -> meniscus_s
     })
 }
 
-/// Copies the message of the last failed call into `buf` as a NUL-terminated string: the
-/// last failure on `sim`, or with `sim` NULL the last failure of any call on this thread
-/// (use this after a failed `meniscus_sim_new`). A successful call does not clear it; an
-/// empty string means no failure yet. `*out_len` (if `out_len` is not NULL) gets the
+/// Copies a message into `buf` as a NUL-terminated string: with a `sim`, the message of the
+/// last call on `sim` (empty when that call succeeded: every successful call on a handle
+/// clears its message); with `sim` NULL, the last failure of any call on this thread, which
+/// later successes do not clear (use this after a failed `meniscus_sim_new`, or a call that
+/// failed because its `sim` was NULL or not live); an empty string means no failure yet. `*out_len` (if `out_len` is not NULL) gets the
 /// message's full length in bytes, without the NUL. Messages are at most
 /// `MENISCUS_MESSAGE_CAPACITY` bytes.
 ///
 /// Returns `MENISCUS_STATUS_BUFFER_TOO_SMALL` if the message was cut to fit (it is still
 /// NUL-terminated when `len > 0`), `MENISCUS_STATUS_NULL_PARAMETER` if `buf` is NULL with
-/// `len > 0`, and `MENISCUS_STATUS_INVALID_HANDLE` for a freed handle. Does not itself change
-/// the last error.
+/// `len > 0`, and `MENISCUS_STATUS_INVALID_HANDLE` for a handle freed in caller memory (see
+/// `MENISCUS_STATUS_INVALID_HANDLE`). Does not itself change either message.
 ///
 /// Thread safety: as every call on `sim`; with `sim` NULL, safe from any thread.
 ///
@@ -612,7 +667,7 @@ pub unsafe extern "C" fn meniscus_last_error(
             unsafe { out_len.write(m.len()) };
         }
         if len > 0 && buf.is_null() {
-            return meniscus_status::NullParameter;
+            return MENISCUS_STATUS_NULL_PARAMETER;
         }
         let out: &mut [u8] = if len == 0 {
             &mut []
@@ -621,9 +676,9 @@ pub unsafe extern "C" fn meniscus_last_error(
             unsafe { slice::from_raw_parts_mut(buf.cast::<u8>(), len) }
         };
         if m.copy_to(out) {
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         } else {
-            meniscus_status::BufferTooSmall
+            MENISCUS_STATUS_BUFFER_TOO_SMALL
         }
     };
     let r = std::panic::catch_unwind(core::panic::AssertUnwindSafe(|| {
@@ -634,12 +689,12 @@ pub unsafe extern "C" fn meniscus_last_error(
         // SAFETY: by contract `sim` came from meniscus_sim_new or meniscus_sim_init_in. A
         // poisoned handle still gives its message.
         if !h.is_aligned() || !unsafe { Handle::is_live(h) } {
-            return meniscus_status::InvalidHandle;
+            return MENISCUS_STATUS_INVALID_HANDLE;
         }
         // SAFETY: live.
         copy(unsafe { (*h).error.get() })
     }));
-    r.unwrap_or(meniscus_status::Panic)
+    r.unwrap_or(MENISCUS_STATUS_PANIC)
 }
 
 /// Adds a particle kind and writes its index (0, 1, ...) to `*out_kind` (if not NULL). At
@@ -766,8 +821,9 @@ pub unsafe extern "C" fn meniscus_sim_set_interactions(
 /// indices. All or nothing: on failure no particle is added. Positions along periodic axes
 /// are wrapped into the box; in 2D every z must be 0.
 ///
-/// Returns `MENISCUS_STATUS_NULL_PARAMETER` (`positions` or `kinds` NULL with `count > 0`),
-/// `MENISCUS_STATUS_FULL` (beyond the particle capacity), `MENISCUS_STATUS_UNKNOWN_KIND` or
+/// Returns `MENISCUS_STATUS_FULL` (beyond the particle capacity),
+/// `MENISCUS_STATUS_NULL_PARAMETER` (`positions` or `kinds` NULL with `count > 0`),
+/// `MENISCUS_STATUS_UNKNOWN_KIND` or
 /// `MENISCUS_STATUS_INVALID_PARAMETER` (non-finite value, non-zero z in 2D, or a finite
 /// coordinate on a periodic axis too far outside the box to be wrapped into it, such as
 /// `-DBL_MAX`).
@@ -791,8 +847,6 @@ pub unsafe extern "C" fn meniscus_sim_add_particles(
         if count == 0 {
             return Ok(());
         }
-        need(positions, "positions")?;
-        need(kinds, "kinds")?;
         let sim = &mut h.sim;
         let room = sim.capacity() - sim.len();
         if count > room {
@@ -803,6 +857,8 @@ pub unsafe extern "C" fn meniscus_sim_add_particles(
                 sim.capacity()
             );
         }
+        need(positions, "positions")?;
+        need(kinds, "kinds")?;
         // SAFETY: non-null and readable for 3 * count doubles / count kinds by contract;
         // count <= capacity <= 2^32, so the lengths do not overflow.
         let (pos, kind) = unsafe {
@@ -904,7 +960,7 @@ pub unsafe extern "C" fn meniscus_sim_refresh(sim: *mut meniscus_sim) -> meniscu
 /// or checkpoint follows the scenario's wall schedule. Stops at the first failing step.
 ///
 /// Returns `MENISCUS_STATUS_STEP_FAILED` (non-finite values: the state is that after the
-/// failing step) or `MENISCUS_STATUS_INVALID_PARAMETER` (bad time step).
+/// failing step, and the steps before it stay taken).
 ///
 /// Thread safety: no other call on `sim` may overlap.
 ///
@@ -953,7 +1009,8 @@ pub unsafe extern "C" fn meniscus_sim_set_gravity(
 
 /// Sets the time step.
 ///
-/// Returns `MENISCUS_STATUS_INVALID_PARAMETER` unless `dt` is finite and > 0.
+/// Returns `MENISCUS_STATUS_INVALID_PARAMETER` unless `dt` is finite, > 0 and at most
+/// `0.25 h / sqrt(kT)` (see `meniscus_params.dt`).
 ///
 /// Thread safety: no other call on `sim` may overlap.
 ///
@@ -1196,7 +1253,7 @@ mod tests {
         let mut p = core::mem::MaybeUninit::<meniscus_params>::uninit();
         // SAFETY: a valid out pointer; the call fills it.
         let p = unsafe {
-            assert_eq!(meniscus_params_default(p.as_mut_ptr()), meniscus_status::Ok);
+            assert_eq!(meniscus_params_default(p.as_mut_ptr(), core::mem::size_of::<meniscus_params>()), MENISCUS_STATUS_OK);
             p.assume_init()
         };
         meniscus_params {
@@ -1221,29 +1278,29 @@ mod tests {
             let mut id = 9;
             assert_eq!(
                 meniscus_sim_add_kind(sim, &kind, &mut id),
-                meniscus_status::Ok
+                MENISCUS_STATUS_OK
             );
             assert_eq!(id, 0);
             assert_eq!(
                 meniscus_sim_set_interaction(sim, 0, 0, 0.01),
-                meniscus_status::Ok
+                MENISCUS_STATUS_OK
             );
             let s =
                 meniscus_sim_add_particles(sim, 2, pos.as_ptr(), vel.as_ptr(), [0u8; 2].as_ptr());
-            assert_eq!(s, meniscus_status::Ok);
+            assert_eq!(s, MENISCUS_STATUS_OK);
             // Miri cannot run libm's inline assembly: it checks everything but the physics.
             let steps = if cfg!(miri) { 0 } else { 3 };
-            assert_eq!(meniscus_sim_step(sim, steps), meniscus_status::Ok);
+            assert_eq!(meniscus_sim_step(sim, steps), MENISCUS_STATUS_OK);
             let mut out = [0.0; 6];
             assert_eq!(
                 meniscus_sim_positions(sim, out.as_mut_ptr(), 6),
-                meniscus_status::Ok
+                MENISCUS_STATUS_OK
             );
             assert!(out.iter().all(|x| x.is_finite()) && out[2] == 0.0);
             let mut rho = [0.0; 2];
             assert_eq!(
                 meniscus_sim_densities(sim, rho.as_mut_ptr(), 2),
-                meniscus_status::Ok
+                MENISCUS_STATUS_OK
             );
             if cfg!(miri) {
                 return;
@@ -1252,7 +1309,7 @@ mod tests {
             let mut d = core::mem::MaybeUninit::uninit();
             assert_eq!(
                 meniscus_sim_diagnostics(sim, d.as_mut_ptr()),
-                meniscus_status::Ok
+                MENISCUS_STATUS_OK
             );
             let d = d.assume_init();
             assert_eq!((d.particles, d.steps, d.count_per_kind[0]), (2, 3, 2));
@@ -1267,11 +1324,11 @@ mod tests {
         let mut sim = ptr::null_mut();
         // SAFETY: valid pointers; the handle is freed once.
         unsafe {
-            assert_eq!(meniscus_sim_new(&p, &mut sim), meniscus_status::Ok);
+            assert_eq!(meniscus_sim_new(&p, &mut sim), MENISCUS_STATUS_OK);
             assert!(!sim.is_null());
             exercise(sim);
-            assert_eq!(meniscus_sim_free(sim), meniscus_status::Ok);
-            assert_eq!(meniscus_sim_free(ptr::null_mut()), meniscus_status::Ok);
+            assert_eq!(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+            assert_eq!(meniscus_sim_free(ptr::null_mut()), MENISCUS_STATUS_OK);
         }
     }
 
@@ -1281,31 +1338,31 @@ mod tests {
         let mut bytes = 0;
         // SAFETY: valid pointers; `memory` outlives the handle, which is freed before reuse.
         unsafe {
-            assert_eq!(meniscus_sim_size(&p, &mut bytes), meniscus_status::Ok);
+            assert_eq!(meniscus_sim_size(&p, &mut bytes), MENISCUS_STATUS_OK);
             let mut memory = vec![0u64; bytes / 8 + 1];
             let base = memory.as_mut_ptr().cast::<c_void>();
             let mut sim = ptr::null_mut();
             let s = meniscus_sim_init_in(base, bytes - 1, &p, &mut sim);
-            assert_eq!(s, meniscus_status::BufferTooSmall);
+            assert_eq!(s, MENISCUS_STATUS_BUFFER_TOO_SMALL);
             let s = meniscus_sim_init_in(base.cast::<u8>().add(1).cast(), bytes, &p, &mut sim);
-            assert_eq!(s, meniscus_status::Misaligned);
+            assert_eq!(s, MENISCUS_STATUS_MISALIGNED);
             assert!(sim.is_null());
             assert_eq!(
                 meniscus_sim_init_in(base, bytes, &p, &mut sim),
-                meniscus_status::Ok
+                MENISCUS_STATUS_OK
             );
             assert_eq!(sim.cast::<c_void>(), base);
             exercise(sim);
-            assert_eq!(meniscus_sim_free(sim), meniscus_status::Ok);
+            assert_eq!(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
             // Freed in caller memory: recognisably dead, and the memory can be reused.
-            assert_eq!(meniscus_sim_step(sim, 1), meniscus_status::InvalidHandle);
-            assert_eq!(meniscus_sim_free(sim), meniscus_status::InvalidHandle);
+            assert_eq!(meniscus_sim_step(sim, 1), MENISCUS_STATUS_INVALID_HANDLE);
+            assert_eq!(meniscus_sim_free(sim), MENISCUS_STATUS_INVALID_HANDLE);
             assert_eq!(
                 meniscus_sim_init_in(base, bytes, &p, &mut sim),
-                meniscus_status::Ok
+                MENISCUS_STATUS_OK
             );
             exercise(sim);
-            assert_eq!(meniscus_sim_free(sim), meniscus_status::Ok);
+            assert_eq!(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
             drop(memory);
         }
     }
@@ -1318,21 +1375,21 @@ mod tests {
         std::panic::set_hook(Box::new(|_| {}));
         // SAFETY: valid pointers; the handle is freed once.
         unsafe {
-            assert_eq!(meniscus_sim_new(&p, &mut sim), meniscus_status::Ok);
+            assert_eq!(meniscus_sim_new(&p, &mut sim), MENISCUS_STATUS_OK);
             let s = boundary::with_sim_mut(sim, |_| panic!("inside"));
             std::panic::set_hook(prev);
-            assert_eq!(s, meniscus_status::Panic);
+            assert_eq!(s, MENISCUS_STATUS_PANIC);
             let mut n = 0;
-            assert_eq!(meniscus_sim_len(sim, &mut n), meniscus_status::Panic);
+            assert_eq!(meniscus_sim_len(sim, &mut n), MENISCUS_STATUS_PANIC);
             let mut buf = [0u8; 64];
             let s = meniscus_last_error(sim, buf.as_mut_ptr().cast(), buf.len(), ptr::null_mut());
-            assert_eq!(s, meniscus_status::Ok);
+            assert_eq!(s, MENISCUS_STATUS_OK);
             let msg = core::ffi::CStr::from_bytes_until_nul(&buf).unwrap();
             assert!(
                 msg.to_str().unwrap().contains("panic in meniscus: inside"),
                 "{msg:?}"
             );
-            assert_eq!(meniscus_sim_free(sim), meniscus_status::Ok);
+            assert_eq!(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
         }
     }
 }

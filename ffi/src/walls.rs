@@ -6,7 +6,7 @@
 
 use crate::boundary;
 use crate::sim::{meniscus_sim, Handle};
-use crate::status::{fail, meniscus_status, Failure};
+use crate::status::{fail, meniscus_status, Failure, Status};
 use core::slice;
 use meniscus_core::error::WallError;
 use meniscus_core::exec::Serial;
@@ -32,8 +32,8 @@ pub struct meniscus_wall_motion {
 impl From<WallError> for Failure {
     fn from(e: WallError) -> Self {
         let status = match e {
-            WallError::Full(_) => meniscus_status::Full,
-            _ => meniscus_status::InvalidParameter,
+            WallError::Full(_) => Status::Full,
+            _ => Status::InvalidParameter,
         };
         Failure::new(status, format_args!("{e}"))
     }

@@ -86,6 +86,17 @@ fn compiler(cpp: bool) -> String {
     std::env::var(var).unwrap_or_else(|_| default.to_string())
 }
 
+/// The flags C sources are compiled with: strict C99, and C++ compatibility (`-Wc++-compat`:
+/// the header must not use a name as both a typedef and a tag, for one).
+const C_FLAGS: &[&str] = &[
+    "-std=c99",
+    "-Wall",
+    "-Wextra",
+    "-Wc++-compat",
+    "-Werror",
+    "-pedantic",
+];
+
 /// Compiles `source` against the header and links it to the staticlib.
 fn build(source: &Path, name: &str) -> PathBuf {
     let cpp = source.extension().is_some_and(|e| e == "cpp");
@@ -94,7 +105,7 @@ fn build(source: &Path, name: &str) -> PathBuf {
     if cpp {
         cmd.args(["-std=c++11", "-Wall", "-Wextra", "-Werror", "-pedantic"]);
     } else {
-        cmd.args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]);
+        cmd.args(C_FLAGS);
     }
     cmd.args(["-O2", "-g", "-I"])
         .arg(workspace().join("include"))
@@ -262,7 +273,7 @@ fn committed_header_is_current() {
 }
 
 #[test]
-fn header_compiles_as_strict_c99_and_cpp_included_twice() {
+fn header_compiles_as_strict_c99_with_cpp_compat_and_as_cpp_included_twice() {
     // Plain ASCII: no compiler or code page can misread it.
     assert!(std::fs::read_to_string(header()).unwrap().is_ascii());
     let src = out_dir().join("twice.c");
@@ -274,10 +285,7 @@ fn header_compiles_as_strict_c99_and_cpp_included_twice() {
     .unwrap();
     let include = workspace().join("include");
     for (cc, flags) in [
-        (
-            compiler(false),
-            &["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"][..],
-        ),
+        (compiler(false), C_FLAGS),
         (
             compiler(true),
             &["-x", "c++", "-Wall", "-Wextra", "-Werror", "-pedantic"][..],

@@ -20,7 +20,7 @@ fn from_scenario(text: &str) -> Result<*mut meniscus_sim, (meniscus_status, Stri
     let mut sim = ptr::null_mut();
     // SAFETY: `text` is valid for its length; `sim` is writable.
     let s = unsafe { meniscus_sim_from_scenario(text.as_ptr().cast(), text.len(), &mut sim) };
-    if s == meniscus_status::Ok {
+    if s == MENISCUS_STATUS_OK {
         Ok(sim)
     } else {
         assert!(sim.is_null());
@@ -35,28 +35,28 @@ fn quickstart() -> *mut meniscus_sim {
 fn step(sim: *mut meniscus_sim, n: u64) {
     // SAFETY: live handle.
     let s = unsafe { meniscus_sim_step(sim, n) };
-    assert_eq!(s, meniscus_status::Ok, "{}", last_error(sim));
+    assert_eq!(s, MENISCUS_STATUS_OK, "{}", last_error(sim));
 }
 
 fn state_bits(sim: *const meniscus_sim) -> (u64, Vec<u64>) {
     // SAFETY: live handle, buffers of the reported sizes.
     unsafe {
         let mut n = 0;
-        assert_eq!(meniscus_sim_len(sim, &mut n), meniscus_status::Ok);
+        assert_eq!(meniscus_sim_len(sim, &mut n), MENISCUS_STATUS_OK);
         let mut pos = vec![0.0; 3 * n];
         let mut vel = vec![0.0; 3 * n];
         assert_eq!(
             meniscus_sim_positions(sim, pos.as_mut_ptr(), pos.len()),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         assert_eq!(
             meniscus_sim_velocities(sim, vel.as_mut_ptr(), vel.len()),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         let mut d = core::mem::MaybeUninit::uninit();
         assert_eq!(
             meniscus_sim_diagnostics(sim, d.as_mut_ptr()),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         let bits = pos.iter().chain(&vel).map(|x| x.to_bits()).collect();
         (d.assume_init().steps, bits)
@@ -65,7 +65,7 @@ fn state_bits(sim: *const meniscus_sim) -> (u64, Vec<u64>) {
 
 fn free(sim: *mut meniscus_sim) {
     // SAFETY: live handle, freed once.
-    assert_eq!(unsafe { meniscus_sim_free(sim) }, meniscus_status::Ok);
+    assert_eq!(unsafe { meniscus_sim_free(sim) }, MENISCUS_STATUS_OK);
 }
 
 fn tmp(name: &str) -> CString {
@@ -82,12 +82,12 @@ fn a_checkpoint_written_from_c_continues_bit_for_bit() {
     let b = unsafe {
         assert_eq!(
             meniscus_sim_save_checkpoint(a, path.as_ptr()),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         let mut b = ptr::null_mut();
         assert_eq!(
             meniscus_sim_load_checkpoint(path.as_ptr(), &mut b),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         b
     };
@@ -107,7 +107,7 @@ fn threads_change_no_bit() {
     // SAFETY: live handle.
     assert_eq!(
         unsafe { meniscus_sim_set_threads(threaded, 2) },
-        meniscus_status::Ok
+        MENISCUS_STATUS_OK
     );
     step(serial, 4);
     step(threaded, 4);
@@ -121,14 +121,14 @@ fn a_simulation_from_parameters_checkpoints_with_its_walls() {
     // SAFETY: valid pointers throughout; handles freed once.
     unsafe {
         let mut p = core::mem::MaybeUninit::uninit();
-        assert_eq!(meniscus_params_default(p.as_mut_ptr()), meniscus_status::Ok);
+        assert_eq!(meniscus_params_default(p.as_mut_ptr(), core::mem::size_of::<meniscus_params>()), MENISCUS_STATUS_OK);
         let mut p = p.assume_init();
         p.dim = 2;
         p.box_hi = [4.0, 4.0, 0.0];
         p.periodic = [0, 1, 0];
         p.particle_capacity = 2;
         let mut a = ptr::null_mut();
-        assert_eq!(meniscus_sim_new(&p, &mut a), meniscus_status::Ok);
+        assert_eq!(meniscus_sim_new(&p, &mut a), MENISCUS_STATUS_OK);
         let kind = meniscus_kind {
             mass: 1.0,
             viscosity: 0.5,
@@ -136,25 +136,25 @@ fn a_simulation_from_parameters_checkpoints_with_its_walls() {
         };
         assert_eq!(
             meniscus_sim_add_kind(a, &kind, ptr::null_mut()),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         let (point, normal) = ([0.5, 0.0, 0.0], [1.0, 0.0, 0.0]);
         let s = meniscus_sim_add_plane(a, point.as_ptr(), normal.as_ptr(), ptr::null());
-        assert_eq!(s, meniscus_status::Ok);
+        assert_eq!(s, MENISCUS_STATUS_OK);
         let pos = [0.7, 1.0, 0.0, 1.2, 1.1, 0.0];
         let vel = [-1.0, 0.0, 0.0, 0.3, 0.0, 0.0];
         let s = meniscus_sim_add_particles(a, 2, pos.as_ptr(), vel.as_ptr(), [0u8; 2].as_ptr());
-        assert_eq!(s, meniscus_status::Ok);
+        assert_eq!(s, MENISCUS_STATUS_OK);
         step(a, 10);
         let path = tmp("ffi-params.ckpt");
         assert_eq!(
             meniscus_sim_save_checkpoint(a, path.as_ptr()),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         let mut b = ptr::null_mut();
         assert_eq!(
             meniscus_sim_load_checkpoint(path.as_ptr(), &mut b),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         step(a, 30);
         step(b, 30);
@@ -167,22 +167,22 @@ fn a_simulation_from_parameters_checkpoints_with_its_walls() {
 #[test]
 fn invalid_scenarios_and_checkpoints_get_their_statuses() {
     let (s, msg) = from_scenario("dim = [").unwrap_err();
-    assert_eq!(s, meniscus_status::InvalidScenario);
+    assert_eq!(s, MENISCUS_STATUS_INVALID_SCENARIO);
     assert!(!msg.is_empty());
     let (s, msg) = from_scenario("name = \"x\"\ndim = 4\n").unwrap_err();
-    assert_eq!(s, meniscus_status::InvalidScenario, "{msg}");
+    assert_eq!(s, MENISCUS_STATUS_INVALID_SCENARIO, "{msg}");
     let mut sim = ptr::null_mut();
     let missing = tmp("no-such-dir/none.ckpt");
     // SAFETY: NUL-terminated paths, writable out.
     unsafe {
         let s = meniscus_sim_load_checkpoint(missing.as_ptr(), &mut sim);
-        assert_eq!(s, meniscus_status::IoError);
+        assert_eq!(s, MENISCUS_STATUS_IO_ERROR);
         let junk = tmp("junk.ckpt");
         std::fs::write(junk.to_str().unwrap(), b"not a checkpoint at all").unwrap();
         let s = meniscus_sim_load_checkpoint(junk.as_ptr(), &mut sim);
         assert_eq!(
             s,
-            meniscus_status::InvalidCheckpoint,
+            MENISCUS_STATUS_INVALID_CHECKPOINT,
             "{}",
             last_error(ptr::null())
         );
@@ -194,11 +194,11 @@ fn ids(sim: *const meniscus_sim) -> Vec<u32> {
     // SAFETY: live handle, a buffer of the reported size.
     unsafe {
         let mut n = 0;
-        assert_eq!(meniscus_sim_len(sim, &mut n), meniscus_status::Ok);
+        assert_eq!(meniscus_sim_len(sim, &mut n), MENISCUS_STATUS_OK);
         let mut out = vec![0u32; n];
         assert_eq!(
             meniscus_sim_ids(sim, out.as_mut_ptr(), n),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         out
     }
@@ -208,10 +208,10 @@ fn positions(sim: *const meniscus_sim) -> Vec<[f64; 3]> {
     // SAFETY: live handle, a buffer of the reported size.
     unsafe {
         let mut n = 0;
-        assert_eq!(meniscus_sim_len(sim, &mut n), meniscus_status::Ok);
+        assert_eq!(meniscus_sim_len(sim, &mut n), MENISCUS_STATUS_OK);
         let mut out = vec![0.0; 3 * n];
         let s = meniscus_sim_positions(sim, out.as_mut_ptr(), out.len());
-        assert_eq!(s, meniscus_status::Ok);
+        assert_eq!(s, MENISCUS_STATUS_OK);
         out.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
     }
 }
@@ -225,7 +225,7 @@ fn ids_and_the_next_id_survive_a_checkpoint() {
     let keep: Vec<u8> = (0..n).map(|i| u8::from(i % 3 != 0)).collect();
     // SAFETY: live handle, `keep` of the particle count.
     let s = unsafe { meniscus_sim_remove_particles(a, keep.as_ptr(), n, ptr::null_mut()) };
-    assert_eq!(s, meniscus_status::Ok);
+    assert_eq!(s, MENISCUS_STATUS_OK);
     step(a, 3);
     let before = ids(a);
     assert!(before.iter().any(|&id| id as usize >= before.len()));
@@ -235,16 +235,16 @@ fn ids_and_the_next_id_survive_a_checkpoint() {
     let b = unsafe {
         assert_eq!(
             meniscus_sim_save_checkpoint(a, path.as_ptr()),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         let mut b = ptr::null_mut();
         assert_eq!(
             meniscus_sim_load_checkpoint(path.as_ptr(), &mut b),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         assert_eq!(
             meniscus_sim_save_checkpoint(b, again.as_ptr()),
-            meniscus_status::Ok
+            MENISCUS_STATUS_OK
         );
         b
     };

@@ -8,6 +8,7 @@
 #include "meniscus.h"
 #include "meniscus.h" /* twice: the include guard holds */
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -40,7 +41,7 @@ static double memory[8192];
 
 static meniscus_params small_2d(void) {
     meniscus_params p;
-    meniscus_params_default(&p);
+    meniscus_params_default(&p, sizeof p);
     p.dim = 2;
     p.box_hi[0] = p.box_hi[1] = 3.0;
     p.particle_capacity = 4;
@@ -62,7 +63,7 @@ static void null_pointers(void) {
     char msg[MENISCUS_MESSAGE_CAPACITY + 1];
     meniscus_kind k = {1.0, 0.0, 1};
 
-    EXPECT_STATUS(meniscus_params_default(NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_params_default(NULL, sizeof(meniscus_params)), MENISCUS_STATUS_NULL_PARAMETER);
     EXPECT_STATUS(meniscus_sim_new(NULL, &sim), MENISCUS_STATUS_NULL_PARAMETER);
     EXPECT(sim == NULL);
     EXPECT_STATUS(meniscus_sim_new(&p, NULL), MENISCUS_STATUS_NULL_PARAMETER);
@@ -88,11 +89,11 @@ static void null_pointers(void) {
     EXPECT_STATUS(meniscus_sim_add_particles(sim, 0, NULL, NULL, NULL), MENISCUS_STATUS_OK);
     EXPECT_STATUS(meniscus_sim_diagnostics(sim, NULL), MENISCUS_STATUS_NULL_PARAMETER);
     EXPECT_STATUS(meniscus_sim_set_gravity(sim, NULL), MENISCUS_STATUS_NULL_PARAMETER);
-    /* With no particles the output buffers may be NULL. */
-    EXPECT_STATUS(meniscus_sim_positions(sim, NULL, 0), MENISCUS_STATUS_OK);
     /* The handle's own last error. */
     EXPECT_STATUS(meniscus_last_error(sim, msg, sizeof msg, NULL), MENISCUS_STATUS_OK);
     EXPECT(strstr(msg, "gravity") != NULL);
+    /* With no particles the output buffers may be NULL. */
+    EXPECT_STATUS(meniscus_sim_positions(sim, NULL, 0), MENISCUS_STATUS_OK);
     EXPECT_STATUS(meniscus_last_error(sim, NULL, 10, NULL), MENISCUS_STATUS_NULL_PARAMETER);
     EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
 }
@@ -261,8 +262,11 @@ static void failing_step(void) {
     meniscus_kind k = {1.0, 0.0, 1};
     meniscus_diagnostics d;
 
-    p.dt = 1e300;
+    double g[3] = {DBL_MAX, 0.0, 0.0};
+
+    vel[0] = DBL_MAX; /* with a gravity as large, v + dt a overflows in the first step */
     EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_set_gravity(sim, g), MENISCUS_STATUS_OK);
     EXPECT_STATUS(meniscus_sim_add_kind(sim, &k, NULL), MENISCUS_STATUS_OK);
     EXPECT_STATUS(meniscus_sim_add_particles(sim, 1, pos, vel, &kind), MENISCUS_STATUS_OK);
     EXPECT_STATUS(meniscus_sim_step(sim, 10), MENISCUS_STATUS_STEP_FAILED);
@@ -385,6 +389,43 @@ static void scenario_roundtrip(const char *dir) {
     EXPECT_STATUS(meniscus_sim_from_scenario(not_toml, sizeof not_toml - 1, &b),
                   MENISCUS_STATUS_INVALID_SCENARIO);
     EXPECT(b == NULL);
+    {
+        /* The scenario's settings, read back; with auto_dt the provisional 0.001. */
+        static char auto_text[sizeof text + 64];
+        const char *fixed = strstr(text, "dt = 0.02\n");
+        double dt = 0.0, h = 0.0, lo[3], hi[3], g[3] = {1, 1, 1};
+        uint32_t dim = 0, periodic[3];
+        meniscus_kind k;
+        meniscus_diagnostics d;
+        EXPECT_STATUS(meniscus_sim_dt(a, &dt), MENISCUS_STATUS_OK);
+        EXPECT(dt == 0.02);
+        EXPECT_STATUS(meniscus_sim_h(a, &h), MENISCUS_STATUS_OK);
+        EXPECT(h == 1.0 / 3.0);
+        EXPECT_STATUS(meniscus_sim_box(a, &dim, lo, hi, periodic), MENISCUS_STATUS_OK);
+        EXPECT(dim == 2 && lo[0] == 0.0 && hi[0] == 6.0 && hi[1] == 6.0);
+        EXPECT(periodic[0] == 1 && periodic[1] == 1);
+        EXPECT_STATUS(meniscus_sim_gravity(a, g), MENISCUS_STATUS_OK);
+        EXPECT(g[0] == 0.0 && g[1] == 0.0 && g[2] == 0.0);
+        EXPECT_STATUS(meniscus_sim_diagnostics(a, &d), MENISCUS_STATUS_OK);
+        EXPECT(d.kinds == 1);
+        EXPECT_STATUS(meniscus_sim_kind(a, 0, &k), MENISCUS_STATUS_OK);
+        EXPECT(k.mass == 1.0 && k.viscosity == 1.0 && k.mobile == 1);
+        EXPECT_STATUS(meniscus_sim_interaction(a, 0, 0, &h), MENISCUS_STATUS_OK);
+        EXPECT(h == 0.003);
+        EXPECT(fixed != NULL);
+        if (fixed != NULL) {
+            size_t head = (size_t)(fixed - text);
+            memcpy(auto_text, text, head);
+            strcpy(auto_text + head, "auto_dt = { safety = 0.5, every = 10 }\n");
+            strcat(auto_text, fixed + strlen("dt = 0.02\n"));
+            EXPECT_STATUS(meniscus_sim_from_scenario(auto_text, strlen(auto_text), &b),
+                          MENISCUS_STATUS_OK);
+            EXPECT_STATUS(meniscus_sim_dt(b, &dt), MENISCUS_STATUS_OK);
+            EXPECT(dt == 0.001);
+            EXPECT_STATUS(meniscus_sim_free(b), MENISCUS_STATUS_OK);
+            b = NULL;
+        }
+    }
     EXPECT_STATUS(meniscus_sim_load_checkpoint("/nonexistent/dir/x.ckpt", &b),
                   MENISCUS_STATUS_IO_ERROR);
     snprintf(path, sizeof path, "%s/tiny.ckpt", dir);
@@ -405,6 +446,217 @@ static void scenario_roundtrip(const char *dir) {
     EXPECT_STATUS(meniscus_sim_free(b), MENISCUS_STATUS_OK);
 }
 
+/* The size field of meniscus_params (the 0.x ABI guard): a struct of another size is refused
+   by every function that reads one, before anything else is read. */
+static void params_size(void) {
+    meniscus_params p = small_2d(), q;
+    meniscus_sim *sim = (meniscus_sim *)&p;
+    char msg[MENISCUS_MESSAGE_CAPACITY + 1];
+    size_t n;
+
+    EXPECT(p.size == sizeof(meniscus_params));
+    memset(&q, 0xab, sizeof q);
+    EXPECT_STATUS(meniscus_params_default(&q, sizeof q - 8), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT(q.size != sizeof q); /* untouched */
+    EXPECT_STATUS(meniscus_last_error(NULL, msg, sizeof msg, NULL), MENISCUS_STATUS_OK);
+    EXPECT(strstr(msg, "size") != NULL);
+    EXPECT_STATUS(meniscus_params_default(&q, sizeof q + 8), MENISCUS_STATUS_INVALID_PARAMETER);
+    p.size = 0; /* e.g. filled by hand, or with memset */
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT(sim == NULL);
+    EXPECT_STATUS(meniscus_last_error(NULL, msg, sizeof msg, NULL), MENISCUS_STATUS_OK);
+    EXPECT(strstr(msg, "params.size = 0") != NULL);
+    EXPECT_STATUS(meniscus_sim_size(&p, &n), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_cells_needed(&p, &n), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_init_in(memory, sizeof memory, &p, &sim),
+                  MENISCUS_STATUS_INVALID_PARAMETER);
+    p.size = sizeof p + 16; /* a newer caller's struct */
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    p.size = sizeof p;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+}
+
+/* dt is refused beyond Morris's sound-speed limit at the smallest sound speed,
+   0.25 h / sqrt(kT), and so is anything not finite or not positive. */
+static void time_step_bound(void) {
+    meniscus_params p = small_2d();
+    meniscus_sim *sim = NULL;
+    char msg[MENISCUS_MESSAGE_CAPACITY + 1];
+    double limit = 0.25 * p.h / sqrt(p.eos_kt), dt = 0.0;
+
+    p.dt = 1e300;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_last_error(NULL, msg, sizeof msg, NULL), MENISCUS_STATUS_OK);
+    EXPECT(strstr(msg, "dt = 1e300") != NULL && strstr(msg, "sqrt(kT)") != NULL);
+    p.dt = limit * (1.0 + 1e-12);
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    p.dt = -0.01;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    p.dt = INFINITY;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_INVALID_PARAMETER);
+    p.dt = limit * (1.0 - 1e-12);
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_set_dt(sim, 1e300), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_set_dt(sim, 2.0 * limit), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_dt(sim, &dt), MENISCUS_STATUS_OK);
+    EXPECT(dt == p.dt); /* unchanged by the refusals */
+    EXPECT_STATUS(meniscus_sim_set_dt(sim, 0.5 * limit), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_dt(sim, &dt), MENISCUS_STATUS_OK);
+    EXPECT(dt == 0.5 * limit);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+}
+
+/* What a simulation was made with, read back. */
+static void getters(void) {
+    meniscus_params p = small_2d();
+    meniscus_sim *sim = NULL;
+    meniscus_kind water = {1.5, 0.25, 1}, wall = {2.0, 0.5, 0}, got;
+    double g[3] = {0.0, -0.001, 0.0}, v3[3], lo[3], hi[3], x = 0.0;
+    uint32_t periodic[3], dim = 0;
+    uint8_t a, b;
+
+    p.periodic[1] = 0;
+    p.box_lo[0] = -1.0;
+    p.box_hi[1] = 4.5;
+    p.h = 0.3;
+    p.dt = 0.004;
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_dt(sim, &x), MENISCUS_STATUS_OK);
+    EXPECT(x == 0.004);
+    EXPECT_STATUS(meniscus_sim_h(sim, &x), MENISCUS_STATUS_OK);
+    EXPECT(x == 0.3);
+    EXPECT_STATUS(meniscus_sim_box(sim, &dim, lo, hi, periodic), MENISCUS_STATUS_OK);
+    EXPECT(dim == 2 && lo[0] == -1.0 && lo[1] == 0.0 && hi[0] == 3.0 && hi[1] == 4.5);
+    EXPECT(periodic[0] == 1 && periodic[1] == 0);
+    EXPECT_STATUS(meniscus_sim_gravity(sim, v3), MENISCUS_STATUS_OK);
+    EXPECT(v3[0] == 0.0 && v3[1] == 0.0 && v3[2] == 0.0);
+    EXPECT_STATUS(meniscus_sim_set_gravity(sim, g), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_gravity(sim, v3), MENISCUS_STATUS_OK);
+    EXPECT(memcmp(v3, g, sizeof g) == 0);
+    EXPECT_STATUS(meniscus_sim_kind(sim, 0, &got), MENISCUS_STATUS_UNKNOWN_KIND);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &water, &a), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &wall, &b), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_set_interaction(sim, a, b, 0.007), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_kind(sim, b, &got), MENISCUS_STATUS_OK);
+    EXPECT(got.mass == 2.0 && got.viscosity == 0.5 && got.mobile == 0);
+    EXPECT_STATUS(meniscus_sim_kind(sim, a, &got), MENISCUS_STATUS_OK);
+    EXPECT(got.mass == 1.5 && got.viscosity == 0.25 && got.mobile == 1);
+    EXPECT_STATUS(meniscus_sim_kind(sim, 2, &got), MENISCUS_STATUS_UNKNOWN_KIND);
+    EXPECT_STATUS(meniscus_sim_interaction(sim, b, a, &x), MENISCUS_STATUS_OK);
+    EXPECT(x == 0.007);
+    EXPECT_STATUS(meniscus_sim_interaction(sim, a, a, &x), MENISCUS_STATUS_OK);
+    EXPECT(x == 0.0);
+    EXPECT_STATUS(meniscus_sim_interaction(sim, a, 7, &x), MENISCUS_STATUS_UNKNOWN_KIND);
+    /* Pointers before values: a NULL output wins over an unknown kind. */
+    EXPECT_STATUS(meniscus_sim_kind(sim, 7, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_interaction(sim, 7, 7, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_dt(sim, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_h(sim, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_gravity(sim, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_box(sim, &dim, lo, NULL, periodic),
+                  MENISCUS_STATUS_NULL_PARAMETER);
+    /* A NULL handle is NULL_PARAMETER for every getter (and before any other check). */
+    EXPECT_STATUS(meniscus_sim_dt(NULL, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_h(NULL, &x), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_box(NULL, &dim, lo, hi, periodic),
+                  MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_gravity(NULL, v3), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_kind(NULL, 0, &got), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_interaction(NULL, 0, 0, &x), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+}
+
+/* A handle's message belongs to its last call: a success clears it. The thread's message
+   keeps the last failure. */
+static void last_error_cleared(void) {
+    meniscus_params p = small_2d();
+    meniscus_sim *sim = NULL;
+    char msg[MENISCUS_MESSAGE_CAPACITY + 1];
+    size_t n = 99, count;
+
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_last_error(sim, msg, sizeof msg, &n), MENISCUS_STATUS_OK);
+    EXPECT(n == 0 && msg[0] == '\0');
+    EXPECT_STATUS(meniscus_sim_set_dt(sim, -1.0), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_last_error(sim, msg, sizeof msg, &n), MENISCUS_STATUS_OK);
+    EXPECT(n > 0 && strstr(msg, "dt") != NULL);
+    /* Reading the message does not clear it. */
+    EXPECT_STATUS(meniscus_last_error(sim, msg, sizeof msg, &n), MENISCUS_STATUS_OK);
+    EXPECT(n > 0);
+    EXPECT_STATUS(meniscus_sim_len(sim, &count), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_last_error(sim, msg, sizeof msg, &n), MENISCUS_STATUS_OK);
+    EXPECT(n == 0 && msg[0] == '\0');
+    EXPECT_STATUS(meniscus_last_error(NULL, msg, sizeof msg, &n), MENISCUS_STATUS_OK);
+    EXPECT(n > 0 && strstr(msg, "dt") != NULL);
+    /* A failure from a NULL or dead handle goes to the thread only. */
+    EXPECT_STATUS(meniscus_sim_set_dt(sim, -2.0), MENISCUS_STATUS_INVALID_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_step(NULL, 1), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_last_error(NULL, msg, sizeof msg, &n), MENISCUS_STATUS_OK);
+    EXPECT(strstr(msg, "NULL") != NULL);
+    EXPECT_STATUS(meniscus_last_error(sim, msg, sizeof msg, &n), MENISCUS_STATUS_OK);
+    EXPECT(strstr(msg, "dt") != NULL);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+}
+
+/* Every function that takes a handle, given NULL. */
+static void null_handles(void) {
+    double d[3] = {0, 0, 0};
+    uint8_t u8 = 0;
+    uint32_t u32 = 0;
+    size_t n = 0;
+    meniscus_kind k = {1.0, 0.0, 1};
+    meniscus_diagnostics diag;
+
+    EXPECT_STATUS(meniscus_sim_add_kind(NULL, &k, &u8), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_set_interaction(NULL, 0, 0, 0.0), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_set_interactions(NULL, d, 1), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_particles(NULL, 1, d, d, &u8), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_remove_particles(NULL, &u8, 1, &n), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_refresh(NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_step(NULL, 0), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_set_gravity(NULL, d), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_set_dt(NULL, 0.01), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_len(NULL, &n), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_positions(NULL, d, 3), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_velocities(NULL, d, 3), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_densities(NULL, d, 3), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_pressures(NULL, d, 3), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_kinds(NULL, &u8, 1), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_ids(NULL, &u32, 1), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_diagnostics(NULL, &diag), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_plane(NULL, d, d, NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_cylinder(NULL, d, d, 1.0, 1, NULL),
+                  MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_add_no_slip_wall(NULL, d, d), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_clear_walls(NULL), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_mechanical_pressure(NULL, d, 1.0, d, d + 1, &n),
+                  MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_set_threads(NULL, 1), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_save_checkpoint(NULL, "x"), MENISCUS_STATUS_NULL_PARAMETER);
+    EXPECT_STATUS(meniscus_sim_free(NULL), MENISCUS_STATUS_OK);
+}
+
+/* A closed axis has no wall: a particle outside the box there is kept as given (and a
+   periodic axis wraps). */
+static void outside_a_closed_axis(void) {
+    meniscus_params p = small_2d();
+    meniscus_sim *sim = NULL;
+    meniscus_kind k = {1.0, 0.0, 1};
+    double pos[6] = {-0.5, 1.0, 0.0, 1.0, 7.5, 0.0}, out[6];
+    uint8_t kinds[2] = {0, 0};
+
+    p.periodic[0] = 0; /* x closed, y periodic over [0, 3) */
+    EXPECT_STATUS(meniscus_sim_new(&p, &sim), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_kind(sim, &k, NULL), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_add_particles(sim, 2, pos, NULL, kinds), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_positions(sim, out, 6), MENISCUS_STATUS_OK);
+    EXPECT(out[0] == -0.5 && out[1] == 1.0);
+    EXPECT(out[3] == 1.0 && out[4] == 1.5);
+    EXPECT_STATUS(meniscus_sim_step(sim, 5), MENISCUS_STATUS_OK);
+    EXPECT_STATUS(meniscus_sim_free(sim), MENISCUS_STATUS_OK);
+}
+
 int main(int argc, char **argv) {
     versions();
     scenario_roundtrip(argc > 1 ? argv[1] : ".");
@@ -414,6 +666,12 @@ int main(int argc, char **argv) {
     failing_step();
     scenarios_and_checkpoints();
     walls_and_pressure();
+    params_size();
+    time_step_bound();
+    getters();
+    last_error_cleared();
+    null_handles();
+    outside_a_closed_axis();
     if (failures) {
         fprintf(stderr, "%d checks failed\n", failures);
         return 1;

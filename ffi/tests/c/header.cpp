@@ -13,7 +13,7 @@ int main() {
         return 1;
     }
     meniscus_params p;
-    if (meniscus_params_default(&p) != MENISCUS_STATUS_OK) {
+    if (meniscus_params_default(&p, sizeof p) != MENISCUS_STATUS_OK) {
         return 2;
     }
     p.dim = 2;
