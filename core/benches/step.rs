@@ -100,7 +100,9 @@ fn step(c: &mut Criterion) {
     group.throughput(Throughput::Elements(n as u64));
     group.sample_size(10);
     group.bench_function("step_3d_20k_serial", |b| b.iter(|| sim.step().unwrap()));
-    group.bench_function("refresh_3d_20k_serial", |b| b.iter(|| sim.refresh(&Serial)));
+    group.bench_function("refresh_3d_20k_serial", |b| {
+        b.iter(|| meniscus_core::internals::force_evaluation(&mut sim, &Serial))
+    });
     group.finish();
 }
 

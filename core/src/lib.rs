@@ -99,6 +99,12 @@ pub mod internals {
     pub fn blocks(spec: &crate::GridSpec) -> Blocks {
         spec.blocks()
     }
+
+    /// One whole force evaluation (grid, densities, pressures, `a(t)`), even when nothing
+    /// changed: what the bench times ([`crate::Simulation::evaluate`] would skip it).
+    pub fn force_evaluation<E: crate::exec::Executor>(sim: &mut crate::Simulation<'_>, ex: &E) {
+        sim.refresh(ex);
+    }
 }
 
 /// The names most programs need.

@@ -14,16 +14,20 @@
 //!
 //! Passes 1, 2 (cells), 3, 4, 5 and 6 run through an [`Executor`]: per-particle passes in
 //! chunks, the pair sums of 3 and 5 (each pair visited once and added to both) block by block,
-//! one color of blocks at a time (blocks of one color write to disjoint particles). The first step, or the first after
-//! [`Simulation::refresh`], computes `a(t)` first.
+//! one color of blocks at a time (blocks of one color write to disjoint particles). The first
+//! step, and the first after a change that `a(t)` depends on (a viscous fluid's velocities,
+//! gravity, kinds, walls), computes `a(t)` first: a simulation changed between steps steps
+//! exactly like one built in the changed state.
 //!
 //! **Particle order.** Sorting by cell keeps a particle's partners close in memory and lets the
 //! pair passes read them as contiguous runs. So indices change at every grid rebuild; a
 //! particle's id ([`Simulation::ids`]) does not.
 //!
 //! Particles are added and removed between steps. Removal is stable (the rest keep their
-//! order until the next grid rebuild). A newly added particle's `a(t)` is taken as gravity (mobile) or zero until the next
-//! force evaluation; call [`Simulation::refresh`] to recompute every `a(t)` exactly.
+//! order until the next grid rebuild). A newly added particle's `a(t)` is taken as gravity
+//! (mobile) or zero, and a removed one's contribution stays in its neighbours' `a(t)`, until
+//! the next force evaluation, so sources and sinks cost no extra one; call
+//! [`Simulation::evaluate`] to recompute every `a(t)` exactly.
 
 use crate::diagnostics;
 use crate::domain::{Dim, Domain};
@@ -154,10 +158,29 @@ pub struct Simulation<'a> {
     steps: u64,
     /// The id the next added particle gets.
     next_id: u32,
-    /// `acc` holds `a(t)` for the current state.
-    primed: bool,
+    /// What `acc` holds for the particles, velocities and gravity of the current state.
+    acc_state: AccState,
+    /// The kinds and walls `acc` was computed with: a change of either makes it stale
+    /// (compared, so borrowing them mutably without changing them costs nothing).
+    acc_kinds: KindTable,
+    acc_walls: Walls,
     /// Grid, density and pressure match the current positions.
     fresh: bool,
+}
+
+/// How the stored accelerations relate to the current state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum AccState {
+    /// Not `a(t)` of this state (velocities of a viscous fluid, gravity, kinds or walls
+    /// changed): the next step computes it first.
+    Stale,
+    /// `a(t)`, except that particles added since take gravity (zero if immobile) and removed
+    /// ones still count for their neighbours. The next step uses it as it is (sources and
+    /// sinks between steps cost no extra force evaluation); [`Simulation::evaluate`]
+    /// recomputes it.
+    Approximate,
+    /// `a(t)` of the current state.
+    Current,
 }
 
 impl<'a> Simulation<'a> {
@@ -205,7 +228,9 @@ impl<'a> Simulation<'a> {
             time: 0.0,
             steps: 0,
             next_id: 0,
-            primed: false,
+            acc_state: AccState::Stale,
+            acc_kinds: KindTable::new(),
+            acc_walls: Walls::new(),
             fresh: false,
         })
     }
@@ -246,15 +271,14 @@ impl<'a> Simulation<'a> {
         &self.physics.kinds
     }
 
-    /// Changes kinds or interaction strengths (takes effect at the next force evaluation).
+    /// Changes kinds or interaction strengths. A change makes the next step (or
+    /// [`Self::evaluate`]) recompute `a(t)` first; borrowing without changing anything does not.
     pub fn kinds_mut(&mut self) -> &mut KindTable {
-        self.primed = false;
         &mut self.physics.kinds
     }
 
-    /// Sets `s_ab = s_ba`.
+    /// Sets `s_ab = s_ba` (as [`Self::kinds_mut`]).
     pub fn set_interaction(&mut self, a: KindId, b: KindId, s: f64) -> Result<(), KindError> {
-        self.primed = false;
         self.physics.kinds.set_interaction(a, b, s)
     }
 
@@ -263,9 +287,9 @@ impl<'a> Simulation<'a> {
         &self.walls
     }
 
-    /// Adds, moves or removes walls.
+    /// Adds, moves or removes walls. A change makes the next step (or [`Self::evaluate`])
+    /// recompute `a(t)` first; borrowing without changing anything does not.
     pub fn walls_mut(&mut self) -> &mut Walls {
-        self.primed = false;
         &mut self.walls
     }
 
@@ -274,9 +298,11 @@ impl<'a> Simulation<'a> {
         let mut c = self.config;
         c.gravity = g;
         c.validate()?;
+        if g != self.config.gravity {
+            self.acc_state = AccState::Stale;
+        }
         self.config.gravity = g;
         self.physics.gravity = g;
-        self.primed = false;
         Ok(())
     }
 
@@ -330,7 +356,8 @@ impl<'a> Simulation<'a> {
         &self.buf.vel[..self.len]
     }
 
-    /// Accelerations `a(t)`.
+    /// Accelerations `a(t)` at the last force evaluation (current after a step or
+    /// [`Self::evaluate`]).
     pub fn accelerations(&self) -> &[DVec3] {
         &self.buf.acc[..self.len]
     }
@@ -352,7 +379,7 @@ impl<'a> Simulation<'a> {
 
     /// Every particle's id: given in the order of adding (0, 1, 2, ...; wrapping after
     /// 2³² - 1) and kept while the particle moves in the arrays. Every grid rebuild (each
-    /// step, [`Self::refresh`], [`Self::ensure_fresh`] after a change) sorts the particles
+    /// step, and [`Self::evaluate`] after a change) sorts the particles
     /// by cell, so an index is good only until then; an id is good for the particle's life.
     pub fn ids(&self) -> &[u32] {
         &self.buf.id[..self.len]
@@ -371,9 +398,38 @@ impl<'a> Simulation<'a> {
         self.next_id
     }
 
-    /// Whether `a(t)` is current (false after changes that call for [`Self::refresh`]).
-    pub fn is_primed(&self) -> bool {
-        self.primed
+    /// The accelerations the next step starts from, or `None` when it will compute them
+    /// afresh (after a change of a viscous fluid's velocities, of gravity, kinds or walls).
+    /// What a checkpoint saves so that a resumed run continues bitwise
+    /// ([`Self::restore_accelerations`]).
+    pub fn accelerations_for_next_step(&self) -> Option<&[DVec3]> {
+        (self.acc_state() != AccState::Stale).then(|| self.accelerations())
+    }
+
+    /// [`AccState`], with changed kinds or walls counted.
+    fn acc_state(&self) -> AccState {
+        if self.physics.kinds != self.acc_kinds || self.walls != self.acc_walls {
+            AccState::Stale
+        } else {
+            self.acc_state
+        }
+    }
+
+    /// Marks `a(t)` approximate after particles were added or removed.
+    fn particles_changed(&mut self) {
+        self.fresh = false;
+        if self.acc_state == AccState::Current {
+            self.acc_state = AccState::Approximate;
+        }
+    }
+
+    /// Marks `a(t)` stale after velocities changed, if it depends on them: only the viscous
+    /// term [8] does, so inviscid kinds keep it.
+    fn velocities_changed(&mut self) {
+        let k = &self.physics.kinds;
+        if (0..k.len()).any(|i| k.viscosity(i as u8) != 0.0) {
+            self.acc_state = AccState::Stale;
+        }
     }
 
     /// Adds a particle; a full buffer, a non-finite value, an unknown kind, a non-zero `z`
@@ -420,7 +476,7 @@ impl<'a> Simulation<'a> {
         self.buf.id[i] = self.next_id;
         self.next_id = self.next_id.wrapping_add(1);
         self.len += 1;
-        self.fresh = false;
+        self.particles_changed();
         Ok(i)
     }
 
@@ -441,20 +497,23 @@ impl<'a> Simulation<'a> {
             return Err(ConfigError::OutOfPlane { field: "velocity" });
         }
         self.buf.vel[i] = v;
-        self.primed = false;
+        self.velocities_changed();
         Ok(())
     }
 
-    /// The velocities, writable between steps (thermostats, relaxation). `a(t)` is kept, as
-    /// for [`Self::damp_velocities`]; a non-finite value written here fails the next step.
+    /// The velocities, writable between steps (thermostats, relaxation); read them with
+    /// [`Self::velocities`]. With a viscous kind, borrowing them makes the next step recompute
+    /// `a(t)` first (its viscous term depends on them). A non-finite value written here fails
+    /// the next step.
     pub fn velocities_mut(&mut self) -> &mut [DVec3] {
+        self.velocities_changed();
         &mut self.buf.vel[..self.len]
     }
 
     /// Multiplies every velocity by `factor` in `[0, 1]`: a dissipative relaxation step
-    /// (between steps, for preparing equilibrium states). `a(t)` is kept: exact for inviscid
-    /// kinds; with viscosity, the viscous part of `a(t)` then refers to the undamped velocities
-    /// until the next step, which is harmless for relaxation.
+    /// (between steps, for preparing equilibrium states). With a viscous kind (and a factor
+    /// other than 1) the next step recomputes `a(t)` first, as after every change of
+    /// velocities.
     pub fn damp_velocities(&mut self, factor: f64) -> Result<(), ConfigError> {
         check(
             "damping factor",
@@ -462,8 +521,11 @@ impl<'a> Simulation<'a> {
             (0.0..=1.0).contains(&factor),
             "must be in [0, 1]",
         )?;
-        for v in &mut self.buf.vel[..self.len] {
-            *v *= factor;
+        if factor != 1.0 {
+            for v in &mut self.buf.vel[..self.len] {
+                *v *= factor;
+            }
+            self.velocities_changed();
         }
         Ok(())
     }
@@ -483,7 +545,7 @@ impl<'a> Simulation<'a> {
             });
         }
         self.buf.acc[..self.len].copy_from_slice(acc);
-        self.primed = true;
+        self.accelerations_computed();
         Ok(())
     }
 
@@ -531,7 +593,7 @@ impl<'a> Simulation<'a> {
         let removed = self.len - w;
         if removed > 0 {
             self.len = w;
-            self.fresh = false;
+            self.particles_changed();
         }
         removed
     }
@@ -539,7 +601,7 @@ impl<'a> Simulation<'a> {
     /// Removes every particle.
     pub fn clear(&mut self) {
         self.len = 0;
-        self.fresh = false;
+        self.particles_changed();
     }
 
     /// One serial step.
@@ -555,16 +617,37 @@ impl<'a> Simulation<'a> {
         Ok(())
     }
 
+    /// Brings the neighbour grid, densities, pressures and accelerations `a(t)` up to date
+    /// with the current state, doing only what a change since the last evaluation calls for
+    /// (nothing after a step). Read [`Self::densities`], [`Self::pressures`] and
+    /// [`Self::accelerations`] after it. Optional before a step, which evaluates what it
+    /// needs, except that the step keeps the approximate `a(t)` of particles added or
+    /// removed since the last step (see [`Self::add_particle`]); this recomputes it exactly.
+    /// A grid rebuild sorts the particles (indices change: see [`Self::ids`]).
+    pub fn evaluate<E: Executor>(&mut self, ex: &E) {
+        if self.acc_state() != AccState::Current {
+            self.refresh(ex);
+        } else {
+            self.ensure_fresh(ex);
+        }
+    }
+
     /// Recomputes grid, densities, pressures and `a(t)` for the current state.
-    pub fn refresh<E: Executor>(&mut self, ex: &E) {
+    pub(crate) fn refresh<E: Executor>(&mut self, ex: &E) {
         let n = self.len;
         self.buf.vel_pred[..n].copy_from_slice(&self.buf.vel[..n]);
         self.update_forces(ex);
-        self.primed = true;
+    }
+
+    /// `acc` now holds `a(t)` of the current state, kinds and walls.
+    fn accelerations_computed(&mut self) {
+        self.acc_state = AccState::Current;
+        self.acc_kinds = self.physics.kinds;
+        self.acc_walls.clone_from(&self.walls);
     }
 
     /// Recomputes grid, densities and pressures (not forces) if stale.
-    pub fn ensure_fresh<E: Executor>(&mut self, ex: &E) {
+    pub(crate) fn ensure_fresh<E: Executor>(&mut self, ex: &E) {
         if !self.fresh {
             self.update_grid_and_density(ex, false);
         }
@@ -576,7 +659,7 @@ impl<'a> Simulation<'a> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(StepError::BadTimeStep(dt));
         }
-        if !self.primed {
+        if self.acc_state() == AccState::Stale {
             self.refresh(ex);
         }
         let n = self.len;
@@ -744,20 +827,16 @@ impl<'a> Simulation<'a> {
         ex.run(&mut b.acc[..n], |s, a| {
             passes::forces_finish(phys, kind, s, a)
         });
+        self.accelerations_computed();
     }
 
-    /// A read-only grid view (valid after [`Self::ensure_fresh`] or a step).
+    /// A read-only grid view (valid after `ensure_fresh` or a step).
     pub(crate) fn grid_view(&self) -> GridView<'_> {
         GridView {
             spec: self.spec,
             cell_start: self.buf.cell_start,
             cell_of: &self.buf.cell_of[..self.len],
         }
-    }
-
-    /// Whether grid, densities and pressures match the current positions.
-    pub fn is_fresh(&self) -> bool {
-        self.fresh
     }
 
     /// Diagnostics that need no neighbour search: see [`diagnostics::Summary`].
@@ -771,6 +850,7 @@ mod tests {
     use super::*;
     use crate::error::AddErrorKind;
     use crate::storage::FixedStorage;
+    use crate::walls::NoSlipWall;
 
     fn box2() -> Config {
         Config::periodic_box(Dim::Two, DVec3::ZERO, DVec3::new(3.0, 3.0, 0.0))
@@ -804,6 +884,154 @@ mod tests {
         assert!(sim.index_of(0).is_some());
     }
 
+    /// A 10 x 10 patch of liquid in `box2`, moving, stepped a few times: the state every
+    /// mutation below starts from.
+    fn moving_patch(store: &mut FixedStorage<128, 64>, viscosity: f64) -> Simulation<'_> {
+        let mut sim = Simulation::new(box2(), store.buffers()).unwrap();
+        let k = sim.add_kind(Kind::fluid(1.0, viscosity)).unwrap();
+        sim.set_interaction(k, k, 0.01).unwrap();
+        for i in 0..100 {
+            let (a, b) = ((i % 10) as f64, (i / 10) as f64);
+            let pos = DVec3::new(0.8 + 0.14 * a, 0.8 + 0.14 * b, 0.0);
+            let vel = DVec3::new(0.01 * (b - 4.5), -0.01 * (a - 4.5), 0.0);
+            sim.add_particle(Particle { pos, vel, kind: k }).unwrap();
+        }
+        sim.run(3).unwrap();
+        sim
+    }
+
+    /// A simulation built from scratch in `from`'s state: its settings, kinds, walls and
+    /// particles in its order, with their ids and its clock.
+    fn rebuilt<'a>(from: &Simulation<'_>, store: &'a mut FixedStorage<128, 64>) -> Simulation<'a> {
+        let mut sim = Simulation::new(*from.config(), store.buffers()).unwrap();
+        *sim.kinds_mut() = *from.kinds();
+        *sim.walls_mut() = from.walls().clone();
+        for i in 0..from.len() {
+            sim.add_particle(Particle {
+                pos: from.positions()[i],
+                vel: from.velocities()[i],
+                kind: KindId(from.kind_indices()[i]),
+            })
+            .unwrap();
+        }
+        sim.restore_ids(from.ids(), from.next_id()).unwrap();
+        sim.set_clock(from.time(), from.steps()).unwrap();
+        sim
+    }
+
+    fn bits(sim: &Simulation<'_>) -> Vec<u64> {
+        let v = sim
+            .positions()
+            .iter()
+            .chain(sim.velocities())
+            .chain(sim.accelerations());
+        v.flat_map(|p| p.to_array()).map(f64::to_bits).collect()
+    }
+
+    type Mutation = fn(&mut Simulation<'_>);
+
+    /// Every mutator of velocities, gravity, kinds and walls, each changing something.
+    const MUTATIONS: [(&str, Mutation); 8] = [
+        ("set_velocity", |s| {
+            s.set_velocity(7, DVec3::new(0.05, 0.02, 0.0)).unwrap()
+        }),
+        ("velocities_mut", |s| s.velocities_mut()[3].x += 0.03),
+        ("damp_velocities", |s| s.damp_velocities(0.5).unwrap()),
+        ("set_gravity", |s| {
+            s.set_gravity(DVec3::new(0.0, -0.002, 0.0)).unwrap()
+        }),
+        ("set_interaction", |s| {
+            s.set_interaction(KindId(0), KindId(0), 0.012).unwrap()
+        }),
+        ("kinds_mut", |s| {
+            s.kinds_mut().set(KindId(0), Kind::fluid(1.0, 0.3)).unwrap();
+        }),
+        ("walls_mut: a no-slip wall", |s| {
+            let w = NoSlipWall {
+                point: DVec3::new(0.0, 0.7, 0.0),
+                normal: DVec3::Y,
+            };
+            s.walls_mut().add_no_slip(w).unwrap();
+        }),
+        ("walls_mut: beta_max", |s| {
+            s.walls_mut().set_beta_max(2.0).unwrap()
+        }),
+    ];
+
+    #[test]
+    fn a_changed_simulation_steps_bitwise_like_one_built_in_the_changed_state() {
+        for viscosity in [0.2, 0.0] {
+            for (name, mutate) in MUTATIONS {
+                let mut store = FixedStorage::<128, 64>::new();
+                let mut changed = moving_patch(&mut store, viscosity);
+                mutate(&mut changed);
+                let mut store2 = FixedStorage::<128, 64>::new();
+                let mut built = rebuilt(&changed, &mut store2);
+                changed.run(4).unwrap();
+                built.run(4).unwrap();
+                assert!(
+                    bits(&changed) == bits(&built),
+                    "{name} (viscosity {viscosity}): the changed simulation stepped differently"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn reading_or_borrowing_without_a_change_keeps_the_accelerations() {
+        let mut s1 = FixedStorage::<128, 64>::new();
+        let mut s2 = FixedStorage::<128, 64>::new();
+        let mut untouched = moving_patch(&mut s1, 0.2);
+        let mut looked_at = moving_patch(&mut s2, 0.2);
+        assert!(looked_at.accelerations_for_next_step().is_some());
+        // Reads, and mutable borrows that change nothing.
+        let _ = (
+            looked_at.velocities()[0],
+            looked_at.kinds().len(),
+            looked_at.walls(),
+        );
+        let _ = looked_at.kinds_mut().len();
+        let _ = looked_at.walls_mut().planes().len();
+        looked_at.damp_velocities(1.0).unwrap();
+        looked_at.set_gravity(DVec3::ZERO).unwrap();
+        let _ = looked_at.summary();
+        assert!(looked_at.accelerations_for_next_step().is_some());
+        // The step's a(t+dt) used the predicted velocities: a recomputation now would differ.
+        untouched.run(3).unwrap();
+        looked_at.run(3).unwrap();
+        assert!(bits(&untouched) == bits(&looked_at));
+        // A change of a viscous fluid's velocities makes the next step recompute a(t).
+        looked_at.velocities_mut()[0].x += 0.01;
+        assert!(looked_at.accelerations_for_next_step().is_none());
+        // Inviscid, a(t) does not depend on velocities and is kept.
+        let mut s3 = FixedStorage::<128, 64>::new();
+        let mut inviscid = moving_patch(&mut s3, 0.0);
+        inviscid.velocities_mut()[0].x += 0.01;
+        assert!(inviscid.accelerations_for_next_step().is_some());
+    }
+
+    #[test]
+    fn evaluate_makes_the_accelerations_of_added_particles_exact() {
+        let mut s1 = FixedStorage::<128, 64>::new();
+        let mut s2 = FixedStorage::<128, 64>::new();
+        let mut sim = moving_patch(&mut s1, 0.2);
+        let k = KindId(0);
+        sim.add_particle(Particle::at_rest(DVec3::new(2.3, 2.3, 0.0), k))
+            .unwrap();
+        // Kept (the new particle with gravity, here zero) for the next step ...
+        assert_eq!(sim.accelerations_for_next_step().unwrap()[100], DVec3::ZERO);
+        // ... and exact after evaluate, as in a simulation built in this state.
+        sim.evaluate(&Serial);
+        let mut built = rebuilt(&sim, &mut s2);
+        built.evaluate(&Serial);
+        assert!(bits(&sim) == bits(&built));
+        let i = sim.index_of(100).unwrap();
+        assert_ne!(sim.accelerations()[i], DVec3::ZERO);
+        sim.run(2).unwrap();
+        built.run(2).unwrap();
+        assert!(bits(&sim) == bits(&built));
+    }
+
     #[test]
     fn a_time_step_beyond_the_sound_limit_at_the_ideal_gas_speed_is_refused() {
         let mut c = box2();
@@ -818,7 +1046,10 @@ mod tests {
             );
         }
         let msg = format!("{}", ConfigError::TimeStepTooLarge { dt: 1e300, limit });
-        assert!(msg.starts_with(&format!("dt = 1e300 is above {limit},")), "{msg}");
+        assert!(
+            msg.starts_with(&format!("dt = 1e300 is above {limit},")),
+            "{msg}"
+        );
         c.dt = limit;
         let mut store = FixedStorage::<64, 64>::new();
         let mut sim = Simulation::new(c, store.buffers()).unwrap();

@@ -47,7 +47,7 @@ impl TimeStepLimits {
 
 impl Simulation<'_> {
     /// Morris's limits for the current state (densities and accelerations of the last
-    /// evaluation; step or [`Simulation::refresh`] first).
+    /// evaluation; step or [`Simulation::evaluate`] first).
     pub fn stable_dt(&self) -> TimeStepLimits {
         let eos = &self.physics().eos;
         let kinds = self.kinds();

@@ -185,7 +185,7 @@ impl Wall {
 }
 
 /// All walls of a simulation, in fixed capacity. [`Walls::default`] is [`Walls::new`].
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Walls {
     planes: ArrayVec<Plane, MAX_PLANES>,
     cylinders: ArrayVec<Cylinder, MAX_CYLINDERS>,

@@ -19,8 +19,8 @@
 
 use crate::layout::{Layout, MENISCUS_SIM_ALIGN};
 use crate::message::{thread_last, Message};
-use crate::status::*;
 use crate::status::fail;
+use crate::status::*;
 use crate::{boundary, MENISCUS_MAX_KINDS};
 use core::cell::Cell;
 use core::ffi::{c_char, c_void};
@@ -937,10 +937,13 @@ pub unsafe extern "C" fn meniscus_sim_remove_particles(
     })
 }
 
-/// Recomputes the neighbour grid, densities, pressures and accelerations `a(t)` of the
-/// current state. Optional: a step does it when needed, but particles added since the last
-/// step start with `a(t)` = gravity until then; call this for an exact `a(t)` (and current
-/// densities and pressures to read) before stepping.
+/// Brings the neighbour grid, densities, pressures and accelerations `a(t)` up to date with
+/// the current state, doing only what changed since the last evaluation calls for (nothing
+/// right after a step). Optional: a step evaluates what it needs by itself, except that
+/// particles added or removed since the last step leave an approximate `a(t)` (added ones
+/// start with gravity) that the step uses as it is; call this for an exact `a(t)` (and
+/// current densities and pressures to read) before stepping. Sorts the particles by cell
+/// when the grid is rebuilt (see `meniscus_sim_ids`).
 ///
 /// Thread safety: no other call on `sim` may overlap.
 ///
@@ -950,7 +953,7 @@ pub unsafe extern "C" fn meniscus_sim_remove_particles(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn meniscus_sim_refresh(sim: *mut meniscus_sim) -> meniscus_status {
     boundary::with_sim_mut(sim, |h| {
-        h.sim.refresh(&meniscus_core::exec::Serial);
+        h.sim.evaluate(&meniscus_core::exec::Serial);
         Ok(())
     })
 }
@@ -1253,7 +1256,10 @@ mod tests {
         let mut p = core::mem::MaybeUninit::<meniscus_params>::uninit();
         // SAFETY: a valid out pointer; the call fills it.
         let p = unsafe {
-            assert_eq!(meniscus_params_default(p.as_mut_ptr(), core::mem::size_of::<meniscus_params>()), MENISCUS_STATUS_OK);
+            assert_eq!(
+                meniscus_params_default(p.as_mut_ptr(), core::mem::size_of::<meniscus_params>()),
+                MENISCUS_STATUS_OK
+            );
             p.assume_init()
         };
         meniscus_params {

@@ -121,7 +121,10 @@ fn a_simulation_from_parameters_checkpoints_with_its_walls() {
     // SAFETY: valid pointers throughout; handles freed once.
     unsafe {
         let mut p = core::mem::MaybeUninit::uninit();
-        assert_eq!(meniscus_params_default(p.as_mut_ptr(), core::mem::size_of::<meniscus_params>()), MENISCUS_STATUS_OK);
+        assert_eq!(
+            meniscus_params_default(p.as_mut_ptr(), core::mem::size_of::<meniscus_params>()),
+            MENISCUS_STATUS_OK
+        );
         let mut p = p.assume_init();
         p.dim = 2;
         p.box_hi = [4.0, 4.0, 0.0];

@@ -13,7 +13,10 @@ fn make() -> Sim {
     // SAFETY: valid pointers throughout.
     unsafe {
         let mut p = core::mem::MaybeUninit::uninit();
-        assert_eq!(meniscus_params_default(p.as_mut_ptr(), core::mem::size_of::<meniscus_params>()), MENISCUS_STATUS_OK);
+        assert_eq!(
+            meniscus_params_default(p.as_mut_ptr(), core::mem::size_of::<meniscus_params>()),
+            MENISCUS_STATUS_OK
+        );
         let mut p = p.assume_init();
         p.dim = 2;
         p.box_hi = [4.0, 4.0, 0.0];
@@ -149,7 +152,10 @@ fn a_far_coordinate_on_a_periodic_axis_is_refused() {
     // SAFETY: valid pointers throughout; arrays of one particle; the handle freed once.
     unsafe {
         let mut p = core::mem::MaybeUninit::uninit();
-        assert_eq!(meniscus_params_default(p.as_mut_ptr(), core::mem::size_of::<meniscus_params>()), MENISCUS_STATUS_OK);
+        assert_eq!(
+            meniscus_params_default(p.as_mut_ptr(), core::mem::size_of::<meniscus_params>()),
+            MENISCUS_STATUS_OK
+        );
         let mut p = p.assume_init();
         p.dim = 2;
         // Not a power of two: `l * floor((x - lo) / l)` overflows for x = -DBL_MAX (with

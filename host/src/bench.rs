@@ -155,7 +155,7 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
             }
         }
     }
-    sim.refresh(&ex);
+    sim.evaluate(&ex);
     let dt = 0.5 * sim.stable_dt().dt();
     sim.set_dt(dt).expect("positive");
     for _ in 0..2 {

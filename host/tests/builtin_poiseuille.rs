@@ -20,7 +20,7 @@ fn error_at(name: &str, t_end: f64) -> f64 {
     let mut store = state.storage(0).unwrap();
     let mut sim = state.instantiate(&mut store).unwrap();
     let ex = Rayon::new(2).unwrap();
-    sim.refresh(&ex);
+    sim.evaluate(&ex);
     sim.set_dt(safety * sim.stable_dt().dt()).unwrap();
     let fluid = 0u8;
     let (l, g, eta) = (4.0, exp.config.gravity.x, exp.kinds[0].viscosity);

@@ -67,7 +67,7 @@ fn auto_dt(
     refresh: bool,
 ) -> Result<(), HostError> {
     if refresh {
-        sim.refresh(ex);
+        sim.evaluate(ex);
     }
     let dt = safety * sim.stable_dt().dt();
     sim.set_dt(dt)
@@ -130,7 +130,7 @@ impl Protocol for Particles {
         }
         if phase != RELAX {
             self.mask = wall_mask(&self.exp.walls, sim.time());
-            sim.ensure_fresh(ex);
+            sim.evaluate(ex);
             out.diagnostics(sim)?;
             out.snapshot(sim)?;
         }

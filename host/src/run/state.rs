@@ -125,7 +125,7 @@ impl State {
             beta_max,
             pos: sim.positions().to_vec(),
             vel: sim.velocities().to_vec(),
-            acc: sim.is_primed().then(|| sim.accelerations().to_vec()),
+            acc: sim.accelerations_for_next_step().map(<[_]>::to_vec),
             kind: sim.kind_indices().to_vec(),
             id: sim.ids().to_vec(),
             next_id: sim.next_id(),

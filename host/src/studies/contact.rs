@@ -175,7 +175,7 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> Result<ContactResult, Fa
     super::set_stable_dt(&mut sim, ex);
     super::advance(&mut sim, ex, setup.melt_time, 0.0)?;
     super::advance(&mut sim, ex, setup.relax_time, setup.damping)?;
-    sim.ensure_fresh(ex);
+    sim.evaluate(ex);
     // Surface points: around the drop's centroid, the farthest fluid particle in each
     // direction bin (density does not mark the surface: the outer layer is dense).
     let domain = sim.config().domain;

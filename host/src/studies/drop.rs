@@ -433,7 +433,7 @@ pub fn eigenvalues(m: [[f64; 3]; 3], dim: Dim) -> [f64; 3] {
 
 /// One sample of the drop's state.
 pub fn measure<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> DropState {
-    sim.ensure_fresh(ex);
+    sim.evaluate(ex);
     let dim = setup.dim;
     let threshold = 0.5 * setup.density;
     let (center, g, n_liq) = shape(sim, threshold);

@@ -68,10 +68,10 @@ pub fn laplace_anneal(dim: meniscus_core::prelude::Dim) -> (f64, f64) {
     }
 }
 
-/// Refreshes `a(t)` and sets `Δt` to Morris's limit at the current state times 0.8, the
+/// Evaluates `a(t)` and sets `Δt` to Morris's limit at the current state times 0.8, the
 /// safety factor every study uses; returns it.
 pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> f64 {
-    sim.refresh(ex);
+    sim.evaluate(ex);
     let dt = 0.8 * sim.stable_dt().dt();
     sim.set_dt(dt).expect("Morris's limit is positive");
     dt

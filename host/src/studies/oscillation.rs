@@ -125,7 +125,7 @@ pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> Result<OscillationRe
     let dt = relax(&mut sim, &setup.drop, ex)?;
     let steps = |t: f64| (t / dt).ceil() as u64;
     let threshold = 0.5 * setup.drop.density;
-    sim.ensure_fresh(ex);
+    sim.evaluate(ex);
     let (_, _, n_liquid) = shape(&sim, threshold);
     let mut rho_sum = 0.0;
     let mut k = 0usize;
@@ -211,7 +211,7 @@ pub fn run<E: Executor>(setup: OscillationSetup, ex: &E) -> Result<OscillationRe
     let total = steps(setup.record_time);
     let mut done = 0;
     while done < total {
-        sim.ensure_fresh(ex);
+        sim.evaluate(ex);
         let (_, g, _) = shape(&sim, threshold);
         let others = (0..dim.count())
             .filter(|&a| a != axis)

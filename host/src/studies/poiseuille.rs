@@ -166,7 +166,7 @@ pub fn run<E: Executor>(
                 .unwrap();
         }
     }
-    sim.refresh(ex);
+    sim.evaluate(ex);
     // ν from the fluid's own summed density.
     let (mut rho_sum, mut count) = (0.0, 0usize);
     for (&k, &r) in sim.kind_indices().iter().zip(sim.densities()) {

@@ -724,7 +724,7 @@ impl Protocol for Invasion {
                 .map_err(out_err(&path))?;
             return Ok(());
         }
-        sim.refresh(ex);
+        sim.evaluate(ex);
         let path = self.dir.join(CSV);
         let mut w = std::io::BufWriter::new(std::fs::File::create(&path).map_err(out_err(&path))?);
         writeln!(w, "{}", Record::HEADER).map_err(out_err(&path))?;
