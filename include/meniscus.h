@@ -44,8 +44,9 @@
  * planes (meniscus_sim_add_plane) to keep fluid inside.
  *
  * Scenario text (meniscus_sim_from_scenario) is the TOML of the `meniscus run` command: its
- * keys are described in the project's docs/SCENARIOS.md, and `meniscus check FILE` names
- * the key, value and allowed range of anything it refuses.
+ * keys are described in the section "Scenario files (TOML)" of host/README.md, the built-in
+ * scenarios are in examples/scenarios/, and `meniscus check FILE` names the key, value and
+ * allowed range of anything it refuses (as does meniscus_last_error).
  */
 
 #ifndef MENISCUS_H
@@ -821,10 +822,13 @@ meniscus_status meniscus_sim_remove_particles(struct meniscus_sim *sim,
                                               size_t *out_removed);
 
 /**
- * Recomputes the neighbour grid, densities, pressures and accelerations `a(t)` of the
- * current state. Optional: a step does it when needed, but particles added since the last
- * step start with `a(t)` = gravity until then; call this for an exact `a(t)` (and current
- * densities and pressures to read) before stepping.
+ * Brings the neighbour grid, densities, pressures and accelerations `a(t)` up to date with
+ * the current state, doing only what changed since the last evaluation calls for (nothing
+ * right after a step). Optional: a step evaluates what it needs by itself, except that
+ * particles added or removed since the last step leave an approximate `a(t)` (added ones
+ * start with gravity) that the step uses as it is; call this for an exact `a(t)` (and
+ * current densities and pressures to read) before stepping. Sorts the particles by cell
+ * when the grid is rebuilt (see `meniscus_sim_ids`).
  *
  * Thread safety: no other call on `sim` may overlap.
  *

@@ -180,14 +180,20 @@ fn invalid_kinds_and_walls_are_rejected() {
 
 #[test]
 fn a_blow_up_is_reported_with_step_and_particle() {
-    // Two particles almost on top of each other with a huge time step and a large
-    // repulsive pairwise force: the step must fail with a typed error, not return NaN.
+    // Two particles almost on top of each other with the largest accepted time step and
+    // the largest finite pairwise force: the step must fail with a typed error, not return
+    // NaN. (A huge time step is refused up front: `Config::max_dt`.)
     let mut store = HostStorage::new(16, 64);
     let mut config = box2();
     config.dt = 1e6;
+    assert!(matches!(
+        config.validate(),
+        Err(ConfigError::TimeStepTooLarge { .. })
+    ));
+    config.dt = config.max_dt();
     let mut sim = Simulation::new(config, store.buffers()).unwrap();
     let k = sim.add_kind(Kind::fluid(1.0, 1.0)).unwrap();
-    sim.set_interaction(k, k, 1e300).unwrap();
+    sim.set_interaction(k, k, f64::MAX).unwrap();
     sim.add_particle(Particle::at_rest(DVec3::new(1.0, 1.0, 0.0), k))
         .unwrap();
     sim.add_particle(Particle::at_rest(DVec3::new(1.0001, 1.0, 0.0), k))

@@ -16,41 +16,24 @@ use meniscus_core::pairwise::PairForce;
 use meniscus_core::params::FRACTURE;
 use meniscus_core::prelude::*;
 
+/// One heap block laid out by the core, as the host's storage.
 struct Store {
-    v: [Vec<DVec3>; 4],
-    f: [Vec<f64>; 4],
-    kind: Vec<u8>,
-    u: [Vec<u32>; 4],
+    words: Vec<u64>,
+    n: usize,
+    cells: usize,
 }
 
 impl Store {
     fn new(n: usize, cells: usize) -> Self {
+        let words = Buffers::words_for(n, cells).expect("addressable");
         Store {
-            v: std::array::from_fn(|_| vec![DVec3::ZERO; n]),
-            f: std::array::from_fn(|_| vec![0.0; n]),
-            kind: vec![0; n],
-            u: [vec![0; n], vec![0; n], vec![0; n], vec![0; cells + 1]],
+            words: vec![0; words],
+            n,
+            cells,
         }
     }
     fn buffers(&mut self) -> Buffers<'_> {
-        let [pos, vel, vel_pred, acc] = &mut self.v;
-        let [rho, inv_rho, pres, wall_d] = &mut self.f;
-        let [id, cell_of, order, cell_start] = &mut self.u;
-        Buffers {
-            pos,
-            vel,
-            vel_pred,
-            acc,
-            rho,
-            inv_rho,
-            pres,
-            wall_d,
-            kind: &mut self.kind,
-            id,
-            cell_of,
-            order,
-            cell_start,
-        }
+        Buffers::in_words(&mut self.words, self.n, self.cells).expect("sized for it")
     }
 }
 

@@ -42,6 +42,13 @@ pub enum ConfigError {
         /// Its length.
         got: usize,
     },
+    /// Caller memory for [`crate::storage::Buffers::in_memory`] that is not aligned enough.
+    Misaligned {
+        /// Its address.
+        address: usize,
+        /// The alignment needed ([`crate::storage::Buffers::ALIGN`]).
+        align: usize,
+    },
     /// A particle index at or past the number of particles.
     NoSuchParticle {
         /// The index.
@@ -96,6 +103,10 @@ impl fmt::Display for ConfigError {
             ConfigError::BufferTooSmall { buffer, needed, got } => {
                 write!(f, "buffer `{buffer}` holds {got} items; {needed} are needed")
             }
+            ConfigError::Misaligned { address, align } => write!(
+                f,
+                "memory at {address:#x} is not aligned to {align} bytes"
+            ),
             ConfigError::NoSuchParticle { index, len } => write!(
                 f,
                 "particle index {index} is out of range: there are {len} particles"

@@ -577,15 +577,7 @@ impl<'a> Simulation<'a> {
             };
             if keep(r, &p) {
                 if w != r {
-                    b.pos[w] = b.pos[r];
-                    b.vel[w] = b.vel[r];
-                    b.vel_pred[w] = b.vel_pred[r];
-                    b.acc[w] = b.acc[r];
-                    b.rho[w] = b.rho[r];
-                    b.pres[w] = b.pres[r];
-                    b.wall_d[w] = b.wall_d[r];
-                    b.kind[w] = b.kind[r];
-                    b.id[w] = b.id[r];
+                    b.move_particle(r, w);
                 }
                 w += 1;
             }
@@ -725,15 +717,7 @@ impl<'a> Simulation<'a> {
             });
         }
         grid::sort_pass(&spec, &b.cell_of[..n], b.cell_start, &mut b.order[..n]);
-        let order = &mut b.order[..n];
-        grid::permute(order, &mut b.pos[..n]);
-        grid::permute(order, &mut b.vel[..n]);
-        grid::permute(order, &mut b.vel_pred[..n]);
-        if !forces_follow {
-            grid::permute(order, &mut b.acc[..n]);
-        }
-        grid::permute(order, &mut b.kind[..n]);
-        grid::permute(order, &mut b.id[..n]);
+        b.permute_into_cell_order(n, forces_follow);
         for c in 0..spec.cells() {
             let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
             b.cell_of[c0..c1].fill(c as u32);

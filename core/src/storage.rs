@@ -1,94 +1,302 @@
 //! Storage in two layers (STYLE.md practice 3).
 //!
-//! [`Buffers`] is a set of slices lent by the caller: a C code or firmware owns the memory and
-//! the simulation borrows it. [`FixedStorage`] is the convenience layer on top: const-generic
-//! arrays for `N` particles and `C` cells that lend themselves as [`Buffers`]. Capacity is
-//! fixed when a simulation is made and nothing grows during a step.
+//! [`Buffers`] is the set of arrays a simulation works in, lent by the caller: a C code or
+//! firmware owns the memory and the simulation borrows it. Its layout is this module's
+//! business: a caller hands over one block ([`Buffers::in_memory`], [`Buffers::in_words`]) of
+//! [`Buffers::bytes_for`] bytes, checked for length and alignment. [`FixedStorage`] is the
+//! convenience layer on top: const-generic arrays for `N` particles and `C` cells that lend
+//! themselves as [`Buffers`]. Capacity is fixed when a simulation is made and nothing grows
+//! during a step.
+//!
+//! The per-particle arrays are listed once, in `per_particle!` below; the fields of
+//! [`Buffers`] and [`FixedStorage`], the byte counts, the layout in caller memory, the arrays
+//! [`Simulation::retain`](crate::Simulation::retain) moves and the arrays the cell sort
+//! permutes are all derived from that list. To add an array, add one line there.
 
+use crate::error::ConfigError;
+use core::mem::{align_of, size_of};
 use glam::DVec3;
 
-/// Caller-lent per-particle and per-cell buffers. Particle arrays need the same length (the
-/// capacity; the shortest wins); `cell_start` needs one more entry than the cell capacity.
-#[derive(Debug)]
-pub struct Buffers<'a> {
-    /// Positions.
-    pub pos: &'a mut [DVec3],
-    /// Velocities.
-    pub vel: &'a mut [DVec3],
-    /// Predicted velocities `v* = v + Δt a` (the viscous term of `a(t+Δt)`).
-    pub vel_pred: &'a mut [DVec3],
-    /// Accelerations.
-    pub acc: &'a mut [DVec3],
-    /// Densities.
-    pub rho: &'a mut [f64],
-    /// `1/ρ`, kept with the densities for the force pass.
-    pub inv_rho: &'a mut [f64],
-    /// Pressures.
-    pub pres: &'a mut [f64],
-    /// Signed distance to the nearest no-slip wall (Morris walls only).
-    pub wall_d: &'a mut [f64],
-    /// Kind indices.
-    pub kind: &'a mut [u8],
-    /// Persistent particle ids (particles move in the arrays as they are sorted by cell).
-    pub id: &'a mut [u32],
-    /// Each particle's cell.
-    pub cell_of: &'a mut [u32],
-    /// The cell sort's permutation (scratch of each grid rebuild).
-    pub order: &'a mut [u32],
-    /// Start of each cell's run of particles (cells + 1 entries).
-    pub cell_start: &'a mut [u32],
+/// Calls `$m!` with the list of per-particle arrays: `name: Type = zero, role, "doc";`.
+///
+/// Roles: `state` (part of a particle: moved by `retain` and by the cell sort), `force`
+/// (`a(t)`: as `state`, except that the cell sort skips it when the forces are recomputed
+/// right after), `derived` (recomputed from the state at every evaluation: moved by `retain`
+/// so that readers keep seeing each particle's last value, not by the sort), `scratch`
+/// (working space of a pass: never moved). Arrays are laid out in caller memory in this
+/// order, so larger alignments come first.
+macro_rules! per_particle {
+    ($m:ident) => {
+        $m! {
+            pos: DVec3 = DVec3::ZERO, state, "Positions.";
+            vel: DVec3 = DVec3::ZERO, state, "Velocities.";
+            vel_pred: DVec3 = DVec3::ZERO, state,
+                "Predicted velocities `v* = v + Δt a` (the viscous term of `a(t+Δt)`).";
+            acc: DVec3 = DVec3::ZERO, force, "Accelerations.";
+            rho: f64 = 0.0, derived, "Densities.";
+            inv_rho: f64 = 0.0, derived, "`1/ρ`, kept with the densities for the force pass.";
+            pres: f64 = 0.0, derived, "Pressures.";
+            wall_d: f64 = 0.0, derived,
+                "Signed distance to the nearest no-slip wall (Morris walls only).";
+            id: u32 = 0, state,
+                "Persistent particle ids (particles move in the arrays as they are sorted by cell).";
+            cell_of: u32 = 0, scratch, "Each particle's cell.";
+            order: u32 = 0, scratch, "The cell sort's permutation (scratch of each grid rebuild).";
+            kind: u8 = 0, state, "Kind indices.";
+        }
+    };
 }
 
-impl Buffers<'_> {
-    /// Particle capacity: the shortest particle array.
-    pub fn particle_capacity(&self) -> usize {
-        [
-            self.pos.len(),
-            self.vel.len(),
-            self.vel_pred.len(),
-            self.acc.len(),
-            self.rho.len(),
-            self.inv_rho.len(),
-            self.pres.len(),
-            self.wall_d.len(),
-            self.kind.len(),
-            self.id.len(),
-            self.cell_of.len(),
-            self.order.len(),
-        ]
-        .into_iter()
-        .min()
-        .unwrap_or(0)
+/// The cell sort's move of one array, by role (`force`: unless the forces follow; `derived`
+/// and `scratch` arrays are not moved).
+macro_rules! sort_step {
+    (state, $b:ident . $name:ident, $order:ident, $n:ident, $forces_follow:ident) => {
+        crate::grid::permute($order, &mut $b.$name[..$n]);
+    };
+    (force, $b:ident . $name:ident, $order:ident, $n:ident, $forces_follow:ident) => {
+        if !$forces_follow {
+            crate::grid::permute($order, &mut $b.$name[..$n]);
+        }
+    };
+    (derived, $b:ident . $name:ident, $order:ident, $n:ident, $forces_follow:ident) => {};
+    (scratch, $b:ident . $name:ident, $order:ident, $n:ident, $forces_follow:ident) => {};
+}
+
+/// Whether `retain` moves an array of this role.
+macro_rules! kept {
+    (scratch) => {
+        false
+    };
+    ($other:ident) => {
+        true
+    };
+}
+
+/// The per-cell array: `cell_start`, one entry more than the cells.
+type CellEntry = u32;
+
+macro_rules! define_buffers {
+    ($($name:ident: $ty:ty = $zero:expr, $role:ident, $doc:literal;)*) => {
+        /// The number of per-particle arrays.
+        const ARRAYS: usize = [$(stringify!($name)),*].len();
+
+        /// The arrays a simulation works in, over caller memory: one entry per particle in
+        /// each per-particle array (all of the same length, the particle capacity) and one
+        /// more than the cell capacity in the cell starts. The layout is private: make them
+        /// with [`Buffers::in_memory`] or [`Buffers::in_words`] from a block of
+        /// [`Buffers::bytes_for`] bytes, or lend a [`FixedStorage`].
+        #[derive(Debug)]
+        pub struct Buffers<'a> {
+            $(
+                #[doc = $doc]
+                pub(crate) $name: &'a mut [$ty],
+            )*
+            /// Start of each cell's run of particles (cells + 1 entries).
+            pub(crate) cell_start: &'a mut [CellEntry],
+        }
+
+        impl<'a> Buffers<'a> {
+            /// Bytes of buffer per particle (the sum over the per-particle arrays).
+            pub const BYTES_PER_PARTICLE: usize = 0 $(+ size_of::<$ty>())*;
+
+            /// The alignment [`Buffers::in_memory`] needs: the largest of the arrays'.
+            pub const ALIGN: usize = {
+                let mut a = align_of::<CellEntry>();
+                $(
+                    if align_of::<$ty>() > a {
+                        a = align_of::<$ty>();
+                    }
+                )*
+                a
+            };
+
+            /// Byte offsets of each per-particle array and of the cell starts, and the total
+            /// size, for `particles` particles and `cells` cells (`None` on overflow).
+            fn layout(particles: usize, cells: usize) -> Option<([usize; ARRAYS], usize, usize)> {
+                let mut at = 0usize;
+                let mut offsets = [0usize; ARRAYS];
+                let mut i = 0;
+                $(
+                    at = at.checked_next_multiple_of(align_of::<$ty>())?;
+                    offsets[i] = at;
+                    at = at.checked_add(particles.checked_mul(size_of::<$ty>())?)?;
+                    i += 1;
+                )*
+                debug_assert_eq!(i, ARRAYS);
+                at = at.checked_next_multiple_of(align_of::<CellEntry>())?;
+                let cell_start = at;
+                at = at.checked_add(cells.checked_add(1)?.checked_mul(size_of::<CellEntry>())?)?;
+                let total = at.checked_next_multiple_of(Self::ALIGN)?;
+                (total <= isize::MAX as usize).then_some((offsets, cell_start, total))
+            }
+
+            /// Carves the arrays out of `memory` (checked by the callers: aligned to
+            /// [`Self::ALIGN`] and at least the layout's total long).
+            #[allow(unsafe_code)] // Reinterpreting bytes as plain numbers, argued below.
+            #[allow(unused_assignments)] // The last array's `i += 1`.
+            fn carve(memory: &'a mut [u8], particles: usize, cells: usize) -> Self {
+                let (offsets, cell_start, total) =
+                    Self::layout(particles, cells).expect("checked by the caller");
+                assert!(memory.len() >= total && (memory.as_ptr() as usize).is_multiple_of(Self::ALIGN));
+                let base = memory.as_mut_ptr();
+                let mut i = 0;
+                // SAFETY: every region lies inside `memory` (`layout`, and the length checked
+                // above), is aligned for its type (the block is aligned to `ALIGN`, the
+                // largest alignment, and each offset to its type's) and is disjoint from the
+                // others (offsets increase by each region's size). The types are plain
+                // numbers (`f64`, `u32`, `u8` and `DVec3`, three `f64`s) for which every
+                // initialised bit pattern is a valid value, and `memory` is initialised
+                // bytes. The regions borrow `memory` for `'a`, exclusively, as it was lent.
+                unsafe {
+                    Buffers {
+                        $(
+                            $name: {
+                                let p = base.add(offsets[i]).cast::<$ty>();
+                                i += 1;
+                                core::slice::from_raw_parts_mut(p, particles)
+                            },
+                        )*
+                        cell_start: core::slice::from_raw_parts_mut(
+                            base.add(cell_start).cast::<CellEntry>(),
+                            cells + 1,
+                        ),
+                    }
+                }
+            }
+
+            /// Moves particle `from`'s entries to `to` in every array `retain` keeps.
+            pub(crate) fn move_particle(&mut self, from: usize, to: usize) {
+                $(
+                    if kept!($role) {
+                        self.$name[to] = self.$name[from];
+                    }
+                )*
+            }
+
+            /// Moves the first `n` particles into the cell order of `self.order[..n]`
+            /// (`crate::grid::permute`): every `state` array, and `a(t)` unless
+            /// `forces_follow` (it is about to be overwritten).
+            pub(crate) fn permute_into_cell_order(&mut self, n: usize, forces_follow: bool) {
+                let b = self;
+                let order = &mut b.order[..n];
+                $(sort_step!($role, b.$name, order, n, forces_follow);)*
+            }
+
+            /// Particle capacity.
+            pub fn particle_capacity(&self) -> usize {
+                self.pos.len()
+            }
+        }
+
+        /// Owned fixed-capacity storage for `N` particles and `C - 1` cells (`C` cell-start
+        /// entries: one more than the cells closes the last cell).
+        #[derive(Debug)]
+        pub struct FixedStorage<const N: usize, const C: usize> {
+            $($name: [$ty; N],)*
+            cell_start: [CellEntry; C],
+        }
+
+        impl<const N: usize, const C: usize> FixedStorage<N, C> {
+            /// Zeroed storage.
+            pub const fn new() -> Self {
+                FixedStorage {
+                    $($name: [$zero; N],)*
+                    cell_start: [0; C],
+                }
+            }
+
+            /// Lends the arrays. The cell capacity is `C - 1` (one entry closes the last cell).
+            pub fn buffers(&mut self) -> Buffers<'_> {
+                Buffers {
+                    $($name: &mut self.$name,)*
+                    cell_start: &mut self.cell_start,
+                }
+            }
+        }
+    };
+}
+
+per_particle!(define_buffers);
+
+impl<'a> Buffers<'a> {
+    /// Bytes per cell.
+    pub const BYTES_PER_CELL: usize = size_of::<CellEntry>();
+
+    /// The bytes [`Buffers::in_memory`] needs for `particles` particles and `cells` cells
+    /// (a multiple of [`Buffers::ALIGN`]; padding between arrays included), or `None` if that
+    /// cannot be addressed.
+    pub fn bytes_for(particles: usize, cells: usize) -> Option<usize> {
+        Self::layout(particles, cells).map(|(_, _, total)| total)
+    }
+
+    /// The `u64` words [`Buffers::in_words`] needs (`bytes_for / 8`).
+    pub fn words_for(particles: usize, cells: usize) -> Option<usize> {
+        Self::bytes_for(particles, cells).map(|b| b.div_ceil(size_of::<u64>()))
+    }
+
+    /// Buffers for `particles` particles and `cells` cells in caller memory, which must be
+    /// aligned to [`Buffers::ALIGN`] and hold at least [`Buffers::bytes_for`] bytes (more is
+    /// left unused). The content of `memory` does not matter (a simulation starts empty).
+    ///
+    /// Errors: [`ConfigError::Misaligned`], [`ConfigError::BufferTooSmall`] (naming the
+    /// bytes needed), and [`ConfigError::OutOfRange`] for counts whose size cannot be
+    /// addressed.
+    pub fn in_memory(
+        memory: &'a mut [u8],
+        particles: usize,
+        cells: usize,
+    ) -> Result<Self, ConfigError> {
+        let Some(needed) = Self::bytes_for(particles, cells) else {
+            return Err(ConfigError::OutOfRange {
+                field: "particles and cells",
+                value: particles as f64,
+                allowed: "a buffer size that can be addressed",
+            });
+        };
+        let address = memory.as_ptr() as usize;
+        if !address.is_multiple_of(Self::ALIGN) {
+            return Err(ConfigError::Misaligned {
+                address,
+                align: Self::ALIGN,
+            });
+        }
+        if memory.len() < needed {
+            return Err(ConfigError::BufferTooSmall {
+                buffer: "memory (bytes)",
+                needed,
+                got: memory.len(),
+            });
+        }
+        Ok(Self::carve(memory, particles, cells))
+    }
+
+    /// As [`Buffers::in_memory`], over `u64` words (always aligned; at least
+    /// [`Buffers::words_for`] of them): what a host that allocates uses.
+    pub fn in_words(
+        memory: &'a mut [u64],
+        particles: usize,
+        cells: usize,
+    ) -> Result<Self, ConfigError> {
+        const { assert!(Self::ALIGN <= align_of::<u64>()) };
+        let bytes = core::mem::size_of_val(memory);
+        // Safe view of the words as bytes (u64 has no padding; u8 any alignment).
+        let bytes = bytes_of_words(memory, bytes);
+        Self::in_memory(bytes, particles, cells)
     }
 
     /// Cell capacity.
     pub fn cell_capacity(&self) -> usize {
         self.cell_start.len().saturating_sub(1)
     }
-
-    /// Bytes of buffer per particle and per cell for a given layout (for sizing).
-    pub const BYTES_PER_PARTICLE: usize = 4 * core::mem::size_of::<DVec3>() + 4 * 8 + 1 + 3 * 4;
-    /// Bytes per cell.
-    pub const BYTES_PER_CELL: usize = 4;
 }
 
-/// Owned fixed-capacity storage for `N` particles and `C - 1` cells (`C` cell-start entries:
-/// one more than the cells closes the last cell).
-#[derive(Debug)]
-pub struct FixedStorage<const N: usize, const C: usize> {
-    pos: [DVec3; N],
-    vel: [DVec3; N],
-    vel_pred: [DVec3; N],
-    acc: [DVec3; N],
-    rho: [f64; N],
-    inv_rho: [f64; N],
-    pres: [f64; N],
-    wall_d: [f64; N],
-    kind: [u8; N],
-    id: [u32; N],
-    cell_of: [u32; N],
-    order: [u32; N],
-    cell_start: [u32; C],
+/// `words` as bytes.
+#[allow(unsafe_code)] // A view of plain integers as bytes.
+fn bytes_of_words(words: &mut [u64], len: usize) -> &mut [u8] {
+    debug_assert_eq!(len, core::mem::size_of_val(words));
+    // SAFETY: `words` is `len` initialised bytes (u64 has no padding), u8 has alignment 1
+    // and every bit pattern is a valid u8 and u64; the borrow is moved into the result.
+    unsafe { core::slice::from_raw_parts_mut(words.as_mut_ptr().cast::<u8>(), len) }
 }
 
 impl<const N: usize, const C: usize> Default for FixedStorage<N, C> {
@@ -97,42 +305,70 @@ impl<const N: usize, const C: usize> Default for FixedStorage<N, C> {
     }
 }
 
-impl<const N: usize, const C: usize> FixedStorage<N, C> {
-    /// Zeroed storage.
-    pub const fn new() -> Self {
-        FixedStorage {
-            pos: [DVec3::ZERO; N],
-            vel: [DVec3::ZERO; N],
-            vel_pred: [DVec3::ZERO; N],
-            acc: [DVec3::ZERO; N],
-            rho: [0.0; N],
-            inv_rho: [0.0; N],
-            pres: [0.0; N],
-            wall_d: [0.0; N],
-            kind: [0; N],
-            id: [0; N],
-            cell_of: [0; N],
-            order: [0; N],
-            cell_start: [0; C],
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn caller_memory_is_checked_and_carved_into_disjoint_aligned_arrays() {
+        let (n, c) = (10, 7);
+        let bytes = Buffers::bytes_for(n, c).unwrap();
+        assert!(bytes >= n * Buffers::BYTES_PER_PARTICLE + (c + 1) * Buffers::BYTES_PER_CELL);
+        assert_eq!(bytes % Buffers::ALIGN, 0);
+        assert_eq!(Buffers::BYTES_PER_PARTICLE, 4 * 24 + 4 * 8 + 3 * 4 + 1);
+        let mut words = [0u64; 256];
+        let words_needed = Buffers::words_for(n, c).unwrap();
+        assert_eq!(
+            Buffers::in_words(&mut words[..words_needed - 1], n, c).unwrap_err(),
+            ConfigError::BufferTooSmall {
+                buffer: "memory (bytes)",
+                needed: bytes,
+                got: 8 * (words_needed - 1)
+            }
+        );
+        {
+            let all = bytes_of_words(&mut words, 256 * 8);
+            let err = Buffers::in_memory(&mut all[4..], n, c).unwrap_err();
+            assert!(
+                matches!(err, ConfigError::Misaligned { align: 8, .. }),
+                "{err:?}"
+            );
         }
+        let base = words.as_ptr() as usize;
+        let b = Buffers::in_words(&mut words[..words_needed], n, c).unwrap();
+        assert_eq!((b.particle_capacity(), b.cell_capacity()), (n, c));
+        // Every array in the block, aligned, none overlapping another.
+        let mut regions = [
+            (b.pos.as_ptr() as usize, 24 * n, 8),
+            (b.vel.as_ptr() as usize, 24 * n, 8),
+            (b.vel_pred.as_ptr() as usize, 24 * n, 8),
+            (b.acc.as_ptr() as usize, 24 * n, 8),
+            (b.rho.as_ptr() as usize, 8 * n, 8),
+            (b.inv_rho.as_ptr() as usize, 8 * n, 8),
+            (b.pres.as_ptr() as usize, 8 * n, 8),
+            (b.wall_d.as_ptr() as usize, 8 * n, 8),
+            (b.id.as_ptr() as usize, 4 * n, 4),
+            (b.cell_of.as_ptr() as usize, 4 * n, 4),
+            (b.order.as_ptr() as usize, 4 * n, 4),
+            (b.kind.as_ptr() as usize, n, 1),
+            (b.cell_start.as_ptr() as usize, 4 * (c + 1), 4),
+        ];
+        regions.sort();
+        let mut end = base;
+        for (start, len, align) in regions {
+            assert!(start >= end && start % align == 0);
+            end = start + len;
+        }
+        assert!(end <= base + bytes);
+        assert!(Buffers::bytes_for(usize::MAX / 8, 1).is_none());
+        assert!(Buffers::bytes_for(1, usize::MAX).is_none());
     }
 
-    /// Lends the arrays. The cell capacity is `C - 1` (one entry closes the last cell).
-    pub fn buffers(&mut self) -> Buffers<'_> {
-        Buffers {
-            pos: &mut self.pos,
-            vel: &mut self.vel,
-            vel_pred: &mut self.vel_pred,
-            acc: &mut self.acc,
-            rho: &mut self.rho,
-            inv_rho: &mut self.inv_rho,
-            pres: &mut self.pres,
-            wall_d: &mut self.wall_d,
-            kind: &mut self.kind,
-            id: &mut self.id,
-            cell_of: &mut self.cell_of,
-            order: &mut self.order,
-            cell_start: &mut self.cell_start,
-        }
+    #[test]
+    fn fixed_storage_lends_every_array_at_its_capacity() {
+        let mut s = FixedStorage::<5, 4>::new();
+        let b = s.buffers();
+        assert_eq!((b.particle_capacity(), b.cell_capacity()), (5, 3));
+        assert!(b.kind.len() == 5 && b.order.len() == 5 && b.wall_d.len() == 5);
     }
 }

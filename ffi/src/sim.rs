@@ -347,35 +347,16 @@ unsafe fn place(
     config: Config,
     owner: Owner,
 ) -> Result<*mut Handle, Failure> {
-    let (n, c) = (layout.particles, layout.cells);
-    // SAFETY: every region lies inside the block (Layout::new), is aligned for its type and
-    // disjoint from the others and from the handle. Zero bytes are valid f64, u32, u8 and
-    // DVec3 values, so the slices are initialised before they are made. They are given the
-    // 'static lifetime because they live as long as the handle (module docs).
-    let buffers = unsafe {
-        block
-            .add(core::mem::size_of::<Handle>())
-            .write_bytes(0, layout.total - core::mem::size_of::<Handle>());
-        fn region<T>(block: *mut u8, offset: usize, len: usize) -> &'static mut [T] {
-            // SAFETY: see the enclosing block.
-            unsafe { slice::from_raw_parts_mut(block.add(offset).cast::<T>(), len) }
-        }
-        Buffers {
-            pos: region(block, layout.pos, n),
-            vel: region(block, layout.vel, n),
-            vel_pred: region(block, layout.vel_pred, n),
-            acc: region(block, layout.acc, n),
-            rho: region(block, layout.rho, n),
-            inv_rho: region(block, layout.inv_rho, n),
-            pres: region(block, layout.pres, n),
-            wall_d: region(block, layout.wall_d, n),
-            kind: region(block, layout.kind, n),
-            id: region(block, layout.id, n),
-            cell_of: region(block, layout.cell_of, n),
-            order: region(block, layout.order, n),
-            cell_start: region(block, layout.cell_start, c + 1),
-        }
+    // SAFETY: the buffer region lies inside the block (Layout::new), after the handle and
+    // disjoint from it; it is zeroed before the byte slice is made, so the slice is
+    // initialised. It is given the 'static lifetime because it lives as long as the handle
+    // (module docs): nothing else uses the block until `meniscus_sim_free`.
+    let memory: &'static mut [u8] = unsafe {
+        let region = block.add(layout.buffers);
+        region.write_bytes(0, layout.buffer_bytes);
+        slice::from_raw_parts_mut(region, layout.buffer_bytes)
     };
+    let buffers = Buffers::in_memory(memory, layout.particles, layout.cells)?;
     let sim = Simulation::new(config, buffers)?;
     let h = block.cast::<Handle>();
     // SAFETY: the block starts with room for an aligned Handle.

@@ -200,6 +200,7 @@ impl From<ConfigError> for Failure {
     fn from(e: ConfigError) -> Self {
         let status = match e {
             ConfigError::BufferTooSmall { .. } => Status::BufferTooSmall,
+            ConfigError::Misaligned { .. } => Status::Misaligned,
             ConfigError::TooManyCells { .. } => Status::CapacityTooSmall,
             _ => Status::InvalidParameter,
         };

@@ -102,7 +102,12 @@ fn a_time_step_must_divide_the_run() {
             .replace("end_time = 60.0", "end_time = 0.3")
             .replace("dt = 0.02", "dt = 0.1"),
     );
-    accept(&drop_2d().replace("dt = 0.02", "dt = 60.0"));
+    // One step that is the whole run (below the core's bound on dt, 0.25 h / sqrt(kT)).
+    accept(
+        &drop_2d()
+            .replace("end_time = 60.0", "end_time = 0.2")
+            .replace("dt = 0.02", "dt = 0.2"),
+    );
     // An automatic time step is not checked against the end.
     accept(
         &drop_2d()

@@ -4,47 +4,41 @@
 //! cell count, and lends them as [`Buffers`]. Nothing grows during a run.
 
 use meniscus_core::storage::Buffers;
+use meniscus_core::Config;
 use meniscus_core::GridSpec;
-use meniscus_core::{Config, DVec3};
 
 /// Most neighbour cells the host allocates (256 MiB of cell starts).
 pub const MAX_CELLS: usize = 1 << 26;
 
-/// `Vec`-backed storage for a fixed number of particles and cells.
-#[derive(Debug, Default)]
+/// Heap storage for a fixed number of particles and cells: one block of
+/// [`Buffers::words_for`] words, laid out by the core.
+#[derive(Debug)]
 pub struct HostStorage {
-    pos: Vec<DVec3>,
-    vel: Vec<DVec3>,
-    vel_pred: Vec<DVec3>,
-    acc: Vec<DVec3>,
-    rho: Vec<f64>,
-    inv_rho: Vec<f64>,
-    pres: Vec<f64>,
-    wall_d: Vec<f64>,
-    kind: Vec<u8>,
-    id: Vec<u32>,
-    cell_of: Vec<u32>,
-    order: Vec<u32>,
-    cell_start: Vec<u32>,
+    words: Vec<u64>,
+    particles: usize,
+    cells: usize,
+}
+
+impl Default for HostStorage {
+    /// Storage for no particle and no cell.
+    fn default() -> Self {
+        Self::new(0, 0)
+    }
 }
 
 impl HostStorage {
     /// Storage for `particles` particles and `cells` neighbour cells.
+    ///
+    /// # Panics
+    /// If the size cannot be addressed (counts beyond memory: [`HostStorage::for_config`]
+    /// checks the cells against [`MAX_CELLS`]).
     pub fn new(particles: usize, cells: usize) -> Self {
+        let words = Buffers::words_for(particles, cells)
+            .expect("a particle and cell count whose storage can be addressed");
         HostStorage {
-            pos: vec![DVec3::ZERO; particles],
-            vel: vec![DVec3::ZERO; particles],
-            vel_pred: vec![DVec3::ZERO; particles],
-            acc: vec![DVec3::ZERO; particles],
-            rho: vec![0.0; particles],
-            inv_rho: vec![0.0; particles],
-            pres: vec![0.0; particles],
-            wall_d: vec![0.0; particles],
-            kind: vec![0; particles],
-            id: vec![0; particles],
-            cell_of: vec![0; particles],
-            order: vec![0; particles],
-            cell_start: vec![0; cells + 1],
+            words: vec![0; words],
+            particles,
+            cells,
         }
     }
 
@@ -61,31 +55,24 @@ impl HostStorage {
                 capacity: MAX_CELLS,
             });
         }
+        if Buffers::words_for(particles, cells).is_none() {
+            return Err(meniscus_core::error::ConfigError::OutOfRange {
+                field: "particles",
+                value: particles as f64,
+                allowed: "a count whose storage can be addressed",
+            });
+        }
         Ok(Self::new(particles, cells))
     }
 
     /// Bytes held.
     pub fn bytes(&self) -> usize {
-        self.pos.len() * Buffers::BYTES_PER_PARTICLE
-            + self.cell_start.len() * Buffers::BYTES_PER_CELL
+        self.words.len() * std::mem::size_of::<u64>()
     }
 
     /// Lends every buffer.
     pub fn buffers(&mut self) -> Buffers<'_> {
-        Buffers {
-            pos: &mut self.pos,
-            vel: &mut self.vel,
-            vel_pred: &mut self.vel_pred,
-            acc: &mut self.acc,
-            rho: &mut self.rho,
-            inv_rho: &mut self.inv_rho,
-            pres: &mut self.pres,
-            wall_d: &mut self.wall_d,
-            kind: &mut self.kind,
-            id: &mut self.id,
-            cell_of: &mut self.cell_of,
-            order: &mut self.order,
-            cell_start: &mut self.cell_start,
-        }
+        Buffers::in_words(&mut self.words, self.particles, self.cells)
+            .expect("HostStorage::new sized the block with Buffers::words_for")
     }
 }

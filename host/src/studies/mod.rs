@@ -113,12 +113,12 @@ mod tests {
     use meniscus_core::exec::Serial;
     use meniscus_core::prelude::*;
 
-    /// A blow-up in a study's step loop (here an absurd time step, with which gravity
-    /// carries the particles past the largest float) is returned as a fault, not a panic.
+    /// A blow-up in a study's step loop (here a gravity that carries the particles past the
+    /// largest float) is returned as a fault, not a panic.
     #[test]
-    fn an_absurd_time_step_is_a_fault_not_a_panic() {
+    fn a_blow_up_is_a_fault_not_a_panic() {
         let mut config = Config::periodic_box(Dim::Two, DVec3::ZERO, DVec3::new(4.0, 4.0, 0.0));
-        config.domain.periodic = [true, false, false];
+        // Periodic in x and y: nothing can escape, so the blow-up is the step's own fault.
         config.gravity = DVec3::new(0.0, -1.0, 0.0);
         let mut store = HostStorage::for_config(&config, 400).unwrap();
         let mut sim = Simulation::new(config, store.buffers()).unwrap();
@@ -131,7 +131,11 @@ mod tests {
         }
         set_stable_dt(&mut sim, &Serial);
         advance_steps(&mut sim, &Serial, 3, 0.0).expect("a stable step");
-        sim.set_dt(1e200).unwrap();
+        // An absurd time step is refused up front now ...
+        assert!(sim.set_dt(1e200).is_err());
+        // ... so the largest float as a velocity and a gravity along it make the blow-up.
+        sim.set_gravity(DVec3::new(f64::MAX, 0.0, 0.0)).unwrap();
+        sim.set_velocity(0, DVec3::new(f64::MAX, 0.0, 0.0)).unwrap();
         let fault = advance_steps(&mut sim, &Serial, 100, 0.5).unwrap_err();
         assert!(
             matches!(fault, Fault::Step { .. }) && fault.to_string().contains("particle"),
