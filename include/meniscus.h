@@ -394,327 +394,6 @@ const char *meniscus_version(void);
 uint32_t meniscus_version_number(void);
 
 /**
- * Writes the time step of the next `meniscus_sim_step` to `*out_dt`: the `dt` of the
- * params, of the scenario's `[time] dt`, of the checkpoint, or of the last
- * `meniscus_sim_set_dt`. A scenario with `[time] auto_dt` starts at the provisional
- * `0.001` that `meniscus run` also starts from; the C API never changes the step by itself
- * (the automatic step is not applied: read `stable_dt` from `meniscus_sim_diagnostics`
- * after `meniscus_sim_refresh` and set a fraction of it with `meniscus_sim_set_dt`).
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`.
- *
- * Thread safety: no other call on `sim` may overlap.
- *
- * # Safety
- *
- * `out_dt` is NULL or writable; `sim` is NULL or a live handle.
- */
-meniscus_status meniscus_sim_dt(const struct meniscus_sim *sim, double *out_dt);
-
-/**
- * Writes the smoothing length `h` to `*out_h` (the kernel's support is `3h`; a scenario's
- * `[kernel] range` is `3h`).
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`.
- *
- * Thread safety: no other call on `sim` may overlap.
- *
- * # Safety
- *
- * `out_h` is NULL or writable; `sim` is NULL or a live handle.
- */
-meniscus_status meniscus_sim_h(const struct meniscus_sim *sim, double *out_h);
-
-/**
- * Writes the box: its dimension (2 or 3) to `*out_dim`, the lower and upper corners to
- * `out_lo` and `out_hi` (3 doubles each; in 2D the z components are those given, and
- * ignored) and one flag per axis to `out_periodic` (3 values, 1 for a periodic axis).
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER` (any pointer NULL; nothing is written).
- *
- * Thread safety: no other call on `sim` may overlap.
- *
- * # Safety
- *
- * `out_dim` is NULL or writable, `out_lo`, `out_hi` and `out_periodic` are NULL or writable
- * for 3 values each; `sim` is NULL or a live handle.
- */
-meniscus_status meniscus_sim_box(const struct meniscus_sim *sim,
-                                 uint32_t *out_dim,
-                                 double *out_lo,
-                                 double *out_hi,
-                                 uint32_t *out_periodic);
-
-/**
- * Writes gravity, the body force per unit mass, to `out` (3 doubles; z is 0 in 2D).
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`.
- *
- * Thread safety: no other call on `sim` may overlap.
- *
- * # Safety
- *
- * `out` is NULL or writable for 3 doubles; `sim` is NULL or a live handle.
- */
-meniscus_status meniscus_sim_gravity(const struct meniscus_sim *sim, double *out);
-
-/**
- * Writes kind `kind` (an index below the `kinds` count of `meniscus_sim_diagnostics`) to
- * `*out`.
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER` or `MENISCUS_STATUS_UNKNOWN_KIND` (nothing is
- * written).
- *
- * Thread safety: no other call on `sim` may overlap.
- *
- * # Safety
- *
- * `out` is NULL or writable; `sim` is NULL or a live handle.
- */
-meniscus_status meniscus_sim_kind(const struct meniscus_sim *sim,
-                                  uint8_t kind,
-                                  struct meniscus_kind *out);
-
-/**
- * Writes the pairwise-force strength `s_ab` between kinds `a` and `b` (MODEL.md eq. 11) to
- * `*out`.
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER` or `MENISCUS_STATUS_UNKNOWN_KIND`.
- *
- * Thread safety: no other call on `sim` may overlap.
- *
- * # Safety
- *
- * `out` is NULL or writable; `sim` is NULL or a live handle.
- */
-meniscus_status meniscus_sim_interaction(const struct meniscus_sim *sim,
-                                         uint8_t a,
-                                         uint8_t b,
-                                         double *out);
-
-/**
- * Makes a simulation from scenario text (TOML, `len` bytes, need not be NUL-terminated) and
- * writes its handle to `*out` (NULL on failure).
- *
- * The simulation holds exactly the scenario's particles (its particle capacity) and its
- * initial state at t = 0; the scenario's relaxation phase, automatic time step, outputs and
- * end are not applied (the caller steps). Walls follow the scenario's schedule.
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_SCENARIO` (text that is
- * not UTF-8, has a NUL byte, is not TOML, or is not a valid scenario: the message says
- * why), and in builds without the host crate `MENISCUS_STATUS_UNSUPPORTED` for any text
- * that passes the first two checks.
- *
- * Thread safety: safe from any thread.
- *
- * # Safety
- *
- * Every pointer argument is NULL or valid for the reads and writes described above, and a
- * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
- * has not been freed.
- */
-meniscus_status meniscus_sim_from_scenario(const char *text, size_t len, struct meniscus_sim **out);
-
-/**
- * Uses `threads` threads for the steps of `sim` (0: one per core; 1: serial on the calling
- * thread, the default; at most `MENISCUS_MAX_THREADS`). Results are bitwise the same for
- * every count. A thread pool allocates, so keep the default for allocation-free use of
- * `meniscus_sim_init_in`.
- *
- * Returns `MENISCUS_STATUS_INVALID_PARAMETER` (more than `MENISCUS_MAX_THREADS`, in every
- * build, or the pool could not be made; the handle keeps its threads) and, in builds
- * without the host crate, `MENISCUS_STATUS_UNSUPPORTED` for any other count but 1.
- *
- * Thread safety: no other call on `sim` may overlap.
- *
- * # Safety
- *
- * `sim` is NULL or a live handle.
- */
-meniscus_status meniscus_sim_set_threads(struct meniscus_sim *sim, size_t threads);
-
-/**
- * Writes a checkpoint of `sim` to the file at `path` (NUL-terminated).
- *
- * The file is the host's checkpoint format (`meniscus run --resume` reads it); it holds the
- * whole state, so a loaded simulation continues bit for bit. Written atomically (a
- * temporary file, then a rename).
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_HANDLE`,
- * `MENISCUS_STATUS_IO_ERROR`, and in builds without the host crate
- * `MENISCUS_STATUS_UNSUPPORTED`.
- *
- * Thread safety: no other call on `sim` may overlap.
- *
- * # Safety
- *
- * Every pointer argument is NULL or valid for the reads and writes described above, and a
- * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
- * has not been freed.
- */
-meniscus_status meniscus_sim_save_checkpoint(const struct meniscus_sim *sim, const char *path);
-
-/**
- * Makes a simulation from the checkpoint file at `path` (NUL-terminated) and writes its
- * handle to `*out` (NULL on failure).
- *
- * The simulation's particle capacity is the checkpoint's particle count.
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_IO_ERROR` (cannot read),
- * `MENISCUS_STATUS_INVALID_CHECKPOINT` (not a checkpoint, wrong version, truncated or
- * corrupted), and in builds without the host crate `MENISCUS_STATUS_UNSUPPORTED`.
- *
- * Thread safety: safe from any thread.
- *
- * # Safety
- *
- * Every pointer argument is NULL or valid for the reads and writes described above, and a
- * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
- * has not been freed.
- */
-meniscus_status meniscus_sim_load_checkpoint(const char *path, struct meniscus_sim **out);
-
-/**
- * Fills `out` with defaults: 3D, periodic on every axis, the box [0, 10)^3, `h = 1/3`, the
- * paper's drop-oscillation equation of state (kT = 0.067, co-volume 0.014, attraction
- * 0.0052, limit fraction 0.95), no gravity, `dt = 0.005`, capacities 0 (set
- * `particle_capacity`; a cell capacity of 0 means "what the box needs"), and `size`.
- * Pass `size = sizeof *out`: a size other than the library's own `sizeof(meniscus_params)`
- * (a header of another version) is refused and `*out` is left untouched.
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER` if `out` is NULL, then
- * `MENISCUS_STATUS_INVALID_PARAMETER` for a wrong `size`.
- *
- * Thread safety: safe from any thread.
- *
- * # Safety
- *
- * `out` is NULL or valid for writes of `size` bytes.
- */
-meniscus_status meniscus_params_default(struct meniscus_params *out, size_t size);
-
-/**
- * Writes to `*out_cells` the number of neighbour cells the box of `params` needs (the
- * smallest valid `cell_capacity`). Checks every setting first.
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER` for a NULL pointer and
- * `MENISCUS_STATUS_INVALID_PARAMETER` for an invalid setting.
- *
- * Thread safety: safe from any thread.
- *
- * # Safety
- *
- * Every pointer argument is NULL or valid for the reads and writes described above, and a
- * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
- * has not been freed.
- */
-meniscus_status meniscus_cells_needed(const struct meniscus_params *params, size_t *out_cells);
-
-/**
- * Writes to `*out_bytes` how many bytes `meniscus_sim_init_in` needs for a simulation made
- * with `params` (the same block `meniscus_sim_new` takes from the heap). Checks every setting
- * first, so a size is only reported for settings that `meniscus_sim_init_in` accepts.
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_PARAMETER` or
- * `MENISCUS_STATUS_CAPACITY_TOO_SMALL` (cell capacity below what the box needs).
- *
- * Thread safety: safe from any thread.
- *
- * # Safety
- *
- * Every pointer argument is NULL or valid for the reads and writes described above, and a
- * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
- * has not been freed.
- */
-meniscus_status meniscus_sim_size(const struct meniscus_params *params, size_t *out_bytes);
-
-/**
- * Makes a simulation in heap memory and writes its handle to `*out` (NULL on failure).
- * Release it with `meniscus_sim_free`.
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_PARAMETER`,
- * `MENISCUS_STATUS_CAPACITY_TOO_SMALL` or `MENISCUS_STATUS_ALLOCATION_FAILED`.
- *
- * Thread safety: safe from any thread.
- *
- * # Safety
- *
- * Every pointer argument is NULL or valid for the reads and writes described above, and a
- * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
- * has not been freed.
- */
-meniscus_status meniscus_sim_new(const struct meniscus_params *params, struct meniscus_sim **out);
-
-/**
- * Makes a simulation in caller memory, without any heap use, and writes its handle to
- * `*out` (NULL on failure). `memory` must be aligned to `MENISCUS_SIM_ALIGN` and hold at
- * least the `meniscus_sim_size` bytes for `params`; the handle points into it. The memory
- * belongs to the simulation until `meniscus_sim_free`: do not read, write, move or release it
- * before. `meniscus_sim_free` releases nothing (the memory is yours) but must still be called
- * before the memory is reused.
- *
- * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_MISALIGNED`,
- * `MENISCUS_STATUS_BUFFER_TOO_SMALL` (the message says how many bytes are needed),
- * `MENISCUS_STATUS_INVALID_PARAMETER` or `MENISCUS_STATUS_CAPACITY_TOO_SMALL`.
- *
- * Thread safety: safe from any thread; the memory must not be in use by another thread.
- *
- * # Safety
- *
- * Every pointer argument is NULL or valid for the reads and writes described above, and a
- * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
- * has not been freed.
- */
-meniscus_status meniscus_sim_init_in(void *memory,
-                                     size_t len,
-                                     const struct meniscus_params *params,
-                                     struct meniscus_sim **out);
-
-/**
- * Releases a simulation made by `meniscus_sim_new` (its heap block) or
- * `meniscus_sim_init_in` (nothing: the memory is the caller's again). `sim` is invalid
- * afterwards. `meniscus_sim_free(NULL)` does nothing and returns `MENISCUS_STATUS_OK`; a
- * pointer that is not a live handle returns `MENISCUS_STATUS_INVALID_HANDLE` (freeing a
- * heap handle twice is still undefined behaviour: the check is a courtesy).
- *
- * Thread safety: no other call on `sim` may overlap or follow.
- *
- * # Safety
- *
- * Every pointer argument is NULL or valid for the reads and writes described above, and a
- * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
- * has not been freed.
- */
-meniscus_status meniscus_sim_free(struct meniscus_sim *sim);
-
-/**
- * Copies a message into `buf` as a NUL-terminated string: with a `sim`, the message of the
- * last call on `sim` (empty when that call succeeded: every successful call on a handle
- * clears its message); with `sim` NULL, the last failure of any call on this thread, which
- * later successes do not clear (use this after a failed `meniscus_sim_new`, or a call that
- * failed because its `sim` was NULL or not live); an empty string means no failure yet. `*out_len` (if `out_len` is not NULL) gets the
- * message's full length in bytes, without the NUL. Messages are at most
- * `MENISCUS_MESSAGE_CAPACITY` bytes.
- *
- * Returns `MENISCUS_STATUS_BUFFER_TOO_SMALL` if the message was cut to fit (it is still
- * NUL-terminated when `len > 0`), `MENISCUS_STATUS_NULL_PARAMETER` if `buf` is NULL with
- * `len > 0`, and `MENISCUS_STATUS_INVALID_HANDLE` for a handle freed in caller memory (see
- * `MENISCUS_STATUS_INVALID_HANDLE`). Does not itself change either message.
- *
- * Thread safety: as every call on `sim`; with `sim` NULL, safe from any thread.
- *
- * # Safety
- *
- * Every pointer argument is NULL or valid for the reads and writes described above, and a
- * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
- * has not been freed.
- */
-meniscus_status meniscus_last_error(const struct meniscus_sim *sim,
-                                    char *buf,
-                                    size_t len,
-                                    size_t *out_len);
-
-/**
  * Adds a particle kind and writes its index (0, 1, ...) to `*out_kind` (if not NULL). At
  * most `MENISCUS_MAX_KINDS` kinds.
  *
@@ -888,6 +567,159 @@ meniscus_status meniscus_sim_set_gravity(struct meniscus_sim *sim, const double 
 meniscus_status meniscus_sim_set_dt(struct meniscus_sim *sim, double dt);
 
 /**
+ * Writes the time step of the next `meniscus_sim_step` to `*out_dt`: the `dt` of the
+ * params, of the scenario's `[time] dt`, of the checkpoint, or of the last
+ * `meniscus_sim_set_dt`. A scenario with `[time] auto_dt` starts at the provisional
+ * `0.001` that `meniscus run` also starts from; the C API never changes the step by itself
+ * (the automatic step is not applied: read `stable_dt` from `meniscus_sim_diagnostics`
+ * after `meniscus_sim_refresh` and set a fraction of it with `meniscus_sim_set_dt`).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out_dt` is NULL or writable; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_dt(const struct meniscus_sim *sim, double *out_dt);
+
+/**
+ * Writes the smoothing length `h` to `*out_h` (the kernel's support is `3h`; a scenario's
+ * `[kernel] range` is `3h`).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out_h` is NULL or writable; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_h(const struct meniscus_sim *sim, double *out_h);
+
+/**
+ * Writes the box: its dimension (2 or 3) to `*out_dim`, the lower and upper corners to
+ * `out_lo` and `out_hi` (3 doubles each; in 2D the z components are those given, and
+ * ignored) and one flag per axis to `out_periodic` (3 values, 1 for a periodic axis).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` (any pointer NULL; nothing is written).
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out_dim` is NULL or writable, `out_lo`, `out_hi` and `out_periodic` are NULL or writable
+ * for 3 values each; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_box(const struct meniscus_sim *sim,
+                                 uint32_t *out_dim,
+                                 double *out_lo,
+                                 double *out_hi,
+                                 uint32_t *out_periodic);
+
+/**
+ * Writes gravity, the body force per unit mass, to `out` (3 doubles; z is 0 in 2D).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out` is NULL or writable for 3 doubles; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_gravity(const struct meniscus_sim *sim, double *out);
+
+/**
+ * Writes kind `kind` (an index below the `kinds` count of `meniscus_sim_diagnostics`) to
+ * `*out`.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` or `MENISCUS_STATUS_UNKNOWN_KIND` (nothing is
+ * written).
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out` is NULL or writable; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_kind(const struct meniscus_sim *sim,
+                                  uint8_t kind,
+                                  struct meniscus_kind *out);
+
+/**
+ * Writes the pairwise-force strength `s_ab` between kinds `a` and `b` (MODEL.md eq. 11) to
+ * `*out`.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` or `MENISCUS_STATUS_UNKNOWN_KIND`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `out` is NULL or writable; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_interaction(const struct meniscus_sim *sim,
+                                         uint8_t a,
+                                         uint8_t b,
+                                         double *out);
+
+/**
+ * Fills `out` with defaults: 3D, periodic on every axis, the box [0, 10)^3, `h = 1/3`, the
+ * paper's drop-oscillation equation of state (kT = 0.067, co-volume 0.014, attraction
+ * 0.0052, limit fraction 0.95), no gravity, `dt = 0.005`, capacities 0 (set
+ * `particle_capacity`; a cell capacity of 0 means "what the box needs"), and `size`.
+ * Pass `size = sizeof *out`: a size other than the library's own `sizeof(meniscus_params)`
+ * (a header of another version) is refused and `*out` is left untouched.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` if `out` is NULL, then
+ * `MENISCUS_STATUS_INVALID_PARAMETER` for a wrong `size`.
+ *
+ * Thread safety: safe from any thread.
+ *
+ * # Safety
+ *
+ * `out` is NULL or valid for writes of `size` bytes.
+ */
+meniscus_status meniscus_params_default(struct meniscus_params *out, size_t size);
+
+/**
+ * Writes to `*out_cells` the number of neighbour cells the box of `params` needs (the
+ * smallest valid `cell_capacity`). Checks every setting first.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` for a NULL pointer and
+ * `MENISCUS_STATUS_INVALID_PARAMETER` for an invalid setting.
+ *
+ * Thread safety: safe from any thread.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_cells_needed(const struct meniscus_params *params, size_t *out_cells);
+
+/**
+ * Writes to `*out_bytes` how many bytes `meniscus_sim_init_in` needs for a simulation made
+ * with `params` (the same block `meniscus_sim_new` takes from the heap). Checks every setting
+ * first, so a size is only reported for settings that `meniscus_sim_init_in` accepts.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_PARAMETER` or
+ * `MENISCUS_STATUS_CAPACITY_TOO_SMALL` (cell capacity below what the box needs).
+ *
+ * Thread safety: safe from any thread.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_sim_size(const struct meniscus_params *params, size_t *out_bytes);
+
+/**
  * Writes the number of particles to `*out_count`.
  *
  * Thread safety: no other call on `sim` may overlap.
@@ -1012,6 +844,174 @@ meniscus_status meniscus_sim_ids(const struct meniscus_sim *sim, uint32_t *out, 
  */
 meniscus_status meniscus_sim_diagnostics(const struct meniscus_sim *sim,
                                          struct meniscus_diagnostics *out);
+
+/**
+ * Makes a simulation from scenario text (TOML, `len` bytes, need not be NUL-terminated) and
+ * writes its handle to `*out` (NULL on failure).
+ *
+ * The simulation holds exactly the scenario's particles (its particle capacity) and its
+ * initial state at t = 0; the scenario's relaxation phase, automatic time step, outputs and
+ * end are not applied (the caller steps). Walls follow the scenario's schedule.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_SCENARIO` (text that is
+ * not UTF-8, has a NUL byte, is not TOML, or is not a valid scenario: the message says
+ * why), and in builds without the host crate `MENISCUS_STATUS_UNSUPPORTED` for any text
+ * that passes the first two checks.
+ *
+ * Thread safety: safe from any thread.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_sim_from_scenario(const char *text, size_t len, struct meniscus_sim **out);
+
+/**
+ * Uses `threads` threads for the steps of `sim` (0: one per core; 1: serial on the calling
+ * thread, the default; at most `MENISCUS_MAX_THREADS`). Results are bitwise the same for
+ * every count. A thread pool allocates, so keep the default for allocation-free use of
+ * `meniscus_sim_init_in`.
+ *
+ * Returns `MENISCUS_STATUS_INVALID_PARAMETER` (more than `MENISCUS_MAX_THREADS`, in every
+ * build, or the pool could not be made; the handle keeps its threads) and, in builds
+ * without the host crate, `MENISCUS_STATUS_UNSUPPORTED` for any other count but 1.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_set_threads(struct meniscus_sim *sim, size_t threads);
+
+/**
+ * Writes a checkpoint of `sim` to the file at `path` (NUL-terminated).
+ *
+ * The file is the host's checkpoint format (`meniscus run --resume` reads it); it holds the
+ * whole state, so a loaded simulation continues bit for bit. Written atomically (a
+ * temporary file, then a rename).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_HANDLE`,
+ * `MENISCUS_STATUS_IO_ERROR`, and in builds without the host crate
+ * `MENISCUS_STATUS_UNSUPPORTED`.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_sim_save_checkpoint(const struct meniscus_sim *sim, const char *path);
+
+/**
+ * Makes a simulation from the checkpoint file at `path` (NUL-terminated) and writes its
+ * handle to `*out` (NULL on failure).
+ *
+ * The simulation's particle capacity is the checkpoint's particle count.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_IO_ERROR` (cannot read),
+ * `MENISCUS_STATUS_INVALID_CHECKPOINT` (not a checkpoint, wrong version, truncated or
+ * corrupted), and in builds without the host crate `MENISCUS_STATUS_UNSUPPORTED`.
+ *
+ * Thread safety: safe from any thread.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_sim_load_checkpoint(const char *path, struct meniscus_sim **out);
+
+/**
+ * Makes a simulation in heap memory and writes its handle to `*out` (NULL on failure).
+ * Release it with `meniscus_sim_free`.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_INVALID_PARAMETER`,
+ * `MENISCUS_STATUS_CAPACITY_TOO_SMALL` or `MENISCUS_STATUS_ALLOCATION_FAILED`.
+ *
+ * Thread safety: safe from any thread.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_sim_new(const struct meniscus_params *params, struct meniscus_sim **out);
+
+/**
+ * Makes a simulation in caller memory, without any heap use, and writes its handle to
+ * `*out` (NULL on failure). `memory` must be aligned to `MENISCUS_SIM_ALIGN` and hold at
+ * least the `meniscus_sim_size` bytes for `params`; the handle points into it. The memory
+ * belongs to the simulation until `meniscus_sim_free`: do not read, write, move or release it
+ * before. `meniscus_sim_free` releases nothing (the memory is yours) but must still be called
+ * before the memory is reused.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`, `MENISCUS_STATUS_MISALIGNED`,
+ * `MENISCUS_STATUS_BUFFER_TOO_SMALL` (the message says how many bytes are needed),
+ * `MENISCUS_STATUS_INVALID_PARAMETER` or `MENISCUS_STATUS_CAPACITY_TOO_SMALL`.
+ *
+ * Thread safety: safe from any thread; the memory must not be in use by another thread.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_sim_init_in(void *memory,
+                                     size_t len,
+                                     const struct meniscus_params *params,
+                                     struct meniscus_sim **out);
+
+/**
+ * Releases a simulation made by `meniscus_sim_new` (its heap block) or
+ * `meniscus_sim_init_in` (nothing: the memory is the caller's again). `sim` is invalid
+ * afterwards. `meniscus_sim_free(NULL)` does nothing and returns `MENISCUS_STATUS_OK`; a
+ * pointer that is not a live handle returns `MENISCUS_STATUS_INVALID_HANDLE` (freeing a
+ * heap handle twice is still undefined behaviour: the check is a courtesy).
+ *
+ * Thread safety: no other call on `sim` may overlap or follow.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_sim_free(struct meniscus_sim *sim);
+
+/**
+ * Copies a message into `buf` as a NUL-terminated string: with a `sim`, the message of the
+ * last call on `sim` (empty when that call succeeded: every successful call on a handle
+ * clears its message); with `sim` NULL, the last failure of any call on this thread, which
+ * later successes do not clear (use this after a failed `meniscus_sim_new`, or a call that
+ * failed because its `sim` was NULL or not live); an empty string means no failure yet. `*out_len` (if `out_len` is not NULL) gets the
+ * message's full length in bytes, without the NUL. Messages are at most
+ * `MENISCUS_MESSAGE_CAPACITY` bytes.
+ *
+ * Returns `MENISCUS_STATUS_BUFFER_TOO_SMALL` if the message was cut to fit (it is still
+ * NUL-terminated when `len > 0`), `MENISCUS_STATUS_NULL_PARAMETER` if `buf` is NULL with
+ * `len > 0`, and `MENISCUS_STATUS_INVALID_HANDLE` for a handle freed in caller memory (see
+ * `MENISCUS_STATUS_INVALID_HANDLE`). Does not itself change either message.
+ *
+ * Thread safety: as every call on `sim`; with `sim` NULL, safe from any thread.
+ *
+ * # Safety
+ *
+ * Every pointer argument is NULL or valid for the reads and writes described above, and a
+ * `sim` argument is NULL or a handle from `meniscus_sim_new` / `meniscus_sim_init_in` that
+ * has not been freed.
+ */
+meniscus_status meniscus_last_error(const struct meniscus_sim *sim,
+                                    char *buf,
+                                    size_t len,
+                                    size_t *out_len);
 
 /**
  * A static, NUL-terminated description of `status` (never NULL; unknown values give

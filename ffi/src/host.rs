@@ -8,7 +8,8 @@
 //! phase, the automatic time step, outputs and the end time belong to the host's run loop;
 //! the C caller steps the simulation itself.
 
-use crate::sim::{checked_config, meniscus_sim_free, new_heap, Handle};
+use crate::params::checked_config;
+use crate::sim::{meniscus_sim_free, new_heap, Handle};
 use crate::status::{fail, Failure, Status};
 use meniscus::error::{CheckpointError, HostError, ScenarioError};
 use meniscus::exec::AnyExecutor;

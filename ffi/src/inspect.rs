@@ -2,7 +2,8 @@
 //! kinds. A simulation made from scenario text or a checkpoint is known only through these.
 
 use crate::boundary;
-use crate::sim::{meniscus_kind, meniscus_sim, need};
+use crate::change::meniscus_kind;
+use crate::sim::{meniscus_sim, need};
 use crate::status::{fail, meniscus_status};
 use core::slice;
 use meniscus_core::domain::Dim;

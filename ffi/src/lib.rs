@@ -24,18 +24,24 @@
 #![allow(clippy::result_large_err)]
 
 mod boundary;
+mod change;
 #[cfg(feature = "host")]
 mod host;
 mod inspect;
 mod layout;
 mod message;
+mod params;
+mod read;
 mod scenario;
 mod sim;
 mod status;
 mod walls;
 
+pub use change::*;
 pub use inspect::*;
 pub use layout::MENISCUS_SIM_ALIGN;
+pub use params::*;
+pub use read::*;
 pub use scenario::*;
 pub use sim::*;
 pub use status::*;
