@@ -4,7 +4,8 @@
  * SPDX-License-Identifier: MIT OR Apache-2.0
  *
  * Use:
- *   meniscus_params p; meniscus_params_default(&p, sizeof p);  (then set dim, box, capacity, ...)
+ *   meniscus_params p; meniscus_params_default(&p, sizeof p);
+ *                                                     (then set dim, box, capacity, ...)
  *   meniscus_sim *sim; meniscus_sim_new(&p, &sim);    (or meniscus_sim_size +
  *                                                      meniscus_sim_init_in: no heap)
  *   meniscus_sim_add_kind, meniscus_sim_set_interaction, meniscus_sim_add_particles,
@@ -12,7 +13,8 @@
  *   meniscus_sim_free(sim);                            (meniscus_sim_free(NULL) is a no-op)
  *
  * Every function that can fail returns a meniscus_status (MENISCUS_STATUS_OK is 0);
- * meniscus_last_error copies the message of the last failure into your buffer. Vectors are
+ * meniscus_last_error copies the message of the last failure into your buffer (for a
+ * handle: of its last call, so empty after a success). Vectors are
  * three doubles (x, y, z) also in 2D, where z is 0; arrays of them are interleaved.
  * Units are MODEL.md's: the kernel support 3h is the unit of length.
  *
@@ -32,11 +34,13 @@
  * undefined behaviour, and nothing is promised for it.
  *
  * Checks and their order: a call reports the first check that fails, in this order: (1) the
- * handle (NULL, not live, poisoned by a panic); (2) counts and lengths against the
+ * handle (NULL, not live, poisoned by a panic); (2) counts and lengths of arrays against the
  * simulation (MENISCUS_STATUS_BUFFER_TOO_SMALL, MENISCUS_STATUS_FULL for too many particles,
  * MENISCUS_STATUS_INVALID_PARAMETER for a count that must match); (3) required pointers
- * (MENISCUS_STATUS_NULL_PARAMETER; a pointer to zero elements may be NULL); (4) the values,
- * element by element. A failed call changes nothing (a failed step: see meniscus_sim_step).
+ * (MENISCUS_STATUS_NULL_PARAMETER; a pointer to zero elements may be NULL), then the `size`
+ * of a meniscus_params read through one; (4) the values, element by element, and last the
+ * room for one more kind or wall (MENISCUS_STATUS_FULL). A failed call leaves the simulation
+ * as it was (a failed step: see meniscus_sim_step).
  *
  * The box: on a periodic axis positions are wrapped into [lo, hi). A closed axis has no
  * wall of its own: a particle outside the box there (added there or moving there) is kept
