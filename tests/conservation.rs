@@ -57,7 +57,7 @@ fn make<'a>(
     side: f64,
     particles: &[(DVec3, DVec3, u8)],
     shift: DVec3,
-) -> Simulation<'a> {
+) -> Simulation<Buffers<'a>> {
     let hi = match dim {
         Dim::Two => DVec3::new(side, side, 0.0),
         Dim::Three => DVec3::splat(side),
@@ -83,7 +83,7 @@ fn make<'a>(
     sim
 }
 
-fn momentum(sim: &Simulation<'_>) -> (DVec3, f64) {
+fn momentum(sim: &Simulation<Buffers<'_>>) -> (DVec3, f64) {
     let mut p = DVec3::ZERO;
     let mut scale = 0.0;
     for (v, &k) in sim.velocities().iter().zip(sim.kind_indices()) {

@@ -58,7 +58,7 @@ fn jittered_lattice(side: usize, dx: f64) -> Vec<DVec3> {
     pos
 }
 
-fn liquid_box(store: &mut Store, side: usize, dx: f64) -> Simulation<'_> {
+fn liquid_box(store: &mut Store, side: usize, dx: f64) -> Simulation<Buffers<'_>> {
     let l = side as f64 * dx;
     let mut config = Config::periodic_box(Dim::Three, DVec3::ZERO, DVec3::splat(l));
     config.eos = FRACTURE.eos(Default::default());

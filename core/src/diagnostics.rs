@@ -35,7 +35,7 @@ pub struct Summary {
     pub max_density: f64,
 }
 
-pub(crate) fn summary(sim: &Simulation<'_>) -> Summary {
+pub(crate) fn summary<S: crate::storage::Storage>(sim: &Simulation<S>) -> Summary {
     let kinds = sim.kinds();
     let mut s = Summary {
         kinetic_energy: 0.0,
@@ -104,7 +104,7 @@ impl PressureTensor {
     }
 }
 
-impl Simulation<'_> {
+impl<S: crate::storage::Storage> Simulation<S> {
     /// The pressure tensor's diagonal over `region`: half of each pair's virial is counted for
     /// each member inside. Rebuilds grid and densities first if particles changed.
     pub fn pressure_tensor<E: Executor>(&mut self, ex: &E, region: Shape) -> PressureTensor {

@@ -102,7 +102,10 @@ pub mod internals {
 
     /// One whole force evaluation (grid, densities, pressures, `a(t)`), even when nothing
     /// changed: what the bench times ([`crate::Simulation::evaluate`] would skip it).
-    pub fn force_evaluation<E: crate::exec::Executor>(sim: &mut crate::Simulation<'_>, ex: &E) {
+    pub fn force_evaluation<S: crate::storage::Storage, E: crate::exec::Executor>(
+        sim: &mut crate::Simulation<S>,
+        ex: &E,
+    ) {
         sim.refresh(ex);
     }
 }
@@ -120,7 +123,7 @@ pub mod prelude {
     pub use crate::placement::Shape;
     pub use crate::sim::{Config, Particle, Simulation};
     pub use crate::simd::Lanes;
-    pub use crate::storage::{Buffers, FixedStorage};
+    pub use crate::storage::{Buffers, BuffersRef, FixedStorage, Storage};
     pub use crate::walls::{Cylinder, NoSlipWall, Plane, Wall, WallMotion};
     pub use glam::DVec3;
 }

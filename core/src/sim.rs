@@ -1,4 +1,4 @@
-//! [`Simulation`]: the state of one run over lent [`Buffers`], and its step.
+//! [`Simulation`]: the state of one run in its [`Storage`] (owned or lent), and its step.
 //!
 //! A step ([`Simulation::step_with`]) is, in order (MODEL.md equation numbers):
 //!
@@ -42,7 +42,7 @@ use crate::params;
 use crate::passes::{self, Drift, ForceInputs, Physics};
 use crate::scatter::Shared;
 use crate::simd::Lanes;
-use crate::storage::Buffers;
+use crate::storage::Storage;
 use crate::walls::Walls;
 use glam::DVec3;
 
@@ -144,14 +144,16 @@ impl Particle {
     }
 }
 
-/// A simulation over lent buffers.
+/// A simulation in its storage `S`: owned ([`FixedStorage`](crate::storage::FixedStorage)
+/// inline, a host's heap block) or lent ([`Buffers`](crate::storage::Buffers) over caller
+/// memory, as `Simulation<Buffers<'a>>`). Nothing is allocated.
 #[derive(Debug)]
-pub struct Simulation<'a> {
+pub struct Simulation<S: Storage> {
     config: Config,
     spec: GridSpec,
     physics: Physics,
     walls: Walls,
-    buf: Buffers<'a>,
+    store: S,
     capacity: usize,
     len: usize,
     time: f64,
@@ -183,22 +185,26 @@ enum AccState {
     Current,
 }
 
-impl<'a> Simulation<'a> {
-    /// Makes an empty simulation. Fails on an invalid setting or too-small buffers.
-    pub fn new(mut config: Config, buffers: Buffers<'a>) -> Result<Self, ConfigError> {
+impl<S: Storage> Simulation<S> {
+    /// Makes an empty simulation in `storage`. Fails on an invalid setting or too-small
+    /// storage.
+    pub fn new(mut config: Config, mut storage: S) -> Result<Self, ConfigError> {
         let mut spec = config.validate()?;
         // In 2D the z axis is degenerate: never wrap along it.
         if config.dim == Dim::Two {
             config.domain.periodic[2] = false;
         }
-        let capacity = buffers.particle_capacity();
-        if buffers.cell_capacity() < spec.cells() {
+        let (capacity, cell_capacity) = {
+            let b = storage.buffers();
+            (b.particle_capacity(), b.cell_capacity())
+        };
+        if cell_capacity < spec.cells() {
             spec = GridSpec::new(&config.domain, config.dim, 3.0 * config.h)?;
         }
-        if buffers.cell_capacity() < spec.cells() {
+        if cell_capacity < spec.cells() {
             return Err(ConfigError::TooManyCells {
                 needed: spec.cells(),
-                capacity: buffers.cell_capacity(),
+                capacity: cell_capacity,
             });
         }
         if capacity >= 1 << 31 {
@@ -222,7 +228,7 @@ impl<'a> Simulation<'a> {
             config,
             spec,
             walls: Walls::new(),
-            buf: buffers,
+            store: storage,
             capacity,
             len: 0,
             time: 0.0,
@@ -348,33 +354,33 @@ impl<'a> Simulation<'a> {
 
     /// Positions.
     pub fn positions(&self) -> &[DVec3] {
-        &self.buf.pos[..self.len]
+        &self.store.view().pos[..self.len]
     }
 
     /// Velocities.
     pub fn velocities(&self) -> &[DVec3] {
-        &self.buf.vel[..self.len]
+        &self.store.view().vel[..self.len]
     }
 
     /// Accelerations `a(t)` at the last force evaluation (current after a step or
     /// [`Self::evaluate`]).
     pub fn accelerations(&self) -> &[DVec3] {
-        &self.buf.acc[..self.len]
+        &self.store.view().acc[..self.len]
     }
 
     /// Densities at the last force evaluation.
     pub fn densities(&self) -> &[f64] {
-        &self.buf.rho[..self.len]
+        &self.store.view().rho[..self.len]
     }
 
     /// Pressures at the last force evaluation.
     pub fn pressures(&self) -> &[f64] {
-        &self.buf.pres[..self.len]
+        &self.store.view().pres[..self.len]
     }
 
     /// Kind index of every particle.
     pub fn kind_indices(&self) -> &[u8] {
-        &self.buf.kind[..self.len]
+        &self.store.view().kind[..self.len]
     }
 
     /// Every particle's id: given in the order of adding (0, 1, 2, ...; wrapping after
@@ -382,7 +388,7 @@ impl<'a> Simulation<'a> {
     /// step, and [`Self::evaluate`] after a change) sorts the particles
     /// by cell, so an index is good only until then; an id is good for the particle's life.
     pub fn ids(&self) -> &[u32] {
-        &self.buf.id[..self.len]
+        &self.store.view().id[..self.len]
     }
 
     /// The index of the particle with id `id`, or `None` if no particle has it (the first
@@ -461,19 +467,20 @@ impl<'a> Simulation<'a> {
         }
         let i = self.len;
         let mobile = self.physics.kinds.mobile(p.kind.0);
-        self.buf.pos[i] = pos;
-        self.buf.vel[i] = p.vel;
-        self.buf.vel_pred[i] = p.vel;
-        self.buf.acc[i] = if mobile {
+        let b = &mut self.store.buffers();
+        b.pos[i] = pos;
+        b.vel[i] = p.vel;
+        b.vel_pred[i] = p.vel;
+        b.acc[i] = if mobile {
             self.physics.gravity
         } else {
             DVec3::ZERO
         };
-        self.buf.rho[i] = 0.0;
-        self.buf.pres[i] = 0.0;
-        self.buf.wall_d[i] = f64::INFINITY;
-        self.buf.kind[i] = p.kind.0;
-        self.buf.id[i] = self.next_id;
+        b.rho[i] = 0.0;
+        b.pres[i] = 0.0;
+        b.wall_d[i] = f64::INFINITY;
+        b.kind[i] = p.kind.0;
+        b.id[i] = self.next_id;
         self.next_id = self.next_id.wrapping_add(1);
         self.len += 1;
         self.particles_changed();
@@ -496,7 +503,7 @@ impl<'a> Simulation<'a> {
         if self.config.dim == Dim::Two && v.z != 0.0 {
             return Err(ConfigError::OutOfPlane { field: "velocity" });
         }
-        self.buf.vel[i] = v;
+        self.store.buffers().vel[i] = v;
         self.velocities_changed();
         Ok(())
     }
@@ -507,7 +514,8 @@ impl<'a> Simulation<'a> {
     /// the next step.
     pub fn velocities_mut(&mut self) -> &mut [DVec3] {
         self.velocities_changed();
-        &mut self.buf.vel[..self.len]
+        let vel = self.store.buffers().vel;
+        &mut vel[..self.len]
     }
 
     /// Multiplies every velocity by `factor` in `[0, 1]`: a dissipative relaxation step
@@ -522,7 +530,7 @@ impl<'a> Simulation<'a> {
             "must be in [0, 1]",
         )?;
         if factor != 1.0 {
-            for v in &mut self.buf.vel[..self.len] {
+            for v in &mut self.store.buffers().vel[..self.len] {
                 *v *= factor;
             }
             self.velocities_changed();
@@ -544,7 +552,7 @@ impl<'a> Simulation<'a> {
                 field: "accelerations",
             });
         }
-        self.buf.acc[..self.len].copy_from_slice(acc);
+        self.store.buffers().acc[..self.len].copy_from_slice(acc);
         self.accelerations_computed();
         Ok(())
     }
@@ -559,7 +567,7 @@ impl<'a> Simulation<'a> {
                 got: ids.len(),
             });
         }
-        self.buf.id[..self.len].copy_from_slice(ids);
+        self.store.buffers().id[..self.len].copy_from_slice(ids);
         self.next_id = next_id;
         Ok(())
     }
@@ -567,7 +575,7 @@ impl<'a> Simulation<'a> {
     /// Keeps the particles for which `keep(index, particle)` is true, in their order; returns
     /// how many were removed.
     pub fn retain<F: FnMut(usize, &Particle) -> bool>(&mut self, mut keep: F) -> usize {
-        let b = &mut self.buf;
+        let b = &mut self.store.buffers();
         let mut w = 0;
         for r in 0..self.len {
             let p = Particle {
@@ -627,7 +635,8 @@ impl<'a> Simulation<'a> {
     /// Recomputes grid, densities, pressures and `a(t)` for the current state.
     pub(crate) fn refresh<E: Executor>(&mut self, ex: &E) {
         let n = self.len;
-        self.buf.vel_pred[..n].copy_from_slice(&self.buf.vel[..n]);
+        let b = &mut self.store.buffers();
+        b.vel_pred[..n].copy_from_slice(&b.vel[..n]);
         self.update_forces(ex);
     }
 
@@ -657,7 +666,7 @@ impl<'a> Simulation<'a> {
         let n = self.len;
         let t_new = self.time + dt;
         {
-            let b = &mut self.buf;
+            let b = &mut self.store.buffers();
             let drift = Drift {
                 dt,
                 t_new,
@@ -680,7 +689,7 @@ impl<'a> Simulation<'a> {
         self.steps += 1;
         self.update_forces(ex);
         {
-            let b = &mut self.buf;
+            let b = &mut self.store.buffers();
             let (kinds, kind, acc) = (&self.physics.kinds, &b.kind[..n], &b.acc[..n]);
             ex.run(&mut b.vel[..n], |s, v| {
                 passes::kick(dt, kinds, kind, acc, s, v)
@@ -690,7 +699,7 @@ impl<'a> Simulation<'a> {
     }
 
     fn check_finite(&self) -> Result<(), StepError> {
-        let b = &self.buf;
+        let b = self.store.view();
         for i in 0..self.len {
             if !(b.pos[i].is_finite() && b.vel[i].is_finite() && b.acc[i].is_finite()) {
                 return Err(StepError::NonFinite {
@@ -709,7 +718,7 @@ impl<'a> Simulation<'a> {
     fn update_grid_and_density<E: Executor>(&mut self, ex: &E, forces_follow: bool) {
         let n = self.len;
         let spec = self.spec;
-        let b = &mut self.buf;
+        let b = &mut self.store.buffers();
         {
             let pos = &b.pos[..n];
             ex.run(&mut b.cell_of[..n], |s, out| {
@@ -755,7 +764,7 @@ impl<'a> Simulation<'a> {
         self.update_grid_and_density(ex, true);
         let n = self.len;
         self.physics.beta_max = self.walls.beta_max();
-        let b = &mut self.buf;
+        let b = &mut self.store.buffers();
         let no_slip = self.walls.has_no_slip();
         if no_slip {
             let (walls, pos) = (&self.walls, &b.pos[..n]);
@@ -816,10 +825,11 @@ impl<'a> Simulation<'a> {
 
     /// A read-only grid view (valid after `ensure_fresh` or a step).
     pub(crate) fn grid_view(&self) -> GridView<'_> {
+        let view = self.store.view();
         GridView {
             spec: self.spec,
-            cell_start: self.buf.cell_start,
-            cell_of: &self.buf.cell_of[..self.len],
+            cell_start: view.cell_start,
+            cell_of: &view.cell_of[..self.len],
         }
     }
 
@@ -833,7 +843,7 @@ impl<'a> Simulation<'a> {
 mod tests {
     use super::*;
     use crate::error::AddErrorKind;
-    use crate::storage::FixedStorage;
+    use crate::storage::{Buffers, FixedStorage};
     use crate::walls::NoSlipWall;
 
     fn box2() -> Config {
@@ -870,7 +880,7 @@ mod tests {
 
     /// A 10 x 10 patch of liquid in `box2`, moving, stepped a few times: the state every
     /// mutation below starts from.
-    fn moving_patch(store: &mut FixedStorage<128, 64>, viscosity: f64) -> Simulation<'_> {
+    fn moving_patch(store: &mut FixedStorage<128, 64>, viscosity: f64) -> Simulation<Buffers<'_>> {
         let mut sim = Simulation::new(box2(), store.buffers()).unwrap();
         let k = sim.add_kind(Kind::fluid(1.0, viscosity)).unwrap();
         sim.set_interaction(k, k, 0.01).unwrap();
@@ -886,8 +896,16 @@ mod tests {
 
     /// A simulation built from scratch in `from`'s state: its settings, kinds, walls and
     /// particles in its order, with their ids and its clock.
-    fn rebuilt<'a>(from: &Simulation<'_>, store: &'a mut FixedStorage<128, 64>) -> Simulation<'a> {
-        let mut sim = Simulation::new(*from.config(), store.buffers()).unwrap();
+    fn rebuilt<'a>(
+        from: &Simulation<Buffers<'_>>,
+        store: &'a mut FixedStorage<128, 64>,
+    ) -> Simulation<Buffers<'a>> {
+        rebuilt_in(from, store.buffers())
+    }
+
+    /// As [`rebuilt`], in any storage.
+    fn rebuilt_in<S: Storage, T: Storage>(from: &Simulation<S>, store: T) -> Simulation<T> {
+        let mut sim = Simulation::new(*from.config(), store).unwrap();
         *sim.kinds_mut() = *from.kinds();
         *sim.walls_mut() = from.walls().clone();
         for i in 0..from.len() {
@@ -903,7 +921,7 @@ mod tests {
         sim
     }
 
-    fn bits(sim: &Simulation<'_>) -> Vec<u64> {
+    fn bits<S: Storage>(sim: &Simulation<S>) -> Vec<u64> {
         let v = sim
             .positions()
             .iter()
@@ -912,7 +930,7 @@ mod tests {
         v.flat_map(|p| p.to_array()).map(f64::to_bits).collect()
     }
 
-    type Mutation = fn(&mut Simulation<'_>);
+    type Mutation = fn(&mut Simulation<Buffers<'_>>);
 
     /// Every mutator of velocities, gravity, kinds and walls, each changing something.
     const MUTATIONS: [(&str, Mutation); 8] = [
@@ -941,6 +959,50 @@ mod tests {
             s.walls_mut().set_beta_max(2.0).unwrap()
         }),
     ];
+
+    #[test]
+    fn owned_lent_and_borrowed_storage_step_alike() {
+        // Owned inline (moved into the simulation, and the simulation moved after), lent
+        // buffers over a FixedStorage, and a &mut to owned storage: the same bits.
+        let mut lent_store = FixedStorage::<128, 64>::new();
+        let lent = moving_patch(&mut lent_store, 0.2);
+        let mut owned = rebuilt_in(&lent, FixedStorage::<128, 64>::new());
+        let mut outer = FixedStorage::<128, 64>::new();
+        let mut by_ref = rebuilt_in(&lent, &mut outer);
+        let mut words = vec![0u64; Buffers::words_for(128, 63).unwrap()];
+        let mut in_words = rebuilt_in(&lent, Buffers::in_words(&mut words, 128, 63).unwrap());
+        let mut store2 = FixedStorage::<128, 64>::new();
+        let mut lent = rebuilt(&lent, &mut store2);
+        let moved = {
+            owned.run(2).unwrap();
+            owned
+        };
+        let mut owned = moved;
+        for sim in [
+            &mut lent as &mut dyn Stepper,
+            &mut owned,
+            &mut by_ref,
+            &mut in_words,
+        ] {
+            sim.go();
+        }
+        let b = bits(&lent);
+        assert!(bits(&owned) == b && bits(&by_ref) == b && bits(&in_words) == b);
+    }
+
+    /// Steps a simulation of any storage (a test helper over the generic type).
+    trait Stepper {
+        fn go(&mut self);
+    }
+
+    impl<S: Storage> Stepper for Simulation<S> {
+        fn go(&mut self) {
+            // The owned one already took 2 of these 5 steps.
+            while self.steps() < 8 {
+                self.step().unwrap();
+            }
+        }
+    }
 
     #[test]
     fn a_changed_simulation_steps_bitwise_like_one_built_in_the_changed_state() {

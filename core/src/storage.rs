@@ -95,7 +95,78 @@ macro_rules! define_buffers {
             pub(crate) cell_start: &'a mut [CellEntry],
         }
 
+        /// The arrays of a [`Buffers`], shared (what a simulation reads between steps).
+        #[derive(Clone, Copy, Debug)]
+        #[allow(dead_code)] // Not every array is read between steps.
+        pub struct BuffersRef<'a> {
+            $(
+                #[doc = $doc]
+                pub(crate) $name: &'a [$ty],
+            )*
+            /// Start of each cell's run of particles (cells + 1 entries).
+            pub(crate) cell_start: &'a [CellEntry],
+        }
+
+        impl<'a> BuffersRef<'a> {
+            /// As [`Buffers::in_memory`], shared: the arrays of a block laid out by
+            /// [`Buffers::bytes_for`], for reading.
+            pub fn in_memory(
+                memory: &'a [u8],
+                particles: usize,
+                cells: usize,
+            ) -> Result<Self, ConfigError> {
+                Buffers::check_memory(memory, particles, cells)?;
+                let (offsets, cell_start, _) =
+                    Buffers::layout(particles, cells).expect("checked above");
+                let base = memory.as_ptr();
+                let mut i = 0;
+                #[allow(unsafe_code, unused_assignments)]
+                // SAFETY: as in `Buffers::carve`, for shared slices of a shared block.
+                let view = unsafe {
+                    BuffersRef {
+                        $(
+                            $name: {
+                                let p = base.add(offsets[i]).cast::<$ty>();
+                                i += 1;
+                                core::slice::from_raw_parts(p, particles)
+                            },
+                        )*
+                        cell_start: core::slice::from_raw_parts(
+                            base.add(cell_start).cast::<CellEntry>(),
+                            cells + 1,
+                        ),
+                    }
+                };
+                Ok(view)
+            }
+
+            /// As [`Buffers::in_words`], shared.
+            pub fn in_words(
+                memory: &'a [u64],
+                particles: usize,
+                cells: usize,
+            ) -> Result<Self, ConfigError> {
+                Self::in_memory(bytes_of_words_ref(memory), particles, cells)
+            }
+        }
+
         impl<'a> Buffers<'a> {
+            /// The arrays, reborrowed mutably for a shorter time.
+            pub fn reborrow(&mut self) -> Buffers<'_> {
+                Buffers {
+                    $($name: &mut *self.$name,)*
+                    cell_start: &mut *self.cell_start,
+                }
+            }
+
+            /// The arrays, shared.
+            pub fn view(&self) -> BuffersRef<'_> {
+                BuffersRef {
+                    $($name: &*self.$name,)*
+                    cell_start: &*self.cell_start,
+                }
+            }
+
             /// Bytes of buffer per particle (the sum over the per-particle arrays).
             pub const BYTES_PER_PARTICLE: usize = 0 $(+ size_of::<$ty>())*;
 
@@ -212,6 +283,14 @@ macro_rules! define_buffers {
                     cell_start: &mut self.cell_start,
                 }
             }
+
+            /// The arrays, shared.
+            pub fn view(&self) -> BuffersRef<'_> {
+                BuffersRef {
+                    $($name: &self.$name,)*
+                    cell_start: &self.cell_start,
+                }
+            }
         }
     };
 }
@@ -246,6 +325,12 @@ impl<'a> Buffers<'a> {
         particles: usize,
         cells: usize,
     ) -> Result<Self, ConfigError> {
+        Self::check_memory(memory, particles, cells)?;
+        Ok(Self::carve(memory, particles, cells))
+    }
+
+    /// The checks of [`Buffers::in_memory`].
+    fn check_memory(memory: &[u8], particles: usize, cells: usize) -> Result<(), ConfigError> {
         let Some(needed) = Self::bytes_for(particles, cells) else {
             return Err(ConfigError::OutOfRange {
                 field: "particles and cells",
@@ -267,7 +352,7 @@ impl<'a> Buffers<'a> {
                 got: memory.len(),
             });
         }
-        Ok(Self::carve(memory, particles, cells))
+        Ok(())
     }
 
     /// As [`Buffers::in_memory`], over `u64` words (always aligned; at least
@@ -297,6 +382,57 @@ fn bytes_of_words(words: &mut [u64], len: usize) -> &mut [u8] {
     // SAFETY: `words` is `len` initialised bytes (u64 has no padding), u8 has alignment 1
     // and every bit pattern is a valid u8 and u64; the borrow is moved into the result.
     unsafe { core::slice::from_raw_parts_mut(words.as_mut_ptr().cast::<u8>(), len) }
+}
+
+/// `words` as bytes, shared.
+#[allow(unsafe_code)] // A view of plain integers as bytes.
+fn bytes_of_words_ref(words: &[u64]) -> &[u8] {
+    // SAFETY: as in `bytes_of_words`, shared.
+    unsafe {
+        core::slice::from_raw_parts(words.as_ptr().cast::<u8>(), core::mem::size_of_val(words))
+    }
+}
+
+/// Where a simulation's arrays live: owned ([`FixedStorage`] inline, a host's heap block) or
+/// lent ([`Buffers`] over caller memory). A `Simulation<S>` holds its `S` and asks it for
+/// the arrays when it works on them; nothing is allocated.
+///
+/// # Contract
+/// Every call returns the same arrays (the same memory, of the same lengths, holding what the
+/// last call left in them) for as long as the storage lives: the simulation's state is in
+/// them between calls.
+pub trait Storage {
+    /// The arrays, for changing them.
+    fn buffers(&mut self) -> Buffers<'_>;
+    /// The arrays, for reading them.
+    fn view(&self) -> BuffersRef<'_>;
+}
+
+impl Storage for Buffers<'_> {
+    fn buffers(&mut self) -> Buffers<'_> {
+        self.reborrow()
+    }
+    fn view(&self) -> BuffersRef<'_> {
+        Buffers::view(self)
+    }
+}
+
+impl<const N: usize, const C: usize> Storage for FixedStorage<N, C> {
+    fn buffers(&mut self) -> Buffers<'_> {
+        FixedStorage::buffers(self)
+    }
+    fn view(&self) -> BuffersRef<'_> {
+        FixedStorage::view(self)
+    }
+}
+
+impl<S: Storage + ?Sized> Storage for &mut S {
+    fn buffers(&mut self) -> Buffers<'_> {
+        (**self).buffers()
+    }
+    fn view(&self) -> BuffersRef<'_> {
+        (**self).view()
+    }
 }
 
 impl<const N: usize, const C: usize> Default for FixedStorage<N, C> {

@@ -45,7 +45,7 @@ impl TimeStepLimits {
     }
 }
 
-impl Simulation<'_> {
+impl<S: crate::storage::Storage> Simulation<S> {
     /// Morris's limits for the current state (densities and accelerations of the last
     /// evaluation; step or [`Simulation::evaluate`] first).
     pub fn stable_dt(&self) -> TimeStepLimits {

@@ -18,6 +18,7 @@ use meniscus::run::state::{apply_walls, wall_mask, State};
 use meniscus::scenario::check::WallDef;
 use meniscus::Scenario;
 use meniscus_core::kinds::KindId;
+use meniscus_core::storage::Storage;
 use meniscus_core::{Particle, Simulation};
 use std::path::Path;
 
@@ -120,7 +121,7 @@ pub(crate) fn from_scenario(text: &str) -> Result<*mut Handle, Failure> {
 }
 
 /// The walls of a simulation whose walls were set through the C API.
-fn current_walls(sim: &Simulation<'_>) -> Vec<WallDef> {
+fn current_walls<S: Storage>(sim: &Simulation<S>) -> Vec<WallDef> {
     let w = sim.walls();
     let planes = w
         .planes()

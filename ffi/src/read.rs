@@ -2,6 +2,7 @@
 //! and its whole-system figures.
 
 use crate::boundary;
+use crate::sim::BlockStorage;
 use crate::sim::*;
 use crate::status::fail;
 use crate::status::*;
@@ -68,7 +69,7 @@ fn read_array<T: Copy>(
     out: *mut T,
     len: usize,
     what: &str,
-    get: impl for<'s> FnOnce(&'s Simulation<'static>) -> &'s [T],
+    get: impl for<'s> FnOnce(&'s Simulation<BlockStorage>) -> &'s [T],
 ) -> meniscus_status {
     boundary::with_sim(sim, |h| copy_out(out, len, get(&h.sim), what))
 }

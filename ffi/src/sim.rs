@@ -2,13 +2,13 @@
 //!
 //! # Ownership
 //!
-//! `meniscus_core::Simulation<'a>` borrows its buffers. A handle is one block of memory
-//! (see [`crate::layout`]): the [`Handle`] at its start and the buffers after it, so the
-//! simulation borrows from the block that holds it. The block never moves while the handle
-//! lives (C only ever holds a pointer to it), which is what makes the `'static` lifetime
-//! inside [`Handle`] sound: the buffers live exactly as long as the handle, and no reference
-//! to them outlives a call. `meniscus_sim_free` drops the handle and, for heap handles,
-//! returns the block.
+//! A handle is one block of memory (see [`crate::layout`]): the [`Handle`] at its start and
+//! the core's buffers after it. The handle's `meniscus_core::Simulation<BlockStorage>` owns
+//! a [`BlockStorage`]: a pointer to that region and its size, from which the core lays out
+//! its arrays (`Buffers::in_memory`) for as long as each call borrows the simulation. So no
+//! lifetime is made up: the block never moves while the handle lives (C only ever holds a
+//! pointer to it) and is released only after the handle is dropped. `meniscus_sim_free`
+//! drops the handle and, for heap handles, returns the block.
 //!
 //! # Thread safety
 //!
@@ -27,7 +27,7 @@ use core::cell::Cell;
 use core::ffi::{c_char, c_void};
 use core::ptr;
 use core::slice;
-use meniscus_core::storage::Buffers;
+use meniscus_core::storage::{Buffers, BuffersRef, Storage};
 use meniscus_core::{Config, Simulation};
 use std::alloc;
 
@@ -49,6 +49,46 @@ enum Owner {
     Caller,
 }
 
+/// The core's buffers in the handle's own block, after the handle: a pointer and a size,
+/// not a borrow, so the simulation and its memory live in one block without a made-up
+/// lifetime. The core lays the arrays out (`Buffers::in_memory`) each time it asks.
+#[derive(Debug)]
+pub(crate) struct BlockStorage {
+    ptr: ptr::NonNull<u8>,
+    bytes: usize,
+    particles: usize,
+    cells: usize,
+}
+
+impl BlockStorage {
+    /// Whether the core accepts the region (aligned, long enough).
+    fn check(&self) -> Result<(), Failure> {
+        // SAFETY: as in `Storage::view` below.
+        let mem = unsafe { slice::from_raw_parts(self.ptr.as_ptr(), self.bytes) };
+        BuffersRef::in_memory(mem, self.particles, self.cells)?;
+        Ok(())
+    }
+}
+
+impl Storage for BlockStorage {
+    fn buffers(&mut self) -> Buffers<'_> {
+        // SAFETY: `ptr` is valid for reads and writes of `bytes` initialised bytes (zeroed by
+        // `place`) for as long as the handle holding this storage lives: the block does not
+        // move and is not released before the handle is dropped (`meniscus_sim_free`), and
+        // C may not touch it meanwhile (the `meniscus_sim_init_in` contract). Only this
+        // storage refers to the region, and `&mut self` makes this borrow exclusive.
+        let mem = unsafe { slice::from_raw_parts_mut(self.ptr.as_ptr(), self.bytes) };
+        Buffers::in_memory(mem, self.particles, self.cells).expect("checked in `place`")
+    }
+
+    fn view(&self) -> BuffersRef<'_> {
+        // SAFETY: as in `buffers`; `&self` makes this borrow shared, and no `&mut` one exists
+        // while it lives (both borrow `self`).
+        let mem = unsafe { slice::from_raw_parts(self.ptr.as_ptr(), self.bytes) };
+        BuffersRef::in_memory(mem, self.particles, self.cells).expect("checked in `place`")
+    }
+}
+
 /// What a `meniscus_sim *` points to.
 pub(crate) struct Handle {
     magic: u64,
@@ -56,7 +96,7 @@ pub(crate) struct Handle {
     pub(crate) poisoned: bool,
     error: Cell<Message>,
     /// Borrows the buffers that follow the handle in its block (see the module docs).
-    pub(crate) sim: Simulation<'static>,
+    pub(crate) sim: Simulation<BlockStorage>,
     /// Scenario, checkpoint and thread state (empty unless used).
     #[cfg(feature = "host")]
     pub(crate) host: crate::host::HostParts,
@@ -122,16 +162,21 @@ unsafe fn place(
     owner: Owner,
 ) -> Result<*mut Handle, Failure> {
     // SAFETY: the buffer region lies inside the block (Layout::new), after the handle and
-    // disjoint from it; it is zeroed before the byte slice is made, so the slice is
-    // initialised. It is given the 'static lifetime because it lives as long as the handle
-    // (module docs): nothing else uses the block until `meniscus_sim_free`.
-    let memory: &'static mut [u8] = unsafe {
+    // disjoint from it; zeroing it makes its bytes initialised.
+    let region = unsafe {
         let region = block.add(layout.buffers);
         region.write_bytes(0, layout.buffer_bytes);
-        slice::from_raw_parts_mut(region, layout.buffer_bytes)
+        region
     };
-    let buffers = Buffers::in_memory(memory, layout.particles, layout.cells)?;
-    let sim = Simulation::new(config, buffers)?;
+    let storage = BlockStorage {
+        ptr: ptr::NonNull::new(region).expect("inside a non-null block"),
+        bytes: layout.buffer_bytes,
+        particles: layout.particles,
+        cells: layout.cells,
+    };
+    // The checks of the core's layout (alignment, length), once; later views repeat them.
+    storage.check()?;
+    let sim = Simulation::new(config, storage)?;
     let h = block.cast::<Handle>();
     // SAFETY: the block starts with room for an aligned Handle.
     unsafe {

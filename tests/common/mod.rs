@@ -5,7 +5,7 @@
 use meniscus_core::prelude::*;
 
 /// A hash over the bits of every position and velocity (FNV-1a, 64 bit, the host's).
-pub fn state_hash(sim: &Simulation<'_>) -> u64 {
+pub fn state_hash(sim: &Simulation<Buffers<'_>>) -> u64 {
     let mut bytes = Vec::with_capacity(sim.len() * 48);
     for (p, v) in sim.positions().iter().zip(sim.velocities()) {
         for a in 0..3 {

@@ -3,6 +3,7 @@
 //! "Validation targets"), the count of each kind (mass conservation) and the largest speed,
 //! from the core's [`meniscus_core::diagnostics::Summary`].
 
+use meniscus_core::storage::Buffers;
 use meniscus_core::Simulation;
 use std::fs::{File, OpenOptions};
 use std::io::{self, BufWriter, Write};
@@ -62,7 +63,7 @@ impl DiagnosticsCsv {
     }
 
     /// Appends the row for `sim`'s current state.
-    pub fn row(&mut self, sim: &Simulation<'_>) -> io::Result<()> {
+    pub fn row(&mut self, sim: &Simulation<Buffers<'_>>) -> io::Result<()> {
         let s = sim.summary();
         write!(
             self.out,

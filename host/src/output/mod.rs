@@ -26,6 +26,7 @@ use crate::output::diagnostics::DiagnosticsCsv;
 use crate::run::checkpoint::Checkpoint;
 use crate::run::state::State;
 use crate::scenario::check::{OutputPlan, WallDef};
+use meniscus_core::storage::Buffers;
 use meniscus_core::Simulation;
 use picture::View;
 use std::path::{Path, PathBuf};
@@ -161,7 +162,7 @@ impl Outputs {
         stem(&self.name, step)
     }
 
-    fn write_vtu(&self, path: &Path, sim: &Simulation<'_>) -> Result<(), HostError> {
+    fn write_vtu(&self, path: &Path, sim: &Simulation<Buffers<'_>>) -> Result<(), HostError> {
         let snap = vtu::Snapshot {
             time: sim.time(),
             pos: sim.positions(),
@@ -175,7 +176,7 @@ impl Outputs {
     }
 
     /// Writes a snapshot (VTU, PNG, the collection) unless this step has one.
-    pub fn snapshot(&mut self, sim: &Simulation<'_>) -> Result<(), HostError> {
+    pub fn snapshot(&mut self, sim: &Simulation<Buffers<'_>>) -> Result<(), HostError> {
         let step = sim.steps();
         if self.last_snapshot == Some(step) && !self.snapshots.is_empty() {
             return Ok(());
@@ -219,7 +220,7 @@ impl Outputs {
     }
 
     /// Appends a diagnostics row unless this step has one.
-    pub fn diagnostics(&mut self, sim: &Simulation<'_>) -> Result<(), HostError> {
+    pub fn diagnostics(&mut self, sim: &Simulation<Buffers<'_>>) -> Result<(), HostError> {
         if self.last_row == Some(sim.steps()) {
             return Ok(());
         }
@@ -233,7 +234,7 @@ impl Outputs {
     /// `walls` and Morris's cap), its `phase` and the protocol's own state.
     pub fn checkpoint(
         &mut self,
-        sim: &Simulation<'_>,
+        sim: &Simulation<Buffers<'_>>,
         walls: &[WallDef],
         beta_max: f64,
         phase: u32,
@@ -255,7 +256,7 @@ impl Outputs {
     }
 
     /// Writes the state at a fault to `fault.vtu` (best effort) and returns its path.
-    pub fn fault_snapshot(&mut self, sim: &Simulation<'_>) -> Option<PathBuf> {
+    pub fn fault_snapshot(&mut self, sim: &Simulation<Buffers<'_>>) -> Option<PathBuf> {
         let _ = self.flush();
         let path = self.dir.join("fault.vtu");
         self.write_vtu(&path, sim).ok().map(|_| path)

@@ -9,6 +9,7 @@
 use crate::error::Fault;
 use meniscus_core::error::StepError;
 use meniscus_core::exec::Executor;
+use meniscus_core::storage::Buffers;
 use meniscus_core::{DVec3, Simulation};
 
 /// How far past the co-volume pole `1/b̄` [10] a density is a fault (a crushed fluid).
@@ -18,7 +19,7 @@ pub const CRUSH_MARGIN: f64 = 0.1;
 pub const OUTSIDE_RANGES: f64 = 2.0;
 
 /// Converts the core's error.
-pub fn step_fault(sim: &Simulation<'_>, e: StepError, names: &[String]) -> Fault {
+pub fn step_fault(sim: &Simulation<Buffers<'_>>, e: StepError, names: &[String]) -> Fault {
     let message = match e {
         StepError::NonFinite { particle, .. } => {
             let k = sim.kind_indices().get(particle).copied().unwrap_or(0);
@@ -40,7 +41,7 @@ fn name(names: &[String], k: u8) -> String {
 }
 
 /// Checks positions and densities; the first offending particle is reported.
-pub fn check(sim: &Simulation<'_>, names: &[String]) -> Result<(), Fault> {
+pub fn check(sim: &Simulation<Buffers<'_>>, names: &[String]) -> Result<(), Fault> {
     check_with(sim, names, &|_| true)
 }
 
@@ -48,7 +49,7 @@ pub fn check(sim: &Simulation<'_>, names: &[String]) -> Result<(), Fault> {
 /// random fill being relaxed starts with overlapping particles, past the limit until they
 /// part; so do particles just put into an inlet pool).
 pub fn check_with(
-    sim: &Simulation<'_>,
+    sim: &Simulation<Buffers<'_>>,
     names: &[String],
     density: &dyn Fn(DVec3) -> bool,
 ) -> Result<(), Fault> {
@@ -105,7 +106,7 @@ pub fn check_with(
 
 /// One step followed by the checks: the unit a run loop (or a benchmark) repeats.
 pub fn advance<E: Executor>(
-    sim: &mut Simulation<'_>,
+    sim: &mut Simulation<Buffers<'_>>,
     ex: &E,
     names: &[String],
 ) -> Result<(), Fault> {
@@ -115,7 +116,7 @@ pub fn advance<E: Executor>(
 
 /// [`advance`] with [`check_with`]'s choice of the density check.
 pub fn advance_with<E: Executor>(
-    sim: &mut Simulation<'_>,
+    sim: &mut Simulation<Buffers<'_>>,
     ex: &E,
     names: &[String],
     density: &dyn Fn(DVec3) -> bool,

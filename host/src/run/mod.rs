@@ -42,6 +42,7 @@ use crate::run::progress::{Progress, ProgressMode};
 use crate::run::state::State;
 use crate::scenario::check::{Experiment, OutputPlan, WallDef};
 use crate::scenario::{InvasionScenario, ScenarioFile};
+use meniscus_core::storage::Buffers;
 use meniscus_core::{DVec3, Simulation};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -193,39 +194,39 @@ pub trait Protocol {
     fn enter(
         &mut self,
         phase: usize,
-        sim: &mut Simulation<'_>,
+        sim: &mut Simulation<Buffers<'_>>,
         ex: &AnyExecutor,
         out: &mut Outputs,
     ) -> Result<(), HostError>;
     /// Whether `phase` has run to its end.
-    fn done(&self, phase: usize, sim: &Simulation<'_>) -> bool;
+    fn done(&self, phase: usize, sim: &Simulation<Buffers<'_>>) -> bool;
     /// The fraction of `phase` done, for the progress display.
-    fn fraction(&self, phase: usize, sim: &Simulation<'_>) -> f64;
+    fn fraction(&self, phase: usize, sim: &Simulation<Buffers<'_>>) -> f64;
     /// The operators after each step; an error is a fault of the run.
     fn after_step(
         &mut self,
         phase: usize,
-        sim: &mut Simulation<'_>,
+        sim: &mut Simulation<Buffers<'_>>,
         ex: &AnyExecutor,
     ) -> Result<(), Fault>;
     /// The observers after the operators (records, pictures, snapshots on their cadence).
     fn observe(
         &mut self,
         phase: usize,
-        sim: &Simulation<'_>,
+        sim: &Simulation<Buffers<'_>>,
         out: &mut Outputs,
     ) -> Result<(), HostError>;
     /// The end of `phase` (not the last): how the next phase starts.
     fn leave(
         &mut self,
         phase: usize,
-        sim: &mut Simulation<'_>,
+        sim: &mut Simulation<Buffers<'_>>,
         ex: &AnyExecutor,
     ) -> Result<Next, HostError>;
     /// The end of the run (the last phase done, or interrupted): final records.
     fn finish(
         &mut self,
-        sim: &Simulation<'_>,
+        sim: &Simulation<Buffers<'_>>,
         out: &mut Outputs,
         interrupted: bool,
     ) -> Result<(), HostError>;
@@ -361,7 +362,7 @@ pub fn drive<P: Protocol>(
                     phases[phase]
                 ));
             }
-            let fault = |out: &mut Outputs, sim: &Simulation<'_>, f: Fault| {
+            let fault = |out: &mut Outputs, sim: &Simulation<Buffers<'_>>, f: Fault| {
                 if let Some(d) = out.fault_snapshot(sim) {
                     crate::note!("the state at the fault is in {}", d.display());
                 }

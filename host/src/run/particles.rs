@@ -18,6 +18,7 @@ use crate::output::Outputs;
 use crate::run::checkpoint::{In, Out};
 use crate::run::state::{apply_walls, wall_mask, State};
 use crate::scenario::check::{DtRule, End, Experiment, OutputPlan, WallDef};
+use meniscus_core::storage::Buffers;
 use meniscus_core::{DVec3, Simulation};
 use std::path::Path;
 
@@ -61,7 +62,7 @@ impl Particles {
 }
 
 fn auto_dt(
-    sim: &mut Simulation<'_>,
+    sim: &mut Simulation<Buffers<'_>>,
     ex: &AnyExecutor,
     safety: f64,
     refresh: bool,
@@ -74,7 +75,7 @@ fn auto_dt(
         .map_err(|e| HostError::Core(format!("automatic time step {dt}: {e}")))
 }
 
-fn zero_velocities(sim: &mut Simulation<'_>) {
+fn zero_velocities(sim: &mut Simulation<Buffers<'_>>) {
     for i in 0..sim.len() {
         // In range and finite: cannot fail.
         let _ = sim.set_velocity(i, DVec3::ZERO);
@@ -117,7 +118,7 @@ impl Protocol for Particles {
     fn enter(
         &mut self,
         phase: usize,
-        sim: &mut Simulation<'_>,
+        sim: &mut Simulation<Buffers<'_>>,
         ex: &AnyExecutor,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
@@ -137,7 +138,7 @@ impl Protocol for Particles {
         Ok(())
     }
 
-    fn done(&self, phase: usize, sim: &Simulation<'_>) -> bool {
+    fn done(&self, phase: usize, sim: &Simulation<Buffers<'_>>) -> bool {
         if phase == RELAX {
             return self
                 .exp
@@ -151,7 +152,7 @@ impl Protocol for Particles {
         }
     }
 
-    fn fraction(&self, phase: usize, sim: &Simulation<'_>) -> f64 {
+    fn fraction(&self, phase: usize, sim: &Simulation<Buffers<'_>>) -> f64 {
         if phase == RELAX {
             return match &self.exp.relax {
                 Some(r) => sim.steps() as f64 / r.steps.max(1) as f64,
@@ -167,7 +168,7 @@ impl Protocol for Particles {
     fn after_step(
         &mut self,
         phase: usize,
-        sim: &mut Simulation<'_>,
+        sim: &mut Simulation<Buffers<'_>>,
         ex: &AnyExecutor,
     ) -> Result<(), Fault> {
         let steps = sim.steps();
@@ -177,14 +178,14 @@ impl Protocol for Particles {
         };
         if phase == RELAX {
             if let Some(r) = &self.exp.relax {
-                if steps % r.damp_every == 0 {
+                if steps.is_multiple_of(r.damp_every) {
                     zero_velocities(sim);
                 }
             }
             return Ok(());
         }
         if let DtRule::Auto { safety, every } = self.exp.dt {
-            if every > 0 && steps % every == 0 {
+            if every > 0 && steps.is_multiple_of(every) {
                 auto_dt(sim, ex, safety, false).map_err(operator)?;
             }
         }
@@ -201,7 +202,7 @@ impl Protocol for Particles {
     fn observe(
         &mut self,
         phase: usize,
-        sim: &Simulation<'_>,
+        sim: &Simulation<Buffers<'_>>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
         if phase == RELAX {
@@ -209,10 +210,10 @@ impl Protocol for Particles {
         }
         let plan = self.exp.output;
         let steps = sim.steps();
-        if steps % plan.diagnostics_every == 0 {
+        if steps.is_multiple_of(plan.diagnostics_every) {
             out.diagnostics(sim)?;
         }
-        if steps % plan.snapshot_every == 0 {
+        if steps.is_multiple_of(plan.snapshot_every) {
             out.snapshot(sim)?;
         }
         Ok(())
@@ -221,7 +222,7 @@ impl Protocol for Particles {
     fn leave(
         &mut self,
         _phase: usize,
-        sim: &mut Simulation<'_>,
+        sim: &mut Simulation<Buffers<'_>>,
         _ex: &AnyExecutor,
     ) -> Result<Next, HostError> {
         if self.exp.relax.is_some() {
@@ -235,7 +236,7 @@ impl Protocol for Particles {
 
     fn finish(
         &mut self,
-        sim: &Simulation<'_>,
+        sim: &Simulation<Buffers<'_>>,
         out: &mut Outputs,
         interrupted: bool,
     ) -> Result<(), HostError> {

@@ -11,6 +11,7 @@ use crate::error::HostError;
 use crate::run::storage::HostStorage;
 use crate::scenario::check::WallDef;
 use meniscus_core::kinds::{KindId, KindTable};
+use meniscus_core::storage::{Buffers, Storage};
 use meniscus_core::{Config, DVec3, Particle, Simulation};
 
 /// A run's full state.
@@ -47,8 +48,8 @@ fn core_err(what: &str, e: impl std::fmt::Display) -> HostError {
 }
 
 /// Puts the walls of `defs` that are active at time `t` into `sim` (replacing all).
-pub fn apply_walls(
-    sim: &mut Simulation<'_>,
+pub fn apply_walls<S: Storage>(
+    sim: &mut Simulation<S>,
     defs: &[WallDef],
     beta_max: f64,
     t: f64,
@@ -91,7 +92,10 @@ impl State {
     }
 
     /// Makes the simulation over `store`.
-    pub fn instantiate<'a>(&self, store: &'a mut HostStorage) -> Result<Simulation<'a>, HostError> {
+    pub fn instantiate<'a>(
+        &self,
+        store: &'a mut HostStorage,
+    ) -> Result<Simulation<Buffers<'a>>, HostError> {
         let mut sim =
             Simulation::new(self.config, store.buffers()).map_err(|e| core_err("config", e))?;
         // The table is plain data: copying it keeps every mass, viscosity and `s_ij` bit.
@@ -117,7 +121,7 @@ impl State {
     }
 
     /// Captures `sim` (with the experiment's walls, which are not readable back unnormalised).
-    pub fn capture(sim: &Simulation<'_>, walls: &[WallDef], beta_max: f64) -> Self {
+    pub fn capture<S: Storage>(sim: &Simulation<S>, walls: &[WallDef], beta_max: f64) -> Self {
         State {
             config: *sim.config(),
             kinds: *sim.kinds(),

@@ -3,7 +3,7 @@
 //! [`HostStorage`] holds one `Vec` per core buffer, sized once for a particle capacity and a
 //! cell count, and lends them as [`Buffers`]. Nothing grows during a run.
 
-use meniscus_core::storage::Buffers;
+use meniscus_core::storage::{Buffers, BuffersRef, Storage};
 use meniscus_core::Config;
 use meniscus_core::GridSpec;
 
@@ -73,6 +73,19 @@ impl HostStorage {
     /// Lends every buffer.
     pub fn buffers(&mut self) -> Buffers<'_> {
         Buffers::in_words(&mut self.words, self.particles, self.cells)
+            .expect("HostStorage::new sized the block with Buffers::words_for")
+    }
+}
+
+/// A simulation may also own its heap storage (`Simulation<HostStorage>`); the host's runs
+/// lend it instead (`Simulation<Buffers<'_>>` over [`HostStorage::buffers`]).
+impl Storage for HostStorage {
+    fn buffers(&mut self) -> Buffers<'_> {
+        HostStorage::buffers(self)
+    }
+
+    fn view(&self) -> BuffersRef<'_> {
+        BuffersRef::in_words(&self.words, self.particles, self.cells)
             .expect("HostStorage::new sized the block with Buffers::words_for")
     }
 }

@@ -178,7 +178,7 @@ impl Drop {
     }
 
     /// Makes the simulation: lattice in the ball, at rest, `Δt` from Morris's limits.
-    pub fn simulation(&mut self) -> Simulation<'_> {
+    pub fn simulation(&mut self) -> Simulation<Buffers<'_>> {
         let setup = self.setup;
         let center = self.center();
         let config = Self::config(&setup);
@@ -218,7 +218,7 @@ impl Drop {
 
 /// Relaxes and measures a drop.
 pub fn relax_and_measure<E: Executor>(
-    sim: &mut Simulation<'_>,
+    sim: &mut Simulation<Buffers<'_>>,
     setup: &DropSetup,
     ex: &E,
 ) -> Result<DropState, Fault> {
@@ -258,7 +258,11 @@ pub fn relax_and_measure<E: Executor>(
 
 /// Chooses `Δt` (Morris's limits at the start, with a safety factor of 0.8), then melts,
 /// anneals (if asked) and relaxes with damping. Returns `Δt`.
-fn prepare<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> Result<f64, Fault> {
+fn prepare<E: Executor>(
+    sim: &mut Simulation<Buffers<'_>>,
+    setup: &DropSetup,
+    ex: &E,
+) -> Result<f64, Fault> {
     let dt = super::set_stable_dt(sim, ex);
     super::advance(sim, ex, setup.melt_time, 0.0)?;
     anneal(
@@ -276,7 +280,7 @@ fn prepare<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> 
 /// Prepares a drop (Δt, melt, anneal, damped relaxation) and lets it settle, still damped, for `settle_time` (before a
 /// squeeze or a kick); returns `Δt`.
 pub fn relax<E: Executor>(
-    sim: &mut Simulation<'_>,
+    sim: &mut Simulation<Buffers<'_>>,
     setup: &DropSetup,
     ex: &E,
 ) -> Result<f64, Fault> {
@@ -289,7 +293,7 @@ pub fn relax<E: Executor>(
 /// `v <- (1 - γΔt) v + √(2 γ Δt T) ξ` per axis, `γ = 0.5` per unit time, `ξ` standard normal
 /// (Box-Muller from a seeded generator).
 pub fn anneal<E: Executor>(
-    sim: &mut Simulation<'_>,
+    sim: &mut Simulation<Buffers<'_>>,
     dim: Dim,
     t0: f64,
     time: f64,
@@ -331,7 +335,7 @@ pub fn anneal<E: Executor>(
 
 /// The drop's centre of mass and gyration tensor (liquid particles only), minimum-image
 /// about a reference point so a drop straddling the periodic boundary is whole.
-pub fn shape(sim: &Simulation<'_>, threshold: f64) -> (DVec3, [[f64; 3]; 3], usize) {
+pub fn shape(sim: &Simulation<Buffers<'_>>, threshold: f64) -> (DVec3, [[f64; 3]; 3], usize) {
     let domain = sim.config().domain;
     let pos = sim.positions();
     let rho = sim.densities();
@@ -432,7 +436,11 @@ pub fn eigenvalues(m: [[f64; 3]; 3], dim: Dim) -> [f64; 3] {
 }
 
 /// One sample of the drop's state.
-pub fn measure<E: Executor>(sim: &mut Simulation<'_>, setup: &DropSetup, ex: &E) -> DropState {
+pub fn measure<E: Executor>(
+    sim: &mut Simulation<Buffers<'_>>,
+    setup: &DropSetup,
+    ex: &E,
+) -> DropState {
     sim.evaluate(ex);
     let dim = setup.dim;
     let threshold = 0.5 * setup.density;

@@ -20,6 +20,7 @@ pub mod suite;
 
 use crate::error::Fault;
 use meniscus_core::exec::Executor;
+use meniscus_core::storage::Buffers;
 use meniscus_core::Simulation;
 use std::sync::LazyLock;
 
@@ -35,7 +36,7 @@ static KIND_NAMES: LazyLock<[String; 2]> = LazyLock::new(|| ["fluid".into(), "wa
 /// where the jittered lattice briefly and harmlessly passes the co-volume limit (by 0.5% in
 /// the quick Laplace, oscillation and contact studies), and the studies were validated
 /// with that transient; the EOS continues its tangent there.
-pub fn step<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> Result<(), Fault> {
+pub fn step<E: Executor>(sim: &mut Simulation<Buffers<'_>>, ex: &E) -> Result<(), Fault> {
     crate::run::faults::advance_with(sim, ex, &*KIND_NAMES, &|_| false)
 }
 
@@ -70,7 +71,7 @@ pub fn laplace_anneal(dim: meniscus_core::prelude::Dim) -> (f64, f64) {
 
 /// Evaluates `a(t)` and sets `Δt` to Morris's limit at the current state times 0.8, the
 /// safety factor every study uses; returns it.
-pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> f64 {
+pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<Buffers<'_>>, ex: &E) -> f64 {
     sim.evaluate(ex);
     let dt = 0.8 * sim.stable_dt().dt();
     sim.set_dt(dt).expect("Morris's limit is positive");
@@ -80,7 +81,7 @@ pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> f64 {
 /// Steps for `time` (rounded up to whole steps of the current `Δt`), multiplying velocities
 /// by `1 - damping` after each step when `damping > 0`; stops at the first [`Fault`].
 pub fn advance<E: Executor>(
-    sim: &mut Simulation<'_>,
+    sim: &mut Simulation<Buffers<'_>>,
     ex: &E,
     time: f64,
     damping: f64,
@@ -91,7 +92,7 @@ pub fn advance<E: Executor>(
 
 /// `steps` steps, damped as in [`advance`]; stops at the first [`Fault`].
 pub fn advance_steps<E: Executor>(
-    sim: &mut Simulation<'_>,
+    sim: &mut Simulation<Buffers<'_>>,
     ex: &E,
     steps: u64,
     damping: f64,

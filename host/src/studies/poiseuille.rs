@@ -202,7 +202,7 @@ pub fn run<E: Executor>(
 }
 
 fn compare(
-    sim: &Simulation<'_>,
+    sim: &Simulation<Buffers<'_>>,
     fluid: KindId,
     ch: Channel,
     nu: f64,

@@ -111,6 +111,7 @@ use meniscus_core::domain::{Dim, Domain};
 use meniscus_core::kinds::{Kind, KindTable};
 use meniscus_core::params;
 use meniscus_core::placement::uniform;
+use meniscus_core::storage::Buffers;
 use meniscus_core::walls::Plane;
 use meniscus_core::{Config, DVec3, Particle, Simulation};
 use rand_core::RngCore;
@@ -268,7 +269,7 @@ impl Invasion {
         }
     }
 
-    fn record(&self, sim: &Simulation<'_>) -> Record {
+    fn record(&self, sim: &Simulation<Buffers<'_>>) -> Record {
         let (c, f, b) = (self.c(), &self.f, &self.books);
         let (pos, kind) = (sim.positions(), sim.kind_indices());
         let in_walls = pos
@@ -315,7 +316,7 @@ impl Invasion {
     }
 
     /// The pictures and the VTU snapshot of this step, and the collection rewritten.
-    fn picture(&mut self, sim: &Simulation<'_>) -> Result<(), HostError> {
+    fn picture(&mut self, sim: &Simulation<Buffers<'_>>) -> Result<(), HostError> {
         let entry = draw(&self.f, sim, &self.dir, self.c())?;
         self.collection.retain(|(_, n)| *n != entry.1);
         self.collection.push(entry);
@@ -425,7 +426,7 @@ impl Invasion {
 
     /// The sink, the leaks and `return_from_walls`, then the constant head: the operators
     /// after an invasion step. Returns the particles removed.
-    fn operate(&mut self, sim: &mut Simulation<'_>) -> Result<u64, Fault> {
+    fn operate(&mut self, sim: &mut Simulation<Buffers<'_>>) -> Result<u64, Fault> {
         let step = sim.steps();
         let c = &self.s.invasion;
         let f = &self.f;
@@ -570,7 +571,7 @@ impl Invasion {
     }
 
     /// The invasion's books after a step: the mass balance and the bound on removals.
-    fn check_books(&self, sim: &Simulation<'_>, removed: u64) -> Result<(), Fault> {
+    fn check_books(&self, sim: &Simulation<Buffers<'_>>, removed: u64) -> Result<(), Fault> {
         let step = sim.steps();
         let b = &self.books;
         let mobile = sim.kind_indices().iter().filter(|&&k| k != WALL.0).count() as i64;
@@ -712,7 +713,7 @@ impl Protocol for Invasion {
     fn enter(
         &mut self,
         phase: usize,
-        sim: &mut Simulation<'_>,
+        sim: &mut Simulation<Buffers<'_>>,
         ex: &AnyExecutor,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
@@ -738,7 +739,7 @@ impl Protocol for Invasion {
         Ok(())
     }
 
-    fn done(&self, phase: usize, sim: &Simulation<'_>) -> bool {
+    fn done(&self, phase: usize, sim: &Simulation<Buffers<'_>>) -> bool {
         let c = self.c();
         sim.steps()
             >= if phase == RELAX {
@@ -748,7 +749,7 @@ impl Protocol for Invasion {
             }
     }
 
-    fn fraction(&self, phase: usize, sim: &Simulation<'_>) -> f64 {
+    fn fraction(&self, phase: usize, sim: &Simulation<Buffers<'_>>) -> f64 {
         let c = self.c();
         let n = if phase == RELAX {
             c.relax_steps
@@ -761,7 +762,7 @@ impl Protocol for Invasion {
     fn after_step(
         &mut self,
         phase: usize,
-        sim: &mut Simulation<'_>,
+        sim: &mut Simulation<Buffers<'_>>,
         _ex: &AnyExecutor,
     ) -> Result<(), Fault> {
         if phase == RELAX {
@@ -780,7 +781,7 @@ impl Protocol for Invasion {
     fn observe(
         &mut self,
         phase: usize,
-        sim: &Simulation<'_>,
+        sim: &Simulation<Buffers<'_>>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
         if phase == RELAX {
@@ -803,7 +804,7 @@ impl Protocol for Invasion {
     fn leave(
         &mut self,
         _phase: usize,
-        sim: &mut Simulation<'_>,
+        sim: &mut Simulation<Buffers<'_>>,
         _ex: &AnyExecutor,
     ) -> Result<Next, HostError> {
         self.relax_seconds = self.started.elapsed().as_secs_f64();
@@ -813,7 +814,7 @@ impl Protocol for Invasion {
 
     fn finish(
         &mut self,
-        _sim: &Simulation<'_>,
+        _sim: &Simulation<Buffers<'_>>,
         _out: &mut Outputs,
         interrupted: bool,
     ) -> Result<(), HostError> {
@@ -966,7 +967,7 @@ pub fn run(
 /// name (for the `.pvd` collection).
 fn draw(
     f: &Fracture,
-    sim: &Simulation<'_>,
+    sim: &Simulation<Buffers<'_>>,
     out: &Path,
     c: &InvasionConfig,
 ) -> Result<(f64, String), HostError> {
