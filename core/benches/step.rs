@@ -16,41 +16,24 @@ use meniscus_core::pairwise::PairForce;
 use meniscus_core::params::FRACTURE;
 use meniscus_core::prelude::*;
 
+/// One heap block laid out by the core, as the host's storage.
 struct Store {
-    v: [Vec<DVec3>; 4],
-    f: [Vec<f64>; 4],
-    kind: Vec<u8>,
-    u: [Vec<u32>; 4],
+    words: Vec<u64>,
+    n: usize,
+    cells: usize,
 }
 
 impl Store {
     fn new(n: usize, cells: usize) -> Self {
+        let words = Buffers::words_for(n, cells).expect("addressable");
         Store {
-            v: std::array::from_fn(|_| vec![DVec3::ZERO; n]),
-            f: std::array::from_fn(|_| vec![0.0; n]),
-            kind: vec![0; n],
-            u: [vec![0; n], vec![0; n], vec![0; n], vec![0; cells + 1]],
+            words: vec![0; words],
+            n,
+            cells,
         }
     }
     fn buffers(&mut self) -> Buffers<'_> {
-        let [pos, vel, vel_pred, acc] = &mut self.v;
-        let [rho, inv_rho, pres, wall_d] = &mut self.f;
-        let [id, cell_of, order, cell_start] = &mut self.u;
-        Buffers {
-            pos,
-            vel,
-            vel_pred,
-            acc,
-            rho,
-            inv_rho,
-            pres,
-            wall_d,
-            kind: &mut self.kind,
-            id,
-            cell_of,
-            order,
-            cell_start,
-        }
+        Buffers::in_words(&mut self.words, self.n, self.cells).expect("sized for it")
     }
 }
 
@@ -75,7 +58,7 @@ fn jittered_lattice(side: usize, dx: f64) -> Vec<DVec3> {
     pos
 }
 
-fn liquid_box(store: &mut Store, side: usize, dx: f64) -> Simulation<'_> {
+fn liquid_box(store: &mut Store, side: usize, dx: f64) -> Simulation<Buffers<'_>> {
     let l = side as f64 * dx;
     let mut config = Config::periodic_box(Dim::Three, DVec3::ZERO, DVec3::splat(l));
     config.eos = FRACTURE.eos(Default::default());
@@ -100,7 +83,9 @@ fn step(c: &mut Criterion) {
     group.throughput(Throughput::Elements(n as u64));
     group.sample_size(10);
     group.bench_function("step_3d_20k_serial", |b| b.iter(|| sim.step().unwrap()));
-    group.bench_function("refresh_3d_20k_serial", |b| b.iter(|| sim.refresh(&Serial)));
+    group.bench_function("refresh_3d_20k_serial", |b| {
+        b.iter(|| meniscus_core::internals::force_evaluation(&mut sim, &Serial))
+    });
     group.finish();
 }
 

@@ -42,6 +42,13 @@ pub enum ConfigError {
         /// Its length.
         got: usize,
     },
+    /// Caller memory for [`crate::storage::Buffers::in_memory`] that is not aligned enough.
+    Misaligned {
+        /// Its address.
+        address: usize,
+        /// The alignment needed ([`crate::storage::Buffers::ALIGN`]).
+        align: usize,
+    },
     /// A particle index at or past the number of particles.
     NoSuchParticle {
         /// The index.
@@ -63,6 +70,14 @@ pub enum ConfigError {
         expected: usize,
         /// Its length.
         got: usize,
+    },
+    /// The time step is above [`crate::Config::max_dt`], Morris's sound-speed limit at the
+    /// smallest sound speed of the fluid: no state can be stepped stably with it.
+    TimeStepTooLarge {
+        /// The step asked for.
+        dt: f64,
+        /// The largest accepted step.
+        limit: f64,
     },
     /// The domain needs more neighbour cells than the cell buffers hold.
     TooManyCells {
@@ -88,6 +103,10 @@ impl fmt::Display for ConfigError {
             ConfigError::BufferTooSmall { buffer, needed, got } => {
                 write!(f, "buffer `{buffer}` holds {got} items; {needed} are needed")
             }
+            ConfigError::Misaligned { address, align } => write!(
+                f,
+                "memory at {address:#x} is not aligned to {align} bytes"
+            ),
             ConfigError::NoSuchParticle { index, len } => write!(
                 f,
                 "particle index {index} is out of range: there are {len} particles"
@@ -98,6 +117,12 @@ impl fmt::Display for ConfigError {
             ConfigError::LengthMismatch { what, expected, got } => write!(
                 f,
                 "`{what}` holds {got} values; exactly {expected} (one per particle) are needed"
+            ),
+            ConfigError::TimeStepTooLarge { dt, limit } => write!(
+                f,
+                "dt = {} is above {}, Morris's sound-speed limit 0.25 h / sqrt(kT) at the smallest sound speed of this fluid: use a smaller dt",
+                Short(*dt),
+                Short(*limit)
             ),
             ConfigError::TooManyCells { needed: usize::MAX, capacity } => write!(
                 f,
@@ -112,6 +137,21 @@ impl fmt::Display for ConfigError {
 }
 
 impl core::error::Error for ConfigError {}
+
+/// A number as a person writes it: plain between 1e-4 and 1e6, in exponent form otherwise
+/// (Rust's `{}` writes `1e300` with 301 digits).
+struct Short(f64);
+
+impl fmt::Display for Short {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || (1e-4..1e6).contains(&a) || !a.is_finite() {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
 
 /// Why a particle was rejected.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

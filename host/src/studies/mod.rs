@@ -20,6 +20,7 @@ pub mod suite;
 
 use crate::error::Fault;
 use meniscus_core::exec::Executor;
+use meniscus_core::storage::Buffers;
 use meniscus_core::Simulation;
 use std::sync::LazyLock;
 
@@ -35,7 +36,7 @@ static KIND_NAMES: LazyLock<[String; 2]> = LazyLock::new(|| ["fluid".into(), "wa
 /// where the jittered lattice briefly and harmlessly passes the co-volume limit (by 0.5% in
 /// the quick Laplace, oscillation and contact studies), and the studies were validated
 /// with that transient; the EOS continues its tangent there.
-pub fn step<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> Result<(), Fault> {
+pub fn step<E: Executor>(sim: &mut Simulation<Buffers<'_>>, ex: &E) -> Result<(), Fault> {
     crate::run::faults::advance_with(sim, ex, &*KIND_NAMES, &|_| false)
 }
 
@@ -68,10 +69,10 @@ pub fn laplace_anneal(dim: meniscus_core::prelude::Dim) -> (f64, f64) {
     }
 }
 
-/// Refreshes `a(t)` and sets `Δt` to Morris's limit at the current state times 0.8, the
+/// Evaluates `a(t)` and sets `Δt` to Morris's limit at the current state times 0.8, the
 /// safety factor every study uses; returns it.
-pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> f64 {
-    sim.refresh(ex);
+pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<Buffers<'_>>, ex: &E) -> f64 {
+    sim.evaluate(ex);
     let dt = 0.8 * sim.stable_dt().dt();
     sim.set_dt(dt).expect("Morris's limit is positive");
     dt
@@ -80,7 +81,7 @@ pub fn set_stable_dt<E: Executor>(sim: &mut Simulation<'_>, ex: &E) -> f64 {
 /// Steps for `time` (rounded up to whole steps of the current `Δt`), multiplying velocities
 /// by `1 - damping` after each step when `damping > 0`; stops at the first [`Fault`].
 pub fn advance<E: Executor>(
-    sim: &mut Simulation<'_>,
+    sim: &mut Simulation<Buffers<'_>>,
     ex: &E,
     time: f64,
     damping: f64,
@@ -91,7 +92,7 @@ pub fn advance<E: Executor>(
 
 /// `steps` steps, damped as in [`advance`]; stops at the first [`Fault`].
 pub fn advance_steps<E: Executor>(
-    sim: &mut Simulation<'_>,
+    sim: &mut Simulation<Buffers<'_>>,
     ex: &E,
     steps: u64,
     damping: f64,
@@ -113,12 +114,12 @@ mod tests {
     use meniscus_core::exec::Serial;
     use meniscus_core::prelude::*;
 
-    /// A blow-up in a study's step loop (here an absurd time step, with which gravity
-    /// carries the particles past the largest float) is returned as a fault, not a panic.
+    /// A blow-up in a study's step loop (here a gravity that carries the particles past the
+    /// largest float) is returned as a fault, not a panic.
     #[test]
-    fn an_absurd_time_step_is_a_fault_not_a_panic() {
+    fn a_blow_up_is_a_fault_not_a_panic() {
         let mut config = Config::periodic_box(Dim::Two, DVec3::ZERO, DVec3::new(4.0, 4.0, 0.0));
-        config.domain.periodic = [true, false, false];
+        // Periodic in x and y: nothing can escape, so the blow-up is the step's own fault.
         config.gravity = DVec3::new(0.0, -1.0, 0.0);
         let mut store = HostStorage::for_config(&config, 400).unwrap();
         let mut sim = Simulation::new(config, store.buffers()).unwrap();
@@ -131,7 +132,11 @@ mod tests {
         }
         set_stable_dt(&mut sim, &Serial);
         advance_steps(&mut sim, &Serial, 3, 0.0).expect("a stable step");
-        sim.set_dt(1e200).unwrap();
+        // An absurd time step is refused up front now ...
+        assert!(sim.set_dt(1e200).is_err());
+        // ... so the largest float as a velocity and a gravity along it make the blow-up.
+        sim.set_gravity(DVec3::new(f64::MAX, 0.0, 0.0)).unwrap();
+        sim.set_velocity(0, DVec3::new(f64::MAX, 0.0, 0.0)).unwrap();
         let fault = advance_steps(&mut sim, &Serial, 100, 0.5).unwrap_err();
         assert!(
             matches!(fault, Fault::Step { .. }) && fault.to_string().contains("particle"),

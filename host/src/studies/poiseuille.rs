@@ -166,7 +166,7 @@ pub fn run<E: Executor>(
                 .unwrap();
         }
     }
-    sim.refresh(ex);
+    sim.evaluate(ex);
     // ν from the fluid's own summed density.
     let (mut rho_sum, mut count) = (0.0, 0usize);
     for (&k, &r) in sim.kind_indices().iter().zip(sim.densities()) {
@@ -202,7 +202,7 @@ pub fn run<E: Executor>(
 }
 
 fn compare(
-    sim: &Simulation<'_>,
+    sim: &Simulation<Buffers<'_>>,
     fluid: KindId,
     ch: Channel,
     nu: f64,
