@@ -108,17 +108,17 @@ impl Stepper {
         if let (true, Some(DtRule::Auto { safety, .. })) =
             (auto_dt, self.exp.as_ref().map(|e| e.dt))
         {
-            sim.refresh(&self.ex);
+            sim.evaluate(&self.ex);
             let dt = safety * sim.stable_dt().dt();
             sim.set_dt(dt)
                 .map_err(|e| HostError::Core(format!("automatic time step {dt}: {e}")))?;
         }
-        sim.ensure_fresh(&self.ex);
+        sim.evaluate(&self.ex);
         self.take_back(&sim);
         Ok(())
     }
 
-    fn take_back(&mut self, sim: &meniscus_core::Simulation<'_>) {
+    fn take_back(&mut self, sim: &meniscus_core::Simulation<meniscus_core::storage::Buffers<'_>>) {
         let (walls, beta) = (self.state.walls.clone(), self.state.beta_max);
         self.state = State::capture(sim, &walls, beta);
         self.rho = sim.densities().to_vec();
@@ -251,9 +251,9 @@ pub fn from_scenario(s: &Scenario, threads: usize, relax: bool) -> Result<Steppe
         let ex = AnyExecutor::with_threads(threads).map_err(HostError::from)?;
         let mut store = state.storage(0)?;
         let mut sim = state.instantiate(&mut store)?;
-        let auto = |sim: &mut meniscus_core::Simulation<'_>| -> Result<(), HostError> {
+        let auto = |sim: &mut meniscus_core::Simulation<meniscus_core::storage::Buffers<'_>>| -> Result<(), HostError> {
             if let DtRule::Auto { safety, .. } = exp.dt {
-                sim.refresh(&ex);
+                sim.evaluate(&ex);
                 let dt = safety * sim.stable_dt().dt();
                 sim.set_dt(dt)
                     .map_err(|e| HostError::Core(format!("automatic time step {dt}: {e}")))?;
