@@ -1,4 +1,4 @@
-//! [`Simulation`]: the state of one run over lent [`Buffers`], and its step.
+//! [`Simulation`]: the state of one run in its [`Storage`] (owned or lent), and its step.
 //!
 //! A step ([`Simulation::step_with`]) is, in order (MODEL.md equation numbers):
 //!
@@ -14,16 +14,20 @@
 //!
 //! Passes 1, 2 (cells), 3, 4, 5 and 6 run through an [`Executor`]: per-particle passes in
 //! chunks, the pair sums of 3 and 5 (each pair visited once and added to both) block by block,
-//! one color of blocks at a time (blocks of one color write to disjoint particles). The first step, or the first after
-//! [`Simulation::refresh`], computes `a(t)` first.
+//! one color of blocks at a time (blocks of one color write to disjoint particles). The first
+//! step, and the first after a change that `a(t)` depends on (a viscous fluid's velocities,
+//! gravity, kinds, walls), computes `a(t)` first: a simulation changed between steps steps
+//! exactly like one built in the changed state.
 //!
 //! **Particle order.** Sorting by cell keeps a particle's partners close in memory and lets the
 //! pair passes read them as contiguous runs. So indices change at every grid rebuild; a
 //! particle's id ([`Simulation::ids`]) does not.
 //!
 //! Particles are added and removed between steps. Removal is stable (the rest keep their
-//! order until the next grid rebuild). A newly added particle's `a(t)` is taken as gravity (mobile) or zero until the next
-//! force evaluation; call [`Simulation::refresh`] to recompute every `a(t)` exactly.
+//! order until the next grid rebuild). A newly added particle's `a(t)` is taken as gravity
+//! (mobile) or zero, and a removed one's contribution stays in its neighbours' `a(t)`, until
+//! the next force evaluation, so sources and sinks cost no extra one; call
+//! [`Simulation::evaluate`] to recompute every `a(t)` exactly.
 
 use crate::diagnostics;
 use crate::domain::{Dim, Domain};
@@ -38,7 +42,7 @@ use crate::params;
 use crate::passes::{self, Drift, ForceInputs, Physics};
 use crate::scatter::Shared;
 use crate::simd::Lanes;
-use crate::storage::Buffers;
+use crate::storage::Storage;
 use crate::walls::Walls;
 use glam::DVec3;
 
@@ -82,7 +86,8 @@ impl Config {
     /// when the lent cell buffer is too small for it.
     pub fn validate(&self) -> Result<GridSpec, ConfigError> {
         check("h", self.h, self.h > 0.0, "h must be > 0")?;
-        check("dt", self.dt, self.dt > 0.0, "dt must be > 0")?;
+        self.eos.validate()?;
+        self.check_dt(self.dt)?;
         check("gravity.x", self.gravity.x, true, "")?;
         check("gravity.y", self.gravity.y, true, "")?;
         check(
@@ -91,9 +96,29 @@ impl Config {
             self.dim == Dim::Three || self.gravity.z == 0.0,
             "gravity.z must be 0 in 2D",
         )?;
-        self.eos.validate()?;
         self.domain.validate(self.dim)?;
         GridSpec::with_reach(&self.domain, self.dim, 3.0 * self.h, 2)
+    }
+}
+
+impl Config {
+    /// The largest time step a simulation accepts: `0.25 h / sqrt(k̄T)`, Morris's sound-speed
+    /// limit \[14\] at the ideal-gas sound speed `sqrt(k̄T)`. That speed is the floor of the
+    /// one [`Simulation::stable_dt`] takes (MODEL.md \[10\]: inside the spinodal `dP/dρ` is
+    /// below it), so no state of this fluid allows a larger step; a stable run usually needs
+    /// a smaller one.
+    pub fn max_dt(&self) -> f64 {
+        0.25 * self.h / libm::sqrt(self.eos.kt)
+    }
+
+    /// `dt` finite, `> 0` and at most [`Config::max_dt`] (`h` and the EOS already checked).
+    fn check_dt(&self, dt: f64) -> Result<(), ConfigError> {
+        check("dt", dt, dt > 0.0, "dt must be > 0")?;
+        let limit = self.max_dt();
+        if dt > limit {
+            return Err(ConfigError::TimeStepTooLarge { dt, limit });
+        }
+        Ok(())
     }
 }
 
@@ -119,42 +144,67 @@ impl Particle {
     }
 }
 
-/// A simulation over lent buffers.
+/// A simulation in its storage `S`: owned ([`FixedStorage`](crate::storage::FixedStorage)
+/// inline, a host's heap block) or lent ([`Buffers`](crate::storage::Buffers) over caller
+/// memory, as `Simulation<Buffers<'a>>`). Nothing is allocated.
 #[derive(Debug)]
-pub struct Simulation<'a> {
+pub struct Simulation<S: Storage> {
     config: Config,
     spec: GridSpec,
     physics: Physics,
     walls: Walls,
-    buf: Buffers<'a>,
+    store: S,
     capacity: usize,
     len: usize,
     time: f64,
     steps: u64,
     /// The id the next added particle gets.
     next_id: u32,
-    /// `acc` holds `a(t)` for the current state.
-    primed: bool,
+    /// What `acc` holds for the particles, velocities and gravity of the current state.
+    acc_state: AccState,
+    /// The kinds and walls `acc` was computed with: a change of either makes it stale
+    /// (compared, so borrowing them mutably without changing them costs nothing).
+    acc_kinds: KindTable,
+    acc_walls: Walls,
     /// Grid, density and pressure match the current positions.
     fresh: bool,
 }
 
-impl<'a> Simulation<'a> {
-    /// Makes an empty simulation. Fails on an invalid setting or too-small buffers.
-    pub fn new(mut config: Config, buffers: Buffers<'a>) -> Result<Self, ConfigError> {
+/// How the stored accelerations relate to the current state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum AccState {
+    /// Not `a(t)` of this state (velocities of a viscous fluid, gravity, kinds or walls
+    /// changed): the next step computes it first.
+    Stale,
+    /// `a(t)`, except that particles added since take gravity (zero if immobile) and removed
+    /// ones still count for their neighbours. The next step uses it as it is (sources and
+    /// sinks between steps cost no extra force evaluation); [`Simulation::evaluate`]
+    /// recomputes it.
+    Approximate,
+    /// `a(t)` of the current state.
+    Current,
+}
+
+impl<S: Storage> Simulation<S> {
+    /// Makes an empty simulation in `storage`. Fails on an invalid setting or too-small
+    /// storage.
+    pub fn new(mut config: Config, mut storage: S) -> Result<Self, ConfigError> {
         let mut spec = config.validate()?;
         // In 2D the z axis is degenerate: never wrap along it.
         if config.dim == Dim::Two {
             config.domain.periodic[2] = false;
         }
-        let capacity = buffers.particle_capacity();
-        if buffers.cell_capacity() < spec.cells() {
+        let (capacity, cell_capacity) = {
+            let b = storage.buffers();
+            (b.particle_capacity(), b.cell_capacity())
+        };
+        if cell_capacity < spec.cells() {
             spec = GridSpec::new(&config.domain, config.dim, 3.0 * config.h)?;
         }
-        if buffers.cell_capacity() < spec.cells() {
+        if cell_capacity < spec.cells() {
             return Err(ConfigError::TooManyCells {
                 needed: spec.cells(),
-                capacity: buffers.cell_capacity(),
+                capacity: cell_capacity,
             });
         }
         if capacity >= 1 << 31 {
@@ -178,13 +228,15 @@ impl<'a> Simulation<'a> {
             config,
             spec,
             walls: Walls::new(),
-            buf: buffers,
+            store: storage,
             capacity,
             len: 0,
             time: 0.0,
             steps: 0,
             next_id: 0,
-            primed: false,
+            acc_state: AccState::Stale,
+            acc_kinds: KindTable::new(),
+            acc_walls: Walls::new(),
             fresh: false,
         })
     }
@@ -225,15 +277,14 @@ impl<'a> Simulation<'a> {
         &self.physics.kinds
     }
 
-    /// Changes kinds or interaction strengths (takes effect at the next force evaluation).
+    /// Changes kinds or interaction strengths. A change makes the next step (or
+    /// [`Self::evaluate`]) recompute `a(t)` first; borrowing without changing anything does not.
     pub fn kinds_mut(&mut self) -> &mut KindTable {
-        self.primed = false;
         &mut self.physics.kinds
     }
 
-    /// Sets `s_ab = s_ba`.
+    /// Sets `s_ab = s_ba` (as [`Self::kinds_mut`]).
     pub fn set_interaction(&mut self, a: KindId, b: KindId, s: f64) -> Result<(), KindError> {
-        self.primed = false;
         self.physics.kinds.set_interaction(a, b, s)
     }
 
@@ -242,9 +293,9 @@ impl<'a> Simulation<'a> {
         &self.walls
     }
 
-    /// Adds, moves or removes walls.
+    /// Adds, moves or removes walls. A change makes the next step (or [`Self::evaluate`])
+    /// recompute `a(t)` first; borrowing without changing anything does not.
     pub fn walls_mut(&mut self) -> &mut Walls {
-        self.primed = false;
         &mut self.walls
     }
 
@@ -253,15 +304,17 @@ impl<'a> Simulation<'a> {
         let mut c = self.config;
         c.gravity = g;
         c.validate()?;
+        if g != self.config.gravity {
+            self.acc_state = AccState::Stale;
+        }
         self.config.gravity = g;
         self.physics.gravity = g;
-        self.primed = false;
         Ok(())
     }
 
-    /// Sets the time step.
+    /// Sets the time step (finite, `> 0`, at most [`Config::max_dt`]).
     pub fn set_dt(&mut self, dt: f64) -> Result<(), ConfigError> {
-        check("dt", dt, dt > 0.0, "dt must be > 0")?;
+        self.config.check_dt(dt)?;
         self.config.dt = dt;
         Ok(())
     }
@@ -301,40 +354,41 @@ impl<'a> Simulation<'a> {
 
     /// Positions.
     pub fn positions(&self) -> &[DVec3] {
-        &self.buf.pos[..self.len]
+        &self.store.view().pos[..self.len]
     }
 
     /// Velocities.
     pub fn velocities(&self) -> &[DVec3] {
-        &self.buf.vel[..self.len]
+        &self.store.view().vel[..self.len]
     }
 
-    /// Accelerations `a(t)`.
+    /// Accelerations `a(t)` at the last force evaluation (current after a step or
+    /// [`Self::evaluate`]).
     pub fn accelerations(&self) -> &[DVec3] {
-        &self.buf.acc[..self.len]
+        &self.store.view().acc[..self.len]
     }
 
     /// Densities at the last force evaluation.
     pub fn densities(&self) -> &[f64] {
-        &self.buf.rho[..self.len]
+        &self.store.view().rho[..self.len]
     }
 
     /// Pressures at the last force evaluation.
     pub fn pressures(&self) -> &[f64] {
-        &self.buf.pres[..self.len]
+        &self.store.view().pres[..self.len]
     }
 
     /// Kind index of every particle.
     pub fn kind_indices(&self) -> &[u8] {
-        &self.buf.kind[..self.len]
+        &self.store.view().kind[..self.len]
     }
 
     /// Every particle's id: given in the order of adding (0, 1, 2, ...; wrapping after
     /// 2³² - 1) and kept while the particle moves in the arrays. Every grid rebuild (each
-    /// step, [`Self::refresh`], [`Self::ensure_fresh`] after a change) sorts the particles
+    /// step, and [`Self::evaluate`] after a change) sorts the particles
     /// by cell, so an index is good only until then; an id is good for the particle's life.
     pub fn ids(&self) -> &[u32] {
-        &self.buf.id[..self.len]
+        &self.store.view().id[..self.len]
     }
 
     /// The index of the particle with id `id`, or `None` if no particle has it (the first
@@ -350,9 +404,38 @@ impl<'a> Simulation<'a> {
         self.next_id
     }
 
-    /// Whether `a(t)` is current (false after changes that call for [`Self::refresh`]).
-    pub fn is_primed(&self) -> bool {
-        self.primed
+    /// The accelerations the next step starts from, or `None` when it will compute them
+    /// afresh (after a change of a viscous fluid's velocities, of gravity, kinds or walls).
+    /// What a checkpoint saves so that a resumed run continues bitwise
+    /// ([`Self::restore_accelerations`]).
+    pub fn accelerations_for_next_step(&self) -> Option<&[DVec3]> {
+        (self.acc_state() != AccState::Stale).then(|| self.accelerations())
+    }
+
+    /// [`AccState`], with changed kinds or walls counted.
+    fn acc_state(&self) -> AccState {
+        if self.physics.kinds != self.acc_kinds || self.walls != self.acc_walls {
+            AccState::Stale
+        } else {
+            self.acc_state
+        }
+    }
+
+    /// Marks `a(t)` approximate after particles were added or removed.
+    fn particles_changed(&mut self) {
+        self.fresh = false;
+        if self.acc_state == AccState::Current {
+            self.acc_state = AccState::Approximate;
+        }
+    }
+
+    /// Marks `a(t)` stale after velocities changed, if it depends on them: only the viscous
+    /// term [8] does, so inviscid kinds keep it.
+    fn velocities_changed(&mut self) {
+        let k = &self.physics.kinds;
+        if (0..k.len()).any(|i| k.viscosity(i as u8) != 0.0) {
+            self.acc_state = AccState::Stale;
+        }
     }
 
     /// Adds a particle; a full buffer, a non-finite value, an unknown kind, a non-zero `z`
@@ -384,22 +467,23 @@ impl<'a> Simulation<'a> {
         }
         let i = self.len;
         let mobile = self.physics.kinds.mobile(p.kind.0);
-        self.buf.pos[i] = pos;
-        self.buf.vel[i] = p.vel;
-        self.buf.vel_pred[i] = p.vel;
-        self.buf.acc[i] = if mobile {
+        let b = &mut self.store.buffers();
+        b.pos[i] = pos;
+        b.vel[i] = p.vel;
+        b.vel_pred[i] = p.vel;
+        b.acc[i] = if mobile {
             self.physics.gravity
         } else {
             DVec3::ZERO
         };
-        self.buf.rho[i] = 0.0;
-        self.buf.pres[i] = 0.0;
-        self.buf.wall_d[i] = f64::INFINITY;
-        self.buf.kind[i] = p.kind.0;
-        self.buf.id[i] = self.next_id;
+        b.rho[i] = 0.0;
+        b.pres[i] = 0.0;
+        b.wall_d[i] = f64::INFINITY;
+        b.kind[i] = p.kind.0;
+        b.id[i] = self.next_id;
         self.next_id = self.next_id.wrapping_add(1);
         self.len += 1;
-        self.fresh = false;
+        self.particles_changed();
         Ok(i)
     }
 
@@ -419,21 +503,25 @@ impl<'a> Simulation<'a> {
         if self.config.dim == Dim::Two && v.z != 0.0 {
             return Err(ConfigError::OutOfPlane { field: "velocity" });
         }
-        self.buf.vel[i] = v;
-        self.primed = false;
+        self.store.buffers().vel[i] = v;
+        self.velocities_changed();
         Ok(())
     }
 
-    /// The velocities, writable between steps (thermostats, relaxation). `a(t)` is kept, as
-    /// for [`Self::damp_velocities`]; a non-finite value written here fails the next step.
+    /// The velocities, writable between steps (thermostats, relaxation); read them with
+    /// [`Self::velocities`]. With a viscous kind, borrowing them makes the next step recompute
+    /// `a(t)` first (its viscous term depends on them). A non-finite value written here fails
+    /// the next step.
     pub fn velocities_mut(&mut self) -> &mut [DVec3] {
-        &mut self.buf.vel[..self.len]
+        self.velocities_changed();
+        let vel = self.store.buffers().vel;
+        &mut vel[..self.len]
     }
 
     /// Multiplies every velocity by `factor` in `[0, 1]`: a dissipative relaxation step
-    /// (between steps, for preparing equilibrium states). `a(t)` is kept: exact for inviscid
-    /// kinds; with viscosity, the viscous part of `a(t)` then refers to the undamped velocities
-    /// until the next step, which is harmless for relaxation.
+    /// (between steps, for preparing equilibrium states). With a viscous kind (and a factor
+    /// other than 1) the next step recomputes `a(t)` first, as after every change of
+    /// velocities.
     pub fn damp_velocities(&mut self, factor: f64) -> Result<(), ConfigError> {
         check(
             "damping factor",
@@ -441,8 +529,11 @@ impl<'a> Simulation<'a> {
             (0.0..=1.0).contains(&factor),
             "must be in [0, 1]",
         )?;
-        for v in &mut self.buf.vel[..self.len] {
-            *v *= factor;
+        if factor != 1.0 {
+            for v in &mut self.store.buffers().vel[..self.len] {
+                *v *= factor;
+            }
+            self.velocities_changed();
         }
         Ok(())
     }
@@ -461,8 +552,8 @@ impl<'a> Simulation<'a> {
                 field: "accelerations",
             });
         }
-        self.buf.acc[..self.len].copy_from_slice(acc);
-        self.primed = true;
+        self.store.buffers().acc[..self.len].copy_from_slice(acc);
+        self.accelerations_computed();
         Ok(())
     }
 
@@ -476,7 +567,7 @@ impl<'a> Simulation<'a> {
                 got: ids.len(),
             });
         }
-        self.buf.id[..self.len].copy_from_slice(ids);
+        self.store.buffers().id[..self.len].copy_from_slice(ids);
         self.next_id = next_id;
         Ok(())
     }
@@ -484,7 +575,7 @@ impl<'a> Simulation<'a> {
     /// Keeps the particles for which `keep(index, particle)` is true, in their order; returns
     /// how many were removed.
     pub fn retain<F: FnMut(usize, &Particle) -> bool>(&mut self, mut keep: F) -> usize {
-        let b = &mut self.buf;
+        let b = &mut self.store.buffers();
         let mut w = 0;
         for r in 0..self.len {
             let p = Particle {
@@ -494,15 +585,7 @@ impl<'a> Simulation<'a> {
             };
             if keep(r, &p) {
                 if w != r {
-                    b.pos[w] = b.pos[r];
-                    b.vel[w] = b.vel[r];
-                    b.vel_pred[w] = b.vel_pred[r];
-                    b.acc[w] = b.acc[r];
-                    b.rho[w] = b.rho[r];
-                    b.pres[w] = b.pres[r];
-                    b.wall_d[w] = b.wall_d[r];
-                    b.kind[w] = b.kind[r];
-                    b.id[w] = b.id[r];
+                    b.move_particle(r, w);
                 }
                 w += 1;
             }
@@ -510,7 +593,7 @@ impl<'a> Simulation<'a> {
         let removed = self.len - w;
         if removed > 0 {
             self.len = w;
-            self.fresh = false;
+            self.particles_changed();
         }
         removed
     }
@@ -518,7 +601,7 @@ impl<'a> Simulation<'a> {
     /// Removes every particle.
     pub fn clear(&mut self) {
         self.len = 0;
-        self.fresh = false;
+        self.particles_changed();
     }
 
     /// One serial step.
@@ -534,16 +617,38 @@ impl<'a> Simulation<'a> {
         Ok(())
     }
 
+    /// Brings the neighbour grid, densities, pressures and accelerations `a(t)` up to date
+    /// with the current state, doing only what a change since the last evaluation calls for
+    /// (nothing after a step). Read [`Self::densities`], [`Self::pressures`] and
+    /// [`Self::accelerations`] after it. Optional before a step, which evaluates what it
+    /// needs, except that the step keeps the approximate `a(t)` of particles added or
+    /// removed since the last step (see [`Self::add_particle`]); this recomputes it exactly.
+    /// A grid rebuild sorts the particles (indices change: see [`Self::ids`]).
+    pub fn evaluate<E: Executor>(&mut self, ex: &E) {
+        if self.acc_state() != AccState::Current {
+            self.refresh(ex);
+        } else {
+            self.ensure_fresh(ex);
+        }
+    }
+
     /// Recomputes grid, densities, pressures and `a(t)` for the current state.
-    pub fn refresh<E: Executor>(&mut self, ex: &E) {
+    pub(crate) fn refresh<E: Executor>(&mut self, ex: &E) {
         let n = self.len;
-        self.buf.vel_pred[..n].copy_from_slice(&self.buf.vel[..n]);
+        let b = &mut self.store.buffers();
+        b.vel_pred[..n].copy_from_slice(&b.vel[..n]);
         self.update_forces(ex);
-        self.primed = true;
+    }
+
+    /// `acc` now holds `a(t)` of the current state, kinds and walls.
+    fn accelerations_computed(&mut self) {
+        self.acc_state = AccState::Current;
+        self.acc_kinds = self.physics.kinds;
+        self.acc_walls.clone_from(&self.walls);
     }
 
     /// Recomputes grid, densities and pressures (not forces) if stale.
-    pub fn ensure_fresh<E: Executor>(&mut self, ex: &E) {
+    pub(crate) fn ensure_fresh<E: Executor>(&mut self, ex: &E) {
         if !self.fresh {
             self.update_grid_and_density(ex, false);
         }
@@ -555,13 +660,13 @@ impl<'a> Simulation<'a> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(StepError::BadTimeStep(dt));
         }
-        if !self.primed {
+        if self.acc_state() == AccState::Stale {
             self.refresh(ex);
         }
         let n = self.len;
         let t_new = self.time + dt;
         {
-            let b = &mut self.buf;
+            let b = &mut self.store.buffers();
             let drift = Drift {
                 dt,
                 t_new,
@@ -584,7 +689,7 @@ impl<'a> Simulation<'a> {
         self.steps += 1;
         self.update_forces(ex);
         {
-            let b = &mut self.buf;
+            let b = &mut self.store.buffers();
             let (kinds, kind, acc) = (&self.physics.kinds, &b.kind[..n], &b.acc[..n]);
             ex.run(&mut b.vel[..n], |s, v| {
                 passes::kick(dt, kinds, kind, acc, s, v)
@@ -594,7 +699,7 @@ impl<'a> Simulation<'a> {
     }
 
     fn check_finite(&self) -> Result<(), StepError> {
-        let b = &self.buf;
+        let b = self.store.view();
         for i in 0..self.len {
             if !(b.pos[i].is_finite() && b.vel[i].is_finite() && b.acc[i].is_finite()) {
                 return Err(StepError::NonFinite {
@@ -613,7 +718,7 @@ impl<'a> Simulation<'a> {
     fn update_grid_and_density<E: Executor>(&mut self, ex: &E, forces_follow: bool) {
         let n = self.len;
         let spec = self.spec;
-        let b = &mut self.buf;
+        let b = &mut self.store.buffers();
         {
             let pos = &b.pos[..n];
             ex.run(&mut b.cell_of[..n], |s, out| {
@@ -621,15 +726,7 @@ impl<'a> Simulation<'a> {
             });
         }
         grid::sort_pass(&spec, &b.cell_of[..n], b.cell_start, &mut b.order[..n]);
-        let order = &mut b.order[..n];
-        grid::permute(order, &mut b.pos[..n]);
-        grid::permute(order, &mut b.vel[..n]);
-        grid::permute(order, &mut b.vel_pred[..n]);
-        if !forces_follow {
-            grid::permute(order, &mut b.acc[..n]);
-        }
-        grid::permute(order, &mut b.kind[..n]);
-        grid::permute(order, &mut b.id[..n]);
+        b.permute_into_cell_order(n, forces_follow);
         for c in 0..spec.cells() {
             let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
             b.cell_of[c0..c1].fill(c as u32);
@@ -673,7 +770,7 @@ impl<'a> Simulation<'a> {
         self.update_grid_and_density(ex, true);
         let n = self.len;
         self.physics.beta_max = self.walls.beta_max();
-        let b = &mut self.buf;
+        let b = &mut self.store.buffers();
         let no_slip = self.walls.has_no_slip();
         if no_slip {
             let (walls, pos) = (&self.walls, &b.pos[..n]);
@@ -732,20 +829,17 @@ impl<'a> Simulation<'a> {
         ex.run(&mut b.acc[..n], |s, a| {
             passes::forces_finish(phys, kind, s, a)
         });
+        self.accelerations_computed();
     }
 
-    /// A read-only grid view (valid after [`Self::ensure_fresh`] or a step).
+    /// A read-only grid view (valid after `ensure_fresh` or a step).
     pub(crate) fn grid_view(&self) -> GridView<'_> {
+        let view = self.store.view();
         GridView {
             spec: self.spec,
-            cell_start: self.buf.cell_start,
-            cell_of: &self.buf.cell_of[..self.len],
+            cell_start: view.cell_start,
+            cell_of: &view.cell_of[..self.len],
         }
-    }
-
-    /// Whether grid, densities and pressures match the current positions.
-    pub fn is_fresh(&self) -> bool {
-        self.fresh
     }
 
     /// Diagnostics that need no neighbour search: see [`diagnostics::Summary`].
@@ -758,7 +852,8 @@ impl<'a> Simulation<'a> {
 mod tests {
     use super::*;
     use crate::error::AddErrorKind;
-    use crate::storage::FixedStorage;
+    use crate::storage::{Buffers, FixedStorage};
+    use crate::walls::NoSlipWall;
 
     fn box2() -> Config {
         Config::periodic_box(Dim::Two, DVec3::ZERO, DVec3::new(3.0, 3.0, 0.0))
@@ -790,6 +885,246 @@ mod tests {
         sim.retain(|_, p| p.pos.x > 1.5);
         assert_eq!(sim.index_of(7), None);
         assert!(sim.index_of(0).is_some());
+    }
+
+    /// A 10 x 10 patch of liquid in `box2`, moving, stepped a few times: the state every
+    /// mutation below starts from.
+    fn moving_patch(store: &mut FixedStorage<128, 64>, viscosity: f64) -> Simulation<Buffers<'_>> {
+        let mut sim = Simulation::new(box2(), store.buffers()).unwrap();
+        let k = sim.add_kind(Kind::fluid(1.0, viscosity)).unwrap();
+        sim.set_interaction(k, k, 0.01).unwrap();
+        for i in 0..100 {
+            let (a, b) = ((i % 10) as f64, (i / 10) as f64);
+            let pos = DVec3::new(0.8 + 0.14 * a, 0.8 + 0.14 * b, 0.0);
+            let vel = DVec3::new(0.01 * (b - 4.5), -0.01 * (a - 4.5), 0.0);
+            sim.add_particle(Particle { pos, vel, kind: k }).unwrap();
+        }
+        sim.run(3).unwrap();
+        sim
+    }
+
+    /// A simulation built from scratch in `from`'s state: its settings, kinds, walls and
+    /// particles in its order, with their ids and its clock.
+    fn rebuilt<'a>(
+        from: &Simulation<Buffers<'_>>,
+        store: &'a mut FixedStorage<128, 64>,
+    ) -> Simulation<Buffers<'a>> {
+        rebuilt_in(from, store.buffers())
+    }
+
+    /// As [`rebuilt`], in any storage.
+    fn rebuilt_in<S: Storage, T: Storage>(from: &Simulation<S>, store: T) -> Simulation<T> {
+        let mut sim = Simulation::new(*from.config(), store).unwrap();
+        *sim.kinds_mut() = *from.kinds();
+        *sim.walls_mut() = from.walls().clone();
+        for i in 0..from.len() {
+            sim.add_particle(Particle {
+                pos: from.positions()[i],
+                vel: from.velocities()[i],
+                kind: KindId(from.kind_indices()[i]),
+            })
+            .unwrap();
+        }
+        sim.restore_ids(from.ids(), from.next_id()).unwrap();
+        sim.set_clock(from.time(), from.steps()).unwrap();
+        sim
+    }
+
+    fn bits<S: Storage>(sim: &Simulation<S>) -> Vec<u64> {
+        let v = sim
+            .positions()
+            .iter()
+            .chain(sim.velocities())
+            .chain(sim.accelerations());
+        v.flat_map(|p| p.to_array()).map(f64::to_bits).collect()
+    }
+
+    type Mutation = fn(&mut Simulation<Buffers<'_>>);
+
+    /// Every mutator of velocities, gravity, kinds and walls, each changing something.
+    const MUTATIONS: [(&str, Mutation); 8] = [
+        ("set_velocity", |s| {
+            s.set_velocity(7, DVec3::new(0.05, 0.02, 0.0)).unwrap()
+        }),
+        ("velocities_mut", |s| s.velocities_mut()[3].x += 0.03),
+        ("damp_velocities", |s| s.damp_velocities(0.5).unwrap()),
+        ("set_gravity", |s| {
+            s.set_gravity(DVec3::new(0.0, -0.002, 0.0)).unwrap()
+        }),
+        ("set_interaction", |s| {
+            s.set_interaction(KindId(0), KindId(0), 0.012).unwrap()
+        }),
+        ("kinds_mut", |s| {
+            s.kinds_mut().set(KindId(0), Kind::fluid(1.0, 0.3)).unwrap();
+        }),
+        ("walls_mut: a no-slip wall", |s| {
+            let w = NoSlipWall {
+                point: DVec3::new(0.0, 0.7, 0.0),
+                normal: DVec3::Y,
+            };
+            s.walls_mut().add_no_slip(w).unwrap();
+        }),
+        ("walls_mut: beta_max", |s| {
+            s.walls_mut().set_beta_max(2.0).unwrap()
+        }),
+    ];
+
+    #[test]
+    fn owned_lent_and_borrowed_storage_step_alike() {
+        // Owned inline (moved into the simulation, and the simulation moved after), lent
+        // buffers over a FixedStorage, and a &mut to owned storage: the same bits.
+        let mut lent_store = FixedStorage::<128, 64>::new();
+        let lent = moving_patch(&mut lent_store, 0.2);
+        let mut owned = rebuilt_in(&lent, FixedStorage::<128, 64>::new());
+        let mut outer = FixedStorage::<128, 64>::new();
+        let mut by_ref = rebuilt_in(&lent, &mut outer);
+        let mut words = vec![0u64; Buffers::words_for(128, 63).unwrap()];
+        let mut in_words = rebuilt_in(&lent, Buffers::in_words(&mut words, 128, 63).unwrap());
+        let mut store2 = FixedStorage::<128, 64>::new();
+        let mut lent = rebuilt(&lent, &mut store2);
+        let moved = {
+            owned.run(2).unwrap();
+            owned
+        };
+        let mut owned = moved;
+        for sim in [
+            &mut lent as &mut dyn Stepper,
+            &mut owned,
+            &mut by_ref,
+            &mut in_words,
+        ] {
+            sim.go();
+        }
+        let b = bits(&lent);
+        assert!(bits(&owned) == b && bits(&by_ref) == b && bits(&in_words) == b);
+    }
+
+    /// Steps a simulation of any storage (a test helper over the generic type).
+    trait Stepper {
+        fn go(&mut self);
+    }
+
+    impl<S: Storage> Stepper for Simulation<S> {
+        fn go(&mut self) {
+            // The owned one already took 2 of these 5 steps.
+            while self.steps() < 8 {
+                self.step().unwrap();
+            }
+        }
+    }
+
+    #[test]
+    fn a_changed_simulation_steps_bitwise_like_one_built_in_the_changed_state() {
+        for viscosity in [0.2, 0.0] {
+            for (name, mutate) in MUTATIONS {
+                let mut store = FixedStorage::<128, 64>::new();
+                let mut changed = moving_patch(&mut store, viscosity);
+                mutate(&mut changed);
+                let mut store2 = FixedStorage::<128, 64>::new();
+                let mut built = rebuilt(&changed, &mut store2);
+                changed.run(4).unwrap();
+                built.run(4).unwrap();
+                assert!(
+                    bits(&changed) == bits(&built),
+                    "{name} (viscosity {viscosity}): the changed simulation stepped differently"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn reading_or_borrowing_without_a_change_keeps_the_accelerations() {
+        let mut s1 = FixedStorage::<128, 64>::new();
+        let mut s2 = FixedStorage::<128, 64>::new();
+        let mut untouched = moving_patch(&mut s1, 0.2);
+        let mut looked_at = moving_patch(&mut s2, 0.2);
+        assert!(looked_at.accelerations_for_next_step().is_some());
+        // Reads, and mutable borrows that change nothing.
+        let _ = (
+            looked_at.velocities()[0],
+            looked_at.kinds().len(),
+            looked_at.walls(),
+        );
+        let _ = looked_at.kinds_mut().len();
+        let _ = looked_at.walls_mut().planes().len();
+        looked_at.damp_velocities(1.0).unwrap();
+        looked_at.set_gravity(DVec3::ZERO).unwrap();
+        let _ = looked_at.summary();
+        assert!(looked_at.accelerations_for_next_step().is_some());
+        // The step's a(t+dt) used the predicted velocities: a recomputation now would differ.
+        untouched.run(3).unwrap();
+        looked_at.run(3).unwrap();
+        assert!(bits(&untouched) == bits(&looked_at));
+        // A change of a viscous fluid's velocities makes the next step recompute a(t).
+        looked_at.velocities_mut()[0].x += 0.01;
+        assert!(looked_at.accelerations_for_next_step().is_none());
+        // Inviscid, a(t) does not depend on velocities and is kept.
+        let mut s3 = FixedStorage::<128, 64>::new();
+        let mut inviscid = moving_patch(&mut s3, 0.0);
+        inviscid.velocities_mut()[0].x += 0.01;
+        assert!(inviscid.accelerations_for_next_step().is_some());
+    }
+
+    #[test]
+    fn evaluate_makes_the_accelerations_of_added_particles_exact() {
+        let mut s1 = FixedStorage::<128, 64>::new();
+        let mut s2 = FixedStorage::<128, 64>::new();
+        let mut sim = moving_patch(&mut s1, 0.2);
+        let k = KindId(0);
+        sim.add_particle(Particle::at_rest(DVec3::new(2.3, 2.3, 0.0), k))
+            .unwrap();
+        // Kept (the new particle with gravity, here zero) for the next step ...
+        assert_eq!(sim.accelerations_for_next_step().unwrap()[100], DVec3::ZERO);
+        // ... and exact after evaluate, as in a simulation built in this state.
+        sim.evaluate(&Serial);
+        let mut built = rebuilt(&sim, &mut s2);
+        built.evaluate(&Serial);
+        assert!(bits(&sim) == bits(&built));
+        let i = sim.index_of(100).unwrap();
+        assert_ne!(sim.accelerations()[i], DVec3::ZERO);
+        sim.run(2).unwrap();
+        built.run(2).unwrap();
+        assert!(bits(&sim) == bits(&built));
+    }
+
+    #[test]
+    fn a_time_step_beyond_the_sound_limit_at_the_ideal_gas_speed_is_refused() {
+        let mut c = box2();
+        let limit = c.max_dt();
+        assert_eq!(limit, 0.25 * c.h / libm::sqrt(c.eos.kt));
+        // Nothing slower than sqrt(kT): the limit of any state is at most this one.
+        for dt in [1e300, limit * (1.0 + 1e-12), 2.0 * limit] {
+            c.dt = dt;
+            assert_eq!(
+                c.validate(),
+                Err(ConfigError::TimeStepTooLarge { dt, limit })
+            );
+        }
+        let msg = format!("{}", ConfigError::TimeStepTooLarge { dt: 1e300, limit });
+        assert!(
+            msg.starts_with(&format!("dt = 1e300 is above {limit},")),
+            "{msg}"
+        );
+        c.dt = limit;
+        let mut store = FixedStorage::<64, 64>::new();
+        let mut sim = Simulation::new(c, store.buffers()).unwrap();
+        assert_eq!(
+            sim.set_dt(1e300),
+            Err(ConfigError::TimeStepTooLarge { dt: 1e300, limit })
+        );
+        assert_eq!(sim.config().dt, limit);
+        assert!(sim.set_dt(0.0).is_err() && sim.set_dt(f64::NAN).is_err());
+        sim.set_dt(0.5 * limit).unwrap();
+        assert_eq!(sim.config().dt, 0.5 * limit);
+        // The state's own sound limit (Morris) is never looser than the bound.
+        let k = sim.add_kind(Kind::fluid(1.0, 1.0)).unwrap();
+        for i in 0..20 {
+            let x = 0.5 + 0.1 * i as f64;
+            sim.add_particle(Particle::at_rest(DVec3::new(x, 1.5, 0.0), k))
+                .unwrap();
+        }
+        sim.step().unwrap();
+        assert!(sim.stable_dt().sound <= limit);
     }
 
     #[test]

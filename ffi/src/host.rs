@@ -8,8 +8,9 @@
 //! phase, the automatic time step, outputs and the end time belong to the host's run loop;
 //! the C caller steps the simulation itself.
 
-use crate::sim::{checked_config, meniscus_sim_free, new_heap, Handle};
-use crate::status::{fail, meniscus_status, Failure};
+use crate::params::checked_config;
+use crate::sim::{meniscus_sim_free, new_heap, Handle};
+use crate::status::{fail, Failure, Status};
 use meniscus::error::{CheckpointError, HostError, ScenarioError};
 use meniscus::exec::AnyExecutor;
 use meniscus::run::checkpoint::Checkpoint;
@@ -17,6 +18,7 @@ use meniscus::run::state::{apply_walls, wall_mask, State};
 use meniscus::scenario::check::WallDef;
 use meniscus::Scenario;
 use meniscus_core::kinds::KindId;
+use meniscus_core::storage::Storage;
 use meniscus_core::{Particle, Simulation};
 use std::path::Path;
 
@@ -39,17 +41,17 @@ pub(crate) struct HostParts {
 }
 
 fn scenario_failure(e: ScenarioError) -> Failure {
-    Failure::new(meniscus_status::InvalidScenario, format_args!("{e}"))
+    Failure::new(Status::InvalidScenario, format_args!("{e}"))
 }
 
-fn host_failure(status: meniscus_status, e: HostError) -> Failure {
+fn host_failure(status: Status, e: HostError) -> Failure {
     Failure::new(status, format_args!("{e}"))
 }
 
 fn checkpoint_failure(e: CheckpointError) -> Failure {
     let status = match e {
-        CheckpointError::Io { .. } => meniscus_status::IoError,
-        _ => meniscus_status::InvalidCheckpoint,
+        CheckpointError::Io { .. } => Status::IoError,
+        _ => Status::InvalidCheckpoint,
     };
     Failure::new(status, format_args!("{e}"))
 }
@@ -83,7 +85,7 @@ fn fill(
     let sim = &mut h.sim;
     *sim.kinds_mut() = state.kinds;
     apply_walls(sim, &state.walls, state.beta_max, state.time)
-        .map_err(|e| host_failure(meniscus_status::InvalidParameter, e))?;
+        .map_err(|e| host_failure(Status::InvalidParameter, e))?;
     for i in 0..state.len() {
         sim.add_particle(Particle {
             pos: state.pos[i],
@@ -114,12 +116,12 @@ pub(crate) fn from_scenario(text: &str) -> Result<*mut Handle, Failure> {
     let experiment = scenario.validate().map_err(scenario_failure)?;
     let state = experiment
         .initial_state()
-        .map_err(|e| host_failure(meniscus_status::InvalidScenario, e))?;
+        .map_err(|e| host_failure(Status::InvalidScenario, e))?;
     make(state, text.to_string(), Vec::new())
 }
 
 /// The walls of a simulation whose walls were set through the C API.
-fn current_walls(sim: &Simulation<'_>) -> Vec<WallDef> {
+fn current_walls<S: Storage>(sim: &Simulation<S>) -> Vec<WallDef> {
     let w = sim.walls();
     let planes = w
         .planes()
@@ -189,7 +191,7 @@ pub(crate) fn step(h: &mut Handle, steps: u64) -> Result<(), Failure> {
             let now = wall_mask(walls, t);
             if now != h.host.mask {
                 apply_walls(&mut h.sim, walls, h.host.beta_max, t)
-                    .map_err(|e| host_failure(meniscus_status::InvalidParameter, e))?;
+                    .map_err(|e| host_failure(Status::InvalidParameter, e))?;
                 h.host.mask = now;
             }
         }

@@ -292,6 +292,17 @@ impl Scenario {
     /// Checks everything and resolves names, section by section in this order (the first
     /// rejection is the one reported).
     pub fn validate(&self) -> Result<Experiment, ScenarioError> {
+        self.validate_with(true)
+    }
+
+    /// [`Scenario::validate`] for a front that brings its own particles (the Python
+    /// package's `Simulation.from_arrays`): an empty `particles` list is allowed, everything
+    /// else is checked the same way.
+    pub fn validate_setup(&self) -> Result<Experiment, ScenarioError> {
+        self.validate_with(false)
+    }
+
+    fn validate_with(&self, need_particles: bool) -> Result<Experiment, ScenarioError> {
         let cx = self.dim()?;
         check_name(&self.name)?;
         let domain = self.domain(&cx)?;
@@ -304,6 +315,12 @@ impl Scenario {
         self.relax()?;
         let kinds = self.kinds()?;
         let interactions = self.interactions(&kinds)?;
+        if need_particles && self.particles.is_empty() {
+            return Err(ScenarioError::missing(
+                "particles",
+                "at least one [[particles]] fill",
+            ));
+        }
         let mut fills = self.fills(&cx, &domain, &kinds)?;
         let walls = self.walls(&cx, &domain, &kinds)?;
         fills.extend(walls.layers);
@@ -350,10 +367,12 @@ fn check_particles(fills: &[Fill], dim: Dim) -> Result<(), ScenarioError> {
 pub const STATE_BYTES_PER_PARTICLE: usize = 3 * std::mem::size_of::<DVec3>() + 1 + 4;
 
 /// About how many bytes a run of `exp` holds: its particles (the upper estimate of every
-/// fill) times the core's buffers ([`Buffers::BYTES_PER_PARTICLE`]) and the host's state
+/// fill) times the core's buffers ([`Buffers::BYTES_PER_PARTICLE`]), the hit-mask scratch the
+/// host lends ([`Buffers::PAIR_MARKS_PER_PARTICLE`]) and the host's state
 /// ([`STATE_BYTES_PER_PARTICLE`]), plus the neighbour cells ([`Buffers::BYTES_PER_CELL`]).
 ///
 /// [`Buffers::BYTES_PER_PARTICLE`]: meniscus_core::storage::Buffers::BYTES_PER_PARTICLE
+/// [`Buffers::PAIR_MARKS_PER_PARTICLE`]: meniscus_core::storage::Buffers::PAIR_MARKS_PER_PARTICLE
 /// [`Buffers::BYTES_PER_CELL`]: meniscus_core::storage::Buffers::BYTES_PER_CELL
 pub fn memory_estimate(exp: &Experiment) -> u64 {
     use meniscus_core::storage::Buffers;
@@ -363,7 +382,9 @@ pub fn memory_estimate(exp: &Experiment) -> u64 {
         .map(|f| estimate_count(&f.shape, exp.config.dim, &f.method))
         .sum();
     let cells = exp.config.validate().map_or(0, |spec| spec.cells() + 1);
-    let per_particle = (Buffers::BYTES_PER_PARTICLE + STATE_BYTES_PER_PARTICLE) as f64;
+    let per_particle = (Buffers::BYTES_PER_PARTICLE
+        + Buffers::PAIR_MARKS_PER_PARTICLE
+        + STATE_BYTES_PER_PARTICLE) as f64;
     // `as` saturates: an absurd estimate stays absurd rather than wrapping.
     (particles * per_particle + (cells * Buffers::BYTES_PER_CELL) as f64) as u64
 }

@@ -1,0 +1,157 @@
+//! The Python package `meniscus` (module `meniscus._meniscus`): the host library
+//! (crate `meniscus`) seen from Python, without subprocesses. See `python/README.md` and the
+//! stubs in `python/meniscus/__init__.pyi`.
+//!
+//! * `Scenario` (load, built-ins, TOML, `set` with the command line's checks) and `run`
+//!   (the host's run driver) are in [`scenario`].
+//! * `Simulation`, stepped from Python with the GIL released, is [`py_sim`] over [`sim`].
+//! * `fracture()` and `Fracture` (synthetic and measured) are in [`fracture`].
+//! * `validate` and `contact_angle` run the validation studies, their figures as a dict.
+//! * The host's errors become the exceptions of `meniscus/_errors.py` in [`errors`].
+
+mod convert;
+mod errors;
+mod fracture;
+mod py_sim;
+mod scenario;
+mod sim;
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+/// Runs a validation study (``"poiseuille"``, ``"laplace"``, ``"oscillation"``,
+/// ``"contact-angle"``, ``"contact-angle-3d"``) as ``meniscus validate`` does, writing its CSV
+/// and PNG into ``out`` (default ``out/validate/NAME``), and returns what it measured:
+/// ``{"study", "quick", "passed", "seconds", "figures": {name: value}, "checks": [{"what",
+/// "measured", "limit", "relation", "passed"}], "files": [...]}``. A missed tolerance is
+/// reported by ``passed``, not raised.
+#[pyfunction]
+#[pyo3(signature = (name, *, quick=true, out=None, threads=0))]
+fn validate<'py>(
+    py: Python<'py>,
+    name: &str,
+    quick: bool,
+    out: Option<PathBuf>,
+    threads: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    use meniscus::studies::suite::{StudyError, STUDIES};
+    if !STUDIES.iter().any(|(n, _)| *n == name) {
+        return Err(errors::input(
+            py,
+            StudyError::Unknown(name.to_string()).to_string(),
+        ));
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join("validate").join(name));
+    let verdict = errors::guard(py, || {
+        let r = py.detach(|| -> Result<_, StudyError> {
+            let ex =
+                meniscus::Rayon::new(threads).map_err(|e| StudyError::Unknown(e.to_string()))?;
+            meniscus::studies::suite::run(name, quick, &out, &ex)
+        });
+        r.map_err(|e| match e {
+            StudyError::Fault(f) => errors::fault(py, &f, None),
+            other => errors::raise(py, "RunError", &other.to_string(), &[]),
+        })
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("study", &verdict.study)?;
+    d.set_item("quick", verdict.quick)?;
+    d.set_item("passed", verdict.passed)?;
+    d.set_item("seconds", verdict.seconds)?;
+    let figures = PyDict::new(py);
+    for (k, v) in &verdict.figures {
+        figures.set_item(k, v)?;
+    }
+    d.set_item("figures", figures)?;
+    let checks = serde_json::to_value(&verdict.checks)
+        .map_err(|e| errors::raise(py, "InternalError", &e.to_string(), &[]))?;
+    d.set_item("checks", convert::from_json(py, &checks)?)?;
+    let files: Vec<String> = verdict
+        .files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect();
+    d.set_item("files", files)?;
+    Ok(d)
+}
+
+/// One sessile drop of the ``contact-angle`` study (``host/src/studies/contact.rs``): a disc
+/// (2D) or ball (3D) of ``radius`` on a wall of boundary particles, with the fluid-wall
+/// strength ``s_fb = ratio · s_ff``, melted and relaxed, its surface fitted by a circle or
+/// sphere. Returns ``{"ratio", "angle_deg", "fit_radius", "fit_center_height",
+/// "fit_points", "spread", "particles"}``; a drop that spread over the wall has ``spread``
+/// true (its angle is then 0 in the study's figures).
+#[pyfunction]
+#[pyo3(signature = (ratio, *, dim=2, radius=2.0, threads=0))]
+fn contact_angle<'py>(
+    py: Python<'py>,
+    ratio: f64,
+    dim: u8,
+    radius: f64,
+    threads: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    use meniscus::studies::contact;
+    use meniscus_core::domain::Dim;
+    let dim = match dim {
+        2 => Dim::Two,
+        3 => Dim::Three,
+        d => return Err(errors::input(py, format!("dim = {d}: give 2 or 3"))),
+    };
+    if !(ratio.is_finite() && ratio >= 0.0) {
+        return Err(errors::input(
+            py,
+            format!("ratio = {ratio}: give a finite s_fb/s_ff >= 0"),
+        ));
+    }
+    if !(radius.is_finite() && (1.0..=6.0).contains(&radius)) {
+        return Err(errors::input(
+            py,
+            format!("radius = {radius}: give 1 to 6 (units of 3h)"),
+        ));
+    }
+    let r = errors::guard(py, || {
+        py.detach(|| -> Result<_, String> {
+            let ex = meniscus::Rayon::new(threads).map_err(|e| e.to_string())?;
+            contact::run(contact::ContactSetup::new(dim, radius, ratio), &ex)
+                .map_err(|f| f.to_string())
+        })
+        .map_err(|m| errors::raise(py, "StepError", &m, &[]))
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("ratio", r.ratio)?;
+    d.set_item("angle_deg", r.angle_deg)?;
+    d.set_item("fit_radius", r.fit_radius)?;
+    d.set_item("fit_center_height", r.fit_center_height)?;
+    d.set_item("fit_points", r.fit_points)?;
+    d.set_item("spread", r.spread)?;
+    d.set_item("particles", r.particles)?;
+    Ok(d)
+}
+
+/// The names and one-line descriptions of the validation studies.
+#[pyfunction]
+fn studies() -> Vec<(&'static str, &'static str)> {
+    meniscus::studies::suite::STUDIES.to_vec()
+}
+
+/// Panics inside Rust (for the test that a panic becomes ``InternalError``).
+#[pyfunction]
+fn _panic_for_test(py: Python<'_>) -> PyResult<()> {
+    errors::guard(py, || -> PyResult<()> { panic!("a deliberate panic") })
+}
+
+#[pymodule]
+fn _meniscus(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<py_sim::PySimulation>()?;
+    m.add_class::<fracture::PyFracture>()?;
+    m.add_function(wrap_pyfunction!(scenario::run, m)?)?;
+    m.add_function(wrap_pyfunction!(fracture::fracture, m)?)?;
+    m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(studies, m)?)?;
+    m.add_function(wrap_pyfunction!(contact_angle, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
