@@ -10,84 +10,19 @@
 //! [`SplitMix64`], so a seed fixes the surface on every machine (STYLE.md practice 5).
 //!
 //! Wavenumbers are physical (`k = (i/Lx, j/Ly)`), so a non-square grid keeps the same
-//! statistics along both axes. The transform is a radix-2 FFT on power-of-two lengths and a
-//! direct DFT otherwise (`O(n²)` per line; fine for the few hundred points a fracture needs).
+//! statistics along both axes. The grid may have any size (not only powers of two).
+//!
+//! The inverse transform is the `rustfft` crate's, planned by its `FftPlannerScalar`: the
+//! scalar planner picks the algorithms from the length alone (no timing, no CPU features),
+//! and the crate is built without its SIMD back ends, so the same seed and size give the same
+//! bits on every CPU. (The twiddle factors come from the platform's `sin`/`cos`, as the phases
+//! do; on the x86-64 and aarch64 builds of the standard library these are the same.)
 
 use crate::rng::SplitMix64;
 use meniscus_core::placement::uniform;
+use rustfft::num_complex::Complex64 as Complex;
+use rustfft::FftPlannerScalar;
 use std::f64::consts::PI;
-
-/// A complex number (just what the transform needs).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Complex {
-    /// Real part.
-    pub re: f64,
-    /// Imaginary part.
-    pub im: f64,
-}
-
-impl Complex {
-    fn new(re: f64, im: f64) -> Self {
-        Complex { re, im }
-    }
-    fn mul(self, o: Complex) -> Complex {
-        Complex::new(
-            self.re * o.re - self.im * o.im,
-            self.re * o.im + self.im * o.re,
-        )
-    }
-    fn add(self, o: Complex) -> Complex {
-        Complex::new(self.re + o.re, self.im + o.im)
-    }
-    fn sub(self, o: Complex) -> Complex {
-        Complex::new(self.re - o.re, self.im - o.im)
-    }
-    fn conj(self) -> Complex {
-        Complex::new(self.re, -self.im)
-    }
-}
-
-/// In-place inverse DFT of one line, `x_n = Σ_k c_k e^{+2πi kn/N}` (no normalisation).
-pub fn inverse_dft(line: &mut [Complex]) {
-    let n = line.len();
-    if n <= 1 {
-        return;
-    }
-    if n.is_power_of_two() {
-        // Bit-reversal permutation, then iterative butterflies.
-        let bits = n.trailing_zeros();
-        for i in 0..n {
-            let j = i.reverse_bits() >> (usize::BITS - bits);
-            if j > i {
-                line.swap(i, j);
-            }
-        }
-        let mut len = 2;
-        while len <= n {
-            let ang = 2.0 * PI / len as f64;
-            for start in (0..n).step_by(len) {
-                for k in 0..len / 2 {
-                    let w = Complex::new((ang * k as f64).cos(), (ang * k as f64).sin());
-                    let a = line[start + k];
-                    let b = line[start + k + len / 2].mul(w);
-                    line[start + k] = a.add(b);
-                    line[start + k + len / 2] = a.sub(b);
-                }
-            }
-            len *= 2;
-        }
-    } else {
-        let src = line.to_vec();
-        for (m, out) in line.iter_mut().enumerate() {
-            let mut s = Complex::default();
-            for (k, c) in src.iter().enumerate() {
-                let ang = 2.0 * PI * ((k * m) % n) as f64 / n as f64;
-                s = s.add(c.mul(Complex::new(ang.cos(), ang.sin())));
-            }
-            *out = s;
-        }
-    }
-}
 
 /// A height field on a periodic grid: `heights[j * nx + i]` at `x = i·dx`, `y = j·dy`.
 #[derive(Clone, Debug, PartialEq)]
@@ -194,7 +129,7 @@ impl SelfAffine {
             }
         }
         let mut rng = SplitMix64::new(self.seed);
-        let mut modes = vec![Complex::default(); nx * ny];
+        let mut modes = vec![Complex::new(0.0, 0.0); nx * ny];
         // Signed wavenumber index of grid index i on an axis of n points.
         let signed = |i: usize, n: usize| -> i64 {
             if i <= n / 2 {
@@ -228,20 +163,7 @@ impl SelfAffine {
                 modes[there] = c.conj();
             }
         }
-        // Inverse transform along x (rows), then along y (columns).
-        for row in modes.chunks_mut(nx) {
-            inverse_dft(row);
-        }
-        let mut col = vec![Complex::default(); ny];
-        for i in 0..nx {
-            for j in 0..ny {
-                col[j] = modes[j * nx + i];
-            }
-            inverse_dft(&mut col);
-            for j in 0..ny {
-                modes[j * nx + i] = col[j];
-            }
-        }
+        inverse_2d(&mut modes, nx, ny);
         let mut heights: Vec<f64> = modes.iter().map(|c| c.re).collect();
         let n = heights.len() as f64;
         let mean = heights.iter().sum::<f64>() / n;
@@ -257,6 +179,32 @@ impl SelfAffine {
             ly: self.ly,
             heights,
         })
+    }
+}
+
+/// In-place unnormalised inverse DFT of a row-major `nx × ny` grid,
+/// `x_{ij} = Σ_{kl} c_{kl} e^{+2πi (ki/nx + lj/ny)}`: along x (rows), then along y (columns).
+fn inverse_2d(modes: &mut [Complex], nx: usize, ny: usize) {
+    let mut planner = FftPlannerScalar::<f64>::new();
+    let rows = planner.plan_fft_inverse(nx);
+    let cols = planner.plan_fft_inverse(ny);
+    let mut scratch = vec![
+        Complex::new(0.0, 0.0);
+        rows.get_inplace_scratch_len()
+            .max(cols.get_inplace_scratch_len())
+    ];
+    for row in modes.chunks_exact_mut(nx) {
+        rows.process_with_scratch(row, &mut scratch[..rows.get_inplace_scratch_len()]);
+    }
+    let mut col = vec![Complex::new(0.0, 0.0); ny];
+    for i in 0..nx {
+        for (j, c) in col.iter_mut().enumerate() {
+            *c = modes[j * nx + i];
+        }
+        cols.process_with_scratch(&mut col, &mut scratch[..cols.get_inplace_scratch_len()]);
+        for (j, c) in col.iter().enumerate() {
+            modes[j * nx + i] = *c;
+        }
     }
 }
 
@@ -295,26 +243,40 @@ pub fn log_log_slope(x: &[f64], y: &[f64]) -> f64 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn fft_matches_direct_dft() {
-        let mut a: Vec<Complex> = (0..16)
-            .map(|k| Complex::new((k as f64 * 0.7).sin(), (k as f64 * 0.3).cos()))
-            .collect();
-        let mut b = a.clone();
-        inverse_dft(&mut a);
-        // Direct transform of the same data (through a non-power-of-two path with padding
-        // avoided: compute by hand).
-        let src = b.clone();
-        for (m, out) in b.iter_mut().enumerate() {
-            let mut s = Complex::default();
-            for (k, c) in src.iter().enumerate() {
-                let ang = 2.0 * PI * (k * m) as f64 / 16.0;
-                s = s.add(c.mul(Complex::new(ang.cos(), ang.sin())));
+    /// The direct 2-D sum, `O(n⁴)`: the definition the transform must meet.
+    fn direct(modes: &[Complex], nx: usize, ny: usize) -> Vec<Complex> {
+        let mut out = vec![Complex::new(0.0, 0.0); nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                let mut s = Complex::new(0.0, 0.0);
+                for l in 0..ny {
+                    for k in 0..nx {
+                        let ang = 2.0
+                            * PI
+                            * (((k * i) % nx) as f64 / nx as f64
+                                + ((l * j) % ny) as f64 / ny as f64);
+                        s += modes[l * nx + k] * Complex::new(ang.cos(), ang.sin());
+                    }
+                }
+                out[j * nx + i] = s;
             }
-            *out = s;
         }
-        for (x, y) in a.iter().zip(&b) {
-            assert!((x.re - y.re).abs() < 1e-9 && (x.im - y.im).abs() < 1e-9);
+        out
+    }
+
+    #[test]
+    fn transform_matches_the_direct_sum_for_any_size() {
+        // A power of two, a prime, and mixed radices.
+        for (nx, ny) in [(16, 8), (7, 5), (12, 9), (10, 6)] {
+            let modes: Vec<Complex> = (0..nx * ny)
+                .map(|k| Complex::new((k as f64 * 0.7).sin(), (k as f64 * 0.3).cos()))
+                .collect();
+            let mut fast = modes.clone();
+            inverse_2d(&mut fast, nx, ny);
+            let slow = direct(&modes, nx, ny);
+            for (a, b) in fast.iter().zip(&slow) {
+                assert!((a - b).norm() < 1e-9, "{nx} x {ny}: {a} against {b}");
+            }
         }
     }
 }
