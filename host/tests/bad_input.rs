@@ -37,7 +37,7 @@ use meniscus::scenario::ScenarioFile;
 fn an_out_of_range_invasion_setting_names_its_key() {
     let text = builtin::text("quickstart")
         .unwrap()
-        .replace("relax_steps = 100 ", "relax_steps = 99999999999999999999 ");
+        .replace("relax_steps = 1000 ", "relax_steps = 99999999999999999999 ");
     let msg = match ScenarioFile::from_toml(&text) {
         Ok(_) => panic!("accepted an overflowing relax_steps"),
         Err(e) => e.to_string(),
@@ -46,7 +46,7 @@ fn an_out_of_range_invasion_setting_names_its_key() {
     assert!(!msg.contains("unknown field"), "{msg}");
     let text = builtin::text("quickstart")
         .unwrap()
-        .replace("relax_steps = 100 ", "relax_steps = -1 ");
+        .replace("relax_steps = 1000 ", "relax_steps = -1 ");
     let msg = ScenarioFile::from_toml(&text).unwrap_err().to_string();
     assert!(msg.contains("invasion.relax_steps"), "{msg}");
 }
@@ -235,4 +235,16 @@ fn a_scenario_too_big_for_memory_is_refused() {
         }
         (r, None) => assert!(r.is_ok(), "no figure, no check"),
     }
+}
+
+#[test]
+fn a_relaxed_block_too_small_for_the_grid_is_refused_by_name() {
+    let text = builtin::text("quickstart")
+        .unwrap()
+        .replace("relax_block = 4.0 ", "relax_block = 2.0 ");
+    let ScenarioFile::Invasion(s) = ScenarioFile::from_toml(&text).unwrap() else {
+        panic!("quickstart is an invasion");
+    };
+    let msg = s.validate().unwrap_err().to_string();
+    assert!(msg.contains("relax_block") && msg.contains(">= 3"), "{msg}");
 }

@@ -4,8 +4,9 @@
 //! s_wb 0.02) with a concave one (the fluid creeps ahead along the walls), as in the paper's
 //! Figs. 8 and 10. The curvature (`front_mid - front_wall`) is averaged over the records
 //! after the front has formed, so one noisy record cannot flip the verdict. The two runs take
-//! one thread each, about 20 s apiece at opt-level 3 (8,208 particles filled and relaxed,
-//! 2,732 of them frozen as walls, pool 351, at most about 4,000 particles).
+//! one thread each, about 20 s apiece at opt-level 3 (8,208 particles filled: three copies of
+//! a relaxed 4 x 3 x 6 block; about 2,730 of them frozen as walls, pool about 340, at most
+//! about 4,000 particles).
 
 mod common;
 
@@ -41,7 +42,7 @@ fn run(c: &InvasionConfig, threads: usize) -> InvasionReport {
 
 fn reduced(fluid: Wettability) -> InvasionReport {
     let mut c = InvasionConfig::reduced(fluid, 0.01);
-    c.relax_steps = 60;
+    c.relax_steps = 300;
     c.steps = 900;
     c.record_every = 20;
     c.picture_steps.clear();
@@ -214,4 +215,49 @@ fn returned_wetting_fluid_stays_out_of_the_walls() {
         first.fluid as i64 + b.inflow - b.outflow as i64 - b.leaked as i64
     );
     assert!(b.saturation > first.saturation, "{b:?}");
+}
+
+#[test]
+fn walls_frozen_from_the_relaxed_block_come_from_a_more_uniform_liquid() {
+    // The built-ins relax a periodic block of about 4 units and copy it over the box: the same
+    // number of particles as a fill of the whole box, but relaxed far longer for the cost.
+    let mut block = InvasionConfig::reduced(Wettability::WETTING, 0.01);
+    block.relax_steps = 300;
+    block.steps = 1;
+    block.picture_steps.clear();
+    let (edges, n) = block.fill_block();
+    assert_eq!(n, [3, 1, 1], "12 x 3 x 6 cut into blocks of 4 x 3 x 6");
+    assert_eq!(edges, [4.0, 3.0, 6.0]);
+    // The paper's procedure as first built: the whole box filled at random, 60 steps.
+    let mut random = block.clone();
+    random.relax_block = None;
+    random.relax_steps = 60;
+    random.relax_damping = 0.9;
+    let (b, r) = (run(&block, 1), run(&random, 1));
+    eprintln!(
+        "density spread: block {:.4}, random fill {:.4}; filled {} / {}, walls {} / {}",
+        b.fill_spread, r.fill_spread, b.filled, r.filled, b.boundary, r.boundary
+    );
+    // 3 blocks of round(38 * 72) particles against round(38 * 216): the same density.
+    assert_eq!(b.filled, 3 * 2736);
+    assert_eq!(r.filled, 8208);
+    assert!(
+        b.fill_spread > 0.0 && b.fill_spread < 0.015,
+        "{}",
+        b.fill_spread
+    );
+    assert!(
+        r.fill_spread > 3.0 * b.fill_spread,
+        "{} against {}",
+        r.fill_spread,
+        b.fill_spread
+    );
+    // About the same wall layer either way (one kernel range on both plates).
+    let ratio = b.boundary as f64 / r.boundary as f64;
+    assert!(
+        (0.95..1.05).contains(&ratio),
+        "walls {} against {}",
+        b.boundary,
+        r.boundary
+    );
 }

@@ -1,5 +1,6 @@
 //! The paper's trends with gravity (Tartakovsky & Meakin 2005, Figs. 8-11), at the reduced
-//! scale (the 12 x 3 x 6 parallel-plate slab, 60 relaxation steps, 1500 invasion steps):
+//! scale (the 12 x 3 x 6 parallel-plate slab, 300 relaxation steps of its relaxed block, 1500
+//! invasion steps):
 //!
 //! 1. the non-wetting front is convex, more so at larger g (compared at equal times, steps
 //!    600-1500: at g = 0.001 the front barely enters);
@@ -7,8 +8,10 @@
 //!    mean filled length 1.6 to 2.4, and at equal times).
 //!
 //! (Claim 2, complete filling at g = 0.0001, needs of order 10^5 steps: docs/PAPER.md.)
-//! Measured when written: non-wetting +0.87 (g = 0.01) against +0.20 (g = 0.001); wetting
-//! -0.64 against -0.83 at equal positions, -0.36 against -0.77 at equal times.
+//! Measured (walls frozen from the relaxed block, `relax_block = 4`): non-wetting +0.60
+//! (g = 0.01) against +0.00 (g = 0.001); wetting -0.67 against -0.84 at equal positions,
+//! -0.70 against -0.93 at equal times. (With the old whole-box random fill relaxed 60 steps:
+//! +0.87 / +0.20, -0.64 / -0.83, -0.36 / -0.77.)
 
 mod common;
 
@@ -24,7 +27,7 @@ fn reduced(name: &str, g: f64) -> InvasionReport {
     let sets: Vec<String> = [
         format!("invasion.g={g}"),
         "invasion.steps=1500".into(),
-        "invasion.relax_steps=60".into(),
+        "invasion.relax_steps=300".into(),
         "invasion.picture_steps=[]".into(),
         "invasion.checkpoint_every=0".into(),
     ]

@@ -131,7 +131,7 @@ fn a_tiny_invasion_from_a_file_writes_a_growing_saturation() {
     let file = dir.join("tiny.toml");
     let text = quickstart()
         .replace("name = \"quickstart\"", "name = \"tiny\"")
-        .replace("relax_steps = 100", "relax_steps = 20")
+        .replace("relax_steps = 1000", "relax_steps = 20")
         .replace(
             "picture_steps = [0, 800, 1600, 2400]",
             "picture_steps = [0, 240]",

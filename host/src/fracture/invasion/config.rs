@@ -71,6 +71,15 @@ pub struct InvasionConfig {
     pub relax_steps: u64,
     /// Velocity damping factor applied after every relaxation step.
     pub relax_damping: f64,
+    /// Relax a periodic block of about this edge (units of 3h) instead of the whole box,
+    /// then fill the box with copies of the relaxed block (each side of the box is cut into
+    /// `floor(side / relax_block)` equal parts, at least one, so no edge is shorter than
+    /// `relax_block` unless the side is). Absent: the whole box is
+    /// filled at random and relaxed, as before. A small block can be relaxed for thousands
+    /// of steps at the cost of a few of the whole box, so the walls are frozen from a
+    /// relaxed liquid at its density rather than a barely moved random packing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relax_block: Option<f64>,
     /// Invasion steps.
     pub steps: u64,
     /// Length of the inlet pool (the paper: 1).
@@ -128,8 +137,9 @@ impl InvasionConfig {
             density: 38.0,
             viscosity: params::FRACTURE.viscosity,
             dt: 0.025,
-            relax_steps: 200,
-            relax_damping: 0.9,
+            relax_steps: 1000,
+            relax_damping: 0.98,
+            relax_block: Some(4.0),
             steps: 4000,
             pool_length: 1.0,
             outflow_length: 1.0,
@@ -155,7 +165,6 @@ impl InvasionConfig {
                 thickness: 8.0,
                 ..ApertureSpec::paper()
             },
-            relax_steps: 60,
             steps: 2000,
             picture_steps: vec![700, 1400, 2000],
             ..InvasionConfig::paper(fluid, g)
@@ -174,7 +183,6 @@ impl InvasionConfig {
                 thickness: 6.0,
                 ..ApertureSpec::paper()
             },
-            relax_steps: 100,
             steps: 1200,
             picture_steps: vec![400, 800, 1200],
             ..InvasionConfig::paper(fluid, g)
@@ -282,6 +290,15 @@ fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
         "must be > 0",
     )?;
     need(pos(c.wall_layer), "wall_layer", c.wall_layer, "must be > 0")?;
+    if let Some(b) = c.relax_block {
+        need(
+            b.is_finite() && b >= 3.0,
+            "relax_block",
+            b,
+            "must be >= 3 (the periodic block needs three cells of 3h along each side; \
+             4 is a good choice) or absent (the whole box is relaxed)",
+        )?;
+    }
     need(
         c.bin.is_finite() && c.bin >= 0.05,
         "bin",
@@ -378,6 +395,27 @@ fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
 }
 
 impl InvasionConfig {
+    /// The relaxed block's edges and how many copies of it fill the box along each axis:
+    /// the whole box and one copy without [`InvasionConfig::relax_block`].
+    pub fn fill_block(&self) -> ([f64; 3], [usize; 3]) {
+        let f = &self.fracture;
+        let sides = [f.lx, f.ly, f.thickness];
+        match self.relax_block {
+            None => (sides, [1, 1, 1]),
+            Some(b) => {
+                let n = sides.map(|l| ((l / b).floor() as usize).max(1));
+                (
+                    [
+                        sides[0] / n[0] as f64,
+                        sides[1] / n[1] as f64,
+                        sides[2] / n[2] as f64,
+                    ],
+                    n,
+                )
+            }
+        }
+    }
+
     /// Morris's three limits on the time step (MODEL.md [14]-[15]) at the fill density:
     /// the sound speed of the fracture set's van der Waals equation [10] there, the
     /// kinematic viscosity `η / ρ`, and gravity as the least acceleration.

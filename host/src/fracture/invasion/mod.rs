@@ -9,12 +9,21 @@
 //!
 //! **Procedure** (the paper's, in order):
 //!
-//! 1. *Fill and relax.* The box `[0, lx) x [0, ly) x [0, thickness)` is filled with particles
-//!    at uniformly random, seeded positions at the liquid number density (38 per unit volume
-//!    for the fracture set, MODEL.md "The paper's parameter sets") and relaxed in a periodic
-//!    box without gravity: velocity Verlet [14]-[15] with the forces [8], [11]-[12], and after
-//!    every step all velocities are multiplied by a damping factor, until the liquid is
-//!    uniform.
+//! 1. *Fill and relax.* A periodic box is filled with particles at uniformly random, seeded
+//!    positions at the liquid number density (38 per unit volume for the fracture set,
+//!    MODEL.md "The paper's parameter sets") and relaxed without gravity: velocity Verlet
+//!    [14]-[15] with the forces [8], [11]-[12], and after every step all velocities are
+//!    multiplied by a damping factor, until the liquid is uniform. With `relax_block` (the
+//!    built-ins: 4) the periodic box is a block of about that edge (`fill_block`: each side of
+//!    the fracture's box cut into equal parts) relaxed for `relax_steps` (the built-ins: 1000
+//!    at damping 0.98) and then copied over the box `[0, lx) x [0, ly) x [0, thickness)`;
+//!    without it the whole box is filled and relaxed. The block costs a few thousand particles
+//!    per step, so it can be relaxed to a liquid: the SPH density's spread (rms over mean,
+//!    `InvasionReport::fill_spread`) is 0.2% after 1000 steps of the block, against 4.2% for
+//!    the whole box filled at random and relaxed 60 steps (the small scale's old setting;
+//!    200 steps at the paper's scale moved the particles little more, the damping of 0.9 per
+//!    step stopping them within a few steps). The walls are then frozen from a relaxed liquid
+//!    at its density, as the paper's procedure says, not from a barely moved random packing.
 //! 2. *Impose the fracture.* Particles on the solid side within `wall_layer` (one kernel range
 //!    `3h = 1`) of a wall are frozen as boundary particles (immobile, in the density sum [9]
 //!    and in [8] and [12]). The distance is the true distance to the wall surface, sampled
@@ -55,7 +64,11 @@
 //!    6417) and 610 sat in the walls (9.5%), mean curvature -0.38 over steps 700-2000; with
 //!    it none (about 220,000 returns) and the front turns convex (+0.23). So the concave
 //!    wetting front of this model is carried in part by fluid inside the random wall layer.
-//!    Which front is the paper's is open, so the built-ins keep it off.
+//!    Which front is the paper's is open, so the built-ins keep it off. Walls frozen from the
+//!    relaxed block (the built-ins since) change little (small scale, g = 0.01, 2000 steps:
+//!    curvature -0.60, -0.54, -0.33 over steps 200-600, 600-1200, 1200-2000 against -0.57,
+//!    -0.51, -0.29 from the random fill; 5.9% of the inflow leaked against 7.6%): the seepage
+//!    is the wetting attraction of a liquid-like layer, not holes in a random packing.
 //!
 //! **Measures** (written to `invasion.csv`, one row every `record_every` steps):
 //!
@@ -133,6 +146,10 @@ pub struct InvasionReport {
     pub max_particles: usize,
     /// Wall time of the relaxation in this invocation, seconds.
     pub relax_seconds: f64,
+    /// The relaxed fill's (or block's) density spread, rms over mean, when this invocation
+    /// relaxed it (0 for a run resumed in the invasion): how uniform the liquid is that the
+    /// walls are frozen from (a random fill relaxed a few steps: 3-4%).
+    pub fill_spread: f64,
     /// Wall time of the invasion in this invocation, seconds.
     pub invade_seconds: f64,
 }
@@ -193,6 +210,7 @@ pub struct Invasion {
     dir: std::path::PathBuf,
     started: Instant,
     relax_seconds: f64,
+    fill_spread: f64,
     invade_started: Option<Instant>,
 }
 
@@ -236,6 +254,7 @@ impl Invasion {
             dir: std::path::PathBuf::new(),
             started: Instant::now(),
             relax_seconds: 0.0,
+            fill_spread: 0.0,
             invade_started: None,
         })
     }
@@ -262,6 +281,7 @@ impl Invasion {
             pool: self.books.target as usize,
             max_particles: self.books.max_particles as usize,
             relax_seconds: self.relax_seconds,
+            fill_spread: self.fill_spread,
             invade_seconds: self
                 .invade_started
                 .map_or(0.0, |t| t.elapsed().as_secs_f64()),
@@ -321,6 +341,36 @@ impl Invasion {
         self.collection.push(entry);
         let path = self.dir.join(PVD);
         crate::output::pvd::write_file(&path, &self.collection).map_err(out_err(&path))
+    }
+
+    /// The relaxed block copied over the whole box (the fill itself without
+    /// `relax_block`), in the box's cell order.
+    fn tiled(&self, block: &[DVec3]) -> Result<Vec<DVec3>, HostError> {
+        let c = self.c();
+        let (edges, n) = c.fill_block();
+        if n == [1, 1, 1] {
+            return Ok(block.to_vec());
+        }
+        let s = &c.fracture;
+        let spec =
+            Config::periodic_box(Dim::Three, DVec3::ZERO, DVec3::new(s.lx, s.ly, s.thickness))
+                .validate()
+                .map_err(|e| HostError::Core(format!("the fill's box: {e}")))?;
+        let mut all = Vec::with_capacity(block.len() * n[0] * n[1] * n[2]);
+        for k in 0..n[2] {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let o = DVec3::new(
+                        i as f64 * edges[0],
+                        j as f64 * edges[1],
+                        k as f64 * edges[2],
+                    );
+                    all.extend(block.iter().map(|&p| p + o));
+                }
+            }
+        }
+        all.sort_by_key(|&p| spec.cell_of(p));
+        Ok(all)
     }
 
     /// The state of the fracture imposed on the relaxed fill `filled`.
@@ -643,15 +693,16 @@ impl Protocol for Invasion {
 
     fn initial(&mut self) -> Result<State, HostError> {
         let c = self.s.invasion.clone();
-        let s = &c.fracture;
-        let hi = DVec3::new(s.lx, s.ly, s.thickness);
+        // The whole box, or the block that will be copied over it.
+        let (edges, _) = c.fill_block();
+        let hi = DVec3::from_array(edges);
         let mut config = Config::periodic_box(Dim::Three, DVec3::ZERO, hi);
         config.domain.periodic = [true, true, true];
         config.dt = 0.5 * c.dt;
         let spec = config
             .validate()
             .map_err(|e| HostError::Core(format!("the relaxation box: {e}")))?;
-        let n = (c.density * s.lx * s.ly * s.thickness).round() as usize;
+        let n = (c.density * edges[0] * edges[1] * edges[2]).round() as usize;
         let rng = &mut self.rng;
         let mut pos: Vec<DVec3> = (0..n)
             .map(|_| DVec3::new(uniform(rng), uniform(rng), uniform(rng)) * hi)
@@ -807,7 +858,16 @@ impl Protocol for Invasion {
         _ex: &AnyExecutor,
     ) -> Result<Next, HostError> {
         self.relax_seconds = self.started.elapsed().as_secs_f64();
-        let filled = sim.positions().to_vec();
+        let rho = sim.densities();
+        let mean = rho.iter().sum::<f64>() / rho.len().max(1) as f64;
+        let spread =
+            (rho.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / rho.len().max(1) as f64).sqrt();
+        self.fill_spread = spread / mean;
+        crate::note!(
+            "relaxed fill: density {mean:.2}, spread (rms) {spread:.2} ({:.1}%)",
+            100.0 * self.fill_spread
+        );
+        let filled = self.tiled(sim.positions())?;
         Ok(Next::Rebuild(Box::new(self.impose(&filled)?)))
     }
 
