@@ -457,6 +457,19 @@ impl Invasion {
         let mut pos = walls;
         pos.extend(pool);
         pos.extend(resident);
+        // Partners within the kernel range (the box padded by one range along its closed axes,
+        // so the count's periodic binning finds no pair across them): what `meniscus bench
+        // --neighbors` compares with.
+        let padded = Domain {
+            lo: DVec3::ZERO,
+            hi: DVec3::new(lx + 1.0, ly, lz + 1.0),
+            periodic: [true, true, true],
+        };
+        crate::note!(
+            "{} particles at the start of the invasion, {:.1} neighbours each on average",
+            pos.len(),
+            crate::bench::count_neighbors(&pos, &padded, Dim::Three)
+        );
         Ok(State {
             config,
             kinds,
