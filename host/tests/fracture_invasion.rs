@@ -43,7 +43,7 @@ fn run(c: &InvasionConfig, threads: usize) -> InvasionReport {
 fn reduced(fluid: Wettability) -> InvasionReport {
     let mut c = InvasionConfig::reduced(fluid, 0.01);
     c.relax_steps = 300;
-    c.steps = 900;
+    c.steps = 1200;
     c.record_every = 20;
     c.picture_steps.clear();
     let t = std::time::Instant::now();
@@ -91,8 +91,10 @@ fn common_checks(rep: &InvasionReport) {
 fn non_wetting_front_is_convex() {
     let rep = reduced(Wettability::NON_WETTING);
     common_checks(&rep);
-    let k = mean_curvature(&rep, 400);
-    eprintln!("non-wetting mean curvature (steps >= 400): {k:+.3}");
+    // From walls frozen from the relaxed block the convex front forms later than from the
+    // random fill (steps 400-900: +0.01), so the window starts at step 600.
+    let k = mean_curvature(&rep, 600);
+    eprintln!("non-wetting mean curvature (steps >= 600): {k:+.3}");
     assert!(k > 0.1, "non-wetting front not convex: {k}");
     assert_eq!(rep.last().unwrap().leaked, 0);
 }
@@ -101,8 +103,8 @@ fn non_wetting_front_is_convex() {
 fn wetting_front_is_concave() {
     let rep = reduced(Wettability::WETTING);
     common_checks(&rep);
-    let k = mean_curvature(&rep, 400);
-    eprintln!("wetting mean curvature (steps >= 400): {k:+.3}");
+    let k = mean_curvature(&rep, 600);
+    eprintln!("wetting mean curvature (steps >= 600): {k:+.3}");
     assert!(k < -0.1, "wetting front not concave: {k}");
 }
 
