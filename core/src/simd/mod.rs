@@ -2,7 +2,7 @@
 //!
 //! The pair passes ([`crate::passes::density_block`], [`crate::passes::forces_block`]) take
 //! one particle at a time. [`gather_spans`] collects its partners over all its forward spans
-//! into a buffer of hits ([`crate::grid::Hits`]); then, per buffer, [`density_terms`] gives
+//! into a buffer of hits ([`Hits`]); then, per buffer, [`density_terms`] gives
 //! the kernel `W(r)` \[5\] and adds `m_j W` to the particle's density, [`force_terms`] the four
 //! coefficients of the two accelerations (below) from `r = √r²`, `(1/r) dW/dr`, the pressures
 //! \[10\], the viscosities and the pairwise force's `s_ij cos(1.5 π r/3h)/r` \[11\], and
@@ -20,7 +20,7 @@
 //!
 //! A particle's own sums are four partial sums ([`LaneSums`]): hit `k` of a buffer adds to
 //! lane `k mod 4`, and a full buffer is handed over in whole groups of four
-//! ([`crate::grid::Hits::flush_groups`]), so a hit's lane is its rank among the particle's
+//! ([`Hits::flush_groups`]), so a hit's lane is its rank among the particle's
 //! hits modulo four wherever the buffer fills. The scalar code sums the same way; four sums
 //! also break the chain of dependent additions a single sum would be.
 //!
@@ -32,7 +32,12 @@
 //! * `a_j += cj_d d - cj_v v_ij` with `cj_d = m_i press - pair/m_j`, `cj_v = m_i visc`.
 #![allow(unsafe_code)]
 
-use crate::grid::{GridView, Hits, Span, HIT_CAPACITY as BATCH};
+use crate::grid::{GridView, Span};
+use hits::HIT_CAPACITY as BATCH;
+
+mod hits;
+pub use hits::Hits;
+pub(crate) use hits::HIT_CAPACITY;
 
 #[cfg(target_arch = "x86_64")]
 mod ops;

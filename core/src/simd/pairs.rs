@@ -3,8 +3,8 @@
 //! code's operations in its order ([`super::density_terms`], [`super::force_terms`],
 //! [`super::pair_accelerations`]), so every width gives the same bits.
 
+use super::Hits;
 use super::{kind_indices, DensityTerms, ForceTerms, LaneSums, Partners, Side};
-use crate::grid::Hits;
 use crate::passes::Physics;
 use glam::DVec3;
 

@@ -4,8 +4,9 @@
 //! distance arithmetic is the same IEEE operations, and only the packing of the hits into
 //! the buffer differs.
 
+use super::{Hits, HIT_CAPACITY as BATCH};
 use super::{Marks, Plan};
-use crate::grid::{Hits, Span, HIT_CAPACITY as BATCH, MAX_RANGES};
+use crate::grid::{Span, MAX_RANGES};
 #[cfg(target_arch = "x86_64")]
 use core::arch::x86_64::*;
 use glam::DVec3;
