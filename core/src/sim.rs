@@ -430,7 +430,7 @@ impl<S: Storage> Simulation<S> {
     }
 
     /// Marks `a(t)` stale after velocities changed, if it depends on them: only the viscous
-    /// term [8] does, so inviscid kinds keep it.
+    /// term \[8\] does, so inviscid kinds keep it.
     fn velocities_changed(&mut self) {
         let k = &self.physics.kinds;
         if (0..k.len()).any(|i| k.viscosity(i as u8) != 0.0) {

@@ -6,9 +6,9 @@ use glam::DVec3;
 /// Hits [`Hits`] holds (a multiple of the vector lanes' 4, and at least a batch).
 pub(crate) const HIT_CAPACITY: usize = 128;
 
-/// Scratch for [`GridView::scan`]: compacted hits, up to [`HIT_CAPACITY`], as partner index
-/// and separation (`r²` is recomputed from it: a store costs more). Make one per task
-/// and reuse it (clearing it per call would cost more than the scan of a short run). Its
+/// Scratch for [`crate::grid::GridView::scan`]: compacted hits, up to [`HIT_CAPACITY`], as
+/// partner index and separation (`r²` is recomputed from it: a store costs more). Make one per
+/// task and reuse it (clearing it per call would cost more than the scan of a short run). Its
 /// indices start at 0, so they stay valid for any non-empty particle array a scan fills them
 /// from.
 #[derive(Clone, Debug)]
