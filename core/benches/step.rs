@@ -125,10 +125,11 @@ fn passes(c: &mut Criterion) {
     let mut cell_of = vec![0u32; n];
     let mut order = vec![0u32; n];
     let mut cell_start = vec![0u32; spec.cells() + 1];
+    let ids: Vec<u32> = (0..n as u32).collect();
     let sort =
         |pos: &mut Vec<DVec3>, cell_of: &mut Vec<u32>, order: &mut Vec<u32>, cs: &mut Vec<u32>| {
             cell_pass(&spec, pos, 0, cell_of);
-            sort_pass(&spec, cell_of, cs, order);
+            sort_pass(&spec, cell_of, &ids, cs, order);
             permute(order, pos);
             permute(order, cell_of);
         };

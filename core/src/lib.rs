@@ -17,6 +17,8 @@
 //! * [`exec`]: how a step runs its passes (serially here; on threads in the host crate):
 //!   the `unsafe trait` [`Executor`](exec::Executor) and its contract.
 //! * [`sim`]: [`Simulation`], which owns nothing: it borrows its buffers ([`storage`]).
+//! * [`halo`]: the hooks of a domain-decomposed step (ghosts, particles handed between
+//!   ranks); the communication is the caller's.
 //! * [`timestep`], [`diagnostics`], [`placement`], [`params`], [`error`].
 //!
 //! A step never allocates; capacities are fixed when a simulation is made.
@@ -64,6 +66,7 @@ pub mod eos;
 pub mod error;
 pub mod exec;
 mod grid;
+pub mod halo;
 pub mod kernel;
 pub mod kinds;
 pub mod pairwise;

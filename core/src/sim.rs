@@ -35,6 +35,7 @@ use crate::eos::VanDerWaals;
 use crate::error::{check, AddError, AddErrorKind, ConfigError, KindError, StepError};
 use crate::exec::{Executor, Serial};
 use crate::grid::{self, Blocks, GridSpec, GridView};
+use crate::halo::{Halo, HaloStepError, Moved, NoHalo};
 use crate::kernel::Kernel;
 use crate::kinds::{Kind, KindId, KindTable};
 use crate::pairwise::PairForce;
@@ -119,6 +120,14 @@ impl Config {
             return Err(ConfigError::TimeStepTooLarge { dt, limit });
         }
         Ok(())
+    }
+}
+
+/// The value of a result that cannot fail (a step or evaluation without a halo).
+fn never(r: Result<(), core::convert::Infallible>) {
+    match r {
+        Ok(()) => {}
+        Err(e) => match e {},
     }
 }
 
@@ -362,6 +371,13 @@ impl<S: Storage> Simulation<S> {
         &self.store.view().vel[..self.len]
     }
 
+    /// The predicted velocities `v* = v(t) + Δt a(t)` of the last drift \[14\] (what the
+    /// viscous term of the force evaluation reads; equal to the velocities after a
+    /// re-evaluation). A decomposed run sends them with its ghosts ([`crate::halo`]).
+    pub fn predicted_velocities(&self) -> &[DVec3] {
+        &self.store.view().vel_pred[..self.len]
+    }
+
     /// Accelerations `a(t)` at the last force evaluation (current after a step or
     /// [`Self::evaluate`]).
     pub fn accelerations(&self) -> &[DVec3] {
@@ -443,6 +459,44 @@ impl<S: Storage> Simulation<S> {
     /// ([`AddErrorKind::CannotWrap`]: checked after wrapping) hands it back. Returns its
     /// index.
     pub fn add_particle(&mut self, p: Particle) -> Result<usize, AddError> {
+        let id = self.next_id;
+        let mobile = self.physics.kinds.contains(p.kind) && self.physics.kinds.mobile(p.kind.0);
+        let acc = if mobile {
+            self.physics.gravity
+        } else {
+            DVec3::ZERO
+        };
+        let i = self.push(Moved {
+            particle: p,
+            vel_pred: p.vel,
+            acc,
+            id,
+        })?;
+        self.next_id = self.next_id.wrapping_add(1);
+        Ok(i)
+    }
+
+    /// Adds a particle handed over by another rank of a decomposed run ([`crate::halo`]) with
+    /// its whole state: predicted velocity, acceleration and global id (the id the next
+    /// [`Self::add_particle`] gives becomes at least `id + 1`). Checked as
+    /// [`Self::add_particle`] is; a non-finite predicted velocity or acceleration is
+    /// [`AddErrorKind::NonFinite`] too. Like every addition it leaves `a(t)` approximate for
+    /// the next step, which uses the given one.
+    pub fn add_moved(&mut self, m: Moved) -> Result<usize, AddError> {
+        if !(m.vel_pred.is_finite() && m.acc.is_finite()) {
+            return Err(AddError {
+                kind: AddErrorKind::NonFinite,
+                particle: m.particle,
+            });
+        }
+        let i = self.push(m)?;
+        self.next_id = self.next_id.max(m.id.wrapping_add(1));
+        Ok(i)
+    }
+
+    /// The checks and the write of [`Self::add_particle`] and [`Self::add_moved`].
+    fn push(&mut self, m: Moved) -> Result<usize, AddError> {
+        let p = m.particle;
         let reject = |kind| Err(AddError { kind, particle: p });
         if !self.physics.kinds.contains(p.kind) {
             return reject(AddErrorKind::UnknownKind);
@@ -466,22 +520,16 @@ impl<S: Storage> Simulation<S> {
             return reject(AddErrorKind::Full);
         }
         let i = self.len;
-        let mobile = self.physics.kinds.mobile(p.kind.0);
         let b = &mut self.store.buffers();
         b.pos[i] = pos;
         b.vel[i] = p.vel;
-        b.vel_pred[i] = p.vel;
-        b.acc[i] = if mobile {
-            self.physics.gravity
-        } else {
-            DVec3::ZERO
-        };
+        b.vel_pred[i] = m.vel_pred;
+        b.acc[i] = m.acc;
         b.rho[i] = 0.0;
         b.pres[i] = 0.0;
         b.wall_d[i] = f64::INFINITY;
         b.kind[i] = p.kind.0;
-        b.id[i] = self.next_id;
-        self.next_id = self.next_id.wrapping_add(1);
+        b.id[i] = m.id;
         self.len += 1;
         self.particles_changed();
         Ok(i)
@@ -632,12 +680,28 @@ impl<S: Storage> Simulation<S> {
         }
     }
 
+    /// [`Self::evaluate`] for one rank of a decomposed run ([`crate::halo`]): always a whole
+    /// force evaluation (the ghosts are the halo's to bring), with `halo`'s hooks in it.
+    /// The ghosts it adds stay until the caller removes them.
+    pub fn evaluate_with_halo<E: Executor, H: Halo>(
+        &mut self,
+        ex: &E,
+        halo: &mut H,
+    ) -> Result<(), H::Error> {
+        self.refresh_with(ex, halo)
+    }
+
     /// Recomputes grid, densities, pressures and `a(t)` for the current state.
     pub(crate) fn refresh<E: Executor>(&mut self, ex: &E) {
+        never(self.refresh_with(ex, &mut NoHalo));
+    }
+
+    /// [`Self::refresh`] with a halo's hooks.
+    fn refresh_with<E: Executor, H: Halo>(&mut self, ex: &E, halo: &mut H) -> Result<(), H::Error> {
         let n = self.len;
         let b = &mut self.store.buffers();
         b.vel_pred[..n].copy_from_slice(&b.vel[..n]);
-        self.update_forces(ex);
+        self.update_forces(ex, halo)
     }
 
     /// `acc` now holds `a(t)` of the current state, kinds and walls.
@@ -650,18 +714,35 @@ impl<S: Storage> Simulation<S> {
     /// Recomputes grid, densities and pressures (not forces) if stale.
     pub(crate) fn ensure_fresh<E: Executor>(&mut self, ex: &E) {
         if !self.fresh {
-            self.update_grid_and_density(ex, false);
+            never(self.update_grid_and_density(ex, false, &mut NoHalo));
         }
     }
 
     /// One step with the passes run by `ex`. Bitwise the same for every executor.
     pub fn step_with<E: Executor>(&mut self, ex: &E) -> Result<(), StepError> {
+        match self.step_with_halo(ex, &mut NoHalo) {
+            Ok(()) => Ok(()),
+            Err(HaloStepError::Step(e)) => Err(e),
+            Err(HaloStepError::Halo(e)) => match e {},
+        }
+    }
+
+    /// One step of one rank of a decomposed run ([`crate::halo`]): [`Self::step_with`] with
+    /// `halo`'s hooks before the grid (after the drift, and before a re-evaluation of a stale
+    /// `a(t)`) and after the density sum. Owned particles come out bitwise as in the
+    /// single-process step when the halo brings every ghost within `3h` of them. The ghosts
+    /// the halo added are still there after it: remove them before reading the state.
+    pub fn step_with_halo<E: Executor, H: Halo>(
+        &mut self,
+        ex: &E,
+        halo: &mut H,
+    ) -> Result<(), HaloStepError<H::Error>> {
         let dt = self.config.dt;
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(StepError::BadTimeStep(dt));
+            return Err(HaloStepError::Step(StepError::BadTimeStep(dt)));
         }
         if self.acc_state() == AccState::Stale {
-            self.refresh(ex);
+            self.refresh_with(ex, halo).map_err(HaloStepError::Halo)?;
         }
         let n = self.len;
         let t_new = self.time + dt;
@@ -687,7 +768,8 @@ impl<S: Storage> Simulation<S> {
         }
         self.time = t_new;
         self.steps += 1;
-        self.update_forces(ex);
+        self.update_forces(ex, halo).map_err(HaloStepError::Halo)?;
+        let n = self.len;
         {
             let b = &mut self.store.buffers();
             let (kinds, kind, acc) = (&self.physics.kinds, &b.kind[..n], &b.acc[..n]);
@@ -695,7 +777,7 @@ impl<S: Storage> Simulation<S> {
                 passes::kick(dt, kinds, kind, acc, s, v)
             });
         }
-        self.check_finite()
+        self.check_finite().map_err(HaloStepError::Step)
     }
 
     fn check_finite(&self) -> Result<(), StepError> {
@@ -715,7 +797,13 @@ impl<S: Storage> Simulation<S> {
     /// them; [`Self::ids`] keeps track), then densities \[9\] and pressures \[10\]. With
     /// `forces_follow`, `a(t)` is about to be overwritten and is not moved.
     #[allow(unsafe_code)] // `Shared::new`, with its contract argued at the call.
-    fn update_grid_and_density<E: Executor>(&mut self, ex: &E, forces_follow: bool) {
+    fn update_grid_and_density<E: Executor, H: Halo>(
+        &mut self,
+        ex: &E,
+        forces_follow: bool,
+        halo: &mut H,
+    ) -> Result<(), H::Error> {
+        halo.before_grid(self)?;
         let n = self.len;
         let spec = self.spec;
         let b = &mut self.store.buffers();
@@ -725,7 +813,13 @@ impl<S: Storage> Simulation<S> {
                 grid::cell_pass(&spec, pos, s, out)
             });
         }
-        grid::sort_pass(&spec, &b.cell_of[..n], b.cell_start, &mut b.order[..n]);
+        grid::sort_pass(
+            &spec,
+            &b.cell_of[..n],
+            &b.id[..n],
+            b.cell_start,
+            &mut b.order[..n],
+        );
         b.permute_into_cell_order(n, forces_follow);
         for c in 0..spec.cells() {
             let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
@@ -758,16 +852,22 @@ impl<S: Storage> Simulation<S> {
                 });
             }
         }
-        let rho = &b.rho[..n];
+        halo.after_density(&b.id[..n], &mut b.rho[..n])?;
+        let (rho, phys) = (&b.rho[..n], &self.physics);
         ex.run((&mut b.pres[..n], &mut b.inv_rho[..n]), |s, (p, inv)| {
             passes::pressure(phys, rho, s, p, inv)
         });
         self.fresh = true;
+        Ok(())
     }
 
     #[allow(unsafe_code)] // `Shared::new`, with its contract argued at the call.
-    fn update_forces<E: Executor>(&mut self, ex: &E) {
-        self.update_grid_and_density(ex, true);
+    fn update_forces<E: Executor, H: Halo>(
+        &mut self,
+        ex: &E,
+        halo: &mut H,
+    ) -> Result<(), H::Error> {
+        self.update_grid_and_density(ex, true, halo)?;
         let n = self.len;
         self.physics.beta_max = self.walls.beta_max();
         let b = &mut self.store.buffers();
@@ -830,6 +930,7 @@ impl<S: Storage> Simulation<S> {
             passes::forces_finish(phys, kind, s, a)
         });
         self.accelerations_computed();
+        Ok(())
     }
 
     /// A read-only grid view (valid after `ensure_fresh` or a step).

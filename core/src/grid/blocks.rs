@@ -108,7 +108,8 @@ mod tests {
         cell_pass(spec, pos, 0, &mut cell_of);
         let mut cell_start = std::vec![0u32; spec.cells() + 1];
         let mut order = std::vec![0u32; pos.len()];
-        sort_pass(spec, &cell_of, &mut cell_start, &mut order);
+        let ids: std::vec::Vec<u32> = (0..pos.len() as u32).collect();
+        sort_pass(spec, &cell_of, &ids, &mut cell_start, &mut order);
         let mut p = pos.to_vec();
         permute(&mut order, &mut p);
         let mut cells = cell_of.clone();

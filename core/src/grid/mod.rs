@@ -9,10 +9,11 @@
 //! a full query ([`GridView::for_each_neighbor`]) visits the `(2 reach + 1)^d` cells around
 //! it (125 in 3D at reach 2, 27 at reach 1), and the pair passes visit each pair once through
 //! the forward half of that stencil ([`GridView::forward_spans`]).
-//! [`sort_pass`] is a stable counting sort: `order` lists particle indices cell by cell,
-//! ascending within a cell, and [`permute`] then moves every per-particle array into that
-//! order, so a cell's particles are one contiguous run and neighbour sums always run in the
-//! same order (determinism).
+//! [`sort_pass`] is a counting sort by cell, then by id within a cell: `order` lists particle
+//! indices cell by cell, and [`permute`] then moves every per-particle array into that order,
+//! so a cell's particles are one contiguous run and neighbour sums always run in the same
+//! order (determinism), whichever subset of the particles a process holds (a decomposed
+//! run's rank with its ghosts sorts its particles as the whole set does).
 //! Periodic axes need at least three supports (`3 reach` cells, so the visited cells are
 //! distinct) and each visited cell carries the image shift of its wrap, so no per-pair minimum-image test is
 //! needed. On non-periodic axes a particle outside the box is counted in the edge cell, which

@@ -40,9 +40,23 @@ pub fn cell_pass(spec: &GridSpec, pos: &[DVec3], start: usize, out: &mut [u32]) 
     }
 }
 
-/// Counting sort of particles by the cells in `cell_of[..n]` into `order`, with
-/// `cell_start` of length `cells + 1`. Stable: ascending index within each cell.
-pub fn sort_pass(spec: &GridSpec, cell_of: &[u32], cell_start: &mut [u32], order: &mut [u32]) {
+/// Sorts the particles by the cells in `cell_of[..n]` into `order` (`order[k]` is the old
+/// index of the particle that goes to place `k`), with `cell_start` of length `cells + 1`:
+/// a counting sort by cell, then within each cell by `id` (ties by index).
+///
+/// The order within a cell is therefore a function of the cell's particles alone, not of the
+/// order they came in: a process that holds only some of the particles (a rank of a
+/// decomposed run with its ghosts) sorts those it holds exactly as the whole set sorts them,
+/// so every pair is visited and every sum is taken in the same order. The counting sort keeps
+/// the previous order, which was by id, so only particles that changed cells are out of
+/// place: the insertion sort moves just those.
+pub fn sort_pass(
+    spec: &GridSpec,
+    cell_of: &[u32],
+    id: &[u32],
+    cell_start: &mut [u32],
+    order: &mut [u32],
+) {
     let cells = spec.cells();
     let cell_start = &mut cell_start[..cells + 1];
     cell_start.fill(0);
@@ -62,11 +76,52 @@ pub fn sort_pass(spec: &GridSpec, cell_of: &[u32], cell_start: &mut [u32], order
         cell_start[c] = cell_start[c - 1];
     }
     cell_start[0] = 0;
+    for c in 0..cells {
+        let run = &mut order[cell_start[c] as usize..cell_start[c + 1] as usize];
+        sort_by_id(run, id);
+    }
+}
+
+/// Insertion sort of old indices by their particles' ids, stable (ties keep index order).
+fn sort_by_id(run: &mut [u32], id: &[u32]) {
+    for k in 1..run.len() {
+        let x = run[k];
+        let key = id[x as usize];
+        let mut j = k;
+        while j > 0 && id[run[j - 1] as usize] > key {
+            run[j] = run[j - 1];
+            j -= 1;
+        }
+        run[j] = x;
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_order_within_a_cell_is_by_id_whatever_the_order_in() {
+        let domain = crate::domain::Domain {
+            lo: DVec3::ZERO,
+            hi: DVec3::new(4.0, 4.0, 1.0),
+            periodic: [false; 3],
+        };
+        let spec = GridSpec::new(&domain, crate::domain::Dim::Two, 1.0).expect("a small grid");
+        // Particles 0..6 in cells 1, 0, 1, 1, 0, 1 with ids 9, 3, 2, 7, 1, 2.
+        let cell_of = [1u32, 0, 1, 1, 0, 1];
+        let id = [9u32, 3, 2, 7, 1, 2];
+        let mut cell_start = std::vec![0u32; spec.cells() + 1];
+        let mut order = [0u32; 6];
+        sort_pass(&spec, &cell_of, &id, &mut cell_start, &mut order);
+        // Cell 0: ids 1, 3; cell 1: ids 2, 2 (index 2 before 5), 7, 9.
+        assert_eq!(order, [4, 1, 2, 5, 3, 0]);
+        // A subset, in another order, sorts the same way.
+        let (cell_of, id) = ([1u32, 1, 0], [9u32, 7, 3]);
+        let mut order = [0u32; 3];
+        sort_pass(&spec, &cell_of, &id, &mut cell_start, &mut order);
+        assert_eq!(order, [2, 1, 0]);
+    }
 
     #[test]
     fn permute_gathers_and_keeps_the_order() {

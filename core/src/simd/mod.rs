@@ -551,7 +551,8 @@ mod tests {
         grid::cell_pass(&spec, &pos, 0, &mut cell_of);
         let mut cell_start = std::vec![0u32; spec.cells() + 1];
         let mut order = std::vec![0u32; pos.len()];
-        grid::sort_pass(&spec, &cell_of, &mut cell_start, &mut order);
+        let ids: std::vec::Vec<u32> = (0..pos.len() as u32).collect();
+        grid::sort_pass(&spec, &cell_of, &ids, &mut cell_start, &mut order);
         grid::permute(&mut order, &mut pos);
         grid::permute(&mut order, &mut cell_of);
         let view = GridView {
