@@ -216,6 +216,9 @@ pub enum HostError {
         /// Why, and the fix.
         message: String,
     },
+    /// The ranks of a decomposed run could not communicate, or one of them gave up.
+    #[error("between the ranks of the run: {0}")]
+    Comm(#[from] crate::comm::CommError),
     /// The thread pool could not start.
     #[error(transparent)]
     Pool(#[from] crate::exec::PoolError),

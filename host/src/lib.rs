@@ -13,6 +13,8 @@
 //!   atomically.
 //! * [`fracture`]: self-affine surfaces, apertures, the invasion experiment.
 //! * [`studies`]: the validation studies against theory.
+//! * [`comm`]: the ranks' transport of a decomposed run (the [`comm::Comm`] trait; one rank,
+//!   threads of this process, or MPI with the `mpi` feature).
 //! * [`exec`]: a rayon executor for core's passes, bitwise equal to the serial step;
 //!   [`bench`]: `meniscus bench`; [`rng`]: seeded SplitMix64.
 //! * [`error`]: the typed errors.
@@ -33,6 +35,7 @@ macro_rules! note {
 }
 
 pub mod bench;
+pub mod comm;
 pub mod error;
 pub mod exec;
 pub mod fracture;

@@ -1,0 +1,96 @@
+//! Checks the MPI transport of `meniscus::comm` on the ranks of an `mpirun`: the same
+//! self-check as the in-process tests ([`meniscus::comm::selfcheck`]), a disagreement that
+//! every rank must see, and with `--abort RANK` an abort that must end every rank with a
+//! nonzero exit and the message printed once.
+//!
+//! ```text
+//! cargo build --features mpi -p meniscus --examples
+//! mpirun --allow-run-as-root --oversubscribe -np 4 target/debug/examples/mpi_comm_check
+//! mpirun --allow-run-as-root --oversubscribe -np 4 target/debug/examples/mpi_comm_check --abort 2   # exits nonzero
+//! ```
+//!
+//! Exits 0 when every check passed on every rank; a failed check aborts the job with its
+//! message (exit code 1).
+
+use meniscus::comm::{selfcheck, Comm, CommError, Mpi};
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let abort_rank = match args.as_slice() {
+        [] => None,
+        [flag, r] if flag == "--abort" => match r.parse::<usize>() {
+            Ok(r) => Some(r),
+            Err(_) => return usage(&format!("--abort takes a rank number, not `{r}`")),
+        },
+        _ => return usage(&format!("unknown arguments {args:?}")),
+    };
+    let mut comm = match Mpi::init() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("mpi_comm_check: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    if let Err(m) = checks(&mut comm, abort_rank) {
+        comm.abort(&m);
+    }
+    ExitCode::SUCCESS
+}
+
+fn usage(m: &str) -> ExitCode {
+    eprintln!("mpi_comm_check: {m}\nusage: mpi_comm_check [--abort RANK]");
+    ExitCode::FAILURE
+}
+
+fn checks(comm: &mut Mpi, abort_rank: Option<usize>) -> Result<(), String> {
+    let (me, n) = (comm.rank(), comm.size());
+    let mut checks = 0;
+    for seed in 1..=3 {
+        // Large slots: 1 MiB per rank pair in one exchange round and the even roots' broadcast.
+        checks += selfcheck::run(comm, seed, 1 << 20)?.checks;
+    }
+
+    // Sums of different lengths: every rank gets the same Mismatch, and the ranks stay in step.
+    let mut v = vec![1.0; 3 + me % 2];
+    match comm.sum_f64(&mut v) {
+        Err(CommError::Mismatch { message }) if n > 1 => {
+            if !message.contains("rank 1: sum_f64 of 4 values") {
+                return Err(format!(
+                    "rank {me}: the mismatch message does not name rank 1's call: {message}"
+                ));
+            }
+        }
+        Ok(()) if n == 1 => {}
+        other => {
+            return Err(format!(
+                "rank {me}: sums of lengths 3 and 4 gave {other:?}, a Mismatch expected"
+            ))
+        }
+    }
+    checks += 1;
+    comm.barrier().map_err(|e| e.to_string())?;
+
+    if let Some(r) = abort_rank {
+        if r == me {
+            comm.abort(&format!("mpi_comm_check: rank {me} aborts on purpose"));
+        }
+        // The others wait here until MPI_Abort ends them.
+        comm.barrier().map_err(|e| e.to_string())?;
+        return Err(format!(
+            "rank {me}: rank {r} aborted, yet the barrier after it returned"
+        ));
+    }
+
+    let sent = comm
+        .all_gather(&comm.bytes_sent().to_le_bytes())
+        .map_err(|e| e.to_string())?;
+    if me == 0 {
+        let sent: Vec<u64> = sent
+            .iter()
+            .map(|b| u64::from_le_bytes(b.as_slice().try_into().unwrap_or_default()))
+            .collect();
+        println!("mpi_comm_check: {n} ranks, {checks} checks passed on rank 0, bytes sent per rank {sent:?}");
+    }
+    Ok(())
+}
