@@ -623,6 +623,24 @@ impl<S: Storage> Simulation<S> {
     /// Keeps the particles for which `keep(index, particle)` is true, in their order; returns
     /// how many were removed.
     pub fn retain<F: FnMut(usize, &Particle) -> bool>(&mut self, mut keep: F) -> usize {
+        let removed = self.compact(|i, p, _| keep(i, p));
+        if removed > 0 {
+            self.particles_changed();
+        }
+        removed
+    }
+
+    /// Removes the ghosts a [`Halo`] added for an evaluation (`is_ghost(index, id)`), after
+    /// the step or evaluation they served ([`crate::halo`]). Unlike [`Self::retain`] it
+    /// leaves `a(t)` as current as it was: a ghost's only part was in the others' sums,
+    /// which are complete. The densities and pressures of the others stay those of the
+    /// evaluation; the grid is rebuilt by the next step.
+    pub fn drop_ghosts<F: FnMut(usize, u32) -> bool>(&mut self, mut is_ghost: F) -> usize {
+        self.compact(|i, _, id| !is_ghost(i, id))
+    }
+
+    /// Keeps the particles for which `keep(index, particle, id)` is true, in their order.
+    fn compact<F: FnMut(usize, &Particle, u32) -> bool>(&mut self, mut keep: F) -> usize {
         let b = &mut self.store.buffers();
         let mut w = 0;
         for r in 0..self.len {
@@ -631,7 +649,7 @@ impl<S: Storage> Simulation<S> {
                 vel: b.vel[r],
                 kind: KindId(b.kind[r]),
             };
-            if keep(r, &p) {
+            if keep(r, &p, b.id[r]) {
                 if w != r {
                     b.move_particle(r, w);
                 }
@@ -641,7 +659,7 @@ impl<S: Storage> Simulation<S> {
         let removed = self.len - w;
         if removed > 0 {
             self.len = w;
-            self.particles_changed();
+            self.fresh = false;
         }
         removed
     }
@@ -680,9 +698,18 @@ impl<S: Storage> Simulation<S> {
         }
     }
 
-    /// [`Self::evaluate`] for one rank of a decomposed run ([`crate::halo`]): always a whole
-    /// force evaluation (the ghosts are the halo's to bring), with `halo`'s hooks in it.
-    /// The ghosts it adds stay until the caller removes them.
+    /// Whether [`Self::evaluate`] would recompute `a(t)`: it is stale (changed velocities of
+    /// a viscous fluid, gravity, kinds or walls) or approximate (particles added or removed
+    /// since the last evaluation).
+    pub fn needs_evaluation(&self) -> bool {
+        self.acc_state() != AccState::Current
+    }
+
+    /// A whole force evaluation (grid, densities, pressures, `a(t)` from the velocities) for
+    /// one rank of a decomposed run ([`crate::halo`]), with `halo`'s hooks in it, whether or
+    /// not this rank's own state needs it: the ranks decide together (when any rank
+    /// [`Self::needs_evaluation`], the single-process run would evaluate the whole set). The
+    /// ghosts the halo adds stay until the caller drops them ([`Self::drop_ghosts`]).
     pub fn evaluate_with_halo<E: Executor, H: Halo>(
         &mut self,
         ex: &E,

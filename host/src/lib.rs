@@ -36,6 +36,7 @@ macro_rules! note {
 
 pub mod bench;
 pub mod comm;
+pub mod decomp;
 pub mod error;
 pub mod exec;
 pub mod fracture;

@@ -264,3 +264,41 @@ impl Comm for Single {
         0
     }
 }
+
+/// A borrowed transport is a transport (a [`crate::decomp::Rank`] over `&mut Local` in a
+/// [`Local::run`] closure).
+impl<C: Comm + ?Sized> Comm for &mut C {
+    fn rank(&self) -> usize {
+        (**self).rank()
+    }
+    fn size(&self) -> usize {
+        (**self).size()
+    }
+    fn exchange(&mut self, outgoing: Vec<Vec<u8>>) -> Result<Vec<Vec<u8>>, CommError> {
+        (**self).exchange(outgoing)
+    }
+    fn all_gather(&mut self, bytes: &[u8]) -> Result<Vec<Vec<u8>>, CommError> {
+        (**self).all_gather(bytes)
+    }
+    fn sum_f64(&mut self, v: &mut [f64]) -> Result<(), CommError> {
+        (**self).sum_f64(v)
+    }
+    fn max_f64(&mut self, v: &mut [f64]) -> Result<(), CommError> {
+        (**self).max_f64(v)
+    }
+    fn sum_u64(&mut self, v: &mut [u64]) -> Result<(), CommError> {
+        (**self).sum_u64(v)
+    }
+    fn broadcast(&mut self, root: usize, bytes: &mut Vec<u8>) -> Result<(), CommError> {
+        (**self).broadcast(root, bytes)
+    }
+    fn barrier(&mut self) -> Result<(), CommError> {
+        (**self).barrier()
+    }
+    fn abort(&mut self, message: &str) -> CommError {
+        (**self).abort(message)
+    }
+    fn bytes_sent(&self) -> u64 {
+        (**self).bytes_sent()
+    }
+}

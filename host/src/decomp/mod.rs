@@ -1,0 +1,460 @@
+//! Domain decomposition in the fracture plane: one rank per brick of the box ([`Bricks`]),
+//! over any [`Comm`] (threads in one process, [`crate::comm::Local`]; MPI with the `mpi`
+//! feature).
+//!
+//! Each rank holds a [`Simulation`] of the *whole box* (the same [`meniscus_core::Config`],
+//! hence the same cell lattice and pair blocks) with only some particles in it: those it
+//! owns (inside its brick) and, during a force evaluation, copies of the particles of other
+//! bricks within one support `3h` (ghosts). [`Rank`] is the core's [`Halo`] for that:
+//!
+//! * before the grid (after the drift \[14\]): drop the previous ghosts; hand every particle
+//!   that left the brick to its new owner with its whole state and take those that arrived
+//!   (one [`Comm::exchange`]); send every particle within `3h` of another brick to that
+//!   rank as a ghost, with its position and predicted velocity (a second exchange);
+//! * after the density sum \[9\]: the owners send their ghosts' densities (a third exchange),
+//!   which replace the incomplete ones, before the pressures \[10\] and forces \[8\].
+//!
+//! Pairs across a cut are computed on both sides, each side keeping its own particles'
+//! share: no forces travel back. Because the core sorts each cell's particles by id and its
+//! pair blocks depend on the lattice alone ([`meniscus_core::halo`]), every owned particle's
+//! sums run in the single-process order: a decomposed run gives the same bits as one process
+//! for every rank count and every placement of the cuts (tested for 1 to 4 ranks). Immobile
+//! boundary particles travel as ghosts like the rest (their positions never change, so
+//! caching them per neighbour is a possible saving, not done yet).
+//!
+//! Rank-independent quantities (diagnostics, the automatic time step, fault checks) are
+//! reduced over ranks ([`Rank::summary`], [`Rank::stable_dt`]); the whole state can be
+//! gathered ([`Rank::gather`]) for a checkpoint, and a global state split again for any
+//! rank count ([`Rank::split`]).
+
+pub mod bricks;
+
+pub use bricks::Bricks;
+
+use crate::comm::{Comm, CommError};
+use crate::run::state::State;
+use meniscus_core::diagnostics::Summary;
+use meniscus_core::exec::Executor;
+use meniscus_core::halo::{Halo, HaloStepError, Moved};
+use meniscus_core::kinds::KindId;
+use meniscus_core::storage::Storage;
+use meniscus_core::{DVec3, Particle, Simulation};
+use std::collections::HashMap;
+
+/// What a decomposed step reports.
+#[derive(Debug, thiserror::Error)]
+pub enum DecompError {
+    /// The core's step failed on this rank.
+    #[error("{0}")]
+    Step(meniscus_core::error::StepError),
+    /// The exchange between the ranks failed.
+    #[error(transparent)]
+    Comm(#[from] CommError),
+    /// A particle handed to this rank could not be added (storage full, a bad value).
+    #[error("rank {rank}: a particle handed over by another rank was refused: {message}")]
+    Add {
+        /// This rank.
+        rank: usize,
+        /// The core's reason.
+        message: String,
+    },
+}
+
+/// One rank of a decomposed run: its bricks, its transport and the ghosts it holds.
+#[derive(Debug)]
+pub struct Rank<C: Comm> {
+    comm: C,
+    bricks: Bricks,
+    reach: f64,
+    /// The ids of the ghosts now in the simulation.
+    ghosts: Vec<u32>,
+    /// Per rank, the ids this rank sent it as ghosts in the last evaluation, in order.
+    sent: Vec<Vec<u32>>,
+    /// Per rank, the ids of the ghosts received from it, in order.
+    received: Vec<Vec<u32>>,
+    /// Ghosts held in the last evaluation.
+    ghosts_served: usize,
+    /// An add that failed inside a hook (reported by the step).
+    refused: Option<String>,
+    /// Particles handed over by migration in this rank's lifetime (out, in).
+    migrated: (u64, u64),
+}
+
+/// Bytes per particle on the wire: position, velocity, predicted velocity, acceleration (12
+/// `f64`), kind (`u8`), id (`u32`).
+const WIRE: usize = 12 * 8 + 1 + 4;
+
+fn put_vec(out: &mut Vec<u8>, v: DVec3) {
+    for x in [v.x, v.y, v.z] {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+}
+
+fn put(out: &mut Vec<u8>, m: &Moved) {
+    put_vec(out, m.particle.pos);
+    put_vec(out, m.particle.vel);
+    put_vec(out, m.vel_pred);
+    put_vec(out, m.acc);
+    out.push(m.particle.kind.0);
+    out.extend_from_slice(&m.id.to_le_bytes());
+}
+
+fn get(bytes: &[u8]) -> Result<Vec<Moved>, CommError> {
+    if !bytes.len().is_multiple_of(WIRE) {
+        return Err(CommError::Transport {
+            message: format!(
+                "a particle message of {} bytes is not a whole number of {WIRE}-byte particles",
+                bytes.len()
+            ),
+        });
+    }
+    let f = |b: &[u8], k: usize| f64::from_le_bytes(b[8 * k..8 * k + 8].try_into().unwrap());
+    let v = |b: &[u8], k: usize| DVec3::new(f(b, k), f(b, k + 1), f(b, k + 2));
+    Ok(bytes
+        .chunks_exact(WIRE)
+        .map(|b| Moved {
+            particle: Particle {
+                pos: v(b, 0),
+                vel: v(b, 3),
+                kind: KindId(b[96]),
+            },
+            vel_pred: v(b, 6),
+            acc: v(b, 9),
+            id: u32::from_le_bytes(b[97..101].try_into().unwrap()),
+        })
+        .collect())
+}
+
+/// Particle `i` of `sim` with its whole state.
+fn moved<S: Storage>(sim: &Simulation<S>, i: usize) -> Moved {
+    Moved {
+        particle: Particle {
+            pos: sim.positions()[i],
+            vel: sim.velocities()[i],
+            kind: KindId(sim.kind_indices()[i]),
+        },
+        vel_pred: sim.predicted_velocities()[i],
+        acc: sim.accelerations()[i],
+        id: sim.ids()[i],
+    }
+}
+
+impl<C: Comm> Rank<C> {
+    /// A rank over `comm` with `bricks` (one per rank) and ghosts within `reach` (the kernel
+    /// support `3h`).
+    pub fn new(comm: C, bricks: Bricks, reach: f64) -> Result<Self, CommError> {
+        if bricks.len() != comm.size() {
+            return Err(CommError::Mismatch {
+                message: format!(
+                    "{} bricks for {} ranks: the decomposition needs one brick per rank",
+                    bricks.len(),
+                    comm.size()
+                ),
+            });
+        }
+        let n = comm.size();
+        Ok(Rank {
+            comm,
+            bricks,
+            reach,
+            ghosts: Vec::new(),
+            ghosts_served: 0,
+            sent: vec![Vec::new(); n],
+            received: vec![Vec::new(); n],
+            refused: None,
+            migrated: (0, 0),
+        })
+    }
+
+    /// This rank.
+    pub fn rank(&self) -> usize {
+        self.comm.rank()
+    }
+
+    /// The transport.
+    pub fn comm(&mut self) -> &mut C {
+        &mut self.comm
+    }
+
+    /// The bricks.
+    pub fn bricks(&self) -> &Bricks {
+        &self.bricks
+    }
+
+    /// Ghosts this rank held in its last force evaluation.
+    pub fn ghost_count(&self) -> usize {
+        self.ghosts_served
+    }
+
+    /// Particles handed to other ranks and taken from them so far.
+    pub fn migrated(&self) -> (u64, u64) {
+        self.migrated
+    }
+
+    /// The part of a global `state` this rank owns (the same settings, its particles in the
+    /// state's order).
+    pub fn split(&self, state: &State) -> State {
+        let me = self.rank();
+        let keep: Vec<usize> = (0..state.len())
+            .filter(|&i| self.bricks.owner(state.pos[i]) == me)
+            .collect();
+        let pick = |v: &Vec<DVec3>| keep.iter().map(|&i| v[i]).collect::<Vec<_>>();
+        State {
+            pos: pick(&state.pos),
+            vel: pick(&state.vel),
+            acc: state.acc.as_ref().map(pick),
+            kind: keep.iter().map(|&i| state.kind[i]).collect(),
+            id: keep.iter().map(|&i| state.id[i]).collect(),
+            ..state.clone()
+        }
+    }
+
+    /// Removes the ghosts from `sim` (after a step or evaluation, before the state is read);
+    /// the owned particles' `a(t)` stays current ([`Simulation::drop_ghosts`]).
+    pub fn drop_ghosts<S: Storage>(&mut self, sim: &mut Simulation<S>) {
+        if self.ghosts.is_empty() {
+            return;
+        }
+        let mut ghost = std::mem::take(&mut self.ghosts);
+        ghost.sort_unstable();
+        sim.drop_ghosts(|_, id| ghost.binary_search(&id).is_ok());
+    }
+
+    /// Whether any rank's `cond` holds (a collective call).
+    fn any(&mut self, cond: bool) -> Result<bool, CommError> {
+        let mut v = [u64::from(cond)];
+        self.comm.sum_u64(&mut v)?;
+        Ok(v[0] > 0)
+    }
+
+    /// One step of this rank: the core's step with this rank's halo, then the ghosts dropped.
+    /// A stale `a(t)` on any rank (velocities of a viscous fluid changed, ...) makes every
+    /// rank evaluate first, as the single process would. Every rank must call it together.
+    pub fn step<S: Storage, E: Executor>(
+        &mut self,
+        sim: &mut Simulation<S>,
+        ex: &E,
+    ) -> Result<(), DecompError> {
+        let stale = sim.accelerations_for_next_step().is_none();
+        if self.any(stale)? {
+            self.whole_evaluation(sim, ex)?;
+        }
+        let r = sim.step_with_halo(ex, self);
+        self.ghosts_served = self.ghosts.len();
+        self.drop_ghosts(sim);
+        match r {
+            Ok(()) => Ok(()),
+            Err(HaloStepError::Step(e)) => Err(DecompError::Step(e)),
+            Err(HaloStepError::Halo(e)) => Err(self.halo_error(e)),
+        }
+    }
+
+    /// [`Simulation::evaluate`] of the whole set: when any rank needs it
+    /// ([`Simulation::needs_evaluation`]), every rank evaluates (with the halo), as the
+    /// single process evaluates the whole set; otherwise nothing. Every rank must call it
+    /// together.
+    pub fn evaluate<S: Storage, E: Executor>(
+        &mut self,
+        sim: &mut Simulation<S>,
+        ex: &E,
+    ) -> Result<(), DecompError> {
+        if self.any(sim.needs_evaluation())? {
+            self.whole_evaluation(sim, ex)?;
+        }
+        Ok(())
+    }
+
+    fn whole_evaluation<S: Storage, E: Executor>(
+        &mut self,
+        sim: &mut Simulation<S>,
+        ex: &E,
+    ) -> Result<(), DecompError> {
+        let r = sim.evaluate_with_halo(ex, self);
+        self.ghosts_served = self.ghosts.len();
+        self.drop_ghosts(sim);
+        r.map_err(|e| self.halo_error(e))
+    }
+
+    fn halo_error(&mut self, e: CommError) -> DecompError {
+        match self.refused.take() {
+            Some(message) => DecompError::Add {
+                rank: self.rank(),
+                message,
+            },
+            None => DecompError::Comm(e),
+        }
+    }
+
+    /// Adds handed-over particles, keeping the first refusal.
+    fn add_all<S: Storage>(
+        &mut self,
+        sim: &mut Simulation<S>,
+        parts: &[Moved],
+    ) -> Result<(), CommError> {
+        for m in parts {
+            if let Err(e) = sim.add_moved(*m) {
+                let message = format!("particle id {}: {e}", m.id);
+                self.refused = Some(message.clone());
+                return Err(self.comm.abort(&message));
+            }
+        }
+        Ok(())
+    }
+
+    /// The diagnostics of the whole set ([`Simulation::summary`] reduced over ranks): counts
+    /// and energies summed in rank order, maxima taken. Ghosts must have been dropped.
+    pub fn summary<S: Storage>(&mut self, sim: &Simulation<S>) -> Result<Summary, CommError> {
+        let mut s = sim.summary();
+        let mut sums = vec![s.kinetic_energy, s.momentum.x, s.momentum.y, s.momentum.z];
+        self.comm.sum_f64(&mut sums)?;
+        let mut max = vec![s.max_speed, s.max_density];
+        self.comm.max_f64(&mut max)?;
+        let mut counts: Vec<u64> = s.count_per_kind.iter().map(|&c| c as u64).collect();
+        self.comm.sum_u64(&mut counts)?;
+        s.kinetic_energy = sums[0];
+        s.momentum = DVec3::new(sums[1], sums[2], sums[3]);
+        s.max_speed = max[0];
+        s.max_density = max[1];
+        for (c, &total) in s.count_per_kind.iter_mut().zip(&counts) {
+            *c = total as usize;
+        }
+        Ok(s)
+    }
+
+    /// Morris's stable time step \[14\] of the whole set: the smallest over ranks (each rank's
+    /// limits use its particles' largest speed and acceleration, so the minimum is the
+    /// single-process value, bit for bit).
+    pub fn stable_dt<S: Storage>(&mut self, sim: &Simulation<S>) -> Result<f64, CommError> {
+        let mut v = vec![-sim.stable_dt().dt()];
+        self.comm.max_f64(&mut v)?;
+        Ok(-v[0])
+    }
+
+    /// The whole state on every rank, in id order (what a checkpoint of a decomposed run
+    /// holds). Ghosts must have been dropped.
+    pub fn gather(&mut self, local: &State) -> Result<State, CommError> {
+        let mut mine = Vec::with_capacity(local.len() * WIRE);
+        let has_acc = local.acc.is_some();
+        for i in 0..local.len() {
+            let m = Moved {
+                particle: Particle {
+                    pos: local.pos[i],
+                    vel: local.vel[i],
+                    kind: KindId(local.kind[i]),
+                },
+                vel_pred: local.vel[i],
+                acc: local.acc.as_ref().map_or(DVec3::ZERO, |a| a[i]),
+                id: local.id[i],
+            };
+            put(&mut mine, &m);
+        }
+        let all = self.comm.all_gather(&mine)?;
+        let mut parts = Vec::new();
+        for bytes in &all {
+            parts.extend(get(bytes)?);
+        }
+        parts.sort_by_key(|m| m.id);
+        // Any rank without current accelerations makes the whole set's stale.
+        let mut stale = vec![u64::from(!has_acc)];
+        self.comm.sum_u64(&mut stale)?;
+        let mut next = vec![f64::from(local.next_id)];
+        self.comm.max_f64(&mut next)?;
+        Ok(State {
+            pos: parts.iter().map(|m| m.particle.pos).collect(),
+            vel: parts.iter().map(|m| m.particle.vel).collect(),
+            acc: (stale[0] == 0).then(|| parts.iter().map(|m| m.acc).collect()),
+            kind: parts.iter().map(|m| m.particle.kind.0).collect(),
+            id: parts.iter().map(|m| m.id).collect(),
+            next_id: next[0] as u32,
+            ..local.clone()
+        })
+    }
+}
+
+impl<C: Comm> Halo for Rank<C> {
+    type Error = CommError;
+
+    fn before_grid<S: Storage>(&mut self, sim: &mut Simulation<S>) -> Result<(), CommError> {
+        self.drop_ghosts(sim);
+        let (me, n) = (self.rank(), self.comm.size());
+        // Migration: every particle outside the brick goes to its owner.
+        let mut out = vec![Vec::new(); n];
+        let mut leaving = vec![false; sim.len()];
+        for (i, leave) in leaving.iter_mut().enumerate() {
+            let o = self.bricks.owner(sim.positions()[i]);
+            if o != me {
+                put(&mut out[o], &moved(sim, i));
+                *leave = true;
+            }
+        }
+        let gone = sim.retain(|i, _| !leaving[i]);
+        let incoming = self.comm.exchange(out)?;
+        let mut arrived = 0;
+        for bytes in &incoming {
+            let parts = get(bytes)?;
+            arrived += parts.len();
+            self.add_all(sim, &parts)?;
+        }
+        self.migrated.0 += gone as u64;
+        self.migrated.1 += arrived as u64;
+        // Ghosts: every particle within reach of another brick goes to that rank.
+        let mut out = vec![Vec::new(); n];
+        for s in &mut self.sent {
+            s.clear();
+        }
+        for i in 0..sim.len() {
+            let p = sim.positions()[i];
+            if self.bricks.interior(me, p, self.reach) {
+                continue;
+            }
+            for (r, buf) in out.iter_mut().enumerate() {
+                if r != me && self.bricks.near(r, p, self.reach) {
+                    put(buf, &moved(sim, i));
+                    self.sent[r].push(sim.ids()[i]);
+                }
+            }
+        }
+        let incoming = self.comm.exchange(out)?;
+        for (r, bytes) in incoming.iter().enumerate() {
+            let parts = get(bytes)?;
+            self.received[r] = parts.iter().map(|m| m.id).collect();
+            self.add_all(sim, &parts)?;
+            self.ghosts.extend(parts.iter().map(|m| m.id));
+        }
+        Ok(())
+    }
+
+    fn after_density(&mut self, ids: &[u32], rho: &mut [f64]) -> Result<(), CommError> {
+        let index: HashMap<u32, usize> = ids.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+        let missing = |id: u32| CommError::Mismatch {
+            message: format!("particle id {id} is not on the rank that exchanges its density"),
+        };
+        let mut out = Vec::with_capacity(self.sent.len());
+        for list in &self.sent {
+            let mut bytes = Vec::with_capacity(8 * list.len());
+            for id in list {
+                let i = *index.get(id).ok_or_else(|| missing(*id))?;
+                bytes.extend_from_slice(&rho[i].to_le_bytes());
+            }
+            out.push(bytes);
+        }
+        let incoming = self.comm.exchange(out)?;
+        for (r, bytes) in incoming.iter().enumerate() {
+            let list = &self.received[r];
+            if bytes.len() != 8 * list.len() {
+                return Err(CommError::Mismatch {
+                    message: format!(
+                        "rank {r} sent {} densities for {} ghosts",
+                        bytes.len() / 8,
+                        list.len()
+                    ),
+                });
+            }
+            for (id, b) in list.iter().zip(bytes.chunks_exact(8)) {
+                let i = *index.get(id).ok_or_else(|| missing(*id))?;
+                rho[i] = f64::from_le_bytes(b.try_into().unwrap());
+            }
+        }
+        Ok(())
+    }
+}
