@@ -166,6 +166,14 @@ pub enum Fault {
         /// What went wrong and the likely cause.
         message: String,
     },
+    /// Another rank of a decomposed run found a fault (its message, as that rank reported it).
+    #[error("on rank {rank}: {message}")]
+    OnRank {
+        /// The rank that found it.
+        rank: usize,
+        /// Its fault.
+        message: String,
+    },
     /// A density past the equation of state's co-volume limit.
     #[error(
         "step {step}: particle {particle} ({kind}) at ({:.3}, {:.3}, {:.3}) has density {density:.4}, beyond {limit:.4}, 10% past the EOS's co-volume pole 1/covolume: the fluid is crushed, likely the time step is too large for the sound speed, or particles start too close", position.x, position.y, position.z

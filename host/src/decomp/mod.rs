@@ -166,6 +166,11 @@ impl<C: Comm> Rank<C> {
         })
     }
 
+    /// The transport back (a new phase makes a new rank over it).
+    pub fn into_comm(self) -> C {
+        self.comm
+    }
+
     /// This rank.
     pub fn rank(&self) -> usize {
         self.comm.rank()

@@ -3,6 +3,7 @@
 //! "Validation targets"), the count of each kind (mass conservation) and the largest speed,
 //! from the core's [`meniscus_core::diagnostics::Summary`].
 
+use meniscus_core::diagnostics::Summary;
 use meniscus_core::storage::Buffers;
 use meniscus_core::Simulation;
 use std::fs::{File, OpenOptions};
@@ -64,7 +65,12 @@ impl DiagnosticsCsv {
 
     /// Appends the row for `sim`'s current state.
     pub fn row(&mut self, sim: &Simulation<Buffers<'_>>) -> io::Result<()> {
-        let s = sim.summary();
+        self.row_of(sim, &sim.summary())
+    }
+
+    /// Appends the row for `sim`'s time, step and `dt` with the diagnostics `s` (the whole
+    /// set's, reduced over the ranks of a decomposed run).
+    pub fn row_of(&mut self, sim: &Simulation<Buffers<'_>>, s: &Summary) -> io::Result<()> {
         write!(
             self.out,
             "{},{},{},{},{},{},{}",

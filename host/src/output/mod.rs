@@ -3,6 +3,7 @@
 //! ```text
 //! OUT/NAME.pvd               ParaView collection of every snapshot, with times
 //! OUT/snapshots/NAME_STEP.vtu
+//!     (decomposed: NAME_STEP_rK.vtu, one piece per rank K, and NAME_STEP.pvtu that joins them)
 //! OUT/pictures/NAME_STEP.png
 //! OUT/diagnostics.csv
 //! OUT/checkpoint.bin         the latest checkpoint (written atomically)
@@ -24,7 +25,7 @@ pub mod vtu;
 use crate::error::HostError;
 use crate::output::diagnostics::DiagnosticsCsv;
 use crate::run::checkpoint::Checkpoint;
-use crate::run::state::State;
+use crate::run::engine::Engine;
 use crate::scenario::check::{OutputPlan, WallDef};
 use meniscus_core::storage::Buffers;
 use meniscus_core::Simulation;
@@ -55,7 +56,11 @@ pub struct Outputs {
     scenario: String,
     run_id: String,
     snapshots: Vec<(f64, u64)>,
-    csv: DiagnosticsCsv,
+    /// The diagnostics file (rank 0 only).
+    csv: Option<DiagnosticsCsv>,
+    /// This rank and the number of ranks (0 and 1 for a single process).
+    rank: usize,
+    ranks: usize,
     last_snapshot: Option<u64>,
     last_row: Option<u64>,
     last_checkpoint: Option<PathBuf>,
@@ -64,6 +69,16 @@ pub struct Outputs {
 /// The file stem of snapshot `step`: `NAME_STEP` with eight digits.
 pub fn stem(name: &str, step: u64) -> String {
     format!("{name}_{step:08}")
+}
+
+/// The file of snapshot `step` in `dir`, relative to it: one process's `.vtu` or a
+/// decomposed run's `.pvtu` (whichever is there; a resumed run may have changed its rank
+/// count).
+fn snapshot_file(dir: &Path, name: &str, step: u64) -> Option<String> {
+    ["pvtu", "vtu"]
+        .iter()
+        .map(|ext| format!("snapshots/{}.{ext}", stem(name, step)))
+        .find(|rel| dir.join(rel).is_file())
 }
 
 fn out_err(path: &Path) -> impl FnOnce(std::io::Error) -> HostError + '_ {
@@ -77,9 +92,12 @@ impl Outputs {
     /// Opens `dir` for a run of scenario `name` (TOML `scenario`, run `run_id`) with kinds
     /// `kind_names` (the header of `diagnostics.csv`). A resumed run passes its checkpoint's
     /// snapshots and step and the checkpoint it came from (the last good one until a new one
-    /// is written).
+    /// is written). One process is rank 0 of 1; in a decomposed run only rank 0 writes the
+    /// shared files, every rank its piece of each snapshot.
+    #[allow(clippy::too_many_arguments)]
     pub fn open(
         dir: &Path,
+        (rank, ranks): (usize, usize),
         name: &str,
         kind_names: Vec<String>,
         plan: OutputPlan,
@@ -94,30 +112,40 @@ impl Outputs {
             }
         }
         let csv_path = dir.join("diagnostics.csv");
+        let root = rank == 0;
         let (csv, snapshots, last, ck) = match resumed {
             Some(r) => {
                 // Rows of a later phase than the checkpoint's all came after it.
                 let keep = if r.last_phase { Some(r.step) } else { None };
+                let csv = if root {
+                    Some(
+                        DiagnosticsCsv::resume(&csv_path, &kind_names, keep)
+                            .map_err(out_err(&csv_path))?,
+                    )
+                } else {
+                    None
+                };
                 (
-                    DiagnosticsCsv::resume(&csv_path, &kind_names, keep)
-                        .map_err(out_err(&csv_path))?,
+                    csv,
                     // A run resumed into another folder lists only the snapshots present there.
                     r.snapshots
                         .iter()
                         .copied()
-                        .filter(|&(_, step)| {
-                            !plan.vtu
-                                || dir
-                                    .join(format!("snapshots/{}.vtu", stem(name, step)))
-                                    .is_file()
-                        })
+                        .filter(|&(_, step)| !plan.vtu || snapshot_file(dir, name, step).is_some())
                         .collect(),
                     keep,
                     Some(r.checkpoint.to_path_buf()),
                 )
             }
             None => (
-                DiagnosticsCsv::create(&csv_path, &kind_names).map_err(out_err(&csv_path))?,
+                if root {
+                    Some(
+                        DiagnosticsCsv::create(&csv_path, &kind_names)
+                            .map_err(out_err(&csv_path))?,
+                    )
+                } else {
+                    None
+                },
                 Vec::new(),
                 None,
                 None,
@@ -132,6 +160,8 @@ impl Outputs {
             run_id,
             snapshots,
             csv,
+            rank,
+            ranks: ranks.max(1),
             last_snapshot: last,
             last_row: last,
             last_checkpoint: ck,
@@ -175,43 +205,65 @@ impl Outputs {
         vtu::write_file(path, &snap).map_err(out_err(path))
     }
 
-    /// Writes a snapshot (VTU, PNG, the collection) unless this step has one.
-    pub fn snapshot(&mut self, sim: &Simulation<Buffers<'_>>) -> Result<(), HostError> {
+    /// Writes a snapshot (VTU, PNG, the collection) unless this step has one. Decomposed,
+    /// every rank writes its piece and rank 0 the `.pvtu`, the picture and the collection
+    /// (a collective call).
+    pub fn snapshot(
+        &mut self,
+        sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
+    ) -> Result<(), HostError> {
         let step = sim.steps();
         if self.last_snapshot == Some(step) && !self.snapshots.is_empty() {
             return Ok(());
         }
         let stem = self.stem(step);
+        let root = self.rank == 0;
         if self.plan.vtu {
-            let rel = format!("snapshots/{stem}.vtu");
-            let path = self.dir.join(&rel);
-            self.write_vtu(&path, sim)?;
+            if self.ranks == 1 {
+                let path = self.dir.join(format!("snapshots/{stem}.vtu"));
+                self.write_vtu(&path, sim)?;
+            } else {
+                let piece = |r: usize| format!("{stem}_r{r}.vtu");
+                let path = self.dir.join("snapshots").join(piece(self.rank));
+                self.write_vtu(&path, sim)?;
+                // Every piece is on disk before the file that names them.
+                let written = eng.agree(None)?;
+                debug_assert!(written.is_none());
+                if root {
+                    let pieces: Vec<String> = (0..self.ranks).map(piece).collect();
+                    let path = self.dir.join(format!("snapshots/{stem}.pvtu"));
+                    vtu::write_parallel_file(&path, &pieces).map_err(out_err(&path))?;
+                }
+            }
         }
         if self.plan.png {
-            let c = sim.config();
-            let view = View {
-                dim: c.dim,
-                domain: &c.domain,
-                along: self.plan.view,
-                width: self.plan.png_width as usize,
-                h: c.h,
-                kinds: sim.kinds(),
-                names: &self.names,
-                walls: Some(sim.walls()),
-            };
-            let canvas =
-                picture::render(&view, sim.positions(), sim.kind_indices(), sim.time(), step);
-            let path = self.dir.join(format!("pictures/{stem}.png"));
-            canvas.write_png(&path).map_err(out_err(&path))?;
+            let (pos, kind) = eng.positions_and_kinds(sim)?;
+            if root {
+                let c = sim.config();
+                let view = View {
+                    dim: c.dim,
+                    domain: &c.domain,
+                    along: self.plan.view,
+                    width: self.plan.png_width as usize,
+                    h: c.h,
+                    kinds: sim.kinds(),
+                    names: &self.names,
+                    walls: Some(sim.walls()),
+                };
+                let canvas = picture::render(&view, &pos, &kind, sim.time(), step);
+                let path = self.dir.join(format!("pictures/{stem}.png"));
+                canvas.write_png(&path).map_err(out_err(&path))?;
+            }
         }
         self.snapshots.retain(|&(_, s)| s < step);
         self.snapshots.push((sim.time(), step));
         self.last_snapshot = Some(step);
-        if self.plan.vtu {
+        if self.plan.vtu && root {
             let entries: Vec<(f64, String)> = self
                 .snapshots
                 .iter()
-                .map(|&(t, s)| (t, format!("snapshots/{}.vtu", self.stem(s))))
+                .filter_map(|&(t, s)| snapshot_file(&self.dir, &self.name, s).map(|f| (t, f)))
                 .collect();
             let path = self.dir.join(format!("{}.pvd", self.name));
             pvd::write_file(&path, &entries).map_err(out_err(&path))?;
@@ -219,19 +271,29 @@ impl Outputs {
         Ok(())
     }
 
-    /// Appends a diagnostics row unless this step has one.
-    pub fn diagnostics(&mut self, sim: &Simulation<Buffers<'_>>) -> Result<(), HostError> {
+    /// Appends a diagnostics row unless this step has one (the whole set's sums: a
+    /// collective call when decomposed).
+    pub fn diagnostics(
+        &mut self,
+        sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
+    ) -> Result<(), HostError> {
         if self.last_row == Some(sim.steps()) {
             return Ok(());
         }
+        let summary = eng.summary(sim)?;
         let path = self.dir.join("diagnostics.csv");
-        self.csv.row(sim).map_err(out_err(&path))?;
+        if let Some(csv) = &mut self.csv {
+            csv.row_of(sim, &summary).map_err(out_err(&path))?;
+        }
         self.last_row = Some(sim.steps());
         Ok(())
     }
 
     /// Writes the checkpoint for `sim` atomically: the state (with the experiment's
-    /// `walls` and Morris's cap), its `phase` and the protocol's own state.
+    /// `walls` and Morris's cap), its `phase` and the protocol's own state. Decomposed, the
+    /// whole set's state is gathered (in id order) and rank 0 writes it: a checkpoint of
+    /// any rank count resumes on any other, or in one process.
     pub fn checkpoint(
         &mut self,
         sim: &Simulation<Buffers<'_>>,
@@ -239,18 +301,26 @@ impl Outputs {
         beta_max: f64,
         phase: u32,
         protocol: Vec<u8>,
+        eng: &mut Engine<'_>,
     ) -> Result<PathBuf, HostError> {
         self.flush()?;
-        let ck = Checkpoint {
-            scenario: self.scenario.clone(),
-            run_id: self.run_id.clone(),
-            phase,
-            protocol,
-            snapshots: self.snapshots.clone(),
-            state: State::capture(sim, walls, beta_max),
-        };
+        let state = eng.capture(sim, walls, beta_max)?;
         let path = self.checkpoint_path();
-        ck.write(&path)?;
+        if self.rank == 0 {
+            let ck = Checkpoint {
+                scenario: self.scenario.clone(),
+                run_id: self.run_id.clone(),
+                phase,
+                protocol,
+                snapshots: self.snapshots.clone(),
+                state,
+            };
+            ck.write(&path)?;
+        }
+        // No rank goes on believing in a checkpoint rank 0 failed to write.
+        if let Some((r, m)) = eng.agree(None)? {
+            return Err(HostError::Core(format!("rank {r}: {m}")));
+        }
         self.last_checkpoint = Some(path.clone());
         Ok(path)
     }
@@ -258,13 +328,20 @@ impl Outputs {
     /// Writes the state at a fault to `fault.vtu` (best effort) and returns its path.
     pub fn fault_snapshot(&mut self, sim: &Simulation<Buffers<'_>>) -> Option<PathBuf> {
         let _ = self.flush();
-        let path = self.dir.join("fault.vtu");
+        let path = if self.ranks == 1 {
+            self.dir.join("fault.vtu")
+        } else {
+            self.dir.join(format!("fault_r{}.vtu", self.rank))
+        };
         self.write_vtu(&path, sim).ok().map(|_| path)
     }
 
     /// Flushes the diagnostics.
     pub fn flush(&mut self) -> Result<(), HostError> {
         let path = self.dir.join("diagnostics.csv");
-        self.csv.flush().map_err(out_err(&path))
+        match &mut self.csv {
+            Some(csv) => csv.flush().map_err(out_err(&path)),
+            None => Ok(()),
+        }
     }
 }

@@ -169,3 +169,33 @@ pub fn write<W: Write>(w: &mut W, snap: &Snapshot<'_>) -> io::Result<()> {
 pub fn write_file(path: &Path, snap: &Snapshot<'_>) -> io::Result<()> {
     crate::output::atomic::write(path, |f| write(f, snap))
 }
+
+/// Writes the parallel file (`.pvtu`) of a snapshot written as one piece per rank: the
+/// arrays of [`write`]'s pieces and the pieces' file names relative to `path`'s folder, so
+/// ParaView opens the pieces as one dataset. The time is in each piece's `TimeValue`.
+pub fn write_parallel_file(path: &Path, pieces: &[String]) -> io::Result<()> {
+    let mut x = String::new();
+    x.push_str("<?xml version=\"1.0\"?>\n");
+    x.push_str("<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n");
+    x.push_str("  <PUnstructuredGrid GhostLevel=\"0\">\n");
+    x.push_str("    <PPointData Scalars=\"density\" Vectors=\"velocity\">\n");
+    for (ty, name, n) in [
+        ("Float64", "velocity", 3),
+        ("Float64", "density", 1),
+        ("Float64", "pressure", 1),
+        ("UInt8", "kind", 1),
+        ("UInt32", "id", 1),
+    ] {
+        x.push_str(&format!(
+            "      <PDataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{n}\"/>\n"
+        ));
+    }
+    x.push_str("    </PPointData>\n    <PPoints>\n");
+    x.push_str("      <PDataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\"/>\n");
+    x.push_str("    </PPoints>\n");
+    for p in pieces {
+        x.push_str(&format!("    <Piece Source=\"{p}\"/>\n"));
+    }
+    x.push_str("  </PUnstructuredGrid>\n</VTKFile>\n");
+    crate::output::atomic::write(path, |f| f.write_all(x.as_bytes()))
+}

@@ -26,6 +26,7 @@
 //! written after its checkpoint (by a run that was killed) and rewrites them as they come.
 
 pub mod checkpoint;
+pub mod engine;
 pub mod faults;
 pub mod interrupt;
 pub mod manifest;
@@ -34,10 +35,12 @@ pub mod progress;
 pub mod state;
 pub mod storage;
 
+use crate::comm::{Comm, Single};
 use crate::error::{CheckpointError, Fault, HostError};
 use crate::exec::AnyExecutor;
 use crate::output::{Outputs, ResumePoint};
 use crate::run::checkpoint::Checkpoint;
+use crate::run::engine::{Engine, StepFailure};
 use crate::run::progress::{Progress, ProgressMode};
 use crate::run::state::State;
 use crate::scenario::check::{Experiment, OutputPlan, WallDef};
@@ -195,7 +198,7 @@ pub trait Protocol {
         &mut self,
         phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        ex: &AnyExecutor,
+        eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError>;
     /// Whether `phase` has run to its end.
@@ -207,26 +210,29 @@ pub trait Protocol {
         &mut self,
         phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        ex: &AnyExecutor,
+        eng: &mut Engine<'_>,
     ) -> Result<(), Fault>;
     /// The observers after the operators (records, pictures, snapshots on their cadence).
     fn observe(
         &mut self,
         phase: usize,
         sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError>;
-    /// The end of `phase` (not the last): how the next phase starts.
+    /// The end of `phase` (not the last): how the next phase starts (a [`Next::Rebuild`]
+    /// state is the whole set's: [`Engine::capture`]).
     fn leave(
         &mut self,
         phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        ex: &AnyExecutor,
+        eng: &mut Engine<'_>,
     ) -> Result<Next, HostError>;
     /// The end of the run (the last phase done, or interrupted): final records.
     fn finish(
         &mut self,
         sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
         out: &mut Outputs,
         interrupted: bool,
     ) -> Result<(), HostError>;
@@ -259,12 +265,23 @@ pub fn load_checkpoint(path: &Path) -> Result<(Checkpoint, ScenarioFile), HostEr
 
 /// Runs to the end (or a stop request) and reports: the entry of `meniscus run`.
 pub fn run(start: Start, opts: &RunOptions<'_>) -> Result<RunReport, HostError> {
+    run_on(start, opts, &mut Single::new())
+}
+
+/// [`run`] as one rank of a decomposed run over `comm` (every rank calls it with the same
+/// start and options; rank 0 writes the shared files). With one rank it is [`run`].
+pub fn run_on(
+    start: Start,
+    opts: &RunOptions<'_>,
+    comm: &mut dyn Comm,
+) -> Result<RunReport, HostError> {
     match start {
-        Start::Fresh(exp) => drive(&mut particles::Particles::new(*exp), None, opts),
-        Start::Invasion(s) => drive(
+        Start::Fresh(exp) => drive_on(&mut particles::Particles::new(*exp), None, opts, comm),
+        Start::Invasion(s) => drive_on(
             &mut crate::fracture::invasion::Invasion::new(*s)?,
             None,
             opts,
+            comm,
         ),
         Start::Resume(path) => {
             let (ck, s) = load_checkpoint(&path)?;
@@ -272,12 +289,12 @@ pub fn run(start: Start, opts: &RunOptions<'_>) -> Result<RunReport, HostError> 
                 ScenarioFile::Particles(s) => {
                     let mut p = particles::Particles::new(s.validate()?);
                     p.restore(&ck.protocol, &path)?;
-                    drive(&mut p, Some((ck, &path)), opts)
+                    drive_on(&mut p, Some((ck, &path)), opts, comm)
                 }
                 ScenarioFile::Invasion(s) => {
                     let mut p = crate::fracture::invasion::Invasion::new(s)?;
                     p.restore(&ck.protocol, &path)?;
-                    drive(&mut p, Some((ck, &path)), opts)
+                    drive_on(&mut p, Some((ck, &path)), opts, comm)
                 }
             }
         }
@@ -292,15 +309,45 @@ fn malformed(path: &Path, what: impl Into<String>) -> HostError {
 }
 
 /// Runs protocol `p` from its start or from a checkpoint (already restored into `p`) into
-/// `opts.out_dir`.
+/// `opts.out_dir`, in one process.
 pub fn drive<P: Protocol>(
     p: &mut P,
     resume: Option<(Checkpoint, &Path)>,
     opts: &RunOptions<'_>,
 ) -> Result<RunReport, HostError> {
+    drive_on(p, resume, opts, &mut Single::new())
+}
+
+/// [`drive`] as one rank of a decomposed run over `comm`. An error that only this rank
+/// meets ends every rank ([`Comm::abort`]); a fault is agreed by all ranks and returned by
+/// each.
+pub fn drive_on<P: Protocol>(
+    p: &mut P,
+    resume: Option<(Checkpoint, &Path)>,
+    opts: &RunOptions<'_>,
+    comm: &mut dyn Comm,
+) -> Result<RunReport, HostError> {
     let ex = AnyExecutor::with_threads(opts.threads)?;
+    let mut eng = Engine::ranked(ex, comm);
+    let r = drive_engine(p, resume, opts, &mut eng);
+    if let Err(e) = &r {
+        let agreed = matches!(e, HostError::Fault { .. } | HostError::Comm(_));
+        if eng.ranks() > 1 && !agreed {
+            eng.abort(&e.to_string());
+        }
+    }
+    r
+}
+
+fn drive_engine<P: Protocol>(
+    p: &mut P,
+    resume: Option<(Checkpoint, &Path)>,
+    opts: &RunOptions<'_>,
+    eng: &mut Engine<'_>,
+) -> Result<RunReport, HostError> {
     let phases = p.phases();
     let scenario = p.scenario_toml();
+    let root = eng.is_root();
     let (run_id, mut phase, mut state, resumed) = match resume {
         Some((ck, path)) => {
             if ck.phase as usize >= phases.len() {
@@ -313,7 +360,9 @@ pub fn drive<P: Protocol>(
             if ck.state.kinds.len() != names.len() {
                 return Err(malformed(path, "the state does not match its scenario"));
             }
-            manifest::open_for_resume(&opts.out_dir, &ck.run_id, &scenario)?;
+            if root {
+                manifest::open_for_resume(&opts.out_dir, &ck.run_id, &scenario)?;
+            }
             (
                 ck.run_id,
                 ck.phase as usize,
@@ -322,15 +371,24 @@ pub fn drive<P: Protocol>(
             )
         }
         None => {
-            let id = manifest::open_fresh(&opts.out_dir, p.name(), &scenario, opts.force)?;
+            let mut id = Vec::new();
+            if root {
+                id = manifest::open_fresh(&opts.out_dir, p.name(), &scenario, opts.force)?
+                    .into_bytes();
+            }
+            eng.broadcast(&mut id)?;
+            let id = String::from_utf8_lossy(&id).into_owned();
             (id, 0, p.initial()?, None)
         }
     };
-    if resumed.is_some() {
+    if resumed.is_some() && root {
         p.resume_files(&opts.out_dir, phase, state.steps)?;
     }
+    // Rank 0 has set the folder up before any rank writes into it.
+    eng.agree(None)?;
     let mut out = Outputs::open(
         &opts.out_dir,
+        (eng.rank(), eng.ranks()),
         p.name(),
         p.kind_names(phases.len() - 1),
         p.output_plan(),
@@ -347,13 +405,22 @@ pub fn drive<P: Protocol>(
     let (mut steps_run, mut particle_steps) = (0u64, 0u64);
     let mut enter = resumed.is_none();
     let plan = p.output_plan();
+    let progress_mode = if root {
+        opts.progress
+    } else {
+        ProgressMode::Quiet
+    };
     loop {
-        let mut store = state.storage(p.spare(phase, &state))?;
-        let mut sim = state.instantiate(&mut store)?;
+        eng.begin_phase(&state.config)?;
+        let spare = p.spare(phase, &state) + eng.room(state.len());
+        let local = eng.split(state);
+        let mut store = local.storage(spare)?;
+        let mut sim = local.instantiate(&mut store)?;
+        drop(local);
         loop {
             let names = p.kind_names(phase);
             let last = phase + 1 == phases.len();
-            let mut progress = Progress::new(opts.progress, sim.steps());
+            let mut progress = Progress::new(progress_mode, sim.steps());
             if phases.len() > 1 && !p.done(phase, &sim) {
                 progress.note(&format!(
                     "phase {} of {}: {}",
@@ -364,7 +431,9 @@ pub fn drive<P: Protocol>(
             }
             let fault = |out: &mut Outputs, sim: &Simulation<Buffers<'_>>, f: Fault| {
                 if let Some(d) = out.fault_snapshot(sim) {
-                    crate::note!("the state at the fault is in {}", d.display());
+                    if root {
+                        crate::note!("the state at the fault is in {}", d.display());
+                    }
                 }
                 HostError::Fault {
                     fault: f,
@@ -376,64 +445,76 @@ pub fn drive<P: Protocol>(
                 checkpoint: out.last_checkpoint().map(Path::to_path_buf),
             };
             if enter {
-                p.enter(phase, &mut sim, &ex, &mut out)
+                p.enter(phase, &mut sim, eng, &mut out)
                     .map_err(|e| during(&out, e))?;
                 // Every phase starts with a good checkpoint to fall back on.
                 let (walls, beta) = p.walls(phase);
-                out.checkpoint(&sim, walls, beta, phase as u32, p.save())
+                out.checkpoint(&sim, walls, beta, phase as u32, p.save(), eng)
                     .map_err(|e| during(&out, e))?;
             }
             enter = true;
             let mut interrupted = false;
             while !p.done(phase, &sim) {
-                if opts.stop.load(Ordering::Relaxed)
+                let stop = opts.stop.load(Ordering::Relaxed)
                     || opts
                         .stop_at
-                        .is_some_and(|(k, s)| k == phase && sim.steps() >= s)
-                {
+                        .is_some_and(|(k, s)| k == phase && sim.steps() >= s);
+                // A stop request on any rank stops every rank at the same step.
+                if eng.any(stop).map_err(|e| during(&out, e))? {
                     interrupted = true;
                     break;
                 }
                 particle_steps += sim.len() as u64;
                 let checked = |pos| p.density_checked(phase, pos);
-                if let Err(f) = faults::advance_with(&mut sim, &ex, &names, &checked) {
+                let found = match eng.step(&mut sim) {
+                    Ok(()) => faults::check_with(&sim, &names, &checked).err(),
+                    Err(StepFailure::Step(e)) => Some(faults::step_fault(&sim, e, &names)),
+                    Err(StepFailure::Decomp(e)) => {
+                        progress.finish();
+                        return Err(during(&out, HostError::Core(e.to_string())));
+                    }
+                };
+                if let Some(f) = agreed_fault(eng, found).map_err(|e| during(&out, e))? {
                     progress.finish();
                     return Err(fault(&mut out, &sim, f));
                 }
                 steps_run += 1;
-                if let Err(f) = p.after_step(phase, &mut sim, &ex) {
+                let operated = p.after_step(phase, &mut sim, eng).err();
+                if let Some(f) = agreed_fault(eng, operated).map_err(|e| during(&out, e))? {
                     progress.finish();
                     return Err(fault(&mut out, &sim, f));
                 }
-                p.observe(phase, &sim, &mut out)
+                p.observe(phase, &sim, eng, &mut out)
                     .map_err(|e| during(&out, e))?;
                 if plan.checkpoint_every > 0 && sim.steps() % plan.checkpoint_every == 0 {
                     let (walls, beta) = p.walls(phase);
-                    out.checkpoint(&sim, walls, beta, phase as u32, p.save())
+                    out.checkpoint(&sim, walls, beta, phase as u32, p.save(), eng)
                         .map_err(|e| during(&out, e))?;
                 }
                 progress.update(p.fraction(phase, &sim), sim.time(), sim.steps());
             }
             progress.finish();
             if interrupted || last {
-                p.finish(&sim, &mut out, interrupted)
+                p.finish(&sim, eng, &mut out, interrupted)
                     .map_err(|e| during(&out, e))?;
                 let (walls, beta) = p.walls(phase);
                 let checkpoint = out
-                    .checkpoint(&sim, walls, beta, phase as u32, p.save())
+                    .checkpoint(&sim, walls, beta, phase as u32, p.save(), eng)
                     .map_err(|e| during(&out, e))?;
-                let s = sim.summary();
+                let s = eng.summary(&sim).map_err(|e| during(&out, e))?;
+                let mut totals = [sim.len() as u64, particle_steps];
+                eng.sum_u64(&mut totals).map_err(|e| during(&out, e))?;
                 return Ok(RunReport {
                     name: p.name().to_string(),
                     out_dir: out.dir().to_path_buf(),
                     phase: phases[phase].to_string(),
                     steps: sim.steps(),
                     time: sim.time(),
-                    particles: sim.len(),
-                    threads: ex.threads(),
+                    particles: totals[0] as usize,
+                    threads: eng.ex().threads(),
                     seconds: started.elapsed().as_secs_f64(),
                     steps_run,
-                    particle_steps,
+                    particle_steps: totals[1],
                     snapshots: out.snapshots().len(),
                     checkpoint,
                     interrupted,
@@ -442,7 +523,7 @@ pub fn drive<P: Protocol>(
                     detail: p.summary(),
                 });
             }
-            let next = p.leave(phase, &mut sim, &ex).map_err(|e| during(&out, e))?;
+            let next = p.leave(phase, &mut sim, eng).map_err(|e| during(&out, e))?;
             phase += 1;
             match next {
                 Next::Same => continue,
@@ -453,4 +534,16 @@ pub fn drive<P: Protocol>(
             }
         }
     }
+}
+
+/// The first fault among the ranks (this rank's `mine` or another's), the same on every
+/// rank.
+fn agreed_fault(eng: &mut Engine<'_>, mine: Option<Fault>) -> Result<Option<Fault>, HostError> {
+    let me = eng.rank();
+    let text = mine.as_ref().map(ToString::to_string);
+    Ok(match eng.agree(text)? {
+        None => None,
+        Some((r, _)) if r == me => mine,
+        Some((rank, message)) => Some(Fault::OnRank { rank, message }),
+    })
 }

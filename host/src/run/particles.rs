@@ -13,9 +13,9 @@
 
 use super::{Next, Protocol};
 use crate::error::{CheckpointError, Fault, HostError};
-use crate::exec::AnyExecutor;
 use crate::output::Outputs;
 use crate::run::checkpoint::{In, Out};
+use crate::run::engine::Engine;
 use crate::run::state::{apply_walls, wall_mask, State};
 use crate::scenario::check::{DtRule, End, Experiment, OutputPlan, WallDef};
 use meniscus_core::storage::Buffers;
@@ -63,14 +63,14 @@ impl Particles {
 
 fn auto_dt(
     sim: &mut Simulation<Buffers<'_>>,
-    ex: &AnyExecutor,
+    eng: &mut Engine<'_>,
     safety: f64,
     refresh: bool,
 ) -> Result<(), HostError> {
     if refresh {
-        sim.evaluate(ex);
+        eng.evaluate(sim)?;
     }
-    let dt = safety * sim.stable_dt().dt();
+    let dt = safety * eng.stable_dt(sim)?;
     sim.set_dt(dt)
         .map_err(|e| HostError::Core(format!("automatic time step {dt}: {e}")))
 }
@@ -119,21 +119,21 @@ impl Protocol for Particles {
         &mut self,
         phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        ex: &AnyExecutor,
+        eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
         let relaxed = self.exp.relax.is_some();
         if phase == RELAX || relaxed {
             // Once at the start, and again after a relaxation (the fluid is at rest now).
             if let DtRule::Auto { safety, .. } = self.exp.dt {
-                auto_dt(sim, ex, safety, true)?;
+                auto_dt(sim, eng, safety, true)?;
             }
         }
         if phase != RELAX {
             self.mask = wall_mask(&self.exp.walls, sim.time());
-            sim.evaluate(ex);
-            out.diagnostics(sim)?;
-            out.snapshot(sim)?;
+            eng.evaluate(sim)?;
+            out.diagnostics(sim, eng)?;
+            out.snapshot(sim, eng)?;
         }
         Ok(())
     }
@@ -169,7 +169,7 @@ impl Protocol for Particles {
         &mut self,
         phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        ex: &AnyExecutor,
+        eng: &mut Engine<'_>,
     ) -> Result<(), Fault> {
         let steps = sim.steps();
         let operator = |e: HostError| Fault::Operator {
@@ -186,7 +186,7 @@ impl Protocol for Particles {
         }
         if let DtRule::Auto { safety, every } = self.exp.dt {
             if every > 0 && steps.is_multiple_of(every) {
-                auto_dt(sim, ex, safety, false).map_err(operator)?;
+                auto_dt(sim, eng, safety, false).map_err(operator)?;
             }
         }
         let now = wall_mask(&self.exp.walls, sim.time());
@@ -203,6 +203,7 @@ impl Protocol for Particles {
         &mut self,
         phase: usize,
         sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
         if phase == RELAX {
@@ -211,10 +212,10 @@ impl Protocol for Particles {
         let plan = self.exp.output;
         let steps = sim.steps();
         if steps.is_multiple_of(plan.diagnostics_every) {
-            out.diagnostics(sim)?;
+            out.diagnostics(sim, eng)?;
         }
         if steps.is_multiple_of(plan.snapshot_every) {
-            out.snapshot(sim)?;
+            out.snapshot(sim, eng)?;
         }
         Ok(())
     }
@@ -223,7 +224,7 @@ impl Protocol for Particles {
         &mut self,
         _phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        _ex: &AnyExecutor,
+        _eng: &mut Engine<'_>,
     ) -> Result<Next, HostError> {
         if self.exp.relax.is_some() {
             zero_velocities(sim);
@@ -237,14 +238,15 @@ impl Protocol for Particles {
     fn finish(
         &mut self,
         sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
         out: &mut Outputs,
         interrupted: bool,
     ) -> Result<(), HostError> {
         if !interrupted {
             // An interrupted run writes only its checkpoint, so that a resumed run leaves
             // the same files as one that was never stopped.
-            out.diagnostics(sim)?;
-            out.snapshot(sim)?;
+            out.diagnostics(sim, eng)?;
+            out.snapshot(sim, eng)?;
         }
         Ok(())
     }

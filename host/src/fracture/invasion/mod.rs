@@ -112,10 +112,10 @@ pub use fronts::{Fronts, Record, FLUID, RESIDENT, WALL};
 use super::aperture::Fracture;
 use super::figures::{self, Projection};
 use crate::error::{CheckpointError, Fault, HostError};
-use crate::exec::AnyExecutor;
 use crate::output::Outputs;
 use crate::rng::SplitMix64;
 use crate::run::checkpoint::{In, Out};
+use crate::run::engine::Engine;
 use crate::run::state::State;
 use crate::run::{Next, Protocol, RunOptions, RunReport};
 use crate::scenario::check::{OutputPlan, WallDef};
@@ -778,9 +778,14 @@ impl Protocol for Invasion {
         &mut self,
         phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        ex: &AnyExecutor,
+        eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
+        if eng.ranks() > 1 {
+            return Err(HostError::Core(
+                "the fracture invasion does not run on several ranks yet: run it in one process (threads: --threads)".into(),
+            ));
+        }
         self.dir = out.dir().to_path_buf();
         if phase == RELAX {
             let path = self.dir.join("aperture.png");
@@ -789,14 +794,14 @@ impl Protocol for Invasion {
                 .map_err(out_err(&path))?;
             return Ok(());
         }
-        sim.evaluate(ex);
+        eng.evaluate(sim)?;
         let path = self.dir.join(CSV);
         let mut w = std::io::BufWriter::new(std::fs::File::create(&path).map_err(out_err(&path))?);
         writeln!(w, "{}", Record::HEADER).map_err(out_err(&path))?;
         self.csv = Some(w);
         let first = self.record(sim);
         self.write_record(first)?;
-        out.diagnostics(sim)?;
+        out.diagnostics(sim, eng)?;
         if self.c().picture_steps.contains(&0) {
             self.picture(sim)?;
         }
@@ -827,7 +832,7 @@ impl Protocol for Invasion {
         &mut self,
         phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        _ex: &AnyExecutor,
+        _eng: &mut Engine<'_>,
     ) -> Result<(), Fault> {
         if phase == RELAX {
             let step = sim.steps();
@@ -846,6 +851,7 @@ impl Protocol for Invasion {
         &mut self,
         phase: usize,
         sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
         if phase == RELAX {
@@ -857,7 +863,7 @@ impl Protocol for Invasion {
         if step % record_every == 0 || step == steps {
             let r = self.record(sim);
             self.write_record(r)?;
-            out.diagnostics(sim)?;
+            out.diagnostics(sim, eng)?;
         }
         if picture {
             self.picture(sim)?;
@@ -869,7 +875,7 @@ impl Protocol for Invasion {
         &mut self,
         _phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        _ex: &AnyExecutor,
+        _eng: &mut Engine<'_>,
     ) -> Result<Next, HostError> {
         self.relax_seconds = self.started.elapsed().as_secs_f64();
         let rho = sim.densities();
@@ -888,6 +894,7 @@ impl Protocol for Invasion {
     fn finish(
         &mut self,
         _sim: &Simulation<Buffers<'_>>,
+        _eng: &mut Engine<'_>,
         _out: &mut Outputs,
         interrupted: bool,
     ) -> Result<(), HostError> {
