@@ -30,8 +30,24 @@
 macro_rules! note {
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stderr(), "[meniscus] {}", format_args!($($t)*));
+        if !$crate::notes_silenced() {
+            let _ = writeln!(std::io::stderr(), "[meniscus] {}", format_args!($($t)*));
+        }
     }};
+}
+
+static SILENT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Silences [`note!`] in this process (the ranks other than 0 of an MPI run, so that a
+/// message is printed once).
+pub fn silence_notes() {
+    SILENT.store(true, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Whether [`silence_notes`] was called.
+#[doc(hidden)]
+pub fn notes_silenced() -> bool {
+    SILENT.load(std::sync::atomic::Ordering::Relaxed)
 }
 
 pub mod bench;

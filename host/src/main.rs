@@ -198,6 +198,52 @@ fn load(source: &Source, sets: &[String]) -> Result<ScenarioFile> {
     })
 }
 
+/// The ranks of this run: MPI's world when the process was started by an MPI launcher (and
+/// built with the `mpi` feature), else one process.
+enum Ranks {
+    One(meniscus::comm::Single),
+    #[cfg(feature = "mpi")]
+    Mpi(meniscus::comm::Mpi),
+}
+
+impl Ranks {
+    #[cfg(feature = "mpi")]
+    fn start() -> Result<Self> {
+        // OpenMPI, MPICH/Hydra and Intel MPI, PMIx launchers (srun) set one of these.
+        let launched = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMI_RANK", "PMIX_RANK"]
+            .iter()
+            .any(|v| std::env::var_os(v).is_some());
+        Ok(if launched {
+            Ranks::Mpi(meniscus::comm::Mpi::init()?)
+        } else {
+            Ranks::One(meniscus::comm::Single::new())
+        })
+    }
+
+    #[cfg(not(feature = "mpi"))]
+    fn start() -> Result<Self> {
+        Ok(Ranks::One(meniscus::comm::Single::new()))
+    }
+
+    fn comm(&mut self) -> &mut dyn meniscus::comm::Comm {
+        match self {
+            Ranks::One(c) => c,
+            #[cfg(feature = "mpi")]
+            Ranks::Mpi(c) => c,
+        }
+    }
+
+    /// Ends this rank's part once the run returned on every rank (MPI_Finalize). A rank
+    /// that met an error of its own has already ended the job inside the run.
+    fn finish(self) {
+        match self {
+            Ranks::One(_) => {}
+            #[cfg(feature = "mpi")]
+            Ranks::Mpi(c) => c.finalize(),
+        }
+    }
+}
+
 /// `meniscus run`: any scenario (particles or an invasion) through the one run driver.
 fn run(a: RunArgs) -> Result<ExitCode> {
     let (start, name, default_out) = match (&a.resume, &a.source) {
@@ -235,12 +281,29 @@ fn run(a: RunArgs) -> Result<ExitCode> {
             (start, name.clone(), PathBuf::from("out").join(&name))
         }
     };
+    // Under `mpirun` (a build with the `mpi` feature), every process is a rank of one run.
+    let mut ranks = Ranks::start()?;
+    let comm = ranks.comm();
+    let root = comm.rank() == 0;
+    if !root {
+        meniscus::silence_notes();
+    }
     // An explicit --out holding another run is refused (or cleared with --force); the default
     // folder of a fresh run is never refused: a used `out/NAME` moves on to `out/NAME-2`,
-    // `out/NAME-3`, ... so that two runs never share one.
+    // `out/NAME-3`, ... so that two runs never share one. Rank 0 decides.
     let out_dir = match a.out {
         Some(d) => d,
-        None if a.resume.is_none() && !a.force => meniscus::run::manifest::first_free(&default_out),
+        None if a.resume.is_none() && !a.force => {
+            let mut chosen = Vec::new();
+            if root {
+                chosen = meniscus::run::manifest::first_free(&default_out)
+                    .to_string_lossy()
+                    .into_owned()
+                    .into_bytes();
+            }
+            comm.broadcast(0, &mut chosen)?;
+            PathBuf::from(String::from_utf8_lossy(&chosen).into_owned())
+        }
         None => default_out,
     };
     install_signals();
@@ -256,13 +319,25 @@ fn run(a: RunArgs) -> Result<ExitCode> {
         stop_at: None,
         force: a.force,
     };
-    meniscus::note!("running `{name}` into {}", out_dir.display());
-    let report = meniscus::run::run(start, &opts)?;
-    say!("outputs in {}", report.out_dir.display());
-    if !report.detail.is_empty() {
-        say!("{}", report.detail);
+    if comm.size() > 1 {
+        meniscus::note!(
+            "running `{name}` into {} on {} ranks",
+            out_dir.display(),
+            comm.size()
+        );
+    } else {
+        meniscus::note!("running `{name}` into {}", out_dir.display());
     }
-    say!("{}", report.summary_line());
+    let report = meniscus::run::run_on(start, &opts, comm);
+    ranks.finish();
+    let report = report?;
+    if root {
+        say!("outputs in {}", report.out_dir.display());
+        if !report.detail.is_empty() {
+            say!("{}", report.detail);
+        }
+        say!("{}", report.summary_line());
+    }
     if report.interrupted {
         meniscus::note!("stopped early; continue with: {}", report.resume_command());
         return Ok(ExitCode::from(
