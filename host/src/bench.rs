@@ -18,6 +18,7 @@ use meniscus_core::prelude::*;
 use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
+use crate::comm::Comm as _;
 use crate::exec::AnyExecutor;
 use crate::run::storage::HostStorage;
 
@@ -102,9 +103,9 @@ pub fn peak_rss() -> Option<usize> {
     Some(kb * 1024)
 }
 
-/// Runs the benchmark.
-pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
-    let ex = AnyExecutor::with_threads(setup.threads)?;
+/// The benchmark's box: its config, its particles (positions; one fluid kind) and the
+/// name of the EOS set.
+fn bench_box(setup: &BenchSetup) -> (Config, Vec<DVec3>, &'static str) {
     let dim = setup.dim;
     let density = match dim {
         Dim::Two => (setup.neighbors + 1.0) / core::f64::consts::PI,
@@ -132,14 +133,9 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
     };
     let mut config = Config::periodic_box(dim, DVec3::ZERO, hi);
     config.eos = set.eos(Default::default());
-    let n = if dim == Dim::Two { m * m } else { m * m * m };
-    let mut storage = HostStorage::for_config(&config, n).expect("benchmark box is valid");
-    let mut sim = Simulation::new(config, storage.buffers()).expect("benchmark box is valid");
-    sim.set_lanes(setup.lanes);
-    let fluid = sim.add_kind(Kind::fluid(1.0, 1.0)).expect("one kind");
-    sim.set_interaction(fluid, fluid, 0.01).expect("finite");
     let mut rng = crate::rng::SplitMix64::new(7);
     let nz = if dim == Dim::Three { m } else { 1 };
+    let mut pos = Vec::with_capacity(m * m * nz);
     for k in 0..nz {
         for j in 0..m {
             for i in 0..m {
@@ -150,11 +146,40 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
                 if dim == Dim::Two {
                     p.z = 0.0;
                 }
-                sim.add_particle(Particle::at_rest(p, fluid))
-                    .expect("within capacity");
+                pos.push(p);
             }
         }
     }
+    (config, pos, eos_name)
+}
+
+/// The benchmark's simulation over `storage`: `pos` of one fluid kind (η = 1, s = 0.01).
+fn bench_sim<'a>(
+    config: Config,
+    storage: &'a mut HostStorage,
+    pos: &[DVec3],
+    lanes: meniscus_core::Lanes,
+) -> Simulation<meniscus_core::storage::Buffers<'a>> {
+    let mut sim = Simulation::new(config, storage.buffers()).expect("benchmark box is valid");
+    sim.set_lanes(lanes);
+    let fluid = sim.add_kind(Kind::fluid(1.0, 1.0)).expect("one kind");
+    sim.set_interaction(fluid, fluid, 0.01).expect("finite");
+    for &p in pos {
+        sim.add_particle(Particle::at_rest(p, fluid))
+            .expect("within capacity");
+    }
+    sim
+}
+
+/// Runs the benchmark.
+pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
+    let ex = AnyExecutor::with_threads(setup.threads)?;
+    let dim = setup.dim;
+    let (config, pos, eos_name) = bench_box(&setup);
+    let n = pos.len();
+    let mut storage = HostStorage::for_config(&config, n).expect("benchmark box is valid");
+    let mut sim = bench_sim(config, &mut storage, &pos, setup.lanes);
+    drop(pos);
     sim.evaluate(&ex);
     let dt = 0.5 * sim.stable_dt().dt();
     sim.set_dt(dt).expect("positive");
@@ -270,4 +295,153 @@ pub fn count_neighbors(pos: &[DVec3], domain: &Domain, dim: Dim) -> f64 {
         }
     }
     pairs as f64 / pos.len().max(1) as f64
+}
+
+/// What one rank of a decomposed benchmark measured ([`run_ranked`]).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RankedResult {
+    /// Particles in the whole box.
+    pub particles: usize,
+    /// Ranks.
+    pub ranks: usize,
+    /// Threads per rank.
+    pub threads: usize,
+    /// Timed steps.
+    pub steps: u64,
+    /// Particle-steps per second of the whole box over the timed steps.
+    pub particle_steps_per_s: f64,
+    /// Per rank: the share of the step's wall time spent in communication calls
+    /// (exchanges and reductions, waiting for the slower ranks included).
+    pub comm_share: Vec<f64>,
+    /// Per rank: bytes sent per step.
+    pub bytes_per_step: Vec<f64>,
+    /// Per rank: owned particles and ghosts at the end.
+    pub owned: Vec<usize>,
+    /// Per rank: ghosts in the last evaluation.
+    pub ghosts: Vec<usize>,
+}
+
+/// A transport that times its calls.
+struct TimedComm<'c> {
+    inner: &'c mut dyn crate::comm::Comm,
+    spent: Duration,
+}
+
+impl TimedComm<'_> {
+    fn time<T>(&mut self, f: impl FnOnce(&mut dyn crate::comm::Comm) -> T) -> T {
+        let t = Instant::now();
+        let r = f(&mut *self.inner);
+        self.spent += t.elapsed();
+        r
+    }
+}
+
+impl crate::comm::Comm for TimedComm<'_> {
+    fn rank(&self) -> usize {
+        self.inner.rank()
+    }
+    fn size(&self) -> usize {
+        self.inner.size()
+    }
+    fn exchange(&mut self, o: Vec<Vec<u8>>) -> Result<Vec<Vec<u8>>, crate::comm::CommError> {
+        self.time(|c| c.exchange(o))
+    }
+    fn all_gather(&mut self, b: &[u8]) -> Result<Vec<Vec<u8>>, crate::comm::CommError> {
+        self.time(|c| c.all_gather(b))
+    }
+    fn sum_f64(&mut self, v: &mut [f64]) -> Result<(), crate::comm::CommError> {
+        self.time(|c| c.sum_f64(v))
+    }
+    fn max_f64(&mut self, v: &mut [f64]) -> Result<(), crate::comm::CommError> {
+        self.time(|c| c.max_f64(v))
+    }
+    fn sum_u64(&mut self, v: &mut [u64]) -> Result<(), crate::comm::CommError> {
+        self.time(|c| c.sum_u64(v))
+    }
+    fn broadcast(&mut self, root: usize, b: &mut Vec<u8>) -> Result<(), crate::comm::CommError> {
+        self.time(|c| c.broadcast(root, b))
+    }
+    fn barrier(&mut self) -> Result<(), crate::comm::CommError> {
+        self.time(|c| c.barrier())
+    }
+    fn abort(&mut self, message: &str) -> crate::comm::CommError {
+        self.inner.abort(message)
+    }
+    fn bytes_sent(&self) -> u64 {
+        self.inner.bytes_sent()
+    }
+}
+
+/// The benchmark on the ranks of `comm` (every rank calls it with the same setup): the same
+/// box, cut into even bricks ([`crate::decomp`]), each rank stepping its part on
+/// `setup.threads` threads. Reports the whole box's speed and, per rank, the share of time in
+/// communication and the bytes sent per step.
+pub fn run_ranked(
+    setup: BenchSetup,
+    comm: &mut dyn crate::comm::Comm,
+) -> Result<RankedResult, crate::error::HostError> {
+    use crate::decomp::{Bricks, Rank};
+    let ex = AnyExecutor::with_threads(setup.threads)?;
+    let (config, pos, _) = bench_box(&setup);
+    let n = pos.len();
+    let ranks = comm.size();
+    let bricks = Bricks::even(&config.domain, config.dim, ranks);
+    let me = comm.rank();
+    let mine: Vec<DVec3> = pos
+        .iter()
+        .copied()
+        .filter(|&p| bricks.owner(p) == me)
+        .collect();
+    drop(pos);
+    let mut timed = TimedComm {
+        inner: comm,
+        spent: Duration::ZERO,
+    };
+    let reach = 3.0 * config.h;
+    let mut rank = Rank::new(&mut timed, bricks, reach)?;
+    // Room for the rank's own, its ghosts and arrivals (a slab's ghosts on both sides).
+    let room = mine.len() + n.min(mine.len() + 4 * n / ranks.max(1));
+    let mut storage = HostStorage::for_config(&config, room)
+        .map_err(|e| crate::error::HostError::Core(e.to_string()))?;
+    let mut sim = bench_sim(config, &mut storage, &mine, setup.lanes);
+    let step_err = |e: crate::decomp::DecompError| crate::error::HostError::Core(e.to_string());
+    rank.evaluate(&mut sim, &ex).map_err(step_err)?;
+    let dt = 0.5 * rank.stable_dt(&sim)?;
+    sim.set_dt(dt)
+        .map_err(|e| crate::error::HostError::Core(e.to_string()))?;
+    for _ in 0..2 {
+        rank.step(&mut sim, &ex).map_err(step_err)?;
+    }
+    rank.comm().barrier()?;
+    let (sent0, spent0) = (rank.comm().bytes_sent(), rank.comm().spent);
+    let start = Instant::now();
+    for _ in 0..setup.steps {
+        rank.step(&mut sim, &ex).map_err(step_err)?;
+    }
+    rank.comm().barrier()?;
+    let total = start.elapsed().as_secs_f64();
+    let sent = (rank.comm().bytes_sent() - sent0) as f64 / setup.steps.max(1) as f64;
+    let share = (rank.comm().spent - spent0).as_secs_f64() / total;
+    let ghosts = rank.ghost_count();
+    let owned = sim.len();
+    let c = rank.comm();
+    let mut per = vec![0.0; 3 * ranks];
+    per[me] = share;
+    per[ranks + me] = sent;
+    per[2 * ranks + me] = owned as f64;
+    c.sum_f64(&mut per)?;
+    let mut gh = vec![0u64; ranks];
+    gh[me] = ghosts as u64;
+    c.sum_u64(&mut gh)?;
+    Ok(RankedResult {
+        particles: n,
+        ranks,
+        threads: ex.threads(),
+        steps: setup.steps,
+        particle_steps_per_s: n as f64 * setup.steps as f64 / total,
+        comm_share: per[..ranks].to_vec(),
+        bytes_per_step: per[ranks..2 * ranks].to_vec(),
+        owned: per[2 * ranks..].iter().map(|&x| x as usize).collect(),
+        ghosts: gh.iter().map(|&g| g as usize).collect(),
+    })
 }

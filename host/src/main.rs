@@ -406,6 +406,39 @@ fn bench(
         threads,
         lanes,
     };
+    let mut ranks = Ranks::start()?;
+    if ranks.comm().size() > 1 {
+        let r = meniscus::bench::run_ranked(setup, ranks.comm());
+        let root = ranks.comm().rank() == 0;
+        ranks.finish();
+        let r = r?;
+        if !root {
+            return Ok(());
+        }
+        if json {
+            say!("{}", serde_json::to_string(&r)?);
+        } else {
+            say!(
+                "{} particles on {} ranks x {} threads, {} steps",
+                r.particles,
+                r.ranks,
+                r.threads,
+                r.steps
+            );
+            say!("  particle-steps/s   {:.4e}", r.particle_steps_per_s);
+            for k in 0..r.ranks {
+                say!(
+                    "  rank {k}: {} particles, {} ghosts, {:.1}% of the time in communication, {:.0} bytes sent per step",
+                    r.owned[k],
+                    r.ghosts[k],
+                    100.0 * r.comm_share[k],
+                    r.bytes_per_step[k]
+                );
+            }
+        }
+        return Ok(());
+    }
+    ranks.finish();
     let r = meniscus::bench::run(setup)?;
     if json {
         let passes: serde_json::Map<String, serde_json::Value> = r

@@ -99,8 +99,13 @@ impl Bricks {
         &self.cuts[a]
     }
 
-    /// The brick index along axis `a` of coordinate `x`.
-    fn slot(&self, a: usize, x: f64) -> usize {
+    /// The brick index along axis `a` of coordinate `x` (wrapped into the box on a periodic
+    /// axis).
+    fn slot(&self, a: usize, mut x: f64) -> usize {
+        if self.periodic[a] {
+            let len = self.hi[a] - self.lo[a];
+            x -= len * ((x - self.lo[a]) / len).floor();
+        }
         let c = &self.cuts[a];
         let n = c.len() - 1;
         // The first interior cut above x; a coordinate beyond a face stays in the end brick.
