@@ -169,3 +169,42 @@ fn particles_that_cross_the_cuts_keep_their_bits() {
     );
     assert!(migrated > 30, "only {migrated} particles changed ranks");
 }
+
+#[test]
+fn moving_the_cuts_balances_the_work_and_changes_no_bit() {
+    let text = meniscus::scenario::builtin::text("drop-2d").unwrap();
+    let steps = 20;
+    let reference = single(text, steps, Dt::Fixed, u64::MAX, DVec3::ZERO);
+    let results = Local::run(4, |comm| {
+        let global = initial(text, DVec3::ZERO);
+        let bricks = Bricks::even(&global.config.domain, global.config.dim, 4);
+        let mut rank = Rank::new(comm, bricks, 3.0 * global.config.h).unwrap();
+        let local = rank.split(&global);
+        let mut store = local.storage(global.len()).unwrap();
+        let mut sim = local.instantiate(&mut store).unwrap();
+        let mut seen = None;
+        for s in 0..steps {
+            if s == 5 {
+                seen = Some(rank.balance(&sim, 1.05).unwrap());
+            }
+            rank.step(&mut sim, &Serial).unwrap();
+        }
+        let work = rank.work(&sim).unwrap();
+        (
+            bits(&sim),
+            seen.unwrap(),
+            meniscus::decomp::imbalance(&work),
+        )
+    });
+    let mut all = HashMap::new();
+    for (b, (before, after), now) in &results {
+        all.extend(b.clone());
+        let after = after.expect("the drop in the middle of four slabs is out of balance");
+        assert!(*before > 1.5, "imbalance before {before}");
+        assert!(
+            after < 1.2 && *now < 1.2,
+            "imbalance after {after}, at the end {now}"
+        );
+    }
+    assert_eq!(all, reference);
+}

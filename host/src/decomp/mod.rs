@@ -335,6 +335,66 @@ impl<C: Comm> Rank<C> {
         Ok(-v[0])
     }
 
+    /// The work of each brick now, from a work model per particle: a mobile particle 1 (its
+    /// pairs in both passes), an immobile one [`BOUNDARY_WORK`] (the density pass; in the
+    /// force pass it keeps only its mobile partners). A collective call.
+    pub fn work<S: Storage>(&mut self, sim: &Simulation<S>) -> Result<Vec<f64>, CommError> {
+        let n = self.comm.size();
+        let mut w = vec![0.0; n];
+        w[self.rank()] = own_work(sim);
+        self.comm.sum_f64(&mut w)?;
+        Ok(w)
+    }
+
+    /// Moves the cuts when the bricks' work is out of balance: when the busiest brick has
+    /// more than `threshold` times the mean work, the cuts move so that each brick holds the
+    /// same work along each cut axis (histograms in bins of half a support, summed over the
+    /// ranks), at least one support wide. The particles follow at the next step (they
+    /// migrate to their new owners); results do not change, only who computes them. Returns
+    /// the imbalance (max / mean) before and, if the cuts moved, after. A collective call.
+    pub fn balance<S: Storage>(
+        &mut self,
+        sim: &Simulation<S>,
+        threshold: f64,
+    ) -> Result<(f64, Option<f64>), CommError> {
+        let before = imbalance(&self.work(sim)?);
+        if before <= threshold {
+            return Ok((before, None));
+        }
+        let c = sim.config();
+        let bin = 0.5 * self.reach;
+        let mut hist: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        for (a, h) in hist.iter_mut().enumerate() {
+            if self.bricks.shape()[a] < 2 {
+                continue;
+            }
+            let len = c.domain.hi[a] - c.domain.lo[a];
+            let bins = ((len / bin).ceil() as usize).clamp(1, 1 << 16);
+            *h = vec![0.0; bins];
+            for (p, &k) in sim.positions().iter().zip(sim.kind_indices()) {
+                let x = ((p[a] - c.domain.lo[a]) / len * bins as f64).floor();
+                let b = (x.max(0.0) as usize).min(bins - 1);
+                h[b] += particle_work(sim, k);
+            }
+            self.comm.sum_f64(h)?;
+        }
+        self.bricks.balance([&hist[0], &hist[1]], self.reach);
+        // The work each brick will hold, from the histograms.
+        let after = imbalance(&self.work_after(sim)?);
+        Ok((before, Some(after)))
+    }
+
+    /// The bricks' work under the current cuts (before the particles have moved).
+    fn work_after<S: Storage>(&mut self, sim: &Simulation<S>) -> Result<Vec<f64>, CommError> {
+        let n = self.comm.size();
+        let mut w = vec![0.0; n];
+        for (p, &k) in sim.positions().iter().zip(sim.kind_indices()) {
+            w[self.bricks.owner(*p)] += particle_work(sim, k);
+        }
+        self.comm.sum_f64(&mut w)?;
+        Ok(w)
+    }
+
     /// The whole state on every rank, in id order (what a checkpoint of a decomposed run
     /// holds). Ghosts must have been dropped.
     pub fn gather(&mut self, local: &State) -> Result<State, CommError> {
@@ -461,5 +521,35 @@ impl<C: Comm> Halo for Rank<C> {
             }
         }
         Ok(())
+    }
+}
+
+/// The work of an immobile (boundary) particle relative to a mobile one in the balance's
+/// model ([`Rank::work`]).
+pub const BOUNDARY_WORK: f64 = 0.5;
+
+fn particle_work<S: Storage>(sim: &Simulation<S>, kind: u8) -> f64 {
+    if sim.kinds().mobile(kind) {
+        1.0
+    } else {
+        BOUNDARY_WORK
+    }
+}
+
+fn own_work<S: Storage>(sim: &Simulation<S>) -> f64 {
+    sim.kind_indices()
+        .iter()
+        .map(|&k| particle_work(sim, k))
+        .sum()
+}
+
+/// The busiest brick's work over the mean (1: balanced).
+pub fn imbalance(work: &[f64]) -> f64 {
+    let mean = work.iter().sum::<f64>() / work.len().max(1) as f64;
+    let max = work.iter().copied().fold(0.0, f64::max);
+    if mean > 0.0 {
+        max / mean
+    } else {
+        1.0
     }
 }

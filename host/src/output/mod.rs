@@ -336,6 +336,49 @@ impl Outputs {
         self.write_vtu(&path, sim).ok().map(|_| path)
     }
 
+    /// Appends a row to `balance.csv` (rank 0 of a decomposed run): the step, the imbalance
+    /// of the bricks' work (busiest over mean) before and after a move of the cuts (empty
+    /// when they stayed), and the cuts along `x` and `y`.
+    pub fn balance_row(
+        &mut self,
+        step: u64,
+        before: f64,
+        after: Option<f64>,
+        bricks: Option<&crate::decomp::Bricks>,
+    ) -> Result<(), HostError> {
+        if self.rank != 0 {
+            return Ok(());
+        }
+        use std::io::Write as _;
+        let path = self.dir.join("balance.csv");
+        let fresh = !path.is_file();
+        let mut f = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .map_err(out_err(&path))?;
+        let cuts = |a: usize| {
+            bricks.map_or(String::new(), |b| {
+                b.cuts(a)
+                    .iter()
+                    .map(|c| format!("{c:.4}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            })
+        };
+        let mut text = String::new();
+        if fresh {
+            text.push_str("step,imbalance,imbalance_after,cuts_x,cuts_y\n");
+        }
+        text.push_str(&format!(
+            "{step},{before:.4},{},{},{}\n",
+            after.map_or(String::new(), |a| format!("{a:.4}")),
+            cuts(0),
+            cuts(1)
+        ));
+        f.write_all(text.as_bytes()).map_err(out_err(&path))
+    }
+
     /// Flushes the diagnostics.
     pub fn flush(&mut self) -> Result<(), HostError> {
         let path = self.dir.join("diagnostics.csv");

@@ -18,6 +18,12 @@ use meniscus_core::error::StepError;
 use meniscus_core::storage::Buffers;
 use meniscus_core::{Config, DVec3, Simulation};
 
+/// Steps between two looks at the balance of a decomposed run.
+pub const BALANCE_EVERY: u64 = 100;
+
+/// The imbalance (busiest brick's work over the mean) past which the cuts move.
+pub const BALANCE_THRESHOLD: f64 = 1.10;
+
 /// The executor of this process and, in a decomposed run, its rank.
 pub struct Engine<'c> {
     ex: AnyExecutor,
@@ -152,6 +158,24 @@ impl<'c> Engine<'c> {
                 other => StepFailure::Decomp(other),
             }),
         }
+    }
+
+    /// Every [`BALANCE_EVERY`] steps, moves the cuts of a decomposed run whose busiest brick
+    /// holds more than [`BALANCE_THRESHOLD`] times the mean work ([`Rank::balance`]).
+    /// Returns the imbalance measured (and after the move) on the steps it looked.
+    pub fn balance(
+        &mut self,
+        sim: &Simulation<Buffers<'_>>,
+    ) -> Result<Option<(f64, Option<f64>)>, HostError> {
+        let Some(r) = &mut self.rank else {
+            return Ok(None);
+        };
+        if !sim.steps().is_multiple_of(BALANCE_EVERY) {
+            return Ok(None);
+        }
+        r.balance(sim, BALANCE_THRESHOLD)
+            .map(Some)
+            .map_err(comm_err)
     }
 
     /// [`Simulation::evaluate`] of the whole set.

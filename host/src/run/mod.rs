@@ -484,6 +484,11 @@ fn drive_engine<P: Protocol>(
                     progress.finish();
                     return Err(fault(&mut out, &sim, f));
                 }
+                if let Some((before, after)) = eng.balance(&sim).map_err(|e| during(&out, e))? {
+                    let cuts = eng.decomposition().map(|r| r.bricks().clone());
+                    out.balance_row(sim.steps(), before, after, cuts.as_ref())
+                        .map_err(|e| during(&out, e))?;
+                }
                 p.observe(phase, &sim, eng, &mut out)
                     .map_err(|e| during(&out, e))?;
                 if plan.checkpoint_every > 0 && sim.steps() % plan.checkpoint_every == 0 {
