@@ -1,23 +1,24 @@
 //! [`Local`]: n ranks as n threads of one process, meeting in a shared-memory mailbox.
-//!
-//! Each collective is a rendezvous: a rank leaves its input in its slot of the mailbox and
-//! waits; the last rank to arrive computes every rank's output from all the inputs at once (a
-//! pure function of them, so the outcome never depends on which rank came last), advances the
-//! call counter and wakes the others, who each take their own output. A rank's next input can
-//! only go in after it took its output, so one mailbox serves every call.
-//!
-//! Failure is a state of the mailbox, set once and kept: an abort sets it at once; a rank that
-//! ends (its [`Local`] dropped, on return or during a panic's unwinding) is marked gone, and
-//! once every rank has either arrived at the pending call or gone, the call fails with
-//! [`CommError::PeerGone`] naming the lowest gone rank. Waiting for all of them before
-//! deciding keeps the error the same from run to run. A call that completed stays completed:
-//! a rank that wakes late still gets its output.
 
 use super::{fold_max_f64, fold_sum_f64, fold_sum_u64, misuse, Comm, CommError};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 
-/// One rank of an in-process group (see the [module docs](self)). `Send`, so each rank can
-/// live on its own thread; [`Local::run`] makes the group and the threads.
+/// One rank of an in-process group of n ranks on n threads, meeting in a shared-memory
+/// mailbox. `Send`, so each rank can live on its own thread; [`Local::run`] makes the group
+/// and the threads.
+///
+/// Each collective is a rendezvous: a rank leaves its input in its slot of the mailbox and
+/// waits; the last rank to arrive computes every rank's output from all the inputs at once (a
+/// pure function of them, so the outcome never depends on which rank came last), advances the
+/// call counter and wakes the others, who each take their own output. A rank's next input can
+/// only go in after it took its output, so one mailbox serves every call.
+///
+/// Failure is a state of the mailbox, set once and kept: an abort sets it at once; a rank that
+/// ends (its [`Local`] dropped, on return or during a panic's unwinding) is marked gone, and
+/// once every rank has either arrived at the pending call or gone, the call fails with
+/// [`CommError::PeerGone`] naming the lowest gone rank. Waiting for all of them before
+/// deciding keeps the error the same from run to run. A call that completed stays completed:
+/// a rank that wakes late still gets its output.
 #[derive(Debug)]
 pub struct Local {
     rank: usize,
