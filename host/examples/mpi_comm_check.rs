@@ -1,7 +1,9 @@
 //! Checks the MPI transport of `meniscus::comm` on the ranks of an `mpirun`: the same
 //! self-check as the in-process tests ([`meniscus::comm::selfcheck`]), a disagreement that
 //! every rank must see, and with `--abort RANK` an abort that must end every rank with a
-//! nonzero exit and the message printed once.
+//! nonzero exit and the message printed once; with `--drop RANK` that rank returns early
+//! without `Mpi::finalize`, which must end every rank the same way instead of leaving them
+//! waiting; `--panic RANK` the same for a panic.
 //!
 //! ```text
 //! cargo build --features mpi -p meniscus --examples
@@ -17,12 +19,14 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let abort_rank = match args.as_slice() {
-        [] => None,
-        [flag, r] if flag == "--abort" => match r.parse::<usize>() {
-            Ok(r) => Some(r),
-            Err(_) => return usage(&format!("--abort takes a rank number, not `{r}`")),
-        },
+    let (fail, rank) = match args.as_slice() {
+        [] => (None, 0),
+        [flag, r] if ["--abort", "--drop", "--panic"].contains(&flag.as_str()) => {
+            match r.parse::<usize>() {
+                Ok(r) => (Some(flag.as_str()), r),
+                Err(_) => return usage(&format!("{flag} takes a rank number, not `{r}`")),
+            }
+        }
         _ => return usage(&format!("unknown arguments {args:?}")),
     };
     let mut comm = match Mpi::init() {
@@ -32,18 +36,37 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    if let Err(m) = checks(&mut comm, abort_rank) {
+    if let Err(m) = checks(&mut comm) {
         comm.abort(&m);
     }
+    match fail {
+        Some("--abort") if rank == comm.rank() => {
+            comm.abort(&format!("mpi_comm_check: rank {rank} aborts on purpose"));
+        }
+        // Dropped without finalize: MPI_Abort from the drop.
+        Some("--drop") if rank == comm.rank() => return ExitCode::FAILURE,
+        Some("--panic") if rank == comm.rank() => panic!("rank {rank} panics on purpose"),
+        _ => {}
+    }
+    if let Some(flag) = fail {
+        // The others wait here until MPI_Abort ends them.
+        let r = comm.barrier();
+        comm.abort(&format!(
+            "mpi_comm_check {flag} {rank}: the barrier after it returned {r:?}"
+        ));
+    }
+    comm.finalize();
     ExitCode::SUCCESS
 }
 
 fn usage(m: &str) -> ExitCode {
-    eprintln!("mpi_comm_check: {m}\nusage: mpi_comm_check [--abort RANK]");
+    eprintln!(
+        "mpi_comm_check: {m}\nusage: mpi_comm_check [--abort RANK | --drop RANK | --panic RANK]"
+    );
     ExitCode::FAILURE
 }
 
-fn checks(comm: &mut Mpi, abort_rank: Option<usize>) -> Result<(), String> {
+fn checks(comm: &mut Mpi) -> Result<(), String> {
     let (me, n) = (comm.rank(), comm.size());
     let mut checks = 0;
     for seed in 1..=3 {
@@ -70,17 +93,6 @@ fn checks(comm: &mut Mpi, abort_rank: Option<usize>) -> Result<(), String> {
     }
     checks += 1;
     comm.barrier().map_err(|e| e.to_string())?;
-
-    if let Some(r) = abort_rank {
-        if r == me {
-            comm.abort(&format!("mpi_comm_check: rank {me} aborts on purpose"));
-        }
-        // The others wait here until MPI_Abort ends them.
-        comm.barrier().map_err(|e| e.to_string())?;
-        return Err(format!(
-            "rank {me}: rank {r} aborted, yet the barrier after it returned"
-        ));
-    }
 
     let sent = comm
         .all_gather(&comm.bytes_sent().to_le_bytes())

@@ -24,8 +24,13 @@ use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use mpi::Count;
 
-/// The world communicator of an MPI job: [`Mpi::init`] once per process; MPI is finalised
-/// when it is dropped.
+/// The world communicator of an MPI job: [`Mpi::init`] once per process, [`Mpi::finalize`]
+/// at the end of a run that went well.
+///
+/// An [`Mpi`] dropped without [`Mpi::finalize`] (an error passed up with `?`, a panic) ends
+/// the whole job with `MPI_Abort`, after a line naming the rank: the other ranks may be
+/// waiting for this one in a collective, and a rank that just finalised and exited would
+/// leave them waiting forever.
 pub struct Mpi {
     // Dropped before the universe, whose drop finalises MPI.
     world: SimpleCommunicator,
@@ -33,6 +38,7 @@ pub struct Mpi {
     rank: usize,
     size: usize,
     bytes_sent: u64,
+    finalized: bool,
 }
 
 impl std::fmt::Debug for Mpi {
@@ -71,7 +77,14 @@ impl Mpi {
             rank,
             size,
             bytes_sent: 0,
+            finalized: false,
         })
+    }
+
+    /// Ends this rank's part in the job (`MPI_Finalize`): every rank calls it once it has made
+    /// all its calls.
+    pub fn finalize(mut self) {
+        self.finalized = true;
     }
 
     /// A length as an MPI count, or the abort that a message past MPI's `int` counts needs.
@@ -290,5 +303,18 @@ impl Comm for Mpi {
 
     fn bytes_sent(&self) -> u64 {
         self.bytes_sent
+    }
+}
+
+impl Drop for Mpi {
+    fn drop(&mut self) {
+        if !self.finalized {
+            let why = if std::thread::panicking() {
+                "panicked (the panic message is above)"
+            } else {
+                "ended without Mpi::finalize (an error above?)"
+            };
+            self.abort(&format!("this rank {why}: ending the other ranks"));
+        }
     }
 }
