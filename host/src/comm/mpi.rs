@@ -171,13 +171,10 @@ impl Comm for Mpi {
             );
             return Err(self.abort(&m));
         }
-        let send_counts: Vec<Count> = outgoing
-            .iter()
-            .map(|s| s.len())
-            .collect::<Vec<_>>()
-            .into_iter()
-            .map(|l| self.count(l, "an exchange slot"))
-            .collect();
+        let mut send_counts: Vec<Count> = Vec::with_capacity(n);
+        for s in &outgoing {
+            send_counts.push(self.count(s.len(), "an exchange slot"));
+        }
         let mut recv_counts: Vec<Count> = vec![0; n];
         self.world
             .all_to_all_into(&send_counts[..], &mut recv_counts[..]);
@@ -185,9 +182,8 @@ impl Comm for Mpi {
         let (recv_displs, total) = self.displs(&recv_counts, "an exchange's incoming bytes");
         // One spare byte each: two empty Vecs share the same dangling address, which MPI
         // takes for an aliased send and receive buffer (MPI_ERR_ARG).
-        let mut sendbuf: Vec<u8> = Vec::with_capacity(
-            send_displs.last().map_or(0, |&d| d as usize) + outgoing.last().map_or(0, Vec::len) + 1,
-        );
+        let mut sendbuf: Vec<u8> =
+            Vec::with_capacity(outgoing.iter().map(Vec::len).sum::<usize>() + 1);
         for s in &outgoing {
             sendbuf.extend_from_slice(s);
         }
