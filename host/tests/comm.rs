@@ -396,3 +396,20 @@ fn a_group_of_zero_ranks_is_empty() {
     assert!(Local::group(0).is_empty());
     assert!(Local::run(0, |c| c.rank()).is_empty());
 }
+
+#[test]
+fn a_group_s_ranks_can_live_on_plain_threads() {
+    // `Local` is `Send + 'static`: the decomposition may put each rank on its own thread.
+    let handles: Vec<_> = Local::group(3)
+        .into_iter()
+        .map(|mut c| {
+            std::thread::spawn(move || {
+                let mut v = [c.rank() as u64];
+                c.sum_u64(&mut v).map(|_| v[0])
+            })
+        })
+        .collect();
+    for h in handles {
+        assert_eq!(h.join().unwrap(), Ok(3));
+    }
+}

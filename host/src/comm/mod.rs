@@ -11,6 +11,22 @@
 //! the same calls in the same order, and a call returns on a rank once every rank has made
 //! it.
 //!
+//! ```
+//! use meniscus::comm::{Comm, Local};
+//!
+//! // Three ranks on three threads: each sends its rank to the next one and sums over all.
+//! let out = Local::run(3, |comm| -> Result<(u8, f64), meniscus::comm::CommError> {
+//!     let (me, n) = (comm.rank(), comm.size());
+//!     let mut outgoing = vec![Vec::new(); n];
+//!     outgoing[(me + 1) % n] = vec![me as u8];
+//!     let incoming = comm.exchange(outgoing)?;
+//!     let mut total = [me as f64];
+//!     comm.sum_f64(&mut total)?;
+//!     Ok((incoming[(me + n - 1) % n][0], total[0]))
+//! });
+//! assert_eq!(out, vec![Ok((2, 3.0)), Ok((0, 3.0)), Ok((1, 3.0))]);
+//! ```
+//!
 //! # Determinism
 //!
 //! Every result is a function of what the ranks passed in, never of thread or network

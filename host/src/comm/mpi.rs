@@ -15,7 +15,13 @@
 //! MPI's default error handler ends the job on a failed call, so a transport failure is MPI's
 //! own message and exit; a message past MPI's `int` counts (2 GiB) aborts with a message.
 //! MPI is started with thread level `MPI_THREAD_FUNNELED`: each rank may run its passes on
-//! threads (`--threads`), and only the thread that made the [`Mpi`] calls MPI.
+//! threads (`--threads`), and only the thread that made the [`Mpi`] calls MPI ([`Mpi`] is not
+//! `Send`).
+//!
+//! Unlike [`Local`](super::Local), `Mpi` cannot tell that ranks made calls of different
+//! kinds (one a barrier, another a sum): MPI's behaviour is then undefined, likely a hang or
+//! MPI's own abort. Test a new sequence of calls on `Local` first, which reports it as
+//! [`CommError::Mismatch`]. Reductions of different lengths are caught on both.
 
 use super::{fold_max_f64, fold_sum_f64, fold_sum_u64, misuse, Comm, CommError};
 use mpi::datatype::{Partition, PartitionMut};
@@ -39,6 +45,9 @@ pub struct Mpi {
     size: usize,
     bytes_sent: u64,
     finalized: bool,
+    /// Not `Send`, whatever the MPI library's handle type (OpenMPI's is a pointer, MPICH's an
+    /// `int`): under `MPI_THREAD_FUNNELED` only the thread that started MPI may call it.
+    _funneled: std::marker::PhantomData<*const ()>,
 }
 
 impl std::fmt::Debug for Mpi {
@@ -78,6 +87,7 @@ impl Mpi {
             size,
             bytes_sent: 0,
             finalized: false,
+            _funneled: std::marker::PhantomData,
         })
     }
 
