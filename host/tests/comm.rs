@@ -413,3 +413,33 @@ fn a_group_s_ranks_can_live_on_plain_threads() {
         assert_eq!(h.join().unwrap(), Ok(3));
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+    /// Any matrix of slot lengths (empty slots included): each rank gets exactly what each
+    /// rank sent it, and the counters add up to what left each rank.
+    #[test]
+    fn exchange_delivers_any_slot_sizes(
+        n in 1usize..=4,
+        lens in proptest::collection::vec(0usize..300, 16),
+        salt in proptest::prelude::any::<u8>(),
+    ) {
+        let slot = |src: usize, dest: usize| -> Vec<u8> {
+            (0..lens[src * 4 + dest]).map(|i| (i as u8) ^ salt ^ (16 * src + dest) as u8).collect()
+        };
+        let out = Local::run(n, |c| {
+            let me = c.rank();
+            let got = c.exchange((0..n).map(|d| slot(me, d)).collect());
+            (got, c.bytes_sent())
+        });
+        for (me, (got, sent)) in out.into_iter().enumerate() {
+            let got = got.unwrap();
+            for (src, s) in got.iter().enumerate() {
+                proptest::prop_assert_eq!(s, &slot(src, me), "rank {} from {}", me, src);
+            }
+            let want: usize = (0..n).filter(|&d| d != me).map(|d| lens[me * 4 + d]).sum();
+            proptest::prop_assert_eq!(sent, want as u64);
+        }
+    }
+}
