@@ -1,7 +1,8 @@
 //! [`Mpi`]: the ranks of an `mpirun` over the system's MPI (rsmpi 0.8), behind the cargo
 //! feature `mpi`.
 //!
-//! * `exchange`: an all-to-all of the slot lengths, then one `MPI_Alltoallv` of the bytes.
+//! * `exchange`: an all-to-all of the slot lengths, then one `MPI_Alltoallv` of the bytes
+//!   (the own slot is moved back, not sent).
 //! * `all_gather`: an all-gather of the lengths, then `MPI_Allgatherv`.
 //! * The reductions: an all-gather of the lengths (ranks that disagree all get
 //!   [`CommError::Mismatch`]), an all-gather of the values, then the rank-order fold of
@@ -181,6 +182,9 @@ impl Comm for Mpi {
             );
             return Err(self.abort(&m));
         }
+        // The own slot stays here (moved, not copied): zero counts to self in MPI.
+        let mut outgoing = outgoing;
+        let own = std::mem::take(&mut outgoing[self.rank]);
         let mut send_counts: Vec<Count> = Vec::with_capacity(n);
         for s in &outgoing {
             send_counts.push(self.count(s.len(), "an exchange slot"));
@@ -188,15 +192,15 @@ impl Comm for Mpi {
         let mut recv_counts: Vec<Count> = vec![0; n];
         self.world
             .all_to_all_into(&send_counts[..], &mut recv_counts[..]);
-        let (send_displs, _) = self.displs(&send_counts, "an exchange's outgoing bytes");
+        let (send_displs, sent) = self.displs(&send_counts, "an exchange's outgoing bytes");
         let (recv_displs, total) = self.displs(&recv_counts, "an exchange's incoming bytes");
         // One spare byte each: two empty Vecs share the same dangling address, which MPI
         // takes for an aliased send and receive buffer (MPI_ERR_ARG).
-        let mut sendbuf: Vec<u8> =
-            Vec::with_capacity(outgoing.iter().map(Vec::len).sum::<usize>() + 1);
+        let mut sendbuf: Vec<u8> = Vec::with_capacity(sent + 1);
         for s in &outgoing {
             sendbuf.extend_from_slice(s);
         }
+        drop(outgoing);
         sendbuf.push(0);
         let mut recvbuf = vec![0u8; total + 1];
         {
@@ -204,17 +208,14 @@ impl Comm for Mpi {
             let mut recv = PartitionMut::new(&mut recvbuf[..], &recv_counts[..], &recv_displs[..]);
             self.world.all_to_all_varcount_into(&send, &mut recv);
         }
-        self.bytes_sent += outgoing
-            .iter()
-            .enumerate()
-            .filter(|(r, _)| *r != self.rank)
-            .map(|(_, s)| s.len() as u64)
-            .sum::<u64>();
-        Ok(recv_counts
+        self.bytes_sent += sent as u64;
+        let mut incoming: Vec<Vec<u8>> = recv_counts
             .iter()
             .zip(&recv_displs)
             .map(|(&c, &d)| recvbuf[d as usize..d as usize + c as usize].to_vec())
-            .collect())
+            .collect();
+        incoming[self.rank] = own;
+        Ok(incoming)
     }
 
     fn all_gather(&mut self, bytes: &[u8]) -> Result<Vec<Vec<u8>>, CommError> {
