@@ -1,7 +1,8 @@
 //! [`Mpi`]: the ranks of an `mpirun` over the system's MPI (rsmpi 0.8), behind the cargo
 //! feature `mpi`.
 //!
-//! * `exchange`: an all-to-all of the slot lengths, then one `MPI_Alltoallv` of the bytes.
+//! * `exchange`: an all-to-all of the slot lengths, then one `MPI_Alltoallv` of the bytes
+//!   (the own slot is moved back, not sent).
 //! * `all_gather`: an all-gather of the lengths, then `MPI_Allgatherv`.
 //! * The reductions: an all-gather of the lengths (ranks that disagree all get
 //!   [`CommError::Mismatch`]), an all-gather of the values, then the rank-order fold of
@@ -15,7 +16,13 @@
 //! MPI's default error handler ends the job on a failed call, so a transport failure is MPI's
 //! own message and exit; a message past MPI's `int` counts (2 GiB) aborts with a message.
 //! MPI is started with thread level `MPI_THREAD_FUNNELED`: each rank may run its passes on
-//! threads (`--threads`), and only the thread that made the [`Mpi`] calls MPI.
+//! threads (`--threads`), and only the thread that made the [`Mpi`] calls MPI ([`Mpi`] is not
+//! `Send`).
+//!
+//! Unlike [`Local`](super::Local), `Mpi` cannot tell that ranks made calls of different
+//! kinds (one a barrier, another a sum): MPI's behaviour is then undefined, likely a hang or
+//! MPI's own abort. Test a new sequence of calls on `Local` first, which reports it as
+//! [`CommError::Mismatch`]. Reductions of different lengths are caught on both.
 
 use super::{fold_max_f64, fold_sum_f64, fold_sum_u64, misuse, Comm, CommError};
 use mpi::datatype::{Partition, PartitionMut};
@@ -24,8 +31,13 @@ use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use mpi::Count;
 
-/// The world communicator of an MPI job: [`Mpi::init`] once per process; MPI is finalised
-/// when it is dropped.
+/// The world communicator of an MPI job: [`Mpi::init`] once per process, [`Mpi::finalize`]
+/// at the end of a run that went well.
+///
+/// An [`Mpi`] dropped without [`Mpi::finalize`] (an error passed up with `?`, a panic) ends
+/// the whole job with `MPI_Abort`, after a line naming the rank: the other ranks may be
+/// waiting for this one in a collective, and a rank that just finalised and exited would
+/// leave them waiting forever.
 pub struct Mpi {
     // Dropped before the universe, whose drop finalises MPI.
     world: SimpleCommunicator,
@@ -33,6 +45,10 @@ pub struct Mpi {
     rank: usize,
     size: usize,
     bytes_sent: u64,
+    finalized: bool,
+    /// Not `Send`, whatever the MPI library's handle type (OpenMPI's is a pointer, MPICH's an
+    /// `int`): under `MPI_THREAD_FUNNELED` only the thread that started MPI may call it.
+    _funneled: std::marker::PhantomData<*const ()>,
 }
 
 impl std::fmt::Debug for Mpi {
@@ -71,7 +87,15 @@ impl Mpi {
             rank,
             size,
             bytes_sent: 0,
+            finalized: false,
+            _funneled: std::marker::PhantomData,
         })
+    }
+
+    /// Ends this rank's part in the job (`MPI_Finalize`): every rank calls it once it has made
+    /// all its calls.
+    pub fn finalize(mut self) {
+        self.finalized = true;
     }
 
     /// A length as an MPI count, or the abort that a message past MPI's `int` counts needs.
@@ -158,26 +182,25 @@ impl Comm for Mpi {
             );
             return Err(self.abort(&m));
         }
-        let send_counts: Vec<Count> = outgoing
-            .iter()
-            .map(|s| s.len())
-            .collect::<Vec<_>>()
-            .into_iter()
-            .map(|l| self.count(l, "an exchange slot"))
-            .collect();
+        // The own slot stays here (moved, not copied): zero counts to self in MPI.
+        let mut outgoing = outgoing;
+        let own = std::mem::take(&mut outgoing[self.rank]);
+        let mut send_counts: Vec<Count> = Vec::with_capacity(n);
+        for s in &outgoing {
+            send_counts.push(self.count(s.len(), "an exchange slot"));
+        }
         let mut recv_counts: Vec<Count> = vec![0; n];
         self.world
             .all_to_all_into(&send_counts[..], &mut recv_counts[..]);
-        let (send_displs, _) = self.displs(&send_counts, "an exchange's outgoing bytes");
+        let (send_displs, sent) = self.displs(&send_counts, "an exchange's outgoing bytes");
         let (recv_displs, total) = self.displs(&recv_counts, "an exchange's incoming bytes");
         // One spare byte each: two empty Vecs share the same dangling address, which MPI
         // takes for an aliased send and receive buffer (MPI_ERR_ARG).
-        let mut sendbuf: Vec<u8> = Vec::with_capacity(
-            send_displs.last().map_or(0, |&d| d as usize) + outgoing.last().map_or(0, Vec::len) + 1,
-        );
+        let mut sendbuf: Vec<u8> = Vec::with_capacity(sent + 1);
         for s in &outgoing {
             sendbuf.extend_from_slice(s);
         }
+        drop(outgoing);
         sendbuf.push(0);
         let mut recvbuf = vec![0u8; total + 1];
         {
@@ -185,17 +208,14 @@ impl Comm for Mpi {
             let mut recv = PartitionMut::new(&mut recvbuf[..], &recv_counts[..], &recv_displs[..]);
             self.world.all_to_all_varcount_into(&send, &mut recv);
         }
-        self.bytes_sent += outgoing
-            .iter()
-            .enumerate()
-            .filter(|(r, _)| *r != self.rank)
-            .map(|(_, s)| s.len() as u64)
-            .sum::<u64>();
-        Ok(recv_counts
+        self.bytes_sent += sent as u64;
+        let mut incoming: Vec<Vec<u8>> = recv_counts
             .iter()
             .zip(&recv_displs)
             .map(|(&c, &d)| recvbuf[d as usize..d as usize + c as usize].to_vec())
-            .collect())
+            .collect();
+        incoming[self.rank] = own;
+        Ok(incoming)
     }
 
     fn all_gather(&mut self, bytes: &[u8]) -> Result<Vec<Vec<u8>>, CommError> {
@@ -290,5 +310,18 @@ impl Comm for Mpi {
 
     fn bytes_sent(&self) -> u64 {
         self.bytes_sent
+    }
+}
+
+impl Drop for Mpi {
+    fn drop(&mut self) {
+        if !self.finalized {
+            let why = if std::thread::panicking() {
+                "panicked (the panic message is above)"
+            } else {
+                "ended without Mpi::finalize (an error above?)"
+            };
+            self.abort(&format!("this rank {why}: ending the other ranks"));
+        }
     }
 }
