@@ -108,8 +108,10 @@ pub struct RunReport {
     pub time: f64,
     /// Particles.
     pub particles: usize,
-    /// Threads used.
+    /// Threads used (per rank).
     pub threads: usize,
+    /// Ranks of a decomposed run (1 for one process).
+    pub ranks: usize,
     /// Wall-clock seconds.
     pub seconds: f64,
     /// Steps taken by this invocation, over all phases.
@@ -139,7 +141,7 @@ impl RunReport {
     /// One line of what happened.
     pub fn summary_line(&self) -> String {
         format!(
-            "{}: {} {} particles to t = {:.4} ({} steps of {}; {} this run) in {:.1} s on {} thread{} ({:.0} steps/s, {:.3e} particle-steps/s); kinetic energy {:.4e}, max speed {:.4e}{}",
+            "{}: {} {} particles to t = {:.4} ({} steps of {}; {} this run) in {:.1} s on {}{} thread{} ({:.0} steps/s, {:.3e} particle-steps/s); kinetic energy {:.4e}, max speed {:.4e}{}",
             self.name,
             if self.interrupted { "stopped early with" } else { "ran" },
             self.particles,
@@ -148,6 +150,7 @@ impl RunReport {
             self.phase,
             self.steps_run,
             self.seconds,
+            if self.ranks > 1 { format!("{} ranks x ", self.ranks) } else { String::new() },
             self.threads,
             if self.threads == 1 { "" } else { "s" },
             self.steps_run as f64 / self.seconds.max(1e-9),
@@ -517,6 +520,7 @@ fn drive_engine<P: Protocol>(
                     time: sim.time(),
                     particles: totals[0] as usize,
                     threads: eng.ex().threads(),
+                    ranks: eng.ranks(),
                     seconds: started.elapsed().as_secs_f64(),
                     steps_run,
                     particle_steps: totals[1],
