@@ -16,6 +16,7 @@
 use meniscus::error::HostError;
 use meniscus::exec::AnyExecutor;
 use meniscus::run::checkpoint::Checkpoint;
+use meniscus::run::engine::Engine;
 use meniscus::run::faults;
 use meniscus::run::particles::{protocol_state, Particles, RUN_PHASE};
 use meniscus::run::state::{wall_mask, State};
@@ -151,8 +152,12 @@ impl Stepper {
             faults::advance_with(&mut sim, &self.ex, &self.names, &|_| true)
                 .map_err(|f| (k, StepFail::Fault(f)))?;
             if let Some(p) = protocol.as_mut() {
-                p.after_step(RUN_PHASE as usize, &mut sim, &self.ex)
-                    .map_err(|f| (k, StepFail::Fault(f)))?;
+                p.after_step(
+                    RUN_PHASE as usize,
+                    &mut sim,
+                    &mut Engine::borrowing(&self.ex),
+                )
+                .map_err(|f| (k, StepFail::Fault(f)))?;
             }
         }
         self.take_back(&sim);
@@ -266,10 +271,10 @@ pub fn from_scenario(s: &Scenario, threads: usize, relax: bool) -> Result<Steppe
         while !p.done(RELAX, &sim) {
             let checked = |pos| p.density_checked(RELAX, pos);
             faults::advance_with(&mut sim, &ex, &names, &checked).map_err(StepFail::Fault)?;
-            p.after_step(RELAX, &mut sim, &ex)
+            p.after_step(RELAX, &mut sim, &mut Engine::borrowing(&ex))
                 .map_err(StepFail::Fault)?;
         }
-        p.leave(RELAX, &mut sim, &ex)?;
+        p.leave(RELAX, &mut sim, &mut Engine::borrowing(&ex))?;
         auto(&mut sim)?;
         state = State::capture(&sim, &exp.walls, exp.beta_max);
     }

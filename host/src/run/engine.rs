@@ -26,7 +26,7 @@ pub const BALANCE_THRESHOLD: f64 = 1.10;
 
 /// The executor of this process and, in a decomposed run, its rank.
 pub struct Engine<'c> {
-    ex: AnyExecutor,
+    ex: Ex<'c>,
     comm: Option<&'c mut dyn Comm>,
     rank: Option<Rank<&'c mut dyn Comm>>,
 }
@@ -34,9 +34,24 @@ pub struct Engine<'c> {
 impl std::fmt::Debug for Engine<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Engine")
-            .field("threads", &self.ex.threads())
+            .field("threads", &self.ex().threads())
             .field("ranks", &self.ranks())
             .finish()
+    }
+}
+
+/// The executor, owned or borrowed.
+enum Ex<'c> {
+    Owned(AnyExecutor),
+    Borrowed(&'c AnyExecutor),
+}
+
+impl Ex<'_> {
+    fn get(&self) -> &AnyExecutor {
+        match self {
+            Ex::Owned(e) => e,
+            Ex::Borrowed(e) => e,
+        }
     }
 }
 
@@ -57,7 +72,16 @@ impl<'c> Engine<'c> {
     /// One process.
     pub fn single(ex: AnyExecutor) -> Self {
         Engine {
-            ex,
+            ex: Ex::Owned(ex),
+            comm: None,
+            rank: None,
+        }
+    }
+
+    /// One process, over a borrowed executor (a caller that keeps its own pool).
+    pub fn borrowing(ex: &'c AnyExecutor) -> Self {
+        Engine {
+            ex: Ex::Borrowed(ex),
             comm: None,
             rank: None,
         }
@@ -69,7 +93,7 @@ impl<'c> Engine<'c> {
             return Engine::single(ex);
         }
         Engine {
-            ex,
+            ex: Ex::Owned(ex),
             comm: Some(comm),
             rank: None,
         }
@@ -77,7 +101,7 @@ impl<'c> Engine<'c> {
 
     /// The executor.
     pub fn ex(&self) -> &AnyExecutor {
-        &self.ex
+        self.ex.get()
     }
 
     /// Ranks in the run (1 for a single process).
@@ -152,8 +176,8 @@ impl<'c> Engine<'c> {
     /// One step ([`Simulation::step_with`], or [`Rank::step`]).
     pub fn step(&mut self, sim: &mut Simulation<Buffers<'_>>) -> Result<(), StepFailure> {
         match &mut self.rank {
-            None => sim.step_with(&self.ex).map_err(StepFailure::Step),
-            Some(r) => r.step(sim, &self.ex).map_err(|e| match e {
+            None => sim.step_with(self.ex.get()).map_err(StepFailure::Step),
+            Some(r) => r.step(sim, self.ex.get()).map_err(|e| match e {
                 DecompError::Step(s) => StepFailure::Step(s),
                 other => StepFailure::Decomp(other),
             }),
@@ -182,10 +206,10 @@ impl<'c> Engine<'c> {
     pub fn evaluate(&mut self, sim: &mut Simulation<Buffers<'_>>) -> Result<(), HostError> {
         match &mut self.rank {
             None => {
-                sim.evaluate(&self.ex);
+                sim.evaluate(self.ex.get());
                 Ok(())
             }
-            Some(r) => r.evaluate(sim, &self.ex).map_err(decomp_err),
+            Some(r) => r.evaluate(sim, self.ex.get()).map_err(decomp_err),
         }
     }
 
