@@ -192,7 +192,7 @@ impl Bricks {
                 continue;
             }
             let total: f64 = w.iter().sum();
-            if !(total > 0.0) {
+            if total.is_nan() || total <= 0.0 {
                 continue;
             }
             let (lo, hi) = (self.lo[a], self.hi[a]);
