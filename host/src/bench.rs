@@ -387,11 +387,13 @@ pub fn run_ranked(
     let ranks = comm.size();
     let bricks = Bricks::even(&config.domain, config.dim, ranks);
     let me = comm.rank();
-    let mine: Vec<DVec3> = pos
+    // Ids are global: particle k of the whole box is id k on whichever rank holds it.
+    let (ids, mine): (Vec<u32>, Vec<DVec3>) = pos
         .iter()
-        .copied()
-        .filter(|&p| bricks.owner(p) == me)
-        .collect();
+        .enumerate()
+        .filter(|(_, &p)| bricks.owner(p) == me)
+        .map(|(k, &p)| (k as u32, p))
+        .unzip();
     drop(pos);
     let mut timed = TimedComm {
         inner: comm,
@@ -404,6 +406,8 @@ pub fn run_ranked(
     let mut storage = HostStorage::for_config(&config, room)
         .map_err(|e| crate::error::HostError::Core(e.to_string()))?;
     let mut sim = bench_sim(config, &mut storage, &mine, setup.lanes);
+    sim.restore_ids(&ids, n as u32)
+        .map_err(|e| crate::error::HostError::Core(e.to_string()))?;
     let step_err = |e: crate::decomp::DecompError| crate::error::HostError::Core(e.to_string());
     rank.evaluate(&mut sim, &ex).map_err(step_err)?;
     let dt = 0.5 * rank.stable_dt(&sim)?;

@@ -141,7 +141,9 @@ fn moved<S: Storage>(sim: &Simulation<S>, i: usize) -> Moved {
 
 impl<C: Comm> Rank<C> {
     /// A rank over `comm` with `bricks` (one per rank) and ghosts within `reach` (the kernel
-    /// support `3h`).
+    /// support `3h`). Particle ids must be unique over all ranks (ghosts are told from own
+    /// particles by id): split a whole state ([`Rank::split`]) rather than adding particles
+    /// on each rank.
     pub fn new(comm: C, bricks: Bricks, reach: f64) -> Result<Self, CommError> {
         if bricks.len() != comm.size() {
             return Err(CommError::Mismatch {
