@@ -159,3 +159,68 @@ fn values_round_trip_through_an_independent_reader() {
         .collect();
     assert_eq!(offsets, (1..=n as i64).collect::<Vec<_>>());
 }
+
+/// The parallel file of a snapshot in pieces declares every point array of its pieces with
+/// the same type and components, and names the pieces (checked against VTK 9.7's
+/// `vtkXMLPUnstructuredGridReader` by hand: it reads a 2-rank snapshot as one dataset of all
+/// the particles, ids unique).
+#[test]
+fn the_parallel_file_declares_the_pieces_arrays() {
+    let dir = common::temp_dir("pvtu");
+    let (pos, vel) = (vec![DVec3::new(1.0, 2.0, 3.0)], vec![DVec3::ZERO]);
+    let piece = Snapshot {
+        time: 0.5,
+        pos: &pos,
+        vel: &vel,
+        rho: &[1.0],
+        pres: &[0.1],
+        kind: &[0],
+        id: &[7],
+    };
+    let mut bytes = Vec::new();
+    vtu::write(&mut bytes, &piece).unwrap();
+    let (arrays, _, _, _) = parse(&bytes);
+    let path = dir.join("s.pvtu");
+    vtu::write_parallel_file(&path, &["s_r0.vtu".into(), "s_r1.vtu".into()]).unwrap();
+    let text = std::fs::read(&path).unwrap();
+    let mut reader = Reader::from_reader(&text[..]);
+    let (mut declared, mut sources, mut root) = (HashMap::new(), Vec::new(), String::new());
+    let mut buf = Vec::new();
+    loop {
+        match reader.read_event_into(&mut buf).expect("well-formed XML") {
+            Event::Start(e) | Event::Empty(e) => {
+                let attr = |k: &str| {
+                    e.attributes()
+                        .map(|a| a.unwrap())
+                        .find(|a| a.key.as_ref() == k.as_bytes())
+                        .map(|a| String::from_utf8(a.value.to_vec()).unwrap())
+                };
+                match e.name().as_ref() {
+                    b"VTKFile" => root = attr("type").unwrap(),
+                    b"PDataArray" => {
+                        let n = attr("NumberOfComponents").map_or(1, |c| c.parse().unwrap());
+                        declared.insert(attr("Name").unwrap(), (attr("type").unwrap(), n));
+                    }
+                    b"Piece" => sources.push(attr("Source").unwrap()),
+                    _ => {}
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+        buf.clear();
+    }
+    assert_eq!(root, "PUnstructuredGrid");
+    assert_eq!(sources, ["s_r0.vtu", "s_r1.vtu"]);
+    for (name, info) in &arrays {
+        if ["connectivity", "offsets", "types", "TimeValue"].contains(&name.as_str()) {
+            continue;
+        }
+        assert_eq!(
+            declared.get(name),
+            Some(&(info.ty.clone(), info.components)),
+            "{name}"
+        );
+    }
+    assert_eq!(declared.len(), 6, "velocity, density, pressure, kind, id and the points");
+}
