@@ -208,3 +208,78 @@ fn moving_the_cuts_balances_the_work_and_changes_no_bit() {
     }
     assert_eq!(all, reference);
 }
+
+/// Every pair within the support is seen by the owner of each of its particles: the owner
+/// holds the partner, as its own or as a ghost, exactly once (checked against brute force on
+/// random sets in periodic and closed boxes, with random cuts).
+#[test]
+fn every_pair_is_seen_by_both_owners_exactly_once() {
+    use meniscus_core::domain::{Dim, Domain};
+    let mut rng = meniscus::rng::SplitMix64::new(11);
+    let mut u = || meniscus_core::placement::uniform(&mut rng);
+    for periodic in [
+        [true, true, false],
+        [false, true, false],
+        [false, false, true],
+    ] {
+        for ranks in [2usize, 3, 4, 6] {
+            let domain = Domain {
+                lo: DVec3::ZERO,
+                hi: DVec3::new(6.0, 4.0, 2.0),
+                periodic,
+            };
+            let mut bricks = Bricks::even(&domain, Dim::Three, ranks);
+            // Random cuts, at least a tenth of a support apart.
+            for a in 0..2 {
+                let n = bricks.shape()[a];
+                let len = [6.0, 4.0][a];
+                let mut inner: Vec<f64> = (1..n).map(|_| 0.05 + 0.9 * len * u()).collect();
+                inner.sort_by(f64::total_cmp);
+                let mut cuts = vec![0.0];
+                for c in inner {
+                    let last = *cuts.last().unwrap();
+                    cuts.push(c.max(last + 0.1).min(len - 0.1 * (n - cuts.len()) as f64));
+                }
+                cuts.push(len);
+                bricks.set_cuts(a, cuts).unwrap();
+            }
+            let reach = 1.0;
+            let pos: Vec<DVec3> = (0..300)
+                .map(|_| domain.wrap(DVec3::new(6.0 * u(), 4.0 * u(), 2.0 * u())))
+                .collect();
+            let owner: Vec<usize> = pos.iter().map(|&p| bricks.owner(p)).collect();
+            // What each rank holds: its own and the ghosts their owners send it.
+            let mut held = vec![Vec::new(); ranks];
+            for (i, &p) in pos.iter().enumerate() {
+                held[owner[i]].push(i);
+                if bricks.interior(owner[i], p, reach) {
+                    continue;
+                }
+                for (r, h) in held.iter_mut().enumerate() {
+                    if r != owner[i] && bricks.near(r, p, reach) {
+                        h.push(i);
+                    }
+                }
+            }
+            for (r, h) in held.iter().enumerate() {
+                let mut sorted = h.clone();
+                sorted.sort_unstable();
+                sorted.dedup();
+                assert_eq!(sorted.len(), h.len(), "rank {r} holds a particle twice");
+            }
+            let mut pairs = 0;
+            for i in 0..pos.len() {
+                for j in 0..pos.len() {
+                    if i != j && domain.min_image(pos[i], pos[j]).length() < reach {
+                        pairs += 1;
+                        assert!(
+                            held[owner[i]].contains(&j),
+                            "{periodic:?}, {ranks} ranks: the owner of {i} misses its partner {j}"
+                        );
+                    }
+                }
+            }
+            assert!(pairs > 1000);
+        }
+    }
+}

@@ -222,5 +222,9 @@ fn the_parallel_file_declares_the_pieces_arrays() {
             "{name}"
         );
     }
-    assert_eq!(declared.len(), 6, "velocity, density, pressure, kind, id and the points");
+    assert_eq!(
+        declared.len(),
+        6,
+        "velocity, density, pressure, kind, id and the points"
+    );
 }

@@ -72,6 +72,10 @@ pub struct Rank<C: Comm> {
     sent: Vec<Vec<u32>>,
     /// Per rank, the ids of the ghosts received from it, in order.
     received: Vec<Vec<u32>>,
+    /// Per rank, the ids of the immobile particles last sent to it as ghosts (in order).
+    fixed_sent: Vec<Option<Vec<u32>>>,
+    /// Per rank, the immobile ghosts last received from it (kept between steps).
+    fixed_kept: Vec<Vec<Moved>>,
     /// Ghosts held in the last evaluation.
     ghosts_served: usize,
     /// An add that failed inside a hook (reported by the step).
@@ -83,6 +87,26 @@ pub struct Rank<C: Comm> {
 /// Bytes per particle on the wire: position, velocity, predicted velocity, acceleration (12
 /// `f64`), kind (`u8`), id (`u32`).
 const WIRE: usize = 12 * 8 + 1 + 4;
+
+/// A ghost message with the immobile ghosts (which replace the receiver's kept ones).
+const FULL: u8 = 1;
+/// A ghost message with the mobile ghosts only (the receiver re-adds its kept immobile ones).
+const MOBILE: u8 = 2;
+
+/// The immobile part of a FULL message (a `u32` count, then the particles) and the rest.
+fn get_counted(bytes: &[u8]) -> Result<(Vec<Moved>, &[u8]), CommError> {
+    let bad = || CommError::Transport {
+        message: format!("a ghost message of {} bytes is malformed", bytes.len()),
+    };
+    let head: [u8; 4] = bytes
+        .get(..4)
+        .ok_or_else(bad)?
+        .try_into()
+        .map_err(|_| bad())?;
+    let end = 4 + u32::from_le_bytes(head) as usize * WIRE;
+    let fixed = bytes.get(4..end).ok_or_else(bad)?;
+    Ok((get(fixed)?, &bytes[end..]))
+}
 
 fn put_vec(out: &mut Vec<u8>, v: DVec3) {
     for x in [v.x, v.y, v.z] {
@@ -163,6 +187,8 @@ impl<C: Comm> Rank<C> {
             ghosts_served: 0,
             sent: vec![Vec::new(); n],
             received: vec![Vec::new(); n],
+            fixed_sent: vec![None; n],
+            fixed_kept: vec![Vec::new(); n],
             refused: None,
             migrated: (0, 0),
         })
@@ -381,6 +407,11 @@ impl<C: Comm> Rank<C> {
             self.comm.sum_f64(h)?;
         }
         self.bricks.balance([&hist[0], &hist[1]], self.reach);
+        // The immobile ghosts each rank keeps are those of the old cuts: the next step sends
+        // them anew.
+        for f in &mut self.fixed_sent {
+            *f = None;
+        }
         // The work each brick will hold, from the histograms.
         let after = imbalance(&self.work_after(sim)?);
         Ok((before, Some(after)))
@@ -444,6 +475,8 @@ impl<C: Comm> Halo for Rank<C> {
     fn before_grid<S: Storage>(&mut self, sim: &mut Simulation<S>) -> Result<(), CommError> {
         self.drop_ghosts(sim);
         let (me, n) = (self.rank(), self.comm.size());
+        #[cfg(debug_assertions)]
+        let before = conserved(sim);
         // Migration: every particle outside the brick goes to its owner.
         let mut out = vec![Vec::new(); n];
         let mut leaving = vec![false; sim.len()];
@@ -464,29 +497,79 @@ impl<C: Comm> Halo for Rank<C> {
         }
         self.migrated.0 += gone as u64;
         self.migrated.1 += arrived as u64;
-        // Ghosts: every particle within reach of another brick goes to that rank.
-        let mut out = vec![Vec::new(); n];
-        for s in &mut self.sent {
-            s.clear();
-        }
+        #[cfg(debug_assertions)]
+        self.check_conserved(sim, before)?;
+        // Ghosts: every particle within reach of another brick goes to that rank. Immobile
+        // (boundary) particles never move: the ghosts of them a rank received are kept and
+        // re-added each step, and sent again only when the set changes (the first step of a
+        // phase, after the cuts moved). A message starts with FULL (immobile and mobile
+        // ghosts, the immobile ones first, replacing the receiver's kept ones) or MOBILE
+        // (only mobile ghosts: reuse them); an empty message means no ghosts.
+        let mut mobile_out = vec![Vec::new(); n];
+        let mut fixed_out = vec![Vec::new(); n];
+        let mut mobile_ids = vec![Vec::new(); n];
+        let mut fixed_ids = vec![Vec::new(); n];
         for i in 0..sim.len() {
             let p = sim.positions()[i];
             if self.bricks.interior(me, p, self.reach) {
                 continue;
             }
-            for (r, buf) in out.iter_mut().enumerate() {
+            let fixed = !sim.kinds().mobile(sim.kind_indices()[i]);
+            for r in 0..n {
                 if r != me && self.bricks.near(r, p, self.reach) {
+                    let (buf, ids) = if fixed {
+                        (&mut fixed_out[r], &mut fixed_ids[r])
+                    } else {
+                        (&mut mobile_out[r], &mut mobile_ids[r])
+                    };
                     put(buf, &moved(sim, i));
-                    self.sent[r].push(sim.ids()[i]);
+                    ids.push(sim.ids()[i]);
                 }
             }
         }
+        let mut out = Vec::with_capacity(n);
+        for r in 0..n {
+            let same = self.fixed_sent[r].as_ref() == Some(&fixed_ids[r]);
+            let mut msg = Vec::new();
+            if !(fixed_ids[r].is_empty() && mobile_ids[r].is_empty() && same) {
+                msg.push(if same { MOBILE } else { FULL });
+                if !same {
+                    msg.extend_from_slice(&(fixed_ids[r].len() as u32).to_le_bytes());
+                    msg.extend_from_slice(&fixed_out[r]);
+                }
+                msg.extend_from_slice(&mobile_out[r]);
+            }
+            out.push(msg);
+            self.sent[r] = fixed_ids[r].clone();
+            self.sent[r].append(&mut mobile_ids[r]);
+            self.fixed_sent[r] = Some(std::mem::take(&mut fixed_ids[r]));
+        }
         let incoming = self.comm.exchange(out)?;
         for (r, bytes) in incoming.iter().enumerate() {
-            let parts = get(bytes)?;
-            self.received[r] = parts.iter().map(|m| m.id).collect();
-            self.add_all(sim, &parts)?;
-            self.ghosts.extend(parts.iter().map(|m| m.id));
+            let mobile = match bytes.split_first() {
+                None => {
+                    self.fixed_kept[r].clear();
+                    &[][..]
+                }
+                Some((&MOBILE, rest)) => rest,
+                Some((&FULL, rest)) => {
+                    let parts = get_counted(rest)?;
+                    self.fixed_kept[r] = parts.0;
+                    parts.1
+                }
+                Some((tag, _)) => {
+                    return Err(CommError::Transport {
+                        message: format!("a ghost message from rank {r} starts with {tag}"),
+                    })
+                }
+            };
+            let mobile = get(mobile)?;
+            let kept = std::mem::take(&mut self.fixed_kept[r]);
+            self.received[r] = kept.iter().chain(&mobile).map(|m| m.id).collect();
+            self.add_all(sim, &kept)?;
+            self.add_all(sim, &mobile)?;
+            self.ghosts.extend(self.received[r].iter().copied());
+            self.fixed_kept[r] = kept;
         }
         Ok(())
     }
@@ -553,5 +636,51 @@ pub fn imbalance(work: &[f64]) -> f64 {
         max / mean
     } else {
         1.0
+    }
+}
+
+/// What migration must conserve over all ranks: the particle count and the sum of the ids
+/// (exact), and the momentum (to round-off: summed in another order after).
+#[cfg(debug_assertions)]
+fn conserved<S: Storage>(sim: &Simulation<S>) -> (u64, u64, DVec3, f64) {
+    let ids: u64 = sim.ids().iter().map(|&i| u64::from(i)).sum();
+    let m = sim.summary().momentum;
+    // The scale of the momentum's round-off: the sum of |m v|.
+    let scale: f64 = sim
+        .velocities()
+        .iter()
+        .zip(sim.kind_indices())
+        .map(|(v, &k)| sim.kinds().mass(k) * v.length())
+        .sum();
+    (sim.len() as u64, ids, m, scale)
+}
+
+impl<C: Comm> Rank<C> {
+    /// Debug builds: the count, the id sum and the momentum of the whole set are the same
+    /// after the migration as before it (an all-reduce each step).
+    #[cfg(debug_assertions)]
+    fn check_conserved<S: Storage>(
+        &mut self,
+        sim: &Simulation<S>,
+        before: (u64, u64, DVec3, f64),
+    ) -> Result<(), CommError> {
+        let after = conserved(sim);
+        let mut exact = [before.0, before.1, after.0, after.1];
+        self.comm.sum_u64(&mut exact)?;
+        let mut p = [
+            before.2.x, before.2.y, before.2.z, after.2.x, after.2.y, after.2.z, before.3,
+        ];
+        self.comm.sum_f64(&mut p)?;
+        let scale = p[6].max(1e-300);
+        let drift = (0..3).map(|a| (p[a] - p[a + 3]).abs()).fold(0.0, f64::max);
+        if exact[0] != exact[2] || exact[1] != exact[3] || drift > 1e-9 * scale {
+            return Err(CommError::Mismatch {
+                message: format!(
+                    "migration lost or made particles: {} before, {} after (id sums {} and {}), momentum change {drift:e}",
+                    exact[0], exact[2], exact[1], exact[3]
+                ),
+            });
+        }
+        Ok(())
     }
 }
