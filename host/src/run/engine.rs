@@ -181,7 +181,8 @@ impl<'c> Engine<'c> {
         }
     }
 
-    /// The whole set's state (in id order when decomposed), on every rank.
+    /// The whole set's state in id order (in one process too, so that what reads it sees
+    /// the same order for every rank count), on every rank.
     pub fn capture(
         &mut self,
         sim: &Simulation<Buffers<'_>>,
@@ -190,8 +191,91 @@ impl<'c> Engine<'c> {
     ) -> Result<State, HostError> {
         let local = State::capture(sim, walls, beta_max);
         match &mut self.rank {
-            None => Ok(local),
+            None => Ok(by_id(local)),
             Some(r) => r.gather(&local).map_err(comm_err),
+        }
+    }
+
+    /// Every rank's `mine`, in rank order, on every rank (`[mine]` in one process).
+    pub fn gather_bytes(&mut self, mine: &[u8]) -> Result<Vec<Vec<u8>>, HostError> {
+        match self.comm() {
+            None => Ok(vec![mine.to_vec()]),
+            Some(c) => c.all_gather(mine).map_err(comm_err),
+        }
+    }
+
+    /// The largest of every rank's `v` (exact for every `u64`).
+    pub fn max_u64(&mut self, v: u64) -> Result<u64, HostError> {
+        let all = self.gather_bytes(&v.to_le_bytes())?;
+        let mut max = v;
+        for b in &all {
+            let b: [u8; 8] = b.as_slice().try_into().map_err(|_| {
+                comm_err(CommError::Mismatch {
+                    message: format!("a rank sent {} bytes for one u64", b.len()),
+                })
+            })?;
+            max = max.max(u64::from_le_bytes(b));
+        }
+        Ok(max)
+    }
+
+    /// The particles `i` of every rank for which `keep(i)` holds, in id order, on every
+    /// rank: what an operator or an observer of the whole set reads (the same list, in the
+    /// same order, for every rank count). Ghosts must have been dropped.
+    pub fn gather_particles(
+        &mut self,
+        sim: &Simulation<Buffers<'_>>,
+        keep: impl Fn(usize) -> bool,
+    ) -> Result<Gathered, HostError> {
+        let (pos, vel, rho) = (sim.positions(), sim.velocities(), sim.densities());
+        let (kind, id) = (sim.kind_indices(), sim.ids());
+        let mut mine = Vec::new();
+        for i in (0..sim.len()).filter(|&i| keep(i)) {
+            mine.extend_from_slice(&id[i].to_le_bytes());
+            for x in pos[i].to_array().into_iter().chain(vel[i].to_array()) {
+                mine.extend_from_slice(&x.to_le_bytes());
+            }
+            mine.extend_from_slice(&rho[i].to_le_bytes());
+            mine.push(kind[i]);
+        }
+        let all = self.gather_bytes(&mine)?;
+        let mut parts: Vec<(u32, DVec3, DVec3, f64, u8)> = Vec::new();
+        for bytes in &all {
+            if !bytes.len().is_multiple_of(GATHERED) {
+                return Err(comm_err(CommError::Mismatch {
+                    message: format!(
+                        "a gather of {} bytes is not a whole number of {GATHERED}-byte particles",
+                        bytes.len()
+                    ),
+                }));
+            }
+            for b in bytes.chunks_exact(GATHERED) {
+                let f = |k: usize| f64::from_le_bytes(b[4 + 8 * k..12 + 8 * k].try_into().unwrap());
+                parts.push((
+                    u32::from_le_bytes(b[..4].try_into().unwrap()),
+                    DVec3::new(f(0), f(1), f(2)),
+                    DVec3::new(f(3), f(4), f(5)),
+                    f(6),
+                    b[GATHERED - 1],
+                ));
+            }
+        }
+        parts.sort_by_key(|p| p.0);
+        Ok(Gathered {
+            id: parts.iter().map(|p| p.0).collect(),
+            pos: parts.iter().map(|p| p.1).collect(),
+            vel: parts.iter().map(|p| p.2).collect(),
+            rho: parts.iter().map(|p| p.3).collect(),
+            kind: parts.iter().map(|p| p.4).collect(),
+        })
+    }
+
+    /// Whether this rank owns a particle at `pos` (its brick holds it; every position in
+    /// one process): where an operator adds a particle, only its owner does.
+    pub fn owns(&self, pos: DVec3) -> bool {
+        match &self.rank {
+            None => true,
+            Some(r) => r.bricks().owner(pos) == r.rank(),
         }
     }
 
@@ -284,6 +368,53 @@ impl<'c> Engine<'c> {
             let _ = c.abort(message);
         }
     }
+}
+
+/// Bytes per particle of [`Engine::gather_particles`]: id, position, velocity, density,
+/// kind.
+const GATHERED: usize = 4 + 7 * 8 + 1;
+
+/// Particles of the whole set in id order ([`Engine::gather_particles`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Gathered {
+    /// Ids, ascending.
+    pub id: Vec<u32>,
+    /// Positions.
+    pub pos: Vec<DVec3>,
+    /// Velocities.
+    pub vel: Vec<DVec3>,
+    /// Densities of the last evaluation.
+    pub rho: Vec<f64>,
+    /// Kind indices.
+    pub kind: Vec<u8>,
+}
+
+impl Gathered {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+}
+
+/// `state` with its particles in id order (what a decomposed run's gather gives).
+fn by_id(mut state: State) -> State {
+    if state.id.windows(2).all(|w| w[0] <= w[1]) {
+        return state;
+    }
+    let mut order: Vec<usize> = (0..state.len()).collect();
+    order.sort_by_key(|&i| state.id[i]);
+    let pick = |v: &[DVec3]| order.iter().map(|&i| v[i]).collect::<Vec<_>>();
+    state.pos = pick(&state.pos);
+    state.vel = pick(&state.vel);
+    state.acc = state.acc.as_deref().map(pick);
+    state.kind = order.iter().map(|&i| state.kind[i]).collect();
+    state.id = order.iter().map(|&i| state.id[i]).collect();
+    state
 }
 
 fn decomp_err(e: DecompError) -> HostError {

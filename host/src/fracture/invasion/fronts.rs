@@ -145,10 +145,16 @@ impl Fronts {
     /// `[leading, mean, mid-aperture, next-to-wall]` fronts of the [`FLUID`] particles;
     /// `density` is the fallback full density where the pool holds none.
     pub fn measure(&self, f: &Fracture, pos: &[DVec3], kind: &[u8], density: f64) -> [f64; 4] {
-        let mut col_n = vec![0.0; self.cols * self.bins];
-        let mut mid_n = vec![0.0; self.bins];
-        let mut wall_n = vec![0.0; self.bins];
-        let (mut pool_all, mut pool_mid, mut pool_wall) = (0.0, 0.0, 0.0);
+        self.from_counts(&self.counts(f, pos, kind), density)
+    }
+
+    /// The particle counts [`Fronts::measure`] reads (per column and bin, per bin at
+    /// mid-aperture and next to the walls, and the pool's three counts): integers, so the
+    /// counts of several sets of particles (the ranks of a decomposed run) add up exactly
+    /// to those of their union. [`Fronts::count_len`] long.
+    pub fn counts(&self, f: &Fracture, pos: &[DVec3], kind: &[u8]) -> Vec<u64> {
+        let (cb, b) = (self.cols * self.bins, self.bins);
+        let mut n = vec![0u64; self.count_len()];
         for (p, &k) in pos.iter().zip(kind) {
             if k != FLUID.0 {
                 continue;
@@ -159,25 +165,36 @@ impl Fronts {
                 (0.0..NEAR_WALL).contains(&z) || (z > 1.0 - NEAR_WALL && z <= 1.0),
             );
             if p.x < self.x0 {
-                pool_all += 1.0;
-                pool_mid += f64::from(u8::from(is_mid));
-                pool_wall += f64::from(u8::from(is_wall));
+                n[cb + 2 * b] += 1;
+                n[cb + 2 * b + 1] += u64::from(is_mid);
+                n[cb + 2 * b + 2] += u64::from(is_wall);
                 continue;
             }
-            let b = ((p.x - self.x0) / self.bin) as usize;
-            if b >= self.bins {
+            let bin = ((p.x - self.x0) / self.bin) as usize;
+            if bin >= self.bins {
                 continue;
             }
             let y = p.y.rem_euclid(f.lower.ly);
             let c = ((y / self.col_w) as usize).min(self.cols - 1);
-            col_n[c * self.bins + b] += 1.0;
-            if is_mid {
-                mid_n[b] += 1.0;
-            }
-            if is_wall {
-                wall_n[b] += 1.0;
-            }
+            n[c * self.bins + bin] += 1;
+            n[cb + bin] += u64::from(is_mid);
+            n[cb + b + bin] += u64::from(is_wall);
         }
+        n
+    }
+
+    /// The length of [`Fronts::counts`].
+    pub fn count_len(&self) -> usize {
+        self.cols * self.bins + 2 * self.bins + 3
+    }
+
+    /// [`Fronts::measure`] from [`Fronts::counts`] (of all the particles).
+    pub fn from_counts(&self, counts: &[u64], density: f64) -> [f64; 4] {
+        let (cb, b) = (self.cols * self.bins, self.bins);
+        let n: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
+        let col_n = &n[..cb];
+        let (mid_n, wall_n) = (&n[cb..cb + b], &n[cb + b..cb + 2 * b]);
+        let (pool_all, pool_mid, pool_wall) = (n[cb + 2 * b], n[cb + 2 * b + 1], n[cb + 2 * b + 2]);
         // Full counts from the pool's measured densities (fall back to the fill density).
         let pv = self.pool_volume.max(1e-12);
         let dens = |count: f64, frac: f64| {
@@ -215,8 +232,8 @@ impl Fronts {
         [
             leading,
             mean,
-            self.filled(&mid_n, &full_mid),
-            self.filled(&wall_n, &full_wall),
+            self.filled(mid_n, &full_mid),
+            self.filled(wall_n, &full_wall),
         ]
     }
 }

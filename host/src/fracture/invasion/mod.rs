@@ -121,6 +121,7 @@ use crate::run::{Next, Protocol, RunOptions, RunReport};
 use crate::scenario::check::{OutputPlan, WallDef};
 use crate::scenario::InvasionScenario;
 use meniscus_core::domain::{Dim, Domain};
+use meniscus_core::halo::Moved;
 use meniscus_core::kinds::{Kind, KindTable};
 use meniscus_core::params;
 use meniscus_core::placement::uniform;
@@ -289,23 +290,31 @@ impl Invasion {
         }
     }
 
-    fn record(&self, sim: &Simulation<Buffers<'_>>) -> Record {
+    /// The row of `invasion.csv` now: counts of the whole set (summed over the ranks, exact).
+    fn record(
+        &self,
+        sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
+    ) -> Result<Record, HostError> {
         let (c, f, b) = (self.c(), &self.f, &self.books);
         let (pos, kind) = (sim.positions(), sim.kind_indices());
-        let in_walls = pos
-            .iter()
-            .zip(kind)
-            .filter(|(p, &k)| k == FLUID.0 && (p.z < f.bottom(p.x, p.y) || p.z > f.top(p.x, p.y)))
-            .count();
-        let in_fracture = pos
-            .iter()
-            .zip(kind)
-            .filter(|(p, &k)| k == FLUID.0 && p.x >= c.pool_length && p.x < self.sink)
-            .count();
-        let fluid = kind.iter().filter(|&&k| k == FLUID.0).count();
+        let (mut in_walls, mut in_fracture, mut fluid) = (0u64, 0u64, 0u64);
+        for (p, &k) in pos.iter().zip(kind) {
+            if k != FLUID.0 {
+                continue;
+            }
+            fluid += 1;
+            in_walls += u64::from(p.z < f.bottom(p.x, p.y) || p.z > f.top(p.x, p.y));
+            in_fracture += u64::from(p.x >= c.pool_length && p.x < self.sink);
+        }
+        let mut counts = self.fronts.counts(f, pos, kind);
+        counts.extend([in_walls, in_fracture, fluid]);
+        eng.sum_u64(&mut counts)?;
+        let m = self.fronts.count_len();
+        let (in_walls, in_fracture, fluid) = (counts[m], counts[m + 1], counts[m + 2]);
         let [front_leading, front_mean, front_mid, front_wall] =
-            self.fronts.measure(f, pos, kind, c.density);
-        Record {
+            self.fronts.from_counts(&counts[..m], c.density);
+        Ok(Record {
             step: sim.steps(),
             time: sim.time(),
             saturation: in_fracture as f64 / (c.density * self.open_volume),
@@ -314,14 +323,14 @@ impl Invasion {
             front_mid,
             front_wall,
             curvature: front_mid - front_wall,
-            fluid,
+            fluid: fluid as usize,
             inflow: b.inflow,
             outflow: b.outflow,
             outflow_resident: b.outflow_resident,
             leaked: b.leaked,
-            in_walls,
+            in_walls: in_walls as usize,
             returned: b.returned,
-        }
+        })
     }
 
     fn write_record(&mut self, r: Record) -> Result<(), HostError> {
@@ -335,11 +344,19 @@ impl Invasion {
         Ok(())
     }
 
-    /// The pictures and the VTU snapshot of this step, and the collection rewritten.
-    fn picture(&mut self, sim: &Simulation<Buffers<'_>>) -> Result<(), HostError> {
-        let entry = draw(&self.f, sim, &self.dir, self.c())?;
+    /// The pictures and the VTU snapshot of this step, and the collection rewritten (a
+    /// collective call: every rank writes its piece, rank 0 the rest).
+    fn picture(
+        &mut self,
+        sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
+    ) -> Result<(), HostError> {
+        let entry = draw(&self.f, sim, eng, &self.dir, self.c())?;
         self.collection.retain(|(_, n)| *n != entry.1);
         self.collection.push(entry);
+        if !eng.is_root() {
+            return Ok(());
+        }
         let path = self.dir.join(PVD);
         crate::output::pvd::write_file(&path, &self.collection).map_err(out_err(&path))
     }
@@ -374,8 +391,9 @@ impl Invasion {
         Ok(all)
     }
 
-    /// The state of the fracture imposed on the relaxed fill `filled`.
-    fn impose(&mut self, filled: &[DVec3]) -> Result<State, HostError> {
+    /// The state of the fracture imposed on the relaxed fill `filled` (the whole set, so
+    /// every rank makes the same state; `root` prints what it made).
+    fn impose(&mut self, filled: &[DVec3], root: bool) -> Result<State, HostError> {
         let c = self.s.invasion.clone();
         let f = &self.f;
         let (dx, _) = f.spacing();
@@ -445,16 +463,18 @@ impl Invasion {
             max_particles: n as u64,
             ..Books::default()
         };
-        crate::note!(
-            "fill of {} particles relaxed in {:.1} s; {} boundary, pool {}, resident {}; open \
-             volume {:.1}",
-            filled.len(),
-            self.relax_seconds,
-            walls.len(),
-            pool.len(),
-            resident.len(),
-            self.open_volume
-        );
+        if root {
+            crate::note!(
+                "fill of {} particles relaxed in {:.1} s; {} boundary, pool {}, resident {}; \
+                 open volume {:.1}",
+                filled.len(),
+                self.relax_seconds,
+                walls.len(),
+                pool.len(),
+                resident.len(),
+                self.open_volume
+            );
+        }
         let mut pos = walls;
         pos.extend(pool);
         pos.extend(resident);
@@ -466,11 +486,13 @@ impl Invasion {
             hi: DVec3::new(lx + 1.0, ly, lz + 1.0),
             periodic: [true, true, true],
         };
-        crate::note!(
-            "{} particles at the start of the invasion, {:.1} neighbours each on average",
-            pos.len(),
-            crate::bench::count_neighbors(&pos, &padded, Dim::Three)
-        );
+        if root {
+            crate::note!(
+                "{} particles at the start of the invasion, {:.1} neighbours each on average",
+                pos.len(),
+                crate::bench::count_neighbors(&pos, &padded, Dim::Three)
+            );
+        }
         Ok(State {
             config,
             kinds,
@@ -488,17 +510,29 @@ impl Invasion {
     }
 
     /// The sink, the leaks and `return_from_walls`, then the constant head: the operators
-    /// after an invasion step. Returns the particles removed.
-    fn operate(&mut self, sim: &mut Simulation<Buffers<'_>>) -> Result<u64, Fault> {
+    /// after an invasion step (collective: every rank calls it; the decisions are the whole
+    /// set's, the same for every rank count). Returns the particles removed over all ranks,
+    /// and a failure of this rank alone (an addition refused), reported after the
+    /// collective calls so that no rank waits for another.
+    fn operate(
+        &mut self,
+        sim: &mut Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
+    ) -> Result<(u64, Option<Fault>), Fault> {
         let step = sim.steps();
+        let comm = |e: HostError| op_fault(step, format!("the ranks' exchange failed: {e}"));
         let c = &self.s.invasion;
         let f = &self.f;
         let sink = self.sink;
         let (ly, lz) = (c.fracture.ly, c.fracture.thickness);
-        // Outflow sink, leaks and (with `return_from_walls`) fluid that crossed a surface.
+        let gravity = sim.config().gravity;
+        let mut mine: Option<Fault> = None;
+        // Outflow sink, leaks and (with `return_from_walls`) fluid that crossed a surface:
+        // decisions of each particle alone, taken by its owner.
         let (mut out_f, mut out_r, mut leak) = (0u64, 0u64, 0u64);
-        let mut back: Vec<Particle> = Vec::new();
-        sim.retain(|_, p| {
+        let ids = sim.ids().to_vec();
+        let mut back: Vec<Moved> = Vec::new();
+        sim.retain(|i, p| {
             if p.kind == WALL {
                 return true;
             }
@@ -517,63 +551,81 @@ impl Invasion {
             }
             if c.return_from_walls && (p.pos.z < b || p.pos.z > t) {
                 // Mirrored across the surface at the same (x, y), normal velocity reversed:
-                // the bounce-back of the x = 0 plane, applied to the fracture's walls.
+                // the bounce-back of the x = 0 plane, applied to the fracture's walls. The
+                // particle keeps its id, and its brick (only z changes).
                 let z = if p.pos.z < b {
                     2.0 * b - p.pos.z
                 } else {
                     2.0 * t - p.pos.z
                 };
                 let z = if z > b && z < t { z } else { 0.5 * (b + t) };
-                back.push(Particle {
-                    pos: DVec3::new(p.pos.x, p.pos.y, z),
-                    vel: DVec3::new(p.vel.x, p.vel.y, -p.vel.z),
-                    kind: p.kind,
+                let vel = DVec3::new(p.vel.x, p.vel.y, -p.vel.z);
+                back.push(Moved {
+                    particle: Particle {
+                        pos: DVec3::new(p.pos.x, p.pos.y, z),
+                        vel,
+                        kind: p.kind,
+                    },
+                    vel_pred: vel,
+                    acc: gravity,
+                    id: ids[i],
                 });
                 return false;
             }
             true
         });
-        let b = &mut self.books;
-        b.returned += back.len() as u64;
-        for p in back {
-            sim.add_particle(p)
-                .map_err(|e| op_fault(step, format!("putting a particle back: {e:?}")))?;
+        for m in &back {
+            if let Err(e) = sim.add_moved(*m) {
+                mine = Some(op_fault(
+                    step,
+                    format!("putting particle {} back: {:?}", m.id, e.kind),
+                ));
+                break;
+            }
         }
+        let in_pool = |p: DVec3, k: u8| k == FLUID.0 && p.x < c.pool_length;
+        let local_pool = sim
+            .positions()
+            .iter()
+            .zip(sim.kind_indices())
+            .filter(|(p, &k)| in_pool(**p, k))
+            .count() as u64;
+        let mut counts = [out_f, out_r, leak, back.len() as u64, local_pool];
+        eng.sum_u64(&mut counts).map_err(comm)?;
+        let [out_f, out_r, leak, returned, count] = counts;
+        let b = &mut self.books;
+        b.returned += returned;
         b.outflow += out_f;
         b.outflow_resident += out_r;
         b.leaked += leak;
         let mut removed = out_f + out_r + leak;
-        // Constant head.
-        let target = b.target as usize;
-        let pool_idx: Vec<usize> = sim
-            .positions()
-            .iter()
-            .zip(sim.kind_indices())
-            .enumerate()
-            .filter(|(_, (p, &k))| k == FLUID.0 && p.x < c.pool_length)
-            .map(|(i, _)| i)
-            .collect();
-        let count = pool_idx.len();
+        // Constant head, from the whole pool in id order: the same draws on every rank.
+        let target = b.target;
+        if count == target {
+            return Ok((removed, mine));
+        }
+        let pool = {
+            let (pos, kind) = (sim.positions(), sim.kind_indices());
+            eng.gather_particles(sim, |i| in_pool(pos[i], kind[i]))
+                .map_err(comm)?
+        };
         let rng = &mut self.rng;
         if count > target {
-            let mut drop = vec![false; sim.len()];
-            let mut idx = pool_idx.clone();
-            for k in 0..count - target {
+            let surplus = (count - target) as usize;
+            let mut idx = pool.id.clone();
+            for k in 0..surplus {
                 let r = k + (rng.next_u64() % (idx.len() - k) as u64) as usize;
                 idx.swap(k, r);
-                drop[idx[k]] = true;
             }
-            sim.retain(|i, _| !drop[i]);
-            b.inflow -= (count - target) as i64;
-            removed += (count - target) as u64;
-        } else if count < target {
-            let pos = sim.positions();
-            let mut pts: Vec<DVec3> = pool_idx.iter().map(|&i| pos[i]).collect();
-            let vel = pool_idx
-                .iter()
-                .map(|&i| sim.velocities()[i])
-                .fold(DVec3::ZERO, |a, v| a + v)
-                / count.max(1) as f64;
+            let mut drop = idx[..surplus].to_vec();
+            drop.sort_unstable();
+            let ids = sim.ids().to_vec();
+            sim.retain(|i, _| drop.binary_search(&ids[i]).is_err());
+            b.inflow -= surplus as i64;
+            removed += surplus as u64;
+        } else {
+            let mut pts = pool.pos.clone();
+            let vel = pool.vel.iter().fold(DVec3::ZERO, |a, &v| a + v) / count.max(1) as f64;
             let mut new = Vec::new();
             for _ in 0..target - count {
                 let mut best = (f64::NEG_INFINITY, DVec3::ZERO);
@@ -610,14 +662,26 @@ impl Invasion {
                 new.push(best.1);
             }
             b.inflow += new.len() as i64;
-            for p in new {
-                sim.add_particle(Particle {
-                    pos: p,
-                    vel,
-                    kind: FLUID,
-                })
-                .map_err(|e| {
-                    op_fault(
+            // Global ids from the whole set's next one; each new particle is added by the
+            // rank whose brick holds it.
+            let next = eng.max_u64(u64::from(sim.next_id())).map_err(comm)?;
+            for (k, p) in new.into_iter().enumerate() {
+                if mine.is_some() || !eng.owns(p) {
+                    continue;
+                }
+                let id = (next + k as u64) as u32;
+                let added = sim.add_moved(Moved {
+                    particle: Particle {
+                        pos: p,
+                        vel,
+                        kind: FLUID,
+                    },
+                    vel_pred: vel,
+                    acc: gravity,
+                    id,
+                });
+                if let Err(e) = added {
+                    mine = Some(op_fault(
                         step,
                         format!(
                             "adding to the pool: {:?} ({} particles, capacity {})",
@@ -625,19 +689,30 @@ impl Invasion {
                             sim.len(),
                             sim.capacity()
                         ),
-                    )
-                })?;
+                    ));
+                }
             }
         }
-        b.max_particles = b.max_particles.max(sim.len() as u64);
-        Ok(removed)
+        Ok((removed, mine))
     }
 
-    /// The invasion's books after a step: the mass balance and the bound on removals.
-    fn check_books(&self, sim: &Simulation<Buffers<'_>>, removed: u64) -> Result<(), Fault> {
+    /// The invasion's books after a step: the mass balance and the bound on removals (over
+    /// the whole set: a collective call).
+    fn check_books(
+        &mut self,
+        sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
+        removed: u64,
+    ) -> Result<(), Fault> {
         let step = sim.steps();
-        let b = &self.books;
-        let mobile = sim.kind_indices().iter().filter(|&&k| k != WALL.0).count() as i64;
+        let mobile = sim.kind_indices().iter().filter(|&&k| k != WALL.0).count() as u64;
+        let mut n = [mobile, sim.len() as u64];
+        eng.sum_u64(&mut n)
+            .map_err(|e| op_fault(step, format!("the ranks' exchange failed: {e}")))?;
+        let [mobile, len] = n;
+        let b = &mut self.books;
+        b.max_particles = b.max_particles.max(len);
+        let mobile = mobile as i64;
         let expected = b.mobile0 as i64 + b.inflow
             - b.outflow as i64
             - b.outflow_resident as i64
@@ -781,29 +856,30 @@ impl Protocol for Invasion {
         eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
-        if eng.ranks() > 1 {
-            return Err(HostError::Core(
-                "the fracture invasion does not run on several ranks yet: run it in one process (threads: --threads)".into(),
-            ));
-        }
         self.dir = out.dir().to_path_buf();
+        let root = eng.is_root();
         if phase == RELAX {
-            let path = self.dir.join("aperture.png");
-            figures::aperture_map(&self.f)
-                .write_png(&path)
-                .map_err(out_err(&path))?;
+            if root {
+                let path = self.dir.join("aperture.png");
+                figures::aperture_map(&self.f)
+                    .write_png(&path)
+                    .map_err(out_err(&path))?;
+            }
             return Ok(());
         }
         eng.evaluate(sim)?;
-        let path = self.dir.join(CSV);
-        let mut w = std::io::BufWriter::new(std::fs::File::create(&path).map_err(out_err(&path))?);
-        writeln!(w, "{}", Record::HEADER).map_err(out_err(&path))?;
-        self.csv = Some(w);
-        let first = self.record(sim);
+        if root {
+            let path = self.dir.join(CSV);
+            let mut w =
+                std::io::BufWriter::new(std::fs::File::create(&path).map_err(out_err(&path))?);
+            writeln!(w, "{}", Record::HEADER).map_err(out_err(&path))?;
+            self.csv = Some(w);
+        }
+        let first = self.record(sim, eng)?;
         self.write_record(first)?;
         out.diagnostics(sim, eng)?;
         if self.c().picture_steps.contains(&0) {
-            self.picture(sim)?;
+            self.picture(sim, eng)?;
         }
         Ok(())
     }
@@ -832,7 +908,7 @@ impl Protocol for Invasion {
         &mut self,
         phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        _eng: &mut Engine<'_>,
+        eng: &mut Engine<'_>,
     ) -> Result<(), Fault> {
         if phase == RELAX {
             let step = sim.steps();
@@ -843,8 +919,13 @@ impl Protocol for Invasion {
         if self.invade_started.is_none() {
             self.invade_started = Some(Instant::now());
         }
-        let removed = self.operate(sim)?;
-        self.check_books(sim, removed)
+        let (removed, mine) = self.operate(sim, eng)?;
+        // The books are checked on every rank before this rank's own failure is reported.
+        let books = self.check_books(sim, eng, removed);
+        match mine {
+            Some(f) => Err(f),
+            None => books,
+        }
     }
 
     fn observe(
@@ -857,16 +938,18 @@ impl Protocol for Invasion {
         if phase == RELAX {
             return Ok(());
         }
+        // A rank other than 0 of a resumed run learns its folder here.
+        self.dir = out.dir().to_path_buf();
         let (step, c) = (sim.steps(), self.c());
         let (record_every, steps) = (c.record_every, c.steps);
         let picture = c.picture_steps.contains(&step);
         if step % record_every == 0 || step == steps {
-            let r = self.record(sim);
+            let r = self.record(sim, eng)?;
             self.write_record(r)?;
             out.diagnostics(sim, eng)?;
         }
         if picture {
-            self.picture(sim)?;
+            self.picture(sim, eng)?;
         }
         Ok(())
     }
@@ -875,34 +958,41 @@ impl Protocol for Invasion {
         &mut self,
         _phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
-        _eng: &mut Engine<'_>,
+        eng: &mut Engine<'_>,
     ) -> Result<Next, HostError> {
         self.relax_seconds = self.started.elapsed().as_secs_f64();
-        let rho = sim.densities();
+        // The whole relaxed fill in id order, on every rank: its statistics and the copies
+        // over the box are the same for every rank count.
+        let all = eng.gather_particles(sim, |_| true)?;
+        let rho = &all.rho;
         let mean = rho.iter().sum::<f64>() / rho.len().max(1) as f64;
         let spread =
             (rho.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / rho.len().max(1) as f64).sqrt();
         self.fill_spread = spread / mean;
-        crate::note!(
-            "relaxed fill: density {mean:.2}, spread (rms) {spread:.2} ({:.1}%)",
-            100.0 * self.fill_spread
-        );
-        let filled = self.tiled(sim.positions())?;
-        Ok(Next::Rebuild(Box::new(self.impose(&filled)?)))
+        let root = eng.is_root();
+        if root {
+            crate::note!(
+                "relaxed fill: density {mean:.2}, spread (rms) {spread:.2} ({:.1}%)",
+                100.0 * self.fill_spread
+            );
+        }
+        let filled = self.tiled(&all.pos)?;
+        Ok(Next::Rebuild(Box::new(self.impose(&filled, root)?)))
     }
 
     fn finish(
         &mut self,
         _sim: &Simulation<Buffers<'_>>,
-        _eng: &mut Engine<'_>,
-        _out: &mut Outputs,
+        eng: &mut Engine<'_>,
+        out: &mut Outputs,
         interrupted: bool,
     ) -> Result<(), HostError> {
+        self.dir = out.dir().to_path_buf();
         let path = self.dir.join(CSV);
         if let Some(w) = self.csv.as_mut() {
             w.flush().map_err(out_err(&path))?;
         }
-        if !interrupted && !self.c().picture_steps.is_empty() {
+        if eng.is_root() && !interrupted && !self.c().picture_steps.is_empty() {
             let path = self.dir.join("figure.png");
             super::paper::figure(&self.dir, &self.title())
                 .and_then(|c| c.write_png(&path))
@@ -1043,73 +1133,96 @@ pub fn run(
 }
 
 /// The X-Z cross-section and X-Y top view at the current step (`xz_STEP.png`, `xy_STEP.png`
-/// and both in `views_STEP.png`), and a VTU snapshot; returns the snapshot's time and file
-/// name (for the `.pvd` collection).
+/// and both in `views_STEP.png`, drawn by rank 0 from the whole set in id order), and a VTU
+/// snapshot (one process: `snapshot_STEP.vtu`; decomposed: every rank's piece
+/// `snapshot_STEP_rK.vtu` and rank 0's `snapshot_STEP.pvtu` naming them); returns the
+/// snapshot's time and file name (for the `.pvd` collection). A collective call.
 fn draw(
     f: &Fracture,
     sim: &Simulation<Buffers<'_>>,
+    eng: &mut Engine<'_>,
     out: &Path,
     c: &InvasionConfig,
 ) -> Result<(f64, String), HostError> {
     let (lx, ly, lz) = (c.fracture.lx, c.fracture.ly, c.fracture.thickness);
-    let (pos, kind) = (sim.positions(), sim.kind_indices());
-    let fluid: Vec<bool> = kind.iter().map(|&k| k != WALL.0).collect();
-    let second: Vec<bool> = kind.iter().map(|&k| k == RESIDENT.0).collect();
     let step = sim.steps();
     let t = sim.time();
-    let half = (0.5 * ly).min(0.5);
-    let pictures = out.join("pictures");
-    std::fs::create_dir_all(&pictures).map_err(out_err(&pictures))?;
-    let xz = figures::particles(
-        f,
-        Projection::CrossSection {
-            y0: 0.5 * ly,
-            half_width: half,
-        },
-        pos,
-        &fluid,
-        &second,
-        lx,
-        ly,
-        lz,
-        &format!("x-z section, t = {t:.1}"),
-    );
-    let write = |canvas: &crate::output::picture::Canvas, name: String| {
-        let path = pictures.join(name);
-        canvas.write_png(&path).map_err(out_err(&path))
-    };
-    write(&xz, format!("xz_{step:06}.png"))?;
-    let xy = figures::particles(
-        f,
-        Projection::TopView,
-        pos,
-        &fluid,
-        &second,
-        lx,
-        ly,
-        lz,
-        &format!("x-y top view, t = {t:.1}"),
-    );
-    write(&xy, format!("xy_{step:06}.png"))?;
-    write(
-        &crate::output::picture::Canvas::stack(&[&xz, &xy]),
-        format!("views_{step:06}.png"),
-    )?;
-    let name = format!("snapshot_{step:06}.vtu");
-    let path = out.join(&name);
-    crate::output::vtu::write_file(
-        &path,
-        &crate::output::vtu::Snapshot {
-            time: t,
+    let root = eng.is_root();
+    let all = eng.gather_particles(sim, |_| true)?;
+    if root {
+        let (pos, kind) = (&all.pos, &all.kind);
+        let fluid: Vec<bool> = kind.iter().map(|&k| k != WALL.0).collect();
+        let second: Vec<bool> = kind.iter().map(|&k| k == RESIDENT.0).collect();
+        let half = (0.5 * ly).min(0.5);
+        let pictures = out.join("pictures");
+        std::fs::create_dir_all(&pictures).map_err(out_err(&pictures))?;
+        let xz = figures::particles(
+            f,
+            Projection::CrossSection {
+                y0: 0.5 * ly,
+                half_width: half,
+            },
             pos,
-            vel: sim.velocities(),
-            rho: sim.densities(),
-            pres: sim.pressures(),
-            kind,
-            id: sim.ids(),
-        },
-    )
-    .map_err(out_err(&path))?;
+            &fluid,
+            &second,
+            lx,
+            ly,
+            lz,
+            &format!("x-z section, t = {t:.1}"),
+        );
+        let write = |canvas: &crate::output::picture::Canvas, name: String| {
+            let path = pictures.join(name);
+            canvas.write_png(&path).map_err(out_err(&path))
+        };
+        write(&xz, format!("xz_{step:06}.png"))?;
+        let xy = figures::particles(
+            f,
+            Projection::TopView,
+            pos,
+            &fluid,
+            &second,
+            lx,
+            ly,
+            lz,
+            &format!("x-y top view, t = {t:.1}"),
+        );
+        write(&xy, format!("xy_{step:06}.png"))?;
+        write(
+            &crate::output::picture::Canvas::stack(&[&xz, &xy]),
+            format!("views_{step:06}.png"),
+        )?;
+    }
+    drop(all);
+    let snapshot = crate::output::vtu::Snapshot {
+        time: t,
+        pos: sim.positions(),
+        vel: sim.velocities(),
+        rho: sim.densities(),
+        pres: sim.pressures(),
+        kind: sim.kind_indices(),
+        id: sim.ids(),
+    };
+    let ranks = eng.ranks();
+    if ranks == 1 {
+        let name = format!("snapshot_{step:06}.vtu");
+        let path = out.join(&name);
+        crate::output::vtu::write_file(&path, &snapshot).map_err(out_err(&path))?;
+        return Ok((t, name));
+    }
+    let piece = |r: usize| format!("snapshot_{step:06}_r{r}.vtu");
+    let path = out.join(piece(eng.rank()));
+    let written = crate::output::vtu::write_file(&path, &snapshot).map_err(out_err(&path));
+    // Every piece is on disk before the file that names them (a failed piece fails all).
+    if let Some((r, m)) = eng.agree(written.as_ref().err().map(ToString::to_string))? {
+        written?;
+        return Err(HostError::Core(format!("rank {r}: {m}")));
+    }
+    let name = format!("snapshot_{step:06}.pvtu");
+    if root {
+        let pieces: Vec<String> = (0..ranks).map(piece).collect();
+        let path = out.join(&name);
+        crate::output::vtu::write_parallel_file(&path, &pieces).map_err(out_err(&path))?;
+    }
     Ok((t, name))
 }
 
@@ -1134,13 +1247,18 @@ mod tests {
         let st = p.initial().unwrap();
         let mut store = st.storage(0).unwrap();
         let sim = st.instantiate(&mut store).unwrap();
+        let mut eng = Engine::single(crate::exec::AnyExecutor::with_threads(1).unwrap());
         p.books.mobile0 = sim.len() as u64;
-        p.check_books(&sim, 0).unwrap();
+        p.check_books(&sim, &mut eng, 0).unwrap();
+        assert_eq!(p.books.max_particles, sim.len() as u64);
         p.books.inflow = 1;
-        let e = p.check_books(&sim, 0).unwrap_err().to_string();
+        let e = p.check_books(&sim, &mut eng, 0).unwrap_err().to_string();
         assert!(e.contains("mass balance"), "{e}");
         p.books.inflow = 0;
-        let e = p.check_books(&sim, 1_000_000).unwrap_err().to_string();
+        let e = p
+            .check_books(&sim, &mut eng, 1_000_000)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("removed in one step"), "{e}");
     }
 
