@@ -102,6 +102,40 @@
 //! the whole box holds (by Morris's limits no particle moves that far in a stable step). A
 //! time step beyond Morris's limits at the fill density is refused before anything runs
 //! ([`InvasionConfig::stable_dt`]).
+//!
+//! **On ranks** (a decomposed run: [`crate::run::run_on`], `meniscus run` under `mpirun`;
+//! [`crate::decomp`]). Both phases are cut into bricks in the `x`-`y` plane, and the run
+//! ends in the same bits for every rank count (1, 2 and 4 tested, and resumed across rank
+//! counts): every rank holds the same random generator and books, so `save()` is the same
+//! on all, and every decision that spans particles is the whole set's, taken through the
+//! [`Engine`]:
+//!
+//! * *leaving the relaxation*: the relaxed fill is gathered in id order on every rank
+//!   ([`Engine::gather_particles`]); its density statistics and the copies over the box are
+//!   taken from that list, and every rank builds the same invasion state, which the driver
+//!   splits among the bricks;
+//! * *sink, leaks, `return_from_walls`*: each particle's own decision, taken by the rank
+//!   that owns it; the counts are summed. A particle put back keeps its id and its brick
+//!   (only `z` changes);
+//! * *constant head*: the pool's count is summed; when it is off its target the pool is
+//!   gathered from every rank in id order, and the surplus to remove or the new positions
+//!   are drawn from the protocol's generator identically on every rank. Each rank removes
+//!   the chosen ids it holds; new particles get global ids from the whole set's next id
+//!   (the largest `next_id` over the ranks, [`Engine::max_u64`]), and only the rank whose
+//!   brick holds a new particle adds it ([`Engine::owns`]);
+//! * *books and records*: the mass balance, the removal bound and every column of
+//!   `invasion.csv` come from counts summed over the ranks (the fronts from
+//!   [`Fronts::counts`], integers, so the sums are exact and the file is byte for byte that
+//!   of one process);
+//! * *files*: `aperture.png`, `invasion.csv`, the pictures (drawn from the whole set in id
+//!   order), `invasion.pvd` and `figure.png` are written by rank 0; a snapshot is one
+//!   `snapshot_STEP_rK.vtu` piece per rank and rank 0's `snapshot_STEP.pvtu`, which the
+//!   `.pvd` lists (a one-process run writes `snapshot_STEP.vtu` as before).
+//!
+//! The operators take the same path in one process (the pool in id order, the draws from
+//! it, `return_from_walls` keeping the id), so one process and any rank count agree; only
+//! `diagnostics.csv`'s energies and momenta, summed in rank order, may differ in the last
+//! bits.
 
 mod config;
 mod fronts;
