@@ -423,3 +423,97 @@ fn decomp_err(e: DecompError) -> HostError {
         other => HostError::Core(other.to_string()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::comm::Local;
+    use meniscus_core::domain::Dim;
+    use meniscus_core::kinds::{Kind, KindTable};
+
+    /// Four particles whose ids are out of order (as a cell sort leaves them).
+    fn state() -> State {
+        let mut config = Config::periodic_box(Dim::Three, DVec3::ZERO, DVec3::splat(3.0));
+        config.dt = 0.001;
+        let mut kinds = KindTable::new();
+        kinds.add(Kind::fluid(1.0, 1.0)).unwrap();
+        let pos: Vec<DVec3> = (0..4).map(|i| DVec3::splat(0.5 + 0.5 * i as f64)).collect();
+        State {
+            config,
+            kinds,
+            walls: Vec::new(),
+            beta_max: 1.5,
+            vel: pos.iter().map(|p| *p * 0.1).collect(),
+            acc: Some(pos.iter().map(|p| -*p).collect()),
+            kind: vec![0; 4],
+            id: vec![3, 0, 2, 1],
+            next_id: 4,
+            pos,
+            time: 0.0,
+            steps: 0,
+        }
+    }
+
+    /// One process: `capture` and `gather_particles` list the particles by id, each with
+    /// its own values; `max_u64` and `owns` are the process's own.
+    #[test]
+    fn one_process_reads_the_whole_set_in_id_order() {
+        let st = state();
+        let mut store = st.storage(0).unwrap();
+        let sim = st.instantiate(&mut store).unwrap();
+        let mut eng = Engine::single(AnyExecutor::with_threads(1).unwrap());
+        let c = eng.capture(&sim, &[], 1.5).unwrap();
+        assert_eq!(c.id, [0, 1, 2, 3]);
+        for (k, &i) in [1usize, 3, 2, 0].iter().enumerate() {
+            assert_eq!(c.pos[k], st.pos[i]);
+            assert_eq!(c.vel[k], st.vel[i]);
+            assert_eq!(c.acc.as_ref().unwrap()[k], st.acc.as_ref().unwrap()[i]);
+        }
+        let g = eng.gather_particles(&sim, |i| sim.ids()[i] != 2).unwrap();
+        assert_eq!(g.id, [0, 1, 3]);
+        assert_eq!(g.pos, [st.pos[1], st.pos[3], st.pos[0]]);
+        assert_eq!(g.vel, [st.vel[1], st.vel[3], st.vel[0]]);
+        assert_eq!(eng.max_u64(7).unwrap(), 7);
+        assert!(eng.owns(DVec3::splat(2.9)));
+    }
+
+    /// Over ranks: every rank gets every rank's chosen particles, in id order, and the
+    /// largest value of any rank.
+    #[test]
+    fn ranks_gather_in_id_order_and_agree_on_the_maximum() {
+        let results = Local::run(3, |comm| {
+            let r = comm.rank();
+            let mut st = state();
+            // Rank r holds the particles of ids r, r + 3, ... of a set of 9 (ids descending).
+            let keep: Vec<usize> = (0..4).filter(|&i| i != 3).collect();
+            st.pos = keep
+                .iter()
+                .map(|&i| st.pos[i] + DVec3::X * r as f64 * 0.01)
+                .collect();
+            st.vel = keep.iter().map(|&i| st.vel[i]).collect();
+            st.acc = None;
+            st.kind = vec![0; 3];
+            st.id = vec![6 + r as u32, 3 + r as u32, r as u32];
+            st.next_id = 9 + 10 * r as u32;
+            let mut store = st.storage(0).unwrap();
+            let sim = st.instantiate(&mut store).unwrap();
+            let mut eng = Engine::ranked(AnyExecutor::with_threads(1).unwrap(), comm);
+            let g = eng.gather_particles(&sim, |_| true).unwrap();
+            let max = eng.max_u64(u64::from(sim.next_id())).unwrap();
+            (g, max)
+        });
+        let first = &results[0].0;
+        assert_eq!(first.id, (0..9).collect::<Vec<u32>>());
+        // Id 3 r + j sits on rank r (its x shifted by 0.01 r).
+        for (k, &id) in first.id.iter().enumerate() {
+            let r = (id % 3) as f64;
+            let j = 2 - (id / 3) as usize;
+            let x = 0.5 + 0.5 * j as f64 + 0.01 * r;
+            assert_eq!(first.pos[k].x, x, "id {id}");
+        }
+        for (g, max) in &results {
+            assert_eq!(g, first, "every rank gathers the same list");
+            assert_eq!(*max, 29);
+        }
+    }
+}
