@@ -5,7 +5,7 @@
 //! support `3h` of its own, its *ghosts*. Every rank keeps the whole box and the whole cell
 //! lattice ([`crate::GridSpec`] of the global domain), so a ghost sits at its true position
 //! and periodic images need nothing special; ranks differ only in which particles they hold.
-//! Because the cell sort orders each cell's particles by id ([`crate::grid`]) and the pair
+//! Because the cell sort orders each cell's particles by id (the grid's counting sort) and the pair
 //! blocks depend on the lattice alone, a rank visits the pairs of its owned particles, and
 //! adds their terms, in exactly the order the whole set would: every owned particle's
 //! density \[9\] and acceleration \[8\] come out bitwise as in a single process, whatever the
