@@ -221,3 +221,27 @@ fn a_tiny_invasion_from_a_file_writes_a_growing_saturation() {
     assert!(!dir.join("no").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A run that ends before its first picture step has no stages for `figure.png`: it ends
+/// well, without the figure (it used to fail at the end with "cannot write figure.png").
+#[test]
+fn a_run_shorter_than_its_first_picture_ends_well_without_the_figure() {
+    let dir = common::temp_dir("invasion-no-pictures");
+    let exe = env!("CARGO_BIN_EXE_meniscus");
+    let out = std::process::Command::new(exe)
+        .args(["run", "quickstart", "--threads", "1", "--plain"])
+        .args([
+            "--set",
+            "invasion.relax_steps=10",
+            "--set",
+            "invasion.steps=20",
+        ])
+        .args(["--set", "invasion.picture_steps=[400]", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(dir.join("invasion.csv").is_file());
+    assert!(!dir.join("figure.png").exists());
+}

@@ -1026,7 +1026,9 @@ impl Protocol for Invasion {
         if let Some(w) = self.csv.as_mut() {
             w.flush().map_err(out_err(&path))?;
         }
-        if eng.is_root() && !interrupted && !self.c().picture_steps.is_empty() {
+        // The figure needs a picture: a run that ends before its first picture step has none.
+        let pictured = self.c().picture_steps.iter().any(|&s| s <= self.c().steps);
+        if eng.is_root() && !interrupted && pictured {
             let path = self.dir.join("figure.png");
             super::paper::figure(&self.dir, &self.title())
                 .and_then(|c| c.write_png(&path))
