@@ -298,12 +298,14 @@ impl Comm for Mpi {
 
     fn abort(&mut self, message: &str) -> CommError {
         use std::io::Write as _;
-        let mut err = std::io::stderr().lock();
-        let _ = writeln!(
-            err,
-            "[meniscus] rank {} of {} aborts the run: {message}",
+        // One write, so that the launcher, which merges the ranks' outputs, never cuts the
+        // line with another rank's.
+        let line = format!(
+            "[meniscus] rank {} of {} aborts the run: {message}\n",
             self.rank, self.size
         );
+        let mut err = std::io::stderr().lock();
+        let _ = err.write_all(line.as_bytes());
         let _ = err.flush();
         self.world.abort(1)
     }
