@@ -60,7 +60,22 @@ struct Brick<'r> {
     moved_out: usize,
 }
 
-impl Brick<'_> {
+impl<'r> Brick<'r> {
+    /// The rank of the tests: `x` in `[1.5, 4.5)`, replaying `rec`.
+    fn middle(rec: &'r Recorder, reach: f64) -> Self {
+        Brick {
+            lo: 1.5,
+            hi: 4.5,
+            len: LEN,
+            reach,
+            rec,
+            next: 0,
+            ghosts: HashSet::new(),
+            moved_in: 0,
+            moved_out: 0,
+        }
+    }
+
     fn owns(&self, x: f64) -> bool {
         (self.lo..self.hi).contains(&x)
     }
@@ -195,17 +210,7 @@ fn a_brick_with_its_ghosts_steps_bitwise_as_the_whole_set() {
         }
         whole.step_with_halo(&Serial, &mut rec).unwrap();
     }
-    let mut brick = Brick {
-        lo: 1.5,
-        hi: 4.5,
-        len: LEN,
-        reach,
-        rec: &rec,
-        next: 0,
-        ghosts: HashSet::new(),
-        moved_in: 0,
-        moved_out: 0,
-    };
+    let mut brick = Brick::middle(&rec, reach);
     part.evaluate_with_halo(&Serial, &mut brick).unwrap();
     let mut ghost_counts = Vec::new();
     for s in 0..steps {
@@ -262,17 +267,7 @@ fn without_the_ghosts_densities_the_brick_differs() {
     let mut rec = Recorder::default();
     part.retain(|_, p| (1.5..4.5).contains(&p.pos.x));
     whole.evaluate_with_halo(&Serial, &mut rec).unwrap();
-    let mut halo = NoDensity(Brick {
-        lo: 1.5,
-        hi: 4.5,
-        len: LEN,
-        reach,
-        rec: &rec,
-        next: 0,
-        ghosts: HashSet::new(),
-        moved_in: 0,
-        moved_out: 0,
-    });
+    let mut halo = NoDensity(Brick::middle(&rec, reach));
     part.evaluate_with_halo(&Serial, &mut halo).unwrap();
     let ghosts = halo.0.ghosts.clone();
     let ids = part.ids().to_vec();

@@ -10,17 +10,13 @@
 
 mod common;
 
-use meniscus::comm::Local;
-use meniscus::error::HostError;
+use common::ranks::{on_ranks, opts, start};
+
 use meniscus::run::checkpoint::Checkpoint;
-use meniscus::run::progress::ProgressMode;
-use meniscus::run::{run, run_on, RunOptions, RunReport, Start};
-use meniscus::scenario::{builtin, with_overrides, ScenarioFile};
+use meniscus::run::{run, Start};
+use meniscus::scenario::{builtin, with_overrides};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
-
-static NO_STOP: AtomicBool = AtomicBool::new(false);
 
 /// The quickstart shortened: 30 relaxation steps, 300 invasion steps, a row every 10 steps,
 /// a checkpoint every 50, pictures and snapshots at steps 0 and 300; wetting walls
@@ -38,30 +34,6 @@ const SETS: &[&str] = &[
 fn scenario(name: &str, extra: &[&str]) -> String {
     let sets: Vec<String> = SETS.iter().chain(extra).map(|s| s.to_string()).collect();
     with_overrides(builtin::text(name).unwrap(), &sets).unwrap()
-}
-
-fn start(text: &str) -> Start {
-    Start::fresh(ScenarioFile::from_toml(text).unwrap()).unwrap()
-}
-
-fn opts(dir: &Path, stop_at: Option<(usize, u64)>) -> RunOptions<'static> {
-    RunOptions {
-        out_dir: dir.to_path_buf(),
-        threads: 1,
-        progress: ProgressMode::Quiet,
-        stop: &NO_STOP,
-        stop_at,
-        force: false,
-    }
-}
-
-fn on_ranks(
-    ranks: usize,
-    dir: &Path,
-    what: impl Fn() -> Start + Sync,
-    stop_at: Option<(usize, u64)>,
-) -> Vec<Result<RunReport, HostError>> {
-    Local::run(ranks, |comm| run_on(what(), &opts(dir, stop_at), comm))
 }
 
 /// The final checkpoint: its particles by id (position, velocity, acceleration bits and

@@ -6,28 +6,14 @@
 
 mod common;
 
-use meniscus::comm::Local;
+use common::ranks::{on_ranks, opts, start};
+
 use meniscus::error::HostError;
 use meniscus::run::checkpoint::Checkpoint;
-use meniscus::run::progress::ProgressMode;
-use meniscus::run::{run, run_on, RunOptions, RunReport, Start};
-use meniscus::scenario::{with_overrides, ScenarioFile};
+use meniscus::run::{run, Start};
+use meniscus::scenario::with_overrides;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
-
-static NO_STOP: AtomicBool = AtomicBool::new(false);
-
-fn opts(dir: &Path, stop_at: Option<(usize, u64)>) -> RunOptions<'static> {
-    RunOptions {
-        out_dir: dir.to_path_buf(),
-        threads: 1,
-        progress: ProgressMode::Quiet,
-        stop: &NO_STOP,
-        stop_at,
-        force: false,
-    }
-}
 
 /// The 3D liquid on a no-slip wall, run 40 steps with a snapshot and a checkpoint every 10.
 fn scenario(sets: &[&str]) -> String {
@@ -38,20 +24,6 @@ fn scenario(sets: &[&str]) -> String {
     ];
     all.extend(sets.iter().map(|s| s.to_string()));
     with_overrides(common::SMALL_3D, &all).unwrap()
-}
-
-fn start(text: &str) -> Start {
-    Start::fresh(ScenarioFile::from_toml(text).unwrap()).unwrap()
-}
-
-/// Runs on `ranks` in-process ranks; every rank's result.
-fn on_ranks(
-    ranks: usize,
-    dir: &Path,
-    what: impl Fn() -> Start + Sync,
-    stop_at: Option<(usize, u64)>,
-) -> Vec<Result<RunReport, HostError>> {
-    Local::run(ranks, |comm| run_on(what(), &opts(dir, stop_at), comm))
 }
 
 /// The final checkpoint's particles, by id: position, velocity, acceleration bits.

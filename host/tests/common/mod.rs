@@ -91,3 +91,4 @@ type = "plane"
 point = [0.0, 0.0, 3.0]
 normal = [0.0, 0.0, -1.0]
 "#;
+pub mod ranks;
