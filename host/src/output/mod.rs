@@ -228,8 +228,7 @@ impl Outputs {
                 let path = self.dir.join("snapshots").join(piece(self.rank));
                 self.write_vtu(&path, sim)?;
                 // Every piece is on disk before the file that names them.
-                let written = eng.agree(None)?;
-                debug_assert!(written.is_none());
+                eng.barrier()?;
                 if root {
                     let pieces: Vec<String> = (0..self.ranks).map(piece).collect();
                     let path = self.dir.join(format!("snapshots/{stem}.pvtu"));
@@ -317,10 +316,9 @@ impl Outputs {
             };
             ck.write(&path)?;
         }
-        // No rank goes on believing in a checkpoint rank 0 failed to write.
-        if let Some((r, m)) = eng.agree(None)? {
-            return Err(HostError::Core(format!("rank {r}: {m}")));
-        }
+        // No rank goes on believing in a checkpoint rank 0 failed to write: rank 0's error
+        // ends the job (`run::drive_on`), so the others' barrier fails instead of passing.
+        eng.barrier()?;
         self.last_checkpoint = Some(path.clone());
         Ok(path)
     }

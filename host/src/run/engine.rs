@@ -378,6 +378,14 @@ impl<'c> Engine<'c> {
         Ok(v[0] > 0)
     }
 
+    /// Waits until every rank has come here (a write of one rank that another reads next).
+    pub fn barrier(&mut self) -> Result<(), HostError> {
+        match self.comm() {
+            None => Ok(()),
+            Some(c) => c.barrier().map_err(comm_err),
+        }
+    }
+
     /// Rank 0's bytes on every rank.
     pub fn broadcast(&mut self, bytes: &mut Vec<u8>) -> Result<(), HostError> {
         match self.comm() {

@@ -388,7 +388,7 @@ fn drive_engine<P: Protocol>(
         p.resume_files(&opts.out_dir, phase, state.steps)?;
     }
     // Rank 0 has set the folder up before any rank writes into it.
-    eng.agree(None)?;
+    eng.barrier()?;
     let mut out = Outputs::open(
         &opts.out_dir,
         (eng.rank(), eng.ranks()),
