@@ -19,8 +19,9 @@
 //! pair blocks depend on the lattice alone ([`meniscus_core::halo`]), every owned particle's
 //! sums run in the single-process order: a decomposed run gives the same bits as one process
 //! for every rank count and every placement of the cuts (tested for 1 to 4 ranks). Immobile
-//! boundary particles travel as ghosts like the rest (their positions never change, so
-//! caching them per neighbour is a possible saving, not done yet).
+//! boundary particles never move: their ghosts are sent once and kept by the receiving rank
+//! (sent again when the set changes, after the cuts moved); only their densities travel
+//! every step.
 //!
 //! Rank-independent quantities (diagnostics, the automatic time step, fault checks) are
 //! reduced over ranks ([`Rank::summary`], [`Rank::stable_dt`]); the whole state can be
