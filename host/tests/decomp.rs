@@ -283,3 +283,46 @@ fn every_pair_is_seen_by_both_owners_exactly_once() {
         }
     }
 }
+
+/// Immobile ghosts are sent once and kept: after the first step a rank sends, per ghost,
+/// less than a whole particle (the boundary ghosts' densities only), and the run stays
+/// bitwise (the other tests).
+#[test]
+fn boundary_ghosts_are_sent_once_then_kept() {
+    use meniscus::comm::Comm as _;
+    let results = Local::run(2, |comm| {
+        let global = initial(common::SMALL_3D, DVec3::ZERO);
+        let bricks = Bricks::even(&global.config.domain, global.config.dim, 2);
+        let mut rank = Rank::new(comm, bricks, 3.0 * global.config.h).unwrap();
+        let local = rank.split(&global);
+        let mut store = local.storage(global.len()).unwrap();
+        let mut sim = local.instantiate(&mut store).unwrap();
+        let mut per_step = Vec::new();
+        for _ in 0..4 {
+            let before = rank.comm().bytes_sent();
+            rank.step(&mut sim, &Serial).unwrap();
+            per_step.push((rank.comm().bytes_sent() - before, rank.ghost_count()));
+        }
+        let fixed = sim
+            .kind_indices()
+            .iter()
+            .filter(|&&k| !sim.kinds().mobile(k))
+            .count();
+        (per_step, fixed)
+    });
+    for (per_step, fixed) in results {
+        assert!(fixed > 0, "the scenario has boundary particles");
+        let (first, ghosts) = per_step[0];
+        // The first step sends every ghost whole (101 bytes) and its density (8).
+        assert!(
+            first as usize >= 109 * ghosts,
+            "{first} bytes for {ghosts} ghosts"
+        );
+        for &(bytes, ghosts) in &per_step[1..] {
+            assert!(
+                (bytes as usize) < 109 * ghosts * 9 / 10,
+                "{bytes} bytes for {ghosts} ghosts after the first step: the boundary ghosts were sent again"
+            );
+        }
+    }
+}
