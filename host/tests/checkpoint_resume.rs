@@ -140,6 +140,29 @@ fn checkpoints_round_trip_and_bad_files_change_nothing() {
     assert_eq!(ck.encode(), good);
     assert_eq!(ck.state.steps, 5);
 
+    // A version-3 file (particles inline, no piece count: the format before decomposed
+    // checkpoints) still reads, to the same checkpoint.
+    let st = &ck.state;
+    let mut tail = Vec::new();
+    tail.extend_from_slice(&st.time.to_bits().to_le_bytes());
+    tail.extend_from_slice(&st.steps.to_le_bytes());
+    tail.extend_from_slice(&(st.len() as u64).to_le_bytes());
+    tail.push(st.acc.is_some() as u8);
+    let payload = &good[20..good.len() - 4];
+    let at = payload
+        .windows(tail.len())
+        .position(|w| w == tail.as_slice())
+        .expect("the clock and particle count")
+        + tail.len();
+    assert_eq!(&payload[at..at + 4], &[0u8; 4], "no pieces");
+    let v3: Vec<u8> = [&payload[..at], &payload[at + 4..]].concat();
+    let mut file = good[..8].to_vec();
+    file.extend_from_slice(&3u32.to_le_bytes());
+    file.extend_from_slice(&(v3.len() as u64).to_le_bytes());
+    file.extend_from_slice(&v3);
+    file.extend_from_slice(&crc32fast::hash(&v3).to_le_bytes());
+    assert_eq!(Checkpoint::decode(&file, Path::new("v3")).unwrap(), ck);
+
     let before = listing(&dir);
     let bad = |name: &str, bytes: Vec<u8>| -> HostError {
         let p = dir.join(name);

@@ -428,46 +428,6 @@ impl<C: Comm> Rank<C> {
         self.comm.sum_f64(&mut w)?;
         Ok(w)
     }
-
-    /// The whole state on every rank, in id order (what a checkpoint of a decomposed run
-    /// holds). Ghosts must have been dropped.
-    pub fn gather(&mut self, local: &State) -> Result<State, CommError> {
-        let mut mine = Vec::with_capacity(local.len() * WIRE);
-        let has_acc = local.acc.is_some();
-        for i in 0..local.len() {
-            let m = Moved {
-                particle: Particle {
-                    pos: local.pos[i],
-                    vel: local.vel[i],
-                    kind: KindId(local.kind[i]),
-                },
-                vel_pred: local.vel[i],
-                acc: local.acc.as_ref().map_or(DVec3::ZERO, |a| a[i]),
-                id: local.id[i],
-            };
-            put(&mut mine, &m);
-        }
-        let all = self.comm.all_gather(&mine)?;
-        let mut parts = Vec::new();
-        for bytes in &all {
-            parts.extend(get(bytes)?);
-        }
-        parts.sort_by_key(|m| m.id);
-        // Any rank without current accelerations makes the whole set's stale.
-        let mut stale = vec![u64::from(!has_acc)];
-        self.comm.sum_u64(&mut stale)?;
-        let mut next = vec![f64::from(local.next_id)];
-        self.comm.max_f64(&mut next)?;
-        Ok(State {
-            pos: parts.iter().map(|m| m.particle.pos).collect(),
-            vel: parts.iter().map(|m| m.particle.vel).collect(),
-            acc: (stale[0] == 0).then(|| parts.iter().map(|m| m.acc).collect()),
-            kind: parts.iter().map(|m| m.particle.kind.0).collect(),
-            id: parts.iter().map(|m| m.id).collect(),
-            next_id: next[0] as u32,
-            ..local.clone()
-        })
-    }
 }
 
 impl<C: Comm> Halo for Rank<C> {

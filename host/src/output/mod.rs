@@ -24,7 +24,7 @@ pub mod vtu;
 
 use crate::error::HostError;
 use crate::output::diagnostics::DiagnosticsCsv;
-use crate::run::checkpoint::Checkpoint;
+use crate::run::checkpoint::{self, Checkpoint};
 use crate::run::engine::Engine;
 use crate::scenario::check::{OutputPlan, WallDef};
 use meniscus_core::storage::Buffers;
@@ -79,6 +79,37 @@ fn snapshot_file(dir: &Path, name: &str, step: u64) -> Option<String> {
         .iter()
         .map(|ext| format!("snapshots/{}.{ext}", stem(name, step)))
         .find(|rel| dir.join(rel).is_file())
+}
+
+/// A piece's manifest entry as one rank sends it to rank 0.
+fn encode_entry(p: &checkpoint::Piece) -> Vec<u8> {
+    let mut b = Vec::with_capacity(p.file.len() + 32);
+    b.extend_from_slice(&p.particles.to_le_bytes());
+    b.extend_from_slice(&p.bytes.to_le_bytes());
+    b.extend_from_slice(&p.crc.to_le_bytes());
+    b.push(p.primed as u8);
+    b.extend_from_slice(p.file.as_bytes());
+    b
+}
+
+fn decode_entry(b: &[u8], path: &Path) -> Result<checkpoint::Piece, HostError> {
+    let bad = || {
+        HostError::Checkpoint(crate::error::CheckpointError::Malformed {
+            path: path.to_path_buf(),
+            what: format!("a rank sent a piece entry of {} bytes", b.len()),
+        })
+    };
+    if b.len() < 21 {
+        return Err(bad());
+    }
+    let u64_at = |k: usize| u64::from_le_bytes(b[k..k + 8].try_into().unwrap_or_default());
+    Ok(checkpoint::Piece {
+        particles: u64_at(0),
+        bytes: u64_at(8),
+        crc: u32::from_le_bytes(b[16..20].try_into().unwrap_or_default()),
+        primed: b[20] == 1,
+        file: String::from_utf8(b[21..].to_vec()).map_err(|_| bad())?,
+    })
 }
 
 fn out_err(path: &Path) -> impl FnOnce(std::io::Error) -> HostError + '_ {
@@ -290,9 +321,12 @@ impl Outputs {
     }
 
     /// Writes the checkpoint for `sim` atomically: the state (with the experiment's
-    /// `walls` and Morris's cap), its `phase` and the protocol's own state. Decomposed, the
-    /// whole set's state is gathered (in id order) and rank 0 writes it: a checkpoint of
-    /// any rank count resumes on any other, or in one process.
+    /// `walls` and Morris's cap), its `phase` and the protocol's own state. One process writes
+    /// one file. Decomposed, every rank writes its own particles as a piece into
+    /// `checkpoint-pieces/`, and rank 0 then writes `checkpoint.bin` as their manifest and
+    /// removes the pieces no manifest names any more ([`crate::run::checkpoint`]): no rank
+    /// holds more than its own particles, and a checkpoint of any rank count resumes on any
+    /// other, or in one process.
     pub fn checkpoint(
         &mut self,
         sim: &Simulation<Buffers<'_>>,
@@ -303,24 +337,70 @@ impl Outputs {
         eng: &mut Engine<'_>,
     ) -> Result<PathBuf, HostError> {
         self.flush()?;
-        let state = eng.capture(sim, walls, beta_max)?;
         let path = self.checkpoint_path();
-        if self.rank == 0 {
-            let ck = Checkpoint {
-                scenario: self.scenario.clone(),
-                run_id: self.run_id.clone(),
-                phase,
-                protocol,
-                snapshots: self.snapshots.clone(),
-                state,
-            };
+        let mut ck = Checkpoint {
+            scenario: self.scenario.clone(),
+            run_id: self.run_id.clone(),
+            phase,
+            protocol,
+            snapshots: self.snapshots.clone(),
+            state: eng.capture_own(sim, walls, beta_max),
+        };
+        if eng.ranks() == 1 {
             ck.write(&path)?;
+            // Pieces of an earlier decomposed checkpoint in this folder are stale now.
+            self.remove_pieces(&[])?;
+        } else {
+            ck.state.next_id = eng.max_u64(u64::from(ck.state.next_id))? as u32;
+            let piece = checkpoint::write_piece(&self.dir, &ck, (self.rank, self.ranks))?;
+            let entries = eng.gather_bytes(&encode_entry(&piece))?;
+            if self.rank == 0 {
+                let pieces = entries
+                    .iter()
+                    .map(|b| decode_entry(b, &path))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let st = &mut ck.state;
+                (st.pos, st.vel, st.kind, st.id) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+                st.acc = pieces.iter().all(|p| p.primed).then(Vec::new);
+                ck.write_manifest(&path, &pieces)?;
+                self.remove_pieces(&pieces)?;
+            }
         }
-        // No rank goes on believing in a checkpoint rank 0 failed to write: rank 0's error
-        // ends the job (`run::drive_on`), so the others' barrier fails instead of passing.
+        // No rank goes on believing in a checkpoint another failed to write: that rank's
+        // error ends the job (`run::drive_on`), so the others' barrier fails instead of passing.
         eng.barrier()?;
         self.last_checkpoint = Some(path.clone());
         Ok(path)
+    }
+
+    /// Removes the files in `checkpoint-pieces/` that are not among `keep` (the pieces of
+    /// the manifest just written), and the folder if nothing is left.
+    fn remove_pieces(&self, keep: &[checkpoint::Piece]) -> Result<(), HostError> {
+        let dir = self.dir.join(checkpoint::PIECES_DIR);
+        let entries = match std::fs::read_dir(&dir) {
+            Ok(e) => e,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+            Err(e) => return Err(out_err(&dir)(e)),
+        };
+        let mut left = 0;
+        for entry in entries {
+            let entry = entry.map_err(out_err(&dir))?;
+            let name = format!(
+                "{}/{}",
+                checkpoint::PIECES_DIR,
+                entry.file_name().to_string_lossy()
+            );
+            if keep.iter().any(|p| p.file == name) {
+                left += 1;
+            } else {
+                let f = entry.path();
+                std::fs::remove_file(&f).map_err(out_err(&f))?;
+            }
+        }
+        if left == 0 {
+            std::fs::remove_dir(&dir).map_err(out_err(&dir))?;
+        }
+        Ok(())
     }
 
     /// Writes the state at a fault to `fault.vtu` (best effort) and returns its path.

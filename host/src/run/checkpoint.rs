@@ -6,15 +6,25 @@
 //! | bytes | content |
 //! |---|---|
 //! | 8 | magic `MENISCUS` |
-//! | 4 | format version ([`FORMAT_VERSION`]) |
+//! | 4 | format version ([`FORMAT_VERSION`]; version 3, without the piece list, is still read) |
 //! | 8 | payload length `n` |
-//! | n | payload: scenario TOML, run id, phase, the protocol's own state (operator counters, random generator states, its snapshot list), snapshots, config, kinds and `s_ij`, walls, clock, particles (positions, velocities, accelerations, kinds, ids) and the next id |
+//! | n | payload: scenario TOML, run id, phase, the protocol's own state (operator counters, random generator states, its snapshot list), snapshots, config, kinds and `s_ij`, walls, clock, the particle count, then either the particles (positions, velocities, accelerations, kinds, ids) or the list of [`Piece`]s that hold them, and the next id |
 //! | 4 | CRC-32 (IEEE) of the payload |
 //!
+//! One process writes the particles inline. A decomposed run writes one piece per rank
+//! (its own particles, in id order, magic `MNSPIECE`, the same frame) into
+//! `checkpoint-pieces/` beside the file, which is then the manifest: it holds everything
+//! else once, and names each piece with its particle count, length and checksum.
+//! [`Checkpoint::read`] reads the pieces back into the whole set in id order, so a checkpoint
+//! of any rank count resumes on any other, or in one process.
+//!
 //! Writing is atomic: the bytes go to `NAME.tmp`, are synced, then renamed over `NAME`, so a
-//! crash leaves the previous checkpoint whole. Reading checks magic, version, length and
-//! checksum before decoding anything, and decoding checks every count against what remains, so a
-//! truncated, corrupted or foreign file is a [`CheckpointError`] and changes nothing.
+//! crash leaves the previous checkpoint whole. Pieces carry their phase and step in their
+//! names and the manifest is renamed into place only after every piece is written, so a crash
+//! at any moment leaves the previous manifest and its pieces whole. Reading checks magic,
+//! version, length and checksum before decoding anything (and each piece against the
+//! manifest's entry), and decoding checks every count against what remains, so a truncated,
+//! corrupted, mismatched or foreign file is a [`CheckpointError`] and changes nothing.
 
 use crate::error::CheckpointError;
 use crate::run::state::State;
@@ -29,9 +39,15 @@ use std::path::Path;
 
 /// The file's magic bytes.
 pub const MAGIC: &[u8; 8] = b"MENISCUS";
-/// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 3;
+/// A piece's magic bytes.
+pub const PIECE_MAGIC: &[u8; 8] = b"MNSPIECE";
+/// The format version this build writes (it reads this one and [`OLDEST_VERSION`]).
+pub const FORMAT_VERSION: u32 = 4;
+/// The oldest format version this build reads (version 3: particles inline, no piece list).
+pub const OLDEST_VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8;
+/// The folder beside a manifest that holds its pieces.
+pub const PIECES_DIR: &str = "checkpoint-pieces";
 
 /// A checkpoint's content.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,6 +65,136 @@ pub struct Checkpoint {
     pub snapshots: Vec<(f64, u64)>,
     /// The state.
     pub state: State,
+}
+
+/// One rank's share of a decomposed run's checkpoint, as its manifest lists it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Piece {
+    /// The file, relative to the manifest's folder (`checkpoint-pieces/...`).
+    pub file: String,
+    /// Particles in it.
+    pub particles: u64,
+    /// The file's length in bytes.
+    pub bytes: u64,
+    /// The CRC-32 of its payload (the one stored at its end).
+    pub crc: u32,
+    /// Whether its accelerations are current.
+    pub primed: bool,
+}
+
+/// Wraps `payload` in the frame: magic, version, length, payload, CRC-32.
+fn frame(magic: &[u8; 8], payload: &[u8]) -> Vec<u8> {
+    let mut file = Vec::with_capacity(HEADER + payload.len() + 4);
+    file.extend_from_slice(magic);
+    file.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    file.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    file.extend_from_slice(payload);
+    file.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    file
+}
+
+/// Checks a frame (magic, a version this build reads, length, CRC-32) and returns the version,
+/// the payload and its CRC.
+fn unframe<'b>(
+    bytes: &'b [u8],
+    magic: &[u8; 8],
+    path: &Path,
+) -> Result<(u32, &'b [u8], u32), CheckpointError> {
+    let p = || path.to_path_buf();
+    if bytes.len() < 8 || &bytes[..8] != magic {
+        return Err(CheckpointError::NotACheckpoint { path: p() });
+    }
+    if bytes.len() < HEADER {
+        return Err(CheckpointError::Truncated {
+            path: p(),
+            expected: HEADER as u64,
+            got: bytes.len() as u64,
+        });
+    }
+    let version = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+    if !(OLDEST_VERSION..=FORMAT_VERSION).contains(&version) {
+        return Err(CheckpointError::WrongVersion {
+            path: p(),
+            found: version,
+            supported: FORMAT_VERSION,
+        });
+    }
+    let mut len = [0u8; 8];
+    len.copy_from_slice(&bytes[12..20]);
+    let len = u64::from_le_bytes(len);
+    let expected = (HEADER as u64).saturating_add(len).saturating_add(4);
+    if (bytes.len() as u64) < expected {
+        return Err(CheckpointError::Truncated {
+            path: p(),
+            expected,
+            got: bytes.len() as u64,
+        });
+    }
+    if (bytes.len() as u64) > expected {
+        return Err(CheckpointError::Malformed {
+            path: p(),
+            what: format!("{} bytes after the checksum", bytes.len() as u64 - expected),
+        });
+    }
+    let payload = &bytes[HEADER..HEADER + len as usize];
+    let tail = &bytes[HEADER + len as usize..];
+    let stored = u32::from_le_bytes([tail[0], tail[1], tail[2], tail[3]]);
+    let computed = crc32fast::hash(payload);
+    if stored != computed {
+        return Err(CheckpointError::Corrupted {
+            path: p(),
+            stored,
+            computed,
+        });
+    }
+    Ok((version, payload, stored))
+}
+
+/// The particle arrays of `st`: positions, velocities, accelerations if current, kinds, ids.
+fn put_particles(o: &mut Out, st: &State) {
+    for p in &st.pos {
+        o.vec3(*p);
+    }
+    for v in &st.vel {
+        o.vec3(*v);
+    }
+    if let Some(acc) = &st.acc {
+        for a in acc {
+            o.vec3(*a);
+        }
+    }
+    o.0.extend_from_slice(&st.kind);
+    for &id in &st.id {
+        o.u32(id);
+    }
+}
+
+/// Positions, velocities, accelerations, kinds and ids of `np` particles, as
+/// [`put_particles`] wrote them.
+type Arrays = (
+    Vec<DVec3>,
+    Vec<DVec3>,
+    Option<Vec<DVec3>>,
+    Vec<u8>,
+    Vec<u32>,
+);
+
+fn get_particles(r: &mut In<'_>, np: usize, primed: bool) -> Result<Arrays, CheckpointError> {
+    let mut read = |what: &str| -> Result<Vec<DVec3>, CheckpointError> {
+        (0..np).map(|_| r.vec3(what)).collect()
+    };
+    let pos = read("positions")?;
+    let vel = read("velocities")?;
+    let acc = if primed {
+        Some(read("accelerations")?)
+    } else {
+        None
+    };
+    let kind = r.take(np, "kinds")?.to_vec();
+    let id = (0..np)
+        .map(|_| r.u32("ids"))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((pos, vel, acc, kind, id))
 }
 
 /// Little-endian encoder of checkpoint payloads (also for a protocol's own state).
@@ -188,9 +334,8 @@ impl<'a> In<'a> {
 }
 
 impl Checkpoint {
-    /// The file's bytes.
-    pub fn encode(&self) -> Vec<u8> {
-        let mut o = Out(Vec::with_capacity(256 + self.state.len() * 80));
+    /// Everything but the particles: scenario to clock.
+    fn put_common(&self, o: &mut Out) {
         o.bytes(self.scenario.as_bytes());
         o.bytes(self.run_id.as_bytes());
         o.u32(self.phase);
@@ -260,89 +405,61 @@ impl Checkpoint {
         }
         o.f64(st.time);
         o.u64(st.steps);
-        o.u64(st.len() as u64);
-        o.u8(st.acc.is_some() as u8);
-        for p in &st.pos {
-            o.vec3(*p);
-        }
-        for v in &st.vel {
-            o.vec3(*v);
-        }
-        if let Some(acc) = &st.acc {
-            for a in acc {
-                o.vec3(*a);
-            }
-        }
-        o.0.extend_from_slice(&st.kind);
-        for &id in &st.id {
-            o.u32(id);
-        }
-        o.u32(st.next_id);
-
-        let payload = o.0;
-        let mut file = Vec::with_capacity(HEADER + payload.len() + 4);
-        file.extend_from_slice(MAGIC);
-        file.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-        file.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        file.extend_from_slice(&payload);
-        file.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
-        file
     }
 
-    /// Decodes a file's bytes (`path` only names the file in errors).
+    /// The file's bytes, the particles inline.
+    pub fn encode(&self) -> Vec<u8> {
+        let mut o = Out(Vec::with_capacity(256 + self.state.len() * 80));
+        self.put_common(&mut o);
+        let st = &self.state;
+        o.u64(st.len() as u64);
+        o.u8(st.acc.is_some() as u8);
+        o.u32(0);
+        put_particles(&mut o, st);
+        o.u32(st.next_id);
+        frame(MAGIC, &o.0)
+    }
+
+    /// The manifest's bytes: everything but the particles, which `pieces` hold (this
+    /// checkpoint's own particle arrays are not written; its `next_id` is the whole set's).
+    pub fn encode_manifest(&self, pieces: &[Piece]) -> Vec<u8> {
+        let mut o = Out(Vec::with_capacity(512 + pieces.len() * 64));
+        self.put_common(&mut o);
+        o.u64(pieces.iter().map(|p| p.particles).sum());
+        o.u8(pieces.iter().all(|p| p.primed) as u8);
+        o.u32(pieces.len() as u32);
+        for p in pieces {
+            o.bytes(p.file.as_bytes());
+            o.u64(p.particles);
+            o.u64(p.bytes);
+            o.u32(p.crc);
+            o.u8(p.primed as u8);
+        }
+        o.u32(self.state.next_id);
+        frame(MAGIC, &o.0)
+    }
+
+    /// Decodes a file's bytes with the particles inline (`path` only names the file in
+    /// errors). A manifest is an error here: [`Checkpoint::read`] reads one with its pieces.
     pub fn decode(bytes: &[u8], path: &Path) -> Result<Self, CheckpointError> {
-        let p = || path.to_path_buf();
-        if bytes.len() < 8 || &bytes[..8] != MAGIC {
-            return Err(CheckpointError::NotACheckpoint { path: p() });
-        }
-        if bytes.len() < HEADER {
-            return Err(CheckpointError::Truncated {
-                path: p(),
-                expected: HEADER as u64,
-                got: bytes.len() as u64,
-            });
-        }
-        let version = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
-        if version != FORMAT_VERSION {
-            return Err(CheckpointError::WrongVersion {
-                path: p(),
-                found: version,
-                supported: FORMAT_VERSION,
-            });
-        }
-        let mut len = [0u8; 8];
-        len.copy_from_slice(&bytes[12..20]);
-        let len = u64::from_le_bytes(len);
-        let expected = (HEADER as u64).saturating_add(len).saturating_add(4);
-        if (bytes.len() as u64) < expected {
-            return Err(CheckpointError::Truncated {
-                path: p(),
-                expected,
-                got: bytes.len() as u64,
-            });
-        }
-        if (bytes.len() as u64) > expected {
+        let (ck, pieces) = Self::decode_parts(bytes, path)?;
+        if !pieces.is_empty() {
             return Err(CheckpointError::Malformed {
-                path: p(),
-                what: format!("{} bytes after the checksum", bytes.len() as u64 - expected),
+                path: path.to_path_buf(),
+                what: format!(
+                    "it is the manifest of {} pieces; read it from its folder",
+                    pieces.len()
+                ),
             });
         }
-        let payload = &bytes[HEADER..HEADER + len as usize];
-        let tail = &bytes[HEADER + len as usize..];
-        let stored = u32::from_le_bytes([tail[0], tail[1], tail[2], tail[3]]);
-        let computed = crc32fast::hash(payload);
-        if stored != computed {
-            return Err(CheckpointError::Corrupted {
-                path: p(),
-                stored,
-                computed,
-            });
-        }
-        let mut r = In {
-            b: payload,
-            at: 0,
-            path,
-        };
+        Ok(ck)
+    }
+
+    /// Decodes a file: the checkpoint (without particles if it is a manifest) and its pieces
+    /// (none if the particles are inline).
+    fn decode_parts(bytes: &[u8], path: &Path) -> Result<(Self, Vec<Piece>), CheckpointError> {
+        let (version, payload, _) = unframe(bytes, MAGIC, path)?;
+        let mut r = In::new(payload, path);
         let n = r.count("scenario", 1)?;
         let scenario = String::from_utf8(r.take(n, "scenario")?.to_vec())
             .map_err(|_| r.bad("scenario is not UTF-8"))?;
@@ -444,30 +561,58 @@ impl Checkpoint {
         }
         let time = r.f64("time")?;
         let steps = r.u64("steps")?;
-        let np = r.count("particles", 53)?;
+        let np = r.count("particles", 0)?;
         let primed = r.bool("primed")?;
-        let mut read = |what: &str| -> Result<Vec<DVec3>, CheckpointError> {
-            (0..np).map(|_| r.vec3(what)).collect()
-        };
-        let pos = read("positions")?;
-        let vel = read("velocities")?;
-        let acc = if primed {
-            Some(read("accelerations")?)
+        let npieces = if version >= 4 {
+            r.u32("piece count")?
         } else {
-            None
+            0
+        } as usize;
+        let mut pieces = Vec::new();
+        let (pos, vel, acc, kind, id) = if npieces == 0 {
+            if np > payload.len() / 53 {
+                return Err(r.bad(format!("particles: count {np} exceeds the payload")));
+            }
+            get_particles(&mut r, np, primed)?
+        } else {
+            if npieces > payload.len() / 29 {
+                return Err(r.bad(format!("piece count {npieces} exceeds the payload")));
+            }
+            for _ in 0..npieces {
+                let n = r.count("piece name", 1)?;
+                let file = String::from_utf8(r.take(n, "piece name")?.to_vec())
+                    .map_err(|_| r.bad("a piece name is not UTF-8"))?;
+                pieces.push(Piece {
+                    file,
+                    particles: r.u64("piece particles")?,
+                    bytes: r.u64("piece length")?,
+                    crc: r.u32("piece checksum")?,
+                    primed: r.bool("piece primed")?,
+                });
+            }
+            let sum: u64 = pieces.iter().map(|p| p.particles).sum();
+            if sum != np as u64 {
+                return Err(r.bad(format!(
+                    "the pieces hold {sum} particles, the manifest {np}"
+                )));
+            }
+            if primed != pieces.iter().all(|p| p.primed) {
+                return Err(r.bad("the pieces' accelerations disagree with the manifest"));
+            }
+            (
+                Vec::new(),
+                Vec::new(),
+                primed.then(Vec::new),
+                Vec::new(),
+                Vec::new(),
+            )
         };
-        let kind = r.take(np, "kinds")?.to_vec();
-        let id = (0..np)
-            .map(|_| r.u32("ids"))
-            .collect::<Result<Vec<_>, _>>()?;
         let next_id = r.u32("next id")?;
-        if r.at != payload.len() {
-            return Err(r.bad(format!("{} unread bytes at the end", payload.len() - r.at)));
-        }
+        r.finish("the end")?;
         if let Some(&k) = kind.iter().find(|&&k| k as usize >= nk) {
             return Err(r.bad(format!("particle kind {k} but only {nk} kinds")));
         }
-        Ok(Checkpoint {
+        let ck = Checkpoint {
             scenario,
             run_id,
             phase,
@@ -487,27 +632,179 @@ impl Checkpoint {
                 time,
                 steps,
             },
-        })
+        };
+        Ok((ck, pieces))
     }
 
     /// Writes atomically ([`crate::output::atomic::write`]: `PATH.tmp`, sync, rename; a failed
-    /// write removes `PATH.tmp` and keeps the previous checkpoint).
+    /// write removes `PATH.tmp` and keeps the previous checkpoint), the particles inline.
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
-        let bytes = self.encode();
-        crate::output::atomic::write(path, |f| f.write_all(&bytes)).map_err(|source| {
-            CheckpointError::Io {
-                path: path.to_path_buf(),
-                source,
-            }
-        })
+        write_bytes(path, &self.encode())
     }
 
-    /// Reads and checks a file.
+    /// Writes the manifest of `pieces` atomically (after every piece has been written).
+    pub fn write_manifest(&self, path: &Path, pieces: &[Piece]) -> Result<(), CheckpointError> {
+        write_bytes(path, &self.encode_manifest(pieces))
+    }
+
+    /// Reads and checks a file; a manifest's pieces are read from `checkpoint-pieces/` beside
+    /// it, each checked against its entry, and joined into the whole set in id order.
     pub fn read(path: &Path) -> Result<Self, CheckpointError> {
-        let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
+        let bytes = read_bytes(path)?;
+        let (mut ck, pieces) = Self::decode_parts(&bytes, path)?;
+        if pieces.is_empty() {
+            return Ok(ck);
+        }
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let mut parts = Vec::with_capacity(pieces.len());
+        for p in &pieces {
+            parts.push(read_piece(dir, p, &ck)?);
+        }
+        join(&mut ck.state, parts, path)?;
+        Ok(ck)
+    }
+}
+
+fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
+    crate::output::atomic::write(path, |f| f.write_all(bytes)).map_err(|source| {
+        CheckpointError::Io {
             path: path.to_path_buf(),
             source,
+        }
+    })
+}
+
+fn read_bytes(path: &Path) -> Result<Vec<u8>, CheckpointError> {
+    std::fs::read(path).map_err(|source| CheckpointError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The name of rank `rank`'s piece of the checkpoint of `phase` at `step`, relative to the
+/// manifest's folder. Every checkpoint's pieces have names of their own, so writing them
+/// never touches the pieces of the manifest still in place.
+pub fn piece_file(phase: u32, step: u64, rank: usize, ranks: usize) -> String {
+    format!("{PIECES_DIR}/p{phase}-s{step:010}-r{rank:05}-of-{ranks:05}.bin")
+}
+
+/// Writes one rank's piece of a checkpoint into `dir` (the manifest's folder) atomically:
+/// `local`'s particles (in the order given: id order, as [`crate::run::Engine`] captures
+/// them), tagged with the run, phase, step and rank so that a piece of another checkpoint is
+/// recognised. Returns its entry for the manifest.
+pub fn write_piece(
+    dir: &Path,
+    ck: &Checkpoint,
+    (rank, ranks): (usize, usize),
+) -> Result<Piece, CheckpointError> {
+    let st = &ck.state;
+    let file = piece_file(ck.phase, st.steps, rank, ranks);
+    let mut o = Out(Vec::with_capacity(64 + st.len() * 80));
+    o.bytes(ck.run_id.as_bytes());
+    o.u32(ck.phase);
+    o.u64(st.steps);
+    o.u32(rank as u32);
+    o.u32(ranks as u32);
+    o.u64(st.len() as u64);
+    o.u8(st.acc.is_some() as u8);
+    put_particles(&mut o, st);
+    let crc = crc32fast::hash(&o.0);
+    let bytes = frame(PIECE_MAGIC, &o.0);
+    let path = dir.join(&file);
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(|source| CheckpointError::Io {
+            path: parent.to_path_buf(),
+            source,
         })?;
-        Self::decode(&bytes, path)
     }
+    write_bytes(&path, &bytes)?;
+    Ok(Piece {
+        file,
+        particles: st.len() as u64,
+        bytes: bytes.len() as u64,
+        crc,
+        primed: st.acc.is_some(),
+    })
+}
+
+/// Reads the piece `p` of manifest `ck` from `dir` and checks it against its entry.
+fn read_piece(dir: &Path, p: &Piece, ck: &Checkpoint) -> Result<Arrays, CheckpointError> {
+    let rel = Path::new(&p.file);
+    // A manifest only names files inside its own pieces folder.
+    let inside = rel.components().count() == 2
+        && rel.starts_with(PIECES_DIR)
+        && rel
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)));
+    let path = dir.join(rel);
+    if !inside {
+        return Err(CheckpointError::Malformed {
+            path: dir.to_path_buf(),
+            what: format!(
+                "the manifest names a piece outside {PIECES_DIR}/: {}",
+                p.file
+            ),
+        });
+    }
+    let bytes = read_bytes(&path)?;
+    let (_, payload, crc) = unframe(&bytes, PIECE_MAGIC, &path)?;
+    let mismatch = |what: String| CheckpointError::Malformed {
+        path: path.clone(),
+        what: format!("{what}: the piece belongs to another checkpoint than its manifest"),
+    };
+    if bytes.len() as u64 != p.bytes || crc != p.crc {
+        return Err(mismatch(format!(
+            "{} bytes with checksum {crc:08x}, the manifest lists {} bytes with {:08x}",
+            bytes.len(),
+            p.bytes,
+            p.crc
+        )));
+    }
+    let mut r = In::new(payload, &path);
+    let n = r.count("run id", 1)?;
+    let run_id = r.take(n, "run id")?.to_vec();
+    let (phase, step) = (r.u32("phase")?, r.u64("step")?);
+    let _rank = r.u32("rank")?;
+    let _ranks = r.u32("ranks")?;
+    if run_id != ck.run_id.as_bytes() || phase != ck.phase || step != ck.state.steps {
+        return Err(mismatch(format!("phase {phase}, step {step}")));
+    }
+    let np = r.count("particles", 53)?;
+    let primed = r.bool("primed")?;
+    if np as u64 != p.particles || primed != p.primed {
+        return Err(mismatch(format!("{np} particles")));
+    }
+    let arrays = get_particles(&mut r, np, primed)?;
+    r.finish("the end")?;
+    let nk = ck.state.kinds.len();
+    if let Some(&k) = arrays.3.iter().find(|&&k| k as usize >= nk) {
+        return Err(r.bad(format!("particle kind {k} but only {nk} kinds")));
+    }
+    Ok(arrays)
+}
+
+/// Joins the pieces' particles into `st`, in id order; a particle held by two pieces is an
+/// error.
+fn join(st: &mut State, parts: Vec<Arrays>, path: &Path) -> Result<(), CheckpointError> {
+    let primed = st.acc.is_some();
+    let mut all: Vec<(u32, DVec3, DVec3, DVec3, u8)> = Vec::new();
+    for (pos, vel, acc, kind, id) in parts {
+        for i in 0..id.len() {
+            let a = acc.as_ref().map_or(DVec3::ZERO, |a| a[i]);
+            all.push((id[i], pos[i], vel[i], a, kind[i]));
+        }
+    }
+    all.sort_by_key(|p| p.0);
+    if let Some(w) = all.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(CheckpointError::Malformed {
+            path: path.to_path_buf(),
+            what: format!("particle id {} is in two pieces", w[0].0),
+        });
+    }
+    st.id = all.iter().map(|p| p.0).collect();
+    st.pos = all.iter().map(|p| p.1).collect();
+    st.vel = all.iter().map(|p| p.2).collect();
+    st.acc = primed.then(|| all.iter().map(|p| p.3).collect());
+    st.kind = all.iter().map(|p| p.4).collect();
+    Ok(())
 }

@@ -229,19 +229,15 @@ impl<'c> Engine<'c> {
         }
     }
 
-    /// The whole set's state in id order (in one process too, so that what reads it sees
-    /// the same order for every rank count), on every rank.
-    pub fn capture(
-        &mut self,
+    /// This rank's own particles' state in id order (the whole set in one process): its
+    /// piece of a decomposed checkpoint. `next_id` is this rank's own.
+    pub fn capture_own(
+        &self,
         sim: &Simulation<Buffers<'_>>,
         walls: &[WallDef],
         beta_max: f64,
-    ) -> Result<State, HostError> {
-        let local = State::capture(sim, walls, beta_max);
-        match &mut self.rank {
-            None => Ok(by_id(local)),
-            Some(r) => r.gather(&local).map_err(comm_err),
-        }
+    ) -> State {
+        by_id(State::capture(sim, walls, beta_max))
     }
 
     /// Every rank's `mine`, in rank order, on every rank (`[mine]` in one process).
@@ -510,7 +506,7 @@ mod tests {
         }
     }
 
-    /// One process: `capture` and `gather_particles` list the particles by id, each with
+    /// One process: `capture_own` and `gather_particles` list the particles by id, each with
     /// its own values; `max_u64` and `owns` are the process's own.
     #[test]
     fn one_process_reads_the_whole_set_in_id_order() {
@@ -518,7 +514,7 @@ mod tests {
         let mut store = st.storage(0).unwrap();
         let sim = st.instantiate(&mut store).unwrap();
         let mut eng = Engine::single(AnyExecutor::with_threads(1).unwrap());
-        let c = eng.capture(&sim, &[], 1.5).unwrap();
+        let c = eng.capture_own(&sim, &[], 1.5);
         assert_eq!(c.id, [0, 1, 2, 3]);
         for (k, &i) in [1usize, 3, 2, 0].iter().enumerate() {
             assert_eq!(c.pos[k], st.pos[i]);

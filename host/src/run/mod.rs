@@ -224,7 +224,7 @@ pub trait Protocol {
         out: &mut Outputs,
     ) -> Result<(), HostError>;
     /// The end of `phase` (not the last): how the next phase starts (a [`Next::Rebuild`]
-    /// state is the whole set's: [`Engine::capture`]).
+    /// state is the whole set's, on every rank).
     fn leave(
         &mut self,
         phase: usize,
