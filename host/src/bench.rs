@@ -2,8 +2,8 @@
 //!
 //! The box holds a jittered simple-cubic (3D) or square (2D) lattice whose spacing gives `K`
 //! neighbours on average (`n = (K + 1) / (4π/3)` per unit volume, `(K + 1)/π` per unit area,
-//! support 1), with the model's full physics: van der Waals EOS [10], Morris viscosity
-//! η = 1 [8], pairwise forces s = 0.01 [11]. The EOS is one for which that density is a
+//! support 1), with the model's full physics: van der Waals EOS \[10\], Morris viscosity
+//! η = 1 \[8\], pairwise forces s = 0.01 \[11\]. The EOS is one for which that density is a
 //! stable liquid: MODEL.md's fracture set (liquid near 38 per unit volume, about 160
 //! neighbours) for `K < 200`, its drop set (near 62, about 260) above. A step is everything
 //! a normal step does: drift, cells and sort, density, forces, kick, the finite check.

@@ -13,7 +13,7 @@ pub enum ScenarioError {
     /// A value outside what is allowed.
     #[error("`{key}` = {value} is not allowed: {allowed}")]
     Invalid {
-        /// The dotted key (`particles[0].spacing`).
+        /// The dotted key (`particles\[0\].spacing`).
         key: String,
         /// The value as written.
         value: String,

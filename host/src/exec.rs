@@ -1,7 +1,7 @@
 //! A rayon [`Executor`] for core's per-range passes.
 //!
-//! Every pass of a core step (density [9], forces [8] and [11]-[12], the halves of velocity
-//! Verlet [14]-[15]) writes a disjoint range of per-particle outputs from shared inputs, and
+//! Every pass of a core step (density \[9\], forces \[8\] and \[11\]-\[12\], the halves of velocity
+//! Verlet \[14\]-\[15\]) writes a disjoint range of per-particle outputs from shared inputs, and
 //! each particle's sums run in the grid's fixed order. So cutting a pass into chunks and running
 //! them on any thread changes no bit: [`Rayon`] recursively halves the data with
 //! [`Chunk::split_at`] and runs the halves with `rayon::join` inside its own thread pool, down

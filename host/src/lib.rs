@@ -1,7 +1,7 @@
 //! # meniscus
 //!
 //! The host side of the meniscus workspace: it turns the allocation-free `meniscus-core` step
-//! (MODEL.md's pairwise-force SPH, equations [1]-[15]) into a tool that runs described
+//! (MODEL.md's pairwise-force SPH, equations \[1\]-\[15\]) into a tool that runs described
 //! experiments on all cores and leaves results ParaView and a person can read.
 //!
 //! * [`run`]: the one run driver that every simulation goes through (phases, operators,
@@ -16,7 +16,7 @@
 //! * [`comm`]: the ranks' transport of a decomposed run (the [`comm::Comm`] trait; one rank,
 //!   threads of this process, or MPI with the `mpi` feature).
 //! * [`exec`]: a rayon executor for core's passes, bitwise equal to the serial step;
-//!   [`bench`]: `meniscus bench`; [`rng`]: seeded SplitMix64.
+//!   [`mod@bench`]: `meniscus bench`; [`rng`]: seeded SplitMix64.
 //! * [`error`]: the typed errors.
 #![deny(missing_docs)]
 // `deny`, not `forbid`: the executors' `unsafe impl Executor` (the core's contract for the

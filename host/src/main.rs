@@ -53,7 +53,7 @@ enum Command {
         #[arg(long)]
         plain: bool,
         /// Override a key of the scenario, as a dotted TOML path: `--set invasion.g=0.0001`,
-        /// `--set time.end_time=20`, `--set kinds[0].viscosity=2` (repeatable; checked exactly
+        /// `--set time.end_time=20`, `--set kinds\[0\].viscosity=2` (repeatable; checked exactly
         /// like the file).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,

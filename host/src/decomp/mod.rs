@@ -24,9 +24,9 @@
 //! every step.
 //!
 //! Rank-independent quantities (diagnostics, the automatic time step, fault checks) are
-//! reduced over ranks ([`Rank::summary`], [`Rank::stable_dt`]); the whole state can be
-//! gathered ([`Rank::gather`]) for a checkpoint, and a global state split again for any
-//! rank count ([`Rank::split`]).
+//! reduced over ranks ([`Rank::summary`], [`Rank::stable_dt`]); a checkpoint holds each rank's
+//! own particles as a piece (`crate::run::checkpoint`), and the whole state read back from
+//! it is split again for any rank count ([`Rank::split`]).
 
 pub mod bricks;
 

@@ -1,7 +1,7 @@
 //! ParaView snapshots: VTK XML `UnstructuredGrid` files (`.vtu`) with the data appended as raw
 //! little-endian binary after the XML header (`header_type="UInt64"`: every block starts with
 //! its byte count). Each particle is a `VTK_VERTEX` cell so ParaView draws points without a
-//! filter. Point data: `velocity`, `density` [9], `pressure` [10], `kind` and the
+//! filter. Point data: `velocity`, `density` \[9\], `pressure` \[10\], `kind` and the
 //! particle's persistent `id`; the simulated
 //! time is the field `TimeValue`.
 
@@ -171,7 +171,7 @@ pub fn write_file(path: &Path, snap: &Snapshot<'_>) -> io::Result<()> {
 }
 
 /// Writes the parallel file (`.pvtu`) of a snapshot written as one piece per rank: the
-/// arrays of [`write`]'s pieces and the pieces' file names relative to `path`'s folder, so
+/// arrays of [`write()`]'s pieces and the pieces' file names relative to `path`'s folder, so
 /// ParaView opens the pieces as one dataset. The time is in each piece's `TimeValue`.
 pub fn write_parallel_file(path: &Path, pieces: &[String]) -> io::Result<()> {
     let mut x = String::new();

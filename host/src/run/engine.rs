@@ -1,7 +1,7 @@
 //! [`Engine`]: how a run computes its steps and its whole-set quantities, in this process
 //! alone or as one rank of a decomposed run ([`crate::decomp`]). The driver and the
 //! protocols go through it for everything that spans the particles of every rank: the step,
-//! a force evaluation, the automatic time step [14], the diagnostics' sums, a checkpoint's
+//! a force evaluation, the automatic time step \[14\], the diagnostics' sums, a checkpoint's
 //! state, the agreement on a fault or a stop request. In a single process each of these is
 //! the simulation's own call; decomposed, each is collective (every rank calls it in the
 //! same order), and the results are those of the single process (bitwise for the state,
@@ -213,7 +213,7 @@ impl<'c> Engine<'c> {
         }
     }
 
-    /// Morris's stable time step [14] of the whole set.
+    /// Morris's stable time step \[14\] of the whole set.
     pub fn stable_dt(&mut self, sim: &Simulation<Buffers<'_>>) -> Result<f64, HostError> {
         match &mut self.rank {
             None => Ok(sim.stable_dt().dt()),

@@ -1,9 +1,9 @@
 //! Fault detection after every step: the core's own [`StepError`] (a non-finite position,
 //! velocity or acceleration), a particle far outside a non-periodic axis of the domain (a
 //! leaking wall or an exploding run), and a density past the equation of state's co-volume
-//! pole [10] by [`CRUSH_MARGIN`] (`ρ > 1.1 / b̄`, well beyond the `limit_fraction / b̄` where the
+//! pole \[10\] by [`CRUSH_MARGIN`] (`ρ > 1.1 / b̄`, well beyond the `limit_fraction / b̄` where the
 //! core continues the pressure along its tangent: a
-//! crushed fluid, usually a time step too large for the sound speed, MODEL.md [14]-[15]).
+//! crushed fluid, usually a time step too large for the sound speed, MODEL.md \[14\]-\[15\]).
 //! Each [`Fault`] names the step, the particle and the likely cause.
 
 use crate::error::Fault;
@@ -12,7 +12,7 @@ use meniscus_core::exec::Executor;
 use meniscus_core::storage::Buffers;
 use meniscus_core::{DVec3, Simulation};
 
-/// How far past the co-volume pole `1/b̄` [10] a density is a fault (a crushed fluid).
+/// How far past the co-volume pole `1/b̄` \[10\] a density is a fault (a crushed fluid).
 pub const CRUSH_MARGIN: f64 = 0.1;
 
 /// How far beyond a non-periodic face a particle may stray, in kernel ranges.

@@ -4,9 +4,9 @@
 //! ([`faults::advance_with`]: `crate::studies::step`), the validation studies.
 //! The driver owns what every run needs:
 //!
-//! * stepping: velocity Verlet [14]-[15] by the core, then the fault checks of
+//! * stepping: velocity Verlet \[14\]-\[15\] by the core, then the fault checks of
 //!   [`crate::run::faults`] after every step (non-finite values, escaped particles, density past
-//!   the EOS limit [10]) and the protocol's own checks (an open system's mass balance);
+//!   the EOS limit \[10\]) and the protocol's own checks (an open system's mass balance);
 //! * the phases of the experiment, in order, each to its end;
 //! * checkpoints on the protocol's cadence, holding the whole experiment (phase, the
 //!   protocol's operator state, the particles), and a bitwise resume from any of them;

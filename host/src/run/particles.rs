@@ -4,7 +4,7 @@
 //! 1. *relax* (only with `[relax]`): steps with every velocity zeroed every `damp_every`
 //!    steps; at its end the fluid is put at rest and the clock back to zero.
 //! 2. *run*: to `end_time` or `steps`. Operators after each step: an automatic time step
-//!    (`safety ×` Morris's limits [14]-[15], every `every` steps) and the walls that appear or
+//!    (`safety ×` Morris's limits \[14\]-\[15\], every `every` steps) and the walls that appear or
 //!    vanish with time. Observers: `diagnostics.csv` and snapshots (VTU, PNG, the `.pvd`) on
 //!    their cadence.
 //!

@@ -2,8 +2,8 @@
 //! memory. Both a fresh setup ([`crate::scenario::setup`]) and a checkpoint ([`crate::run::checkpoint`])
 //! produce one; [`State::instantiate`] lends storage to the core and rebuilds the run.
 //!
-//! Restoring follows the core's contract for velocity Verlet [14]-[15]: positions, velocities
-//! and `a(t)` are the whole dynamic state (`v*` and the densities [9] are recomputed inside
+//! Restoring follows the core's contract for velocity Verlet \[14\]-\[15\]: positions, velocities
+//! and `a(t)` are the whole dynamic state (`v*` and the densities \[9\] are recomputed inside
 //! the next step); [`Simulation::restore_accelerations`] marks `a(t)` current without a force
 //! evaluation, so the next step is the same as in the uninterrupted run.
 

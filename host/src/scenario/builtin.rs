@@ -5,9 +5,9 @@
 //!   2400 steps): a non-wetting fluid enters parallel plates of aperture 3 with a convex
 //!   front; finishes in well under two minutes on 2 cores.
 //! * `drop-2d`: a 2D square of liquid pulled into a round drop by the pairwise forces
-//!   [11]-[12] in its own vapour (the quickstart before the fracture invasion took its name).
+//!   \[11\]-\[12\] in its own vapour (the quickstart before the fracture invasion took its name).
 //! * `poiseuille`: transient plane Poiseuille flow (MODEL.md experiment 2) with Morris no-slip
-//!   walls [13], the Poiseuille parameter set.
+//!   walls \[13\], the Poiseuille parameter set.
 //! * `poiseuille-bounce-back`: the same channel with bounce-back walls and pairwise forces of
 //!   strength 0.001 between all kinds, the paper's other wall treatment.
 //! * `drop`: the 3D drop set (experiment 1): a lattice sphere of radius 5 relaxed, squeezed

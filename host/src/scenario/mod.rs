@@ -6,11 +6,11 @@
 //! [`crate::scenario::check::Experiment`] before anything runs; a rejected value is named by its key,
 //! its value and what is allowed.
 //!
-//! The physics parameters map onto MODEL.md: `eos` is the van der Waals law [10] by meaning
+//! The physics parameters map onto MODEL.md: `eos` is the van der Waals law \[10\] by meaning
 //! (`attraction` ā, `covolume` b̄; the paper's ᾱ2 and ᾱ1 under the default reading), `kinds`
-//! carry mass and viscosity for [8]-[9], `interactions` are the strengths `s_ij` of [11],
-//! `kernel.range` is the quintic kernel's support `3h` [5], and `walls` are the reflecting,
-//! no-slip [13] and boundary-particle treatments of "Boundaries".
+//! carry mass and viscosity for \[8\]-\[9\], `interactions` are the strengths `s_ij` of \[11\],
+//! `kernel.range` is the quintic kernel's support `3h` \[5\], and `walls` are the reflecting,
+//! no-slip \[13\] and boundary-particle treatments of "Boundaries".
 //!
 //! **Two forms.** A file is either the particle format above ([`Scenario`]) or, when it has
 //! an `[invasion]` table, a fracture invasion (MODEL.md experiment 3, [`InvasionScenario`]):
@@ -45,7 +45,7 @@ pub struct Scenario {
     /// The kernel (default: range 1, the unit of length).
     #[serde(default)]
     pub kernel: KernelSpec,
-    /// Equation of state [10].
+    /// Equation of state \[10\].
     pub eos: EosSpec,
     /// Time step and end.
     pub time: TimeSpec,
@@ -56,7 +56,7 @@ pub struct Scenario {
     pub relax: Option<RelaxSpec>,
     /// Particle kinds.
     pub kinds: Vec<KindSpec>,
-    /// Pairwise strengths `s_ij` [11] by kind names (unlisted pairs: 0).
+    /// Pairwise strengths `s_ij` \[11\] by kind names (unlisted pairs: 0).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub interactions: Vec<InteractionSpec>,
     /// Initial particles.
@@ -78,7 +78,7 @@ pub struct DomainSpec {
     pub periodic: Vec<bool>,
 }
 
-/// The kernel's support `3h` [5].
+/// The kernel's support `3h` \[5\].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KernelSpec {
@@ -92,7 +92,7 @@ impl Default for KernelSpec {
     }
 }
 
-/// Van der Waals constants [10], named by meaning.
+/// Van der Waals constants \[10\], named by meaning.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EosSpec {
@@ -114,7 +114,7 @@ pub struct TimeSpec {
     /// A fixed time step (give this or `auto_dt`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dt: Option<f64>,
-    /// Morris's limits [14]-[15], scaled by `safety`.
+    /// Morris's limits \[14\]-\[15\], scaled by `safety`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub auto_dt: Option<AutoDtSpec>,
     /// Simulated end time (give this or `steps`).
@@ -315,7 +315,7 @@ pub enum WallKind {
     Plane,
     /// A reflecting cylinder (a circle in 2D): `center`, `axis` (3D), `radius`, `inside`.
     Cylinder,
-    /// A Morris no-slip wall [13]: `point`, `normal` into the fluid (boundary particles beyond
+    /// A Morris no-slip wall \[13\]: `point`, `normal` into the fluid (boundary particles beyond
     /// it get the artificial velocity in the viscous term).
     NoSlip,
     /// A layer of boundary particles of `kind` on the solid side of the plane `point`,
@@ -397,7 +397,7 @@ impl WallSpec {
     }
 }
 
-/// Reads `T` from TOML text; a schema error names the dotted key (`kinds[0].viscosity`)
+/// Reads `T` from TOML text; a schema error names the dotted key (`kinds\[0\].viscosity`)
 /// before toml's message, which shows the line and what was expected.
 fn parse<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
     let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
@@ -423,7 +423,7 @@ fn has_invasion(text: &str) -> bool {
 
 impl Scenario {
     /// Reads a scenario from TOML text (syntax and schema only; see [`crate::scenario::check`]).
-    /// A schema error names the dotted key (`kinds[0].viscosity`) before toml's message,
+    /// A schema error names the dotted key (`kinds\[0\].viscosity`) before toml's message,
     /// which shows the line and what was expected. Text with an `[invasion]` table is
     /// refused with a pointer to [`ScenarioFile`] (`meniscus run` runs it).
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
@@ -523,7 +523,7 @@ impl ScenarioFile {
 
 /// Applies `--set KEY=VALUE` overrides to scenario TOML `text` and returns the new text.
 /// `KEY` is a dotted path as the file spells it (`invasion.g`, `time.end_time`,
-/// `kinds[0].viscosity`); every part but the last must exist in the file, the last may be
+/// `kinds\[0\].viscosity`); every part but the last must exist in the file, the last may be
 /// new (an optional key). `VALUE` is read as a TOML value (`0.01`, `true`, `[1, 2]`,
 /// `"text"`) and, failing that, as a string. The result is then read and checked exactly
 /// like a file, so a wrong type or range is named by its key.

@@ -1,4 +1,4 @@
-//! From an [`Experiment`] to the initial [`State`]: kinds and the interaction matrix [11],
+//! From an [`Experiment`] to the initial [`State`]: kinds and the interaction matrix \[11\],
 //! walls, and the particles of every fill (lattice or seeded random points from
 //! [`meniscus_core::placement`]), in the order the scenario lists them.
 //!
@@ -13,7 +13,7 @@ use meniscus_core::placement;
 use meniscus_core::DVec3;
 
 impl Experiment {
-    /// The kinds and the interaction matrix [11], in kind-index order.
+    /// The kinds and the interaction matrix \[11\], in kind-index order.
     pub fn kind_table(&self) -> Result<KindTable, HostError> {
         let mut kinds = KindTable::new();
         for k in &self.kinds {

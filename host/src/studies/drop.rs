@@ -3,7 +3,7 @@
 //! asphericity, liquid and vapour density and the mechanical pressure inside and outside.
 //!
 //! **Lattice spacing.** The model's own liquid density is not known beforehand. A first drop
-//! is made on a lattice at the mean-field estimate (zero pressure of the EOS [10] plus the
+//! is made on a lattice at the mean-field estimate (zero pressure of the EOS \[10\] plus the
 //! pairwise virial of a uniform liquid: about 62 per unit area or volume for the drop set, in
 //! 2D and 3D), relaxed, and its central density measured; the drop that is studied is then
 //! made on a lattice at that measured density ([`liquid_density`]).

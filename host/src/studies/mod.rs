@@ -1,7 +1,7 @@
 //! The validation studies of MODEL.md ("Validation targets"): each sets up its experiment,
 //! runs it, and compares the measured figures with theory.
 //!
-//! * [`drop`]: drops at rest: shape, liquid and vapour density, Laplace pressure.
+//! * [`mod@drop`]: drops at rest: shape, liquid and vapour density, Laplace pressure.
 //! * [`slab`]: surface tension by Kirkwood-Buff on a planar slab.
 //! * [`oscillation`]: mode-2 oscillations of a squeezed and released drop against Lamb.
 //! * [`contact`]: contact angles of sessile drops against the wetting strength.

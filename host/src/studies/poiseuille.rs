@@ -19,7 +19,7 @@ use crate::run::storage::HostStorage;
 /// Which wall treatment.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Walls {
-    /// Morris's artificial boundary velocity [13] with cap `β_max`, no pairwise forces.
+    /// Morris's artificial boundary velocity \[13\] with cap `β_max`, no pairwise forces.
     MorrisNoSlip {
         /// Morris's cap.
         beta_max: f64,

@@ -1,7 +1,7 @@
 //! Surface tension by Kirkwood-Buff on a periodic planar slab (MODEL.md, "Validation
 //! targets"): a liquid layer across a periodic box has two flat interfaces, and
 //! `σ = ½ ∫ (P_N - P_T) dz` over the box, with the pressure tensor of every pair force of
-//! [8] (the SPH pressure term and the pairwise force [11]) plus the kinetic part.
+//! \[8\] (the SPH pressure term and the pairwise force \[11\]) plus the kinetic part.
 //! Averaged over the whole box, `∫ (P_N - P_T) dz = L_N ⟨P_N - P_T⟩`.
 
 use meniscus_core::exec::Executor;

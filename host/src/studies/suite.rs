@@ -260,7 +260,7 @@ fn timing(quick: bool, d: &mut drop::DropSetup) {
 }
 
 /// The model's liquid density for the drop set in `dim`: a first drop at the mean-field
-/// estimate, relaxed, its central density measured (see [`drop`]).
+/// estimate, relaxed, its central density measured (see [`drop()`]).
 pub fn measured_liquid_density<E: Executor>(
     dim: Dim,
     quick: bool,

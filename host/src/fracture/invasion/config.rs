@@ -12,7 +12,7 @@ use meniscus_core::params;
 /// The smoothing length of the fracture set: a kernel range `3h` of one unit.
 pub const H: f64 = 1.0 / 3.0;
 
-/// Pairwise strengths `s_ij` of a fluid (MODEL.md [11]-[12]).
+/// Pairwise strengths `s_ij` of a fluid (MODEL.md \[11\]-\[12\]).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Wettability {
@@ -416,8 +416,8 @@ impl InvasionConfig {
         }
     }
 
-    /// Morris's three limits on the time step (MODEL.md [14]-[15]) at the fill density:
-    /// the sound speed of the fracture set's van der Waals equation [10] there, the
+    /// Morris's three limits on the time step (MODEL.md \[14\]-\[15\]) at the fill density:
+    /// the sound speed of the fracture set's van der Waals equation \[10\] there, the
     /// kinematic viscosity `η / ρ`, and gravity as the least acceleration.
     pub fn stable_dt(&self) -> meniscus_core::timestep::TimeStepLimits {
         let eos = params::FRACTURE.eos(Default::default());

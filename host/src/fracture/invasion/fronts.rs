@@ -37,7 +37,7 @@ pub struct Record {
     pub leaked: u64,
     /// Invading fluid particles inside the solid now (across a surface, within its layer).
     pub in_walls: usize,
-    /// Fluid particles put back across a surface so far ([`InvasionConfig::return_from_walls`]).
+    /// Fluid particles put back across a surface so far ([`super::InvasionConfig::return_from_walls`]).
     pub returned: u64,
 }
 

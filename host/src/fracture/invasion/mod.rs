@@ -12,7 +12,7 @@
 //! 1. *Fill and relax.* A periodic box is filled with particles at uniformly random, seeded
 //!    positions at the liquid number density (38 per unit volume for the fracture set,
 //!    MODEL.md "The paper's parameter sets") and relaxed without gravity: velocity Verlet
-//!    [14]-[15] with the forces [8], [11]-[12], and after every step all velocities are
+//!    \[14\]-\[15\] with the forces \[8\], \[11\]-\[12\], and after every step all velocities are
 //!    multiplied by a damping factor, until the liquid is uniform. With `relax_block` (the
 //!    built-ins: 4) the periodic box is a block of about that edge (`fill_block`: each side of
 //!    the fracture's box cut into equal parts) relaxed for `relax_steps` (the built-ins: 1000
@@ -25,8 +25,8 @@
 //!    step stopping them within a few steps). The walls are then frozen from a relaxed liquid
 //!    at its density, as the paper's procedure says, not from a barely moved random packing.
 //! 2. *Impose the fracture.* Particles on the solid side within `wall_layer` (one kernel range
-//!    `3h = 1`) of a wall are frozen as boundary particles (immobile, in the density sum [9]
-//!    and in [8] and [12]). The distance is the true distance to the wall surface, sampled
+//!    `3h = 1`) of a wall are frozen as boundary particles (immobile, in the density sum \[9\]
+//!    and in \[8\] and \[12\]). The distance is the true distance to the wall surface, sampled
 //!    laterally ([`Fracture::solid_distance`]), not the vertical one, so steep walls keep a
 //!    full layer. All other particles are removed except those in the open aperture with
 //!    `x < pool_length`: the fluid pool at the inlet. (The paper keeps "particles with x

@@ -78,7 +78,7 @@ impl Scenario {
         })
     }
 
-    /// `[[interactions]]`: the strengths `s_ij` [11], finite, between named kinds, each pair
+    /// `[[interactions]]`: the strengths `s_ij` \[11\], finite, between named kinds, each pair
     /// at most once (unlisted pairs: 0).
     pub(super) fn interactions(
         &self,

@@ -2,10 +2,10 @@
 //! typed, in range, with kind names turned into indices. Nothing runs before this passes, and
 //! every rejection names the key, the value and what is allowed ([`ScenarioError`]).
 //!
-//! Limits come from MODEL.md: the kernel's range `3h` [5] sets the cell size and the
-//! shortest periodic axis (three ranges), the van der Waals constants [10] must be positive,
-//! `s_ij` [11] finite, Morris's cap β_max [13] at least 1, and the time step either fixed or
-//! a fraction of Morris's limits [14]-[15].
+//! Limits come from MODEL.md: the kernel's range `3h` \[5\] sets the cell size and the
+//! shortest periodic axis (three ranges), the van der Waals constants \[10\] must be positive,
+//! `s_ij` \[11\] finite, Morris's cap β_max \[13\] at least 1, and the time step either fixed or
+//! a fraction of Morris's limits \[14\]-\[15\].
 //!
 //! One private function per section, in the order [`Scenario::validate`] calls them:
 //! `physics.rs` (`dim`, `[domain]`, `[kernel]`, `[eos]`, `gravity`, `[time]` and the core

@@ -49,13 +49,13 @@ impl Scenario {
         Ok(Domain { lo, hi, periodic })
     }
 
-    /// `[kernel]`: the range `3h` [5], a finite number > 0 (the cells and the shortest
+    /// `[kernel]`: the range `3h` \[5\], a finite number > 0 (the cells and the shortest
     /// periodic axis it sets are checked with the core [`Config`]).
     pub(super) fn kernel(&self) -> Result<f64, ScenarioError> {
         positive("kernel.range", self.kernel.range)
     }
 
-    /// `[eos]`: the van der Waals constants [10], `kt > 0`, `attraction` and `covolume`
+    /// `[eos]`: the van der Waals constants \[10\], `kt > 0`, `attraction` and `covolume`
     /// `>= 0`, `0 < limit_fraction < 1`.
     pub(super) fn eos(&self) -> Result<VanDerWaals, ScenarioError> {
         let limit_fraction = self
@@ -101,7 +101,7 @@ impl Scenario {
     }
 
     /// `[time]` and `[time.auto_dt]`: the time step either fixed (`dt > 0`) or a fraction
-    /// `0 < safety <= 1` of Morris's limits [14]-[15]; the end either `end_time > 0` or
+    /// `0 < safety <= 1` of Morris's limits \[14\]-\[15\]; the end either `end_time > 0` or
     /// `steps >= 1`; a fixed `dt` must divide `end_time` ([`check_end_time`]).
     pub(super) fn time(&self) -> Result<(DtRule, End), ScenarioError> {
         let dt = match (&self.time.dt, &self.time.auto_dt) {
@@ -158,7 +158,7 @@ impl Scenario {
     }
 }
 
-/// The core's [`Config`] from the sections above (`h` a third of the kernel range [5]; an
+/// The core's [`Config`] from the sections above (`h` a third of the kernel range \[5\]; an
 /// automatic step starts provisional at 1e-3), checked by the core (a periodic axis at least
 /// three kernel ranges long) and against the host's cell limit.
 pub(super) fn config(

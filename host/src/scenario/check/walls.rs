@@ -14,7 +14,7 @@ use meniscus_core::DVec3;
 pub(super) struct Walls {
     /// The walls the core holds, in order.
     pub(super) walls: Vec<WallDef>,
-    /// Morris's cap β_max [13] if a no-slip wall gave one.
+    /// Morris's cap β_max \[13\] if a no-slip wall gave one.
     pub(super) beta_max: Option<f64>,
     /// The boundary layers as lattice fills, in order.
     pub(super) layers: Vec<Fill>,
@@ -170,7 +170,7 @@ fn cylinder(
 }
 
 /// A Morris no-slip wall at `key`: a point and a non-zero normal, and Morris's cap β_max
-/// [13] at least 1 and the same on every no-slip wall (kept in `beta_max`).
+/// \[13\] at least 1 and the same on every no-slip wall (kept in `beta_max`).
 fn no_slip(
     cx: &Ctx,
     key: &str,
