@@ -84,7 +84,10 @@ pub enum CheckpointError {
         path: PathBuf,
     },
     /// Written by a different format version.
-    #[error("checkpoint {path}: format version {found}, this meniscus reads version {supported}")]
+    #[error(
+        "checkpoint {path}: format version {found}, this meniscus reads versions {oldest} to {supported}",
+        oldest = crate::run::checkpoint::OLDEST_VERSION
+    )]
     WrongVersion {
         /// The file.
         path: PathBuf,

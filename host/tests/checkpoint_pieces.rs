@@ -59,13 +59,14 @@ fn the_pieces_read_back_as_the_one_process_checkpoint() {
     for r in on_ranks(3, &d, || start(&text), None) {
         r.unwrap();
     }
-    // Only the last checkpoint's pieces are left: one per rank, named by phase and step.
+    // Only the last checkpoint's pieces are left: one per rank, named by phase, step, rank
+    // and checksum.
     let names = pieces(&d);
-    let expected: Vec<String> = (0..3)
-        .map(|r| checkpoint::piece_file(1, 40, r, 3))
-        .map(|f| f.trim_start_matches(&format!("{PIECES_DIR}/")).to_string())
-        .collect();
-    assert_eq!(names, expected);
+    assert_eq!(names.len(), 3, "{names:?}");
+    for (r, n) in names.iter().enumerate() {
+        let prefix = format!("p1-s0000000040-r{r:05}-of-00003-c");
+        assert!(n.starts_with(&prefix) && n.ends_with(".bin"), "{n}");
+    }
     assert_eq!(
         pieces(&one),
         Vec::<String>::new(),
@@ -148,9 +149,33 @@ fn a_missing_corrupted_or_foreign_piece_is_an_error_naming_it() {
         "{e}"
     );
 
-    // Restored, it reads again; and the run resumes from it.
+    // Cut short (the listed length is checked before the piece is read).
+    std::fs::write(piece(1), &good[..good.len() - 10]).unwrap();
+    let e = read_err(&d);
+    assert!(e.to_string().contains("or was cut short"), "{e}");
+
+    // Restored, it reads again.
     std::fs::write(piece(1), &good).unwrap();
     Checkpoint::read(&d.join("checkpoint.bin")).unwrap();
+}
+
+#[test]
+fn a_piece_of_other_content_at_the_same_step_takes_another_name() {
+    // A resumed run's first checkpoint can fall on the step of the one it resumed from,
+    // with other cuts: its pieces must not replace the listed ones.
+    let d = stopped_on_three("same-step");
+    let before = Checkpoint::read(&d.join("checkpoint.bin")).unwrap();
+    let mut other = before.clone();
+    other.state.vel.iter_mut().for_each(|v| v.y += 1.0);
+    let a = checkpoint::write_piece(&d, &before, (0, 3)).unwrap();
+    let b = checkpoint::write_piece(&d, &other, (0, 3)).unwrap();
+    assert_ne!(a.file, b.file);
+    assert_eq!(
+        a,
+        checkpoint::write_piece(&d, &before, (0, 3)).unwrap(),
+        "same bytes, same name"
+    );
+    assert_eq!(Checkpoint::read(&d.join("checkpoint.bin")).unwrap(), before);
 }
 
 #[test]

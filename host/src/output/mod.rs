@@ -349,7 +349,7 @@ impl Outputs {
         if eng.ranks() == 1 {
             ck.write(&path)?;
             // Pieces of an earlier decomposed checkpoint in this folder are stale now.
-            self.remove_pieces(&[])?;
+            self.remove_pieces(&[]);
         } else {
             ck.state.next_id = eng.max_u64(u64::from(ck.state.next_id))? as u32;
             let piece = checkpoint::write_piece(&self.dir, &ck, (self.rank, self.ranks))?;
@@ -363,7 +363,7 @@ impl Outputs {
                 (st.pos, st.vel, st.kind, st.id) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
                 st.acc = pieces.iter().all(|p| p.primed).then(Vec::new);
                 ck.write_manifest(&path, &pieces)?;
-                self.remove_pieces(&pieces)?;
+                self.remove_pieces(&pieces);
             }
         }
         // No rank goes on believing in a checkpoint another failed to write: that rank's
@@ -374,17 +374,15 @@ impl Outputs {
     }
 
     /// Removes the files in `checkpoint-pieces/` that are not among `keep` (the pieces of
-    /// the manifest just written), and the folder if nothing is left.
-    fn remove_pieces(&self, keep: &[checkpoint::Piece]) -> Result<(), HostError> {
+    /// the manifest just written), and the folder if nothing is left. Best effort: the new
+    /// checkpoint has landed, so a file that cannot be removed is only noted.
+    fn remove_pieces(&self, keep: &[checkpoint::Piece]) {
         let dir = self.dir.join(checkpoint::PIECES_DIR);
-        let entries = match std::fs::read_dir(&dir) {
-            Ok(e) => e,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
-            Err(e) => return Err(out_err(&dir)(e)),
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            return;
         };
         let mut left = 0;
-        for entry in entries {
-            let entry = entry.map_err(out_err(&dir))?;
+        for entry in entries.flatten() {
             let name = format!(
                 "{}/{}",
                 checkpoint::PIECES_DIR,
@@ -392,15 +390,17 @@ impl Outputs {
             );
             if keep.iter().any(|p| p.file == name) {
                 left += 1;
-            } else {
-                let f = entry.path();
-                std::fs::remove_file(&f).map_err(out_err(&f))?;
+            } else if let Err(e) = std::fs::remove_file(entry.path()) {
+                left += 1;
+                crate::note!(
+                    "could not remove the stale checkpoint piece {}: {e}",
+                    entry.path().display()
+                );
             }
         }
         if left == 0 {
-            std::fs::remove_dir(&dir).map_err(out_err(&dir))?;
+            let _ = std::fs::remove_dir(&dir);
         }
-        Ok(())
     }
 
     /// Writes the state at a fault to `fault.vtu` (best effort) and returns its path.

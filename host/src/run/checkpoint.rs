@@ -19,8 +19,9 @@
 //! of any rank count resumes on any other, or in one process.
 //!
 //! Writing is atomic: the bytes go to `NAME.tmp`, are synced, then renamed over `NAME`, so a
-//! crash leaves the previous checkpoint whole. Pieces carry their phase and step in their
-//! names and the manifest is renamed into place only after every piece is written, so a crash
+//! crash leaves the previous checkpoint whole. Pieces carry their phase, step, rank and
+//! checksum in their names (a piece of other content never takes a listed one's name) and
+//! the manifest is renamed into place only after every piece is written, so a crash
 //! at any moment leaves the previous manifest and its pieces whole. Reading checks magic,
 //! version, length and checksum before decoding anything (and each piece against the
 //! manifest's entry), and decoding checks every count against what remains, so a truncated,
@@ -590,7 +591,10 @@ impl Checkpoint {
                     primed: r.bool("piece primed")?,
                 });
             }
-            let sum: u64 = pieces.iter().map(|p| p.particles).sum();
+            let sum = pieces
+                .iter()
+                .try_fold(0u64, |s, p| s.checked_add(p.particles))
+                .ok_or_else(|| r.bad("the pieces' particle counts overflow"))?;
             if sum != np as u64 {
                 return Err(r.bad(format!(
                     "the pieces hold {sum} particles, the manifest {np}"
@@ -681,11 +685,13 @@ fn read_bytes(path: &Path) -> Result<Vec<u8>, CheckpointError> {
     })
 }
 
-/// The name of rank `rank`'s piece of the checkpoint of `phase` at `step`, relative to the
-/// manifest's folder. Every checkpoint's pieces have names of their own, so writing them
-/// never touches the pieces of the manifest still in place.
-pub fn piece_file(phase: u32, step: u64, rank: usize, ranks: usize) -> String {
-    format!("{PIECES_DIR}/p{phase}-s{step:010}-r{rank:05}-of-{ranks:05}.bin")
+/// The name of rank `rank`'s piece of the checkpoint of `phase` at `step` whose payload has
+/// CRC-32 `crc`, relative to the manifest's folder. Pieces of different content have
+/// different names (even at the same phase and step: a resumed run's first checkpoint may
+/// fall on its checkpoint's step with other cuts), so writing one never replaces a piece the
+/// manifest in place lists by other bytes.
+pub fn piece_file(phase: u32, step: u64, (rank, ranks): (usize, usize), crc: u32) -> String {
+    format!("{PIECES_DIR}/p{phase}-s{step:010}-r{rank:05}-of-{ranks:05}-c{crc:08x}.bin")
 }
 
 /// Writes one rank's piece of a checkpoint into `dir` (the manifest's folder) atomically:
@@ -698,7 +704,6 @@ pub fn write_piece(
     (rank, ranks): (usize, usize),
 ) -> Result<Piece, CheckpointError> {
     let st = &ck.state;
-    let file = piece_file(ck.phase, st.steps, rank, ranks);
     let mut o = Out(Vec::with_capacity(64 + st.len() * 80));
     o.bytes(ck.run_id.as_bytes());
     o.u32(ck.phase);
@@ -710,6 +715,7 @@ pub fn write_piece(
     put_particles(&mut o, st);
     let crc = crc32fast::hash(&o.0);
     let bytes = frame(PIECE_MAGIC, &o.0);
+    let file = piece_file(ck.phase, st.steps, (rank, ranks), crc);
     let path = dir.join(&file);
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(|source| CheckpointError::Io {
@@ -743,6 +749,22 @@ fn read_piece(dir: &Path, p: &Piece, ck: &Checkpoint) -> Result<Arrays, Checkpoi
             what: format!(
                 "the manifest names a piece outside {PIECES_DIR}/: {}",
                 p.file
+            ),
+        });
+    }
+    // Its length before reading it: a piece is a plain file of the listed size.
+    let meta = std::fs::metadata(&path).map_err(|source| CheckpointError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    if !meta.is_file() || meta.len() != p.bytes {
+        return Err(CheckpointError::Malformed {
+            path: path.clone(),
+            what: format!(
+                "{} bytes, the manifest lists {}: the piece belongs to another checkpoint \
+                 than its manifest, or was cut short",
+                meta.len(),
+                p.bytes
             ),
         });
     }
