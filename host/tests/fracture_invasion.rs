@@ -176,7 +176,16 @@ fn front_curvature_measure_tells_convex_flat_and_concave_apart() {
             }
         }
         let kind = vec![FLUID.0; pos.len()];
-        fronts.measure(&f, &pos, &kind, 38.0)
+        let sections = fronts.sections(&fronts.counts(&f, &pos, &kind), 38.0);
+        let m = fronts.measure(&f, &pos, &kind, 38.0);
+        // The same front in every column: per section, the same curvature within the
+        // bins' aliasing.
+        assert!(
+            (sections - (m[2] - m[3])).abs() < 0.3,
+            "bulge {bulge}: per section {sections}, width-averaged {}",
+            m[2] - m[3]
+        );
+        m
     };
     let convex = shape(2.0);
     let flat = shape(0.0);

@@ -135,7 +135,11 @@ pub fn figure(dir: &Path, title: &str) -> io::Result<Canvas> {
         .map(|(_, p)| decode(p).map(|c| half(&c)))
         .collect::<io::Result<_>>()?;
     let row = beside(&panels.iter().collect::<Vec<_>>());
-    let rec = records(dir, &["time", "saturation", "curvature"])?;
+    let rec = records(
+        dir,
+        &["time", "saturation", "curvature", "curvature_sections"],
+    )
+    .or_else(|_| records(dir, &["time", "saturation", "curvature"]))?;
     let curve = |k: usize, label: &str, colour| Series {
         label: label.into(),
         colour,
@@ -154,7 +158,14 @@ pub fn figure(dir: &Path, title: &str) -> io::Result<Canvas> {
         title: "front curvature (+ convex, - concave)".into(),
         x_label: "t".into(),
         y_label: "front_mid - front_wall".into(),
-        series: vec![curve(2, "curvature", SECOND)],
+        series: if rec.first().is_some_and(|r| r.len() > 3) {
+            vec![
+                curve(2, "width-averaged", SECOND),
+                curve(3, "per section", MEASURED),
+            ]
+        } else {
+            vec![curve(2, "curvature", SECOND)]
+        },
         notes: Vec::new(),
     }
     .render();

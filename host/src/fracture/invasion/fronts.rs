@@ -37,18 +37,22 @@ pub struct Record {
     pub leaked: u64,
     /// Invading fluid particles inside the solid now (across a surface, within its layer).
     pub in_walls: usize,
+    /// The same curvature measured per column across `y` (each column's mid-aperture front
+    /// minus its near-wall front), averaged over the columns whose front has left the pool
+    /// by a bin; 0 before any has.
+    pub curvature_sections: f64,
     /// Fluid particles put back across a surface so far ([`super::InvasionConfig::return_from_walls`]).
     pub returned: u64,
 }
 
 impl Record {
     /// The CSV header.
-    pub const HEADER: &'static str = "step,time,saturation,front_leading,front_mean,front_mid,front_wall,curvature,fluid,inflow,outflow,outflow_resident,leaked,in_walls,returned";
+    pub const HEADER: &'static str = "step,time,saturation,front_leading,front_mean,front_mid,front_wall,curvature,fluid,inflow,outflow,outflow_resident,leaked,in_walls,returned,curvature_sections";
 
     /// The row as CSV, in [`Record::HEADER`]'s order.
     pub fn csv(&self) -> String {
         format!(
-            "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{},{},{}",
+            "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{},{},{},{:.6}",
             self.step,
             self.time,
             self.saturation,
@@ -63,7 +67,8 @@ impl Record {
             self.outflow_resident,
             self.leaked,
             self.in_walls,
-            self.returned
+            self.returned,
+            self.curvature_sections
         )
     }
 }
@@ -148,8 +153,9 @@ impl Fronts {
         self.from_counts(&self.counts(f, pos, kind), density)
     }
 
-    /// The particle counts [`Fronts::measure`] reads (per column and bin, per bin at
-    /// mid-aperture and next to the walls, and the pool's three counts): integers, so the
+    /// The particle counts [`Fronts::measure`] and [`Fronts::sections`] read (per column and
+    /// bin, per bin at mid-aperture and next to the walls, the pool's three counts, and per
+    /// column and bin at mid-aperture and next to the walls): integers, so the
     /// counts of several sets of particles (the ranks of a decomposed run) add up exactly
     /// to those of their union. [`Fronts::count_len`] long.
     pub fn counts(&self, f: &Fracture, pos: &[DVec3], kind: &[u8]) -> Vec<u64> {
@@ -179,23 +185,23 @@ impl Fronts {
             n[c * self.bins + bin] += 1;
             n[cb + bin] += u64::from(is_mid);
             n[cb + b + bin] += u64::from(is_wall);
+            let per_col = cb + 2 * b + 3 + c * self.bins + bin;
+            n[per_col] += u64::from(is_mid);
+            n[per_col + cb] += u64::from(is_wall);
         }
         n
     }
 
     /// The length of [`Fronts::counts`].
     pub fn count_len(&self) -> usize {
-        self.cols * self.bins + 2 * self.bins + 3
+        3 * self.cols * self.bins + 2 * self.bins + 3
     }
 
-    /// [`Fronts::measure`] from [`Fronts::counts`] (of all the particles).
-    pub fn from_counts(&self, counts: &[u64], density: f64) -> [f64; 4] {
+    /// The pool's measured densities of all, mid-aperture and near-wall particles (each per
+    /// unit of its band's volume), `density` where the pool holds none.
+    fn pool_densities(&self, n: &[f64], density: f64) -> (f64, f64, f64) {
         let (cb, b) = (self.cols * self.bins, self.bins);
-        let n: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
-        let col_n = &n[..cb];
-        let (mid_n, wall_n) = (&n[cb..cb + b], &n[cb + b..cb + 2 * b]);
         let (pool_all, pool_mid, pool_wall) = (n[cb + 2 * b], n[cb + 2 * b + 1], n[cb + 2 * b + 2]);
-        // Full counts from the pool's measured densities (fall back to the fill density).
         let pv = self.pool_volume.max(1e-12);
         let dens = |count: f64, frac: f64| {
             let d = count / (pv * frac);
@@ -205,9 +211,56 @@ impl Fronts {
                 density
             }
         };
-        let d_all = dens(pool_all, 1.0);
-        let d_mid = dens(pool_mid, MID.1 - MID.0);
-        let d_wall = dens(pool_wall, 2.0 * NEAR_WALL);
+        (
+            dens(pool_all, 1.0),
+            dens(pool_mid, MID.1 - MID.0),
+            dens(pool_wall, 2.0 * NEAR_WALL),
+        )
+    }
+
+    /// The front curvature per column ([`Record::curvature_sections`]) from
+    /// [`Fronts::counts`]: each column's mid-aperture filled length minus its near-wall one
+    /// (each band against its own pool density and the column's open volume), averaged over
+    /// the columns whose front is more than a bin past the pool.
+    pub fn sections(&self, counts: &[u64], density: f64) -> f64 {
+        let (cb, b) = (self.cols * self.bins, self.bins);
+        let n: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
+        let (d_all, d_mid, d_wall) = self.pool_densities(&n, density);
+        let base = cb + 2 * b + 3;
+        let (mut sum, mut count) = (0.0, 0usize);
+        for c in 0..self.cols {
+            let cols = c * b..(c + 1) * b;
+            let vol = &self.vol[cols.clone()];
+            let full = |d: f64, frac: f64| vol.iter().map(|v| v * d * frac).collect::<Vec<_>>();
+            if self.filled(&n[cols.clone()], &full(d_all, 1.0)) <= self.x0 + self.bin {
+                continue;
+            }
+            let mid = self.filled(
+                &n[base + c * b..base + (c + 1) * b],
+                &full(d_mid, MID.1 - MID.0),
+            );
+            let wall = self.filled(
+                &n[base + cb + c * b..base + cb + (c + 1) * b],
+                &full(d_wall, 2.0 * NEAR_WALL),
+            );
+            sum += mid - wall;
+            count += 1;
+        }
+        if count == 0 {
+            0.0
+        } else {
+            sum / count as f64
+        }
+    }
+
+    /// [`Fronts::measure`] from [`Fronts::counts`] (of all the particles).
+    pub fn from_counts(&self, counts: &[u64], density: f64) -> [f64; 4] {
+        let (cb, b) = (self.cols * self.bins, self.bins);
+        let n: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
+        let col_n = &n[..cb];
+        let (mid_n, wall_n) = (&n[cb..cb + b], &n[cb + b..cb + 2 * b]);
+        // Full counts from the pool's measured densities (fall back to the fill density).
+        let (d_all, d_mid, d_wall) = self.pool_densities(&n, density);
         let mut fronts = Vec::with_capacity(self.cols);
         for c in 0..self.cols {
             let n = &col_n[c * self.bins..(c + 1) * self.bins];

@@ -86,7 +86,11 @@
 //!   (non-wetting fluid is depleted next to the walls, wetting fluid enriched). `curvature =
 //!   front_mid - front_wall`: positive for a front convex in the flow direction (middle
 //!   ahead, non-wetting), negative for a concave one (fluid creeping ahead along the walls,
-//!   wetting);
+//!   wetting); *curvature_sections* is the same difference taken in each column across `y`
+//!   (its own mid-aperture and near-wall filled lengths against its open volume) and averaged
+//!   over the columns whose front is more than a bin past the pool: a front that is concave
+//!   in every X-Z section but lies at different depths in different columns reads the same
+//!   sign either way, except where a band's fill is capped or breaks off;
 //! * *in_walls*, *leaked*, *returned*: invading fluid particles inside the solid now,
 //!   removed beyond a wall layer so far, and put back across a surface so far.
 //!
@@ -357,6 +361,7 @@ impl Invasion {
             front_mid,
             front_wall,
             curvature: front_mid - front_wall,
+            curvature_sections: self.fronts.sections(&counts[..m], c.density),
             fluid: fluid as usize,
             inflow: b.inflow,
             outflow: b.outflow,
@@ -1108,7 +1113,8 @@ impl Protocol for Invasion {
         };
         format!(
             "invasion at step {} (t = {:.1}): saturation {:.3}, front leading {:.2} mean {:.2}, \
-             mid {:.2} wall {:.2}, curvature {:+.3}; inflow {}, outflow {}, leaked {}; {} \
+             mid {:.2} wall {:.2}, curvature {:+.3} (per section {:+.3}); inflow {}, outflow {}, \
+             leaked {}; {} \
              boundary particles, pool {}, at most {} particles; files: invasion.csv, \
              diagnostics.csv, invasion.pvd, snapshot_*.vtu, pictures/*.png, figure.png, aperture.png",
             r.step,
@@ -1119,6 +1125,7 @@ impl Protocol for Invasion {
             r.front_mid,
             r.front_wall,
             r.curvature,
+            r.curvature_sections,
             r.inflow,
             r.outflow,
             r.leaked,
@@ -1138,10 +1145,15 @@ impl Protocol for Invasion {
         let path = dir.join(CSV);
         let text = std::fs::read_to_string(&path).unwrap_or_default();
         let mut keep = format!("{}\n", Record::HEADER);
+        let columns = Record::HEADER.split(',').count();
         for line in text.lines().skip(1) {
             let s: Option<u64> = line.split(',').next().and_then(|s| s.parse().ok());
             if s.is_some_and(|s| s <= step) {
                 keep.push_str(line);
+                // A row of an older build lacks the later columns: they stay empty.
+                for _ in line.split(',').count()..columns {
+                    keep.push(',');
+                }
                 keep.push('\n');
             }
         }
@@ -1296,6 +1308,39 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("removed in one step"), "{e}");
+    }
+
+    /// A resumed run cuts `invasion.csv` back to its step; rows of an older build, without
+    /// the later columns, get them empty, so every row has the header's columns.
+    #[test]
+    fn a_resume_cuts_the_records_back_and_pads_older_rows() {
+        let mut p = quickstart();
+        let dir = std::env::temp_dir().join(format!("meniscus-resume-csv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let old_header = Record::HEADER.rsplit_once(',').unwrap().0;
+        let old_row = |step: u64| format!("{step},0.5,0.1,1,1,1,1,0,10,0,0,0,0,0,0");
+        std::fs::write(
+            dir.join(CSV),
+            format!(
+                "{old_header}\n{}\n{}\n{}\n",
+                old_row(20),
+                old_row(40),
+                old_row(60)
+            ),
+        )
+        .unwrap();
+        p.resume_files(&dir, RELAX + 1, 40).unwrap();
+        drop(p);
+        let text = std::fs::read_to_string(dir.join(CSV)).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3, "{text}");
+        assert_eq!(lines[0], Record::HEADER);
+        let columns = Record::HEADER.split(',').count();
+        for l in &lines[1..] {
+            assert_eq!(l.split(',').count(), columns, "{l}");
+            assert!(l.ends_with(','), "{l}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     /// The protocol's own state survives a save and a restore, and a truncated one is an
