@@ -138,7 +138,7 @@ impl<S: crate::storage::Storage> Simulation<S> {
             let p_i = pres[i] / (rho[i] * rho[i]);
             let mut wp = DVec3::ZERO;
             let mut wf = DVec3::ZERO;
-            grid.for_each_neighbor(i, pos, |j, d, r2| {
+            grid.for_each_neighbor(i, self.pair_positions(), |j, d, r2| {
                 if r2 == 0.0 {
                     return;
                 }
@@ -187,7 +187,7 @@ impl<S: crate::storage::Storage> Simulation<S> {
             count += 1;
             eos += phys.kinds.mass(kind[i]) / rho[i] * pres[i];
             let mut w = 0.0;
-            grid.for_each_neighbor(i, pos, |j, _d, r2| {
+            grid.for_each_neighbor(i, self.pair_positions(), |j, _d, r2| {
                 let r = libm::sqrt(r2);
                 // r_ij · F_ij = s_ij cos(..) r.
                 w += phys.kinds.interaction(kind[i], kind[j]) * phys.pair.profile(r) * r;

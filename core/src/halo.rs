@@ -33,6 +33,11 @@ pub trait Halo {
     /// What a failed exchange reports (kept by the caller; the step stops with it).
     type Error;
 
+    /// Whether steps with these hooks may keep pair lists over several steps
+    /// (`crate::pairlist`). A decomposed run hands particles over and renews its ghosts at
+    /// every step, so its grid is rebuilt and searched at every step (the default).
+    const KEEPS_PAIR_LISTS: bool = false;
+
     /// Before the grid is built: the positions are those the forces are about to be
     /// computed at (after the drift, in a step). Remove the previous ghosts, hand out the
     /// particles that left this rank's brick and take in those that arrived
@@ -51,6 +56,7 @@ pub struct NoHalo;
 
 impl Halo for NoHalo {
     type Error = Infallible;
+    const KEEPS_PAIR_LISTS: bool = true;
 
     #[inline(always)]
     fn before_grid<S: Storage>(&mut self, _: &mut Simulation<S>) -> Result<(), Infallible> {

@@ -69,6 +69,7 @@ mod grid;
 pub mod halo;
 pub mod kernel;
 pub mod kinds;
+mod pairlist;
 pub mod pairwise;
 pub mod params;
 mod passes;
@@ -82,6 +83,7 @@ pub mod walls;
 
 pub use glam::DVec3;
 pub use grid::GridSpec;
+pub use pairlist::MAX_LISTED_PARTICLES;
 pub use sim::{Config, Particle, Simulation};
 pub use simd::Lanes;
 

@@ -27,6 +27,7 @@ use crate::eos::VanDerWaals;
 use crate::grid::{GridView, Hits, Span, MAX_RANGES};
 use crate::kernel::Kernel;
 use crate::kinds::KindTable;
+use crate::pairlist::PairList;
 use crate::pairwise::PairForce;
 use crate::scatter::Shared;
 use crate::simd::{self, DensityTerms, ForceTerms, Lanes, Marks, Partners, Plan, Side};
@@ -73,6 +74,7 @@ pub fn density_block(
     block: (usize, usize),
     rho: &Shared<'_, f64>,
     marks: &MarksOut<'_, '_>,
+    list: Option<&PairList<'_>>,
 ) {
     assert!(
         kind.len() >= pos.len(),
@@ -91,8 +93,15 @@ pub fn density_block(
             if c0 == c1 {
                 continue;
             }
-            let m = grid.forward_spans(c, &mut spans);
-            let plan = simd::plan(phys.lanes, &spans[..m], n, &mut plan);
+            let m = if list.is_some() {
+                0
+            } else {
+                grid.forward_spans(c, &mut spans)
+            };
+            let plan = match list {
+                Some(_) => None,
+                None => simd::plan(phys.lanes, &spans[..m], n, &mut plan),
+            };
             for i in c0..c1 {
                 let m_i = kinds.mass(kind[i]);
                 let mut sums = [0.0; 4];
@@ -108,6 +117,12 @@ pub fn density_block(
                         unsafe { *rho.get(hits.j[k] as usize) += m_i * terms.w[k] };
                     }
                 };
+                if let Some(list) = list {
+                    list.gather(i, pos[i], pos, grid.spec.support2(), &mut hits, &mut add);
+                    // SAFETY: as above; i is in this block.
+                    unsafe { *rho.get(i) += simd::total(&sums) };
+                    continue;
+                }
                 let out = match cursor.take(simd::mark_bytes(plan, &spans[..m], i + 1, n)) {
                     // SAFETY: the run's bytes belong to this block alone (its particles'
                     // share, `MarkCursor`), and the cursor hands each byte out once.
@@ -241,6 +256,7 @@ pub fn forces_block<const NO_SLIP: bool>(
     inp: &ForceInputs<'_>,
     block: (usize, usize),
     acc: &Shared<'_, DVec3>,
+    list: Option<&PairList<'_>>,
 ) {
     let n = inp.pos.len();
     assert!(
@@ -272,8 +288,15 @@ pub fn forces_block<const NO_SLIP: bool>(
             if c0 == c1 {
                 continue;
             }
-            let m = grid.forward_spans(c, &mut spans);
-            let plan = simd::plan(phys.lanes, &spans[..m], n, &mut plan);
+            let m = if list.is_some() {
+                0
+            } else {
+                grid.forward_spans(c, &mut spans)
+            };
+            let plan = match list {
+                Some(_) => None,
+                None => simd::plan(phys.lanes, &spans[..m], n, &mut plan),
+            };
             for i in c0..c1 {
                 let ki = inp.kind[i];
                 let mob_i = kinds.mobile(ki);
@@ -346,23 +369,27 @@ pub fn forces_block<const NO_SLIP: bool>(
                         }
                     }
                 };
-                let marks = match cursor.take(simd::mark_bytes(plan, &spans[..m], i + 1, n)) {
-                    Some(r) => Marks::Read(&inp.marks[r]),
-                    None => Marks::None,
-                };
                 let (lanes, pos) = (phys.lanes, inp.pos);
-                simd::gather_spans(
-                    lanes,
-                    grid,
-                    pos[i],
-                    &spans[..m],
-                    plan,
-                    marks,
-                    i + 1,
-                    pos,
-                    &mut hits,
-                    &mut add,
-                );
+                if let Some(list) = list {
+                    list.gather(i, pos[i], pos, grid.spec.support2(), &mut hits, &mut add);
+                } else {
+                    let marks = match cursor.take(simd::mark_bytes(plan, &spans[..m], i + 1, n)) {
+                        Some(r) => Marks::Read(&inp.marks[r]),
+                        None => Marks::None,
+                    };
+                    simd::gather_spans(
+                        lanes,
+                        grid,
+                        pos[i],
+                        &spans[..m],
+                        plan,
+                        marks,
+                        i + 1,
+                        pos,
+                        &mut hits,
+                        &mut add,
+                    );
+                }
                 let a = DVec3::new(
                     simd::total(&sums[0]),
                     simd::total(&sums[1]),

@@ -38,6 +38,7 @@ use crate::grid::{self, Blocks, GridSpec, GridView};
 use crate::halo::{Halo, HaloStepError, Moved, NoHalo};
 use crate::kernel::Kernel;
 use crate::kinds::{Kind, KindId, KindTable};
+use crate::pairlist::{self, ListState, PairList};
 use crate::pairwise::PairForce;
 use crate::params;
 use crate::passes::{self, Drift, ForceInputs, Physics};
@@ -177,6 +178,17 @@ pub struct Simulation<S: Storage> {
     acc_walls: Walls,
     /// Grid, density and pressure match the current positions.
     fresh: bool,
+    /// Pair lists kept over steps (`crate::pairlist`): the skin (0: none), the lattice of a
+    /// list build (cells of side at least `(3h + skin)/reach`), what the list holds, the
+    /// image shifts by code, the lists built so far and whether one outgrew its storage.
+    skin: f64,
+    list_spec: GridSpec,
+    list: ListState,
+    shifts: [DVec3; 32],
+    list_builds: u64,
+    list_overflowed: bool,
+    /// The lattice the grid was last built on (`spec`, or `list_spec` with lists).
+    built: GridSpec,
 }
 
 /// How the stored accelerations relate to the current state.
@@ -247,6 +259,13 @@ impl<S: Storage> Simulation<S> {
             acc_kinds: KindTable::new(),
             acc_walls: Walls::new(),
             fresh: false,
+            skin: 0.0,
+            list_spec: spec,
+            list: ListState::Off,
+            shifts: pairlist::shift_table(config.domain.size()),
+            list_builds: 0,
+            list_overflowed: false,
+            built: spec,
         })
     }
 
@@ -271,9 +290,139 @@ impl<S: Storage> Simulation<S> {
         &self.physics
     }
 
-    /// The grid lattice.
+    /// The grid lattice (of the per-step search; with pair lists the grid is built on
+    /// cells wider by the skin).
     pub fn grid_spec(&self) -> &GridSpec {
         &self.spec
+    }
+
+    /// Keeps pair lists over several steps with a skin of `skin` (a length; `0` searches
+    /// the cells at every step, the default): see `pairlist` in ARCHITECTURE.md and MODEL.md,
+    /// "Neighbour search". Faster where particles move little per step, at the memory of the
+    /// list ([`crate::Buffers::with_pair_list`], which must be lent first). Results stay
+    /// bitwise the same across executors and lanes; they differ in the last bits from those
+    /// of another skin. Only single-process steps keep lists ([`Halo::KEEPS_PAIR_LISTS`]).
+    ///
+    /// Errors: a negative or non-finite skin (`skin`); storage not lent or too short for the
+    /// capacity (`pair list origin`, `pair list words`); a capacity above
+    /// [`crate::MAX_LISTED_PARTICLES`]; a periodic axis shorter than `2.5 (3h + skin)` (`3`
+    /// with cells of side `3h`).
+    pub fn set_pair_list_skin(&mut self, skin: f64) -> Result<(), ConfigError> {
+        check(
+            "skin",
+            skin,
+            skin >= 0.0,
+            "skin must be >= 0 (0 searches at every step)",
+        )?;
+        if skin == 0.0 {
+            self.skin = 0.0;
+            self.list = ListState::Off;
+            return Ok(());
+        }
+        if self.capacity > pairlist::MAX_LISTED_PARTICLES {
+            return Err(ConfigError::OutOfRange {
+                field: "capacity",
+                value: self.capacity as f64,
+                allowed: "at most 2^27 particles with pair lists",
+            });
+        }
+        let (origin, words) = {
+            let b = self.store.buffers();
+            (b.list_origin.len(), b.pair_list.len())
+        };
+        if origin < 2 * self.capacity {
+            return Err(ConfigError::BufferTooSmall {
+                buffer: "pair list origin",
+                needed: 2 * self.capacity,
+                got: origin,
+            });
+        }
+        if words < self.capacity + 1 {
+            return Err(ConfigError::BufferTooSmall {
+                buffer: "pair list words",
+                needed: self.capacity + 1,
+                got: words,
+            });
+        }
+        let support = 3.0 * self.config.h;
+        let spec = GridSpec::for_lists(
+            &self.config.domain,
+            self.config.dim,
+            support + skin,
+            self.spec.reach,
+        )?
+        .with_cutoff_of(&self.spec);
+        self.skin = skin;
+        self.list_spec = spec;
+        self.list = ListState::Stale;
+        self.list_overflowed = false;
+        self.fresh = false;
+        Ok(())
+    }
+
+    /// The skin of the pair lists (0: none kept).
+    pub fn pair_list_skin(&self) -> f64 {
+        if self.list == ListState::Off {
+            0.0
+        } else {
+            self.skin
+        }
+    }
+
+    /// Pair lists built so far.
+    pub fn pair_list_builds(&self) -> u64 {
+        self.list_builds
+    }
+
+    /// Whether a pair list outgrew its storage, which turned the lists off: the steps since
+    /// search the cells at every step (lend more words, or a smaller skin).
+    pub fn pair_list_overflowed(&self) -> bool {
+        self.list_overflowed
+    }
+
+    /// The positions at the last pair-list build, in the particles' order, while that list
+    /// is the one the next step uses (`None` otherwise): what a checkpoint saves so that a
+    /// resumed run rebuilds the same list ([`Self::restore_pair_list_origin`]) and continues
+    /// bitwise.
+    pub fn pair_list_origin(&self) -> Option<&[DVec3]> {
+        let o = self.store.view().list_origin;
+        (matches!(self.list, ListState::Valid | ListState::Restored) && o.len() >= self.len)
+            .then(|| &o[..self.len])
+    }
+
+    /// Restores the positions of the last pair-list build ([`Self::pair_list_origin`]), in
+    /// the order the particles were added back: the next grid update builds the list from
+    /// them. Call it after the particles, ids and accelerations are restored and the skin
+    /// set.
+    ///
+    /// Errors: no lists kept (`skin`), or not one position per particle (`pair list origin`).
+    pub fn restore_pair_list_origin(&mut self, origin: &[DVec3]) -> Result<(), ConfigError> {
+        if self.list == ListState::Off {
+            return Err(ConfigError::OutOfRange {
+                field: "skin",
+                value: 0.0,
+                allowed: "a skin > 0 set before restoring a pair list",
+            });
+        }
+        if origin.len() != self.len {
+            return Err(ConfigError::LengthMismatch {
+                what: "pair list origin",
+                expected: self.len,
+                got: origin.len(),
+            });
+        }
+        let n = self.len;
+        self.store.buffers().list_origin[..n].copy_from_slice(origin);
+        self.list = ListState::Restored;
+        self.fresh = false;
+        Ok(())
+    }
+
+    /// The pair list no longer matches the particles: rebuild it at the next grid update.
+    fn list_stale(&mut self) {
+        if self.list != ListState::Off {
+            self.list = ListState::Stale;
+        }
     }
 
     /// Adds a kind.
@@ -440,6 +589,7 @@ impl<S: Storage> Simulation<S> {
     /// Marks `a(t)` approximate after particles were added or removed.
     fn particles_changed(&mut self) {
         self.fresh = false;
+        self.list_stale();
         if self.acc_state == AccState::Current {
             self.acc_state = AccState::Approximate;
         }
@@ -616,6 +766,7 @@ impl<S: Storage> Simulation<S> {
             });
         }
         self.store.buffers().id[..self.len].copy_from_slice(ids);
+        self.list_stale();
         self.next_id = next_id;
         Ok(())
     }
@@ -660,6 +811,7 @@ impl<S: Storage> Simulation<S> {
         if removed > 0 {
             self.len = w;
             self.fresh = false;
+            self.list_stale();
         }
         removed
     }
@@ -832,32 +984,91 @@ impl<S: Storage> Simulation<S> {
     ) -> Result<(), H::Error> {
         halo.before_grid(self)?;
         let n = self.len;
-        let spec = self.spec;
+        // With pair lists: rebuild when the list is out of date or some particle moved half
+        // the skin since its build (a wrap moves one by a box length); from restored build
+        // positions when a resumed run's first update needs no rebuild of its own.
+        let listing = H::KEEPS_PAIR_LISTS && self.list != ListState::Off;
+        if !listing {
+            self.list_stale();
+        }
         let b = &mut self.store.buffers();
-        {
-            let pos = &b.pos[..n];
-            ex.run(&mut b.cell_of[..n], |s, out| {
-                grid::cell_pass(&spec, pos, s, out)
-            });
+        let cap = self.capacity;
+        let domain = self.config.domain;
+        // Taken out of this step's view of the buffers (the sort below borrows the rest).
+        let both = core::mem::take(&mut b.list_origin);
+        let (origin, at) = both.split_at_mut(cap.min(both.len()));
+        let (no, na) = (n.min(origin.len()), n.min(at.len()));
+        let (origin, at) = (&mut origin[..no], &mut at[..na]);
+        let (rebuild, from_origin) = match self.list {
+            ListState::Valid | ListState::Restored if listing => {
+                pairlist::in_build_images(&domain, &b.pos[..n], origin, at);
+                let half = 0.5 * self.skin * (1.0 - 1e-9);
+                let moved = pairlist::moved_too_far(at, origin, half * half);
+                (moved || self.list == ListState::Restored, !moved)
+            }
+            _ => (true, false),
+        };
+        let spec = if listing { self.list_spec } else { self.spec };
+        if rebuild {
+            {
+                let from = if from_origin { &*origin } else { &b.pos[..n] };
+                ex.run(&mut b.cell_of[..n], |s, out| {
+                    grid::cell_pass(&spec, from, s, out)
+                });
+            }
+            grid::sort_pass(
+                &spec,
+                &b.cell_of[..n],
+                &b.id[..n],
+                b.cell_start,
+                &mut b.order[..n],
+            );
+            b.permute_into_cell_order(n, forces_follow);
+            if from_origin {
+                grid::permute(&mut b.order[..n], origin);
+            }
+            for c in 0..spec.cells() {
+                let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
+                b.cell_of[c0..c1].fill(c as u32);
+            }
+            self.built = spec;
+            if listing {
+                if from_origin {
+                    pairlist::in_build_images(&domain, &b.pos[..n], origin, at);
+                } else {
+                    origin.copy_from_slice(&b.pos[..n]);
+                    at.copy_from_slice(&b.pos[..n]);
+                }
+                let view = GridView {
+                    spec,
+                    cell_start: b.cell_start,
+                    cell_of: &b.cell_of[..n],
+                };
+                let cut = libm::sqrt(spec.support2()) + self.skin;
+                let lanes = self.physics.lanes;
+                let scratch = &mut b.order[..n];
+                match pairlist::build(ex, lanes, &view, origin, cut * cut, b.pair_list, scratch) {
+                    Some(_) => {
+                        self.list = ListState::Valid;
+                        self.list_builds += 1;
+                    }
+                    None => {
+                        self.list = ListState::Off;
+                        self.list_overflowed = true;
+                    }
+                }
+            }
         }
-        grid::sort_pass(
-            &spec,
-            &b.cell_of[..n],
-            &b.id[..n],
-            b.cell_start,
-            &mut b.order[..n],
-        );
-        b.permute_into_cell_order(n, forces_follow);
-        for c in 0..spec.cells() {
-            let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
-            b.cell_of[c0..c1].fill(c as u32);
-        }
+        let list = (self.list == ListState::Valid && listing)
+            .then(|| PairList::over(b.pair_list, n, &self.shifts));
         let view = GridView {
             spec,
             cell_start: b.cell_start,
             cell_of: &b.cell_of[..n],
         };
-        let (pos, kind, phys) = (&b.pos[..n], &b.kind[..n], &self.physics);
+        // With a list, the pair passes read the positions in the build's periodic images.
+        let pair_pos: &[DVec3] = if list.is_some() { at } else { &b.pos[..n] };
+        let (pos, kind, phys) = (pair_pos, &b.kind[..n], &self.physics);
         ex.run(&mut b.rho[..n], |s, r| {
             passes::density_init(phys, kind, s, r)
         });
@@ -875,7 +1086,16 @@ impl<S: Storage> Simulation<S> {
             for color in 0..Blocks::COLORS {
                 ex.run_tasks(blocks.in_color(color), |t| {
                     let block = blocks.block(color, t);
-                    passes::density_block(phys, &view, pos, kind, block, &rho, &marks)
+                    passes::density_block(
+                        phys,
+                        &view,
+                        pos,
+                        kind,
+                        block,
+                        &rho,
+                        &marks,
+                        list.as_ref(),
+                    )
                 });
             }
         }
@@ -906,12 +1126,19 @@ impl<S: Storage> Simulation<S> {
             });
         }
         let view = GridView {
-            spec: self.spec,
+            spec: self.built,
             cell_start: b.cell_start,
             cell_of: &b.cell_of[..n],
         };
+        let list = (self.list == ListState::Valid && H::KEEPS_PAIR_LISTS)
+            .then(|| PairList::over(b.pair_list, n, &self.shifts));
+        // With a list, the positions in the build's periodic images (`update_grid_and_density`).
+        let pair_pos = match list {
+            Some(_) => &b.list_origin[self.capacity..self.capacity + n],
+            None => &b.pos[..n],
+        };
         let inp = ForceInputs {
-            pos: &b.pos[..n],
+            pos: pair_pos,
             vel: &b.vel_pred[..n],
             inv_rho: &b.inv_rho[..n],
             pres: &b.pres[..n],
@@ -926,7 +1153,7 @@ impl<S: Storage> Simulation<S> {
         {
             // SAFETY: as for the density: one color at a time, each task once (`Executor`).
             let acc = unsafe { Shared::new(&mut b.acc[..n]) };
-            let blocks = self.spec.blocks();
+            let blocks = self.built.blocks();
             for color in 0..Blocks::COLORS {
                 let tasks = blocks.in_color(color);
                 if no_slip {
@@ -937,6 +1164,7 @@ impl<S: Storage> Simulation<S> {
                             &inp,
                             blocks.block(color, t),
                             &acc,
+                            list.as_ref(),
                         )
                     });
                 } else {
@@ -947,6 +1175,7 @@ impl<S: Storage> Simulation<S> {
                             &inp,
                             blocks.block(color, t),
                             &acc,
+                            list.as_ref(),
                         )
                     });
                 }
@@ -964,9 +1193,21 @@ impl<S: Storage> Simulation<S> {
     pub(crate) fn grid_view(&self) -> GridView<'_> {
         let view = self.store.view();
         GridView {
-            spec: self.spec,
+            spec: self.built,
             cell_start: view.cell_start,
             cell_of: &view.cell_of[..self.len],
+        }
+    }
+
+    /// The positions the grid's neighbour queries take ([`Self::grid_view`]): with a pair list
+    /// in use, in its build's periodic images (`pairlist::in_build_images`), else
+    /// [`Self::positions`].
+    pub(crate) fn pair_positions(&self) -> &[DVec3] {
+        let view = self.store.view();
+        if self.list == ListState::Valid && view.list_origin.len() >= self.capacity + self.len {
+            &view.list_origin[self.capacity..self.capacity + self.len]
+        } else {
+            &view.pos[..self.len]
         }
     }
 

@@ -102,6 +102,12 @@ macro_rules! define_buffers {
             /// bits with or without it. Not one entry per particle, so not in the
             /// per-particle list nor in the caller-memory layout.
             pub(crate) pair_marks: &'a mut [u8],
+            /// Optional pair-list storage ([`Buffers::with_pair_list`], `crate::pairlist`):
+            /// the positions at the last list build (the first `capacity`), then the current
+            /// ones in the build's periodic images (the next `capacity`; or empty: no lists)...
+            pub(crate) list_origin: &'a mut [DVec3],
+            /// ... and the list's words: `particles + 1` starts, then the entries.
+            pub(crate) pair_list: &'a mut [u32],
         }
 
         /// The arrays of a [`Buffers`], shared (what a simulation reads between steps).
@@ -114,9 +120,20 @@ macro_rules! define_buffers {
             )*
             /// Start of each cell's run of particles (cells + 1 entries).
             pub(crate) cell_start: &'a [CellEntry],
+            /// The pair list's build positions ([`Buffers::with_pair_list`]; may be empty).
+            pub(crate) list_origin: &'a [DVec3],
         }
 
         impl<'a> BuffersRef<'a> {
+            /// The same view with the pair list's build positions (what
+            /// [`Buffers::with_pair_list`] lent as `origin`), for storage that lends them.
+            pub fn with_list_origin(self, origin: &'a [DVec3]) -> Self {
+                BuffersRef {
+                    list_origin: origin,
+                    ..self
+                }
+            }
+
             /// As [`Buffers::in_memory`], shared: the arrays of a block laid out by
             /// [`Buffers::bytes_for`], for reading.
             pub fn in_memory(
@@ -144,6 +161,7 @@ macro_rules! define_buffers {
                             base.add(cell_start).cast::<CellEntry>(),
                             cells + 1,
                         ),
+                        list_origin: &[],
                     }
                 };
                 Ok(view)
@@ -166,6 +184,8 @@ macro_rules! define_buffers {
                     $($name: &mut *self.$name,)*
                     cell_start: &mut *self.cell_start,
                     pair_marks: &mut *self.pair_marks,
+                    list_origin: &mut *self.list_origin,
+                    pair_list: &mut *self.pair_list,
                 }
             }
 
@@ -174,6 +194,7 @@ macro_rules! define_buffers {
                 BuffersRef {
                     $($name: &*self.$name,)*
                     cell_start: &*self.cell_start,
+                    list_origin: &*self.list_origin,
                 }
             }
 
@@ -242,6 +263,8 @@ macro_rules! define_buffers {
                             cells + 1,
                         ),
                         pair_marks: &mut [],
+                        list_origin: &mut [],
+                        pair_list: &mut [],
                     }
                 }
             }
@@ -293,6 +316,8 @@ macro_rules! define_buffers {
                     $($name: &mut self.$name,)*
                     cell_start: &mut self.cell_start,
                     pair_marks: &mut [],
+                    list_origin: &mut [],
+                    pair_list: &mut [],
                 }
             }
 
@@ -301,6 +326,7 @@ macro_rules! define_buffers {
                 BuffersRef {
                     $($name: &self.$name,)*
                     cell_start: &self.cell_start,
+                    list_origin: &[],
                 }
             }
         }
@@ -327,6 +353,35 @@ impl<'a> Buffers<'a> {
             pair_marks: marks,
             ..self
         }
+    }
+
+    /// The same buffers with storage for pair lists kept over several steps
+    /// ([`crate::Simulation::set_pair_list_skin`]): `origin` holds the positions at the last
+    /// list build and the current ones in that build's periodic images (two per particle of
+    /// the capacity), `words` the list (the capacity plus
+    /// one starts, then about [`Buffers::pair_list_words_per_particle`] entries per
+    /// particle). Lists are used only when both are long enough; a list that outgrows
+    /// `words` turns them off for the rest of the run ([`crate::Simulation::pair_list_overflowed`]).
+    pub fn with_pair_list(self, origin: &'a mut [DVec3], words: &'a mut [u32]) -> Self {
+        Buffers {
+            list_origin: origin,
+            pair_list: words,
+            ..self
+        }
+    }
+
+    /// The list entries per particle to lend for a skin of `skin` over the support
+    /// `support`, with `neighbours` partners within the support: half of them (each pair
+    /// is listed once) times the volume ratio `(1 + skin/support)^d`, with a margin of a
+    /// half for denser spots.
+    pub fn pair_list_words_per_particle(
+        dim: crate::domain::Dim,
+        neighbours: f64,
+        skin: f64,
+        support: f64,
+    ) -> usize {
+        let ratio = libm::pow(1.0 + skin / support, dim.count() as f64);
+        libm::ceil(0.5 * neighbours * ratio * 1.5) as usize
     }
 
     /// The bytes [`Buffers::in_memory`] needs for `particles` particles and `cells` cells

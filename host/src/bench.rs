@@ -21,6 +21,7 @@ use std::time::{Duration, Instant};
 use crate::comm::Comm as _;
 use crate::exec::AnyExecutor;
 use crate::run::storage::HostStorage;
+use meniscus_core::storage::Buffers;
 
 /// What to measure.
 #[derive(Clone, Copy, Debug)]
@@ -37,6 +38,8 @@ pub struct BenchSetup {
     pub threads: usize,
     /// The lanes of the pair passes (`meniscus_core::simd`): `Lanes::detect()` normally.
     pub lanes: meniscus_core::Lanes,
+    /// The pair lists' skin in units of `h` (0: search the cells at every step).
+    pub skin: f64,
 }
 
 /// What was measured.
@@ -60,6 +63,12 @@ pub struct BenchResult {
     pub eos: String,
     /// The lanes the pair passes ran on: `scalar`, `avx2` or `avx2+avx512`.
     pub lanes: String,
+    /// The pair lists' skin in units of `h` (0: none).
+    pub skin: f64,
+    /// Pair lists built over the timed steps.
+    pub list_builds: u64,
+    /// A step that rebuilds its pair list, in mean timed steps (0 without lists).
+    pub rebuild_cost: f64,
 }
 
 struct Timed<'a> {
@@ -85,11 +94,12 @@ unsafe impl Executor for Timed<'_> {
 }
 
 /// The executor calls of one step without no-slip walls, in order, grouped by pass: drift;
-/// cells; density (self term, 6 colors of pair blocks, pressure); forces (zero, 6 colors,
+/// cells; the pair list (counts, entries); density (self term, 6 colors of pair blocks, pressure); forces (zero, 6 colors,
 /// gravity); kick.
-const PASSES: [(&str, usize); 5] = [
+const PASSES: [(&str, usize); 6] = [
     ("drift", 1),
     ("cells", 1),
+    ("lists", 2),
     ("density", 8),
     ("forces", 8),
     ("kick", 1),
@@ -178,7 +188,16 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
     let (config, pos, eos_name) = bench_box(&setup);
     let n = pos.len();
     let mut storage = HostStorage::for_config(&config, n).expect("benchmark box is valid");
+    let skin = setup.skin * config.h;
+    if skin > 0.0 {
+        let per = Buffers::pair_list_words_per_particle(dim, setup.neighbors, skin, 3.0 * config.h);
+        storage = storage.with_pair_list(per);
+    }
     let mut sim = bench_sim(config, &mut storage, &pos, setup.lanes);
+    if skin > 0.0 {
+        sim.set_pair_list_skin(skin)
+            .expect("a skin the benchmark box allows");
+    }
     drop(pos);
     sim.evaluate(&ex);
     let dt = 0.5 * sim.stable_dt().dt();
@@ -190,15 +209,37 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
         inner: &ex,
         calls: RefCell::new(Vec::new()),
     };
+    let per_step: usize = PASSES.iter().map(|p| p.1).sum();
+    let builds = sim.pair_list_builds();
+    let mut calls = Vec::with_capacity(per_step * setup.steps as usize);
     let start = Instant::now();
     for _ in 0..setup.steps {
         sim.step_with(&timed).expect("stable benchmark");
+        // A step that reuses its pair list sorts nothing and lists nothing, and one without
+        // lists lists nothing: those passes count as zero.
+        let mut step = timed.calls.take();
+        if step.len() + 3 == per_step {
+            step.splice(1..1, [Duration::ZERO; 3]);
+        } else if step.len() + 2 == per_step {
+            step.splice(2..2, [Duration::ZERO; 2]);
+        }
+        calls.extend(step);
     }
     let total = start.elapsed();
+    let builds = sim.pair_list_builds() - builds;
     // The run's peak, before the independent neighbour count below allocates its bins.
     let peak = peak_rss();
-    let calls = timed.calls.into_inner();
-    let per_step: usize = PASSES.iter().map(|p| p.1).sum();
+    // With lists: the cost of a step that rebuilds its list, in steps that reuse it (the
+    // timed steps of a box at rest rarely rebuild; a flowing liquid does every few steps).
+    let rebuild_cost = if skin > 0.0 {
+        let mean = total.as_secs_f64() / setup.steps as f64;
+        sim.set_pair_list_skin(skin).expect("the same skin");
+        let t = Instant::now();
+        sim.step_with(&ex).expect("stable benchmark");
+        t.elapsed().as_secs_f64() / mean
+    } else {
+        0.0
+    };
     assert_eq!(
         calls.len(),
         per_step * setup.steps as usize,
@@ -218,7 +259,7 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
         .map(|(&(n, _), d)| (n.to_string(), d.as_secs_f64() / total.as_secs_f64()))
         .collect();
     let other = 1.0 - passes.iter().map(|p| p.1).sum::<f64>();
-    passes.push(("other (sort, checks)".into(), other.max(0.0)));
+    passes.push(("other (sort, list builds, checks)".into(), other.max(0.0)));
     let neighbors = count_neighbors(sim.positions(), &sim.config().domain, dim);
     Ok(BenchResult {
         particles: n,
@@ -230,6 +271,9 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
         passes,
         eos: eos_name.to_string(),
         lanes: setup.lanes.name().to_string(),
+        skin: setup.skin,
+        list_builds: builds,
+        rebuild_cost,
     })
 }
 

@@ -126,6 +126,10 @@ enum Command {
         /// or none. The results are the same bits; only the speed differs.
         #[arg(long, value_enum, default_value_t = LanesArg::Auto)]
         lanes: LanesArg,
+        /// The pair lists' skin in units of h: lists of partners within 3h + skin kept until
+        /// a particle has moved half of it (0: search the cells at every step).
+        #[arg(long, default_value_t = 0.0)]
+        skin: f64,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -388,11 +392,16 @@ fn bench(
     steps: u64,
     threads: usize,
     lanes: meniscus_core::Lanes,
+    skin: f64,
     json: bool,
 ) -> Result<()> {
     anyhow::ensure!(
         neighbors.is_finite() && (20.0..=600.0).contains(&neighbors),
         "--neighbors {neighbors} is out of range: give 20 to 600"
+    );
+    anyhow::ensure!(
+        skin.is_finite() && (0.0..=3.0).contains(&skin),
+        "--skin {skin} is out of range: give 0 (no lists) to 3 (in units of h)"
     );
     let setup = meniscus::bench::BenchSetup {
         dim: if dim == 2 {
@@ -405,6 +414,7 @@ fn bench(
         steps,
         threads,
         lanes,
+        skin,
     };
     let mut ranks = Ranks::start()?;
     if ranks.comm().size() > 1 {
@@ -458,6 +468,9 @@ fn bench(
                 "passes": passes,
                 "eos": r.eos,
                 "lanes": r.lanes,
+                "skin": r.skin,
+                "list_builds": r.list_builds,
+                "rebuild_cost": r.rebuild_cost,
             })
         );
     } else {
@@ -477,6 +490,14 @@ fn bench(
         );
         for (k, v) in &r.passes {
             say!("  {k:<20} {:5.1}%", 100.0 * v);
+        }
+        if r.skin > 0.0 {
+            say!(
+                "  pair lists         skin {} h, {} built in the timed steps; a step that rebuilds costs {:.2} steps",
+                r.skin,
+                r.list_builds,
+                r.rebuild_cost
+            );
         }
     }
     Ok(())
@@ -582,6 +603,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             steps,
             threads,
             lanes,
+            skin,
             json,
         }) => ok(bench(
             dim,
@@ -590,6 +612,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             steps,
             usize::from(threads),
             lanes.lanes(),
+            skin,
             json,
         )),
         Some(Command::Scenarios) => {

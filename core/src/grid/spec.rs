@@ -35,15 +35,45 @@ impl GridSpec {
         support: f64,
         reach: usize,
     ) -> Result<Self, ConfigError> {
+        Self::lattice(domain, dim, support, reach, 3.0)
+    }
+
+    /// The lattice of a pair list's build ([`crate::pairlist`]): cells of side at least
+    /// `cutoff / reach` (the support plus the skin), on periodic axes only as many as the
+    /// stencil needs to visit distinct cells (`2 reach + 1`, so at least `2.5` cutoffs at
+    /// reach 2), which also keeps every pair within the cutoff a single image.
+    pub(crate) fn for_lists(
+        domain: &Domain,
+        dim: Dim,
+        cutoff: f64,
+        reach: usize,
+    ) -> Result<Self, ConfigError> {
+        let reach = reach.clamp(1, 2);
+        Self::lattice(
+            domain,
+            dim,
+            cutoff,
+            reach,
+            (2 * reach + 1) as f64 / reach as f64,
+        )
+    }
+
+    fn lattice(
+        domain: &Domain,
+        dim: Dim,
+        support: f64,
+        reach: usize,
+        periodic_minimum: f64,
+    ) -> Result<Self, ConfigError> {
         let reach = reach.clamp(1, 2);
         let len = domain.size();
         let mut cells = [1.0f64; 3];
         for a in 0..dim.count() {
-            if domain.periodic[a] && len[a] < 3.0 * support {
+            if domain.periodic[a] && len[a] < periodic_minimum * support {
                 return Err(ConfigError::PeriodicAxisTooShort {
                     axis: a,
                     length: len[a],
-                    minimum: 3.0 * support,
+                    minimum: periodic_minimum * support,
                 });
             }
             let c = libm::floor(len[a] * reach as f64 / support);
@@ -77,6 +107,34 @@ impl GridSpec {
             periodic,
             support2: support * support,
         })
+    }
+
+    /// This lattice with `other`'s support as the cutoff of its searches (a lattice of wider
+    /// cells, for pair lists, that still finds partners closer than the support).
+    pub(crate) fn with_cutoff_of(self, other: &GridSpec) -> Self {
+        GridSpec {
+            support2: other.support2,
+            ..self
+        }
+    }
+
+    /// This lattice with `cut2` as the squared cutoff of its searches (at most the square of
+    /// the side times the reach, so that the stencil still holds every partner).
+    pub(crate) fn with_cutoff2(self, cut2: f64) -> Self {
+        GridSpec {
+            support2: cut2,
+            ..self
+        }
+    }
+
+    /// The box's side by axis.
+    pub(crate) fn length(&self) -> DVec3 {
+        self.length
+    }
+
+    /// Which axes wrap.
+    pub(crate) fn periodic(&self) -> [bool; 3] {
+        self.periodic
     }
 
     /// The squared support `(3h)²`: partners are closer.

@@ -6,9 +6,9 @@
 //! | bytes | content |
 //! |---|---|
 //! | 8 | magic `MENISCUS` |
-//! | 4 | format version ([`FORMAT_VERSION`]; version 3, without the piece list, is still read) |
+//! | 4 | format version ([`FORMAT_VERSION`]; versions 3, without the piece list, and 4, without the pair list's build positions, are still read) |
 //! | 8 | payload length `n` |
-//! | n | payload: scenario TOML, run id, phase, the protocol's own state (operator counters, random generator states, its snapshot list), snapshots, config, kinds and `s_ij`, walls, clock, the particle count, then either the particles (positions, velocities, accelerations, kinds, ids) or the list of [`Piece`]s that hold them, and the next id |
+//! | n | payload: scenario TOML, run id, phase, the protocol's own state (operator counters, random generator states, its snapshot list), snapshots, config, kinds and `s_ij`, walls, clock, the particle count, then either the particles (positions, velocities, accelerations, kinds, ids) or the list of [`Piece`]s that hold them, the next id, and (version 5, particles inline) the pair list's build positions if a list was in use |
 //! | 4 | CRC-32 (IEEE) of the payload |
 //!
 //! One process writes the particles inline. A decomposed run writes one piece per rank
@@ -43,7 +43,7 @@ pub const MAGIC: &[u8; 8] = b"MENISCUS";
 /// A piece's magic bytes.
 pub const PIECE_MAGIC: &[u8; 8] = b"MNSPIECE";
 /// The format version this build writes (it reads this one and [`OLDEST_VERSION`]).
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 /// The oldest format version this build reads (version 3: particles inline, no piece list).
 pub const OLDEST_VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8;
@@ -167,6 +167,14 @@ fn put_particles(o: &mut Out, st: &State) {
     o.0.extend_from_slice(&st.kind);
     for &id in &st.id {
         o.u32(id);
+    }
+}
+
+/// The pair list's build positions, if any: a flag, then one position per particle.
+fn put_origin(o: &mut Out, origin: Option<&[DVec3]>) {
+    o.u8(origin.is_some() as u8);
+    for p in origin.unwrap_or_default() {
+        o.vec3(*p);
     }
 }
 
@@ -418,6 +426,7 @@ impl Checkpoint {
         o.u32(0);
         put_particles(&mut o, st);
         o.u32(st.next_id);
+        put_origin(&mut o, st.list_origin.as_deref());
         frame(MAGIC, &o.0)
     }
 
@@ -437,6 +446,8 @@ impl Checkpoint {
             o.u8(p.primed as u8);
         }
         o.u32(self.state.next_id);
+        // A decomposed run keeps no pair lists.
+        put_origin(&mut o, None);
         frame(MAGIC, &o.0)
     }
 
@@ -612,6 +623,18 @@ impl Checkpoint {
             )
         };
         let next_id = r.u32("next id")?;
+        let list_origin = if version >= 5 && r.bool("pair list origin")? {
+            if npieces > 0 {
+                return Err(r.bad("a manifest with a pair list's build positions"));
+            }
+            Some(
+                (0..np)
+                    .map(|_| r.vec3("pair list origin"))
+                    .collect::<Result<Vec<_>, _>>()?,
+            )
+        } else {
+            None
+        };
         r.finish("the end")?;
         if let Some(&k) = kind.iter().find(|&&k| k as usize >= nk) {
             return Err(r.bad(format!("particle kind {k} but only {nk} kinds")));
@@ -635,6 +658,8 @@ impl Checkpoint {
                 next_id,
                 time,
                 steps,
+                skin: 0.0,
+                list_origin,
             },
         };
         Ok((ck, pieces))

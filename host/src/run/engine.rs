@@ -464,6 +464,7 @@ fn by_id(mut state: State) -> State {
     state.pos = pick(&state.pos);
     state.vel = pick(&state.vel);
     state.acc = state.acc.as_deref().map(pick);
+    state.list_origin = state.list_origin.as_deref().map(pick);
     state.kind = order.iter().map(|&i| state.kind[i]).collect();
     state.id = order.iter().map(|&i| state.id[i]).collect();
     state

@@ -130,6 +130,9 @@ pub struct RunReport {
     pub max_speed: f64,
     /// The protocol's own summary ([`Protocol::summary`]).
     pub detail: String,
+    /// The pair lists of the last phase: their skin (0: none kept), the lists built by this
+    /// invocation in that phase, and whether one outgrew its storage (lists then turned off).
+    pub pair_lists: (f64, u64, bool),
 }
 
 impl RunReport {
@@ -141,7 +144,7 @@ impl RunReport {
     /// One line of what happened.
     pub fn summary_line(&self) -> String {
         format!(
-            "{}: {} {} particles to t = {:.4} ({} steps of {}; {} this run) in {:.1} s on {}{} thread{} ({:.0} steps/s, {:.3e} particle-steps/s); kinetic energy {:.4e}, max speed {:.4e}{}",
+            "{}: {} {} particles to t = {:.4} ({} steps of {}; {} this run) in {:.1} s on {}{} thread{} ({:.0} steps/s, {:.3e} particle-steps/s{}); kinetic energy {:.4e}, max speed {:.4e}{}",
             self.name,
             if self.interrupted { "stopped early with" } else { "ran" },
             self.particles,
@@ -155,6 +158,11 @@ impl RunReport {
             if self.threads == 1 { "" } else { "s" },
             self.steps_run as f64 / self.seconds.max(1e-9),
             self.particle_steps as f64 / self.seconds.max(1e-9),
+            match self.pair_lists {
+                (_, _, true) => "; a pair list outgrew its storage: searched every step since".to_string(),
+                (skin, builds, _) if skin > 0.0 => format!("; pair lists of skin {skin}: {builds} built"),
+                _ => String::new(),
+            },
             self.kinetic_energy,
             self.max_speed,
             if self.interrupted {
@@ -244,6 +252,11 @@ pub trait Protocol {
     fn save(&self) -> Vec<u8>;
     /// Restores [`Protocol::save`]'s bytes; `path` names the checkpoint in errors.
     fn restore(&mut self, bytes: &[u8], path: &Path) -> Result<(), CheckpointError>;
+    /// The pair lists' skin in `phase` (a length; 0, the default: the cells are searched at
+    /// every step). A decomposed run keeps no lists whatever this says.
+    fn skin(&self, _phase: usize) -> f64 {
+        0.0
+    }
     /// Whether a particle at `pos` in `phase` is checked against the EOS density limit
     /// after each step (everywhere but where the experiment itself overlaps particles: a
     /// random fill being relaxed, an inlet pool it tops up).
@@ -416,7 +429,11 @@ fn drive_engine<P: Protocol>(
     loop {
         eng.begin_phase(&state.config)?;
         let spare = p.spare(phase, &state) + eng.room(state.len());
-        let local = eng.split(state);
+        let mut local = eng.split(state);
+        local.skin = if eng.ranks() > 1 { 0.0 } else { p.skin(phase) };
+        if local.skin == 0.0 {
+            local.list_origin = None;
+        }
         let mut store = local.storage(spare)?;
         let mut sim = local.instantiate(&mut store)?;
         drop(local);
@@ -530,6 +547,11 @@ fn drive_engine<P: Protocol>(
                     kinetic_energy: s.kinetic_energy,
                     max_speed: s.max_speed,
                     detail: p.summary(),
+                    pair_lists: (
+                        sim.pair_list_skin(),
+                        sim.pair_list_builds(),
+                        sim.pair_list_overflowed(),
+                    ),
                 });
             }
             let next = p.leave(phase, &mut sim, eng).map_err(|e| during(&out, e))?;

@@ -41,7 +41,17 @@ pub struct State {
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
+    /// The pair lists' skin (a length; 0: none, the cells are searched at every step). Set
+    /// by the run from its scenario ([`crate::run::Protocol::skin`]), not stored.
+    pub skin: f64,
+    /// The positions at the last pair-list build, in the particles' order, when the list
+    /// was in use ([`Simulation::pair_list_origin`]): a resumed run rebuilds the same list.
+    pub list_origin: Option<Vec<DVec3>>,
 }
+
+/// The neighbours per particle the pair-list storage is lent for: well above the fracture
+/// set's liquid (about 160 within the support) and the benchmark's densest box (250).
+const LIST_NEIGHBOURS: f64 = 400.0;
 
 fn core_err(what: &str, e: impl std::fmt::Display) -> HostError {
     HostError::Core(format!("{what}: {e}"))
@@ -88,7 +98,20 @@ impl State {
 
     /// Storage with room for these particles plus `spare`.
     pub fn storage(&self, spare: usize) -> Result<HostStorage, HostError> {
-        HostStorage::for_config(&self.config, self.len() + spare).map_err(|e| core_err("config", e))
+        let store = HostStorage::for_config(&self.config, self.len() + spare)
+            .map_err(|e| core_err("config", e))?;
+        if self.skin > 0.0 {
+            // Lent generously: only the entries a list fills become resident.
+            let support = 3.0 * self.config.h;
+            let per = Buffers::pair_list_words_per_particle(
+                self.config.dim,
+                LIST_NEIGHBOURS,
+                self.skin,
+                support,
+            );
+            return Ok(store.with_pair_list(per));
+        }
+        Ok(store)
     }
 
     /// Makes the simulation over `store`.
@@ -117,6 +140,14 @@ impl State {
             sim.restore_accelerations(acc)
                 .map_err(|e| core_err("accelerations", e))?;
         }
+        if self.skin > 0.0 {
+            sim.set_pair_list_skin(self.skin)
+                .map_err(|e| core_err(&format!("skin {}", self.skin), e))?;
+            if let Some(origin) = &self.list_origin {
+                sim.restore_pair_list_origin(origin)
+                    .map_err(|e| core_err("pair list origin", e))?;
+            }
+        }
         Ok(sim)
     }
 
@@ -135,6 +166,8 @@ impl State {
             next_id: sim.next_id(),
             time: sim.time(),
             steps: sim.steps(),
+            skin: sim.pair_list_skin(),
+            list_origin: sim.pair_list_origin().map(<[_]>::to_vec),
         }
     }
 }

@@ -19,6 +19,9 @@ pub const MAX_CELLS: usize = 1 << 26;
 pub struct HostStorage {
     words: Vec<u64>,
     pair_marks: Vec<u8>,
+    /// The optional pair-list storage ([`HostStorage::with_pair_list`]).
+    list_origin: Vec<meniscus_core::DVec3>,
+    pair_list: Vec<u32>,
     particles: usize,
     cells: usize,
 }
@@ -42,6 +45,8 @@ impl HostStorage {
         HostStorage {
             words: vec![0; words],
             pair_marks: vec![0; particles * Buffers::PAIR_MARKS_PER_PARTICLE],
+            list_origin: Vec::new(),
+            pair_list: Vec::new(),
             particles,
             cells,
         }
@@ -52,6 +57,22 @@ impl HostStorage {
     /// none). The results are the same bits for any size.
     pub fn with_pair_marks(mut self, bytes: usize) -> Self {
         self.pair_marks = vec![0; self.particles * bytes];
+        self
+    }
+
+    /// The same storage with room for pair lists kept over steps
+    /// ([`Buffers::with_pair_list`]): two positions and `entries` list entries per
+    /// particle (see [`Buffers::pair_list_words_per_particle`]). The hit-mask scratch, which
+    /// only the per-step search reads, is dropped.
+    pub fn with_pair_list(mut self, entries: usize) -> Self {
+        let words = self
+            .particles
+            .checked_mul(entries)
+            .and_then(|w| w.checked_add(self.particles + 1))
+            .expect("a pair list whose size can be addressed");
+        self.list_origin = vec![meniscus_core::DVec3::ZERO; 2 * self.particles];
+        self.pair_list = vec![0; words];
+        self.pair_marks = Vec::new();
         self
     }
 
@@ -80,7 +101,10 @@ impl HostStorage {
 
     /// Bytes held (the hit-mask scratch included).
     pub fn bytes(&self) -> usize {
-        self.words.len() * std::mem::size_of::<u64>() + self.pair_marks.len()
+        self.words.len() * std::mem::size_of::<u64>()
+            + self.pair_marks.len()
+            + std::mem::size_of_val(self.list_origin.as_slice())
+            + std::mem::size_of_val(self.pair_list.as_slice())
     }
 
     /// Lends every buffer.
@@ -88,6 +112,7 @@ impl HostStorage {
         Buffers::in_words(&mut self.words, self.particles, self.cells)
             .expect("HostStorage::new sized the block with Buffers::words_for")
             .with_pair_marks(&mut self.pair_marks)
+            .with_pair_list(&mut self.list_origin, &mut self.pair_list)
     }
 }
 
@@ -101,5 +126,6 @@ impl Storage for HostStorage {
     fn view(&self) -> BuffersRef<'_> {
         BuffersRef::in_words(&self.words, self.particles, self.cells)
             .expect("HostStorage::new sized the block with Buffers::words_for")
+            .with_list_origin(&self.list_origin)
     }
 }

@@ -93,6 +93,8 @@ impl Experiment {
             kind,
             time: 0.0,
             steps: 0,
+            skin: 0.0,
+            list_origin: None,
         })
     }
 }

@@ -108,10 +108,31 @@ pub struct InvasionConfig {
     /// Optional in a file (default 200).
     #[serde(default = "default_checkpoint_every")]
     pub checkpoint_every: u64,
+    /// The pair lists' skin (units of 3h; 0: search the cells at every step): lists of the
+    /// partners within `1 + skin` kept until a particle has moved half of it (MODEL.md,
+    /// "Neighbour search"). Only one-process runs keep lists. Optional in a file.
+    #[serde(default = "default_skin")]
+    pub skin: f64,
+    /// The sink, the leaks, `return_from_walls` and the constant head act after every this
+    /// many invasion steps (default 10). Each changes the particle set, which rebuilds the
+    /// pair lists: acting every step would rebuild them at every step. Between two actions
+    /// the pool loses a few particles of its thousands and a particle moves about 0.05.
+    #[serde(default = "default_operate_every")]
+    pub operate_every: u64,
+}
+
+/// The invasion's default operator cadence: every 10 steps.
+pub fn default_operate_every() -> u64 {
+    10
 }
 
 fn default_checkpoint_every() -> u64 {
     200
+}
+
+/// The invasion's default skin: 0.1 (0.3 h).
+pub fn default_skin() -> f64 {
+    0.1
 }
 
 impl InvasionConfig {
@@ -150,6 +171,8 @@ impl InvasionConfig {
             record_every: 20,
             picture_steps: vec![1000, 2000, 4000],
             checkpoint_every: default_checkpoint_every(),
+            skin: default_skin(),
+            operate_every: default_operate_every(),
         }
     }
 
@@ -356,6 +379,20 @@ fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
             "checkpoint_every",
             c.checkpoint_every,
             "must be 0 (only at the end) or at most 1000 times the steps",
+        ));
+    }
+    if !(c.skin.is_finite() && (0.0..=1.0).contains(&c.skin)) {
+        return Err(setting(
+            "skin",
+            c.skin,
+            "must be 0 (search at every step) to 1 (a kernel range)",
+        ));
+    }
+    if c.operate_every == 0 || c.operate_every > 1000 {
+        return Err(setting(
+            "operate_every",
+            c.operate_every,
+            "must be 1 (every step) to 1000",
         ));
     }
     if c.record_every == 0 {

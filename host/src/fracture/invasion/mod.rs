@@ -545,6 +545,8 @@ impl Invasion {
             pos,
             time: 0.0,
             steps: 0,
+            skin: 0.0,
+            list_origin: None,
         })
     }
 
@@ -859,6 +861,8 @@ impl Protocol for Invasion {
             pos,
             time: 0.0,
             steps: 0,
+            skin: 0.0,
+            list_origin: None,
         })
     }
 
@@ -957,6 +961,9 @@ impl Protocol for Invasion {
         }
         if self.invade_started.is_none() {
             self.invade_started = Some(Instant::now());
+        }
+        if sim.steps() % self.c().operate_every != 0 {
+            return Ok(());
         }
         let (removed, mine) = self.operate(sim, eng)?;
         // The books are checked on every rank before this rank's own failure is reported.
@@ -1097,6 +1104,11 @@ impl Protocol for Invasion {
             self.collection.push((t, name));
         }
         r.finish("invasion state")
+    }
+
+    fn skin(&self, _phase: usize) -> f64 {
+        // In units of the kernel range 3h = 1: a length.
+        self.s.invasion.skin
     }
 
     fn density_checked(&self, phase: usize, pos: DVec3) -> bool {

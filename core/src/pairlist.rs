@@ -1,0 +1,293 @@
+//! Pair lists kept over several steps: a neighbour list with a skin (Verlet 1967; MODEL.md,
+//! "Neighbour search").
+//!
+//! With a skin `s > 0` ([`crate::Simulation::set_pair_list_skin`]) a grid rebuild sorts the
+//! particles by cell as always, then lists each particle's forward partners within
+//! `3h + s`: the grid's forward half-stencil ([`GridView::forward_spans`]), in the order the
+//! search visits them, each entry the partner's index and the image shift of its span. The
+//! pair passes of the following steps take their candidates from the list instead of
+//! searching the cells, and the particles keep their places in the arrays, until some
+//! particle has moved `s/2` from where it was at the build ([`moved_too_far`]). Then no pair
+//! closer than `3h` can be missing: both partners moved less than `s/2`, so they were closer
+//! than `3h + s` at the build. A particle that wrapped across a periodic side since the build
+//! is seen by the pair passes in its build's image ([`in_build_images`]: its position plus
+//! or minus the box length), so an entry's image shift stays right without a rebuild.
+//!
+//! **The bits.** A pair pass takes the listed candidates closer than `3h` in list order,
+//! with `x_i - shift - x_j` as the search computes it, so a step right after a rebuild sums
+//! exactly as the search would over cells of side `(3h + s)/reach`. Between rebuilds the
+//! order is the build's. The rebuild schedule depends only on the positions, which every
+//! executor and every lane width computes bitwise alike, so results stay bitwise the same
+//! across thread counts and lanes; they differ in the last bits from a run without a skin
+//! (or with another one), which sums in another order. A resumed run rebuilds its list from
+//! the positions saved at the last build ([`crate::Simulation::pair_list_origin`]), so it
+//! continues bitwise.
+//!
+//! The list is the caller's memory ([`crate::Buffers::with_pair_list`]): the build positions
+//! and the current ones in the build's images, `n + 1` starts and the entries. Any change of the particle set between steps (added,
+//! removed, ids restored) rebuilds it at the next step.
+
+use crate::domain::Domain;
+use crate::exec::Executor;
+use crate::grid::{GridView, Hits, Span, MAX_RANGES};
+use crate::scatter::Shared;
+use crate::simd::Lanes;
+use glam::DVec3;
+
+/// Bits of an entry that hold the partner's index; the top ones hold its image-shift code.
+pub(crate) const INDEX_BITS: u32 = 27;
+const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
+
+/// Most particles a pair list can index (`2^27`).
+pub const MAX_LISTED_PARTICLES: usize = 1 << INDEX_BITS;
+
+/// What the pair list holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ListState {
+    /// No list is kept (no skin, no storage lent, or a list outgrew it): the pair passes
+    /// search the cells at every step.
+    Off,
+    /// Out of date: rebuild at the next grid update.
+    Stale,
+    /// The build positions were restored ([`crate::Simulation::restore_pair_list_origin`]),
+    /// in the particles' current order: build from them.
+    Restored,
+    /// Matches the particles' order and the build positions in the origin.
+    Valid,
+}
+
+/// The image shift of each code: `(sx + 1) + 3 (sy + 1) + 9 (sz + 1)` for shifts of `sx`,
+/// `sy`, `sz` box lengths (each -1, 0 or 1); codes 27 to 31 are unused (zero).
+pub(crate) fn shift_table(length: DVec3) -> [DVec3; 32] {
+    let mut t = [DVec3::ZERO; 32];
+    for (code, s) in t.iter_mut().enumerate().take(27) {
+        let (sx, sy, sz) = (code % 3, (code / 3) % 3, code / 9);
+        let axis = |k: usize, l: f64| match k {
+            0 => -l,
+            1 => 0.0,
+            _ => l,
+        };
+        *s = DVec3::new(axis(sx, length.x), axis(sy, length.y), axis(sz, length.z));
+    }
+    t
+}
+
+/// A built list over `n` particles.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PairList<'a> {
+    /// Particle `i`'s entries are `entries[start[i]..start[i + 1]]`.
+    pub start: &'a [u32],
+    /// Partner index (low [`INDEX_BITS`]) and shift code (top bits).
+    pub entries: &'a [u32],
+    /// The shifts by code.
+    pub shifts: &'a [DVec3; 32],
+}
+
+impl PairList<'_> {
+    /// The list over the first `n` particles in `words` (as [`build`] left it).
+    pub(crate) fn over<'a>(words: &'a [u32], n: usize, shifts: &'a [DVec3; 32]) -> PairList<'a> {
+        let (start, entries) = words.split_at(n + 1);
+        PairList {
+            start,
+            entries,
+            shifts,
+        }
+    }
+
+    /// Hands the partners of particle `i` at `x` closer than `√support2` to `flush`, in list
+    /// order and with the separations the search computes (`(x - shift) - x_j` and `r²` as
+    /// `DVec3::dot` rounds it), as [`crate::simd::gather_spans`] does: `hits` (empty on
+    /// entry) goes to `flush` in whole groups of four whenever it fills, then with the rest;
+    /// it is left empty. Every entry of `hits.j` it writes, past the hits too, indexes `pos`.
+    #[inline(always)]
+    pub(crate) fn gather<F: FnMut(&crate::grid::Hits)>(
+        &self,
+        i: usize,
+        x: DVec3,
+        pos: &[DVec3],
+        support2: f64,
+        hits: &mut crate::grid::Hits,
+        flush: &mut F,
+    ) {
+        let (a, b) = (self.start[i] as usize, self.start[i + 1] as usize);
+        for &e in &self.entries[a..b] {
+            if hits.len == crate::grid::HIT_CAPACITY {
+                hits.flush_groups(flush);
+            }
+            let j = (e & INDEX_MASK) as usize;
+            let d = (x - self.shifts[(e >> INDEX_BITS) as usize]) - pos[j];
+            let m = hits.len;
+            hits.j[m] = j as u32;
+            (hits.dx[m], hits.dy[m], hits.dz[m]) = (d.x, d.y, d.z);
+            hits.len = m + (d.dot(d) < support2) as usize;
+        }
+        flush(hits);
+        hits.len = 0;
+    }
+}
+
+/// Lists the forward partners closer than `√cut2` of the particles of the built `grid` at
+/// `pos` into `words` (`pos.len() + 1` starts, then the entries), in two passes run by `ex`
+/// over chunks of particles (`scratch`, one entry per particle, only marks the chunks): each
+/// particle's count, then, after their running sum gives the starts, its entries. Both
+/// passes search with `lanes` ([`crate::simd::gather_spans`], which finds the scalar
+/// search's hits in its order), so the list is the same for every executor and lanes.
+/// Returns the words used, or `None` when they do not fit.
+#[allow(unsafe_code)] // `Shared`, with its contract argued at the call.
+pub(crate) fn build<E: Executor>(
+    ex: &E,
+    lanes: Lanes,
+    grid: &GridView<'_>,
+    pos: &[DVec3],
+    cut2: f64,
+    words: &mut [u32],
+    scratch: &mut [u32],
+) -> Option<usize> {
+    let n = pos.len();
+    if words.len() < n + 1 {
+        return None;
+    }
+    let (start, entries) = words.split_at_mut(n + 1);
+    let wide = GridView {
+        spec: grid.spec.with_cutoff2(cut2),
+        ..*grid
+    };
+    start[0] = 0;
+    ex.run(&mut start[1..], |s, counts: &mut [u32]| {
+        let mut search = Search::new(&wide);
+        for (k, c) in counts.iter_mut().enumerate() {
+            let mut count = 0u32;
+            search.each(lanes, s + k, pos, &mut |hits| count += hits.len as u32);
+            *c = count;
+        }
+    });
+    let mut total = 0u64;
+    for c in start[1..].iter_mut() {
+        total += u64::from(*c);
+        *c = u32::try_from(total).ok()?;
+    }
+    let total = total as usize;
+    if total > entries.len() {
+        return None;
+    }
+    let (length, periodic) = (grid.spec.length(), grid.spec.periodic());
+    let start = &*start;
+    // SAFETY: each chunk below writes only the entries of its own particles,
+    // `start[i]..start[i + 1]` for the `i` of the chunk, disjoint for distinct particles, and
+    // nothing else reads or writes `entries` while the handle lives.
+    let out = unsafe { Shared::new(&mut entries[..total]) };
+    ex.run(&mut scratch[..n], |s, chunk: &mut [u32]| {
+        let mut search = Search::new(&wide);
+        for k in 0..chunk.len() {
+            let i = s + k;
+            let (a, b) = (start[i] as usize, start[i + 1] as usize);
+            // SAFETY: particle i's own entries (see above).
+            let mine = unsafe { out.slice(a..b) };
+            let mut w = 0;
+            let x = pos[i];
+            search.each(lanes, i, pos, &mut |hits| {
+                for h in 0..hits.len {
+                    let j = hits.j[h] as usize;
+                    // The span's shift is `(x_i - x_j) - d`: 0 or a box length by axis.
+                    let (d, y) = (hits.d(h), pos[j]);
+                    let mut code = 0;
+                    for axis in (0..3).rev() {
+                        let shift = (x[axis] - y[axis]) - d[axis];
+                        let c = if !periodic[axis] || libm::fabs(shift) < 0.5 * length[axis] {
+                            1
+                        } else if shift > 0.0 {
+                            2
+                        } else {
+                            0
+                        };
+                        code = 3 * code + c;
+                    }
+                    mine[w] = j as u32 | (code << INDEX_BITS);
+                    w += 1;
+                }
+            });
+            debug_assert_eq!(w, b - a, "the fill finds the count's hits");
+        }
+    });
+    Some(n + 1 + total)
+}
+
+/// The search of one chunk of particles: the forward spans of the last cell, kept while the
+/// particles are of the same cell, and the hit buffer.
+struct Search<'g, 'a> {
+    grid: &'g GridView<'a>,
+    cell: usize,
+    spans: [Span; MAX_RANGES],
+    m: usize,
+    hits: Hits,
+}
+
+impl<'g, 'a> Search<'g, 'a> {
+    fn new(grid: &'g GridView<'a>) -> Self {
+        Search {
+            grid,
+            cell: usize::MAX,
+            spans: [EMPTY_SPAN; MAX_RANGES],
+            m: 0,
+            hits: Hits::default(),
+        }
+    }
+
+    /// Hands particle `i`'s forward partners to `flush`, as the pair passes' search finds
+    /// them.
+    fn each<F: FnMut(&Hits)>(&mut self, lanes: Lanes, i: usize, pos: &[DVec3], flush: &mut F) {
+        let c = self.grid.cell_of[i] as usize;
+        if c != self.cell {
+            self.m = self.grid.forward_spans(c, &mut self.spans);
+            self.cell = c;
+        }
+        let spans = &self.spans[..self.m];
+        crate::simd::gather_spans(
+            lanes,
+            self.grid,
+            pos[i],
+            spans,
+            None,
+            crate::simd::Marks::None,
+            i + 1,
+            pos,
+            &mut self.hits,
+            flush,
+        );
+    }
+}
+
+/// The positions `pos` (wrapped into the box) in the periodic images of their build
+/// positions `origin`: a particle that wrapped since the build is moved back by the box
+/// length, exactly (`x + L`), so the list's image shifts stay right without a rebuild.
+pub(crate) fn in_build_images(domain: &Domain, pos: &[DVec3], origin: &[DVec3], out: &mut [DVec3]) {
+    let (length, periodic) = (domain.size(), domain.periodic);
+    for ((o, p), q) in out.iter_mut().zip(pos).zip(origin) {
+        let mut x = *p;
+        for a in 0..3 {
+            if periodic[a] {
+                let d = q[a] - p[a];
+                if d > 0.5 * length[a] {
+                    x[a] = p[a] + length[a];
+                } else if d < -0.5 * length[a] {
+                    x[a] = p[a] - length[a];
+                }
+            }
+        }
+        *o = x;
+    }
+}
+
+/// Whether some particle has moved `√limit2` or more from its position at the build (a NaN
+/// counts as moved).
+pub(crate) fn moved_too_far(pos: &[DVec3], origin: &[DVec3], limit2: f64) -> bool {
+    pos.iter()
+        .zip(origin)
+        .any(|(p, o)| !((*p - *o).length_squared() < limit2))
+}
+
+const EMPTY_SPAN: Span = Span {
+    start: 0,
+    end: 0,
+    shift: DVec3::ZERO,
+};
