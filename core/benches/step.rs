@@ -167,7 +167,7 @@ fn passes(c: &mut Criterion) {
         for color in 0..Blocks::COLORS {
             for t in 0..blocks.in_color(color) {
                 let block = blocks.block(color, t);
-                passes::density_block(&phys, &view, &pos, &kind, block, &shared, &marks);
+                passes::density_block(&phys, &view, &pos, &kind, block, &shared, &marks, None);
             }
         }
         passes::pressure(&phys, rho, 0, pres, inv_rho);
@@ -199,6 +199,7 @@ fn passes(c: &mut Criterion) {
                         &inp,
                         blocks.block(color, t),
                         &shared,
+                        None,
                     );
                 }
             }

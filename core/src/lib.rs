@@ -95,6 +95,7 @@ pub use simd::Lanes;
 #[doc(hidden)]
 pub mod internals {
     pub use crate::grid::{cell_pass, permute, sort_pass, Blocks, GridView};
+    pub use crate::pairlist::PairList;
     pub use crate::passes::{
         density_block, density_init, forces_block, forces_finish, pressure, ForceInputs, MarksOut,
         Physics,

@@ -74,7 +74,7 @@ pub(crate) fn shift_table(length: DVec3) -> [DVec3; 32] {
 
 /// A built list over `n` particles.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct PairList<'a> {
+pub struct PairList<'a> {
     /// Particle `i`'s entries are `entries[start[i]..start[i + 1]]`.
     pub start: &'a [u32],
     /// Partner index (low [`INDEX_BITS`]) and shift code (top bits).

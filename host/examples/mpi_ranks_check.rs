@@ -53,6 +53,9 @@ fn case(name: &str) -> Result<String, String> {
                 "invasion.steps=120",
                 "invasion.picture_steps=[60, 120]",
                 "invasion.checkpoint_every=20",
+                // Decomposed runs keep no pair lists: the one-process reference searches the
+                // cells at every step too.
+                "invasion.skin=0",
             ],
         ),
         other => {

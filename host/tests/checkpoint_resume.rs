@@ -155,13 +155,27 @@ fn checkpoints_round_trip_and_bad_files_change_nothing() {
         .expect("the clock and particle count")
         + tail.len();
     assert_eq!(&payload[at..at + 4], &[0u8; 4], "no pieces");
-    let v3: Vec<u8> = [&payload[..at], &payload[at + 4..]].concat();
-    let mut file = good[..8].to_vec();
-    file.extend_from_slice(&3u32.to_le_bytes());
-    file.extend_from_slice(&(v3.len() as u64).to_le_bytes());
-    file.extend_from_slice(&v3);
-    file.extend_from_slice(&crc32fast::hash(&v3).to_le_bytes());
-    assert_eq!(Checkpoint::decode(&file, Path::new("v3")).unwrap(), ck);
+    // This scenario keeps no pair list: the last byte says no build positions follow.
+    assert_eq!(payload.last(), Some(&0u8), "no pair list's build positions");
+    let framed = |version: u32, payload: &[u8]| {
+        let mut file = good[..8].to_vec();
+        file.extend_from_slice(&version.to_le_bytes());
+        file.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        file.extend_from_slice(payload);
+        file.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+        file
+    };
+    // Version 4: the same without the pair list's flag.
+    let v4 = &payload[..payload.len() - 1];
+    assert_eq!(
+        Checkpoint::decode(&framed(4, v4), Path::new("v4")).unwrap(),
+        ck
+    );
+    let v3: Vec<u8> = [&v4[..at], &v4[at + 4..]].concat();
+    assert_eq!(
+        Checkpoint::decode(&framed(3, &v3), Path::new("v3")).unwrap(),
+        ck
+    );
 
     let before = listing(&dir);
     let bad = |name: &str, bytes: Vec<u8>| -> HostError {

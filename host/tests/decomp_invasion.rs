@@ -20,8 +20,10 @@ use std::path::{Path, PathBuf};
 
 /// The quickstart shortened: 30 relaxation steps, 300 invasion steps, a row every 10 steps,
 /// a checkpoint every 50, pictures and snapshots at steps 0 and 300; wetting walls
-/// (`s_fb = 0.02`) with the fluid put back across them.
+/// (`s_fb = 0.02`) with the fluid put back across them; no pair lists (decomposed runs
+/// keep none, so the one-process reference searches the cells at every step too).
 const SETS: &[&str] = &[
+    "invasion.skin=0",
     "invasion.relax_steps=30",
     "invasion.steps=300",
     "invasion.record_every=10",

@@ -107,6 +107,13 @@ fn an_invasion_stopped_anywhere_resumes_bitwise() {
         "{r:?}"
     );
     eprintln!("{}", r.summary_line());
+    // The quickstart keeps pair lists (skin 0.1): a resumed run rebuilds the list of the
+    // checkpoint from its build positions.
+    assert!(
+        r.pair_lists.0 > 0.0 && r.pair_lists.1 > 10,
+        "{:?}",
+        r.pair_lists
+    );
 
     // Stopped in the relaxation and in the invasion (off the checkpoint cadence), resumed.
     for (phase, step) in [(0, 17), (1, 123)] {
@@ -115,6 +122,10 @@ fn an_invasion_stopped_anywhere_resumes_bitwise() {
         assert!(r.interrupted && r.steps == step, "{r:?}");
         let ck = Checkpoint::read(&r.checkpoint).unwrap();
         assert_eq!((ck.phase as usize, ck.state.steps), (phase, step));
+        assert!(
+            ck.state.list_origin.is_some(),
+            "the checkpoint at step {step} holds its list's build positions"
+        );
         let r = resume(&dir);
         assert!(!r.interrupted && r.steps == 400, "{r:?}");
         assert_same(

@@ -504,6 +504,8 @@ mod tests {
             pos,
             time: 0.0,
             steps: 0,
+            skin: 0.0,
+            list_origin: None,
         }
     }
 
