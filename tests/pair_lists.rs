@@ -20,7 +20,8 @@ use meniscus_core::placement::uniform;
 use meniscus_core::prelude::*;
 
 /// A jittered lattice of two fluid kinds at the fracture set's density in a periodic box of
-/// side `side`, with random velocities of up to `speed / 2` per axis.
+/// side `side`, with random velocities of up to `speed / 2` per axis, over a layer of
+/// boundary particles (kind 2) below `y = 0.8`.
 fn liquid(dim: Dim, side: f64, seed: u64, speed: f64) -> Vec<(DVec3, DVec3, u8)> {
     let mut rng = SplitMix::new(seed);
     let dx = match dim {
@@ -43,7 +44,14 @@ fn liquid(dim: Dim, side: f64, seed: u64, speed: f64) -> Vec<(DVec3, DVec3, u8)>
                 if dim == Dim::Two {
                     p.z = 0.0;
                 }
-                out.push((p, v, (uniform(&mut rng) < 0.3) as u8));
+                // A layer of immobile boundary particles along y = 0 (pairs of two of them
+                // are not listed: their density terms are fixed).
+                let kind = if p.y < 0.8 {
+                    2
+                } else {
+                    (uniform(&mut rng) < 0.3) as u8
+                };
+                out.push((p, v, kind));
             }
         }
     }
@@ -82,8 +90,11 @@ fn make<'a>(
     sim.set_interaction(a, a, 0.01).unwrap();
     sim.set_interaction(a, b, 0.004).unwrap();
     sim.set_interaction(b, b, 0.02).unwrap();
+    let wall = sim.add_kind(Kind::boundary(1.2, 1.0)).unwrap();
+    sim.set_interaction(a, wall, 0.006).unwrap();
+    sim.set_interaction(b, wall, 0.003).unwrap();
     for &(p, v, k) in particles {
-        let kind = if k == 0 { a } else { b };
+        let kind = [a, b, wall][k as usize];
         sim.add_particle(Particle {
             pos: p,
             vel: v,
@@ -274,6 +285,24 @@ fn changing_the_particles_rebuilds_the_list() {
     sim.retain(|i, _| i != 5);
     sim.step().unwrap();
     assert_eq!(sim.pair_list_builds(), builds + 2, "a removed particle");
+    // A heavier boundary kind: the fixed densities of the boundary layer follow.
+    sim.kinds_mut()
+        .set(KindId(2), Kind::boundary(2.0, 1.0))
+        .unwrap();
+    sim.step().unwrap();
+    assert_eq!(sim.pair_list_builds(), builds + 3, "a changed kind");
+    let (domain, kernel) = (sim.config().domain, *sim.kernel());
+    let (pos, kind) = (sim.positions(), sim.kind_indices());
+    for i in (0..sim.len()).filter(|&i| kind[i] == 2) {
+        let rho: f64 = (0..sim.len())
+            .map(|j| {
+                let r = domain.min_image(pos[i], pos[j]).length();
+                sim.kinds().mass(kind[j]) * kernel.w(r)
+            })
+            .sum();
+        let got = sim.densities()[i];
+        assert!((got - rho).abs() <= 1e-12 * rho, "boundary particle {i}: {got} against {rho}");
+    }
 }
 
 #[test]

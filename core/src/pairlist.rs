@@ -23,6 +23,10 @@
 //! the positions saved at the last build ([`crate::Simulation::pair_list_origin`]), so it
 //! continues bitwise.
 //!
+//! Pairs of two immobile particles are not listed: their positions never change, so their
+//! density terms are summed once per build into a fixed share of each one's density
+//! ([`fixed_densities`]), and they have no force terms (the force pass drops them anyway).
+//!
 //! The list is the caller's memory ([`crate::Buffers::with_pair_list`]): the build positions
 //! and the current ones in the build's images, `n + 1` starts and the entries. Any change of the particle set between steps (added,
 //! removed, ids restored) rebuilds it at the next step.
@@ -30,6 +34,8 @@
 use crate::domain::Domain;
 use crate::exec::Executor;
 use crate::grid::{GridView, Hits, Span, MAX_RANGES};
+use crate::kinds::KindTable;
+use crate::passes::Physics;
 use crate::scatter::Shared;
 use crate::simd::Lanes;
 use glam::DVec3;
@@ -134,15 +140,20 @@ impl PairList<'_> {
 /// search's hits in its order), so the list is the same for every executor and lanes.
 /// Returns the words used, or `None` when they do not fit.
 #[allow(unsafe_code)] // `Shared`, with its contract argued at the call.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn build<E: Executor>(
     ex: &E,
     lanes: Lanes,
     grid: &GridView<'_>,
     pos: &[DVec3],
+    (kind, kinds): (&[u8], &KindTable),
     cut2: f64,
     words: &mut [u32],
     scratch: &mut [u32],
 ) -> Option<usize> {
+    // Pairs of two immobile particles are left out: their density terms are fixed
+    // ([`fixed_densities`]) and they have no force terms.
+    let listed = |mobile_i: bool, j: u32| mobile_i || kinds.mobile(kind[j as usize]);
     let n = pos.len();
     if words.len() < n + 1 {
         return None;
@@ -157,7 +168,16 @@ pub(crate) fn build<E: Executor>(
         let mut search = Search::new(&wide);
         for (k, c) in counts.iter_mut().enumerate() {
             let mut count = 0u32;
-            search.each(lanes, s + k, pos, &mut |hits| count += hits.len as u32);
+            let mobile = kinds.mobile(kind[s + k]);
+            search.each(lanes, s + k, pos, &mut |hits| {
+                if mobile {
+                    count += hits.len as u32;
+                } else {
+                    for &j in &hits.j[..hits.len] {
+                        count += listed(false, j) as u32;
+                    }
+                }
+            });
             *c = count;
         }
     });
@@ -184,9 +204,12 @@ pub(crate) fn build<E: Executor>(
             // SAFETY: particle i's own entries (see above).
             let mine = unsafe { out.slice(a..b) };
             let mut w = 0;
-            let x = pos[i];
+            let (x, mobile) = (pos[i], kinds.mobile(kind[i]));
             search.each(lanes, i, pos, &mut |hits| {
                 for h in 0..hits.len {
+                    if !listed(mobile, hits.j[h]) {
+                        continue;
+                    }
                     let j = hits.j[h] as usize;
                     // The span's shift is `(x_i - x_j) - d`: 0 or a box length by axis.
                     let (d, y) = (hits.d(h), pos[j]);
@@ -210,6 +233,35 @@ pub(crate) fn build<E: Executor>(
         }
     });
     Some(n + 1 + total)
+}
+
+/// The fixed share of each immobile particle's density \[9\]: `Σ m_j W_ij` over its immobile
+/// partners `j ≠ i` within the support, found by a full query of `grid`
+/// ([`GridView::for_each_neighbor`]) and summed in its order; zero for mobile particles. As
+/// immobile particles never move, it holds until the particle set changes.
+pub(crate) fn fixed_densities<E: Executor>(
+    ex: &E,
+    grid: &GridView<'_>,
+    pos: &[DVec3],
+    kind: &[u8],
+    phys: &Physics,
+    out: &mut [f64],
+) {
+    let kinds = &phys.kinds;
+    ex.run(out, |s, chunk: &mut [f64]| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = s + k;
+            let mut sum = 0.0;
+            if !kinds.mobile(kind[i]) {
+                grid.for_each_neighbor(i, pos, |j, _, r2| {
+                    if j != i && !kinds.mobile(kind[j]) {
+                        sum += kinds.mass(kind[j]) * phys.kernel.w(libm::sqrt(r2));
+                    }
+                });
+            }
+            *o = sum;
+        }
+    });
 }
 
 /// The search of one chunk of particles: the forward spans of the last cell, kept while the

@@ -62,6 +62,22 @@ pub fn density_init(phys: &Physics, kind: &[u8], start: usize, rho: &mut [f64]) 
     }
 }
 
+/// [`density_init`] with a pair list: the self term plus the fixed share `fixed` of the
+/// density that immobile partners give an immobile particle (zero for mobile ones), which
+/// the list leaves out (`crate::pairlist`).
+pub fn density_init_listed(
+    phys: &Physics,
+    kind: &[u8],
+    fixed: &[f64],
+    start: usize,
+    rho: &mut [f64],
+) {
+    let w0 = phys.kernel.w(0.0);
+    for (k, rho_i) in rho.iter_mut().enumerate() {
+        *rho_i = phys.kinds.mass(kind[start + k]) * w0 + fixed[start + k];
+    }
+}
+
 /// The pairs of block `(outer, middle)` in the density sum \[9\]: `ρ_i += m_j W_ij` and
 /// `ρ_j += m_i W_ij`, each pair once. Run only blocks of one [`crate::grid::Blocks`] color at
 /// a time: they write to disjoint particles.

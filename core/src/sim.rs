@@ -187,6 +187,9 @@ pub struct Simulation<S: Storage> {
     shifts: [DVec3; 32],
     list_builds: u64,
     list_overflowed: bool,
+    /// The kinds the list was built with (the fixed densities depend on their masses and
+    /// mobility: a change rebuilds it).
+    list_kinds: KindTable,
     /// The lattice the grid was last built on (`spec`, or `list_spec` with lists).
     built: GridSpec,
 }
@@ -265,6 +268,7 @@ impl<S: Storage> Simulation<S> {
             shifts: pairlist::shift_table(config.domain.size()),
             list_builds: 0,
             list_overflowed: false,
+            list_kinds: KindTable::new(),
             built: spec,
         })
     }
@@ -326,15 +330,22 @@ impl<S: Storage> Simulation<S> {
                 allowed: "at most 2^27 particles with pair lists",
             });
         }
-        let (origin, words) = {
+        let (origin, fixed, words) = {
             let b = self.store.buffers();
-            (b.list_origin.len(), b.pair_list.len())
+            (b.list_origin.len(), b.list_fixed.len(), b.pair_list.len())
         };
         if origin < 2 * self.capacity {
             return Err(ConfigError::BufferTooSmall {
                 buffer: "pair list origin",
                 needed: 2 * self.capacity,
                 got: origin,
+            });
+        }
+        if fixed < self.capacity {
+            return Err(ConfigError::BufferTooSmall {
+                buffer: "pair list densities",
+                needed: self.capacity,
+                got: fixed,
             });
         }
         if words < self.capacity + 1 {
@@ -414,6 +425,8 @@ impl<S: Storage> Simulation<S> {
         let n = self.len;
         self.store.buffers().list_origin[..n].copy_from_slice(origin);
         self.list = ListState::Restored;
+        // The list is rebuilt with the kinds restored before it.
+        self.list_kinds = self.physics.kinds;
         self.fresh = false;
         Ok(())
     }
@@ -1000,7 +1013,9 @@ impl<S: Storage> Simulation<S> {
         let (no, na) = (n.min(origin.len()), n.min(at.len()));
         let (origin, at) = (&mut origin[..no], &mut at[..na]);
         let (rebuild, from_origin) = match self.list {
-            ListState::Valid | ListState::Restored if listing => {
+            ListState::Valid | ListState::Restored
+                if listing && self.physics.kinds == self.list_kinds =>
+            {
                 pairlist::in_build_images(&domain, &b.pos[..n], origin, at);
                 let half = 0.5 * self.skin * (1.0 - 1e-9);
                 let moved = pairlist::moved_too_far(at, origin, half * half);
@@ -1047,10 +1062,31 @@ impl<S: Storage> Simulation<S> {
                 let cut = libm::sqrt(spec.support2()) + self.skin;
                 let lanes = self.physics.lanes;
                 let scratch = &mut b.order[..n];
-                match pairlist::build(ex, lanes, &view, origin, cut * cut, b.pair_list, scratch) {
+                let kinds = (&b.kind[..n], &self.physics.kinds);
+                let built = pairlist::build(
+                    ex,
+                    lanes,
+                    &view,
+                    origin,
+                    kinds,
+                    cut * cut,
+                    b.pair_list,
+                    scratch,
+                );
+                match built {
                     Some(_) => {
                         self.list = ListState::Valid;
                         self.list_builds += 1;
+                        self.list_kinds = self.physics.kinds;
+                        let fixed = &mut b.list_fixed[..n];
+                        pairlist::fixed_densities(
+                            ex,
+                            &view,
+                            origin,
+                            &b.kind[..n],
+                            &self.physics,
+                            fixed,
+                        );
                     }
                     None => {
                         self.list = ListState::Off;
@@ -1069,9 +1105,16 @@ impl<S: Storage> Simulation<S> {
         // With a list, the pair passes read the positions in the build's periodic images.
         let pair_pos: &[DVec3] = if list.is_some() { at } else { &b.pos[..n] };
         let (pos, kind, phys) = (pair_pos, &b.kind[..n], &self.physics);
-        ex.run(&mut b.rho[..n], |s, r| {
-            passes::density_init(phys, kind, s, r)
-        });
+        if list.is_some() {
+            let fixed = &b.list_fixed[..n];
+            ex.run(&mut b.rho[..n], |s, r| {
+                passes::density_init_listed(phys, kind, fixed, s, r)
+            });
+        } else {
+            ex.run(&mut b.rho[..n], |s, r| {
+                passes::density_init(phys, kind, s, r)
+            });
+        }
         {
             // SAFETY: the handle is used only by the tasks below, one color at a time; the
             // tasks of one color write to disjoint particles (`Blocks`), and `E: Executor`

@@ -106,6 +106,9 @@ macro_rules! define_buffers {
             /// the positions at the last list build (the first `capacity`), then the current
             /// ones in the build's periodic images (the next `capacity`; or empty: no lists)...
             pub(crate) list_origin: &'a mut [DVec3],
+            /// ... the fixed part of each immobile particle's density (its immobile partners'
+            /// share, which the list leaves out), one per particle...
+            pub(crate) list_fixed: &'a mut [f64],
             /// ... and the list's words: `particles + 1` starts, then the entries.
             pub(crate) pair_list: &'a mut [u32],
         }
@@ -185,6 +188,7 @@ macro_rules! define_buffers {
                     cell_start: &mut *self.cell_start,
                     pair_marks: &mut *self.pair_marks,
                     list_origin: &mut *self.list_origin,
+                    list_fixed: &mut *self.list_fixed,
                     pair_list: &mut *self.pair_list,
                 }
             }
@@ -264,6 +268,7 @@ macro_rules! define_buffers {
                         ),
                         pair_marks: &mut [],
                         list_origin: &mut [],
+                        list_fixed: &mut [],
                         pair_list: &mut [],
                     }
                 }
@@ -317,6 +322,7 @@ macro_rules! define_buffers {
                     cell_start: &mut self.cell_start,
                     pair_marks: &mut [],
                     list_origin: &mut [],
+                    list_fixed: &mut [],
                     pair_list: &mut [],
                 }
             }
@@ -358,13 +364,21 @@ impl<'a> Buffers<'a> {
     /// The same buffers with storage for pair lists kept over several steps
     /// ([`crate::Simulation::set_pair_list_skin`]): `origin` holds the positions at the last
     /// list build and the current ones in that build's periodic images (two per particle of
-    /// the capacity), `words` the list (the capacity plus
+    /// the capacity), `fixed` the share of each immobile particle's density that its
+    /// immobile partners give (one per particle: the list leaves pairs of two immobile
+    /// particles out, as their positions never change), `words` the list (the capacity plus
     /// one starts, then about [`Buffers::pair_list_words_per_particle`] entries per
     /// particle). Lists are used only when both are long enough; a list that outgrows
     /// `words` turns them off for the rest of the run ([`crate::Simulation::pair_list_overflowed`]).
-    pub fn with_pair_list(self, origin: &'a mut [DVec3], words: &'a mut [u32]) -> Self {
+    pub fn with_pair_list(
+        self,
+        origin: &'a mut [DVec3],
+        fixed: &'a mut [f64],
+        words: &'a mut [u32],
+    ) -> Self {
         Buffers {
             list_origin: origin,
+            list_fixed: fixed,
             pair_list: words,
             ..self
         }

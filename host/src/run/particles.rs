@@ -111,6 +111,10 @@ impl Protocol for Particles {
         0
     }
 
+    fn skin(&self, _phase: usize) -> f64 {
+        self.exp.scenario.kernel.skin
+    }
+
     fn walls(&self, _phase: usize) -> (&[WallDef], f64) {
         (&self.exp.walls, self.exp.beta_max)
     }

@@ -21,6 +21,7 @@ pub struct HostStorage {
     pair_marks: Vec<u8>,
     /// The optional pair-list storage ([`HostStorage::with_pair_list`]).
     list_origin: Vec<meniscus_core::DVec3>,
+    list_fixed: Vec<f64>,
     pair_list: Vec<u32>,
     particles: usize,
     cells: usize,
@@ -46,6 +47,7 @@ impl HostStorage {
             words: vec![0; words],
             pair_marks: vec![0; particles * Buffers::PAIR_MARKS_PER_PARTICLE],
             list_origin: Vec::new(),
+            list_fixed: Vec::new(),
             pair_list: Vec::new(),
             particles,
             cells,
@@ -61,7 +63,7 @@ impl HostStorage {
     }
 
     /// The same storage with room for pair lists kept over steps
-    /// ([`Buffers::with_pair_list`]): two positions and `entries` list entries per
+    /// ([`Buffers::with_pair_list`]): two positions, a density and `entries` list entries per
     /// particle (see [`Buffers::pair_list_words_per_particle`]). The hit-mask scratch, which
     /// only the per-step search reads, is dropped.
     pub fn with_pair_list(mut self, entries: usize) -> Self {
@@ -71,6 +73,7 @@ impl HostStorage {
             .and_then(|w| w.checked_add(self.particles + 1))
             .expect("a pair list whose size can be addressed");
         self.list_origin = vec![meniscus_core::DVec3::ZERO; 2 * self.particles];
+        self.list_fixed = vec![0.0; self.particles];
         self.pair_list = vec![0; words];
         self.pair_marks = Vec::new();
         self
@@ -104,6 +107,7 @@ impl HostStorage {
         self.words.len() * std::mem::size_of::<u64>()
             + self.pair_marks.len()
             + std::mem::size_of_val(self.list_origin.as_slice())
+            + std::mem::size_of_val(self.list_fixed.as_slice())
             + std::mem::size_of_val(self.pair_list.as_slice())
     }
 
@@ -112,7 +116,11 @@ impl HostStorage {
         Buffers::in_words(&mut self.words, self.particles, self.cells)
             .expect("HostStorage::new sized the block with Buffers::words_for")
             .with_pair_marks(&mut self.pair_marks)
-            .with_pair_list(&mut self.list_origin, &mut self.pair_list)
+            .with_pair_list(
+                &mut self.list_origin,
+                &mut self.list_fixed,
+                &mut self.pair_list,
+            )
     }
 }
 

@@ -84,11 +84,24 @@ pub struct DomainSpec {
 pub struct KernelSpec {
     /// The support radius `3h` (1 in the paper's units).
     pub range: f64,
+    /// The pair lists' skin, a length (0, the default: search the cells at every step):
+    /// lists of the partners within `range + skin` kept until a particle has moved half of
+    /// it (MODEL.md, "Neighbour search"; about `0.1 range` is a good choice). Only
+    /// one-process runs keep lists; results differ from a run without in the last bits.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub skin: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for KernelSpec {
     fn default() -> Self {
-        KernelSpec { range: 1.0 }
+        KernelSpec {
+            range: 1.0,
+            skin: 0.0,
+        }
     }
 }
 
