@@ -261,6 +261,25 @@ fn a_run_resumed_with_its_list_origin_continues_bitwise() {
     }
 }
 
+/// Every boundary particle's density against a brute-force sum \[9\].
+fn boundary_densities_by_brute_force(sim: &Simulation<Buffers<'_>>, what: &str) {
+    let (domain, kernel) = (sim.config().domain, *sim.kernel());
+    let (pos, kind) = (sim.positions(), sim.kind_indices());
+    for i in (0..sim.len()).filter(|&i| kind[i] == 2) {
+        let rho: f64 = (0..sim.len())
+            .map(|j| {
+                let r = domain.min_image(pos[i], pos[j]).length();
+                sim.kinds().mass(kind[j]) * kernel.w(r)
+            })
+            .sum();
+        let got = sim.densities()[i];
+        assert!(
+            (got - rho).abs() <= 1e-12 * rho,
+            "{what}: boundary particle {i}: {got} against {rho}"
+        );
+    }
+}
+
 #[test]
 fn changing_the_particles_rebuilds_the_list() {
     let (dim, side) = (Dim::Two, 4.0);
@@ -282,27 +301,32 @@ fn changing_the_particles_rebuilds_the_list() {
     assert!(sim.pair_list_origin().is_none(), "the list is out of date");
     sim.step().unwrap();
     assert_eq!(sim.pair_list_builds(), builds + 1, "an added particle");
-    sim.retain(|i, _| i != 5);
+    boundary_densities_by_brute_force(&sim, "a fluid particle added");
+    // Fluid particles removed (the fixed boundary densities move with the rest), then a
+    // boundary particle (they are recomputed).
+    let kinds = sim.kind_indices().to_vec();
+    let fluid: Vec<usize> = (0..sim.len()).filter(|&i| kinds[i] != 2).take(3).collect();
+    sim.retain(|i, _| !fluid.contains(&i));
     sim.step().unwrap();
-    assert_eq!(sim.pair_list_builds(), builds + 2, "a removed particle");
+    assert_eq!(
+        sim.pair_list_builds(),
+        builds + 2,
+        "removed fluid particles"
+    );
+    boundary_densities_by_brute_force(&sim, "fluid particles removed");
+    let kinds = sim.kind_indices().to_vec();
+    let wall = (0..sim.len()).find(|&i| kinds[i] == 2).unwrap();
+    sim.retain(|i, _| i != wall);
+    sim.step().unwrap();
+    boundary_densities_by_brute_force(&sim, "a boundary particle removed");
+    let builds = builds + 1;
     // A heavier boundary kind: the fixed densities of the boundary layer follow.
     sim.kinds_mut()
         .set(KindId(2), Kind::boundary(2.0, 1.0))
         .unwrap();
     sim.step().unwrap();
     assert_eq!(sim.pair_list_builds(), builds + 3, "a changed kind");
-    let (domain, kernel) = (sim.config().domain, *sim.kernel());
-    let (pos, kind) = (sim.positions(), sim.kind_indices());
-    for i in (0..sim.len()).filter(|&i| kind[i] == 2) {
-        let rho: f64 = (0..sim.len())
-            .map(|j| {
-                let r = domain.min_image(pos[i], pos[j]).length();
-                sim.kinds().mass(kind[j]) * kernel.w(r)
-            })
-            .sum();
-        let got = sim.densities()[i];
-        assert!((got - rho).abs() <= 1e-12 * rho, "boundary particle {i}: {got} against {rho}");
-    }
+    boundary_densities_by_brute_force(&sim, "a heavier boundary kind");
 }
 
 #[test]

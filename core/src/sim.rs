@@ -190,6 +190,11 @@ pub struct Simulation<S: Storage> {
     /// The kinds the list was built with (the fixed densities depend on their masses and
     /// mobility: a change rebuilds it).
     list_kinds: KindTable,
+    /// The fixed densities (`list_fixed`) hold for the particles in their current order:
+    /// moved with them by the sort and by removals, cleared when an immobile particle comes
+    /// or goes. Immobile particles never move and a cell's particles are in id order, so a
+    /// fixed density computed at any build has the same bits.
+    fixed_valid: bool,
     /// The lattice the grid was last built on (`spec`, or `list_spec` with lists).
     built: GridSpec,
 }
@@ -269,6 +274,7 @@ impl<S: Storage> Simulation<S> {
             list_builds: 0,
             list_overflowed: false,
             list_kinds: KindTable::new(),
+            fixed_valid: false,
             built: spec,
         })
     }
@@ -366,6 +372,7 @@ impl<S: Storage> Simulation<S> {
         self.skin = skin;
         self.list_spec = spec;
         self.list = ListState::Stale;
+        self.fixed_valid = false;
         self.list_overflowed = false;
         self.fresh = false;
         Ok(())
@@ -425,6 +432,7 @@ impl<S: Storage> Simulation<S> {
         let n = self.len;
         self.store.buffers().list_origin[..n].copy_from_slice(origin);
         self.list = ListState::Restored;
+        self.fixed_valid = false;
         // The list is rebuilt with the kinds restored before it.
         self.list_kinds = self.physics.kinds;
         self.fresh = false;
@@ -693,6 +701,12 @@ impl<S: Storage> Simulation<S> {
         b.wall_d[i] = f64::INFINITY;
         b.kind[i] = p.kind.0;
         b.id[i] = m.id;
+        // The fixed boundary densities stay good for a mobile newcomer (its share is 0).
+        let mobile = self.physics.kinds.mobile(p.kind.0);
+        match b.list_fixed.get_mut(i) {
+            Some(f) if mobile => *f = 0.0,
+            _ => self.fixed_valid = false,
+        }
         self.len += 1;
         self.particles_changed();
         Ok(i)
@@ -806,6 +820,8 @@ impl<S: Storage> Simulation<S> {
     /// Keeps the particles for which `keep(index, particle, id)` is true, in their order.
     fn compact<F: FnMut(usize, &Particle, u32) -> bool>(&mut self, mut keep: F) -> usize {
         let b = &mut self.store.buffers();
+        let kinds = &self.physics.kinds;
+        let fixed = b.list_fixed.len() >= self.len;
         let mut w = 0;
         for r in 0..self.len {
             let p = Particle {
@@ -816,8 +832,14 @@ impl<S: Storage> Simulation<S> {
             if keep(r, &p, b.id[r]) {
                 if w != r {
                     b.move_particle(r, w);
+                    if fixed {
+                        b.list_fixed[w] = b.list_fixed[r];
+                    }
                 }
                 w += 1;
+            } else if !kinds.mobile(p.kind.0) {
+                // An immobile particle gone: its partners' fixed densities change.
+                self.fixed_valid = false;
             }
         }
         let removed = self.len - w;
@@ -832,6 +854,7 @@ impl<S: Storage> Simulation<S> {
     /// Removes every particle.
     pub fn clear(&mut self) {
         self.len = 0;
+        self.fixed_valid = false;
         self.particles_changed();
     }
 
@@ -1003,6 +1026,11 @@ impl<S: Storage> Simulation<S> {
         let listing = H::KEEPS_PAIR_LISTS && self.list != ListState::Off;
         if !listing {
             self.list_stale();
+            // The sort below moves the particles without the fixed densities.
+            self.fixed_valid = false;
+        }
+        if self.physics.kinds != self.list_kinds {
+            self.fixed_valid = false;
         }
         let b = &mut self.store.buffers();
         let cap = self.capacity;
@@ -1042,6 +1070,9 @@ impl<S: Storage> Simulation<S> {
             if from_origin {
                 grid::permute(&mut b.order[..n], origin);
             }
+            if self.fixed_valid && listing {
+                grid::permute(&mut b.order[..n], &mut b.list_fixed[..n]);
+            }
             for c in 0..spec.cells() {
                 let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
                 b.cell_of[c0..c1].fill(c as u32);
@@ -1078,19 +1109,24 @@ impl<S: Storage> Simulation<S> {
                         self.list = ListState::Valid;
                         self.list_builds += 1;
                         self.list_kinds = self.physics.kinds;
-                        let fixed = &mut b.list_fixed[..n];
-                        pairlist::fixed_densities(
-                            ex,
-                            &view,
-                            origin,
-                            &b.kind[..n],
-                            &self.physics,
-                            fixed,
-                        );
+                        if !self.fixed_valid {
+                            let fixed = &mut b.list_fixed[..n];
+                            let kind = &b.kind[..n];
+                            pairlist::fixed_densities(
+                                ex,
+                                &view,
+                                origin,
+                                kind,
+                                &self.physics,
+                                fixed,
+                            );
+                            self.fixed_valid = true;
+                        }
                     }
                     None => {
                         self.list = ListState::Off;
                         self.list_overflowed = true;
+                        self.fixed_valid = false;
                     }
                 }
             }

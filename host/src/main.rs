@@ -128,7 +128,7 @@ enum Command {
         lanes: LanesArg,
         /// The pair lists' skin in units of h: lists of partners within 3h + skin kept until
         /// a particle has moved half of it (0: search the cells at every step).
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.3)]
         skin: f64,
         /// Print one JSON object.
         #[arg(long)]

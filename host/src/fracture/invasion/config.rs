@@ -130,9 +130,12 @@ fn default_checkpoint_every() -> u64 {
     200
 }
 
-/// The invasion's default skin: 0.1 (0.3 h).
+/// The invasion's default skin: 0.3 (0.9 h). Measured over the first 800 steps of Fig. 8 at
+/// the paper's scale (docs/PERFORMANCE.md): 42.8 s without lists, 38.0, 33.7 and 31.0 s with
+/// skins 0.1, 0.2 and 0.3 (200, 127 and 83 lists built; the operators' cadence rebuilds at
+/// least every 10 steps).
 pub fn default_skin() -> f64 {
-    0.1
+    0.3
 }
 
 impl InvasionConfig {
