@@ -222,6 +222,31 @@ fn lists_keep_the_bits_across_executors_and_lanes() {
     }
 }
 
+/// A new simulation over `store` from `first`'s particles, ids, clock and accelerations, as
+/// a checkpoint restores one (the skin is left to the caller).
+fn restored<'a>(
+    store: &'a mut HostStorage,
+    dim: Dim,
+    side: f64,
+    first: &Simulation<Buffers<'_>>,
+) -> Simulation<Buffers<'a>> {
+    let mut resumed = make(store, dim, side, &[], 0.0);
+    for i in 0..first.len() {
+        resumed
+            .add_particle(Particle {
+                pos: first.positions()[i],
+                vel: first.velocities()[i],
+                kind: KindId(first.kind_indices()[i]),
+            })
+            .unwrap();
+    }
+    resumed.restore_ids(first.ids(), first.next_id()).unwrap();
+    resumed.set_clock(first.time(), first.steps()).unwrap();
+    let acc = first.accelerations_for_next_step().unwrap().to_vec();
+    resumed.restore_accelerations(&acc).unwrap();
+    resumed
+}
+
 #[test]
 fn a_run_resumed_with_its_list_origin_continues_bitwise() {
     let (dim, side) = (Dim::Three, 3.4);
@@ -234,22 +259,8 @@ fn a_run_resumed_with_its_list_origin_continues_bitwise() {
         let mut first = make(&mut s1, dim, side, &particles, 0.1);
         first.run(stop).unwrap();
         let origin = first.pair_list_origin().expect("a list in use").to_vec();
-        let acc = first.accelerations_for_next_step().unwrap().to_vec();
-        // A new simulation from the saved state, as a checkpoint restores one.
         let mut s2 = storage(dim, particles.len(), 0.1);
-        let mut resumed = make(&mut s2, dim, side, &[], 0.0);
-        for i in 0..first.len() {
-            resumed
-                .add_particle(Particle {
-                    pos: first.positions()[i],
-                    vel: first.velocities()[i],
-                    kind: KindId(first.kind_indices()[i]),
-                })
-                .unwrap();
-        }
-        resumed.restore_ids(first.ids(), first.next_id()).unwrap();
-        resumed.set_clock(first.time(), first.steps()).unwrap();
-        resumed.restore_accelerations(&acc).unwrap();
+        let mut resumed = restored(&mut s2, dim, side, &first);
         resumed.set_pair_list_skin(0.1).unwrap();
         resumed.restore_pair_list_origin(&origin).unwrap();
         resumed.run(40 - stop).unwrap();
@@ -263,9 +274,14 @@ fn a_run_resumed_with_its_list_origin_continues_bitwise() {
 
 /// Every boundary particle's density against a brute-force sum \[9\].
 fn boundary_densities_by_brute_force(sim: &Simulation<Buffers<'_>>, what: &str) {
+    densities_by_brute_force(sim, what, |k| k == 2);
+}
+
+/// The density of every particle whose kind passes `which` against a brute-force sum \[9\].
+fn densities_by_brute_force(sim: &Simulation<Buffers<'_>>, what: &str, which: fn(u8) -> bool) {
     let (domain, kernel) = (sim.config().domain, *sim.kernel());
     let (pos, kind) = (sim.positions(), sim.kind_indices());
-    for i in (0..sim.len()).filter(|&i| kind[i] == 2) {
+    for i in (0..sim.len()).filter(|&i| which(kind[i])) {
         let rho: f64 = (0..sim.len())
             .map(|j| {
                 let r = domain.min_image(pos[i], pos[j]).length();
@@ -275,7 +291,8 @@ fn boundary_densities_by_brute_force(sim: &Simulation<Buffers<'_>>, what: &str) 
         let got = sim.densities()[i];
         assert!(
             (got - rho).abs() <= 1e-12 * rho,
-            "{what}: boundary particle {i}: {got} against {rho}"
+            "{what}: particle {i} (kind {}): {got} against {rho}",
+            kind[i]
         );
     }
 }
@@ -318,14 +335,18 @@ fn changing_the_particles_rebuilds_the_list() {
     let wall = (0..sim.len()).find(|&i| kinds[i] == 2).unwrap();
     sim.retain(|i, _| i != wall);
     sim.step().unwrap();
+    assert_eq!(
+        sim.pair_list_builds(),
+        builds + 3,
+        "a removed boundary particle"
+    );
     boundary_densities_by_brute_force(&sim, "a boundary particle removed");
-    let builds = builds + 1;
     // A heavier boundary kind: the fixed densities of the boundary layer follow.
     sim.kinds_mut()
         .set(KindId(2), Kind::boundary(2.0, 1.0))
         .unwrap();
     sim.step().unwrap();
-    assert_eq!(sim.pair_list_builds(), builds + 3, "a changed kind");
+    assert_eq!(sim.pair_list_builds(), builds + 4, "a changed kind");
     boundary_densities_by_brute_force(&sim, "a heavier boundary kind");
 }
 
@@ -343,6 +364,61 @@ fn a_list_that_outgrows_its_storage_turns_lists_off() {
     assert_eq!((b.pair_list_skin(), b.pair_list_builds()), (0.0, 0));
     assert!(b.pair_list_origin().is_none());
     let d = difference(&a, &b);
+    assert!(d < 1e-9, "{d:e}");
+}
+
+#[test]
+fn a_run_resumed_after_an_overflow_keeps_its_lists_off() {
+    let (dim, side) = (Dim::Two, 4.0);
+    let particles = liquid(dim, side, 9, 0.3);
+    let tight = || HostStorage::new(particles.len() + 8, 1 << 14).with_pair_list(3);
+    let mut s0 = tight();
+    let mut whole = make(&mut s0, dim, side, &particles, 0.1);
+    whole.run(12).unwrap();
+    assert!(whole.pair_list_overflowed());
+    let mut s1 = tight();
+    let mut first = make(&mut s1, dim, side, &particles, 0.1);
+    first.run(5).unwrap();
+    // Resumed with room enough for lists: the overflow restored keeps them off.
+    let mut s2 = storage(dim, particles.len(), 0.1);
+    let mut resumed = restored(&mut s2, dim, side, &first);
+    resumed.set_pair_list_skin(0.1).unwrap();
+    resumed.restore_pair_list_overflow();
+    resumed.run(7).unwrap();
+    assert!(resumed.pair_list_overflowed());
+    assert_eq!(
+        (resumed.pair_list_skin(), resumed.pair_list_builds()),
+        (0.0, 0)
+    );
+    assert_eq!(state_hash(&resumed), state_hash(&whole));
+}
+
+#[test]
+fn a_restored_list_that_overflows_still_finds_every_partner() {
+    let (dim, side) = (Dim::Two, 4.0);
+    let particles = liquid(dim, side, 13, 0.6);
+    let mut s0 = storage(dim, particles.len(), 0.2);
+    let mut whole = make(&mut s0, dim, side, &particles, 0.2);
+    whole.run(6).unwrap();
+    let origin = whole.pair_list_origin().expect("a list in use").to_vec();
+    // The particles have moved since the build: the overflowing rebuild sorts them from
+    // the build positions, then again from their own for the search that replaces it.
+    let moved = (0..whole.len())
+        .map(|i| {
+            let d = whole.config().domain;
+            d.min_image(whole.positions()[i], origin[i]).length()
+        })
+        .fold(0.0, f64::max);
+    assert!(moved > 0.01, "moved {moved}");
+    let mut s1 = HostStorage::new(particles.len() + 8, 1 << 14).with_pair_list(3);
+    let mut resumed = restored(&mut s1, dim, side, &whole);
+    resumed.set_pair_list_skin(0.2).unwrap();
+    resumed.restore_pair_list_origin(&origin).unwrap();
+    resumed.step().unwrap();
+    assert!(resumed.pair_list_overflowed());
+    densities_by_brute_force(&resumed, "after the overflow", |_| true);
+    whole.step().unwrap();
+    let d = difference(&whole, &resumed);
     assert!(d < 1e-9, "{d:e}");
 }
 

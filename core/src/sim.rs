@@ -125,6 +125,37 @@ impl Config {
 }
 
 /// The value of a result that cannot fail (a step or evaluation without a halo).
+/// Sorts the first `n` particles into the cells of `spec` by `from` (their positions, or a
+/// pair list's build positions), in the deterministic (cell, id) order, and labels each slot
+/// with its cell. With `forces_follow`, `a(t)` is not moved.
+fn sort_into_cells<E: Executor>(
+    ex: &E,
+    spec: &GridSpec,
+    b: &mut crate::storage::Buffers<'_>,
+    n: usize,
+    from: Option<&[DVec3]>,
+    forces_follow: bool,
+) {
+    {
+        let from = from.unwrap_or(&b.pos[..n]);
+        ex.run(&mut b.cell_of[..n], |s, out| {
+            grid::cell_pass(spec, from, s, out)
+        });
+    }
+    grid::sort_pass(
+        spec,
+        &b.cell_of[..n],
+        &b.id[..n],
+        b.cell_start,
+        &mut b.order[..n],
+    );
+    b.permute_into_cell_order(n, forces_follow);
+    for c in 0..spec.cells() {
+        let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
+        b.cell_of[c0..c1].fill(c as u32);
+    }
+}
+
 fn never(r: Result<(), core::convert::Infallible>) {
     match r {
         Ok(()) => {}
@@ -314,7 +345,7 @@ impl<S: Storage> Simulation<S> {
     /// of another skin. Only single-process steps keep lists ([`Halo::KEEPS_PAIR_LISTS`]).
     ///
     /// Errors: a negative or non-finite skin (`skin`); storage not lent or too short for the
-    /// capacity (`pair list origin`, `pair list words`); a capacity above
+    /// capacity (`pair list origin`, `pair list densities`, `pair list words`); a capacity above
     /// [`crate::MAX_LISTED_PARTICLES`]; a periodic axis shorter than `2.5 (3h + skin)` (`3`
     /// with cells of side `3h`).
     pub fn set_pair_list_skin(&mut self, skin: f64) -> Result<(), ConfigError> {
@@ -327,6 +358,9 @@ impl<S: Storage> Simulation<S> {
         if skin == 0.0 {
             self.skin = 0.0;
             self.list = ListState::Off;
+            // The next update sorts on the search's own cells, without fixed densities.
+            self.fixed_valid = false;
+            self.fresh = false;
             return Ok(());
         }
         if self.capacity > pairlist::MAX_LISTED_PARTICLES {
@@ -437,6 +471,16 @@ impl<S: Storage> Simulation<S> {
         self.list_kinds = self.physics.kinds;
         self.fresh = false;
         Ok(())
+    }
+
+    /// Keeps the pair lists off as they were when a checkpoint was taken after an overflow
+    /// ([`Self::pair_list_overflowed`]): the resumed run searches the cells at every step,
+    /// as the interrupted one did, and continues bitwise. Call it after the skin is set.
+    pub fn restore_pair_list_overflow(&mut self) {
+        self.list = ListState::Off;
+        self.list_overflowed = true;
+        self.fixed_valid = false;
+        self.fresh = false;
     }
 
     /// The pair list no longer matches the particles: rebuild it at the next grid update.
@@ -794,6 +838,8 @@ impl<S: Storage> Simulation<S> {
         }
         self.store.buffers().id[..self.len].copy_from_slice(ids);
         self.list_stale();
+        // Ids order the sort, which the fixed densities must follow.
+        self.fixed_valid = false;
         self.next_id = next_id;
         Ok(())
     }
@@ -1053,29 +1099,19 @@ impl<S: Storage> Simulation<S> {
         };
         let spec = if listing { self.list_spec } else { self.spec };
         if rebuild {
-            {
-                let from = if from_origin { &*origin } else { &b.pos[..n] };
-                ex.run(&mut b.cell_of[..n], |s, out| {
-                    grid::cell_pass(&spec, from, s, out)
-                });
-            }
-            grid::sort_pass(
+            sort_into_cells(
+                ex,
                 &spec,
-                &b.cell_of[..n],
-                &b.id[..n],
-                b.cell_start,
-                &mut b.order[..n],
+                b,
+                n,
+                from_origin.then_some(&*origin),
+                forces_follow,
             );
-            b.permute_into_cell_order(n, forces_follow);
             if from_origin {
                 grid::permute(&mut b.order[..n], origin);
             }
             if self.fixed_valid && listing {
                 grid::permute(&mut b.order[..n], &mut b.list_fixed[..n]);
-            }
-            for c in 0..spec.cells() {
-                let (c0, c1) = (b.cell_start[c] as usize, b.cell_start[c + 1] as usize);
-                b.cell_of[c0..c1].fill(c as u32);
             }
             self.built = spec;
             if listing {
@@ -1127,6 +1163,11 @@ impl<S: Storage> Simulation<S> {
                         self.list = ListState::Off;
                         self.list_overflowed = true;
                         self.fixed_valid = false;
+                        if from_origin {
+                            // The cells were sorted on the build positions: sort again on
+                            // the positions, which the per-step search reads.
+                            sort_into_cells(ex, &spec, b, n, None, forces_follow);
+                        }
                     }
                 }
             }

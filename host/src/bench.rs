@@ -69,6 +69,8 @@ pub struct BenchResult {
     pub list_builds: u64,
     /// A step that rebuilds its pair list, in mean timed steps (0 without lists).
     pub rebuild_cost: f64,
+    /// Whether a pair list outgrew its storage, which turned the lists off.
+    pub lists_overflowed: bool,
 }
 
 struct Timed<'a> {
@@ -129,8 +131,10 @@ fn bench_box(setup: &BenchSetup) -> (Config, Vec<DVec3>, &'static str) {
         Dim::Two => (setup.particles as f64).sqrt(),
         Dim::Three => (setup.particles as f64).cbrt(),
     };
-    // At least three supports per periodic axis.
-    let m = (per_axis.round() as usize).max((3.0 / dx).ceil() as usize);
+    // At least three supports per periodic axis, and three of the pair lists' reach (the
+    // support and the skin, `setup.skin` h with h = 1/3).
+    let least = 3.0 * (1.0 + setup.skin / 3.0);
+    let m = (per_axis.round() as usize).max((least / dx).ceil() as usize);
     let side = m as f64 * dx;
     let hi = match dim {
         Dim::Two => DVec3::new(side, side, 0.0),
@@ -182,7 +186,7 @@ fn bench_sim<'a>(
 }
 
 /// Runs the benchmark.
-pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
+pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::error::HostError> {
     let ex = AnyExecutor::with_threads(setup.threads)?;
     let dim = setup.dim;
     let (config, pos, eos_name) = bench_box(&setup);
@@ -196,7 +200,7 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
     let mut sim = bench_sim(config, &mut storage, &pos, setup.lanes);
     if skin > 0.0 {
         sim.set_pair_list_skin(skin)
-            .expect("a skin the benchmark box allows");
+            .map_err(|e| crate::error::HostError::Core(format!("--skin {}: {e}", setup.skin)))?;
     }
     drop(pos);
     sim.evaluate(&ex);
@@ -218,10 +222,13 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
         // A step that reuses its pair list sorts nothing and lists nothing, and one without
         // lists lists nothing: those passes count as zero.
         let mut step = timed.calls.take();
+        // A list that outgrows its storage counts its entries and fills none.
         if step.len() + 3 == per_step {
             step.splice(1..1, [Duration::ZERO; 3]);
         } else if step.len() + 2 == per_step {
             step.splice(2..2, [Duration::ZERO; 2]);
+        } else if step.len() + 1 == per_step && sim.pair_list_overflowed() {
+            step.splice(3..3, [Duration::ZERO; 1]);
         }
         calls.extend(step);
     }
@@ -231,7 +238,8 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
     let peak = peak_rss();
     // With lists: the cost of a step that rebuilds its list, in steps that reuse it (the
     // timed steps of a box at rest rarely rebuild; a flowing liquid does every few steps).
-    let rebuild_cost = if skin > 0.0 {
+    let overflowed = sim.pair_list_overflowed();
+    let rebuild_cost = if skin > 0.0 && !overflowed {
         let mean = total.as_secs_f64() / setup.steps as f64;
         sim.set_pair_list_skin(skin).expect("the same skin");
         let t = Instant::now();
@@ -274,6 +282,7 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::exec::PoolError> {
         skin: setup.skin,
         list_builds: builds,
         rebuild_cost,
+        lists_overflowed: overflowed,
     })
 }
 

@@ -471,6 +471,7 @@ fn bench(
                 "skin": r.skin,
                 "list_builds": r.list_builds,
                 "rebuild_cost": r.rebuild_cost,
+                "lists_overflowed": r.lists_overflowed,
             })
         );
     } else {
@@ -497,6 +498,11 @@ fn bench(
                 r.skin,
                 r.list_builds,
                 r.rebuild_cost
+            );
+        }
+        if r.lists_overflowed {
+            say!(
+                "  pair lists         outgrew their storage and were turned off: a smaller --skin"
             );
         }
     }

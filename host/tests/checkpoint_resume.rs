@@ -165,16 +165,33 @@ fn checkpoints_round_trip_and_bad_files_change_nothing() {
         file.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
         file
     };
+    // Lists that had overflowed: flag 2, read back as such; no other flag reads.
+    let mut overflowed = ck.clone();
+    overflowed.state.lists_overflowed = true;
+    let bytes = overflowed.encode();
+    assert_eq!(bytes[bytes.len() - 5], 2, "the pair list's flag");
+    assert_eq!(
+        Checkpoint::decode(&bytes, Path::new("overflowed")).unwrap(),
+        overflowed
+    );
+    let mut flag3 = payload.to_vec();
+    *flag3.last_mut().unwrap() = 3;
+    let err = Checkpoint::decode(&framed(5, &flag3), Path::new("flag3")).unwrap_err();
+    assert!(err.to_string().contains("pair list origin"), "{err}");
     // Version 4: the same without the pair list's flag.
     let v4 = &payload[..payload.len() - 1];
+    let old = |version| Checkpoint {
+        version,
+        ..ck.clone()
+    };
     assert_eq!(
         Checkpoint::decode(&framed(4, v4), Path::new("v4")).unwrap(),
-        ck
+        old(4)
     );
     let v3: Vec<u8> = [&v4[..at], &v4[at + 4..]].concat();
     assert_eq!(
         Checkpoint::decode(&framed(3, &v3), Path::new("v3")).unwrap(),
-        ck
+        old(3)
     );
 
     let before = listing(&dir);

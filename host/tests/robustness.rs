@@ -25,6 +25,7 @@ fn small_checkpoint() -> Vec<u8> {
         protocol: meniscus::run::particles::protocol_state(&[false, false]),
         snapshots: vec![(0.0, 0)],
         state,
+        version: meniscus::run::checkpoint::FORMAT_VERSION,
     }
     .encode()
 }

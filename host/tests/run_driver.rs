@@ -107,7 +107,7 @@ fn an_invasion_stopped_anywhere_resumes_bitwise() {
         "{r:?}"
     );
     eprintln!("{}", r.summary_line());
-    // The quickstart keeps pair lists (skin 0.1): a resumed run rebuilds the list of the
+    // The quickstart keeps pair lists (skin 0.3): a resumed run rebuilds the list of the
     // checkpoint from its build positions.
     assert!(
         r.pair_lists.0 > 0.0 && r.pair_lists.1 > 10,

@@ -345,6 +345,7 @@ impl Outputs {
             protocol,
             snapshots: self.snapshots.clone(),
             state: eng.capture_own(sim, walls, beta_max),
+            version: crate::run::checkpoint::FORMAT_VERSION,
         };
         if eng.ranks() == 1 {
             ck.write(&path)?;

@@ -8,7 +8,7 @@
 //! | 8 | magic `MENISCUS` |
 //! | 4 | format version ([`FORMAT_VERSION`]; versions 3, without the piece list, and 4, without the pair list's build positions, are still read) |
 //! | 8 | payload length `n` |
-//! | n | payload: scenario TOML, run id, phase, the protocol's own state (operator counters, random generator states, its snapshot list), snapshots, config, kinds and `s_ij`, walls, clock, the particle count, then either the particles (positions, velocities, accelerations, kinds, ids) or the list of [`Piece`]s that hold them, the next id, and (version 5, particles inline) the pair list's build positions if a list was in use |
+//! | n | payload: scenario TOML, run id, phase, the protocol's own state (operator counters, random generator states, its snapshot list), snapshots, config, kinds and `s_ij`, walls, clock, the particle count, then either the particles (positions, velocities, accelerations, kinds, ids) or the list of [`Piece`]s that hold them, the next id, and (version 5) a byte for the pair list (0 none, 1 its build positions follow, particles inline only; 2 the lists had overflowed and were off) |
 //! | 4 | CRC-32 (IEEE) of the payload |
 //!
 //! One process writes the particles inline. A decomposed run writes one piece per rank
@@ -66,6 +66,9 @@ pub struct Checkpoint {
     pub snapshots: Vec<(f64, u64)>,
     /// The state.
     pub state: State,
+    /// The format version the file was written in ([`FORMAT_VERSION`] for one made here):
+    /// a resumed run keeps the settings an older meniscus ran with where defaults changed.
+    pub version: u32,
 }
 
 /// One rank's share of a decomposed run's checkpoint, as its manifest lists it.
@@ -171,10 +174,18 @@ fn put_particles(o: &mut Out, st: &State) {
 }
 
 /// The pair list's build positions, if any: a flag, then one position per particle.
-fn put_origin(o: &mut Out, origin: Option<&[DVec3]>) {
-    o.u8(origin.is_some() as u8);
-    for p in origin.unwrap_or_default() {
-        o.vec3(*p);
+/// The pair list's state: 0 none, 1 and its build positions, 2 the lists had overflowed and
+/// were off ([`State::lists_overflowed`]).
+fn put_origin(o: &mut Out, st: &State) {
+    match (&st.list_origin, st.lists_overflowed) {
+        (_, true) => o.u8(2),
+        (None, false) => o.u8(0),
+        (Some(origin), false) => {
+            o.u8(1);
+            for p in origin {
+                o.vec3(*p);
+            }
+        }
     }
 }
 
@@ -426,7 +437,7 @@ impl Checkpoint {
         o.u32(0);
         put_particles(&mut o, st);
         o.u32(st.next_id);
-        put_origin(&mut o, st.list_origin.as_deref());
+        put_origin(&mut o, st);
         frame(MAGIC, &o.0)
     }
 
@@ -447,7 +458,7 @@ impl Checkpoint {
         }
         o.u32(self.state.next_id);
         // A decomposed run keeps no pair lists.
-        put_origin(&mut o, None);
+        o.u8(0);
         frame(MAGIC, &o.0)
     }
 
@@ -623,7 +634,19 @@ impl Checkpoint {
             )
         };
         let next_id = r.u32("next id")?;
-        let list_origin = if version >= 5 && r.bool("pair list origin")? {
+        // Version 5: 0 no list, 1 the build positions follow, 2 the lists had overflowed.
+        let list_flag = if version >= 5 {
+            r.u8("pair list origin")?
+        } else {
+            0
+        };
+        if list_flag > 2 {
+            return Err(r.bad(format!(
+                "pair list origin: {list_flag} is not 0 (none), 1 (positions) or 2 (overflowed)"
+            )));
+        }
+        let lists_overflowed = list_flag == 2;
+        let list_origin = if list_flag == 1 {
             if npieces > 0 {
                 return Err(r.bad("a manifest with a pair list's build positions"));
             }
@@ -640,6 +663,7 @@ impl Checkpoint {
             return Err(r.bad(format!("particle kind {k} but only {nk} kinds")));
         }
         let ck = Checkpoint {
+            version,
             scenario,
             run_id,
             phase,
@@ -660,6 +684,7 @@ impl Checkpoint {
                 steps,
                 skin: 0.0,
                 list_origin,
+                lists_overflowed,
             },
         };
         Ok((ck, pieces))

@@ -506,6 +506,7 @@ mod tests {
             steps: 0,
             skin: 0.0,
             list_origin: None,
+            lists_overflowed: false,
         }
     }
 

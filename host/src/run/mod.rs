@@ -307,7 +307,19 @@ pub fn run_on(
                     p.restore(&ck.protocol, &path)?;
                     drive_on(&mut p, Some((ck, &path)), opts, comm)
                 }
-                ScenarioFile::Invasion(s) => {
+                ScenarioFile::Invasion(mut s) => {
+                    if ck.version < 5 {
+                        // Written before pair lists: keep the cadence that run had.
+                        let kept = s.invasion.keep_pre_list_defaults(&ck.scenario);
+                        if kept {
+                            crate::note!(
+                                "checkpoint format {}: resumed as it ran, without pair lists \
+                                 and with the operators at every step (invasion.skin = 0, \
+                                 invasion.operate_every = 1)",
+                                ck.version
+                            );
+                        }
+                    }
                     let mut p = crate::fracture::invasion::Invasion::new(s)?;
                     p.restore(&ck.protocol, &path)?;
                     drive_on(&mut p, Some((ck, &path)), opts, comm)

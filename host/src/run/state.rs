@@ -47,6 +47,10 @@ pub struct State {
     /// The positions at the last pair-list build, in the particles' order, when the list
     /// was in use ([`Simulation::pair_list_origin`]): a resumed run rebuilds the same list.
     pub list_origin: Option<Vec<DVec3>>,
+    /// Whether the pair lists had outgrown their storage and were off
+    /// ([`Simulation::pair_list_overflowed`]): a resumed run keeps them off, as the
+    /// interrupted one did.
+    pub lists_overflowed: bool,
 }
 
 /// The neighbours per particle the pair-list storage is lent for: well above the fracture
@@ -143,7 +147,9 @@ impl State {
         if self.skin > 0.0 {
             sim.set_pair_list_skin(self.skin)
                 .map_err(|e| core_err(&format!("skin {}", self.skin), e))?;
-            if let Some(origin) = &self.list_origin {
+            if self.lists_overflowed {
+                sim.restore_pair_list_overflow();
+            } else if let Some(origin) = &self.list_origin {
                 sim.restore_pair_list_origin(origin)
                     .map_err(|e| core_err("pair list origin", e))?;
             }
@@ -168,6 +174,7 @@ impl State {
             steps: sim.steps(),
             skin: sim.pair_list_skin(),
             list_origin: sim.pair_list_origin().map(<[_]>::to_vec),
+            lists_overflowed: sim.pair_list_overflowed(),
         }
     }
 }

@@ -95,6 +95,7 @@ impl Experiment {
             steps: 0,
             skin: 0.0,
             list_origin: None,
+            lists_overflowed: false,
         })
     }
 }

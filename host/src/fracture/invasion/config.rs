@@ -121,6 +121,31 @@ pub struct InvasionConfig {
     pub operate_every: u64,
 }
 
+impl InvasionConfig {
+    /// For a checkpoint written before pair lists (format 3 or 4): the settings that run had
+    /// where the defaults have changed since (no lists, operators at every step), unless the
+    /// scenario text (`toml`) names them. Returns whether any was changed.
+    pub fn keep_pre_list_defaults(&mut self, toml: &str) -> bool {
+        let named = |key: &str| {
+            toml.parse::<toml::Table>().ok().is_some_and(|t| {
+                t.get("invasion")
+                    .and_then(|v| v.as_table())
+                    .is_some_and(|t| t.contains_key(key))
+            })
+        };
+        let mut changed = false;
+        if !named("skin") && self.skin != 0.0 {
+            self.skin = 0.0;
+            changed = true;
+        }
+        if !named("operate_every") && self.operate_every != 1 {
+            self.operate_every = 1;
+            changed = true;
+        }
+        changed
+    }
+}
+
 /// The invasion's default operator cadence: every 10 steps.
 pub fn default_operate_every() -> u64 {
     10
@@ -491,5 +516,29 @@ impl InvasionConfig {
             ));
         }
         Ok(f)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_checkpoint_before_lists_keeps_the_cadence_it_ran_with() {
+        let base = InvasionConfig::paper(Wettability::WETTING, 0.05);
+        let mut c = base.clone();
+        assert!(c.keep_pre_list_defaults("[invasion]\nseed = 3\n"));
+        assert_eq!((c.skin, c.operate_every), (0.0, 1));
+        // Named in the scenario: kept as named.
+        let mut c = InvasionConfig {
+            skin: 0.2,
+            operate_every: 5,
+            ..base.clone()
+        };
+        assert!(!c.keep_pre_list_defaults("[invasion]\nskin = 0.2\noperate_every = 5\n"));
+        assert_eq!((c.skin, c.operate_every), (0.2, 5));
+        let mut c = base;
+        assert!(c.keep_pre_list_defaults("[invasion]\nskin = 0.3\n"));
+        assert_eq!((c.skin, c.operate_every), (0.3, 1));
     }
 }

@@ -547,6 +547,7 @@ impl Invasion {
             steps: 0,
             skin: 0.0,
             list_origin: None,
+            lists_overflowed: false,
         })
     }
 
@@ -863,6 +864,7 @@ impl Protocol for Invasion {
             steps: 0,
             skin: 0.0,
             list_origin: None,
+            lists_overflowed: false,
         })
     }
 
