@@ -449,7 +449,13 @@ fn bad_list_settings_are_refused_by_name() {
             ..
         })
     ));
-    // A periodic side of 4 allows a skin up to 0.6 (five cells of (1 + skin)/2).
+    // A periodic side of 4 allows a skin up to 0.6 (five cells of (1 + skin)/2), as the
+    // limit says.
+    let limit = sim.pair_list_skin_limit();
+    assert!((limit - 0.6).abs() < 1e-12, "{limit}");
     let e = sim.set_pair_list_skin(0.7).unwrap_err();
     assert!(matches!(e, ConfigError::PeriodicAxisTooShort { .. }), "{e}");
+    let e = sim.set_pair_list_skin(limit * 1.001).unwrap_err();
+    assert!(matches!(e, ConfigError::PeriodicAxisTooShort { .. }), "{e}");
+    sim.set_pair_list_skin(0.99 * limit).unwrap();
 }

@@ -333,9 +333,10 @@ pub(crate) fn in_build_images(domain: &Domain, pos: &[DVec3], origin: &[DVec3], 
 /// Whether some particle has moved `√limit2` or more from its position at the build (a NaN
 /// counts as moved).
 pub(crate) fn moved_too_far(pos: &[DVec3], origin: &[DVec3], limit2: f64) -> bool {
-    pos.iter()
-        .zip(origin)
-        .any(|(p, o)| !((*p - *o).length_squared() < limit2))
+    pos.iter().zip(origin).any(|(p, o)| {
+        let d2 = (*p - *o).length_squared();
+        d2 >= limit2 || d2.is_nan()
+    })
 }
 
 const EMPTY_SPAN: Span = Span {

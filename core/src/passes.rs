@@ -82,6 +82,7 @@ pub fn density_init_listed(
 /// `ρ_j += m_i W_ij`, each pair once. Run only blocks of one [`crate::grid::Blocks`] color at
 /// a time: they write to disjoint particles.
 #[allow(unsafe_code)]
+#[allow(clippy::too_many_arguments)]
 pub fn density_block(
     phys: &Physics,
     grid: &GridView<'_>,

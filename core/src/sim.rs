@@ -412,6 +412,20 @@ impl<S: Storage> Simulation<S> {
         Ok(())
     }
 
+    /// The largest skin the periodic axes allow ([`Self::set_pair_list_skin`] refuses one as
+    /// long or longer): each periodic axis must be at least `(2 reach + 1) / reach` (2.5 at
+    /// reach 2) times `3h + skin`. Infinite without periodic axes; 0 or less when even the
+    /// search alone leaves no room.
+    pub fn pair_list_skin_limit(&self) -> f64 {
+        let reach = self.spec.reach.clamp(1, 2) as f64;
+        let len = self.config.domain.size();
+        let support = 3.0 * self.config.h;
+        (0..self.config.dim.count())
+            .filter(|&a| self.config.domain.periodic[a])
+            .map(|a| len[a] * reach / (2.0 * reach + 1.0) - support)
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The skin of the pair lists (0: none kept).
     pub fn pair_list_skin(&self) -> f64 {
         if self.list == ListState::Off {

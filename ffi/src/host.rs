@@ -150,6 +150,7 @@ pub(crate) fn save(h: &Handle, path: &Path) -> Result<(), Failure> {
         protocol: meniscus::run::particles::protocol_state(&wall_mask(&walls, h.sim.time())),
         snapshots: h.host.snapshots.clone(),
         state: State::capture(&h.sim, &walls, beta_max),
+        version: meniscus::run::checkpoint::FORMAT_VERSION,
     };
     checkpoint.write(path).map_err(checkpoint_failure)
 }

@@ -385,16 +385,8 @@ fn validate(
     Ok(())
 }
 
-fn bench(
-    dim: u8,
-    particles: u64,
-    neighbors: f64,
-    steps: u64,
-    threads: usize,
-    lanes: meniscus_core::Lanes,
-    skin: f64,
-    json: bool,
-) -> Result<()> {
+fn bench(setup: meniscus::bench::BenchSetup, json: bool) -> Result<()> {
+    let (neighbors, skin) = (setup.neighbors, setup.skin);
     anyhow::ensure!(
         neighbors.is_finite() && (20.0..=600.0).contains(&neighbors),
         "--neighbors {neighbors} is out of range: give 20 to 600"
@@ -403,19 +395,6 @@ fn bench(
         skin.is_finite() && (0.0..=3.0).contains(&skin),
         "--skin {skin} is out of range: give 0 (no lists) to 3 (in units of h)"
     );
-    let setup = meniscus::bench::BenchSetup {
-        dim: if dim == 2 {
-            meniscus_core::domain::Dim::Two
-        } else {
-            meniscus_core::domain::Dim::Three
-        },
-        particles: particles as usize,
-        neighbors,
-        steps,
-        threads,
-        lanes,
-        skin,
-    };
     let mut ranks = Ranks::start()?;
     if ranks.comm().size() > 1 {
         let r = meniscus::bench::run_ranked(setup, ranks.comm());
@@ -612,13 +591,19 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             skin,
             json,
         }) => ok(bench(
-            dim,
-            particles,
-            neighbors,
-            steps,
-            usize::from(threads),
-            lanes.lanes(),
-            skin,
+            meniscus::bench::BenchSetup {
+                dim: if dim == 2 {
+                    meniscus_core::domain::Dim::Two
+                } else {
+                    meniscus_core::domain::Dim::Three
+                },
+                particles: particles as usize,
+                neighbors,
+                steps,
+                threads: usize::from(threads),
+                lanes: lanes.lanes(),
+                skin,
+            },
             json,
         )),
         Some(Command::Scenarios) => {

@@ -355,6 +355,9 @@ impl PySimulation {
                 next_id: 0,
                 time: 0.0,
                 steps: 0,
+                skin: 0.0,
+                list_origin: None,
+                lists_overflowed: false,
             }
         } else {
             exp.initial_state().map_err(|e| errors::host(py, &e))?

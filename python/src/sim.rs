@@ -220,6 +220,7 @@ impl Stepper {
             protocol: protocol_state(&wall_mask(&self.state.walls, self.state.time)),
             snapshots: self.snapshots.clone(),
             state: self.state.clone(),
+            version: meniscus::run::checkpoint::FORMAT_VERSION,
         }
     }
 

@@ -160,7 +160,7 @@ impl RunReport {
             self.particle_steps as f64 / self.seconds.max(1e-9),
             match self.pair_lists {
                 (_, _, true) => "; a pair list outgrew its storage: searched every step since".to_string(),
-                (skin, builds, _) if skin > 0.0 => format!("; pair lists of skin {skin}: {builds} built"),
+                (skin, builds, _) if skin > 0.0 => format!("; pair lists of skin {}: {builds} built", (skin * 1e6).round() / 1e6),
                 _ => String::new(),
             },
             self.kinetic_energy,

@@ -57,6 +57,31 @@ pub struct State {
 /// set's liquid (about 160 within the support) and the benchmark's densest box (250).
 const LIST_NEIGHBOURS: f64 = 400.0;
 
+/// The skin a run's lists get: `skin`, or less where a periodic axis is too short for it
+/// ([`Simulation::pair_list_skin_limit`]: 99% of the limit, none below a thousandth of the
+/// kernel range), with a note. The same for the same box, so a resumed run gets it too.
+fn fitted_skin<S: Storage>(skin: f64, sim: &Simulation<S>) -> f64 {
+    let limit = sim.pair_list_skin_limit();
+    if skin < limit {
+        return skin;
+    }
+    let fitted = if limit > 3e-3 * sim.config().h {
+        0.99 * limit
+    } else {
+        0.0
+    };
+    crate::note!(
+        "pair lists: a skin of {skin} does not fit the shortest periodic axis (at least 2.5 \
+         times the kernel range plus the skin); {}",
+        if fitted > 0.0 {
+            format!("{fitted:.3} is used")
+        } else {
+            "the cells are searched at every step".to_string()
+        }
+    );
+    fitted
+}
+
 fn core_err(what: &str, e: impl std::fmt::Display) -> HostError {
     HostError::Core(format!("{what}: {e}"))
 }
@@ -144,9 +169,10 @@ impl State {
             sim.restore_accelerations(acc)
                 .map_err(|e| core_err("accelerations", e))?;
         }
-        if self.skin > 0.0 {
-            sim.set_pair_list_skin(self.skin)
-                .map_err(|e| core_err(&format!("skin {}", self.skin), e))?;
+        let skin = fitted_skin(self.skin, &sim);
+        if skin > 0.0 {
+            sim.set_pair_list_skin(skin)
+                .map_err(|e| core_err(&format!("skin {skin}"), e))?;
             if self.lists_overflowed {
                 sim.restore_pair_list_overflow();
             } else if let Some(origin) = &self.list_origin {

@@ -87,7 +87,8 @@ pub struct KernelSpec {
     /// The pair lists' skin, a length (0, the default: search the cells at every step):
     /// lists of the partners within `range + skin` kept until a particle has moved half of
     /// it (MODEL.md, "Neighbour search"; about `0.1 range` is a good choice). Only
-    /// one-process runs keep lists; results differ from a run without in the last bits.
+    /// one-process runs keep lists, and a periodic axis shorter than `2.5 (range + skin)`
+    /// gets a smaller skin, with a note; results differ from a run without in the last bits.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub skin: f64,
 }

@@ -110,7 +110,9 @@ pub struct InvasionConfig {
     pub checkpoint_every: u64,
     /// The pair lists' skin (units of 3h; 0: search the cells at every step): lists of the
     /// partners within `1 + skin` kept until a particle has moved half of it (MODEL.md,
-    /// "Neighbour search"). Only one-process runs keep lists. Optional in a file.
+    /// "Neighbour search"). Only one-process runs keep lists; a periodic axis too short for
+    /// the skin gets a smaller one, with a note (`Simulation::pair_list_skin_limit`: the
+    /// quickstart's y of 3 allows 0.2). Optional in a file.
     #[serde(default = "default_skin")]
     pub skin: f64,
     /// The sink, the leaks, `return_from_walls` and the constant head act after every this

@@ -964,7 +964,7 @@ impl Protocol for Invasion {
         if self.invade_started.is_none() {
             self.invade_started = Some(Instant::now());
         }
-        if sim.steps() % self.c().operate_every != 0 {
+        if !sim.steps().is_multiple_of(self.c().operate_every) {
             return Ok(());
         }
         let (removed, mine) = self.operate(sim, eng)?;
