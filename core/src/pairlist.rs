@@ -27,7 +27,7 @@
 //! density terms are summed once per build into a fixed share of each one's density
 //! ([`fixed_densities`]), and they have no force terms (the force pass drops them anyway).
 //!
-//! The list is the caller's memory ([`crate::Buffers::with_pair_list`]): the build positions
+//! The list is the caller's memory ([`crate::storage::Buffers::with_pair_list`]): the build positions
 //! and the current ones in the build's images, `n + 1` starts and the entries. Any change of the particle set between steps (added,
 //! removed, ids restored) rebuilds it at the next step.
 

@@ -340,7 +340,7 @@ impl<S: Storage> Simulation<S> {
     /// Keeps pair lists over several steps with a skin of `skin` (a length; `0` searches
     /// the cells at every step, the default): see `pairlist` in ARCHITECTURE.md and MODEL.md,
     /// "Neighbour search". Faster where particles move little per step, at the memory of the
-    /// list ([`crate::Buffers::with_pair_list`], which must be lent first). Results stay
+    /// list ([`crate::storage::Buffers::with_pair_list`], which must be lent first). Results stay
     /// bitwise the same across executors and lanes; they differ in the last bits from those
     /// of another skin. Only single-process steps keep lists ([`Halo::KEEPS_PAIR_LISTS`]).
     ///
