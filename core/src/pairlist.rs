@@ -38,6 +38,7 @@ use crate::kinds::KindTable;
 use crate::passes::Physics;
 use crate::scatter::Shared;
 use crate::simd::Lanes;
+use core::sync::atomic::{AtomicBool, Ordering};
 use glam::DVec3;
 
 /// Bits of an entry that hold the partner's index; the top ones hold its image-shift code.
@@ -328,6 +329,28 @@ pub(crate) fn in_build_images(domain: &Domain, pos: &[DVec3], origin: &[DVec3], 
         }
         *o = x;
     }
+}
+
+/// [`in_build_images`] in the executor's chunks, then whether some particle has moved
+/// `√limit2` or more from its build position ([`moved_too_far`]): one parallel pass. The
+/// answer is an OR over the chunks, the same for every executor.
+pub(crate) fn to_build_images<E: Executor>(
+    ex: &E,
+    domain: &Domain,
+    pos: &[DVec3],
+    origin: &[DVec3],
+    out: &mut [DVec3],
+    limit2: f64,
+) -> bool {
+    let moved = AtomicBool::new(false);
+    ex.run(out, |s, out| {
+        let (pos, origin) = (&pos[s..s + out.len()], &origin[s..s + out.len()]);
+        in_build_images(domain, pos, origin, out);
+        if moved_too_far(out, origin, limit2) {
+            moved.store(true, Ordering::Relaxed);
+        }
+    });
+    moved.into_inner()
 }
 
 /// Whether some particle has moved `√limit2` or more from its position at the build (a NaN

@@ -46,6 +46,7 @@ use crate::scatter::Shared;
 use crate::simd::Lanes;
 use crate::storage::Storage;
 use crate::walls::Walls;
+use core::sync::atomic::{AtomicBool, Ordering};
 use glam::DVec3;
 
 /// What a simulation is made with.
@@ -1045,14 +1046,31 @@ impl<S: Storage> Simulation<S> {
         self.steps += 1;
         self.update_forces(ex, halo).map_err(HaloStepError::Halo)?;
         let n = self.len;
+        // The kick, and whether any particle is no longer finite, in the same chunks: the
+        // scan for the first one runs only then.
+        let any_bad = AtomicBool::new(false);
         {
             let b = &mut self.store.buffers();
-            let (kinds, kind, acc) = (&self.physics.kinds, &b.kind[..n], &b.acc[..n]);
+            let (kinds, kind, acc, pos) =
+                (&self.physics.kinds, &b.kind[..n], &b.acc[..n], &b.pos[..n]);
             ex.run(&mut b.vel[..n], |s, v| {
-                passes::kick(dt, kinds, kind, acc, s, v)
+                passes::kick(dt, kinds, kind, acc, s, v);
+                let (p, a) = (&pos[s..s + v.len()], &acc[s..s + v.len()]);
+                let finite = v
+                    .iter()
+                    .zip(p)
+                    .zip(a)
+                    .all(|((v, p), a)| v.is_finite() && p.is_finite() && a.is_finite());
+                if !finite {
+                    any_bad.store(true, Ordering::Relaxed);
+                }
             });
         }
-        self.check_finite().map_err(HaloStepError::Step)
+        if any_bad.into_inner() {
+            self.check_finite().map_err(HaloStepError::Step)
+        } else {
+            Ok(())
+        }
     }
 
     fn check_finite(&self) -> Result<(), StepError> {
@@ -1104,9 +1122,9 @@ impl<S: Storage> Simulation<S> {
             ListState::Valid | ListState::Restored
                 if listing && self.physics.kinds == self.list_kinds =>
             {
-                pairlist::in_build_images(&domain, &b.pos[..n], origin, at);
                 let half = 0.5 * self.skin * (1.0 - 1e-9);
-                let moved = pairlist::moved_too_far(at, origin, half * half);
+                let moved =
+                    pairlist::to_build_images(ex, &domain, &b.pos[..n], origin, at, half * half);
                 (moved || self.list == ListState::Restored, !moved)
             }
             _ => (true, false),

@@ -96,10 +96,12 @@ unsafe impl Executor for Timed<'_> {
 }
 
 /// The executor calls of one step without no-slip walls, in order, grouped by pass: drift;
-/// cells; the pair list (counts, entries); density (self term, 6 colors of pair blocks, pressure); forces (zero, 6 colors,
-/// gravity); kick.
-const PASSES: [(&str, usize); 6] = [
+/// the pair list's check (positions in the build's images, moved half the skin?); cells;
+/// the pair list (counts, entries); density (self term, 6 colors of pair blocks, pressure);
+/// forces (zero, 6 colors, gravity); kick (and the finite check).
+const PASSES: [(&str, usize); 7] = [
     ("drift", 1),
+    ("list check", 1),
     ("cells", 1),
     ("lists", 2),
     ("density", 8),
@@ -219,16 +221,24 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::error::HostError> {
     let start = Instant::now();
     for _ in 0..setup.steps {
         sim.step_with(&timed).expect("stable benchmark");
-        // A step that reuses its pair list sorts nothing and lists nothing, and one without
-        // lists lists nothing: those passes count as zero.
+        // The passes a step did not run count as zero: one that reuses its pair list sorts
+        // and lists nothing; one without lists has no check and lists nothing; one whose
+        // list outgrew its storage counted its entries and filled none.
         let mut step = timed.calls.take();
-        // A list that outgrows its storage counts its entries and fills none.
-        if step.len() + 3 == per_step {
-            step.splice(1..1, [Duration::ZERO; 3]);
-        } else if step.len() + 2 == per_step {
-            step.splice(2..2, [Duration::ZERO; 2]);
+        let listing = sim.pair_list_skin() > 0.0;
+        if step.len() + 3 == per_step && listing {
+            step.splice(2..2, [Duration::ZERO; 3]);
+        } else if step.len() + 3 == per_step {
+            step.insert(1, Duration::ZERO);
+            step.splice(3..3, [Duration::ZERO; 2]);
         } else if step.len() + 1 == per_step && sim.pair_list_overflowed() {
-            step.splice(3..3, [Duration::ZERO; 1]);
+            step.insert(4, Duration::ZERO);
+        }
+        if step.len() != per_step {
+            return Err(crate::error::HostError::Core(format!(
+                "bench: {} executor calls in a step where the passes make {per_step}",
+                step.len()
+            )));
         }
         calls.extend(step);
     }
@@ -248,11 +258,6 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::error::HostError> {
     } else {
         0.0
     };
-    assert_eq!(
-        calls.len(),
-        per_step * setup.steps as usize,
-        "executor calls per step"
-    );
     let mut per = [Duration::ZERO; PASSES.len()];
     for step in calls.chunks(per_step) {
         let mut k = 0;
