@@ -10,46 +10,12 @@
 
 mod common;
 
-use common::{state_hash, SplitMix};
+use common::{liquid, state_hash};
 use meniscus::run::storage::HostStorage;
 use meniscus_core::exec::Chunked;
 use meniscus_core::params::FRACTURE;
-use meniscus_core::placement::uniform;
 use meniscus_core::prelude::*;
 use proptest::prelude::*;
-
-/// A jittered lattice of two fluid kinds (different mass and viscosity) in a periodic box of
-/// side `side`, with random velocities. Returns the particles.
-fn liquid(dim: Dim, side: f64, seed: u64, speed: f64) -> Vec<(DVec3, DVec3, u8)> {
-    let mut rng = SplitMix::new(seed);
-    // About the fracture set's liquid density (38 per unit volume, 45 per unit area).
-    let dx = match dim {
-        Dim::Two => 1.0 / 45f64.sqrt(),
-        Dim::Three => 1.0 / 38f64.cbrt(),
-    };
-    let n = (side / dx).round() as usize;
-    let dx = side / n as f64;
-    let nz = if dim == Dim::Three { n } else { 1 };
-    let mut out = Vec::new();
-    for k in 0..nz {
-        for j in 0..n {
-            for i in 0..n {
-                let mut p = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * dx;
-                let mut v = DVec3::ZERO;
-                for a in 0..dim.count() {
-                    p[a] += 0.2 * dx * (uniform(&mut rng) - 0.5);
-                    v[a] = speed * (uniform(&mut rng) - 0.5);
-                }
-                if dim == Dim::Two {
-                    p.z = 0.0;
-                }
-                let kind = (uniform(&mut rng) < 0.3) as u8;
-                out.push((p, v, kind));
-            }
-        }
-    }
-    out
-}
 
 fn make<'a>(
     store: &'a mut HostStorage,
@@ -101,7 +67,7 @@ proptest! {
     fn momentum_is_conserved_to_round_off(seed in any::<u64>(), three in any::<bool>()) {
         let dim = if three { Dim::Three } else { Dim::Two };
         let side = if three { 3.0 } else { 4.0 };
-        let particles = liquid(dim, side, seed, 0.2);
+        let particles = liquid(dim, side, seed, 0.2, f64::NEG_INFINITY);
         let mut store = HostStorage::new(particles.len(), 1024);
         let mut sim = make(&mut store, dim, side, &particles, DVec3::ZERO);
         let (p0, scale) = momentum(&sim);
@@ -117,7 +83,7 @@ proptest! {
 fn periodic_run_is_translation_invariant() {
     for dim in [Dim::Two, Dim::Three] {
         let side = 3.0;
-        let particles = liquid(dim, side, 7, 0.2);
+        let particles = liquid(dim, side, 7, 0.2, f64::NEG_INFINITY);
         let shift = match dim {
             Dim::Two => DVec3::new(1.37, -0.61, 0.0),
             Dim::Three => DVec3::new(1.37, -0.61, 2.29),
@@ -158,7 +124,7 @@ fn chunked_passes_are_bitwise_equal_to_serial() {
         (Dim::Two, 6.4),
         (Dim::Three, 6.4),
     ] {
-        let particles = liquid(dim, side, 11, 0.3);
+        let particles = liquid(dim, side, 11, 0.3, f64::NEG_INFINITY);
         let mut hashes = Vec::new();
         for size in [usize::MAX, 1, 7, 64, 1000] {
             let mut store = HostStorage::new(particles.len(), 1 << 14);
@@ -216,7 +182,7 @@ fn vector_lanes_are_bitwise_equal_to_scalar() {
         (Dim::Two, 4.0, false),
         (Dim::Three, 3.2, false),
     ] {
-        let particles = liquid(dim, side, 5, 0.3);
+        let particles = liquid(dim, side, 5, 0.3, f64::NEG_INFINITY);
         let up = if dim == Dim::Two { 1 } else { 2 };
         let mut hashes = Vec::new();
         for l in variants {
@@ -269,7 +235,7 @@ fn pair_marks_change_no_bit() {
     // pair blocks per color, with runs of cells of many particles.
     let lanes = Lanes::detect();
     for (dim, side) in [(Dim::Two, 6.4), (Dim::Three, 6.4)] {
-        let particles = liquid(dim, side, 17, 0.3);
+        let particles = liquid(dim, side, 17, 0.3, f64::NEG_INFINITY);
         let mut hashes = Vec::new();
         for (l, marks, size) in [
             (Lanes::scalar(), 0, usize::MAX),
@@ -300,7 +266,7 @@ fn pair_marks_change_no_bit() {
 
 #[test]
 fn removing_particles_keeps_the_order_of_the_rest() {
-    let particles = liquid(Dim::Two, 3.0, 3, 0.1);
+    let particles = liquid(Dim::Two, 3.0, 3, 0.1, f64::NEG_INFINITY);
     let mut store = HostStorage::new(particles.len(), 1024);
     let mut sim = make(&mut store, Dim::Two, 3.0, &particles, DVec3::ZERO);
     sim.run(3).unwrap();
@@ -326,7 +292,7 @@ fn removing_particles_keeps_the_order_of_the_rest() {
 
 #[test]
 fn counts_per_kind_are_conserved_without_sources() {
-    let particles = liquid(Dim::Three, 3.0, 5, 0.2);
+    let particles = liquid(Dim::Three, 3.0, 5, 0.2, f64::NEG_INFINITY);
     let mut store = HostStorage::new(particles.len(), 1024);
     let mut sim = make(&mut store, Dim::Three, 3.0, &particles, DVec3::ZERO);
     let c0 = sim.summary().count_per_kind;

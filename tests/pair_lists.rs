@@ -11,52 +11,16 @@
 
 mod common;
 
-use common::{state_hash, SplitMix};
+use common::{liquid, state_hash};
 use meniscus::run::storage::HostStorage;
 use meniscus_core::error::ConfigError;
 use meniscus_core::exec::Chunked;
 use meniscus_core::params::FRACTURE;
-use meniscus_core::placement::uniform;
 use meniscus_core::prelude::*;
 
-/// A jittered lattice of two fluid kinds at the fracture set's density in a periodic box of
-/// side `side`, with random velocities of up to `speed / 2` per axis, over a layer of
-/// boundary particles (kind 2) below `y = 0.8`.
-fn liquid(dim: Dim, side: f64, seed: u64, speed: f64) -> Vec<(DVec3, DVec3, u8)> {
-    let mut rng = SplitMix::new(seed);
-    let dx = match dim {
-        Dim::Two => 1.0 / 45f64.sqrt(),
-        Dim::Three => 1.0 / 38f64.cbrt(),
-    };
-    let n = (side / dx).round() as usize;
-    let dx = side / n as f64;
-    let nz = if dim == Dim::Three { n } else { 1 };
-    let mut out = Vec::new();
-    for k in 0..nz {
-        for j in 0..n {
-            for i in 0..n {
-                let mut p = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * dx;
-                let mut v = DVec3::ZERO;
-                for a in 0..dim.count() {
-                    p[a] += 0.2 * dx * (uniform(&mut rng) - 0.5);
-                    v[a] = speed * (uniform(&mut rng) - 0.5);
-                }
-                if dim == Dim::Two {
-                    p.z = 0.0;
-                }
-                // A layer of immobile boundary particles along y = 0 (pairs of two of them
-                // are not listed: their density terms are fixed).
-                let kind = if p.y < 0.8 {
-                    2
-                } else {
-                    (uniform(&mut rng) < 0.3) as u8
-                };
-                out.push((p, v, kind));
-            }
-        }
-    }
-    out
-}
+/// The liquid's layer of boundary particles lies below `y = 0.8` (pairs of two of them are
+/// not listed: their density terms are fixed).
+const WALL: f64 = 0.8;
 
 /// Storage for `n` particles, with room for lists of skin `skin` (0: none).
 fn storage(dim: Dim, n: usize, skin: f64) -> HostStorage {
@@ -133,7 +97,7 @@ fn difference(a: &Simulation<Buffers<'_>>, b: &Simulation<Buffers<'_>>) -> f64 {
 #[test]
 fn no_partner_is_missed_between_rebuilds() {
     for (dim, side) in [(Dim::Two, 4.0), (Dim::Three, 3.4)] {
-        let particles = liquid(dim, side, 3, 1.0);
+        let particles = liquid(dim, side, 3, 1.0, WALL);
         let skin = 0.05;
         let mut store = storage(dim, particles.len(), skin);
         let mut sim = make(&mut store, dim, side, &particles, skin);
@@ -171,7 +135,7 @@ fn no_partner_is_missed_between_rebuilds() {
 #[test]
 fn a_run_with_lists_follows_one_without_to_round_off() {
     for (dim, side) in [(Dim::Two, 6.4), (Dim::Three, 3.4)] {
-        let particles = liquid(dim, side, 9, 0.3);
+        let particles = liquid(dim, side, 9, 0.3, WALL);
         let mut s0 = storage(dim, particles.len(), 0.0);
         let mut s1 = storage(dim, particles.len(), 0.1);
         let mut a = make(&mut s0, dim, side, &particles, 0.0);
@@ -196,7 +160,7 @@ fn a_run_with_lists_follows_one_without_to_round_off() {
 fn lists_keep_the_bits_across_executors_and_lanes() {
     let lanes = Lanes::detect();
     for (dim, side) in [(Dim::Two, 6.4), (Dim::Three, 3.4)] {
-        let particles = liquid(dim, side, 13, 0.6);
+        let particles = liquid(dim, side, 13, 0.6, WALL);
         let mut hashes = Vec::new();
         for (l, size) in [
             (Lanes::scalar(), usize::MAX),
@@ -250,7 +214,7 @@ fn restored<'a>(
 #[test]
 fn a_run_resumed_with_its_list_origin_continues_bitwise() {
     let (dim, side) = (Dim::Three, 3.4);
-    let particles = liquid(dim, side, 21, 0.6);
+    let particles = liquid(dim, side, 21, 0.6, WALL);
     let mut s0 = storage(dim, particles.len(), 0.1);
     let mut whole = make(&mut s0, dim, side, &particles, 0.1);
     whole.run(40).unwrap();
@@ -300,7 +264,7 @@ fn densities_by_brute_force(sim: &Simulation<Buffers<'_>>, what: &str, which: fn
 #[test]
 fn changing_the_particles_rebuilds_the_list() {
     let (dim, side) = (Dim::Two, 4.0);
-    let particles = liquid(dim, side, 5, 0.0);
+    let particles = liquid(dim, side, 5, 0.0, WALL);
     let mut store = storage(dim, particles.len(), 0.1);
     let mut sim = make(&mut store, dim, side, &particles, 0.1);
     sim.set_gravity(DVec3::ZERO).unwrap();
@@ -353,7 +317,7 @@ fn changing_the_particles_rebuilds_the_list() {
 #[test]
 fn a_list_that_outgrows_its_storage_turns_lists_off() {
     let (dim, side) = (Dim::Two, 4.0);
-    let particles = liquid(dim, side, 5, 0.3);
+    let particles = liquid(dim, side, 5, 0.3, WALL);
     let mut s0 = storage(dim, particles.len(), 0.0);
     let mut a = make(&mut s0, dim, side, &particles, 0.0);
     let mut s1 = HostStorage::new(particles.len() + 8, 1 << 14).with_pair_list(3);
@@ -370,7 +334,7 @@ fn a_list_that_outgrows_its_storage_turns_lists_off() {
 #[test]
 fn a_run_resumed_after_an_overflow_keeps_its_lists_off() {
     let (dim, side) = (Dim::Two, 4.0);
-    let particles = liquid(dim, side, 9, 0.3);
+    let particles = liquid(dim, side, 9, 0.3, WALL);
     let tight = || HostStorage::new(particles.len() + 8, 1 << 14).with_pair_list(3);
     let mut s0 = tight();
     let mut whole = make(&mut s0, dim, side, &particles, 0.1);
@@ -396,7 +360,7 @@ fn a_run_resumed_after_an_overflow_keeps_its_lists_off() {
 #[test]
 fn a_restored_list_that_overflows_still_finds_every_partner() {
     let (dim, side) = (Dim::Two, 4.0);
-    let particles = liquid(dim, side, 13, 0.6);
+    let particles = liquid(dim, side, 13, 0.6, WALL);
     let mut s0 = storage(dim, particles.len(), 0.2);
     let mut whole = make(&mut s0, dim, side, &particles, 0.2);
     whole.run(6).unwrap();
@@ -425,7 +389,7 @@ fn a_restored_list_that_overflows_still_finds_every_partner() {
 #[test]
 fn bad_list_settings_are_refused_by_name() {
     let (dim, side) = (Dim::Two, 4.0);
-    let particles = liquid(dim, side, 5, 0.3);
+    let particles = liquid(dim, side, 5, 0.3, WALL);
     let mut s0 = HostStorage::new(particles.len(), 1 << 14);
     let mut sim = make(&mut s0, dim, side, &particles, 0.0);
     assert!(matches!(

@@ -78,6 +78,24 @@ pub fn density_init_listed(
     }
 }
 
+/// The search of cell `c`'s forward partners: its spans in `spans` (their count) and, on the
+/// AVX2 path, the plan over them; nothing with a pair list (`listed`), which holds them.
+fn cell_search<'p>(
+    lanes: Lanes,
+    grid: &GridView<'_>,
+    c: usize,
+    listed: bool,
+    n: usize,
+    spans: &mut [Span; MAX_RANGES],
+    plan: &'p mut Plan,
+) -> (usize, Option<&'p Plan>) {
+    if listed {
+        return (0, None);
+    }
+    let m = grid.forward_spans(c, spans);
+    (m, simd::plan(lanes, &spans[..m], n, plan))
+}
+
 /// The pairs of block `(outer, middle)` in the density sum \[9\]: `ρ_i += m_j W_ij` and
 /// `ρ_j += m_i W_ij`, each pair once. Run only blocks of one [`crate::grid::Blocks`] color at
 /// a time: they write to disjoint particles.
@@ -110,15 +128,15 @@ pub fn density_block(
             if c0 == c1 {
                 continue;
             }
-            let m = if list.is_some() {
-                0
-            } else {
-                grid.forward_spans(c, &mut spans)
-            };
-            let plan = match list {
-                Some(_) => None,
-                None => simd::plan(phys.lanes, &spans[..m], n, &mut plan),
-            };
+            let (m, plan) = cell_search(
+                phys.lanes,
+                grid,
+                c,
+                list.is_some(),
+                n,
+                &mut spans,
+                &mut plan,
+            );
             for i in c0..c1 {
                 let m_i = kinds.mass(kind[i]);
                 let mut sums = [0.0; 4];
@@ -305,15 +323,15 @@ pub fn forces_block<const NO_SLIP: bool>(
             if c0 == c1 {
                 continue;
             }
-            let m = if list.is_some() {
-                0
-            } else {
-                grid.forward_spans(c, &mut spans)
-            };
-            let plan = match list {
-                Some(_) => None,
-                None => simd::plan(phys.lanes, &spans[..m], n, &mut plan),
-            };
+            let (m, plan) = cell_search(
+                phys.lanes,
+                grid,
+                c,
+                list.is_some(),
+                n,
+                &mut spans,
+                &mut plan,
+            );
             for i in c0..c1 {
                 let ki = inp.kind[i];
                 let mob_i = kinds.mobile(ki);
