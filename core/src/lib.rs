@@ -78,6 +78,7 @@ mod scatter;
 pub mod sim;
 mod simd;
 pub mod storage;
+pub mod surfaces;
 pub mod timestep;
 pub mod walls;
 

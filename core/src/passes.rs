@@ -31,7 +31,9 @@ use crate::pairlist::PairList;
 use crate::pairwise::PairForce;
 use crate::scatter::Shared;
 use crate::simd::{self, DensityTerms, ForceTerms, Lanes, Marks, Partners, Plan, Side};
+use crate::surfaces::Surfaces;
 use crate::walls::Walls;
+use core::sync::atomic::{AtomicU32, Ordering};
 use glam::DVec3;
 
 /// The constants a step needs: kernel, pairwise force, EOS, kinds, gravity, Morris's `β_max`.
@@ -473,6 +475,11 @@ pub struct Drift<'a> {
     pub domain: &'a Domain,
     /// Reflecting walls.
     pub walls: &'a Walls,
+    /// A fracture's reflecting surfaces, if set.
+    pub surfaces: Option<Surfaces<'a>>,
+    /// Bounces at the surfaces (summed over the chunks: an integer, the same for every
+    /// executor).
+    pub bounces: &'a AtomicU32,
     /// Kinds (mobility).
     pub kinds: &'a KindTable,
     /// Kind indices.
@@ -491,6 +498,7 @@ pub fn drift(
 ) {
     let dt = c.dt;
     let reflect = c.walls.has_reflectors();
+    let mut bounces = 0u32;
     for k in 0..pos.len() {
         if !c.kinds.mobile(c.kind[start + k]) {
             vel_pred[k] = vel[k];
@@ -502,11 +510,27 @@ pub fn drift(
         if reflect {
             c.walls.reflect(c.t_new, &mut x, &mut v, &mut a);
         }
+        if let Some(s) = &c.surfaces {
+            bounces += u32::from(s.reflect(&mut x, &mut v, &mut a));
+        }
         pos[k] = c.domain.wrap(x);
         vel_pred[k] = v + dt * a;
         vel[k] = v + (0.5 * dt) * a;
         acc[k] = a;
     }
+    if bounces > 0 {
+        add_count(c.bounces, bounces);
+    }
+}
+
+/// Adds `n` to a count shared by the chunks of a pass (an integer sum: the same for every
+/// executor and order). Targets without atomic read-modify-write (single-core
+/// microcontrollers, where every executor is serial) load and store.
+fn add_count(count: &AtomicU32, n: u32) {
+    #[cfg(target_has_atomic = "32")]
+    count.fetch_add(n, Ordering::Relaxed);
+    #[cfg(not(target_has_atomic = "32"))]
+    count.store(count.load(Ordering::Relaxed) + n, Ordering::Relaxed);
 }
 
 /// Second half kick for particles `start..`: `v += ½Δt a(t+Δt)` \[15\].

@@ -45,8 +45,10 @@ use crate::passes::{self, Drift, ForceInputs, Physics};
 use crate::scatter::Shared;
 use crate::simd::Lanes;
 use crate::storage::Storage;
+use crate::surfaces::{self, SurfaceGrid, Surfaces};
 use crate::walls::Walls;
-use core::sync::atomic::{AtomicBool, Ordering};
+use crate::error::WallError;
+use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use glam::DVec3;
 
 /// What a simulation is made with.
@@ -195,6 +197,10 @@ pub struct Simulation<S: Storage> {
     spec: GridSpec,
     physics: Physics,
     walls: Walls,
+    /// The grid of the reflecting surfaces whose heights the storage holds, if set.
+    surfaces: Option<SurfaceGrid>,
+    /// Mobile particles put back by the surfaces in the last step.
+    surface_bounces: u64,
     store: S,
     capacity: usize,
     len: usize,
@@ -289,6 +295,8 @@ impl<S: Storage> Simulation<S> {
             config,
             spec,
             walls: Walls::new(),
+            surfaces: None,
+            surface_bounces: 0,
             store: storage,
             capacity,
             len: 0,
@@ -535,6 +543,57 @@ impl<S: Storage> Simulation<S> {
     /// recompute `a(t)` first; borrowing without changing anything does not.
     pub fn walls_mut(&mut self) -> &mut Walls {
         &mut self.walls
+    }
+
+    /// Sets a fracture's two reflecting surfaces (`crate::surfaces`): `lower` and `upper`
+    /// hold `grid.nx * grid.ny` heights each (row-major in `y`), copied into the storage
+    /// lent by [`crate::storage::Buffers::with_surfaces`]. From the next step on, every
+    /// mobile particle that crosses one is put back inside the drift. Refused (and nothing
+    /// changed) for a bad grid, heights that are not finite or cross, or too little storage.
+    /// The surfaces do not enter `a(t)`, so the cached accelerations stay current.
+    pub fn set_surfaces(
+        &mut self,
+        grid: SurfaceGrid,
+        lower: &[f64],
+        upper: &[f64],
+    ) -> Result<(), WallError> {
+        grid.validate()?;
+        let n = grid.points();
+        if lower.len() != n || upper.len() != n {
+            return Err(WallError::Invalid {
+                field: "surfaces.heights",
+                allowed: "nx * ny heights for each surface",
+            });
+        }
+        surfaces::check_heights(lower, upper)?;
+        let b = self.store.buffers();
+        if b.surfaces.len() < 2 * n {
+            return Err(WallError::Invalid {
+                field: "surfaces",
+                allowed: "storage for two heights per grid point (Buffers::with_surfaces)",
+            });
+        }
+        b.surfaces[..n].copy_from_slice(lower);
+        b.surfaces[n..2 * n].copy_from_slice(upper);
+        self.surfaces = Some(grid);
+        Ok(())
+    }
+
+    /// Removes the reflecting surfaces.
+    pub fn clear_surfaces(&mut self) {
+        self.surfaces = None;
+    }
+
+    /// The reflecting surfaces, if set: their heights, normals and distances, as the step
+    /// reflects with them.
+    pub fn surfaces(&self) -> Option<Surfaces<'_>> {
+        let grid = self.surfaces?;
+        Surfaces::new(grid, self.store.view().surfaces).ok()
+    }
+
+    /// Mobile particles the reflecting surfaces put back in the last step.
+    pub fn surface_bounces(&self) -> u64 {
+        self.surface_bounces
     }
 
     /// Sets gravity (per unit mass).
@@ -1024,11 +1083,18 @@ impl<S: Storage> Simulation<S> {
         let t_new = self.time + dt;
         {
             let b = &mut self.store.buffers();
+            let bounces = AtomicU32::new(0);
+            let surfaces = match self.surfaces {
+                Some(g) => Surfaces::new(g, &*b.surfaces).ok(),
+                None => None,
+            };
             let drift = Drift {
                 dt,
                 t_new,
                 domain: &self.config.domain,
                 walls: &self.walls,
+                surfaces,
+                bounces: &bounces,
                 kinds: &self.physics.kinds,
                 kind: &b.kind[..n],
             };
@@ -1041,6 +1107,7 @@ impl<S: Storage> Simulation<S> {
                 ),
                 |s, (p, v, vp, a)| passes::drift(&drift, s, p, v, vp, a),
             );
+            self.surface_bounces = u64::from(bounces.into_inner());
         }
         self.time = t_new;
         self.steps += 1;

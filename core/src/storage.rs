@@ -111,6 +111,9 @@ macro_rules! define_buffers {
             pub(crate) list_fixed: &'a mut [f64],
             /// ... and the list's words: `particles + 1` starts, then the entries.
             pub(crate) pair_list: &'a mut [u32],
+            /// Optional storage for a fracture's two reflecting surfaces
+            /// ([`Buffers::with_surfaces`], `crate::surfaces`): two heights per grid point.
+            pub(crate) surfaces: &'a mut [f64],
         }
 
         /// The arrays of a [`Buffers`], shared (what a simulation reads between steps).
@@ -125,6 +128,8 @@ macro_rules! define_buffers {
             pub(crate) cell_start: &'a [CellEntry],
             /// The pair list's build positions ([`Buffers::with_pair_list`]; may be empty).
             pub(crate) list_origin: &'a [DVec3],
+            /// The surfaces' heights ([`Buffers::with_surfaces`]; may be empty).
+            pub(crate) surfaces: &'a [f64],
         }
 
         impl<'a> BuffersRef<'a> {
@@ -133,6 +138,15 @@ macro_rules! define_buffers {
             pub fn with_list_origin(self, origin: &'a [DVec3]) -> Self {
                 BuffersRef {
                     list_origin: origin,
+                    ..self
+                }
+            }
+
+            /// The same view with the surfaces' heights (what [`Buffers::with_surfaces`]
+            /// lent), for storage that lends them.
+            pub fn with_surfaces(self, heights: &'a [f64]) -> Self {
+                BuffersRef {
+                    surfaces: heights,
                     ..self
                 }
             }
@@ -165,6 +179,7 @@ macro_rules! define_buffers {
                             cells + 1,
                         ),
                         list_origin: &[],
+                        surfaces: &[],
                     }
                 };
                 Ok(view)
@@ -190,6 +205,7 @@ macro_rules! define_buffers {
                     list_origin: &mut *self.list_origin,
                     list_fixed: &mut *self.list_fixed,
                     pair_list: &mut *self.pair_list,
+                    surfaces: &mut *self.surfaces,
                 }
             }
 
@@ -199,6 +215,7 @@ macro_rules! define_buffers {
                     $($name: &*self.$name,)*
                     cell_start: &*self.cell_start,
                     list_origin: &*self.list_origin,
+                    surfaces: &*self.surfaces,
                 }
             }
 
@@ -270,6 +287,7 @@ macro_rules! define_buffers {
                         list_origin: &mut [],
                         list_fixed: &mut [],
                         pair_list: &mut [],
+                        surfaces: &mut [],
                     }
                 }
             }
@@ -324,6 +342,7 @@ macro_rules! define_buffers {
                     list_origin: &mut [],
                     list_fixed: &mut [],
                     pair_list: &mut [],
+                    surfaces: &mut [],
                 }
             }
 
@@ -333,6 +352,7 @@ macro_rules! define_buffers {
                     $($name: &self.$name,)*
                     cell_start: &self.cell_start,
                     list_origin: &[],
+                    surfaces: &[],
                 }
             }
         }
@@ -380,6 +400,16 @@ impl<'a> Buffers<'a> {
             list_origin: origin,
             list_fixed: fixed,
             pair_list: words,
+            ..self
+        }
+    }
+
+    /// The same buffers with storage for a fracture's two reflecting surfaces
+    /// ([`crate::Simulation::set_surfaces`]): at least two heights per grid point (the
+    /// lower surface's, then the upper one's).
+    pub fn with_surfaces(self, heights: &'a mut [f64]) -> Self {
+        Buffers {
+            surfaces: heights,
             ..self
         }
     }

@@ -23,6 +23,9 @@ pub struct HostStorage {
     list_origin: Vec<meniscus_core::DVec3>,
     list_fixed: Vec<f64>,
     pair_list: Vec<u32>,
+    /// The optional heights of a fracture's reflecting surfaces
+    /// ([`HostStorage::with_surfaces`]).
+    surfaces: Vec<f64>,
     particles: usize,
     cells: usize,
 }
@@ -49,6 +52,7 @@ impl HostStorage {
             list_origin: Vec::new(),
             list_fixed: Vec::new(),
             pair_list: Vec::new(),
+            surfaces: Vec::new(),
             particles,
             cells,
         }
@@ -76,6 +80,13 @@ impl HostStorage {
         self.list_fixed = vec![0.0; self.particles];
         self.pair_list = vec![0; words];
         self.pair_marks = Vec::new();
+        self
+    }
+
+    /// The same storage with room for a fracture's two reflecting surfaces of `points` grid
+    /// points each ([`Buffers::with_surfaces`], `Simulation::set_surfaces`).
+    pub fn with_surfaces(mut self, points: usize) -> Self {
+        self.surfaces = vec![0.0; 2 * points];
         self
     }
 
@@ -109,6 +120,7 @@ impl HostStorage {
             + std::mem::size_of_val(self.list_origin.as_slice())
             + std::mem::size_of_val(self.list_fixed.as_slice())
             + std::mem::size_of_val(self.pair_list.as_slice())
+            + std::mem::size_of_val(self.surfaces.as_slice())
     }
 
     /// Lends every buffer.
@@ -121,6 +133,7 @@ impl HostStorage {
                 &mut self.list_fixed,
                 &mut self.pair_list,
             )
+            .with_surfaces(&mut self.surfaces)
     }
 }
 
@@ -135,5 +148,6 @@ impl Storage for HostStorage {
         BuffersRef::in_words(&self.words, self.particles, self.cells)
             .expect("HostStorage::new sized the block with Buffers::words_for")
             .with_list_origin(&self.list_origin)
+            .with_surfaces(&self.surfaces)
     }
 }
