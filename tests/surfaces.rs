@@ -157,3 +157,72 @@ fn bad_surfaces_are_refused_by_name() {
     assert!(sim.set_surfaces(grid(Bounce::Specular), &flat[1..], &flat).is_err());
     assert!(sim.surfaces().is_none());
 }
+
+/// A liquid over a layer of boundary particles 0.6 thick with nothing below it: the back of
+/// the layer sees half a support, so its summed density is low and, by the van der Waals
+/// EOS, its pressure negative.
+fn layer<'a>(store: &'a mut HostStorage) -> Simulation<Buffers<'a>> {
+    let mut config = Config::periodic_box(Dim::Three, DVec3::ZERO, DVec3::new(3.0, 3.0, 3.0));
+    config.domain.periodic = [true, true, false];
+    config.eos = FRACTURE.eos(Default::default());
+    config.dt = 0.005;
+    config.gravity = DVec3::new(0.0, 0.0, -0.01);
+    let mut sim = Simulation::new(config, store.buffers()).unwrap();
+    let f = sim.add_kind(Kind::fluid(1.0, 1.0)).unwrap();
+    let w = sim.add_kind(Kind::boundary(1.0, 1.0)).unwrap();
+    sim.set_interaction(f, f, 0.01).unwrap();
+    sim.set_interaction(f, w, 0.02).unwrap();
+    for (p, _, _) in common::liquid(Dim::Three, 3.0, 3, 0.0, f64::NEG_INFINITY) {
+        let kind = if p.z < 0.6 { w } else { f };
+        if p.z < 1.6 {
+            sim.add_particle(Particle::at_rest(p, kind)).unwrap();
+        }
+    }
+    sim
+}
+
+#[test]
+fn a_boundary_pressure_floor_keeps_the_wall_from_pulling() {
+    let mut s1 = HostStorage::new(1200, 1 << 12);
+    let mut plain = layer(&mut s1);
+    plain.evaluate(&Serial);
+    let wall = |s: &Simulation<Buffers<'_>>| -> Vec<f64> {
+        s.pressures()
+            .iter()
+            .zip(s.kind_indices())
+            .filter(|(_, &k)| k == 1)
+            .map(|(p, _)| *p)
+            .collect()
+    };
+    let negative = wall(&plain).iter().filter(|p| **p < 0.0).count();
+    assert!(negative > 10, "only {negative} boundary particles in tension");
+
+    let mut s2 = HostStorage::new(1200, 1 << 12);
+    let mut floored = layer(&mut s2);
+    floored.evaluate(&Serial);
+    floored.set_boundary_pressure_floor(Some(0.0)).unwrap();
+    assert!(floored.accelerations_for_next_step().is_none(), "a(t) is stale");
+    floored.evaluate(&Serial);
+    assert_eq!(floored.boundary_pressure_floor(), Some(0.0));
+    assert!(wall(&floored).iter().all(|p| *p >= 0.0));
+    // The fluid's pressures are the plain ones; the wall pulls less on the fluid near it.
+    let fluid = |s: &Simulation<Buffers<'_>>| -> Vec<(f64, f64)> {
+        s.pressures()
+            .iter()
+            .zip(s.accelerations())
+            .zip(s.kind_indices())
+            .zip(s.positions())
+            .filter(|((_, &k), p)| k == 0 && p.z < 1.0)
+            .map(|(((pr, a), _), _)| (*pr, a.z))
+            .collect()
+    };
+    let (a, b) = (fluid(&plain), fluid(&floored));
+    assert!(a.iter().zip(&b).all(|(x, y)| x.0 == y.0));
+    let mean = |v: &[(f64, f64)]| v.iter().map(|x| x.1).sum::<f64>() / v.len() as f64;
+    assert!(mean(&b) > mean(&a), "{} against {}", mean(&b), mean(&a));
+    // Cleared again: the plain summation's bits.
+    floored.set_boundary_pressure_floor(None).unwrap();
+    floored.evaluate(&Serial);
+    assert_eq!(floored.accelerations(), plain.accelerations());
+    assert!(floored.set_boundary_pressure_floor(Some(f64::NAN)).is_err());
+}

@@ -118,6 +118,7 @@ fn passes(c: &mut Criterion) {
         gravity: DVec3::ZERO,
         beta_max: 1.5,
         lanes: Lanes::detect(),
+        boundary_floor: f64::NEG_INFINITY,
     };
     let spec = GridSpec::with_reach(&domain, Dim::Three, 3.0 * h, 2).unwrap();
     let mut pos = jittered_lattice(side, dx);
@@ -170,7 +171,7 @@ fn passes(c: &mut Criterion) {
                 passes::density_block(&phys, &view, &pos, &kind, block, &shared, &marks, None);
             }
         }
-        passes::pressure(&phys, rho, 0, pres, inv_rho);
+        passes::pressure(&phys, rho, &kind, 0, pres, inv_rho);
     };
     group.bench_function("density", |b| {
         b.iter(|| density(&mut rho, &mut pres, &mut inv_rho))

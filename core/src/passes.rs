@@ -53,6 +53,8 @@ pub struct Physics {
     pub beta_max: f64,
     /// Scalar or vector pair arithmetic ([`crate::simd`]); the results are the same bits.
     pub lanes: Lanes,
+    /// The least pressure of an immobile particle (`-∞`: none, the plain summation \[9\]-\[10\]).
+    pub boundary_floor: f64,
 }
 
 /// The self term of the density \[9\], `ρ_i = m_i W(0)`, for particles `start..`: the start of
@@ -232,11 +234,25 @@ impl MarkCursor {
     }
 }
 
-/// The pressure \[10\] and `1/ρ` of particles `start..` from their densities.
-pub fn pressure(phys: &Physics, rho: &[f64], start: usize, pres: &mut [f64], inv_rho: &mut [f64]) {
+/// The pressure \[10\] and `1/ρ` of particles `start..` from their densities; an immobile
+/// particle's pressure is at least `phys.boundary_floor`.
+pub fn pressure(
+    phys: &Physics,
+    rho: &[f64],
+    kind: &[u8],
+    start: usize,
+    pres: &mut [f64],
+    inv_rho: &mut [f64],
+) {
+    let floor = phys.boundary_floor;
     for (k, (p, inv)) in pres.iter_mut().zip(inv_rho.iter_mut()).enumerate() {
         let r = rho[start + k];
-        *p = phys.eos.pressure(r);
+        let eos = phys.eos.pressure(r);
+        *p = if floor > f64::NEG_INFINITY && !phys.kinds.mobile(kind[start + k]) {
+            eos.max(floor)
+        } else {
+            eos
+        };
         *inv = 1.0 / r;
     }
 }

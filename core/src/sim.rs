@@ -291,6 +291,7 @@ impl<S: Storage> Simulation<S> {
                 gravity: config.gravity,
                 beta_max: 1.5,
                 lanes: Lanes::detect(),
+                boundary_floor: f64::NEG_INFINITY,
             },
             config,
             spec,
@@ -589,6 +590,37 @@ impl<S: Storage> Simulation<S> {
     pub fn surfaces(&self) -> Option<Surfaces<'_>> {
         let grid = self.surfaces?;
         Surfaces::new(grid, self.store.view().surfaces).ok()
+    }
+
+    /// Sets the least pressure of immobile (boundary) particles: `Some(p)` raises every
+    /// boundary particle's pressure \[10\] below `p` to `p` (with `p = 0`, a wall whose
+    /// summed density \[9\] is low, at a dry wall or near the back of a thin layer, pushes
+    /// but never pulls fluid in through the symmetric pressure term of \[8\]); `None` is
+    /// the plain summation. A change makes the next step recompute `a(t)` first.
+    pub fn set_boundary_pressure_floor(&mut self, floor: Option<f64>) -> Result<(), ConfigError> {
+        let f = match floor {
+            None => f64::NEG_INFINITY,
+            Some(p) if p.is_finite() => p,
+            Some(p) => {
+                return Err(ConfigError::OutOfRange {
+                    field: "boundary_pressure_floor",
+                    value: p,
+                    allowed: "a finite pressure",
+                })
+            }
+        };
+        if f.to_bits() != self.physics.boundary_floor.to_bits() {
+            self.acc_state = AccState::Stale;
+            self.fresh = false;
+        }
+        self.physics.boundary_floor = f;
+        Ok(())
+    }
+
+    /// The least pressure of boundary particles, if set.
+    pub fn boundary_pressure_floor(&self) -> Option<f64> {
+        let f = self.physics.boundary_floor;
+        (f > f64::NEG_INFINITY).then_some(f)
     }
 
     /// Mobile particles the reflecting surfaces put back in the last step.
@@ -1319,9 +1351,9 @@ impl<S: Storage> Simulation<S> {
             }
         }
         halo.after_density(&b.id[..n], &mut b.rho[..n])?;
-        let (rho, phys) = (&b.rho[..n], &self.physics);
+        let (rho, kind, phys) = (&b.rho[..n], &b.kind[..n], &self.physics);
         ex.run((&mut b.pres[..n], &mut b.inv_rho[..n]), |s, (p, inv)| {
-            passes::pressure(phys, rho, s, p, inv)
+            passes::pressure(phys, rho, kind, s, p, inv)
         });
         self.fresh = true;
         Ok(())
