@@ -48,7 +48,11 @@ fn make<'a>(
     let mut rng = SplitMix::new(7);
     let mut added = 0;
     while added < 500 {
-        let p = DVec3::new(uniform(&mut rng) * L, uniform(&mut rng) * L, 3.0 * uniform(&mut rng));
+        let p = DVec3::new(
+            uniform(&mut rng) * L,
+            uniform(&mut rng) * L,
+            3.0 * uniform(&mut rng),
+        );
         if p.z <= lower(p.x, p.y) + 0.05 || p.z >= upper(p.x, p.y) - 0.05 {
             continue;
         }
@@ -57,7 +61,12 @@ fn make<'a>(
             uniform(&mut rng) - 0.5,
             2.0 * (uniform(&mut rng) - 0.5),
         );
-        sim.add_particle(Particle { pos: p, vel: v, kind: f }).unwrap();
+        sim.add_particle(Particle {
+            pos: p,
+            vel: v,
+            kind: f,
+        })
+        .unwrap();
         added += 1;
     }
     sim
@@ -86,7 +95,11 @@ fn a_flat_height_field_steps_bit_for_bit_as_two_planes() {
     let mut s2 = HostStorage::new(600, 1 << 12).with_surfaces(N * N);
     let mut field = make(&mut s2, |_, _| lo, |_, _| hi);
     field
-        .set_surfaces(grid(Bounce::Specular), &heights(|_, _| lo), &heights(|_, _| hi))
+        .set_surfaces(
+            grid(Bounce::Specular),
+            &heights(|_, _| lo),
+            &heights(|_, _| hi),
+        )
         .unwrap();
     let mut bounced = 0;
     for step in 0..300 {
@@ -102,7 +115,8 @@ fn a_flat_height_field_steps_bit_for_bit_as_two_planes() {
 fn no_particle_leaves_a_rough_aperture_and_executors_agree() {
     let tau = 2.0 * std::f64::consts::PI;
     let lower = move |x: f64, y: f64| 0.8 + 0.3 * (tau * x / L).sin() * (tau * y / L).cos();
-    let upper = move |x: f64, y: f64| 2.2 + 0.25 * (tau * 2.0 * x / L).cos() - 0.1 * (tau * y / L).sin();
+    let upper =
+        move |x: f64, y: f64| 2.2 + 0.25 * (tau * 2.0 * x / L).cos() - 0.1 * (tau * y / L).sin();
     for bounce in [Bounce::Specular, Bounce::NoSlip] {
         let mut s1 = HostStorage::new(600, 1 << 12).with_surfaces(N * N);
         let mut s2 = HostStorage::new(600, 1 << 12).with_surfaces(N * N);
@@ -122,11 +136,17 @@ fn no_particle_leaves_a_rough_aperture_and_executors_agree() {
             total += a.surface_bounces();
             let s = a.surfaces().unwrap();
             for p in a.positions() {
-                assert!(!s.outside(*p), "{bounce:?} step {step}: {p:?} outside the aperture");
+                assert!(
+                    !s.outside(*p),
+                    "{bounce:?} step {step}: {p:?} outside the aperture"
+                );
                 assert!(s.distance(Side::Lower, *p) >= 0.0 && s.distance(Side::Upper, *p) >= 0.0);
             }
         }
-        assert!(total > 50, "{bounce:?}: the walls were struck {total} times");
+        assert!(
+            total > 50,
+            "{bounce:?}: the walls were struck {total} times"
+        );
     }
 }
 
@@ -153,8 +173,12 @@ fn bad_surfaces_are_refused_by_name() {
     assert!(e.to_string().contains("lower surface"), "{e}");
     let mut nan = flat.clone();
     nan[3] = f64::NAN;
-    assert!(sim.set_surfaces(grid(Bounce::Specular), &nan, &flat).is_err());
-    assert!(sim.set_surfaces(grid(Bounce::Specular), &flat[1..], &flat).is_err());
+    assert!(sim
+        .set_surfaces(grid(Bounce::Specular), &nan, &flat)
+        .is_err());
+    assert!(sim
+        .set_surfaces(grid(Bounce::Specular), &flat[1..], &flat)
+        .is_err());
     assert!(sim.surfaces().is_none());
 }
 
@@ -195,13 +219,19 @@ fn a_boundary_pressure_floor_keeps_the_wall_from_pulling() {
             .collect()
     };
     let negative = wall(&plain).iter().filter(|p| **p < 0.0).count();
-    assert!(negative > 10, "only {negative} boundary particles in tension");
+    assert!(
+        negative > 10,
+        "only {negative} boundary particles in tension"
+    );
 
     let mut s2 = HostStorage::new(1200, 1 << 12);
     let mut floored = layer(&mut s2);
     floored.evaluate(&Serial);
     floored.set_boundary_pressure_floor(Some(0.0)).unwrap();
-    assert!(floored.accelerations_for_next_step().is_none(), "a(t) is stale");
+    assert!(
+        floored.accelerations_for_next_step().is_none(),
+        "a(t) is stale"
+    );
     floored.evaluate(&Serial);
     assert_eq!(floored.boundary_pressure_floor(), Some(0.0));
     assert!(wall(&floored).iter().all(|p| *p >= 0.0));

@@ -32,6 +32,7 @@
 use crate::diagnostics;
 use crate::domain::{Dim, Domain};
 use crate::eos::VanDerWaals;
+use crate::error::WallError;
 use crate::error::{check, AddError, AddErrorKind, ConfigError, KindError, StepError};
 use crate::exec::{Executor, Serial};
 use crate::grid::{self, Blocks, GridSpec, GridView};
@@ -47,7 +48,6 @@ use crate::simd::Lanes;
 use crate::storage::Storage;
 use crate::surfaces::{self, SurfaceGrid, Surfaces};
 use crate::walls::Walls;
-use crate::error::WallError;
 use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use glam::DVec3;
 

@@ -175,30 +175,7 @@ impl<'a> Surfaces<'a> {
 
     /// The interpolated height of `side` at `(x, y)` with its gradient.
     pub fn height(&self, side: Side, x: f64, y: f64) -> Height {
-        let g = &self.grid;
-        let h = self.heights(side);
-        let (i, tx) = locate(x, g.origin[0], g.spacing[0], g.nx);
-        let (j, ty) = locate(y, g.origin[1], g.spacing[1], g.ny);
-        let wrap = |k: usize, off: usize, n: usize| (k + off + n - 1) % n;
-        let mut rows = [0.0; 4];
-        let mut slopes = [0.0; 4];
-        for r in 0..4 {
-            let jj = wrap(j, r, g.ny) * g.nx;
-            let p = [
-                h[jj + wrap(i, 0, g.nx)],
-                h[jj + wrap(i, 1, g.nx)],
-                h[jj + wrap(i, 2, g.nx)],
-                h[jj + wrap(i, 3, g.nx)],
-            ];
-            (rows[r], slopes[r]) = cubic(p, tx);
-        }
-        let (z, dy) = cubic(rows, ty);
-        let (dx, _) = cubic(slopes, ty);
-        Height {
-            z,
-            dzdx: dx / g.spacing[0],
-            dzdy: dy / g.spacing[1],
-        }
+        interpolate(&self.grid, self.heights(side), x, y)
     }
 
     /// The unit normal of `side` at `(x, y)`, pointing into the aperture.
@@ -238,8 +215,16 @@ impl<'a> Surfaces<'a> {
             let lo = self.height(Side::Lower, x.x, x.y).z;
             let hi = self.height(Side::Upper, x.x, x.y).z;
             if x.z < lo || x.z > hi {
-                let z = if x.z < lo { 2.0 * lo - x.z } else { 2.0 * hi - x.z };
-                x.z = if z >= lo && z <= hi { z } else { 0.5 * (lo + hi) };
+                let z = if x.z < lo {
+                    2.0 * lo - x.z
+                } else {
+                    2.0 * hi - x.z
+                };
+                x.z = if z >= lo && z <= hi {
+                    z
+                } else {
+                    0.5 * (lo + hi)
+                };
             }
         }
         bounced
@@ -253,6 +238,36 @@ impl<'a> Surfaces<'a> {
             Bounce::NoSlip => *v -= 2.0 * *v,
         }
         *a -= 2.0 * a.dot(n) * n;
+    }
+}
+
+/// The height at `(x, y)` of one surface of `grid.nx * grid.ny` heights (row-major in `y`),
+/// with its gradient: the Catmull-Rom interpolation of the module docs, periodic over the
+/// grid. `heights` must hold at least `grid.nx * grid.ny` values and `grid` be valid
+/// ([`SurfaceGrid::validate`]); what [`Surfaces`] reflects with.
+pub fn interpolate(grid: &SurfaceGrid, heights: &[f64], x: f64, y: f64) -> Height {
+    let (g, h) = (grid, heights);
+    let (i, tx) = locate(x, g.origin[0], g.spacing[0], g.nx);
+    let (j, ty) = locate(y, g.origin[1], g.spacing[1], g.ny);
+    let wrap = |k: usize, off: usize, n: usize| (k + off + n - 1) % n;
+    let mut rows = [0.0; 4];
+    let mut slopes = [0.0; 4];
+    for r in 0..4 {
+        let jj = wrap(j, r, g.ny) * g.nx;
+        let p = [
+            h[jj + wrap(i, 0, g.nx)],
+            h[jj + wrap(i, 1, g.nx)],
+            h[jj + wrap(i, 2, g.nx)],
+            h[jj + wrap(i, 3, g.nx)],
+        ];
+        (rows[r], slopes[r]) = cubic(p, tx);
+    }
+    let (z, dy) = cubic(rows, ty);
+    let (dx, _) = cubic(slopes, ty);
+    Height {
+        z,
+        dzdx: dx / g.spacing[0],
+        dzdy: dy / g.spacing[1],
     }
 }
 
@@ -407,7 +422,9 @@ mod tests {
             let s = Surfaces::new(g, &h).unwrap();
             let mut seed = 12345u64;
             let mut next = || {
-                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 (seed >> 11) as f64 / (1u64 << 53) as f64
             };
             for _ in 0..2000 {

@@ -1,6 +1,6 @@
 //! The fracture invasion on several ranks (`meniscus::run::run_on` over the in-process
-//! transport): a short quickstart invasion (wetting walls with `return_from_walls`, so every
-//! operator acts: fluid put back across the surfaces, pool particles removed and added) run
+//! transport): a short quickstart invasion (wetting walls, so fluid bounces at the
+//! reflecting surfaces on every rank, and the pool's particles are removed and added) run
 //! in one process and on 2 and 4 ranks ends in the same checkpoint, bit for bit (particles
 //! by id, the random generator and the books), writes the same `invasion.csv` byte for byte
 //! and writes its snapshot as one piece per rank with a `.pvtu` listed in `invasion.pvd`; a
@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 
 /// The quickstart shortened: 30 relaxation steps, 300 invasion steps, a row every 10 steps,
 /// a checkpoint every 50, pictures and snapshots at steps 0 and 300; wetting walls
-/// (`s_fb = 0.02`) with the fluid put back across them; no pair lists (decomposed runs
+/// (`s_fb = 0.02`) that the fluid bounces at; no pair lists (decomposed runs
 /// keep none, so the one-process reference searches the cells at every step too).
 const SETS: &[&str] = &[
     "invasion.skin=0",
@@ -30,7 +30,6 @@ const SETS: &[&str] = &[
     "invasion.checkpoint_every=50",
     "invasion.picture_steps=[0, 300]",
     "invasion.fluid.boundary=0.02",
-    "invasion.return_from_walls=true",
 ];
 
 fn scenario(name: &str, extra: &[&str]) -> String {
@@ -151,9 +150,9 @@ fn an_invasion_on_two_and_four_ranks_ends_bitwise_as_one_process() {
     );
     let reference = final_state(&one);
     let csv = read(&one, "invasion.csv");
-    // Every operator acted: fluid went into the pool and was put back across the walls.
-    let (inflow, returned) = (column(&csv, "inflow"), column(&csv, "returned"));
-    assert!(*returned.last().unwrap() > 0.0, "{csv}");
+    // Every operator acted: fluid went into the pool and bounced at the walls.
+    let (inflow, bounced) = (column(&csv, "inflow"), column(&csv, "bounced"));
+    assert!(*bounced.last().unwrap() > 0.0, "{csv}");
     assert!(*inflow.last().unwrap() > 0.0, "{csv}");
     assert!(
         inflow.windows(2).any(|w| w[1] < w[0]),
@@ -219,7 +218,6 @@ fn a_two_fluid_invasion_with_outflow_and_a_pool_across_ranks_agrees_on_four_rank
             "invasion.steps=100",
             "invasion.relax_steps=40",
             "invasion.picture_steps=[]",
-            "invasion.return_from_walls=false",
             "invasion.fracture.lx=6.0",
             "invasion.fracture.ly=6.0",
         ],

@@ -10,7 +10,7 @@
 
 mod common;
 
-use meniscus::fracture::invasion::{InvasionConfig, InvasionReport, Wettability};
+use meniscus::fracture::invasion::{BounceRule, InvasionConfig, InvasionReport, Wettability};
 use meniscus::run::progress::ProgressMode;
 use meniscus::run::RunOptions;
 use meniscus::scenario::InvasionScenario;
@@ -203,23 +203,27 @@ fn front_curvature_measure_tells_convex_flat_and_concave_apart() {
     }
 }
 
-/// `return_from_walls`: the wetting fluid, which otherwise seeps into the random wall layer
-/// (`in_walls > 0`), is put back across the surface; none is ever inside or through the
-/// walls, and the particle count still balances.
+/// Without the reflecting surfaces (`bounce = "none"`, the walls of boundary particles
+/// alone) the wetting fluid seeps into the wall layer (`in_walls > 0`); with them (the
+/// default) none is ever inside or through the walls, the surfaces bounce particles back,
+/// and the particle count still balances. (The longer runs of both scales are in
+/// `walls_hold.rs`.)
 #[test]
-fn returned_wetting_fluid_stays_out_of_the_walls() {
+fn the_reflecting_surfaces_keep_the_wetting_fluid_out_of_the_walls() {
     let mut c = InvasionConfig::reduced(Wettability::WETTING, 0.01);
     c.relax_steps = 20;
     c.steps = 300;
     c.picture_steps.clear();
+    c.bounce = BounceRule::None;
     let off = run(&c, 1);
-    c.return_from_walls = true;
+    c.bounce = BounceRule::Specular;
     let on = run(&c, 1);
     let (a, b) = (off.last().unwrap(), on.last().unwrap());
     eprintln!("off: {a:?}\non: {b:?}");
     assert!(a.in_walls > 0, "no seepage to stop: {a:?}");
+    assert_eq!(a.bounced, 0);
     assert!(on.records.iter().all(|r| r.in_walls == 0 && r.leaked == 0));
-    assert!(b.returned > 0, "{b:?}");
+    assert!(b.bounced > 0, "{b:?}");
     let first = &on.records[0];
     assert_eq!(
         b.fluid as i64,

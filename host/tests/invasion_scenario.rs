@@ -34,7 +34,9 @@ fn invasion_scenario_round_trips() {
     }
     // Run settings are optional in the file and survive too.
     let mut s = invasion(&quickstart());
-    s.invasion.return_from_walls = true;
+    s.invasion.bounce = meniscus::fracture::invasion::BounceRule::NoSlip;
+    s.invasion.wall_pressure = meniscus::fracture::invasion::WallPressure::Summation;
+    s.invasion.bounce_depth = 0.2;
     assert_eq!(invasion(&s.to_toml()), s);
 }
 

@@ -338,7 +338,7 @@ impl Fracture {
     }
 
     /// The distance from a point on the solid side to the nearest wall point (0 in the open
-    /// aperture). Exact to the sampling: the wall is sampled bilinearly on a lateral lattice
+    /// aperture). Exact to the sampling: the wall is sampled on a lateral lattice
     /// of spacing `step` within `reach` of the point; points farther than `reach` from every
     /// wall report `f64::INFINITY`.
     pub fn solid_distance(&self, x: f64, y: f64, z: f64, reach: f64, step: f64) -> f64 {

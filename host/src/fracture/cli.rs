@@ -257,10 +257,10 @@ pub struct InvadeArgs {
     /// Relaxation steps (default: the scale's).
     #[arg(long)]
     pub relax_steps: Option<u64>,
-    /// Put fluid that crosses a fracture surface back into the aperture (no seepage into
-    /// the wall layer; see the invasion module's docs).
-    #[arg(long)]
-    pub return_from_walls: bool,
+    /// Bounce-back at the fracture surfaces: specular (the default), no-slip or none (the
+    /// walls of boundary particles alone).
+    #[arg(long, value_enum, default_value_t = BounceArg::Specular)]
+    pub bounce: BounceArg,
     /// Cross-fluid strength s_wn of the two-fluid case.
     #[arg(long, default_value_t = 0.005)]
     pub s_wn: f64,
@@ -290,7 +290,7 @@ pub struct InvadeArgs {
 impl InvadeArgs {
     /// The experiment of the preset these arguments pick, before the overrides.
     pub fn config(&self) -> super::invasion::InvasionConfig {
-        use super::invasion::{InvasionConfig, Resident, Wettability};
+        use super::invasion::{BounceRule, InvasionConfig, Resident, Wettability};
         let fluid = match self.fluid {
             Fluid::Nonwetting => Wettability::NON_WETTING,
             _ => Wettability::WETTING,
@@ -313,7 +313,11 @@ impl InvadeArgs {
             c.relax_steps = s;
         }
         c.seed = self.seed;
-        c.return_from_walls = self.return_from_walls;
+        c.bounce = match self.bounce {
+            BounceArg::Specular => BounceRule::Specular,
+            BounceArg::NoSlip => BounceRule::NoSlip,
+            BounceArg::None => BounceRule::None,
+        };
         c
     }
 
@@ -346,4 +350,15 @@ pub fn invade_scenario(args: &InvadeArgs) -> Result<(String, Vec<String>)> {
         .to_toml(),
     };
     Ok((text, args.sets.clone()))
+}
+
+/// `--bounce` of `meniscus invade`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BounceArg {
+    /// The normal velocity reversed.
+    Specular,
+    /// The whole velocity reversed.
+    NoSlip,
+    /// No reflecting surfaces.
+    None,
 }

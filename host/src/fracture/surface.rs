@@ -47,8 +47,30 @@ impl Surface {
         self.heights[j * self.nx + i]
     }
 
-    /// Bilinear height at `(x, y)`, periodic in both directions.
-    pub fn sample(&self, x: f64, y: f64) -> f64 {
+    /// The core's grid of this surface (`meniscus_core::surfaces`), with bounce-back rule
+    /// `bounce`.
+    pub fn grid(
+        &self,
+        bounce: meniscus_core::surfaces::Bounce,
+    ) -> meniscus_core::surfaces::SurfaceGrid {
+        meniscus_core::surfaces::SurfaceGrid {
+            nx: self.nx,
+            ny: self.ny,
+            origin: [0.0, 0.0],
+            spacing: [self.lx / self.nx as f64, self.ly / self.ny as f64],
+            bounce,
+        }
+    }
+
+    /// The height at `(x, y)` with its gradient, periodic in both directions: the core's
+    /// Catmull-Rom interpolation (`meniscus_core::surfaces::interpolate`), the surface the
+    /// step reflects at. A grid of fewer than 4 points along an axis (which the core
+    /// refuses) is interpolated bilinearly.
+    pub fn height(&self, x: f64, y: f64) -> meniscus_core::surfaces::Height {
+        let g = self.grid(Default::default());
+        if g.validate().is_ok() {
+            return meniscus_core::surfaces::interpolate(&g, &self.heights, x, y);
+        }
         let fx = x / self.lx * self.nx as f64;
         let fy = y / self.ly * self.ny as f64;
         let (i0, j0) = (fx.floor(), fy.floor());
@@ -56,7 +78,30 @@ impl Surface {
         let (i0, j0) = (i0 as i64, j0 as i64);
         let a = self.at(i0, j0) * (1.0 - tx) + self.at(i0 + 1, j0) * tx;
         let b = self.at(i0, j0 + 1) * (1.0 - tx) + self.at(i0 + 1, j0 + 1) * tx;
-        a * (1.0 - ty) + b * ty
+        meniscus_core::surfaces::Height {
+            z: a * (1.0 - ty) + b * ty,
+            dzdx: 0.0,
+            dzdy: 0.0,
+        }
+    }
+
+    /// The grid heights moved by `d` along the surface's upward normal (a negative `d`:
+    /// downwards): each height shifted vertically by `d sqrt(1 + |∇z|²)`, the shift that
+    /// moves a plane of that slope by `d` along its normal.
+    pub fn moved_along_normal(&self, d: f64) -> Vec<f64> {
+        let (dx, dy) = (self.lx / self.nx as f64, self.ly / self.ny as f64);
+        (0..self.ny)
+            .flat_map(|j| (0..self.nx).map(move |i| (i, j)))
+            .map(|(i, j)| {
+                let h = self.height(i as f64 * dx, j as f64 * dy);
+                self.heights[j * self.nx + i] + d * (1.0 + h.dzdx * h.dzdx + h.dzdy * h.dzdy).sqrt()
+            })
+            .collect()
+    }
+
+    /// The height at `(x, y)` ([`Surface::height`] without the gradient).
+    pub fn sample(&self, x: f64, y: f64) -> f64 {
+        self.height(x, y).z
     }
 
     /// Smallest and largest height.

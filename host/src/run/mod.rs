@@ -46,6 +46,7 @@ use crate::run::state::State;
 use crate::scenario::check::{Experiment, OutputPlan, WallDef};
 use crate::scenario::{InvasionScenario, ScenarioFile};
 use meniscus_core::storage::Buffers;
+use meniscus_core::surfaces::SurfaceGrid;
 use meniscus_core::{DVec3, Simulation};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -257,6 +258,16 @@ pub trait Protocol {
     fn skin(&self, _phase: usize) -> f64 {
         0.0
     }
+    /// The reflecting surfaces of `phase` (`meniscus_core::surfaces`): the grid and the
+    /// lower and upper heights (none, the default).
+    fn surfaces(&self, _phase: usize) -> Option<(SurfaceGrid, &[f64], &[f64])> {
+        None
+    }
+    /// The least pressure of boundary particles in `phase`
+    /// (`Simulation::set_boundary_pressure_floor`; none, the default: the plain summation).
+    fn boundary_pressure_floor(&self, _phase: usize) -> Option<f64> {
+        None
+    }
     /// Whether a particle at `pos` in `phase` is checked against the EOS density limit
     /// after each step (everywhere but where the experiment itself overlaps particles: a
     /// random fill being relaxed, an inlet pool it tops up).
@@ -446,9 +457,17 @@ fn drive_engine<P: Protocol>(
         if local.skin == 0.0 {
             local.list_origin = None;
         }
+        let surfaces = p.surfaces(phase);
         let mut store = local.storage(spare)?;
-        let mut sim = local.instantiate(&mut store)?;
+        if let Some((grid, _, _)) = surfaces {
+            store = store.with_surfaces(grid.points());
+        }
+        let mut sim = local.instantiate_with(&mut store, p.boundary_pressure_floor(phase))?;
         drop(local);
+        if let Some((grid, lower, upper)) = surfaces {
+            sim.set_surfaces(grid, lower, upper)
+                .map_err(|e| HostError::Core(format!("the reflecting surfaces: {e}")))?;
+        }
         loop {
             let names = p.kind_names(phase);
             let last = phase + 1 == phases.len();

@@ -148,8 +148,21 @@ impl State {
         &self,
         store: &'a mut HostStorage,
     ) -> Result<Simulation<Buffers<'a>>, HostError> {
+        self.instantiate_with(store, None)
+    }
+
+    /// Makes the simulation over `store` with boundary particles' pressures floored at
+    /// `floor` (`Simulation::set_boundary_pressure_floor`; set before the accelerations are
+    /// restored, so a resumed run continues bitwise).
+    pub fn instantiate_with<'a>(
+        &self,
+        store: &'a mut HostStorage,
+        floor: Option<f64>,
+    ) -> Result<Simulation<Buffers<'a>>, HostError> {
         let mut sim =
             Simulation::new(self.config, store.buffers()).map_err(|e| core_err("config", e))?;
+        sim.set_boundary_pressure_floor(floor)
+            .map_err(|e| core_err("boundary pressure floor", e))?;
         // The table is plain data: copying it keeps every mass, viscosity and `s_ij` bit.
         *sim.kinds_mut() = self.kinds;
         apply_walls(&mut sim, &self.walls, self.beta_max, self.time)?;

@@ -88,13 +88,30 @@ pub struct InvasionConfig {
     pub outflow_length: f64,
     /// Thickness of the frozen wall layer (the paper: 3h = 1).
     pub wall_layer: f64,
-    /// Put fluid particles that cross a fracture surface into the solid back into the
-    /// aperture after each step (mirrored across the surface, normal velocity reversed), so
-    /// no fluid seeps into or through the random wall layer. Off (the paper's walls of
-    /// boundary particles alone, and the default when the key is absent), the wetting fluid
-    /// seeps through a little.
+    /// Bounce-back at the fracture's two surfaces, applied inside every step
+    /// (`meniscus_core::surfaces`): `"specular"` (the default: the normal velocity
+    /// reversed), `"no-slip"` (the whole velocity reversed) or `"none"` (the walls of
+    /// boundary particles alone, through which the wetting fluid seeps).
     #[serde(default)]
-    pub return_from_walls: bool,
+    pub bounce: BounceRule,
+    /// How far inside the solid the reflecting surfaces lie, behind the front of the frozen
+    /// layer (the fracture surface, from which the layer is frozen as the paper does): a
+    /// normal distance, default 0 (the surfaces at the fracture's own, so no fluid is ever
+    /// among the boundary particles; `docs/PAPER.md` measures 0, 0.15 and 0.3). The fluid
+    /// meets the boundary particles' repulsion first, and the reflection only catches the
+    /// occasional particle that gets through it.
+    #[serde(default = "default_bounce_depth")]
+    pub bounce_depth: f64,
+    /// The boundary particles' pressure: `"floor"` (the default: their summed density's
+    /// pressure \[10\], raised to 0 where it is negative, so a wall never pulls fluid in
+    /// through the pressure term of \[8\]) or `"summation"` (the paper's plain summation
+    /// \[9\]-\[10\]).
+    #[serde(default)]
+    pub wall_pressure: WallPressure,
+    /// Superseded by `bounce` (the old post-step return at the same `(x, y)`): `false` is
+    /// accepted and ignored, `true` refused with the replacement named.
+    #[serde(default, skip_serializing)]
+    pub return_from_walls: Option<bool>,
     /// Bin length along `x` for the fronts.
     pub bin: f64,
     /// Seed of the fill and of the pool's additions and removals.
@@ -121,6 +138,58 @@ pub struct InvasionConfig {
     /// the pool loses a few particles of its thousands and a particle moves about 0.05.
     #[serde(default = "default_operate_every")]
     pub operate_every: u64,
+}
+
+/// Bounce-back at the fracture surfaces (`[invasion] bounce`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BounceRule {
+    /// The normal velocity reversed.
+    #[default]
+    Specular,
+    /// The whole velocity reversed.
+    NoSlip,
+    /// No reflecting surfaces.
+    None,
+}
+
+impl BounceRule {
+    /// The core's rule (`None` for no surfaces).
+    pub fn core(self) -> Option<meniscus_core::surfaces::Bounce> {
+        match self {
+            BounceRule::Specular => Some(meniscus_core::surfaces::Bounce::Specular),
+            BounceRule::NoSlip => Some(meniscus_core::surfaces::Bounce::NoSlip),
+            BounceRule::None => None,
+        }
+    }
+}
+
+/// The boundary particles' pressure (`[invasion] wall_pressure`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallPressure {
+    /// The summed density's pressure, at least 0.
+    #[default]
+    Floor,
+    /// The plain summation.
+    Summation,
+}
+
+impl WallPressure {
+    /// The floor the core applies (`None`: the plain summation).
+    pub fn floor(self) -> Option<f64> {
+        match self {
+            WallPressure::Floor => Some(0.0),
+            WallPressure::Summation => None,
+        }
+    }
+}
+
+/// The default depth of the reflecting surfaces inside the solid: 0, at the fracture
+/// surfaces (measured in `docs/PAPER.md`: at half the particle spacing, 0.15, the bounces
+/// halve but about 7% of the fluid sits among the boundary particles).
+pub fn default_bounce_depth() -> f64 {
+    0.0
 }
 
 impl InvasionConfig {
@@ -195,7 +264,10 @@ impl InvasionConfig {
             pool_length: 1.0,
             outflow_length: 1.0,
             wall_layer: 1.0,
-            return_from_walls: false,
+            bounce: BounceRule::Specular,
+            bounce_depth: default_bounce_depth(),
+            wall_pressure: WallPressure::Floor,
+            return_from_walls: None,
             bin: 0.5,
             seed: 1,
             record_every: 20,
@@ -343,6 +415,21 @@ fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
         "must be > 0",
     )?;
     need(pos(c.wall_layer), "wall_layer", c.wall_layer, "must be > 0")?;
+    need(
+        c.bounce_depth.is_finite() && c.bounce_depth >= 0.0 && c.bounce_depth < c.wall_layer,
+        "bounce_depth",
+        c.bounce_depth,
+        "must be >= 0 and less than wall_layer (a normal distance inside the solid; 0.15 is \
+         half the particle spacing)",
+    )?;
+    if c.return_from_walls == Some(true) {
+        return Err(setting(
+            "return_from_walls",
+            true,
+            "is replaced by `bounce` (\"specular\", the default, \"no-slip\" or \"none\"), \
+             applied inside every step: remove the key",
+        ));
+    }
     if let Some(b) = c.relax_block {
         need(
             b.is_finite() && b >= 3.0,

@@ -35,24 +35,29 @@ pub struct Record {
     pub outflow_resident: u64,
     /// Particles leaked through a wall so far.
     pub leaked: u64,
-    /// Invading fluid particles inside the solid now (across a surface, within its layer).
+    /// Invading fluid particles inside the solid now: beyond the reflecting surfaces where
+    /// the step has them (never, by construction of the bounce-back), else beyond the
+    /// fracture surfaces.
     pub in_walls: usize,
     /// The same curvature measured per column across `y` (each column's mid-aperture front
     /// minus its near-wall front), averaged over the columns whose front has left the pool
     /// by a bin; 0 before any has.
     pub curvature_sections: f64,
-    /// Fluid particles put back across a surface so far ([`super::InvasionConfig::return_from_walls`]).
-    pub returned: u64,
+    /// Bounces of mobile particles at the reflecting surfaces so far ([`super::InvasionConfig::bounce`]).
+    pub bounced: u64,
+    /// Invading fluid among the boundary particles now: beyond the fracture surfaces (the
+    /// front of the frozen layer) but not beyond the reflecting surfaces behind it.
+    pub in_layer: usize,
 }
 
 impl Record {
     /// The CSV header.
-    pub const HEADER: &'static str = "step,time,saturation,front_leading,front_mean,front_mid,front_wall,curvature,fluid,inflow,outflow,outflow_resident,leaked,in_walls,returned,curvature_sections";
+    pub const HEADER: &'static str = "step,time,saturation,front_leading,front_mean,front_mid,front_wall,curvature,fluid,inflow,outflow,outflow_resident,leaked,in_walls,bounced,curvature_sections,in_layer";
 
     /// The row as CSV, in [`Record::HEADER`]'s order.
     pub fn csv(&self) -> String {
         format!(
-            "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{},{},{},{:.6}",
+            "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{},{},{},{:.6},{}",
             self.step,
             self.time,
             self.saturation,
@@ -67,8 +72,9 @@ impl Record {
             self.outflow_resident,
             self.leaked,
             self.in_walls,
-            self.returned,
-            self.curvature_sections
+            self.bounced,
+            self.curvature_sections,
+            self.in_layer
         )
     }
 }

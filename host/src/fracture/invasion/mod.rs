@@ -144,7 +144,9 @@
 mod config;
 mod fronts;
 
-pub use config::{InvasionConfig, InvasionError, Resident, Wettability, H};
+pub use config::{
+    BounceRule, InvasionConfig, InvasionError, Resident, WallPressure, Wettability, H,
+};
 pub use fronts::{Fronts, Record, FLUID, RESIDENT, WALL};
 
 use super::aperture::Fracture;
@@ -226,8 +228,8 @@ struct Books {
     outflow_resident: u64,
     /// Removed beyond a wall layer.
     leaked: u64,
-    /// Put back across a surface.
-    returned: u64,
+    /// Bounces at the reflecting surfaces.
+    bounced: u64,
     /// Most particles at once.
     max_particles: u64,
 }
@@ -237,6 +239,9 @@ struct Books {
 pub struct Invasion {
     s: InvasionScenario,
     f: Fracture,
+    /// The reflecting surfaces' heights, lower and upper: the fracture's surfaces moved
+    /// `bounce_depth` into the solid along their normals.
+    reflect: (Vec<f64>, Vec<f64>),
     fronts: Fronts,
     open_volume: f64,
     sink: f64,
@@ -276,7 +281,12 @@ impl Invasion {
         let sink = c.fracture.lx - c.outflow_length;
         let fronts = Fronts::new(&f, c.pool_length, sink, c.bin);
         let open_volume = f.volume_between(c.pool_length, sink);
+        let reflect = (
+            f.lower.moved_along_normal(-c.bounce_depth),
+            f.upper.moved_along_normal(c.bounce_depth),
+        );
         Ok(Invasion {
+            reflect,
             rng: SplitMix64::new(c.seed),
             walls: vec![WallDef::Plane {
                 plane: Plane::new(DVec3::ZERO, DVec3::X),
@@ -336,20 +346,28 @@ impl Invasion {
     ) -> Result<Record, HostError> {
         let (c, f, b) = (self.c(), &self.f, &self.books);
         let (pos, kind) = (sim.positions(), sim.kind_indices());
-        let (mut in_walls, mut in_fracture, mut fluid) = (0u64, 0u64, 0u64);
+        let surfaces = sim.surfaces();
+        let (mut in_walls, mut in_layer, mut in_fracture, mut fluid) = (0u64, 0u64, 0u64, 0u64);
         for (p, &k) in pos.iter().zip(kind) {
             if k != FLUID.0 {
                 continue;
             }
             fluid += 1;
-            in_walls += u64::from(p.z < f.bottom(p.x, p.y) || p.z > f.top(p.x, p.y));
+            let among = p.z < f.bottom(p.x, p.y) || p.z > f.top(p.x, p.y);
+            in_layer += u64::from(among);
+            // Beyond the solid's face: the reflecting surfaces where the step has them.
+            in_walls += u64::from(match &surfaces {
+                Some(s) => s.outside(*p),
+                None => among,
+            });
             in_fracture += u64::from(p.x >= c.pool_length && p.x < self.sink);
         }
         let mut counts = self.fronts.counts(f, pos, kind);
-        counts.extend([in_walls, in_fracture, fluid]);
+        counts.extend([in_walls, in_layer, in_fracture, fluid]);
         eng.sum_u64(&mut counts)?;
         let m = self.fronts.count_len();
-        let (in_walls, in_fracture, fluid) = (counts[m], counts[m + 1], counts[m + 2]);
+        let (in_walls, in_layer, in_fracture, fluid) =
+            (counts[m], counts[m + 1], counts[m + 2], counts[m + 3]);
         let [front_leading, front_mean, front_mid, front_wall] =
             self.fronts.from_counts(&counts[..m], c.density);
         Ok(Record {
@@ -368,7 +386,8 @@ impl Invasion {
             outflow_resident: b.outflow_resident,
             leaked: b.leaked,
             in_walls: in_walls as usize,
-            returned: b.returned,
+            in_layer: in_layer as usize,
+            bounced: b.bounced,
         })
     }
 
@@ -569,12 +588,10 @@ impl Invasion {
         let (ly, lz) = (c.fracture.ly, c.fracture.thickness);
         let gravity = sim.config().gravity;
         let mut mine: Option<Fault> = None;
-        // Outflow sink, leaks and (with `return_from_walls`) fluid that crossed a surface:
-        // decisions of each particle alone, taken by its owner.
+        // Outflow sink and leaks: decisions of each particle alone, taken by its owner.
         let (mut out_f, mut out_r, mut leak) = (0u64, 0u64, 0u64);
-        let ids = sim.ids().to_vec();
-        let mut back: Vec<Moved> = Vec::new();
-        sim.retain(|i, p| {
+        let sample = (0.5 * f.spacing().0).min(0.125);
+        sim.retain(|_, p| {
             if p.kind == WALL {
                 return true;
             }
@@ -586,45 +603,17 @@ impl Invasion {
                 }
                 return false;
             }
-            let (b, t) = (f.bottom(p.pos.x, p.pos.y), f.top(p.pos.x, p.pos.y));
-            if p.pos.z < b - c.wall_layer || p.pos.z > t + c.wall_layer {
+            // Beyond the back of the wall layer, by the normal distance the layer is built
+            // with: removed and counted (with the reflecting surfaces, never).
+            let reach = c.wall_layer;
+            if !f.is_open(p.pos.x, p.pos.y, p.pos.z)
+                && f.solid_distance(p.pos.x, p.pos.y, p.pos.z, reach, sample) > reach
+            {
                 leak += 1;
-                return false;
-            }
-            if c.return_from_walls && (p.pos.z < b || p.pos.z > t) {
-                // Mirrored across the surface at the same (x, y), normal velocity reversed:
-                // the bounce-back of the x = 0 plane, applied to the fracture's walls. The
-                // particle keeps its id, and its brick (only z changes).
-                let z = if p.pos.z < b {
-                    2.0 * b - p.pos.z
-                } else {
-                    2.0 * t - p.pos.z
-                };
-                let z = if z > b && z < t { z } else { 0.5 * (b + t) };
-                let vel = DVec3::new(p.vel.x, p.vel.y, -p.vel.z);
-                back.push(Moved {
-                    particle: Particle {
-                        pos: DVec3::new(p.pos.x, p.pos.y, z),
-                        vel,
-                        kind: p.kind,
-                    },
-                    vel_pred: vel,
-                    acc: gravity,
-                    id: ids[i],
-                });
                 return false;
             }
             true
         });
-        for m in &back {
-            if let Err(e) = sim.add_moved(*m) {
-                mine = Some(op_fault(
-                    step,
-                    format!("putting particle {} back: {:?}", m.id, e.kind),
-                ));
-                break;
-            }
-        }
         let in_pool = |p: DVec3, k: u8| k == FLUID.0 && p.x < c.pool_length;
         let local_pool = sim
             .positions()
@@ -632,11 +621,10 @@ impl Invasion {
             .zip(sim.kind_indices())
             .filter(|(p, &k)| in_pool(**p, k))
             .count() as u64;
-        let mut counts = [out_f, out_r, leak, back.len() as u64, local_pool];
+        let mut counts = [out_f, out_r, leak, local_pool];
         eng.sum_u64(&mut counts).map_err(comm)?;
-        let [out_f, out_r, leak, returned, count] = counts;
+        let [out_f, out_r, leak, count] = counts;
         let b = &mut self.books;
-        b.returned += returned;
         b.outflow += out_f;
         b.outflow_resident += out_r;
         b.leaked += leak;
@@ -964,6 +952,12 @@ impl Protocol for Invasion {
         if self.invade_started.is_none() {
             self.invade_started = Some(Instant::now());
         }
+        // The surfaces' bounces of this step, over all ranks.
+        let mut bounced = [sim.surface_bounces()];
+        let step = sim.steps();
+        eng.sum_u64(&mut bounced)
+            .map_err(|e| op_fault(step, format!("the ranks' exchange failed: {e}")))?;
+        self.books.bounced += bounced[0];
         if !sim.steps().is_multiple_of(self.c().operate_every) {
             return Ok(());
         }
@@ -1064,7 +1058,7 @@ impl Protocol for Invasion {
             b.outflow,
             b.outflow_resident,
             b.leaked,
-            b.returned,
+            b.bounced,
             b.max_particles,
         ] {
             o.u64(v);
@@ -1093,7 +1087,7 @@ impl Protocol for Invasion {
             outflow: v[5],
             outflow_resident: v[6],
             leaked: v[7],
-            returned: v[8],
+            bounced: v[8],
             max_particles: v[9],
         };
         let n = r.count("snapshot list", 16)?;
@@ -1106,6 +1100,28 @@ impl Protocol for Invasion {
             self.collection.push((t, name));
         }
         r.finish("invasion state")
+    }
+
+    fn surfaces(
+        &self,
+        phase: usize,
+    ) -> Option<(meniscus_core::surfaces::SurfaceGrid, &[f64], &[f64])> {
+        let bounce = self.c().bounce.core()?;
+        (phase == INVADE).then(|| {
+            (
+                self.f.lower.grid(bounce),
+                self.reflect.0.as_slice(),
+                self.reflect.1.as_slice(),
+            )
+        })
+    }
+
+    fn boundary_pressure_floor(&self, phase: usize) -> Option<f64> {
+        if phase == INVADE {
+            self.c().wall_pressure.floor()
+        } else {
+            None
+        }
     }
 
     fn skin(&self, _phase: usize) -> f64 {
