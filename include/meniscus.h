@@ -113,6 +113,11 @@
 #define MENISCUS_SIM_ALIGN 8
 
 /**
+ * Most grid points per surface the C ABI takes (2^26: 512 MiB of heights per surface).
+ */
+#define MENISCUS_MAX_SURFACE_POINTS (1 << 26)
+
+/**
  * An opaque simulation. Made by `meniscus_sim_new` (heap) or `meniscus_sim_init_in` (caller
  * memory), released by `meniscus_sim_free`.
  */
@@ -271,6 +276,43 @@ typedef struct meniscus_diagnostics {
    */
   size_t count_per_kind[MENISCUS_MAX_KINDS];
 } meniscus_diagnostics;
+
+/**
+ * The grid of a pair of height fields: `nx` by `ny` points (at least 4 each), point
+ * `(i, j)` at `(origin_x + i dx, origin_y + j dy)`, periodic with periods `nx dx` and
+ * `ny dy`. `no_slip` non-zero reverses the whole velocity of a bouncing particle, zero
+ * only its normal component (specular).
+ */
+typedef struct meniscus_surface_grid {
+  /**
+   * Points along x.
+   */
+  size_t nx;
+  /**
+   * Points along y.
+   */
+  size_t ny;
+  /**
+   * x of point (0, 0).
+   */
+  double origin_x;
+  /**
+   * y of point (0, 0).
+   */
+  double origin_y;
+  /**
+   * Spacing along x.
+   */
+  double dx;
+  /**
+   * Spacing along y.
+   */
+  double dy;
+  /**
+   * Non-zero: no-slip bounce-back (the whole velocity reversed).
+   */
+  int32_t no_slip;
+} meniscus_surface_grid;
 
 /**
  * Uniform motion of a wall: it moves at `speed` from time `start` to `stop` and rests before
@@ -1024,6 +1066,68 @@ meniscus_status meniscus_last_error(const struct meniscus_sim *sim,
  * Thread safety: safe to call from any thread at any time.
  */
 const char *meniscus_status_str(uint32_t status);
+
+/**
+ * Sets the fracture's reflecting surfaces: `lower` and `upper` hold `nx * ny` heights each,
+ * row-major in y (point `(i, j)` at `j * nx + i`), the lower never above the upper. From
+ * the next step on every mobile particle below the lower or above the upper surface is put
+ * back along the local normal inside the step. The heights are copied (into heap storage
+ * the handle owns, also for a handle in caller memory).
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER` or `MENISCUS_STATUS_INVALID_PARAMETER` (a grid
+ * under 4 points along an axis or over `MENISCUS_MAX_SURFACE_POINTS`, a spacing not finite
+ * and > 0, heights not finite or crossing).
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `grid` is NULL or points to a `meniscus_surface_grid`; `lower` and `upper` are NULL or
+ * readable for `grid->nx * grid->ny` doubles each; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_set_surfaces(struct meniscus_sim *sim,
+                                          const struct meniscus_surface_grid *grid,
+                                          const double *lower,
+                                          const double *upper);
+
+/**
+ * Removes the reflecting surfaces.
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_clear_surfaces(struct meniscus_sim *sim);
+
+/**
+ * Writes to `out` how many mobile particles the surfaces put back in the last step.
+ *
+ * Returns `MENISCUS_STATUS_NULL_PARAMETER`.
+ *
+ * # Safety
+ *
+ * `out` is NULL or writable for one `uint64_t`; `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_surface_bounces(const struct meniscus_sim *sim, uint64_t *out);
+
+/**
+ * Floors the pressure of boundary (immobile) particles at `floor` when `enabled` is
+ * non-zero (0 keeps a wall from pulling fluid in through the pressure term); `enabled` zero
+ * restores the plain summation. The next step recomputes the accelerations first.
+ *
+ * Returns `MENISCUS_STATUS_INVALID_PARAMETER` (an enabled floor that is not finite).
+ *
+ * Thread safety: no other call on `sim` may overlap.
+ *
+ * # Safety
+ *
+ * `sim` is NULL or a live handle.
+ */
+meniscus_status meniscus_sim_set_boundary_pressure_floor(struct meniscus_sim *sim,
+                                                         double floor,
+                                                         int32_t enabled);
 
 /**
  * Adds a reflecting plane through `point` (3 doubles) with `normal` (3 doubles, towards the

@@ -567,6 +567,7 @@ impl<S: Storage> Simulation<S> {
             });
         }
         surfaces::check_heights(lower, upper)?;
+        self.store.make_room_for_surfaces(2 * n);
         let b = self.store.buffers();
         if b.surfaces.len() < 2 * n {
             return Err(WallError::Invalid {

@@ -533,6 +533,12 @@ pub trait Storage {
     fn buffers(&mut self) -> Buffers<'_>;
     /// The arrays, for reading them.
     fn view(&self) -> BuffersRef<'_>;
+    /// Asked by [`crate::Simulation::set_surfaces`] before it copies `heights` surface
+    /// heights in: storage that can make room for them (a host's heap) may do so here. The
+    /// default does nothing (the room is what [`Buffers::with_surfaces`] lent).
+    fn make_room_for_surfaces(&mut self, heights: usize) {
+        let _ = heights;
+    }
 }
 
 impl Storage for Buffers<'_> {
@@ -559,6 +565,9 @@ impl<S: Storage + ?Sized> Storage for &mut S {
     }
     fn view(&self) -> BuffersRef<'_> {
         (**self).view()
+    }
+    fn make_room_for_surfaces(&mut self, heights: usize) {
+        (**self).make_room_for_surfaces(heights)
     }
 }
 

@@ -35,6 +35,7 @@ mod read;
 mod scenario;
 mod sim;
 mod status;
+mod surfaces;
 mod walls;
 
 pub use change::*;
@@ -45,6 +46,7 @@ pub use read::*;
 pub use scenario::*;
 pub use sim::*;
 pub use status::*;
+pub use surfaces::*;
 pub use walls::*;
 
 use core::ffi::c_char;

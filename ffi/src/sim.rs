@@ -58,6 +58,9 @@ pub(crate) struct BlockStorage {
     bytes: usize,
     particles: usize,
     cells: usize,
+    /// The reflecting surfaces' heights (`meniscus_sim_set_surfaces`), on the heap: empty
+    /// until set.
+    surfaces: Vec<f64>,
 }
 
 impl BlockStorage {
@@ -78,14 +81,24 @@ impl Storage for BlockStorage {
         // C may not touch it meanwhile (the `meniscus_sim_init_in` contract). Only this
         // storage refers to the region, and `&mut self` makes this borrow exclusive.
         let mem = unsafe { slice::from_raw_parts_mut(self.ptr.as_ptr(), self.bytes) };
-        Buffers::in_memory(mem, self.particles, self.cells).expect("checked in `place`")
+        Buffers::in_memory(mem, self.particles, self.cells)
+            .expect("checked in `place`")
+            .with_surfaces(&mut self.surfaces)
+    }
+
+    fn make_room_for_surfaces(&mut self, heights: usize) {
+        if self.surfaces.len() < heights {
+            self.surfaces.resize(heights, 0.0);
+        }
     }
 
     fn view(&self) -> BuffersRef<'_> {
         // SAFETY: as in `buffers`; `&self` makes this borrow shared, and no `&mut` one exists
         // while it lives (both borrow `self`).
         let mem = unsafe { slice::from_raw_parts(self.ptr.as_ptr(), self.bytes) };
-        BuffersRef::in_memory(mem, self.particles, self.cells).expect("checked in `place`")
+        BuffersRef::in_memory(mem, self.particles, self.cells)
+            .expect("checked in `place`")
+            .with_surfaces(&self.surfaces)
     }
 }
 
@@ -173,6 +186,7 @@ unsafe fn place(
         bytes: layout.buffer_bytes,
         particles: layout.particles,
         cells: layout.cells,
+        surfaces: Vec::new(),
     };
     // The checks of the core's layout (alignment, length), once; later views repeat them.
     storage.check()?;

@@ -311,6 +311,12 @@ fn c_programs_get_the_documented_statuses() {
 }
 
 #[test]
+fn c_program_sets_reflecting_surfaces() {
+    let exe = build(&workspace().join("ffi/tests/c/surfaces.c"), "surfaces");
+    assert!(run(&exe, &[]).contains("surfaces ok"));
+}
+
+#[test]
 fn cpp_program_links_and_runs() {
     let exe = build(&workspace().join("ffi/tests/c/header.cpp"), "header_cpp");
     assert!(run(&exe, &[]).contains("c++ ok"));

@@ -106,6 +106,22 @@ class Simulation:
         """Appends particles (new ids); checked first, nothing changes on error."""
     def set_velocities(self, velocities: _Rows) -> None:
         """Replaces every velocity; checked first, nothing changes on error."""
+    def set_surfaces(
+        self,
+        lower: Optional[npt.ArrayLike],
+        upper: Optional[npt.ArrayLike] = None,
+        *,
+        spacing: Tuple[float, float] = (1.0, 1.0),
+        origin: Tuple[float, float] = (0.0, 0.0),
+        bounce: str = "specular",
+    ) -> None:
+        """Sets a fracture's two reflecting surfaces (``(ny, nx)`` height grids); ``None``
+        removes them."""
+    @property
+    def surface_bounces(self) -> int:
+        """Mobile particles the surfaces put back in the last step."""
+    def set_boundary_pressure_floor(self, floor: Optional[float]) -> None:
+        """Floors boundary particles' pressure (``None``: the plain summation)."""
     @property
     def positions(self) -> npt.NDArray[np.float64]:
         """``(n, 3)`` positions (a copy)."""

@@ -444,6 +444,80 @@ impl PySimulation {
             .map_err(|m| errors::input(py, m))
     }
 
+    /// Sets a fracture's two reflecting surfaces: ``lower`` and ``upper`` are ``(ny, nx)``
+    /// float64 height grids (``nx, ny >= 4``), point ``(i, j)`` at
+    /// ``origin + (i dx, j dy)`` with ``spacing = (dx, dy)``, periodic over the grid; from
+    /// the next step every mobile particle below ``lower`` or above ``upper`` is put back
+    /// along the local normal inside the step (``bounce``: ``"specular"`` or ``"no-slip"``).
+    /// ``lower=None`` removes them. Checked first: on error nothing changes. Not saved in
+    /// checkpoints (set them again after ``load``).
+    #[pyo3(signature = (lower, upper=None, *, spacing=(1.0, 1.0), origin=(0.0, 0.0), bounce="specular"))]
+    fn set_surfaces(
+        &mut self,
+        py: Python<'_>,
+        lower: Option<&Bound<'_, PyAny>>,
+        upper: Option<&Bound<'_, PyAny>>,
+        spacing: (f64, f64),
+        origin: (f64, f64),
+        bounce: &str,
+    ) -> PyResult<()> {
+        let Some(lower) = lower else {
+            return self.s.set_surfaces(None).map_err(|m| errors::input(py, m));
+        };
+        let Some(upper) = upper else {
+            return Err(errors::input(py, "upper: the upper surface's heights are needed"));
+        };
+        let grid2 = |a: &Bound<'_, PyAny>, name: &str| -> PyResult<(usize, usize, Vec<f64>)> {
+            let a: PyReadonlyArray2<f64> = a.extract().map_err(|_| {
+                errors::input(py, format!("{name}: a 2D float64 array (ny, nx)"))
+            })?;
+            let v = a.as_array();
+            let (ny, nx) = v.dim();
+            Ok((nx, ny, v.iter().copied().collect()))
+        };
+        let (nx, ny, lo) = grid2(lower, "lower")?;
+        let (ux, uy, hi) = grid2(upper, "upper")?;
+        if (ux, uy) != (nx, ny) {
+            return Err(errors::input(
+                py,
+                format!("upper: shape ({uy}, {ux}) differs from lower's ({ny}, {nx})"),
+            ));
+        }
+        let bounce = match bounce {
+            "specular" => meniscus_core::surfaces::Bounce::Specular,
+            "no-slip" => meniscus_core::surfaces::Bounce::NoSlip,
+            other => {
+                return Err(errors::input(
+                    py,
+                    format!("bounce: {other:?} is not \"specular\" or \"no-slip\""),
+                ))
+            }
+        };
+        let grid = meniscus_core::surfaces::SurfaceGrid {
+            nx,
+            ny,
+            origin: [origin.0, origin.1],
+            spacing: [spacing.0, spacing.1],
+            bounce,
+        };
+        self.s
+            .set_surfaces(Some((grid, lo, hi)))
+            .map_err(|m| errors::input(py, m))
+    }
+
+    /// Mobile particles the reflecting surfaces put back in the last step.
+    #[getter]
+    fn surface_bounces(&self) -> u64 {
+        self.s.bounces
+    }
+
+    /// Floors boundary particles' pressure at ``floor`` (0 keeps a wall from pulling fluid
+    /// in through the pressure term); ``None`` is the plain summation.
+    #[pyo3(signature = (floor))]
+    fn set_boundary_pressure_floor(&mut self, py: Python<'_>, floor: Option<f64>) -> PyResult<()> {
+        self.s.set_floor(floor).map_err(|m| errors::input(py, m))
+    }
+
     /// Positions, ``(n, 3)`` float64 (a copy).
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {

@@ -23,6 +23,7 @@ use meniscus::run::state::{wall_mask, State};
 use meniscus::run::Protocol;
 use meniscus::scenario::check::{DtRule, Experiment};
 use meniscus::scenario::{Scenario, ScenarioFile};
+use meniscus_core::surfaces::SurfaceGrid;
 use meniscus_core::diagnostics::Summary;
 use meniscus_core::domain::Dim;
 use meniscus_core::DVec3;
@@ -65,6 +66,12 @@ pub struct Stepper {
     pub summary: Summary,
     /// The thread pool.
     pub ex: AnyExecutor,
+    /// Reflecting surfaces set by the caller: the grid and the lower and upper heights.
+    pub surfaces: Option<(SurfaceGrid, Vec<f64>, Vec<f64>)>,
+    /// The least pressure of boundary particles, if set.
+    pub floor: Option<f64>,
+    /// Bounces at the surfaces in the last step.
+    pub bounces: u64,
 }
 
 impl Stepper {
@@ -95,6 +102,9 @@ impl Stepper {
             rho: Vec::new(),
             pres: Vec::new(),
             ex,
+            surfaces: None,
+            floor: None,
+            bounces: 0,
         };
         s.settle(auto_dt)?;
         Ok(s)
@@ -105,7 +115,7 @@ impl Stepper {
     /// the state back.
     fn settle(&mut self, auto_dt: bool) -> Result<(), HostError> {
         let mut store = self.state.storage(0)?;
-        let mut sim = self.state.instantiate(&mut store)?;
+        let mut sim = self.instantiate(&mut store)?;
         if let (true, Some(DtRule::Auto { safety, .. })) =
             (auto_dt, self.exp.as_ref().map(|e| e.dt))
         {
@@ -117,6 +127,42 @@ impl Stepper {
         sim.evaluate(&self.ex);
         self.take_back(&sim);
         Ok(())
+    }
+
+    /// The core's simulation over `store`, with the caller's surfaces and pressure floor.
+    fn instantiate<'a>(
+        &self,
+        store: &'a mut meniscus::run::storage::HostStorage,
+    ) -> Result<meniscus_core::Simulation<meniscus_core::storage::Buffers<'a>>, HostError> {
+        let mut sim = self.state.instantiate_with(store, self.floor)?;
+        if let Some((grid, lower, upper)) = &self.surfaces {
+            sim.set_surfaces(*grid, lower, upper)
+                .map_err(|e| HostError::Core(format!("surfaces: {e}")))?;
+        }
+        Ok(sim)
+    }
+
+    /// Sets (or with `None` removes) the reflecting surfaces, checked by the core first.
+    pub fn set_surfaces(
+        &mut self,
+        surfaces: Option<(SurfaceGrid, Vec<f64>, Vec<f64>)>,
+    ) -> Result<(), String> {
+        let old = std::mem::replace(&mut self.surfaces, surfaces);
+        let mut store = self.state.storage(0).map_err(|e| e.to_string())?;
+        if let Err(e) = self.instantiate(&mut store) {
+            self.surfaces = old;
+            return Err(e.to_string());
+        }
+        Ok(())
+    }
+
+    /// Sets the boundary pressure floor (`None`: the plain summation), then settles.
+    pub fn set_floor(&mut self, floor: Option<f64>) -> Result<(), String> {
+        if floor.is_some_and(|f| !f.is_finite()) {
+            return Err("boundary_pressure_floor must be finite or None".into());
+        }
+        self.floor = floor;
+        self.settle(false).map_err(|e| e.to_string())
     }
 
     fn take_back(&mut self, sim: &meniscus_core::Simulation<meniscus_core::storage::Buffers<'_>>) {
@@ -131,10 +177,7 @@ impl Stepper {
     /// steps that had succeeded before it.
     pub fn step(&mut self, n: u64) -> Result<(), (u64, StepFail)> {
         let mut store = self.state.storage(0).map_err(|e| (0, e.into()))?;
-        let mut sim = self
-            .state
-            .instantiate(&mut store)
-            .map_err(|e| (0, e.into()))?;
+        let mut sim = self.instantiate(&mut store).map_err(|e| (0, e.into()))?;
         // The particle protocol's operators, with its wall mask as of now.
         let mut protocol = match &self.exp {
             Some(exp) => {
@@ -151,6 +194,7 @@ impl Stepper {
         for k in 0..n {
             faults::advance_with(&mut sim, &self.ex, &self.names, &|_| true)
                 .map_err(|f| (k, StepFail::Fault(f)))?;
+            self.bounces = sim.surface_bounces();
             if let Some(p) = protocol.as_mut() {
                 p.after_step(
                     RUN_PHASE as usize,

@@ -311,3 +311,47 @@ def test_diagnostics_count_kinds(small):
     ke = 0.5 * (m * (sim.velocities**2).sum(axis=1)).sum()
     assert abs(d["kinetic_energy"] - ke) <= 1e-12 * ke
     assert d["max_density"] == sim.densities.max()
+
+
+def test_reflecting_surfaces_hold_a_3d_fluid_and_bad_grids_are_named():
+    rng = np.random.default_rng(3)
+    n = 300
+    pos = np.column_stack([rng.uniform(0, 4, n), rng.uniform(0, 4, n), rng.uniform(1.1, 2.3, n)])
+    vel = np.column_stack([np.zeros(n), np.zeros(n), rng.normal(0, 0.5, n)])
+    sim = meniscus.Simulation.from_arrays(
+        pos,
+        np.zeros(n, dtype=np.int64),
+        velocities=vel,
+        kind_table=[{"name": "water", "mass": 1.0, "viscosity": 1.0, "mobile": True}],
+        interactions=np.array([[0.001]]),
+        dim=3,
+        lo=[0.0, 0.0, 0.0],
+        hi=[4.0, 4.0, 3.0],
+        periodic=[True, True, False],
+        eos={"kt": 0.1, "attraction": 0.013, "covolume": 0.022},
+        dt=0.01,
+        gravity=[0.0, 0.0, -0.5],
+        threads=1,
+    )
+    x = np.arange(16) * 0.25
+    lower = np.tile(1.0 + 0.1 * np.sin(2 * np.pi * x / 4.0), (16, 1))
+    upper = np.full((16, 16), 2.4)
+    with pytest.raises(meniscus.InputError, match="lower surface"):
+        sim.set_surfaces(upper, lower, spacing=(0.25, 0.25))
+    with pytest.raises(meniscus.InputError, match="bounce"):
+        sim.set_surfaces(lower, upper, spacing=(0.25, 0.25), bounce="sticky")
+    with pytest.raises(meniscus.InputError, match="shape"):
+        sim.set_surfaces(lower, upper[:8], spacing=(0.25, 0.25))
+    sim.set_surfaces(lower, upper, spacing=(0.25, 0.25))
+    bounced = 0
+    for _ in range(50):
+        sim.step(2)
+        bounced += sim.surface_bounces
+        p = sim.positions
+        assert p[:, 2].max() <= 2.4
+        assert (p[:, 2] >= 1.0 + 0.1 * np.sin(2 * np.pi * p[:, 0] / 4.0) - 1e-3).all()
+    assert bounced > 0
+    sim.set_boundary_pressure_floor(0.0)
+    with pytest.raises(meniscus.InputError, match="finite"):
+        sim.set_boundary_pressure_floor(float("nan"))
+    sim.set_surfaces(None)

@@ -150,4 +150,11 @@ impl Storage for HostStorage {
             .with_list_origin(&self.list_origin)
             .with_surfaces(&self.surfaces)
     }
+
+    /// Grows the surfaces' room to `heights` (heap storage may: it is set once per run).
+    fn make_room_for_surfaces(&mut self, heights: usize) {
+        if self.surfaces.len() < heights {
+            self.surfaces.resize(heights, 0.0);
+        }
+    }
 }

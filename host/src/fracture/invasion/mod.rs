@@ -2,7 +2,8 @@
 //! 2005, "Flow in Fracture Apertures" and Figs. 8-11), as a [`Protocol`] of the one run
 //! driver ([`crate::run::drive`]): the schema is [`InvasionConfig`] (`[invasion]` of a
 //! scenario file), the phases are *relax* and *invade*, the operators are the constant-head
-//! pool, the outflow sink, leak removal and `return_from_walls`, and the observers write
+//! pool, the outflow sink and leak removal (the reflecting surfaces act inside the step), and
+//! the observers write
 //! `invasion.csv`, `diagnostics.csv`, the pictures and the VTU snapshots. Checkpoints hold the
 //! phase, the particles, the random generator and every counter, so a run stopped at any
 //! step and resumed ends bitwise equal to one never stopped.
@@ -34,41 +35,25 @@
 //!    nothing to hold them, so only the pool inside the aperture is kept.)
 //! 3. *Invade.* Gravity `g` along `+x` drives the flow; the `x` axis is not periodic, `y` is.
 //!    A bounce-back plane at `x = 0` keeps particles from leaving against the flow.
-//!    **Constant head:** after every step the number of fluid particles in the pool
-//!    (`x < pool_length`, open aperture) is restored to its initial value: missing particles
-//!    are added at seeded random positions in the pool's open space (the best of a few
-//!    random candidates, the one farthest from its nearest fluid neighbour, so no two
+//!    **Walls that hold** (`docs/MODEL.md`, "Bounce-back at the fracture surfaces"): the
+//!    fracture's two surfaces are the core's reflecting height fields
+//!    ([`Simulation::set_surfaces`]; `bounce`, `bounce_depth`), applied inside every step to
+//!    every fluid particle that gets through the boundary particles, and the boundary
+//!    particles' pressures are floored at 0 (`wall_pressure`), so a wall of half a support
+//!    never pulls fluid in. Without them (`bounce = "none"`, `wall_pressure = "summation"`)
+//!    the wetting fluid, drawn in by `s_wb = 2 s_ww`, seeps into the random layer and through
+//!    it; `docs/PAPER.md` measures both.
+//!    **Constant head:** after every `operate_every` steps the number of fluid particles in
+//!    the pool (`x < pool_length`, open aperture) is restored to its initial value: missing
+//!    particles are added at seeded random positions in the pool's open space (the best of a
+//!    few random candidates, the one farthest from its nearest fluid neighbour, so no two
 //!    particles land on top of each other), moving with the pool's mean velocity; surplus
 //!    particles, chosen at random, are removed. **Outflow:** the last `outflow_length` of the
 //!    fracture (`x >= lx - outflow_length`) is a sink: fluid particles that reach it are
-//!    removed after the step and counted. The walls continue through the sink, so the fluid
-//!    leaves as it would into a longer fracture, with no wall or plate at the outlet.
-//!    Fluid particles that get through a wall layer into the solid beyond it are removed and
-//!    counted as leaked. The frozen layer is a random liquid packing, not a lattice: the
-//!    non-wetting fluid almost never gets through it (45 of 97,764 particles in 3600
-//!    paper-scale steps), but the wetting fluid, drawn in by
-//!    `s_wb = 2 s_ww`, seeps through a little (measured: about 8% of the inflow at paper
-//!    scale, g = 0.01, 1500 steps; 7% at the small scale), and more of it sits inside the
-//!    layer (`in_walls` in `invasion.csv`). At the reduced scale (g = 0.01, 1200 steps) 13
-//!    particles leaked and 147 sat in the walls, 11% of the inflow of 1403; a thicker layer
-//!    (`wall_layer = 1.5`) stops the leak (0) but not the seepage into it (144 in the walls).
-//!    **`return_from_walls`** (off by default: the paper's walls are boundary particles
-//!    alone) puts every fluid particle that crosses a surface back after the step, mirrored
-//!    across the surface at the same `(x, y)` with its normal velocity reversed, like the
-//!    bounce-back plane at `x = 0`: no fluid in or through the walls (0 of 1533 at the
-//!    reduced scale, 2877 returns). It changes the wetting front: concave early as without
-//!    it (mean curvature -0.36 over steps 400-900, against -0.52), it flattens as the front
-//!    advances (-0.06 over steps 700-1100, against -0.40; +0.6 at step 1200): the fluid held
-//!    inside the layer had drawn more fluid along the walls. At the small scale (rough
-//!    walls, g = 0.01, 2000 steps) without it 473 particles leaked (7.4% of the inflow of
-//!    6417) and 610 sat in the walls (9.5%), mean curvature -0.38 over steps 700-2000; with
-//!    it none (about 220,000 returns) and the front turns convex (+0.23). So the concave
-//!    wetting front of this model is carried in part by fluid inside the random wall layer.
-//!    Which front is the paper's is open, so the built-ins keep it off. Walls frozen from the
-//!    relaxed block (the built-ins since) change little (small scale, g = 0.01, 2000 steps:
-//!    curvature -0.60, -0.54, -0.33 over steps 200-600, 600-1200, 1200-2000 against -0.57,
-//!    -0.51, -0.29 from the random fill; 5.9% of the inflow leaked against 7.6%): the seepage
-//!    is the wetting attraction of a liquid-like layer, not holes in a random packing.
+//!    removed and counted. The walls continue through the sink, so the fluid leaves as it
+//!    would into a longer fracture, with no wall or plate at the outlet. **Leaks:** a fluid
+//!    particle beyond the back of the wall layer (by the same normal distance the layer is
+//!    built with) is removed and counted as leaked; with the reflecting surfaces none is.
 //!
 //! **Measures** (written to `invasion.csv`, one row every `record_every` steps):
 //!
@@ -91,8 +76,10 @@
 //!   over the columns whose front is more than a bin past the pool: a front that is concave
 //!   in every X-Z section but lies at different depths in different columns reads the same
 //!   sign either way, except where a band's fill is capped or breaks off;
-//! * *in_walls*, *leaked*, *returned*: invading fluid particles inside the solid now,
-//!   removed beyond a wall layer so far, and put back across a surface so far.
+//! * *in_walls*, *leaked*, *bounced*, *in_layer*: invading fluid particles inside the solid
+//!   now (beyond the reflecting surfaces, or the fracture's without them), removed beyond a
+//!   wall layer so far, bounces at the reflecting surfaces so far, and fluid among the
+//!   boundary particles now (beyond the fracture surfaces; 0 with `bounce_depth = 0`).
 //!
 //! **Two fluids.** With a [`Resident`] fluid, the open aperture beyond the pool starts full of
 //! a second fluid kind (with its own strengths and `s` against the invader) and the
@@ -118,9 +105,9 @@
 //!   ([`Engine::gather_particles`]); its density statistics and the copies over the box are
 //!   taken from that list, and every rank builds the same invasion state, which the driver
 //!   splits among the bricks;
-//! * *sink, leaks, `return_from_walls`*: each particle's own decision, taken by the rank
-//!   that owns it; the counts are summed. A particle put back keeps its id and its brick
-//!   (only `z` changes);
+//! * *sink, leaks*: each particle's own decision, taken by the rank that owns it; the counts
+//!   are summed. The reflecting surfaces act inside each rank's step, particle by particle,
+//!   and their bounces are summed after every step;
 //! * *constant head*: the pool's count is summed; when it is off its target the pool is
 //!   gathered from every rank in id order, and the surplus to remove or the new positions
 //!   are drawn from the protocol's generator identically on every rank. Each rank removes
@@ -137,7 +124,7 @@
 //!   `.pvd` lists (a one-process run writes `snapshot_STEP.vtu` as before).
 //!
 //! The operators take the same path in one process (the pool in id order, the draws from
-//! it, `return_from_walls` keeping the id), so one process and any rank count agree; only
+//! it), so one process and any rank count agree; only
 //! `diagnostics.csv`'s energies and momenta, summed in rank order, may differ in the last
 //! bits.
 
@@ -570,7 +557,7 @@ impl Invasion {
         })
     }
 
-    /// The sink, the leaks and `return_from_walls`, then the constant head: the operators
+    /// The sink and the leaks, then the constant head: the operators
     /// after an invasion step (collective: every rank calls it; the decisions are the whole
     /// set's, the same for every rank count). Returns the particles removed over all ranks,
     /// and a failure of this rank alone (an addition refused), reported after the
