@@ -58,14 +58,20 @@ pub unsafe extern "C" fn meniscus_sim_set_surfaces(
     upper: *const f64,
 ) -> meniscus_status {
     boundary::with_sim_mut(sim, |h| {
-        for (p, name) in [(grid.cast::<f64>(), "grid"), (lower, "lower"), (upper, "upper")] {
+        for (p, name) in [
+            (grid.cast::<f64>(), "grid"),
+            (lower, "lower"),
+            (upper, "upper"),
+        ] {
             if p.is_null() {
                 return fail!(NullParameter, "`{name}` is NULL");
             }
         }
         // SAFETY: as the function's contract; every bit pattern of the struct is valid.
         let g = unsafe { grid.read() };
-        let points = g.nx.checked_mul(g.ny).filter(|&n| n <= MENISCUS_MAX_SURFACE_POINTS);
+        let points =
+            g.nx.checked_mul(g.ny)
+                .filter(|&n| n <= MENISCUS_MAX_SURFACE_POINTS);
         let Some(points) = points else {
             return fail!(
                 InvalidParameter,

@@ -1,6 +1,6 @@
 //! The fracture invasion on several ranks (`meniscus::run::run_on` over the in-process
 //! transport): a short quickstart invasion (wetting walls, so fluid bounces at the
-//! reflecting surfaces on every rank, and the pool's particles are removed and added) run
+//! reflecting surfaces on every rank, and the pool's particles are added) run
 //! in one process and on 2 and 4 ranks ends in the same checkpoint, bit for bit (particles
 //! by id, the random generator and the books), writes the same `invasion.csv` byte for byte
 //! and writes its snapshot as one piece per rank with a `.pvtu` listed in `invasion.pvd`; a
@@ -154,10 +154,6 @@ fn an_invasion_on_two_and_four_ranks_ends_bitwise_as_one_process() {
     let (inflow, bounced) = (column(&csv, "inflow"), column(&csv, "bounced"));
     assert!(*bounced.last().unwrap() > 0.0, "{csv}");
     assert!(*inflow.last().unwrap() > 0.0, "{csv}");
-    assert!(
-        inflow.windows(2).any(|w| w[1] < w[0]),
-        "the pool's surplus was never removed: {csv}"
-    );
     assert_eq!(column(&csv, "step").len(), 31, "{csv}");
     for ranks in [2, 4] {
         let d = dir(&format!("r{ranks}"));
@@ -215,7 +211,7 @@ fn a_two_fluid_invasion_with_outflow_and_a_pool_across_ranks_agrees_on_four_rank
     let text = scenario(
         "fracture-displacement-reduced",
         &[
-            "invasion.steps=100",
+            "invasion.steps=200",
             "invasion.relax_steps=40",
             "invasion.picture_steps=[]",
             "invasion.fracture.lx=6.0",

@@ -4,6 +4,16 @@
 //! bounce-back plane at its surface. The fluid-boundary strength `s_fb` relative to the
 //! fluid-fluid `s_ff` sets the angle (Young's law, `cos θ = (σ_bv - σ_bl)/σ`).
 //!
+//! **Walls built the fracture's way** ([`ContactSetup::fracture`]): the fracture parameter
+//! set (`k̄T = 0.1`, co-volume 0.022, attraction 0.013, `η = 1`, `s_ff = 0.01`, liquid 38 per
+//! unit volume), and a wall frozen as the invasion freezes its walls: a periodic block of the
+//! liquid filled at random and relaxed (1000 steps at damping 0.98, as `relax_block`), copied
+//! over the footprint, and the particles of the copy's top unit frozen below `z = 0`. With
+//! [`WallKind::FractureNew`] the surface `z = 0` reflects (a flat pair of the core's
+//! surfaces steps bit for bit as this plane) and boundary pressures are floored at 0, as the
+//! invasion's walls do; [`WallKind::FractureOld`] is the walls of boundary particles alone
+//! with the plain summation, the invasion's walls before the reflecting surfaces.
+//!
 //! **The angle.** The drop's surface points (the farthest fluid particle from the centroid in
 //! each direction bin) farther than `fit_clearance` from the wall are fitted with a circle
 //! (2D) or sphere (3D) by algebraic least squares; the cap meets the wall plane `y = 0` at
@@ -11,15 +21,33 @@
 //! is flat: its angle comes out small, and [`ContactResult::spread`] says so.
 
 use meniscus_core::exec::Executor;
-use meniscus_core::params::DROP;
+use meniscus_core::params::{DROP, FRACTURE};
 use meniscus_core::prelude::*;
 
 use crate::error::Fault;
 use crate::run::storage::HostStorage;
 
+/// How the wall is built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WallKind {
+    /// Lattice rows of the drop set's liquid with a reflecting plane at the surface.
+    Lattice,
+    /// Frozen from the relaxed fracture-set liquid; the surface reflects and boundary
+    /// pressures are floored at 0 (the invasion's walls).
+    FractureNew,
+    /// Frozen from the relaxed fracture-set liquid; no reflection, the plain summation.
+    FractureOld,
+}
+
 /// A sessile-drop experiment.
 #[derive(Clone, Copy, Debug)]
 pub struct ContactSetup {
+    /// The wall.
+    pub wall: WallKind,
+    /// Viscosity of the fluid and wall kinds.
+    pub viscosity: f64,
+    /// The van der Waals law.
+    pub eos: VanDerWaals,
     /// 2D or 3D.
     pub dim: Dim,
     /// Radius of the initial disc or sphere.
@@ -48,6 +76,9 @@ impl ContactSetup {
     /// A drop of `radius` with the drop set and fluid-boundary ratio `ratio`.
     pub fn new(dim: Dim, radius: f64, ratio: f64) -> Self {
         ContactSetup {
+            wall: WallKind::Lattice,
+            viscosity: 0.0,
+            eos: DROP.eos(Default::default()),
             dim,
             radius,
             ratio,
@@ -61,6 +92,54 @@ impl ContactSetup {
             fit_clearance: 0.75,
         }
     }
+}
+
+impl ContactSetup {
+    /// A 3D drop of `radius` of the fracture set on a wall built the fracture's way
+    /// (`wall`: [`WallKind::FractureNew`] or [`WallKind::FractureOld`]).
+    pub fn fracture(radius: f64, ratio: f64, wall: WallKind) -> Self {
+        ContactSetup {
+            wall,
+            viscosity: FRACTURE.viscosity,
+            eos: FRACTURE.eos(Default::default()),
+            strength: FRACTURE.strength,
+            density: 38.0,
+            relax_time: 100.0,
+            damping: 0.002,
+            ..ContactSetup::new(Dim::Three, radius, ratio)
+        }
+    }
+}
+
+/// A periodic block `edges` of liquid at `density` filled at random (seed `seed`) and relaxed
+/// as the invasion relaxes its block: 1000 steps of `Δt = 0.0125`, velocities times 0.98
+/// after each.
+fn relaxed_block<E: Executor>(
+    edges: DVec3,
+    setup: &ContactSetup,
+    ex: &E,
+) -> Result<Vec<DVec3>, Fault> {
+    let mut config = Config::periodic_box(Dim::Three, DVec3::ZERO, edges);
+    config.domain.periodic = [true; 3];
+    config.eos = setup.eos;
+    config.dt = 0.0125;
+    let n = (setup.density * edges.x * edges.y * edges.z).round() as usize;
+    let mut storage = HostStorage::for_config(&config, n).expect("valid block");
+    let mut sim = Simulation::new(config, storage.buffers()).expect("valid block");
+    let fluid = sim
+        .add_kind(Kind::fluid(1.0, setup.viscosity))
+        .expect("kind");
+    sim.set_interaction(fluid, fluid, setup.strength)
+        .expect("finite");
+    let mut rng = crate::rng::SplitMix64::new(setup.seed ^ 0x5eed);
+    for _ in 0..n {
+        let u = |r: &mut crate::rng::SplitMix64| meniscus_core::placement::uniform(r);
+        let p = DVec3::new(u(&mut rng), u(&mut rng), u(&mut rng)) * edges;
+        sim.add_particle(Particle::at_rest(p, fluid))
+            .expect("capacity");
+    }
+    super::advance_steps(&mut sim, ex, 1000, 0.02)?;
+    Ok(sim.positions().to_vec())
 }
 
 /// What a sessile drop measured.
@@ -106,10 +185,27 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> Result<ContactResult, Fa
             hi[a] = lateral;
         }
     }
+    let fracture = setup.wall != WallKind::Lattice;
+    // The fracture's way: the footprint a whole number of relaxed blocks of about 4.
+    let block = if fracture {
+        let n = (lateral / 4.0).ceil().max(1.0);
+        let edge = (5.0 * setup.radius / n).max(3.0);
+        for a in 0..2 {
+            hi[a] = n * edge;
+        }
+        Some((n as usize, edge))
+    } else {
+        None
+    };
+    let lateral = if let Some((n, edge)) = block {
+        n as f64 * edge
+    } else {
+        lateral
+    };
     let mut config = Config::periodic_box(dim, lo, hi);
     config.domain.periodic = [true, true, true];
     config.domain.periodic[up] = false;
-    config.eos = DROP.eos(Default::default());
+    config.eos = setup.eos;
     let wall_rows = (1.0 / dx).ceil() as usize;
     let n_cols = if dim == Dim::Three {
         n_lat * n_lat
@@ -122,22 +218,51 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> Result<ContactResult, Fa
             (4.0 / 3.0 * core::f64::consts::PI * setup.radius.powi(3) * setup.density) as usize
         }
     };
-    let capacity = n_cols * wall_rows + drop_count * 11 / 10 + 64;
+    // The fracture's wall: the top unit of a relaxed block, copied over the footprint.
+    let frozen: Vec<DVec3> = match block {
+        Some((n, edge)) => {
+            let depth = 3.0;
+            let b = relaxed_block(DVec3::new(edge, edge, depth), &setup, ex)?;
+            let mut out = Vec::new();
+            for j in 0..n {
+                for i in 0..n {
+                    let o = DVec3::new(i as f64 * edge, j as f64 * edge, -depth);
+                    out.extend(b.iter().map(|p| *p + o).filter(|p| p.z >= -1.0));
+                }
+            }
+            out
+        }
+        None => Vec::new(),
+    };
+    let capacity = n_cols * wall_rows + frozen.len() + drop_count * 11 / 10 + 64;
     let mut storage = HostStorage::for_config(&config, capacity).expect("valid contact box");
     let mut sim = Simulation::new(config, storage.buffers()).expect("valid contact box");
-    let fluid = sim.add_kind(Kind::fluid(1.0, 0.0)).expect("kind");
-    let wall = sim.add_kind(Kind::boundary(1.0, 0.0)).expect("kind");
+    let fluid = sim
+        .add_kind(Kind::fluid(1.0, setup.viscosity))
+        .expect("kind");
+    let wall = sim
+        .add_kind(Kind::boundary(1.0, setup.viscosity))
+        .expect("kind");
     sim.set_interaction(fluid, fluid, setup.strength)
         .expect("finite");
     sim.set_interaction(fluid, wall, setup.ratio * setup.strength)
         .expect("finite");
     let mut normal = DVec3::ZERO;
     normal[up] = 1.0;
-    sim.walls_mut()
-        .add_plane(Plane::new(DVec3::ZERO, normal))
-        .expect("a plane");
-    // The wall: lattice rows below y = 0.
-    for r in 0..wall_rows {
+    if setup.wall != WallKind::FractureOld {
+        sim.walls_mut()
+            .add_plane(Plane::new(DVec3::ZERO, normal))
+            .expect("a plane");
+    }
+    if setup.wall == WallKind::FractureNew {
+        sim.set_boundary_pressure_floor(Some(0.0)).expect("finite");
+    }
+    for p in &frozen {
+        sim.add_particle(Particle::at_rest(*p, wall))
+            .expect("capacity");
+    }
+    // The lattice wall: rows below y = 0.
+    for r in 0..if fracture { 0 } else { wall_rows } {
         for c in 0..n_cols {
             let (i, k) = (c % n_lat, c / n_lat);
             let mut p = DVec3::ZERO;

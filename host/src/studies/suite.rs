@@ -13,6 +13,12 @@
 //!   0.1 and below 45° (or the drop spreads) at 2.0. 2D.
 //! * `contact-angle-3d`: the same checks for 3D sessile drops (R = 2); a study of its own
 //!   because it takes hours on a small machine.
+//! * `contact-angle-fracture`: 3D sessile drops (R = 2) of the fracture set on a flat wall
+//!   frozen from its relaxed liquid, as the invasion's walls are, at `s_fb/s_ff` = 0.1, 0.5,
+//!   1 and 2, on the new walls (reflecting surface, boundary pressures floored at 0) and the
+//!   old (boundary particles alone, the plain summation): the angle falls as the ratio
+//!   rises, above 90° at 0.1 and below 60° (or spread) at 2, on both. Quick: the new walls
+//!   only, a shorter relaxation.
 //!
 //! `--quick` runs smaller variants (2D only for `laplace` and `oscillation`) with the same
 //! tolerances.
@@ -28,7 +34,7 @@ use super::{contact, drop, oscillation, poiseuille, slab};
 use crate::output::plot::{self, Plot, Series, Style};
 
 /// The studies by name, with a line each.
-pub const STUDIES: [(&str, &str); 5] = [
+pub const STUDIES: [(&str, &str); 6] = [
     (
         "poiseuille",
         "2D transient plane Poiseuille flow against the series solution",
@@ -48,6 +54,10 @@ pub const STUDIES: [(&str, &str); 5] = [
     (
         "contact-angle-3d",
         "the same for 3D sessile drops (about two hours on 2 cores)",
+    ),
+    (
+        "contact-angle-fracture",
+        "3D sessile drops of the fracture set on walls frozen the fracture's way, old and new",
     ),
 ];
 
@@ -113,6 +123,7 @@ pub fn run<E: Executor + Sync>(
         "oscillation" => oscillation_study(quick, out, ex)?,
         "contact-angle" => contact_study(quick, Dim::Two, out, ex)?,
         "contact-angle-3d" => contact_study(quick, Dim::Three, out, ex)?,
+        "contact-angle-fracture" => fracture_contact_study(quick, out, ex)?,
         other => return Err(StudyError::Unknown(other.to_string())),
     };
     v.seconds = start.elapsed().as_secs_f64();
@@ -652,6 +663,102 @@ fn contact_study<E: Executor>(
     write_csv(
         &csv,
         "dim,ratio,angle_deg,fit_radius,fit_center_height,spread",
+        &rows,
+    )?;
+    v.files.push(csv);
+    Ok(v)
+}
+
+/// Sessile drops of the fracture set on walls built the fracture's way
+/// (`contact-angle-fracture`): four ratios, on the new walls and (not quick) the old.
+fn fracture_contact_study<E: Executor>(
+    quick: bool,
+    out: &Path,
+    ex: &E,
+) -> Result<Verdict, StudyError> {
+    let mut v = Verdict::new("contact-angle-fracture", quick);
+    let ratios = [0.1, 0.5, 1.0, 2.0];
+    let walls: &[(contact::WallKind, &str)] = if quick {
+        &[(contact::WallKind::FractureNew, "new")]
+    } else {
+        &[
+            (contact::WallKind::FractureNew, "new"),
+            (contact::WallKind::FractureOld, "old"),
+        ]
+    };
+    let radius = 2.0;
+    let mut rows = Vec::new();
+    let mut series = vec![Series {
+        label: "90 deg".into(),
+        colour: plot::THEORY,
+        style: Style::Line,
+        points: vec![(0.0, 90.0), (2.1, 90.0)],
+    }];
+    for (k, &(wall, tag)) in walls.iter().enumerate() {
+        let mut pts = Vec::new();
+        for &ratio in &ratios {
+            let mut setup = contact::ContactSetup::fracture(radius, ratio, wall);
+            if quick {
+                setup.relax_time = 60.0;
+            }
+            let r = contact::run(setup, ex)?;
+            let angle = if r.spread { 0.0 } else { r.angle_deg };
+            eprintln!(
+                "contact-angle-fracture {tag} walls, ratio {ratio}: {:.1} deg{} ({} particles)",
+                r.angle_deg,
+                if r.spread { " (spread)" } else { "" },
+                r.particles
+            );
+            v.figure(format!("{tag}.angle_deg_ratio_{ratio}"), angle);
+            pts.push((ratio, angle));
+            rows.push(vec![
+                k as f64,
+                ratio,
+                r.angle_deg,
+                r.fit_radius,
+                r.fit_center_height,
+                if r.spread { 1.0 } else { 0.0 },
+            ]);
+        }
+        let monotonic = pts.windows(2).all(|w| w[1].1 <= w[0].1 + 2.0);
+        v.check(Check::holds(
+            format!("{tag} walls: angle falls as s_fb/s_ff rises"),
+            monotonic,
+        ));
+        v.check(Check::at_least(
+            format!("{tag} walls: angle at 0.1 (deg)"),
+            pts[0].1,
+            90.0,
+        ));
+        v.check(Check::at_most(
+            format!("{tag} walls: angle at 2.0 (deg; 0 = spread)"),
+            pts[pts.len() - 1].1,
+            60.0,
+        ));
+        series.push(Series {
+            label: format!("{tag} walls"),
+            colour: if k == 0 { plot::MEASURED } else { plot::THEORY },
+            style: Style::Points,
+            points: pts,
+        });
+    }
+    let plot = Plot {
+        title: "Contact angle on the fracture's walls (fracture set, 3D)".into(),
+        x_label: "s_fb / s_ff".into(),
+        y_label: "angle (deg)".into(),
+        notes: vec![
+            "0 deg means the drop spread".into(),
+            "new: reflecting surface, pressures floored at 0; old: particles alone".into(),
+        ],
+        series,
+    };
+    let png = out.join("contact_angle_fracture.png");
+    plot.write_png(&png).map_err(io_err(&png))?;
+    v.files.push(png);
+    let csv = out.join("contact_angle_fracture.csv");
+    write_csv(
+        &csv,
+        "walls_old,ratio,angle_deg,fit_radius,fit_center_height,spread",
         &rows,
     )?;
     v.files.push(csv);
