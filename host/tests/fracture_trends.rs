@@ -8,11 +8,10 @@
 //!    mean filled length 1.6 to 2.4, and at equal times).
 //!
 //! (Claim 2, complete filling at g = 0.0001, needs of order 10^5 steps: docs/PAPER.md.)
-//! Measured (walls frozen from the relaxed block, `relax_block = 4`): non-wetting +0.60
-//! (g = 0.01) against +0.00 (g = 0.001); wetting -0.67 against -0.84 at equal positions,
-//! -0.70 against -0.93 at equal times. (With the old whole-box random fill relaxed 60 steps:
-//! +0.87 / +0.20, -0.64 / -0.83, -0.36 / -0.77.)
-
+//! Measured on the built-ins' walls (frozen from the relaxed block, `relax_block = 4`, with
+//! the reflecting surfaces and the boundary pressure floor): non-wetting +0.87 (g = 0.01)
+//! against +0.32 (g = 0.001); wetting -0.53 against -0.67 at equal positions, -0.16 against
+//! -0.61 at equal times (docs/PAPER.md has the numbers on the earlier walls).
 mod common;
 
 use meniscus::fracture::invasion::{InvasionReport, Record};

@@ -77,7 +77,7 @@ fn holds(name: &str, rep: &InvasionReport) {
 #[test]
 fn the_reduced_slab_holds_the_wetting_fluid() {
     for g in [0.01, 0.001] {
-        let name = format!("reduced-g{g}");
+        let name = format!("reduced-g{}", g.to_string().replace(".", "_"));
         holds(
             &name,
             &run(&name, InvasionConfig::reduced(Wettability::WETTING, g)),
@@ -88,7 +88,7 @@ fn the_reduced_slab_holds_the_wetting_fluid() {
 #[test]
 fn the_small_rough_fracture_holds_the_wetting_fluid() {
     for g in [0.01, 0.001] {
-        let name = format!("small-g{g}");
+        let name = format!("small-g{}", g.to_string().replace(".", "_"));
         holds(
             &name,
             &run(&name, InvasionConfig::small(Wettability::WETTING, g)),
