@@ -104,6 +104,7 @@ impl ContactSetup {
             eos: FRACTURE.eos(Default::default()),
             strength: FRACTURE.strength,
             density: 38.0,
+            jitter: 0.3,
             relax_time: 100.0,
             damping: 0.002,
             ..ContactSetup::new(Dim::Three, radius, ratio)
@@ -299,6 +300,12 @@ pub fn run<E: Executor>(setup: ContactSetup, ex: &E) -> Result<ContactResult, Fa
     });
     super::set_stable_dt(&mut sim, ex);
     super::advance(&mut sim, ex, setup.melt_time, 0.0)?;
+    if fracture {
+        // The melt's first steps set the step; the settled drop allows a longer one
+        // (Morris's limits again, at most the invasion's 0.025).
+        let dt = super::set_stable_dt(&mut sim, ex).min(0.025);
+        sim.set_dt(dt).expect("a positive step");
+    }
     super::advance(&mut sim, ex, setup.relax_time, setup.damping)?;
     sim.evaluate(ex);
     // Surface points: around the drop's centroid, the farthest fluid particle in each

@@ -701,13 +701,16 @@ fn fracture_contact_study<E: Executor>(
             if quick {
                 setup.relax_time = 60.0;
             }
+            let t = Instant::now();
             let r = contact::run(setup, ex)?;
             let angle = if r.spread { 0.0 } else { r.angle_deg };
             eprintln!(
-                "contact-angle-fracture {tag} walls, ratio {ratio}: {:.1} deg{} ({} particles)",
+                "contact-angle-fracture {tag} walls, ratio {ratio}: {:.1} deg{} ({} particles, \
+                 {:.1} s)",
                 r.angle_deg,
                 if r.spread { " (spread)" } else { "" },
-                r.particles
+                r.particles,
+                t.elapsed().as_secs_f64()
             );
             v.figure(format!("{tag}.angle_deg_ratio_{ratio}"), angle);
             pts.push((ratio, angle));
