@@ -52,3 +52,13 @@ fn unknown_study_is_an_error_naming_the_choices() {
     let err = suite::run("bogus", true, &out("bogus"), &ex).unwrap_err();
     assert!(err.to_string().contains("contact-angle"), "{err}");
 }
+
+#[test]
+fn contact_angle_on_the_fracture_walls_falls_with_wetting_strength() {
+    let ex = meniscus::Rayon::new(2).unwrap();
+    let dir = out("contact-fracture");
+    let v = suite::run("contact-angle-fracture", true, &dir, &ex).unwrap();
+    println!("{v}");
+    assert!(v.passed, "{v}");
+    assert_eq!(v.files.len(), 2);
+}

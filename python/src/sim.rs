@@ -134,6 +134,9 @@ impl Stepper {
         &self,
         store: &'a mut meniscus::run::storage::HostStorage,
     ) -> Result<meniscus_core::Simulation<meniscus_core::storage::Buffers<'a>>, HostError> {
+        if let Some((grid, _, _)) = &self.surfaces {
+            *store = std::mem::take(store).with_surfaces(grid.points());
+        }
         let mut sim = self.state.instantiate_with(store, self.floor)?;
         if let Some((grid, lower, upper)) = &self.surfaces {
             sim.set_surfaces(*grid, lower, upper)

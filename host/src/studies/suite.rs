@@ -18,7 +18,7 @@
 //!   1 and 2, on the new walls (reflecting surface, boundary pressures floored at 0) and the
 //!   old (boundary particles alone, the plain summation): the angle falls as the ratio
 //!   rises, above 90° at 0.1 and below 60° (or spread) at 2, on both. Quick: the new walls
-//!   only, a shorter relaxation.
+//!   only, the ratios 0.1, 1 and 2, a shorter relaxation.
 //!
 //! `--quick` runs smaller variants (2D only for `laplace` and `oscillation`) with the same
 //! tolerances.
@@ -677,7 +677,11 @@ fn fracture_contact_study<E: Executor>(
     ex: &E,
 ) -> Result<Verdict, StudyError> {
     let mut v = Verdict::new("contact-angle-fracture", quick);
-    let ratios = [0.1, 0.5, 1.0, 2.0];
+    let ratios: &[f64] = if quick {
+        &[0.1, 1.0, 2.0]
+    } else {
+        &[0.1, 0.5, 1.0, 2.0]
+    };
     let walls: &[(contact::WallKind, &str)] = if quick {
         &[(contact::WallKind::FractureNew, "new")]
     } else {
@@ -696,7 +700,7 @@ fn fracture_contact_study<E: Executor>(
     }];
     for (k, &(wall, tag)) in walls.iter().enumerate() {
         let mut pts = Vec::new();
-        for &ratio in &ratios {
+        for &ratio in ratios {
             let mut setup = contact::ContactSetup::fracture(radius, ratio, wall);
             if quick {
                 setup.relax_time = 60.0;
