@@ -88,7 +88,7 @@ enum Command {
     /// Run the paper's fracture invasion experiment (writes invasion.csv and pictures).
     Invade(meniscus::fracture::cli::InvadeArgs),
     /// Run a validation study against theory: poiseuille, laplace, oscillation, contact-angle,
-    /// contact-angle-3d, contact-angle-fracture.
+    /// contact-angle-3d, contact-angle-fracture, surface-tension-fracture.
     Validate {
         /// The study.
         name: String,

@@ -5,7 +5,7 @@
 //! Averaged over the whole box, `∫ (P_N - P_T) dz = L_N ⟨P_N - P_T⟩`.
 
 use meniscus_core::exec::Executor;
-use meniscus_core::params::DROP;
+use meniscus_core::params::{DROP, FRACTURE};
 use meniscus_core::placement::Shape;
 use meniscus_core::prelude::*;
 
@@ -50,6 +50,10 @@ pub struct SlabSetup {
     pub samples: usize,
     /// Bins of the pressure profile across the slab (0: none).
     pub profile_bins: usize,
+    /// The van der Waals law.
+    pub eos: VanDerWaals,
+    /// Viscosity of the fluid.
+    pub viscosity: f64,
 }
 
 impl SlabSetup {
@@ -73,6 +77,20 @@ impl SlabSetup {
             measure_time: 10.0,
             samples: 10,
             profile_bins: 0,
+            eos: DROP.eos(Default::default()),
+            viscosity: 0.0,
+        }
+    }
+
+    /// A 3D slab of the fracture set (liquid near 38 per unit volume, `η = 1`, `s = 0.01`).
+    pub fn fracture() -> Self {
+        SlabSetup {
+            density: 38.0,
+            strength: FRACTURE.strength,
+            eos: FRACTURE.eos(Default::default()),
+            viscosity: FRACTURE.viscosity,
+            jitter: 0.3,
+            ..SlabSetup::new(Dim::Three)
         }
     }
 
@@ -86,7 +104,7 @@ impl SlabSetup {
             Dim::Three => DVec3::new(self.width, self.height(), self.width),
         };
         let mut c = Config::periodic_box(self.dim, DVec3::ZERO, hi);
-        c.eos = DROP.eos(Default::default());
+        c.eos = self.eos;
         c
     }
 }
@@ -146,7 +164,9 @@ pub fn run<E: Executor>(setup: SlabSetup, ex: &E) -> Result<SlabResult, Fault> {
     let count = nx * ny * nz;
     let mut storage = HostStorage::for_config(&config, count).expect("valid slab");
     let mut sim = Simulation::new(config, storage.buffers()).expect("valid slab");
-    let fluid = sim.add_kind(Kind::fluid(1.0, 0.0)).expect("one kind");
+    let fluid = sim
+        .add_kind(Kind::fluid(1.0, setup.viscosity))
+        .expect("one kind");
     sim.set_interaction(fluid, fluid, setup.strength)
         .expect("finite");
     let mut rng = crate::rng::SplitMix64::new(setup.seed);

@@ -19,6 +19,9 @@
 //!   old (boundary particles alone, the plain summation): the angle falls as the ratio
 //!   rises, above 90° at 0.1 and below 60° (or spread) at 2, on both. Quick: the new walls
 //!   only, the ratios 0.1, 1 and 2, a shorter relaxation.
+//! * `surface-tension-fracture`: the fracture set's surface tension by Kirkwood-Buff on a 3D
+//!   periodic slab ([`super::slab`]), which turns contact angles into capillary pressures;
+//!   checked to be positive with a standard error under 10% of it.
 //!
 //! `--quick` runs smaller variants (2D only for `laplace` and `oscillation`) with the same
 //! tolerances.
@@ -34,7 +37,7 @@ use super::{contact, drop, oscillation, poiseuille, slab};
 use crate::output::plot::{self, Plot, Series, Style};
 
 /// The studies by name, with a line each.
-pub const STUDIES: [(&str, &str); 6] = [
+pub const STUDIES: [(&str, &str); 7] = [
     (
         "poiseuille",
         "2D transient plane Poiseuille flow against the series solution",
@@ -58,6 +61,10 @@ pub const STUDIES: [(&str, &str); 6] = [
     (
         "contact-angle-fracture",
         "3D sessile drops of the fracture set on walls frozen the fracture's way, old and new",
+    ),
+    (
+        "surface-tension-fracture",
+        "the fracture set's surface tension by Kirkwood-Buff on a 3D slab",
     ),
 ];
 
@@ -124,6 +131,7 @@ pub fn run<E: Executor + Sync>(
         "contact-angle" => contact_study(quick, Dim::Two, out, ex)?,
         "contact-angle-3d" => contact_study(quick, Dim::Three, out, ex)?,
         "contact-angle-fracture" => fracture_contact_study(quick, out, ex)?,
+        "surface-tension-fracture" => fracture_tension_study(quick, out, ex)?,
         other => return Err(StudyError::Unknown(other.to_string())),
     };
     v.seconds = start.elapsed().as_secs_f64();
@@ -767,6 +775,46 @@ fn fracture_contact_study<E: Executor>(
         &csv,
         "walls_old,ratio,angle_deg,fit_radius,fit_center_height,spread",
         &rows,
+    )?;
+    v.files.push(csv);
+    Ok(v)
+}
+
+/// The fracture set's surface tension by Kirkwood-Buff on a 3D slab
+/// (`surface-tension-fracture`; quick: half the averaging).
+fn fracture_tension_study<E: Executor>(
+    quick: bool,
+    out: &Path,
+    ex: &E,
+) -> Result<Verdict, StudyError> {
+    let mut v = Verdict::new("surface-tension-fracture", quick);
+    let mut setup = slab::SlabSetup::fracture();
+    if quick {
+        setup.measure_time *= 0.5;
+    }
+    let r = slab::run(setup, ex)?;
+    v.figure("sigma_kirkwood_buff", r.sigma);
+    v.figure("sigma_error", r.sigma_error);
+    v.figure("sigma_pairwise_only", r.sigma_pairwise_only);
+    v.figure("liquid_density", r.liquid_density);
+    v.figure("bulk_mechanical_pressure", r.bulk_mechanical_pressure);
+    v.check(Check::holds("sigma > 0".to_string(), r.sigma > 0.0));
+    v.check(Check::at_most(
+        "standard error over sigma".to_string(),
+        r.sigma_error / r.sigma.abs().max(1e-300),
+        0.1,
+    ));
+    let csv = out.join("surface_tension_fracture.csv");
+    write_csv(
+        &csv,
+        "sigma,sigma_error,sigma_pairwise_only,liquid_density,bulk_mechanical_pressure",
+        &[vec![
+            r.sigma,
+            r.sigma_error,
+            r.sigma_pairwise_only,
+            r.liquid_density,
+            r.bulk_mechanical_pressure,
+        ]],
     )?;
     v.files.push(csv);
     Ok(v)
