@@ -238,7 +238,7 @@ pub enum HostError {
     Invasion(#[from] crate::fracture::invasion::InvasionError),
     /// Writing an output failed during a run (a full disk); the last good checkpoint is
     /// kept.
-    #[error("{error}{}", match checkpoint { Some(p) => format!("\nthe last good checkpoint is {}: resume with `meniscus run --resume {}`", p.display(), p.display()), None => String::from("\nno checkpoint was written yet") })]
+    #[error("{error}{}", match checkpoint { Some(p) => format!("\nthe last good checkpoint is {}: resume with `{}`", p.display(), crate::run::manifest::resume_command(p)), None => String::from("\nno checkpoint was written yet") })]
     Interrupted {
         /// What failed.
         error: Box<HostError>,

@@ -5,13 +5,81 @@
 //! * a fresh run refuses a folder that holds files, unless `--force` is given and the folder
 //!   is a meniscus output folder (then it is cleared first);
 //! * a resumed run refuses a folder whose manifest names another run; into an empty or new
-//!   folder it writes its own manifest and continues there.
+//!   folder it writes its own manifest and continues there;
+//! * a live run holds the folder's lock ([`lock`], an advisory lock on `.meniscus.lock`
+//!   that the operating system releases when the process ends, however it ends): a second
+//!   run into the same folder, `--force` or `--resume` included, is refused while it holds.
 
 use crate::error::HostError;
 use std::path::{Path, PathBuf};
 
 /// The file name.
 pub const FILE: &str = "manifest.toml";
+
+/// The lock file a live run holds (empty; only its lock matters).
+pub const LOCK: &str = ".meniscus.lock";
+
+/// The lock on an output folder, held until dropped (or the process ends).
+#[derive(Debug)]
+pub struct FolderLock {
+    _file: std::fs::File,
+    /// The lock file and the folder, if this lock created them (removed again by
+    /// [`FolderLock::discard`]).
+    created: (Option<PathBuf>, Option<PathBuf>),
+}
+
+impl FolderLock {
+    /// Releases the lock of a run that was refused, removing the lock file and the folder
+    /// if taking the lock created them: a refusal leaves a folder as it was.
+    pub fn discard(self) {
+        let (file, dir) = self.created.clone();
+        drop(self);
+        if let Some(f) = file {
+            let _ = std::fs::remove_file(f);
+        }
+        if let Some(d) = dir {
+            let _ = std::fs::remove_dir(d);
+        }
+    }
+}
+
+/// Takes `dir`'s run lock (creating the folder and its lock file if needed), or refuses if
+/// another process holds it: a run is still writing there.
+pub fn lock(dir: &Path) -> Result<FolderLock, HostError> {
+    let new_dir = (!dir.exists()).then(|| dir.to_path_buf());
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let path = dir.join(LOCK);
+    let new_file = (!path.exists()).then(|| path.clone());
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .read(true)
+        .write(true)
+        .open(&path)
+        .map_err(io_err(&path))?;
+    match file.try_lock() {
+        Ok(()) => Ok(FolderLock {
+            _file: file,
+            created: (new_file, new_dir),
+        }),
+        Err(std::fs::TryLockError::WouldBlock) => {
+            let holder = read(dir)
+                .ok()
+                .flatten()
+                .map(|m| format!(" ({})", describe(&Some(m))))
+                .unwrap_or_default();
+            Err(folder_err(
+                dir,
+                format!(
+                    "another meniscus run is still writing into it{holder}: wait for it to end \
+                     or stop it (Ctrl-C writes a checkpoint), or give another --out; --force \
+                     does not clear a folder in use"
+                ),
+            ))
+        }
+        Err(std::fs::TryLockError::Error(e)) => Err(io_err(&path)(e)),
+    }
+}
 
 /// What the manifest records.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -27,6 +95,26 @@ pub struct Manifest {
     pub version: String,
     /// When the run started, seconds since the Unix epoch.
     pub started: u64,
+}
+
+/// `path` quoted for a POSIX shell where it needs it (spaces, quotes, `$`, ...), so that a
+/// printed command can be pasted as it is.
+pub fn shell_quote(path: &Path) -> String {
+    let s = path.to_string_lossy();
+    let plain = !s.is_empty()
+        && s
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/._-+,:@%=".contains(c));
+    if plain {
+        s.into_owned()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+/// The command that continues the run of checkpoint `path`.
+pub fn resume_command(path: &Path) -> String {
+    format!("meniscus run --resume {}", shell_quote(path))
 }
 
 /// FNV-1a, 64 bits, of `bytes`.
@@ -71,9 +159,10 @@ fn write(dir: &Path, m: &Manifest) -> Result<(), HostError> {
         .map_err(io_err(&path))
 }
 
+/// Whether `dir` holds nothing but (at most) its lock file.
 fn is_empty(dir: &Path) -> Result<bool, HostError> {
     match std::fs::read_dir(dir) {
-        Ok(mut entries) => Ok(entries.next().is_none()),
+        Ok(mut entries) => Ok(!entries.any(|e| e.map_or(true, |e| e.file_name() != LOCK))),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(true),
         Err(e) => Err(io_err(dir)(e)),
     }
@@ -110,6 +199,24 @@ fn new_manifest(run_id: String, name: &str, scenario: &str) -> Manifest {
     }
 }
 
+/// Removes everything in `dir` but its lock file (which this run holds).
+fn clear(dir: &Path) -> Result<(), HostError> {
+    for entry in std::fs::read_dir(dir).map_err(io_err(dir))? {
+        let entry = entry.map_err(io_err(dir))?;
+        if entry.file_name() == LOCK {
+            continue;
+        }
+        let path = entry.path();
+        let gone = if entry.file_type().map_err(io_err(&path))?.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        gone.map_err(io_err(&path))?;
+    }
+    Ok(())
+}
+
 /// Prepares `dir` for a fresh run of scenario `name` (TOML `scenario`) and returns the new
 /// run's id. A folder with files is refused, or cleared with `force` if it is a meniscus
 /// output folder.
@@ -121,14 +228,34 @@ pub fn open_fresh(
 ) -> Result<String, HostError> {
     if !is_empty(dir)? {
         let m = read(dir).ok().flatten();
+        if !is_output_folder(dir) {
+            return Err(folder_err(
+                dir,
+                "it holds files that are not a meniscus run's (no manifest.toml, checkpoint.bin \
+                 or diagnostics.csv): choose an empty or new folder with --out (--force will \
+                 not clear it)"
+                    .to_string(),
+            ));
+        }
+        let checkpoint = dir.join("checkpoint.bin");
+        if !force && !checkpoint.is_file() {
+            return Err(folder_err(
+                dir,
+                format!(
+                    "it already holds {}, which ended before writing a checkpoint (nothing to \
+                     resume): give another --out, or add --force to clear the folder first",
+                    describe(&m)
+                ),
+            ));
+        }
         if !force {
             return Err(folder_err(
                 dir,
                 format!(
-                    "it already holds {}: give another --out, continue that run with \
-                     `meniscus run --resume {}`, or add --force to clear the folder first",
+                    "it already holds {}: give another --out, continue that run with `{}`, or \
+                     add --force to clear the folder first",
                     describe(&m),
-                    dir.join("checkpoint.bin").display()
+                    resume_command(&checkpoint)
                 ),
             ));
         }
@@ -140,7 +267,7 @@ pub fn open_fresh(
                     .to_string(),
             ));
         }
-        std::fs::remove_dir_all(dir).map_err(io_err(dir))?;
+        clear(dir)?;
     }
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
@@ -152,16 +279,17 @@ pub fn open_fresh(
 }
 
 /// Prepares `dir` for resuming run `run_id`: its own folder, or an empty or new one (which
-/// gets the run's manifest). A folder of another run is refused.
-pub fn open_for_resume(dir: &Path, run_id: &str, scenario: &str) -> Result<(), HostError> {
+/// gets the run's manifest). A folder of another run is refused. Returns whether the
+/// folder was new to the run (empty or missing).
+pub fn open_for_resume(dir: &Path, run_id: &str, scenario: &str) -> Result<bool, HostError> {
     let m = read(dir)?;
     match &m {
-        Some(m) if m.run_id == run_id => return Ok(()),
+        Some(m) if m.run_id == run_id => return Ok(false),
         None if is_empty(dir)? => {
             let name = crate::scenario::ScenarioFile::from_toml(scenario)
                 .map(|s| s.name().to_string())
                 .unwrap_or_default();
-            return write(dir, &new_manifest(run_id.to_string(), &name, scenario));
+            return write(dir, &new_manifest(run_id.to_string(), &name, scenario)).map(|()| true);
         }
         _ => {}
     }
@@ -179,7 +307,7 @@ pub fn open_for_resume(dir: &Path, run_id: &str, scenario: &str) -> Result<(), H
 /// with a default output folder goes (`meniscus run` and the Python package's
 /// `meniscus.run`), so that two runs never share one.
 pub fn first_free(dir: &Path) -> PathBuf {
-    let free = |d: &Path| std::fs::read_dir(d).map_or(true, |mut e| e.next().is_none());
+    let free = |d: &Path| is_empty(d).unwrap_or(false);
     if free(dir) {
         return dir.to_path_buf();
     }

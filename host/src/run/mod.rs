@@ -138,7 +138,7 @@ pub struct RunReport {
 impl RunReport {
     /// The command that continues an interrupted run.
     pub fn resume_command(&self) -> String {
-        format!("meniscus run --resume {}", self.checkpoint.display())
+        manifest::resume_command(&self.checkpoint)
     }
 
     /// One line of what happened.
@@ -376,39 +376,23 @@ fn drive_engine<P: Protocol>(
     let phases = p.phases();
     let scenario = p.scenario_toml();
     let root = eng.is_root();
-    let (run_id, mut phase, mut state, resumed) = match resume {
-        Some((ck, path)) => {
-            if ck.phase as usize >= phases.len() {
-                return Err(malformed(
-                    path,
-                    format!("phase {} of an experiment with {}", ck.phase, phases.len()),
-                ));
+    // Held to the end of the run: no second run (`--force` included) touches the folder.
+    let lock = if root {
+        Some(manifest::lock(&opts.out_dir)?)
+    } else {
+        None
+    };
+    let opened = open_folder(p, resume, opts, eng, &scenario);
+    let (run_id, mut phase, mut state, resumed) = match opened {
+        Ok(o) => o,
+        Err(e) => {
+            if let Some(l) = lock {
+                l.discard();
             }
-            let names = p.kind_names(ck.phase as usize);
-            if ck.state.kinds.len() != names.len() {
-                return Err(malformed(path, "the state does not match its scenario"));
-            }
-            if root {
-                manifest::open_for_resume(&opts.out_dir, &ck.run_id, &scenario)?;
-            }
-            (
-                ck.run_id,
-                ck.phase as usize,
-                ck.state,
-                Some((ck.snapshots, path.to_path_buf())),
-            )
-        }
-        None => {
-            let mut id = Vec::new();
-            if root {
-                id = manifest::open_fresh(&opts.out_dir, p.name(), &scenario, opts.force)?
-                    .into_bytes();
-            }
-            eng.broadcast(&mut id)?;
-            let id = String::from_utf8_lossy(&id).into_owned();
-            (id, 0, p.initial()?, None)
+            return Err(e);
         }
     };
+    let _lock = lock;
     if resumed.is_some() && root {
         p.resume_files(&opts.out_dir, phase, state.steps)?;
     }
@@ -577,6 +561,77 @@ fn drive_engine<P: Protocol>(
             }
         }
     }
+}
+
+/// What a run starts from once its folder is opened: its id, phase, state and, resumed,
+/// the checkpoint's snapshots and file.
+type Opened = (String, usize, State, Option<(Vec<(f64, u64)>, PathBuf)>);
+
+/// Opens the output folder (rank 0, holding its lock) for a fresh run or a resume, and
+/// returns where the run starts.
+fn open_folder<P: Protocol>(
+    p: &mut P,
+    resume: Option<(Checkpoint, &Path)>,
+    opts: &RunOptions<'_>,
+    eng: &mut Engine<'_>,
+    scenario: &str,
+) -> Result<Opened, HostError> {
+    let phases = p.phases();
+    let root = eng.is_root();
+    Ok(match resume {
+        Some((ck, path)) => {
+            if ck.phase as usize >= phases.len() {
+                return Err(malformed(
+                    path,
+                    format!("phase {} of an experiment with {}", ck.phase, phases.len()),
+                ));
+            }
+            let names = p.kind_names(ck.phase as usize);
+            if ck.state.kinds.len() != names.len() {
+                return Err(malformed(path, "the state does not match its scenario"));
+            }
+            if root {
+                let new_folder = manifest::open_for_resume(&opts.out_dir, &ck.run_id, scenario)?;
+                let own = path
+                    .parent()
+                    .filter(|d| !d.as_os_str().is_empty())
+                    .unwrap_or(Path::new("."));
+                let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+                    (Ok(a), Ok(b)) => a == b,
+                    _ => a == b,
+                };
+                if new_folder && !same(own, &opts.out_dir) {
+                    crate::note!(
+                        "warning: resuming into {}, not the checkpoint's own folder {}: the \
+                         history there is partial (its records start at step {} of phase `{}`, \
+                         the snapshots and pictures before it stay in {}, and figures drawn \
+                         from this folder cover only the rest)",
+                        opts.out_dir.display(),
+                        own.display(),
+                        ck.state.steps,
+                        phases[ck.phase as usize],
+                        own.display()
+                    );
+                }
+            }
+            (
+                ck.run_id,
+                ck.phase as usize,
+                ck.state,
+                Some((ck.snapshots, path.to_path_buf())),
+            )
+        }
+        None => {
+            let mut id = Vec::new();
+            if root {
+                id = manifest::open_fresh(&opts.out_dir, p.name(), scenario, opts.force)?
+                    .into_bytes();
+            }
+            eng.broadcast(&mut id)?;
+            let id = String::from_utf8_lossy(&id).into_owned();
+            (id, 0, p.initial()?, None)
+        }
+    })
 }
 
 /// The first fault among the ranks (this rank's `mine` or another's), the same on every
