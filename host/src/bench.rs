@@ -120,35 +120,9 @@ pub fn peak_rss() -> Option<usize> {
 /// The benchmark's box: its config, its particles (positions; one fluid kind) and the
 /// name of the EOS set.
 fn bench_box(setup: &BenchSetup) -> (Config, Vec<DVec3>, &'static str) {
+    let (config, _) = bench_shape(setup);
+    let (m, dx, eos_name) = bench_grid(setup);
     let dim = setup.dim;
-    let density = match dim {
-        Dim::Two => (setup.neighbors + 1.0) / core::f64::consts::PI,
-        Dim::Three => (setup.neighbors + 1.0) / (4.0 / 3.0 * core::f64::consts::PI),
-    };
-    let dx = match dim {
-        Dim::Two => 1.0 / density.sqrt(),
-        Dim::Three => 1.0 / density.cbrt(),
-    };
-    let per_axis = match dim {
-        Dim::Two => (setup.particles as f64).sqrt(),
-        Dim::Three => (setup.particles as f64).cbrt(),
-    };
-    // At least three supports per periodic axis, and three of the pair lists' reach (the
-    // support and the skin, `setup.skin` h with h = 1/3).
-    let least = 3.0 * (1.0 + setup.skin / 3.0);
-    let m = (per_axis.round() as usize).max((least / dx).ceil() as usize);
-    let side = m as f64 * dx;
-    let hi = match dim {
-        Dim::Two => DVec3::new(side, side, 0.0),
-        Dim::Three => DVec3::splat(side),
-    };
-    let (set, eos_name) = if setup.neighbors < 200.0 {
-        (FRACTURE, "fracture")
-    } else {
-        (DROP, "drop")
-    };
-    let mut config = Config::periodic_box(dim, DVec3::ZERO, hi);
-    config.eos = set.eos(Default::default());
     let mut rng = crate::rng::SplitMix64::new(7);
     let nz = if dim == Dim::Three { m } else { 1 };
     let mut pos = Vec::with_capacity(m * m * nz);
@@ -169,6 +143,53 @@ fn bench_box(setup: &BenchSetup) -> (Config, Vec<DVec3>, &'static str) {
     (config, pos, eos_name)
 }
 
+/// The benchmark box's config and particle count, without its particles.
+fn bench_shape(setup: &BenchSetup) -> (Config, usize) {
+    let (m, dx, _) = bench_grid(setup);
+    let dim = setup.dim;
+    let side = m as f64 * dx;
+    let hi = match dim {
+        Dim::Two => DVec3::new(side, side, 0.0),
+        Dim::Three => DVec3::splat(side),
+    };
+    let set = if setup.neighbors < 200.0 {
+        FRACTURE
+    } else {
+        DROP
+    };
+    let mut config = Config::periodic_box(dim, DVec3::ZERO, hi);
+    config.eos = set.eos(Default::default());
+    let nz = if dim == Dim::Three { m } else { 1 };
+    (config, m * m * nz)
+}
+
+/// The lattice: points per axis, spacing and the EOS set's name.
+fn bench_grid(setup: &BenchSetup) -> (usize, f64, &'static str) {
+    let dim = setup.dim;
+    let density = match dim {
+        Dim::Two => (setup.neighbors + 1.0) / core::f64::consts::PI,
+        Dim::Three => (setup.neighbors + 1.0) / (4.0 / 3.0 * core::f64::consts::PI),
+    };
+    let dx = match dim {
+        Dim::Two => 1.0 / density.sqrt(),
+        Dim::Three => 1.0 / density.cbrt(),
+    };
+    let per_axis = match dim {
+        Dim::Two => (setup.particles as f64).sqrt(),
+        Dim::Three => (setup.particles as f64).cbrt(),
+    };
+    // At least three supports per periodic axis, and three of the pair lists' reach (the
+    // support and the skin, `setup.skin` h with h = 1/3).
+    let least = 3.0 * (1.0 + setup.skin / 3.0);
+    let m = (per_axis.round() as usize).max((least / dx).ceil() as usize);
+    let eos_name = if setup.neighbors < 200.0 {
+        "fracture"
+    } else {
+        "drop"
+    };
+    (m, dx, eos_name)
+}
+
 /// The benchmark's simulation over `storage`: `pos` of one fluid kind (η = 1, s = 0.01).
 fn bench_sim<'a>(
     config: Config,
@@ -187,8 +208,46 @@ fn bench_sim<'a>(
     sim
 }
 
+/// About the bytes the benchmark's box holds resident and lends to its pair lists, from
+/// the setup alone (before anything is allocated): the particles' positions, the core's
+/// buffers and hit-mask scratch, the cells and, with a skin, the lists' positions,
+/// densities and entries.
+pub fn memory_estimate(setup: &BenchSetup) -> (f64, f64) {
+    let (config, n) = bench_shape(setup);
+    let cells = config.validate().map_or(0, |spec| spec.cells() + 1) as f64;
+    let n = n as f64;
+    let mut resident = n
+        * (std::mem::size_of::<DVec3>() + Buffers::BYTES_PER_PARTICLE + Buffers::PAIR_MARKS_PER_PARTICLE)
+            as f64
+        + cells * Buffers::BYTES_PER_CELL as f64;
+    let mut lent = 0.0;
+    let skin = setup.skin * config.h;
+    if skin > 0.0 {
+        resident += n * (2 * std::mem::size_of::<DVec3>() + 8) as f64;
+        let per =
+            Buffers::pair_list_words_per_particle(setup.dim, setup.neighbors, skin, 3.0 * config.h);
+        lent = n * (per * 4) as f64;
+    }
+    (resident, lent)
+}
+
+/// Refuses a setup whose [`memory_estimate`] is past what the machine has
+/// ([`crate::memory::shortfall`]), naming the options and the estimate.
+pub fn check_memory(setup: &BenchSetup) -> Result<(), crate::error::HostError> {
+    let (resident, lent) = memory_estimate(setup);
+    match crate::memory::shortfall(resident, lent) {
+        None => Ok(()),
+        Some(what) => Err(crate::error::HostError::Memory(format!(
+            "--particles {} with --neighbors {} needs {what}: give fewer --particles, fewer \
+             --neighbors or a smaller --skin",
+            setup.particles, setup.neighbors
+        ))),
+    }
+}
+
 /// Runs the benchmark.
 pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::error::HostError> {
+    check_memory(&setup)?;
     let ex = AnyExecutor::with_threads(setup.threads)?;
     let dim = setup.dim;
     let (config, pos, eos_name) = bench_box(&setup);
@@ -439,6 +498,7 @@ pub fn run_ranked(
     comm: &mut dyn crate::comm::Comm,
 ) -> Result<RankedResult, crate::error::HostError> {
     use crate::decomp::{Bricks, Rank};
+    check_memory(&setup)?;
     let ex = AnyExecutor::with_threads(setup.threads)?;
     let (config, pos, _) = bench_box(&setup);
     let n = pos.len();

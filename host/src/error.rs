@@ -219,6 +219,10 @@ pub enum HostError {
         #[source]
         source: std::io::Error,
     },
+    /// A size read from input (an option, a file) that needs more memory than the machine
+    /// has ([`crate::memory`]): the option or key, the estimate and the fix.
+    #[error("not enough memory: {0}")]
+    Memory(String),
     /// An output folder that this run may not write into.
     #[error("output folder {dir}: {message}")]
     Folder {

@@ -16,7 +16,8 @@
 //! * [`comm`]: the ranks' transport of a decomposed run (the [`comm::Comm`] trait; one rank,
 //!   threads of this process, or MPI with the `mpi` feature).
 //! * [`exec`]: a rayon executor for core's passes, bitwise equal to the serial step;
-//!   [`mod@bench`]: `meniscus bench`; [`rng`]: seeded SplitMix64.
+//!   [`mod@bench`]: `meniscus bench`; [`rng`]: seeded SplitMix64; [`memory`]: what the
+//!   machine can give, checked before a size read from input is allocated.
 //! * [`error`]: the typed errors.
 #![deny(missing_docs)]
 // `deny`, not `forbid`: the executors' `unsafe impl Executor` (the core's contract for the
@@ -56,6 +57,7 @@ pub mod decomp;
 pub mod error;
 pub mod exec;
 pub mod fracture;
+pub mod memory;
 pub mod output;
 pub mod rng;
 pub mod run;

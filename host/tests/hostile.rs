@@ -87,3 +87,41 @@ fn a_live_run_holds_its_folder_against_force_and_a_killed_one_does_not() {
         manifest
     );
 }
+
+#[test]
+fn bench_past_the_machine_is_refused_with_the_estimate_before_allocating() {
+    let dir = common::temp_dir("hostile-bench");
+    let o = exe()
+        .current_dir(&dir)
+        .env(meniscus::memory::LIMIT_VAR, (8u64 << 30).to_string())
+        .args(["bench", "--particles", "50000000", "--neighbors", "600"])
+        .output()
+        .unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("--particles 50000000") && e.contains("GiB") && e.contains("8.0 GiB"),
+        "{e}"
+    );
+    assert!(!e.contains("panicked") && !e.contains("memory allocation"), "{e}");
+}
+
+#[test]
+fn a_particle_scenario_past_the_machine_is_refused_by_check_and_run() {
+    let dir = common::temp_dir("hostile-particles");
+    for cmd in [&["check", "drop-2d"][..], &["run", "drop-2d", "--out", "o"][..]] {
+        let o = exe()
+            .current_dir(&dir)
+            .env(meniscus::memory::LIMIT_VAR, "100000")
+            .args(cmd)
+            .output()
+            .unwrap();
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{cmd:?}: {e}");
+        assert!(
+            e.contains("`particles`") && e.contains("GiB of memory available"),
+            "{cmd:?}: {e}"
+        );
+    }
+    assert!(!dir.join("o").exists(), "a refused run made its folder");
+}

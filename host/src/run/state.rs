@@ -55,7 +55,7 @@ pub struct State {
 
 /// The neighbours per particle the pair-list storage is lent for: well above the fracture
 /// set's liquid (about 160 within the support) and the benchmark's densest box (250).
-const LIST_NEIGHBOURS: f64 = 400.0;
+pub const LIST_NEIGHBOURS: f64 = 400.0;
 
 /// The skin a run's lists get: `skin`, or less where a periodic axis is too short for it
 /// ([`Simulation::pair_list_skin_limit`]: 99% of the limit, none below a thousandth of the

@@ -366,15 +366,23 @@ fn check_particles(fills: &[Fill], dim: Dim) -> Result<(), ScenarioError> {
 /// buffers: position, velocity and acceleration, kind and id.
 pub const STATE_BYTES_PER_PARTICLE: usize = 3 * std::mem::size_of::<DVec3>() + 1 + 4;
 
-/// About how many bytes a run of `exp` holds: its particles (the upper estimate of every
-/// fill) times the core's buffers ([`Buffers::BYTES_PER_PARTICLE`]), the hit-mask scratch the
-/// host lends ([`Buffers::PAIR_MARKS_PER_PARTICLE`]) and the host's state
-/// ([`STATE_BYTES_PER_PARTICLE`]), plus the neighbour cells ([`Buffers::BYTES_PER_CELL`]).
+/// About how many bytes a run of `exp` holds resident: its particles (the upper estimate
+/// of every fill) times the core's buffers ([`Buffers::BYTES_PER_PARTICLE`]), the hit-mask
+/// scratch the host lends ([`Buffers::PAIR_MARKS_PER_PARTICLE`]) and the host's state
+/// ([`STATE_BYTES_PER_PARTICLE`], held twice while the simulation is built from it), plus
+/// the neighbour cells ([`Buffers::BYTES_PER_CELL`]) and, with pair lists
+/// (`kernel.skin > 0`), their positions and densities at the last build.
 ///
 /// [`Buffers::BYTES_PER_PARTICLE`]: meniscus_core::storage::Buffers::BYTES_PER_PARTICLE
 /// [`Buffers::PAIR_MARKS_PER_PARTICLE`]: meniscus_core::storage::Buffers::PAIR_MARKS_PER_PARTICLE
 /// [`Buffers::BYTES_PER_CELL`]: meniscus_core::storage::Buffers::BYTES_PER_CELL
 pub fn memory_estimate(exp: &Experiment) -> u64 {
+    memory_parts(exp).0 as u64
+}
+
+/// The resident bytes of [`memory_estimate`] and the bytes lent to the pair lists' entries
+/// (resident only as far as the lists fill them).
+fn memory_parts(exp: &Experiment) -> (f64, f64) {
     use meniscus_core::storage::Buffers;
     let particles: f64 = exp
         .fills
@@ -382,42 +390,74 @@ pub fn memory_estimate(exp: &Experiment) -> u64 {
         .map(|f| estimate_count(&f.shape, exp.config.dim, &f.method))
         .sum();
     let cells = exp.config.validate().map_or(0, |spec| spec.cells() + 1);
-    let per_particle = (Buffers::BYTES_PER_PARTICLE
+    let mut per_particle = (Buffers::BYTES_PER_PARTICLE
         + Buffers::PAIR_MARKS_PER_PARTICLE
-        + STATE_BYTES_PER_PARTICLE) as f64;
-    // `as` saturates: an absurd estimate stays absurd rather than wrapping.
-    (particles * per_particle + (cells * Buffers::BYTES_PER_CELL) as f64) as u64
+        + 2 * STATE_BYTES_PER_PARTICLE) as f64;
+    let mut lent = 0.0;
+    let skin = exp.scenario.kernel.skin;
+    if skin > 0.0 {
+        per_particle += (2 * std::mem::size_of::<DVec3>() + 8) as f64;
+        let words = Buffers::pair_list_words_per_particle(
+            exp.config.dim,
+            crate::run::state::LIST_NEIGHBOURS,
+            skin,
+            3.0 * exp.config.h,
+        );
+        lent = particles * (words * 4) as f64;
+    }
+    (
+        particles * per_particle + (cells * Buffers::BYTES_PER_CELL) as f64,
+        lent,
+    )
 }
 
 /// The memory available to a new process: `MemAvailable` of `/proc/meminfo` in bytes, or
-/// `None` where that cannot be read (not Linux).
+/// `None` where that cannot be read (not Linux); see [`crate::memory`].
 pub fn available_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    kib.checked_mul(1024)
+    crate::memory::available()
 }
 
 /// Refuses `exp` when its [`memory_estimate`] exceeds `available` bytes (no check when
-/// `available` is `None`), with both figures in GiB.
+/// `available` is `None`), or its pair lists' lent storage what the machine can address
+/// ([`crate::memory::addressable`]), with the figures in GiB.
 pub fn check_memory(exp: &Experiment, available: Option<u64>) -> Result<(), ScenarioError> {
-    let Some(available) = available else {
-        return Ok(());
+    let (need, lent) = memory_parts(exp);
+    let gib = crate::memory::gib;
+    let refuse = |what: String| {
+        Err(ScenarioError::invalid(
+            "particles",
+            format!("about {:.1} GiB of particles and cells", gib(need)),
+            format!(
+                "{what}: use a larger spacing, fewer particles or a smaller domain{}",
+                if lent > 0.0 {
+                    " (or kernel.skin = 0: no pair lists)"
+                } else {
+                    ""
+                }
+            ),
+        ))
     };
-    let need = memory_estimate(exp);
-    if need <= available {
-        return Ok(());
+    if let Some(available) = available {
+        if need > available as f64 {
+            return refuse(format!(
+                "at most the {:.1} GiB of memory available",
+                gib(available as f64)
+            ));
+        }
     }
-    let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
-    Err(ScenarioError::invalid(
-        "particles",
-        format!("about {:.1} GiB of particles and cells", gib(need)),
-        format!(
-            "at most the {:.1} GiB of memory available: use a larger spacing, fewer particles \
-             or a smaller domain",
-            gib(available)
-        ),
-    ))
+    if lent > 0.0 {
+        if let Some(a) = crate::memory::addressable() {
+            if need + lent > a as f64 {
+                return refuse(format!(
+                    "with {:.1} GiB lent to the pair lists, more than the {:.1} GiB of memory \
+                     and swap of this machine",
+                    gib(lent),
+                    gib(a as f64)
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn estimate_count(shape: &Shape, dim: Dim, method: &Method) -> f64 {
