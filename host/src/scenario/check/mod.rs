@@ -438,7 +438,7 @@ pub fn check_memory(exp: &Experiment, available: Option<u64>) -> Result<(), Scen
         ))
     };
     if let Some(available) = available {
-        if need > available as f64 {
+        if need as u64 > available {
             return refuse(format!(
                 "at most the {:.1} GiB of memory available",
                 gib(available as f64)
