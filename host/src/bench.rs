@@ -217,8 +217,9 @@ pub fn memory_estimate(setup: &BenchSetup) -> (f64, f64) {
     let cells = config.validate().map_or(0, |spec| spec.cells() + 1) as f64;
     let n = n as f64;
     let mut resident = n
-        * (std::mem::size_of::<DVec3>() + Buffers::BYTES_PER_PARTICLE + Buffers::PAIR_MARKS_PER_PARTICLE)
-            as f64
+        * (std::mem::size_of::<DVec3>()
+            + Buffers::BYTES_PER_PARTICLE
+            + Buffers::PAIR_MARKS_PER_PARTICLE) as f64
         + cells * Buffers::BYTES_PER_CELL as f64;
     let mut lent = 0.0;
     let skin = setup.skin * config.h;

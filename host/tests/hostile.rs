@@ -62,12 +62,20 @@ fn a_live_run_holds_its_folder_against_force_and_a_killed_one_does_not() {
         args.extend_from_slice(&small);
         let b = run(&args, &dir);
         assert_eq!(b.status.code(), Some(1), "{}", stderr(&b));
-        assert!(stderr(&b).contains("still writing into it"), "{}", stderr(&b));
+        assert!(
+            stderr(&b).contains("still writing into it"),
+            "{}",
+            stderr(&b)
+        );
     }
     // A resume of A's own checkpoint is refused too.
     let b = run(&["run", "--resume", "x/checkpoint.bin", "--plain"], &dir);
     assert_eq!(b.status.code(), Some(1), "{}", stderr(&b));
-    assert!(stderr(&b).contains("still writing into it"), "{}", stderr(&b));
+    assert!(
+        stderr(&b).contains("still writing into it"),
+        "{}",
+        stderr(&b)
+    );
     // A is untouched and still running.
     assert!(a.try_wait().unwrap().is_none(), "run A ended");
     assert_eq!(
@@ -103,13 +111,19 @@ fn bench_past_the_machine_is_refused_with_the_estimate_before_allocating() {
         e.contains("--particles 50000000") && e.contains("GiB") && e.contains("8.0 GiB"),
         "{e}"
     );
-    assert!(!e.contains("panicked") && !e.contains("memory allocation"), "{e}");
+    assert!(
+        !e.contains("panicked") && !e.contains("memory allocation"),
+        "{e}"
+    );
 }
 
 #[test]
 fn a_particle_scenario_past_the_machine_is_refused_by_check_and_run() {
     let dir = common::temp_dir("hostile-particles");
-    for cmd in [&["check", "drop-2d"][..], &["run", "drop-2d", "--out", "o"][..]] {
+    for cmd in [
+        &["check", "drop-2d"][..],
+        &["run", "drop-2d", "--out", "o"][..],
+    ] {
         let o = exe()
             .current_dir(&dir)
             .env(meniscus::memory::LIMIT_VAR, "100000")
@@ -124,4 +138,221 @@ fn a_particle_scenario_past_the_machine_is_refused_by_check_and_run() {
         );
     }
     assert!(!dir.join("o").exists(), "a refused run made its folder");
+}
+
+const ASC: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../examples/fractures/aperture.asc"
+);
+const FRACTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/fractures");
+
+fn fracture(dir: &Path, args: &[&str]) -> Output {
+    exe()
+        .current_dir(dir)
+        .arg("fracture")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Refused with exit 1 (not a panic, not an abort), a message holding every one of
+/// `needles`, and no output folder.
+fn refused(dir: &Path, args: &[&str], needles: &[&str]) {
+    let o = fracture(dir, &[args, &["--out", "refused"]].concat());
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{args:?}: {e}");
+    for n in needles {
+        assert!(e.contains(n), "{args:?}: `{n}` not in {e}");
+    }
+    assert!(!dir.join("refused").exists(), "{args:?} wrote output");
+}
+
+#[test]
+fn a_huge_cellsize_or_unit_is_refused_before_allocating() {
+    let dir = common::temp_dir("hostile-asc-size");
+    let text = std::fs::read_to_string(ASC).unwrap();
+    for cellsize in ["1e300", "1e10", "1e6", "500"] {
+        let f = dir.join(format!("c{cellsize}.asc"));
+        std::fs::write(
+            &f,
+            text.replace("cellsize 0.05", &format!("cellsize {cellsize}")),
+        )
+        .unwrap();
+        refused(
+            &dir,
+            &["--from", f.to_str().unwrap()],
+            &["measured.unit", "past 1000 a side", "GiB"],
+        );
+    }
+    for unit in ["1e-300", "1e-6"] {
+        refused(
+            &dir,
+            &["--from", ASC, "--unit", unit],
+            &["measured.unit", "past 1000 a side"],
+        );
+    }
+    // The same map in a scenario file is refused by `check` the same way.
+    let scenario = std::fs::read_to_string(format!("{FRACTURES}/measured-invasion.toml"))
+        .unwrap()
+        .replace("aperture.asc", &format!("{FRACTURES}/aperture.asc"));
+    let f = dir.join("s.toml");
+    std::fs::write(&f, scenario).unwrap();
+    let o = run(
+        &[
+            "check",
+            f.to_str().unwrap(),
+            "--set",
+            "invasion.fracture.measured.unit=1e-300",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("measured.unit"), "{}", stderr(&o));
+}
+
+#[test]
+fn broken_esri_headers_and_absurd_values_are_named() {
+    let dir = common::temp_dir("hostile-asc-header");
+    let text = std::fs::read_to_string(ASC).unwrap();
+    let cases = [
+        (text.replace("cellsize 0.05\n", ""), "no `cellsize`"),
+        (format!("ncols 40\n{text}"), "`ncols` is given twice"),
+        (
+            text.replace("ncols 40", "ncols 1e30"),
+            "`ncols` is 1000000000000000000000000000000",
+        ),
+        (text.replace("nrows 6", "nrows 6.5"), "`nrows` is 6.5"),
+        (
+            text.replace("cellsize 0.05", "cellsize -1"),
+            "`cellsize` is -1",
+        ),
+    ];
+    for (k, (t, needle)) in cases.iter().enumerate() {
+        let f = dir.join(format!("h{k}.asc"));
+        std::fs::write(&f, t).unwrap();
+        refused(&dir, &["--from", f.to_str().unwrap()], &[needle]);
+    }
+    // 1e308 is a number, but no height: refused rather than turned into a closed fracture.
+    let f = dir.join("huge.csv");
+    std::fs::write(&f, "1e308,1e308,1e308\n1e308,1e308,1e308\n").unwrap();
+    refused(
+        &dir,
+        &[
+            "--from",
+            f.to_str().unwrap(),
+            "--spacing",
+            "0.05",
+            "--unit",
+            "0.1",
+        ],
+        &["row 0, column 0", "1e308"],
+    );
+}
+
+#[test]
+fn a_closed_map_or_swapped_walls_are_refused_and_crossing_walls_warned() {
+    let dir = common::temp_dir("hostile-closed");
+    for (name, v) in [("zero.csv", "0"), ("negative.csv", "-0.5")] {
+        let f = dir.join(name);
+        std::fs::write(&f, format!("{v},{v},{v}\n{v},{v},{v}\n")).unwrap();
+        refused(
+            &dir,
+            &["--from", f.to_str().unwrap(), "--spacing", "0.5"],
+            &["measured.aperture", "zero or negative everywhere"],
+        );
+    }
+    let (lo, up) = (
+        format!("{FRACTURES}/lower.csv"),
+        format!("{FRACTURES}/upper.csv"),
+    );
+    refused(
+        &dir,
+        &[
+            "--lower",
+            &up,
+            "--upper",
+            &lo,
+            "--spacing",
+            "0.05",
+            "--unit",
+            "0.1",
+        ],
+        &["measured.upper", "swapped"],
+    );
+    // Crossing over part of the map: taken as contact, with a warning.
+    let f = dir.join("flat.csv");
+    let lower = std::fs::read_to_string(&lo).unwrap();
+    let rows: Vec<&str> = lower.lines().filter(|l| !l.starts_with('#')).collect();
+    let width = rows[0].split(',').count();
+    let flat: Vec<String> = rows.iter().map(|_| vec!["0.1"; width].join(",")).collect();
+    std::fs::write(&f, flat.join("\n")).unwrap();
+    let o = fracture(
+        &dir,
+        &[
+            "--lower",
+            &lo,
+            "--upper",
+            f.to_str().unwrap(),
+            "--spacing",
+            "0.05",
+            "--unit",
+            "0.1",
+            "--out",
+            "cross",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("below the lower one over"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("H = "));
+}
+
+#[test]
+fn a_shift_that_is_a_multiple_of_the_footprint_is_refused() {
+    let dir = common::temp_dir("hostile-shift");
+    refused(
+        &dir,
+        &["--size", "4", "4"],
+        &["shift = [8, 4]", "whole multiple"],
+    );
+    let o = fracture(
+        &dir,
+        &["--size", "4", "4", "--shift", "1", "2", "--out", "ok"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn fracture_does_not_overwrite_a_folder_of_the_users_files() {
+    let dir = common::temp_dir("hostile-fracture-out");
+    let mine = dir.join("mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::write(mine.join("aperture.csv"), "my data").unwrap();
+    let o = fracture(&dir, &["--out", "mine"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("aperture.csv would be replaced"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(mine.join("aperture.csv")).unwrap(),
+        "my data"
+    );
+    // Its own folder it writes over; --force writes into the user's.
+    for args in [
+        &["--out", "own"][..],
+        &["--out", "own"][..],
+        &["--out", "mine", "--force"][..],
+    ] {
+        let o = fracture(&dir, args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    assert_ne!(
+        std::fs::read_to_string(mine.join("aperture.csv")).unwrap(),
+        "my data"
+    );
 }

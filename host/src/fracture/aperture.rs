@@ -100,6 +100,18 @@ pub enum ApertureError {
         /// The map's.
         file: f64,
     },
+    /// The surface grids need more memory than the machine has.
+    #[error("not enough memory: {0}")]
+    Memory(String),
+    /// A replica shift that is a whole multiple of the footprint: the replica is the
+    /// surface itself and the aperture a constant.
+    #[error("shift = [{}, {}] is a whole multiple of the footprint {} x {} (to the grid): the replica equals the surface and the aperture would be constant, not the range asked for; give a shift that is not (smaller than the footprint)", shift.0, shift.1, footprint.0, footprint.1)]
+    Shift {
+        /// The shift given.
+        shift: (f64, f64),
+        /// The footprint `(lx, ly)`.
+        footprint: (f64, f64),
+    },
     /// A bad number.
     #[error("{field} = {value}: {allowed}")]
     Invalid {
@@ -198,6 +210,16 @@ impl Fracture {
         if let Contact::Clamp(m) = spec.contact {
             check("contact.clamp", m, m >= 0.0, "must be >= 0")?;
         }
+        let points = (spec.lx * spec.resolution as f64).round().max(2.0)
+            * (spec.ly * spec.resolution as f64).round().max(2.0);
+        let need = points * super::import::BYTES_PER_GRID_POINT;
+        if let Some(what) = crate::memory::shortfall(need, 0.0) {
+            return Err(ApertureError::Memory(format!(
+                "a {} x {} footprint at resolution {} ({points:.3e} grid points) needs {what}: \
+                 a smaller footprint (lx, ly) or resolution",
+                spec.lx, spec.ly, spec.resolution
+            )));
+        }
         let nx = (spec.lx * spec.resolution as f64).round().max(2.0) as usize;
         let ny = (spec.ly * spec.resolution as f64).round().max(2.0) as usize;
         if let Some(m) = &spec.measured {
@@ -219,6 +241,12 @@ impl Fracture {
             step(spec.shift.0, nx, spec.lx),
             step(spec.shift.1, ny, spec.ly),
         );
+        if (sx, sy) == (0, 0) && a_max > a_min {
+            return Err(ApertureError::Shift {
+                shift: spec.shift,
+                footprint: (spec.lx, spec.ly),
+            });
+        }
         let d: Vec<f64> = (0..ny as i64)
             .flat_map(|j| (0..nx as i64).map(move |i| (i, j)))
             .map(|(i, j)| h.at(i + sx as i64, j + sy as i64) - h.at(i, j))

@@ -56,6 +56,47 @@ pub struct FractureArgs {
     /// How the measured map's edges across the flow are made periodic.
     #[arg(long, value_enum, default_value_t = EdgesArg::Mirror)]
     pub edges: EdgesArg,
+    /// Write into `--out` even if it holds files that `meniscus fracture` did not write
+    /// (the files of the same names are replaced).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The mark `meniscus fracture` leaves in its output folder: a folder with it holds only
+/// files a fracture run wrote, and may be written over.
+pub const MARK: &str = ".meniscus-fracture";
+
+/// The files `meniscus fracture` writes.
+pub const FILES: [&str; 4] = ["aperture.png", "aperture.csv", "lower.vtu", "upper.vtu"];
+
+/// Refuses `out` if it holds files that no fracture run wrote (no [`MARK`]), unless
+/// `force`.
+fn check_out(out: &std::path::Path, force: bool) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Ok(());
+    };
+    let names: Vec<String> = entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    if force || names.is_empty() || names.iter().any(|n| n == MARK) {
+        return Ok(());
+    }
+    let clash: Vec<&str> = FILES
+        .iter()
+        .copied()
+        .filter(|f| names.iter().any(|n| n == f))
+        .collect();
+    anyhow::bail!(
+        "--out {}: the folder holds files that `meniscus fracture` did not write{}: give an \
+         empty or new folder with --out, or add --force to write into it anyway",
+        out.display(),
+        if clash.is_empty() {
+            String::new()
+        } else {
+            format!(" ({} would be replaced)", clash.join(", "))
+        }
+    )
 }
 
 /// Largest magnitude of the length options of `meniscus fracture` (`--size`, `--aperture`,
@@ -174,6 +215,7 @@ impl FractureArgs {
 pub fn write_fracture(spec: &ApertureSpec, out: &std::path::Path) -> Result<Fracture> {
     let f = Fracture::new(spec)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::write(out.join(MARK), "").with_context(|| format!("writing {}", out.display()))?;
     figures::aperture_map(&f)
         .write_png(&out.join("aperture.png"))
         .context("writing aperture.png")?;
@@ -186,6 +228,7 @@ pub fn write_fracture(spec: &ApertureSpec, out: &std::path::Path) -> Result<Frac
 /// Runs `meniscus fracture`.
 pub fn fracture(args: &FractureArgs) -> Result<()> {
     args.check()?;
+    check_out(&args.out, args.force)?;
     let mut spec = args.spec();
     if let Some(m) = args.measured() {
         let (lx, ly) = super::import::footprint(&m)?;
@@ -194,10 +237,23 @@ pub fn fracture(args: &FractureArgs) -> Result<()> {
     }
     let f = write_fracture(&spec, &args.out)?;
     let st = f.stats();
-    println!(
-        "fracture H = {}, {} x {} (grid {} x {}), shift {:?} grid steps, seed {}",
-        args.hurst, f.lower.lx, f.lower.ly, f.lower.nx, f.lower.ny, f.shift_steps, args.seed
-    );
+    match &spec.measured {
+        Some(m) => println!(
+            "measured fracture {}, {} x {} (grid {} x {})",
+            m.aperture
+                .as_ref()
+                .or(m.lower.as_ref())
+                .map_or_else(String::new, |p| p.display().to_string()),
+            f.lower.lx,
+            f.lower.ly,
+            f.lower.nx,
+            f.lower.ny
+        ),
+        None => println!(
+            "fracture H = {}, {} x {} (grid {} x {}), shift {:?} grid steps, seed {}",
+            args.hurst, f.lower.lx, f.lower.ly, f.lower.nx, f.lower.ny, f.shift_steps, args.seed
+        ),
+    }
     println!("{st}");
     if st.lower_min < 1.0 || st.upper_max > f.thickness - 1.0 {
         println!(

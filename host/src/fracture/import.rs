@@ -103,6 +103,17 @@ pub enum ImportError {
     },
 }
 
+/// The most rows or columns a map's header may announce.
+pub const MAX_CELLS: usize = 100_000;
+
+/// The largest magnitude of a value in a map, in the file's unit: anything past it is a
+/// fill value or garbage, not a height.
+pub const MAX_VALUE: f64 = 1e12;
+
+/// The largest footprint side and height in model units (as `meniscus fracture`'s
+/// lengths: the paper's fracture is 32 long).
+pub const MAX_LENGTH: f64 = 1000.0;
+
 /// A grid read from a file: `values[j * nx + i]`, `j` along y from `y = 0`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
@@ -139,6 +150,16 @@ fn numbers(
                     format!("row {row}, column {col}: `{s}` is not a number"),
                 )
             })?;
+            if v.is_finite() && v.abs() > MAX_VALUE && nodata != Some(v) {
+                return Err(format_err(
+                    path,
+                    format!(
+                        "row {row}, column {col}: {s} is not a height or aperture (beyond \
+                         ±{MAX_VALUE:e} in the file's unit): mark gaps with the NODATA_value \
+                         and fill or crop them"
+                    ),
+                ));
+            }
             if !v.is_finite() || nodata == Some(v) {
                 return Err(format_err(
                     path,
@@ -170,6 +191,7 @@ pub fn read_grid(path: &Path) -> Result<Grid, ImportError> {
     let mut first_data = None;
     if asc {
         let (mut ncols, mut nrows) = (None, None);
+        let mut seen: Vec<String> = Vec::new();
         for line in lines.by_ref() {
             let mut parts = line.split_whitespace();
             let key = parts.next().unwrap_or("").to_ascii_lowercase();
@@ -181,9 +203,30 @@ pub fn read_grid(path: &Path) -> Result<Grid, ImportError> {
                 .next()
                 .and_then(|v| v.parse().ok())
                 .ok_or_else(|| format_err(path, format!("header line `{line}` has no number")))?;
+            if !value.is_finite() {
+                return Err(format_err(
+                    path,
+                    format!("header `{key}` is {value}: give a finite number"),
+                ));
+            }
+            if seen.contains(&key) {
+                return Err(format_err(
+                    path,
+                    format!("header `{key}` is given twice: keep one"),
+                ));
+            }
+            let count = |v: f64| -> Result<usize, ImportError> {
+                if v.fract() != 0.0 || !(2.0..=MAX_CELLS as f64).contains(&v) {
+                    return Err(format_err(
+                        path,
+                        format!("header `{key}` is {v}: give a whole number from 2 to {MAX_CELLS}"),
+                    ));
+                }
+                Ok(v as usize)
+            };
             match key.as_str() {
-                "ncols" => ncols = Some(value as usize),
-                "nrows" => nrows = Some(value as usize),
+                "ncols" => ncols = Some(count(value)?),
+                "nrows" => nrows = Some(count(value)?),
                 "cellsize" => spacing = Some(value),
                 "nodata_value" => nodata = Some(value),
                 "xllcorner" | "yllcorner" | "xllcenter" | "yllcenter" => {}
@@ -194,15 +237,32 @@ pub fn read_grid(path: &Path) -> Result<Grid, ImportError> {
                     ))
                 }
             }
+            seen.push(key);
         }
         match (ncols, nrows) {
-            (Some(c), Some(r)) if c >= 2 && r >= 2 => shape = Some((c, r)),
+            (Some(c), Some(r)) => shape = Some((c, r)),
             _ => {
                 return Err(format_err(
                     path,
                     "the header needs ncols and nrows (each at least 2)",
                 ))
             }
+        }
+        match spacing {
+            None => {
+                return Err(format_err(
+                    path,
+                    "the ESRI ASCII header has no `cellsize`: add the grid spacing (in the \
+                     file's unit) to the header",
+                ))
+            }
+            Some(c) if c <= 0.0 => {
+                return Err(format_err(
+                    path,
+                    format!("header `cellsize` is {c}: give the grid spacing, a number > 0"),
+                ))
+            }
+            Some(_) => {}
         }
     }
     let mut rows: Vec<Vec<f64>> = Vec::new();
@@ -221,6 +281,15 @@ pub fn read_grid(path: &Path) -> Result<Grid, ImportError> {
             }
         }
         rows.push(row);
+        if rows.len() * rows[0].len() > MAX_CELLS * MAX_CELLS / 64 {
+            return Err(format_err(
+                path,
+                format!(
+                    "more than {} values: resample the map coarser before importing it",
+                    MAX_CELLS * MAX_CELLS / 64
+                ),
+            ));
+        }
     }
     let nx = rows.first().map_or(0, Vec::len);
     let ny = rows.len();
@@ -276,11 +345,36 @@ impl Grid {
 pub fn footprint(m: &Measured) -> Result<(f64, f64), ImportError> {
     let (g, spacing) = first_grid(m)?;
     let g = g.mirrored(m.edges);
-    Ok((
+    let (lx, ly) = (
         g.nx as f64 * spacing / m.unit,
         g.ny as f64 * spacing / m.unit,
-    ))
+    );
+    if !(lx.is_finite() && ly.is_finite() && lx <= MAX_LENGTH && ly <= MAX_LENGTH) {
+        return Err(ImportError::Setting {
+            key: "unit",
+            what: format!(
+                "{}: the map's {} x {} cells of spacing {spacing:e} at one model unit = {:e} make \
+                 a footprint of {lx:.4e} x {ly:.4e} model units, past {MAX_LENGTH} a side \
+                 (its surface grids alone would need about {:.3e} GiB): give a larger unit \
+                 or check the spacing (`cellsize`)",
+                m.aperture
+                    .as_ref()
+                    .or(m.lower.as_ref())
+                    .map_or_else(String::new, |p| p.display().to_string()),
+                g.nx,
+                g.ny,
+                m.unit,
+                crate::memory::gib(lx * ly * 16.0 * BYTES_PER_GRID_POINT),
+            ),
+        });
+    }
+    Ok((lx, ly))
 }
+
+/// About the bytes `meniscus fracture` and the invasion's set-up hold per point of the
+/// model's surface grid (the walls, the aperture, the generator's or the resampling's
+/// scratch, the picture).
+pub const BYTES_PER_GRID_POINT: f64 = 100.0;
 
 fn first_grid(m: &Measured) -> Result<(Grid, f64), ImportError> {
     let path = match (&m.aperture, &m.lower, &m.upper) {
@@ -381,6 +475,64 @@ pub fn walls(
         }
         (None, None) => unreachable!("first_grid checked the files"),
     };
+    let file = m.aperture.as_ref().or(m.lower.as_ref());
+    if let Some(v) = lower
+        .iter()
+        .chain(&aperture)
+        .find(|v| !(v.is_finite() && v.abs() <= MAX_LENGTH))
+    {
+        return Err(ImportError::Setting {
+            key: "unit",
+            what: format!(
+                "{}: a value of {v:e} model units (a file value over unit = {}), past \
+                 {MAX_LENGTH}: give the unit of the file's heights, or check the map",
+                file.map_or_else(String::new, |p| p.display().to_string()),
+                m.unit
+            ),
+        });
+    }
+    if aperture.iter().all(|&a| a <= 0.0) {
+        return Err(ImportError::Setting {
+            key: if m.aperture.is_some() {
+                "aperture"
+            } else {
+                "upper"
+            },
+            what: format!(
+                "{}: the aperture is zero or negative everywhere (largest {:e}): the fracture \
+                 is closed, nothing can invade it{}",
+                file.map_or_else(String::new, |p| p.display().to_string()),
+                aperture.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+                if m.aperture.is_some() {
+                    ""
+                } else {
+                    "; are `lower` and `upper` swapped?"
+                }
+            ),
+        });
+    }
+    if m.aperture.is_none() {
+        let crossed = aperture.iter().filter(|&&a| a < 0.0).count() as f64 / aperture.len() as f64;
+        let mean = aperture.iter().sum::<f64>() / aperture.len() as f64;
+        if mean < 0.0 {
+            return Err(ImportError::Setting {
+                key: "upper",
+                what: format!(
+                    "the upper wall is below the lower one over {:.0}% of the map (mean \
+                     aperture {mean:.4}): `lower` and `upper` look swapped",
+                    100.0 * crossed
+                ),
+            });
+        }
+        if crossed > 0.0 {
+            crate::note!(
+                "warning: the measured upper wall is below the lower one over {:.1}% of the \
+                 map: taken as contact (closed) there; if the walls were measured apart, \
+                 check that `lower` and `upper` share one datum",
+                100.0 * crossed
+            );
+        }
+    }
     let upper = lower
         .iter()
         .zip(&aperture)

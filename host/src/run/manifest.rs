@@ -102,8 +102,7 @@ pub struct Manifest {
 pub fn shell_quote(path: &Path) -> String {
     let s = path.to_string_lossy();
     let plain = !s.is_empty()
-        && s
-            .chars()
+        && s.chars()
             .all(|c| c.is_ascii_alphanumeric() || "/._-+,:@%=".contains(c));
     if plain {
         s.into_owned()
