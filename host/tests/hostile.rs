@@ -356,3 +356,99 @@ fn fracture_does_not_overwrite_a_folder_of_the_users_files() {
         "my data"
     );
 }
+
+/// A quickstart stopped a few steps into the invasion, in `dir/ck`: its checkpoint.
+fn stopped_invasion(dir: &Path) -> std::path::PathBuf {
+    use meniscus::run::progress::ProgressMode;
+    use meniscus::run::{RunOptions, Start};
+    use std::sync::atomic::AtomicBool;
+    static NO_STOP: AtomicBool = AtomicBool::new(false);
+    let text = meniscus::scenario::builtin::text("quickstart").unwrap();
+    let text = meniscus::scenario::with_overrides(
+        text,
+        &["invasion.relax_steps=10".into(), "invasion.steps=40".into()],
+    )
+    .unwrap();
+    let s = meniscus::scenario::ScenarioFile::from_toml(&text).unwrap();
+    let out = dir.join("ck");
+    let r = meniscus::run::run(
+        Start::fresh(s).unwrap(),
+        &RunOptions {
+            out_dir: out.clone(),
+            threads: 1,
+            progress: ProgressMode::Quiet,
+            stop: &NO_STOP,
+            stop_at: Some((1, 5)),
+            force: false,
+        },
+    )
+    .unwrap();
+    assert!(r.interrupted);
+    out.join("checkpoint.bin")
+}
+
+/// Runs `args` in `dir`, killed after `limit`: `None` if it was still running then.
+fn run_within(args: &[&str], dir: &Path, limit: Duration) -> Option<Output> {
+    let mut child = exe()
+        .current_dir(dir)
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > limit {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    Some(child.wait_with_output().unwrap())
+}
+
+#[test]
+fn a_checkpoint_with_edited_counts_is_refused_before_allocating_or_stepping() {
+    use meniscus::run::checkpoint::Checkpoint;
+    let dir = common::temp_dir("hostile-counts");
+    let path = stopped_invasion(&dir);
+    let ck = Checkpoint::read(&path).unwrap();
+    // The invasion's state: a random generator's word, then its counters: the pool to
+    // keep, the mobile particles at the start, the boundary particles, ...
+    for (counter, value, needle) in [
+        (0usize, 1u64 << 40, "a pool of"),
+        (2, 1u64 << 40, "boundary particles"),
+        (0, 50_000, "a pool of"),
+    ] {
+        let mut edited = ck.clone();
+        let at = 8 + 8 * counter;
+        edited.protocol[at..at + 8].copy_from_slice(&value.to_le_bytes());
+        let f = dir.join(format!("edited-{counter}-{value}.bin"));
+        edited.write(&f).unwrap();
+        let out = format!("resumed-{counter}-{value}");
+        let o = run_within(
+            &[
+                "run",
+                "--resume",
+                f.to_str().unwrap(),
+                "--out",
+                &out,
+                "--plain",
+            ],
+            &dir,
+            Duration::from_secs(60),
+        )
+        .unwrap_or_else(|| panic!("counter {counter} = {value}: the resume hung"));
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "counter {counter} = {value}: {e}");
+        assert!(e.contains("malformed content") && e.contains(needle), "{e}");
+        assert!(!e.contains("memory allocation"), "{e}");
+    }
+    // The unedited checkpoint still resumes.
+    let o = run(
+        &["run", "--resume", path.to_str().unwrap(), "--plain"],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}

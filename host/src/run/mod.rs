@@ -267,6 +267,12 @@ pub trait Protocol {
     fn summary(&self) -> String {
         String::new()
     }
+    /// Checks the counts [`Protocol::restore`] read from a checkpoint against the state
+    /// it holds and the scenario (`phase` and `state` are the checkpoint's), before anything
+    /// is allocated or stepped from them: what is wrong, if anything.
+    fn check_restored(&self, _phase: usize, _state: &State) -> Result<(), String> {
+        Ok(())
+    }
     /// A resumed run's own files in `dir`: drop what was written after the checkpoint's
     /// `phase` and `step` (a killed run's later rows), keep the rest.
     fn resume_files(&mut self, dir: &Path, phase: usize, step: u64) -> Result<(), HostError>;
@@ -424,7 +430,8 @@ fn drive_engine<P: Protocol>(
     };
     loop {
         eng.begin_phase(&state.config)?;
-        let spare = p.spare(phase, &state) + eng.room(state.len());
+        let spare = p.spare(phase, &state).saturating_add(eng.room(state.len()));
+        check_room(state.len(), spare, phases[phase])?;
         let mut local = eng.split(state);
         local.skin = if eng.ranks() > 1 { 0.0 } else { p.skin(phase) };
         if local.skin == 0.0 {
@@ -590,6 +597,8 @@ fn open_folder<P: Protocol>(
             if ck.state.kinds.len() != names.len() {
                 return Err(malformed(path, "the state does not match its scenario"));
             }
+            p.check_restored(ck.phase as usize, &ck.state)
+                .map_err(|what| malformed(path, what))?;
             if root {
                 let new_folder = manifest::open_for_resume(&opts.out_dir, &ck.run_id, scenario)?;
                 let own = path
@@ -632,6 +641,23 @@ fn open_folder<P: Protocol>(
             (id, 0, p.initial()?, None)
         }
     })
+}
+
+/// Refuses storage for `len` particles and `spare` more past what the machine has
+/// ([`crate::memory`]), before it is allocated.
+fn check_room(len: usize, spare: usize, phase: &str) -> Result<(), HostError> {
+    use meniscus_core::storage::Buffers;
+    let per = (Buffers::BYTES_PER_PARTICLE
+        + Buffers::PAIR_MARKS_PER_PARTICLE
+        + crate::scenario::check::STATE_BYTES_PER_PARTICLE) as f64;
+    let n = len as f64 + spare as f64;
+    match crate::memory::shortfall(n * per, 0.0) {
+        None => Ok(()),
+        Some(what) => Err(HostError::Memory(format!(
+            "phase `{phase}` needs room for {len} particles and {spare} more, {what}: a \
+             smaller scenario (or, resumed, a checkpoint whose counts were not edited)"
+        ))),
+    }
 }
 
 /// The first fault among the ranks (this rank's `mine` or another's), the same on every

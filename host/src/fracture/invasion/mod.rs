@@ -1108,6 +1108,49 @@ impl Protocol for Invasion {
         r.finish("invasion state")
     }
 
+    fn check_restored(&self, phase: usize, state: &State) -> Result<(), String> {
+        if phase != INVADE {
+            return Ok(());
+        }
+        let b = &self.books;
+        let c = self.c();
+        let len = state.len() as u64;
+        let walls = state.kind.iter().filter(|&&k| k == WALL.0).count() as u64;
+        // The most the pool can hold: its open volume at the fill density, with a margin.
+        let pool_room = (self.f.volume_between(0.0, c.pool_length) * c.density * 1.6) as u64 + 1024;
+        let bad = [
+            (
+                b.boundary != walls,
+                format!("{} boundary particles, the state holds {walls}", b.boundary),
+            ),
+            (
+                b.target > pool_room,
+                format!(
+                    "a pool of {} particles, more than the {pool_room} its open volume holds",
+                    b.target
+                ),
+            ),
+            (
+                b.target > b.mobile0,
+                format!(
+                    "a pool of {} particles of {} mobile ones",
+                    b.target, b.mobile0
+                ),
+            ),
+            (
+                b.max_particles < len,
+                format!(
+                    "at most {} particles at once, the state holds {len}",
+                    b.max_particles
+                ),
+            ),
+        ];
+        match bad.into_iter().find(|(b, _)| *b) {
+            Some((_, what)) => Err(format!("the invasion's counts: {what}")),
+            None => Ok(()),
+        }
+    }
+
     fn skin(&self, _phase: usize) -> f64 {
         // In units of the kernel range 3h = 1: a length.
         self.s.invasion.skin
