@@ -211,7 +211,7 @@ pub enum HostError {
     #[error("setting rejected by the solver: {0}")]
     Core(String),
     /// An output file could not be written.
-    #[error("cannot write {path}")]
+    #[error("cannot write {path}: {source}")]
     Output {
         /// The file.
         path: PathBuf,

@@ -452,3 +452,233 @@ fn a_checkpoint_with_edited_counts_is_refused_before_allocating_or_stepping() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+fn drop_2d() -> String {
+    meniscus::scenario::builtin::text("drop-2d")
+        .unwrap()
+        .to_string()
+}
+
+fn check_text(dir: &Path, name: &str, text: &str, sets: &[&str]) -> Output {
+    let f = dir.join(name);
+    std::fs::write(&f, text).unwrap();
+    let mut args = vec!["check", f.to_str().unwrap()];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    run(&args, dir)
+}
+
+#[test]
+fn an_override_with_a_line_break_is_refused() {
+    let dir = common::temp_dir("hostile-set-newline");
+    let o = run(
+        &["check", "quickstart", "--set", "invasion.g=0.03\ndt=0.5"],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("line break"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_interaction_between_three_kinds_is_refused() {
+    let dir = common::temp_dir("hostile-between");
+    let text = drop_2d().replace(
+        "between = [\"liquid\", \"liquid\"]",
+        "between = [\"liquid\", \"liquid\", \"liquid\"]",
+    );
+    assert!(text.contains("\"liquid\", \"liquid\", \"liquid\""));
+    let o = check_text(&dir, "three.toml", &text, &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("names 3 kinds"), "{}", stderr(&o));
+}
+
+#[test]
+fn the_resume_command_is_quoted_for_the_shell() {
+    use meniscus::run::manifest::resume_command;
+    assert_eq!(
+        resume_command(Path::new("out/q/checkpoint.bin")),
+        "meniscus run --resume out/q/checkpoint.bin"
+    );
+    assert_eq!(
+        resume_command(Path::new("my runs/it's/checkpoint.bin")),
+        "meniscus run --resume 'my runs/it'\\''s/checkpoint.bin'"
+    );
+    // Through a real shell: the quoted path reaches the program as one argument.
+    let path = "my runs/it's $HOME/checkpoint.bin";
+    let cmd = resume_command(Path::new(path)).replace("meniscus run --resume ", "printf %s ");
+    let o = Command::new("sh").args(["-c", &cmd]).output().unwrap();
+    assert_eq!(String::from_utf8_lossy(&o.stdout), path);
+}
+
+#[test]
+fn a_run_killed_before_its_first_checkpoint_is_not_offered_for_resume() {
+    let dir = common::temp_dir("hostile-killed-early");
+    let out = dir.join("k");
+    // What a run killed 10 ms in leaves: its manifest and a first diagnostics row.
+    let mut a = long_run(&out);
+    wait_for(&out.join("manifest.toml"), "the run did not start");
+    a.kill().unwrap();
+    a.wait().unwrap();
+    let _ = std::fs::remove_file(out.join("checkpoint.bin"));
+    std::fs::write(out.join("diagnostics.csv"), "step\n").unwrap();
+    let o = run(&["run", "quickstart", "--out", "k"], &dir);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("before writing a checkpoint") && e.contains("--force"),
+        "{e}"
+    );
+    assert!(!e.contains("--resume"), "{e}");
+    // A missing checkpoint's reason is said once.
+    let o = run(&["run", "--resume", "k/checkpoint.bin"], &dir);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert_eq!(e.matches("No such file").count(), 1, "{e}");
+}
+
+#[test]
+fn a_folder_of_the_users_files_is_not_called_another_run() {
+    let dir = common::temp_dir("hostile-user-folder");
+    std::fs::create_dir_all(dir.join("thesis")).unwrap();
+    std::fs::write(dir.join("thesis/chapter.tex"), "x").unwrap();
+    let o = run(&["run", "quickstart", "--out", "thesis"], &dir);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("not a meniscus run's"), "{e}");
+    assert!(!e.contains("--resume") && !e.contains("another run"), "{e}");
+    // The refusal leaves the folder as it was.
+    let names: Vec<_> = std::fs::read_dir(dir.join("thesis")).unwrap().collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+}
+
+#[test]
+fn resuming_a_finished_run_says_so_and_a_new_folder_warns_of_a_partial_history() {
+    let dir = common::temp_dir("hostile-finished");
+    let o = run(
+        &[
+            "run",
+            "quickstart",
+            "--out",
+            "done",
+            "--plain",
+            "--set",
+            "invasion.relax_steps=10",
+            "--set",
+            "invasion.steps=20",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&["run", "--resume", "done/checkpoint.bin", "--plain"], &dir);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.contains("had already ended"), "{out}");
+    assert!(!out.contains("still relaxing"), "{out}");
+    // Copied elsewhere and resumed into a new folder: warned.
+    let ck = stopped_invasion(&dir);
+    std::fs::copy(&ck, dir.join("copy.bin")).unwrap();
+    let o = run(
+        &[
+            "run",
+            "--resume",
+            "copy.bin",
+            "--out",
+            "elsewhere",
+            "--plain",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the history there is partial"),
+        "{}",
+        stderr(&o)
+    );
+    // Into its own folder: no warning.
+    let o = run(&["run", "--resume", ck.to_str().unwrap(), "--plain"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("partial"), "{}", stderr(&o));
+}
+
+#[test]
+fn errors_name_the_key_that_is_wrong_and_say_it_once() {
+    let dir = common::temp_dir("hostile-keys");
+    let text = drop_2d().replace("range = 1.0", "range = -1.0");
+    let o = check_text(&dir, "range.toml", &text, &[]);
+    assert!(stderr(&o).contains("`kernel.range` = -1"), "{}", stderr(&o));
+    let o = run(
+        &["check", "quickstart", "--set", "invasion.fracture.lx=0"],
+        &dir,
+    );
+    assert!(
+        stderr(&o).contains("`invasion.fracture.lx` = 0"),
+        "{}",
+        stderr(&o)
+    );
+    for args in [
+        &[
+            "run",
+            "quickstart",
+            "--out",
+            "dt",
+            "--set",
+            "invasion.dt=0.5",
+        ][..],
+        &["invade", "--g", "nan", "--out", "g"][..],
+    ] {
+        let o = run(args, &dir);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        let key = if args.contains(&"nan") {
+            "`invasion.g` = NaN"
+        } else {
+            "`invasion.dt` = 0.5"
+        };
+        assert_eq!(e.matches(key).count(), 1, "{args:?}: {e}");
+    }
+}
+
+#[test]
+fn walls_that_exclude_every_particle_or_a_fill_past_the_eos_pole_fail_check() {
+    let dir = common::temp_dir("hostile-walls");
+    let walled = format!(
+        "{}\n[[walls]]\ntype = \"plane\"\npoint = [0.0, 10.0]\nnormal = [0.0, 1.0]\n",
+        drop_2d()
+    );
+    let o = check_text(&dir, "walled.toml", &walled, &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`walls[0]`") && stderr(&o).contains("flip `normal`"),
+        "{}",
+        stderr(&o)
+    );
+    let o = check_text(&dir, "pole.toml", &drop_2d(), &["eos.covolume=1.0"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`eos.covolume` = 1") && stderr(&o).contains("pole"),
+        "{}",
+        stderr(&o)
+    );
+    // The shipped scenario passes.
+    let o = check_text(&dir, "ok.toml", &drop_2d(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn a_failed_write_says_why() {
+    let reason = std::io::Error::from(std::io::ErrorKind::StorageFull).to_string();
+    let e = meniscus::HostError::Output {
+        path: "out/snapshot_001600.vtu".into(),
+        source: std::io::Error::from(std::io::ErrorKind::StorageFull),
+    };
+    let interrupted = meniscus::HostError::Interrupted {
+        error: Box::new(e),
+        checkpoint: None,
+    };
+    let text = interrupted.to_string();
+    assert!(
+        text.contains(&format!("snapshot_001600.vtu: {reason}")),
+        "{text}"
+    );
+}

@@ -73,9 +73,15 @@ fn beside(parts: &[&Canvas]) -> Canvas {
     out
 }
 
-/// The stages drawn in `dir/pictures` (`views_STEP.png`), by step.
+/// The stages drawn in `dir/pictures` (`views_STEP.png`), by step (none if the folder
+/// has no `pictures`).
 pub fn stages(dir: &Path) -> io::Result<Vec<(u64, PathBuf)>> {
-    let mut v: Vec<(u64, PathBuf)> = std::fs::read_dir(dir.join("pictures"))?
+    let entries = match std::fs::read_dir(dir.join("pictures")) {
+        Ok(e) => e,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e),
+    };
+    let mut v: Vec<(u64, PathBuf)> = entries
         .filter_map(|e| {
             let p = e.ok()?.path();
             let name = p.file_name()?.to_str()?;
@@ -119,7 +125,9 @@ pub fn records(dir: &Path, names: &[&str]) -> io::Result<Vec<Vec<f64>>> {
 /// middle and the last drawn) over the two curves.
 pub fn figure(dir: &Path, title: &str) -> io::Result<Canvas> {
     let all = stages(dir)?;
-    if all.is_empty() {
+    // A run resumed into a new folder after its last picture has its curves but no stage
+    // there: the figure is the curves alone.
+    if all.is_empty() && !dir.join("invasion.csv").is_file() {
         return Err(io::Error::other(format!(
             "{} has no pictures/views_*.png: set invasion.picture_steps",
             dir.display()
@@ -169,10 +177,12 @@ pub fn figure(dir: &Path, title: &str) -> io::Result<Canvas> {
         notes: Vec::new(),
     }
     .render();
-    let plots = beside(&[
-        &half_if_wide(&sat, row.width / 2),
-        &half_if_wide(&curv, row.width / 2),
-    ]);
+    let fit = if row.width == 0 {
+        usize::MAX
+    } else {
+        row.width / 2
+    };
+    let plots = beside(&[&half_if_wide(&sat, fit), &half_if_wide(&curv, fit)]);
     let mut head = Canvas::new(row.width.max(plots.width), 40);
     head.text(10, 10, title, 2, [20, 20, 20]);
     Ok(Canvas::stack(&[&head, &row, &plots]))

@@ -419,6 +419,7 @@ fn drive_engine<P: Protocol>(
             last_phase: phase == phases.len() - 1,
         }),
     )?;
+    let was_resumed = resumed.is_some();
     let started = Instant::now();
     let (mut steps_run, mut particle_steps) = (0u64, 0u64);
     let mut enter = resumed.is_none();
@@ -549,7 +550,16 @@ fn drive_engine<P: Protocol>(
                     interrupted,
                     kinetic_energy: s.kinetic_energy,
                     max_speed: s.max_speed,
-                    detail: p.summary(),
+                    detail: if was_resumed && steps_run == 0 && !interrupted {
+                        format!(
+                            "the checkpoint's run had already ended (phase `{}`, step {}): \
+                             nothing was left to run",
+                            phases[phase],
+                            sim.steps()
+                        )
+                    } else {
+                        p.summary()
+                    },
                     pair_lists: (
                         sim.pair_list_skin(),
                         sim.pair_list_builds(),

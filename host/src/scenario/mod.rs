@@ -210,11 +210,23 @@ fn one() -> f64 {
     1.0
 }
 
+/// `between`: exactly two names (a third is refused, not dropped).
+fn two_names<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[String; 2], D::Error> {
+    let names: Vec<String> = Vec::deserialize(d)?;
+    <[String; 2]>::try_from(names).map_err(|names| {
+        serde::de::Error::custom(format!(
+            "`between` names {} kinds ({names:?}): give exactly two, e.g. [\"liquid\", \"wall\"]",
+            names.len()
+        ))
+    })
+}
+
 /// One entry of the interaction matrix.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InteractionSpec {
     /// The two kinds (may be the same).
+    #[serde(deserialize_with = "two_names")]
     pub between: [String; 2],
     /// `s_ij`.
     pub strength: f64,
@@ -554,6 +566,11 @@ pub fn with_overrides(text: &str, sets: &[String]) -> Result<String, ScenarioErr
             .split_once('=')
             .ok_or_else(|| bad("give KEY=VALUE, e.g. --set invasion.g=0.0001".into()))?;
         let (key, value) = (key.trim(), value.trim());
+        if set.contains(['\n', '\r']) {
+            return Err(bad(
+                "the override holds a line break: give one KEY=VALUE per --set".into(),
+            ));
+        }
         let value: toml::Value = match format!("v = {value}").parse::<toml::Table>() {
             Ok(mut t) => t
                 .remove("v")

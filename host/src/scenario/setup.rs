@@ -7,7 +7,7 @@
 use crate::error::{HostError, ScenarioError};
 use crate::rng::SplitMix64;
 use crate::run::state::State;
-use crate::scenario::check::{Experiment, Method, MAX_PARTICLES};
+use crate::scenario::check::{Experiment, Method, WallDef, MAX_PARTICLES};
 use meniscus_core::kinds::{KindId, KindTable};
 use meniscus_core::placement;
 use meniscus_core::DVec3;
@@ -79,6 +79,7 @@ impl Experiment {
             )
             .into());
         }
+        self.check_walls_admit(&pos, &kind)?;
         let n = pos.len() as u32;
         Ok(State {
             config: self.config,
@@ -97,5 +98,63 @@ impl Experiment {
             list_origin: None,
             lists_overflowed: false,
         })
+    }
+}
+
+impl Experiment {
+    /// Refuses a reflecting wall with every mobile particle on its solid side at the start
+    /// (a normal or `inside` the wrong way round): they would all be thrown back through it
+    /// at the first step.
+    fn check_walls_admit(&self, pos: &[DVec3], kind: &[u8]) -> Result<(), HostError> {
+        let mobile: Vec<DVec3> = pos
+            .iter()
+            .zip(kind)
+            .filter(|(_, &k)| self.kinds.get(k as usize).is_none_or(|k| k.mobile))
+            .map(|(p, _)| *p)
+            .collect();
+        if mobile.is_empty() {
+            return Ok(());
+        }
+        for (k, w) in self.walls.iter().enumerate() {
+            let (solid, fix): (Box<dyn Fn(DVec3) -> bool>, &str) = match w {
+                WallDef::Plane { plane, .. } => (
+                    Box::new(|p: DVec3| plane.normal.dot(p - plane.point) < 0.0),
+                    "its normal points to the solid side: flip `normal`",
+                ),
+                WallDef::Cylinder { cylinder: c, .. } => {
+                    let axis = c.axis.normalize_or_zero();
+                    (
+                        Box::new(move |p: DVec3| {
+                            let d = p - c.center;
+                            let r = (d - axis * d.dot(axis)).length();
+                            if c.inside {
+                                r > c.radius
+                            } else {
+                                r < c.radius
+                            }
+                        }),
+                        "the fluid is on the other side: flip `inside` or change `radius`",
+                    )
+                }
+                WallDef::NoSlip(_) => continue,
+            };
+            if mobile.iter().all(|&p| solid(p)) {
+                return Err(ScenarioError::invalid(
+                    format!("walls[{k}]"),
+                    match w {
+                        WallDef::Plane { .. } => "plane",
+                        WallDef::Cylinder { .. } => "cylinder",
+                        WallDef::NoSlip(_) => "no-slip",
+                    },
+                    format!(
+                        "every one of the {} mobile particles starts on the solid side of this \
+                         wall, so the first step would throw them all through it; {fix}",
+                        mobile.len()
+                    ),
+                )
+                .into());
+            }
+        }
+        Ok(())
     }
 }

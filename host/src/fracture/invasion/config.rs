@@ -358,6 +358,7 @@ fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
         c.bin,
         "must be >= 0.05",
     )?;
+    need(pos(lx), "fracture.lx", lx, "must be > 0")?;
     if c.pool_length + c.outflow_length >= lx {
         return Err(setting(
             "pool_length",

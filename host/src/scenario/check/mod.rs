@@ -341,8 +341,41 @@ impl Scenario {
             output,
         };
         check_memory(&experiment, available_memory())?;
+        check_covolume(&experiment)?;
         Ok(experiment)
     }
+}
+
+/// Every lattice fill's density (its kind's mass over the lattice cell) below the EOS's
+/// pole `1 / covolume` \[10\]: a fill past it is crushed at the first step.
+fn check_covolume(exp: &Experiment) -> Result<(), ScenarioError> {
+    let b = exp.config.eos.covolume;
+    if b <= 0.0 {
+        return Ok(());
+    }
+    for (i, f) in exp.fills.iter().enumerate() {
+        let Method::Lattice(dx) = f.method else {
+            continue;
+        };
+        let Some(kind) = exp.kinds.get(f.kind as usize) else {
+            continue;
+        };
+        let density = kind.mass / dx.powi(exp.config.dim.count() as i32);
+        if density * b >= 1.0 {
+            return Err(ScenarioError::invalid(
+                "eos.covolume",
+                b,
+                format!(
+                    "the fill particles[{i}] starts at density {density:.4} (mass over the \
+                     lattice cell of spacing {dx}), at or past the EOS's pole 1/covolume = \
+                     {:.4}: give a covolume below {:.4e} or a larger spacing",
+                    1.0 / b,
+                    1.0 / density
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// All fills together, boundary layers included: at most [`MAX_PARTICLES`] particles by

@@ -52,6 +52,7 @@ impl Scenario {
     /// `[kernel]`: the range `3h` \[5\], a finite number > 0 (the cells and the shortest
     /// periodic axis it sets are checked with the core [`Config`]).
     pub(super) fn kernel(&self) -> Result<f64, ScenarioError> {
+        let range = positive("kernel.range", self.kernel.range)?;
         let skin = self.kernel.skin;
         if !(skin.is_finite() && (0.0..=self.kernel.range).contains(&skin)) {
             return Err(ScenarioError::invalid(
@@ -60,7 +61,7 @@ impl Scenario {
                 "0 (search at every step) up to kernel.range",
             ));
         }
-        positive("kernel.range", self.kernel.range)
+        Ok(range)
     }
 
     /// `[eos]`: the van der Waals constants \[10\], `kt > 0`, `attraction` and `covolume`
