@@ -103,6 +103,9 @@ pub enum ImportError {
     },
 }
 
+/// The largest map file read, in bytes.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+
 /// The most rows or columns a map's header may announce.
 pub const MAX_CELLS: usize = 100_000;
 
@@ -176,13 +179,35 @@ fn numbers(
 
 /// Reads a CSV grid or, for a `.asc` name, an ESRI ASCII grid.
 pub fn read_grid(path: &Path) -> Result<Grid, ImportError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ImportError::Io {
+    let io = |e: std::io::Error| ImportError::Io {
         path: path.to_path_buf(),
         message: e.to_string(),
-    })?;
+    };
+    // A device or a pipe (`/dev/zero`) would be read forever, a huge file into memory:
+    // only a regular file of a bounded size is read.
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(format_err(path, "not a regular file: give the map's file"));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(format_err(
+            path,
+            format!(
+                "{} bytes, more than the {MAX_FILE_BYTES} a map may have: resample it coarser",
+                meta.len()
+            ),
+        ));
+    }
+    let text = std::fs::read_to_string(path).map_err(io)?;
     let asc = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("asc"));
+    parse_grid(&text, path, asc)
+}
+
+/// Parses the text of a CSV grid or, with `asc`, an ESRI ASCII grid (`path` names it in
+/// errors): what [`read_grid`] does after reading the file.
+pub fn parse_grid(text: &str, path: &Path, asc: bool) -> Result<Grid, ImportError> {
     let mut lines = text
         .lines()
         .map(str::trim)

@@ -57,7 +57,17 @@ pub fn lock(dir: &Path) -> Result<FolderLock, HostError> {
         .write(true)
         .open(&path)
         .map_err(io_err(&path))?;
-    match file.try_lock() {
+    // A process forked by this one (to start another program) shares the lock until it
+    // has started that program, a moment: a lock still held after a second is a run's.
+    let mut tried = file.try_lock();
+    for _ in 0..20 {
+        if !matches!(tried, Err(std::fs::TryLockError::WouldBlock)) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        tried = file.try_lock();
+    }
+    match tried {
         Ok(()) => Ok(FolderLock {
             _file: file,
             created: (new_file, new_dir),
