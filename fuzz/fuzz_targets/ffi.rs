@@ -37,7 +37,11 @@ fuzz_target!(|data: &[u8]| {
         p.cell_capacity = usize::from(b.u8()) * 16 + 1;
         if b.u8() & 1 == 1 {
             p.dim = u32::from(b.u8() % 4);
-            p.periodic = [u32::from(b.u8() & 1), u32::from(b.u8() & 1), u32::from(b.u8() & 1)];
+            p.periodic = [
+                u32::from(b.u8() & 1),
+                u32::from(b.u8() & 1),
+                u32::from(b.u8() & 1),
+            ];
             for a in 0..3 {
                 p.box_lo[a] = b.num();
                 p.box_hi[a] = b.num();
@@ -51,7 +55,10 @@ fuzz_target!(|data: &[u8]| {
             p.dt = b.num();
         }
         // SAFETY: `p` is a full meniscus_params; `sim` is writable.
-        ok(unsafe { meniscus_sim_new(&p, &mut sim) }, "meniscus_sim_new");
+        ok(
+            unsafe { meniscus_sim_new(&p, &mut sim) },
+            "meniscus_sim_new",
+        );
     }
     if sim.is_null() {
         return;
@@ -82,7 +89,11 @@ fuzz_target!(|data: &[u8]| {
                     let pos: Vec<f64> = (0..3 * n).map(|_| b.num()).collect();
                     let vel: Vec<f64> = (0..3 * n).map(|_| b.num()).collect();
                     let kinds: Vec<u8> = (0..n).map(|_| b.u8() % 4).collect();
-                    let v = if b.u8() & 1 == 0 { ptr::null() } else { vel.as_ptr() };
+                    let v = if b.u8() & 1 == 0 {
+                        ptr::null()
+                    } else {
+                        vel.as_ptr()
+                    };
                     ok(
                         meniscus_sim_add_particles(sim, n, pos.as_ptr(), v, kinds.as_ptr()),
                         "add_particles",
@@ -108,7 +119,11 @@ fuzz_target!(|data: &[u8]| {
                     let mut removed = 0usize;
                     // Sometimes the wrong length, on purpose.
                     let len = if b.u8() & 7 == 0 { n + 1 } else { n };
-                    let keep = if len > n { [keep, vec![1]].concat() } else { keep };
+                    let keep = if len > n {
+                        [keep, vec![1]].concat()
+                    } else {
+                        keep
+                    };
                     ok(
                         meniscus_sim_remove_particles(sim, keep.as_ptr(), len, &mut removed),
                         "remove_particles",
@@ -120,8 +135,15 @@ fuzz_target!(|data: &[u8]| {
                     ok(meniscus_sim_len(sim, &mut n), "len");
                     let mut out = vec![0.0; 3 * n];
                     // Sometimes too short, on purpose.
-                    let len = if b.u8() & 3 == 0 { out.len() / 2 } else { out.len() };
-                    ok(meniscus_sim_positions(sim, out.as_mut_ptr(), len), "positions");
+                    let len = if b.u8() & 3 == 0 {
+                        out.len() / 2
+                    } else {
+                        out.len()
+                    };
+                    ok(
+                        meniscus_sim_positions(sim, out.as_mut_ptr(), len),
+                        "positions",
+                    );
                 }
                 10 => {
                     let mut d = MaybeUninit::<meniscus_diagnostics>::zeroed();

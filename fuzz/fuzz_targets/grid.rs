@@ -16,7 +16,10 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(g) = parse_grid(text, Path::new("fuzz.asc"), asc) {
         assert!(g.nx >= 2 && g.ny >= 2);
         assert_eq!(g.values.len(), g.nx * g.ny);
-        assert!(g.values.iter().all(|v| v.is_finite() && v.abs() <= MAX_VALUE));
+        assert!(g
+            .values
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= MAX_VALUE));
         if asc {
             assert!(g.spacing.is_some_and(|s| s.is_finite() && s > 0.0));
         }
