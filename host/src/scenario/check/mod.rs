@@ -399,12 +399,18 @@ fn check_particles(fills: &[Fill], dim: Dim) -> Result<(), ScenarioError> {
 /// buffers: position, velocity and acceleration, kind and id.
 pub const STATE_BYTES_PER_PARTICLE: usize = 3 * std::mem::size_of::<DVec3>() + 1 + 4;
 
+/// Bytes a VTU snapshot (and `fault.vtu`) assembles per particle before it is written: the
+/// point arrays (positions, velocities, densities, pressures, kinds, ids) and the cells
+/// (connectivity, offsets, types), with room for their growth.
+pub const SNAPSHOT_BYTES_PER_PARTICLE: usize = 130;
+
 /// About how many bytes a run of `exp` holds resident: its particles (the upper estimate
 /// of every fill) times the core's buffers ([`Buffers::BYTES_PER_PARTICLE`]), the hit-mask
-/// scratch the host lends ([`Buffers::PAIR_MARKS_PER_PARTICLE`]) and the host's state
-/// ([`STATE_BYTES_PER_PARTICLE`], held twice while the simulation is built from it), plus
-/// the neighbour cells ([`Buffers::BYTES_PER_CELL`]) and, with pair lists
-/// (`kernel.skin > 0`), their positions and densities at the last build.
+/// scratch the host lends ([`Buffers::PAIR_MARKS_PER_PARTICLE`]), the host's state
+/// ([`STATE_BYTES_PER_PARTICLE`], held twice while the simulation is built from it) and a
+/// snapshot being assembled ([`SNAPSHOT_BYTES_PER_PARTICLE`]), plus the neighbour cells
+/// ([`Buffers::BYTES_PER_CELL`]) and, with pair lists (`kernel.skin > 0`), their positions
+/// and densities at the last build.
 ///
 /// [`Buffers::BYTES_PER_PARTICLE`]: meniscus_core::storage::Buffers::BYTES_PER_PARTICLE
 /// [`Buffers::PAIR_MARKS_PER_PARTICLE`]: meniscus_core::storage::Buffers::PAIR_MARKS_PER_PARTICLE
@@ -425,7 +431,8 @@ fn memory_parts(exp: &Experiment) -> (f64, f64) {
     let cells = exp.config.validate().map_or(0, |spec| spec.cells() + 1);
     let mut per_particle = (Buffers::BYTES_PER_PARTICLE
         + Buffers::PAIR_MARKS_PER_PARTICLE
-        + 2 * STATE_BYTES_PER_PARTICLE) as f64;
+        + 2 * STATE_BYTES_PER_PARTICLE
+        + SNAPSHOT_BYTES_PER_PARTICLE) as f64;
     let mut lent = 0.0;
     let skin = exp.scenario.kernel.skin;
     if skin > 0.0 {
