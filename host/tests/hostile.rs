@@ -570,7 +570,10 @@ fn resuming_a_finished_run_says_so_and_a_new_folder_warns_of_a_partial_history()
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    // What a killed atomic write leaves behind goes with the resume.
+    std::fs::write(dir.join("done/aperture.png.tmp"), "partial").unwrap();
     let o = run(&["run", "--resume", "done/checkpoint.bin", "--plain"], &dir);
+    assert!(!dir.join("done/aperture.png.tmp").exists());
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(out.contains("had already ended"), "{out}");

@@ -293,7 +293,10 @@ pub fn open_fresh(
 pub fn open_for_resume(dir: &Path, run_id: &str, scenario: &str) -> Result<bool, HostError> {
     let m = read(dir)?;
     match &m {
-        Some(m) if m.run_id == run_id => return Ok(false),
+        Some(m) if m.run_id == run_id => {
+            remove_stale_temporaries(dir);
+            return Ok(false);
+        }
         None if is_empty(dir)? => {
             let name = crate::scenario::ScenarioFile::from_toml(scenario)
                 .map(|s| s.name().to_string())
@@ -310,6 +313,21 @@ pub fn open_for_resume(dir: &Path, run_id: &str, scenario: &str) -> Result<bool,
             describe(&m)
         ),
     ))
+}
+
+/// Removes the `*.tmp` files a killed run's atomic writes left in `dir` and its
+/// `pictures/` and `snapshots/` (best effort: they are never read).
+fn remove_stale_temporaries(dir: &Path) {
+    for sub in ["", "pictures", "snapshots"] {
+        let Ok(entries) = std::fs::read_dir(dir.join(sub)) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            if e.file_name().to_string_lossy().ends_with(".tmp") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
 }
 
 /// `dir`, or the first of `dir-2`, `dir-3`, ... that is missing or empty: where a fresh run
