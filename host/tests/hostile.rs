@@ -598,6 +598,15 @@ fn resuming_a_finished_run_says_so_and_a_new_folder_warns_of_a_partial_history()
         "{}",
         stderr(&o)
     );
+    // Its collection lists only the snapshots that are in that folder.
+    let pvd = std::fs::read_to_string(dir.join("elsewhere/invasion.pvd")).unwrap();
+    for name in pvd.split("file=\"").skip(1) {
+        let name = name.split('"').next().unwrap();
+        assert!(
+            dir.join("elsewhere").join(name).is_file(),
+            "{name} listed: {pvd}"
+        );
+    }
     // Into its own folder: no warning.
     let o = run(&["run", "--resume", ck.to_str().unwrap(), "--plain"], &dir);
     assert!(o.status.success(), "{}", stderr(&o));

@@ -1221,6 +1221,8 @@ impl Protocol for Invasion {
             .open(&path)
             .map_err(out_err(&path))?;
         self.csv = Some(std::io::BufWriter::new(file));
+        // Resumed into another folder, the collection lists only the snapshots there.
+        self.collection.retain(|(_, n)| dir.join(n).is_file());
         let pvd = dir.join(PVD);
         crate::output::pvd::write_file(&pvd, &self.collection).map_err(out_err(&pvd))
     }
