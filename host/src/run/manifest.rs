@@ -334,7 +334,7 @@ fn remove_stale_temporaries(dir: &Path) {
 /// with a default output folder goes (`meniscus run` and the Python package's
 /// `meniscus.run`), so that two runs never share one.
 pub fn first_free(dir: &Path) -> PathBuf {
-    let free = |d: &Path| is_empty(d).unwrap_or(false);
+    let free = |d: &Path| is_empty(d).unwrap_or(true);
     if free(dir) {
         return dir.to_path_buf();
     }
