@@ -17,9 +17,37 @@ fn dir() -> &'static Path {
     })
 }
 
+/// `data` with its frame made consistent (the length field and the CRC-32 of the payload
+/// rewritten), so that mutations reach the content past the checksum.
+fn reframed(data: &[u8]) -> Option<Vec<u8>> {
+    const HEADER: usize = 20;
+    if data.len() < HEADER + 4 {
+        return None;
+    }
+    let mut v = data.to_vec();
+    let end = v.len() - 4;
+    let len = (end - HEADER) as u64;
+    v[12..20].copy_from_slice(&len.to_le_bytes());
+    let crc = crc32fast::hash(&v[HEADER..end]);
+    v[end..].copy_from_slice(&crc.to_le_bytes());
+    Some(v)
+}
+
+fn decoded(data: &[u8], path: &Path) {
+    if let Ok(ck) = Checkpoint::decode(data, path) {
+        let bytes = ck.encode();
+        let again = Checkpoint::decode(&bytes, path).expect("a checkpoint's own encoding decodes");
+        assert_eq!(again.encode(), bytes, "decode and encode disagree");
+        restore(&ck, path);
+    }
+}
+
 fuzz_target!(|data: &[u8]| {
     meniscus_fuzz::bound_memory();
     let path = dir().join("checkpoint.bin");
+    if let Some(fixed) = reframed(data) {
+        decoded(&fixed, &path);
+    }
     if let Ok(ck) = Checkpoint::decode(data, &path) {
         let bytes = ck.encode();
         let again = Checkpoint::decode(&bytes, &path).expect("a checkpoint's own encoding decodes");
