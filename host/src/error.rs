@@ -211,7 +211,7 @@ pub enum HostError {
     #[error("setting rejected by the solver: {0}")]
     Core(String),
     /// An output file could not be written.
-    #[error("cannot write {path}")]
+    #[error("cannot write {path}: {source}")]
     Output {
         /// The file.
         path: PathBuf,
@@ -219,6 +219,10 @@ pub enum HostError {
         #[source]
         source: std::io::Error,
     },
+    /// A size read from input (an option, a file) that needs more memory than the machine
+    /// has ([`crate::memory`]): the option or key, the estimate and the fix.
+    #[error("not enough memory: {0}")]
+    Memory(String),
     /// An output folder that this run may not write into.
     #[error("output folder {dir}: {message}")]
     Folder {
@@ -238,7 +242,7 @@ pub enum HostError {
     Invasion(#[from] crate::fracture::invasion::InvasionError),
     /// Writing an output failed during a run (a full disk); the last good checkpoint is
     /// kept.
-    #[error("{error}{}", match checkpoint { Some(p) => format!("\nthe last good checkpoint is {}: resume with `meniscus run --resume {}`", p.display(), p.display()), None => String::from("\nno checkpoint was written yet") })]
+    #[error("{error}{}", match checkpoint { Some(p) => format!("\nthe last good checkpoint is {}: resume with `{}`", p.display(), crate::run::manifest::resume_command(p)), None => String::from("\nno checkpoint was written yet") })]
     Interrupted {
         /// What failed.
         error: Box<HostError>,

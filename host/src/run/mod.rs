@@ -139,7 +139,7 @@ pub struct RunReport {
 impl RunReport {
     /// The command that continues an interrupted run.
     pub fn resume_command(&self) -> String {
-        format!("meniscus run --resume {}", self.checkpoint.display())
+        manifest::resume_command(&self.checkpoint)
     }
 
     /// One line of what happened.
@@ -278,6 +278,12 @@ pub trait Protocol {
     fn summary(&self) -> String {
         String::new()
     }
+    /// Checks the counts [`Protocol::restore`] read from a checkpoint against the state
+    /// it holds and the scenario (`phase` and `state` are the checkpoint's), before anything
+    /// is allocated or stepped from them: what is wrong, if anything.
+    fn check_restored(&self, _phase: usize, _state: &State) -> Result<(), String> {
+        Ok(())
+    }
     /// A resumed run's own files in `dir`: drop what was written after the checkpoint's
     /// `phase` and `step` (a killed run's later rows), keep the rest.
     fn resume_files(&mut self, dir: &Path, phase: usize, step: u64) -> Result<(), HostError>;
@@ -387,39 +393,23 @@ fn drive_engine<P: Protocol>(
     let phases = p.phases();
     let scenario = p.scenario_toml();
     let root = eng.is_root();
-    let (run_id, mut phase, mut state, resumed) = match resume {
-        Some((ck, path)) => {
-            if ck.phase as usize >= phases.len() {
-                return Err(malformed(
-                    path,
-                    format!("phase {} of an experiment with {}", ck.phase, phases.len()),
-                ));
+    // Held to the end of the run: no second run (`--force` included) touches the folder.
+    let lock = if root {
+        Some(manifest::lock(&opts.out_dir)?)
+    } else {
+        None
+    };
+    let opened = open_folder(p, resume, opts, eng, &scenario);
+    let (run_id, mut phase, mut state, resumed) = match opened {
+        Ok(o) => o,
+        Err(e) => {
+            if let Some(l) = lock {
+                l.discard();
             }
-            let names = p.kind_names(ck.phase as usize);
-            if ck.state.kinds.len() != names.len() {
-                return Err(malformed(path, "the state does not match its scenario"));
-            }
-            if root {
-                manifest::open_for_resume(&opts.out_dir, &ck.run_id, &scenario)?;
-            }
-            (
-                ck.run_id,
-                ck.phase as usize,
-                ck.state,
-                Some((ck.snapshots, path.to_path_buf())),
-            )
-        }
-        None => {
-            let mut id = Vec::new();
-            if root {
-                id = manifest::open_fresh(&opts.out_dir, p.name(), &scenario, opts.force)?
-                    .into_bytes();
-            }
-            eng.broadcast(&mut id)?;
-            let id = String::from_utf8_lossy(&id).into_owned();
-            (id, 0, p.initial()?, None)
+            return Err(e);
         }
     };
+    let _lock = lock;
     if resumed.is_some() && root {
         p.resume_files(&opts.out_dir, phase, state.steps)?;
     }
@@ -440,6 +430,7 @@ fn drive_engine<P: Protocol>(
             last_phase: phase == phases.len() - 1,
         }),
     )?;
+    let was_resumed = resumed.is_some();
     let started = Instant::now();
     let (mut steps_run, mut particle_steps) = (0u64, 0u64);
     let mut enter = resumed.is_none();
@@ -451,7 +442,8 @@ fn drive_engine<P: Protocol>(
     };
     loop {
         eng.begin_phase(&state.config)?;
-        let spare = p.spare(phase, &state) + eng.room(state.len());
+        let spare = p.spare(phase, &state).saturating_add(eng.room(state.len()));
+        check_room(state.len(), spare, phases[phase])?;
         let mut local = eng.split(state);
         local.skin = if eng.ranks() > 1 { 0.0 } else { p.skin(phase) };
         if local.skin == 0.0 {
@@ -577,7 +569,16 @@ fn drive_engine<P: Protocol>(
                     interrupted,
                     kinetic_energy: s.kinetic_energy,
                     max_speed: s.max_speed,
-                    detail: p.summary(),
+                    detail: if was_resumed && steps_run == 0 && !interrupted {
+                        format!(
+                            "the checkpoint's run had already ended (phase `{}`, step {}): \
+                             nothing was left to run",
+                            phases[phase],
+                            sim.steps()
+                        )
+                    } else {
+                        p.summary()
+                    },
                     pair_lists: (
                         sim.pair_list_skin(),
                         sim.pair_list_builds(),
@@ -595,6 +596,96 @@ fn drive_engine<P: Protocol>(
                 }
             }
         }
+    }
+}
+
+/// What a run starts from once its folder is opened: its id, phase, state and, resumed,
+/// the checkpoint's snapshots and file.
+type Opened = (String, usize, State, Option<(Vec<(f64, u64)>, PathBuf)>);
+
+/// Opens the output folder (rank 0, holding its lock) for a fresh run or a resume, and
+/// returns where the run starts.
+fn open_folder<P: Protocol>(
+    p: &mut P,
+    resume: Option<(Checkpoint, &Path)>,
+    opts: &RunOptions<'_>,
+    eng: &mut Engine<'_>,
+    scenario: &str,
+) -> Result<Opened, HostError> {
+    let phases = p.phases();
+    let root = eng.is_root();
+    Ok(match resume {
+        Some((ck, path)) => {
+            if ck.phase as usize >= phases.len() {
+                return Err(malformed(
+                    path,
+                    format!("phase {} of an experiment with {}", ck.phase, phases.len()),
+                ));
+            }
+            let names = p.kind_names(ck.phase as usize);
+            if ck.state.kinds.len() != names.len() {
+                return Err(malformed(path, "the state does not match its scenario"));
+            }
+            p.check_restored(ck.phase as usize, &ck.state)
+                .map_err(|what| malformed(path, what))?;
+            if root {
+                let new_folder = manifest::open_for_resume(&opts.out_dir, &ck.run_id, scenario)?;
+                let own = path
+                    .parent()
+                    .filter(|d| !d.as_os_str().is_empty())
+                    .unwrap_or(Path::new("."));
+                let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+                    (Ok(a), Ok(b)) => a == b,
+                    _ => a == b,
+                };
+                if new_folder && !same(own, &opts.out_dir) {
+                    crate::note!(
+                        "warning: resuming into {}, not the checkpoint's own folder {}: the \
+                         history there is partial (its records start at step {} of phase `{}`, \
+                         the snapshots and pictures before it stay in {}, and figures drawn \
+                         from this folder cover only the rest)",
+                        opts.out_dir.display(),
+                        own.display(),
+                        ck.state.steps,
+                        phases[ck.phase as usize],
+                        own.display()
+                    );
+                }
+            }
+            (
+                ck.run_id,
+                ck.phase as usize,
+                ck.state,
+                Some((ck.snapshots, path.to_path_buf())),
+            )
+        }
+        None => {
+            let mut id = Vec::new();
+            if root {
+                id = manifest::open_fresh(&opts.out_dir, p.name(), scenario, opts.force)?
+                    .into_bytes();
+            }
+            eng.broadcast(&mut id)?;
+            let id = String::from_utf8_lossy(&id).into_owned();
+            (id, 0, p.initial()?, None)
+        }
+    })
+}
+
+/// Refuses storage for `len` particles and `spare` more past what the machine has
+/// ([`crate::memory`]), before it is allocated.
+fn check_room(len: usize, spare: usize, phase: &str) -> Result<(), HostError> {
+    use meniscus_core::storage::Buffers;
+    let per = (Buffers::BYTES_PER_PARTICLE
+        + Buffers::PAIR_MARKS_PER_PARTICLE
+        + crate::scenario::check::STATE_BYTES_PER_PARTICLE) as f64;
+    let n = len as f64 + spare as f64;
+    match crate::memory::shortfall(n * per, 0.0) {
+        None => Ok(()),
+        Some(what) => Err(HostError::Memory(format!(
+            "phase `{phase}` needs room for {len} particles and {spare} more, {what}: a \
+             smaller scenario (or, resumed, a checkpoint whose counts were not edited)"
+        ))),
     }
 }
 
