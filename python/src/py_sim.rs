@@ -465,12 +465,15 @@ impl PySimulation {
             return self.s.set_surfaces(None).map_err(|m| errors::input(py, m));
         };
         let Some(upper) = upper else {
-            return Err(errors::input(py, "upper: the upper surface's heights are needed"));
+            return Err(errors::input(
+                py,
+                "upper: the upper surface's heights are needed",
+            ));
         };
         let grid2 = |a: &Bound<'_, PyAny>, name: &str| -> PyResult<(usize, usize, Vec<f64>)> {
-            let a: PyReadonlyArray2<f64> = a.extract().map_err(|_| {
-                errors::input(py, format!("{name}: a 2D float64 array (ny, nx)"))
-            })?;
+            let a: PyReadonlyArray2<f64> = a
+                .extract()
+                .map_err(|_| errors::input(py, format!("{name}: a 2D float64 array (ny, nx)")))?;
             let v = a.as_array();
             let (ny, nx) = v.dim();
             Ok((nx, ny, v.iter().copied().collect()))

@@ -23,9 +23,9 @@ use meniscus::run::state::{wall_mask, State};
 use meniscus::run::Protocol;
 use meniscus::scenario::check::{DtRule, Experiment};
 use meniscus::scenario::{Scenario, ScenarioFile};
-use meniscus_core::surfaces::SurfaceGrid;
 use meniscus_core::diagnostics::Summary;
 use meniscus_core::domain::Dim;
+use meniscus_core::surfaces::SurfaceGrid;
 use meniscus_core::DVec3;
 use std::path::Path;
 
