@@ -1,6 +1,6 @@
 //! 2D transient plane Poiseuille flow against MODEL.md's series solution, with both wall
 //! treatments, on the Poiseuille parameter set (η = 8, ρ ≈ 49 from a square lattice of
-//! 7 particles per unit length, ν = η/ρ). The tolerances are issue 2's: with Morris's
+//! 7 particles per unit length, ν = η/ρ). The tolerances are the project's: with Morris's
 //! artificial velocity [13] within 3% of the steady peak velocity at steady state and 5%
 //! during the transient; with bounce-back and pairwise walls within 10% at steady state.
 //!

@@ -1,4 +1,4 @@
-//! The `--quick` variants of `meniscus validate` (issue 4) that hold their tolerances, run
+//! The `--quick` variants of `meniscus validate` that hold their tolerances, run
 //! through the same code as the command. Each prints the verdict it measured.
 
 use meniscus::studies::suite;

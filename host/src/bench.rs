@@ -1,4 +1,4 @@
-//! `meniscus bench`: the speed of a full step (issue 7) on a periodic box of liquid.
+//! `meniscus bench`: the speed of a full step on a periodic box of liquid.
 //!
 //! The box holds a jittered simple-cubic (3D) or square (2D) lattice whose spacing gives `K`
 //! neighbours on average (`n = (K + 1) / (4π/3)` per unit volume, `(K + 1)/π` per unit area,

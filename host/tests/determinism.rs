@@ -11,7 +11,7 @@ use meniscus_core::exec::{Executor, Serial};
 /// Computed once with `Serial` and pinned: a change means the core's arithmetic or its order
 /// changed. If that was intended (a core change), put the value the failure prints here; the
 /// executors must still agree with each other.
-// Changed with issue 17: each cell's particles are sorted by id (was: by their previous order).
+// Changed with the domain decomposition: each cell's particles are sorted by id (was: by their previous order).
 const GOLDEN: u64 = 0xf278_175d_9d14_8b87;
 
 fn run_with<E: Executor>(ex: &E) -> (u64, usize) {

@@ -1,4 +1,4 @@
-//! Communication between the ranks of a decomposed run (issue 17): the [`Comm`] trait that
+//! Communication between the ranks of a decomposed run: the [`Comm`] trait that
 //! the domain decomposition is written against, and its transports.
 //!
 //! * [`Single`]: one rank, no threads, nothing sent (a plain `meniscus run`).

@@ -1,5 +1,5 @@
 //! `meniscus validate NAME`: each study run end to end, its CSV and PNG written, its figures
-//! checked against the tolerances of issue 4 and MODEL.md's targets.
+//! checked against the project's tolerances and MODEL.md's targets.
 //!
 //! * `poiseuille`: [`super::poiseuille`], Morris no-slip (3% steady, 5% transient) and
 //!   bounce-back with pairwise walls (10% steady).
@@ -576,7 +576,7 @@ fn oscillation_study<E: Executor>(quick: bool, out: &Path, ex: &E) -> Result<Ver
     Ok(v)
 }
 
-/// Sessile drops of R = 2 for the seven ratios of issue 4 (the paper's pairs are 0.1 and
+/// Sessile drops of R = 2 for seven ratios (the paper's pairs are 0.1 and
 /// 2.0), in 2D (`contact-angle`; quick: four ratios) or in 3D (`contact-angle-3d`; quick: the
 /// paper's two pairs only).
 fn contact_study<E: Executor>(
