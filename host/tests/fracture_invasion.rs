@@ -11,33 +11,19 @@
 mod common;
 
 use meniscus::fracture::invasion::{BounceRule, InvasionConfig, InvasionReport, Wettability};
-use meniscus::run::progress::ProgressMode;
-use meniscus::run::RunOptions;
 use meniscus::scenario::InvasionScenario;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Runs `c` on `threads` through the driver into a fresh folder.
 fn run(c: &InvasionConfig, threads: usize) -> InvasionReport {
     static RUNS: AtomicUsize = AtomicUsize::new(0);
-    static NO_STOP: AtomicBool = AtomicBool::new(false);
     let k = RUNS.fetch_add(1, Ordering::SeqCst);
-    let dir = common::temp_dir(&format!("fracture-invasion-{k}"));
     let s = InvasionScenario {
         name: "test".into(),
         description: "fracture_invasion test".into(),
         invasion: c.clone(),
     };
-    let opts = RunOptions {
-        out_dir: dir.clone(),
-        threads,
-        progress: ProgressMode::Quiet,
-        stop: &NO_STOP,
-        stop_at: None,
-        force: true,
-    };
-    let (_, rep) = meniscus::fracture::invasion::run(s, &opts).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
-    rep
+    common::run_invasion(s, &format!("fracture-invasion-{k}"), threads)
 }
 
 fn reduced(fluid: Wettability) -> InvasionReport {

@@ -15,12 +15,7 @@
 mod common;
 
 use meniscus::fracture::invasion::{InvasionReport, Record};
-use meniscus::run::progress::ProgressMode;
-use meniscus::run::RunOptions;
 use meniscus::scenario::{builtin, with_overrides, ScenarioFile};
-use std::sync::atomic::AtomicBool;
-
-static NO_STOP: AtomicBool = AtomicBool::new(false);
 
 fn reduced(name: &str, g: f64) -> InvasionReport {
     let sets: Vec<String> = [
@@ -35,18 +30,7 @@ fn reduced(name: &str, g: f64) -> InvasionReport {
     let ScenarioFile::Invasion(s) = ScenarioFile::from_toml(&text).unwrap() else {
         panic!("{name} is not an invasion");
     };
-    let dir = common::temp_dir(&format!("trend-{name}-{g}"));
-    let opts = RunOptions {
-        out_dir: dir.clone(),
-        threads: 1,
-        progress: ProgressMode::Quiet,
-        stop: &NO_STOP,
-        stop_at: None,
-        force: true,
-    };
-    let (_, rep) = meniscus::fracture::invasion::run(s, &opts).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
-    rep
+    common::run_invasion(s, &format!("trend-{name}-{g}"), 1)
 }
 
 fn mean(records: impl Iterator<Item = f64>) -> f64 {

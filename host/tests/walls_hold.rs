@@ -9,34 +9,19 @@
 mod common;
 
 use meniscus::fracture::invasion::{InvasionConfig, InvasionReport, Wettability};
-use meniscus::run::progress::ProgressMode;
-use meniscus::run::RunOptions;
 use meniscus::scenario::InvasionScenario;
-use std::sync::atomic::AtomicBool;
 
 fn run(name: &str, mut c: InvasionConfig) -> InvasionReport {
-    static NO_STOP: AtomicBool = AtomicBool::new(false);
     c.steps = 2000;
     c.record_every = 1;
     c.picture_steps.clear();
     c.checkpoint_every = 0;
-    let dir = common::temp_dir(&format!("walls-hold-{name}"));
     let s = InvasionScenario {
         name: name.into(),
         description: "walls_hold test".into(),
         invasion: c,
     };
-    let opts = RunOptions {
-        out_dir: dir.clone(),
-        threads: 1,
-        progress: ProgressMode::Quiet,
-        stop: &NO_STOP,
-        stop_at: None,
-        force: true,
-    };
-    let (_, rep) = meniscus::fracture::invasion::run(s, &opts).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
-    rep
+    common::run_invasion(s, &format!("walls-hold-{name}"), 1)
 }
 
 fn holds(name: &str, rep: &InvasionReport) {

@@ -92,3 +92,25 @@ point = [0.0, 0.0, 3.0]
 normal = [0.0, 0.0, -1.0]
 "#;
 pub mod ranks;
+
+/// Runs invasion `s` on `threads` through the driver into a fresh folder named after
+/// `folder` (removed afterwards), quietly and never stopped; returns its report.
+pub fn run_invasion(
+    s: meniscus::scenario::InvasionScenario,
+    folder: &str,
+    threads: usize,
+) -> meniscus::fracture::invasion::InvasionReport {
+    static NO_STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+    let dir = temp_dir(folder);
+    let opts = meniscus::run::RunOptions {
+        out_dir: dir.clone(),
+        threads,
+        progress: meniscus::run::progress::ProgressMode::Quiet,
+        stop: &NO_STOP,
+        stop_at: None,
+        force: true,
+    };
+    let (_, rep) = meniscus::fracture::invasion::run(s, &opts).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    rep
+}
