@@ -102,6 +102,12 @@ pub unsafe trait Executor {
             f(t);
         }
     }
+
+    /// How many threads the passes may run on at once (a study that starts whole runs of
+    /// its own gives them as many). The default: 1.
+    fn threads(&self) -> usize {
+        1
+    }
 }
 
 /// Runs every pass as one chunk on the calling thread.

@@ -109,6 +109,10 @@ unsafe impl Executor for Rayon {
         self.pool
             .install(|| (0..count).into_par_iter().with_max_len(1).for_each(&f));
     }
+
+    fn threads(&self) -> usize {
+        Rayon::threads(self)
+    }
 }
 
 /// Either executor, chosen at run time (`--threads 1` runs the serial core directly).
@@ -155,6 +159,10 @@ unsafe impl Executor for AnyExecutor {
             AnyExecutor::Serial => (0..count).for_each(f),
             AnyExecutor::Rayon(r) => r.run_tasks(count, f),
         }
+    }
+
+    fn threads(&self) -> usize {
+        AnyExecutor::threads(self)
     }
 }
 

@@ -6,6 +6,8 @@
 //! * [`oscillation`]: mode-2 oscillations of a squeezed and released drop against Lamb.
 //! * [`contact`]: contact angles of sessile drops against the wetting strength.
 //! * [`poiseuille`]: 2D transient plane Poiseuille flow against the series solution.
+//! * [`slit`]: the invasion between parallel plates: dynamic contact angle against Ca, and the
+//!   entry threshold of a non-wetting fluid.
 
 // Small dense linear algebra reads best with index loops.
 #![allow(clippy::needless_range_loop)]
@@ -16,6 +18,7 @@ pub mod oscillation;
 pub mod poiseuille;
 pub mod report;
 pub mod slab;
+pub mod slit;
 pub mod suite;
 
 use crate::error::Fault;

@@ -22,6 +22,10 @@
 //! * `surface-tension-fracture`: the fracture set's surface tension by Kirkwood-Buff on a 3D
 //!   periodic slab ([`super::slab`]), which turns contact angles into capillary pressures;
 //!   checked to be positive with a standard error under 10% of it.
+//! * `slit-dynamic-angle`, `slit-entry`: the invasion between parallel plates
+//!   ([`super::slit`]): the wetting front's apparent angle against the capillary number
+//!   (rising, on a Cox-Voinov line), and the non-wetting fluid's entry threshold against
+//!   `2σ/(ρ a L_pool)` (within 35%).
 //!
 //! `--quick` runs smaller variants (2D only for `laplace` and `oscillation`) with the same
 //! tolerances.
@@ -37,7 +41,7 @@ use super::{contact, drop, oscillation, poiseuille, slab};
 use crate::output::plot::{self, Plot, Series, Style};
 
 /// The studies by name, with a line each.
-pub const STUDIES: [(&str, &str); 7] = [
+pub const STUDIES: [(&str, &str); 9] = [
     (
         "poiseuille",
         "2D transient plane Poiseuille flow against the series solution",
@@ -66,6 +70,14 @@ pub const STUDIES: [(&str, &str); 7] = [
         "surface-tension-fracture",
         "the fracture set's surface tension by Kirkwood-Buff on a 3D slab",
     ),
+    (
+        "slit-dynamic-angle",
+        "the wetting front's apparent angle in a slit against Ca, Cox-Voinov and Hoffman-Kistler",
+    ),
+    (
+        "slit-entry",
+        "the gravity head at which a non-wetting fluid enters a slit, against 2 sigma / a",
+    ),
 ];
 
 /// Why a study could not run.
@@ -78,6 +90,12 @@ pub enum StudyError {
     /// as [`super::step`] reports it.
     #[error("the study's run failed: {0}")]
     Fault(#[from] crate::error::Fault),
+    /// A study's invasion run failed (its scenario, its output, a fault).
+    #[error("the study's invasion failed: {0}")]
+    Invasion(#[from] crate::error::HostError),
+    /// A study's fracture could not be made.
+    #[error("the study's fracture: {0}")]
+    Fracture(#[from] crate::fracture::aperture::ApertureError),
     /// An output file could not be written.
     #[error("could not write {path}: {source}")]
     Io {
@@ -94,7 +112,7 @@ fn study_names() -> String {
     names.join(", ")
 }
 
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
+pub(super) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
     move |source| StudyError::Io {
         path: path.to_path_buf(),
         source,
@@ -102,7 +120,7 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
 }
 
 /// Writes a CSV with a header row.
-fn write_csv(path: &Path, header: &str, rows: &[Vec<f64>]) -> Result<(), StudyError> {
+pub(super) fn write_csv(path: &Path, header: &str, rows: &[Vec<f64>]) -> Result<(), StudyError> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(io_err(path))?);
     writeln!(f, "{header}").map_err(io_err(path))?;
     for r in rows {
@@ -132,6 +150,8 @@ pub fn run<E: Executor + Sync>(
         "contact-angle-3d" => contact_study(quick, Dim::Three, out, ex)?,
         "contact-angle-fracture" => fracture_contact_study(quick, out, ex)?,
         "surface-tension-fracture" => fracture_tension_study(quick, out, ex)?,
+        "slit-dynamic-angle" => super::slit::dynamic_angle_study(quick, out, ex.threads())?,
+        "slit-entry" => super::slit::entry_study(quick, out, ex.threads())?,
         other => return Err(StudyError::Unknown(other.to_string())),
     };
     v.seconds = start.elapsed().as_secs_f64();
