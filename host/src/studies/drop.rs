@@ -13,7 +13,7 @@
 //! measured: it only removes motion (sound and shape oscillations that an inviscid drop
 //! would keep), and a state at rest is a force balance with or without it.
 
-use meniscus_core::params::DROP;
+use meniscus_core::params::{ParameterSet, DROP, FRACTURE};
 use meniscus_core::placement::Shape;
 use meniscus_core::prelude::*;
 
@@ -34,6 +34,9 @@ pub struct DropSetup {
     pub margin: f64,
     /// Fluid-fluid strength `s`.
     pub strength: f64,
+    /// The parameter set's EOS constants and viscosity (MODEL.md, "The paper's parameter
+    /// sets"): the drop set, or the fracture set ([`DropSetup::fracture`]).
+    pub params: ParameterSet,
     /// Random displacement of each lattice point, as a fraction of the spacing (melts the
     /// lattice: the disorder turns into thermal motion, which the damping then removes).
     pub jitter: f64,
@@ -70,6 +73,7 @@ impl DropSetup {
             density: 62.0,
             margin: 2.5,
             strength: DROP.strength,
+            params: DROP,
             jitter: super::melting_jitter(dim),
             seed: 1,
             melt_time: 5.0,
@@ -80,6 +84,17 @@ impl DropSetup {
             settle_time: 5.0,
             measure_time: 10.0,
             samples: 10,
+        }
+    }
+
+    /// A 3D drop of `radius` with the fracture set (kT = 0.1, alpha1 = 0.022, alpha2 =
+    /// 0.013, s = 0.01, eta = 1), at its liquid density of 38.
+    pub fn fracture(radius: f64) -> Self {
+        DropSetup {
+            density: 38.0,
+            strength: FRACTURE.strength,
+            params: FRACTURE,
+            ..DropSetup::new(Dim::Three, radius)
         }
     }
 
@@ -164,7 +179,7 @@ impl Drop {
             Dim::Three => DVec3::splat(side),
         };
         let mut config = Config::periodic_box(setup.dim, DVec3::ZERO, hi);
-        config.eos = DROP.eos(Default::default());
+        config.eos = setup.params.eos(Default::default());
         config
     }
 
@@ -184,7 +199,7 @@ impl Drop {
         let config = Self::config(&setup);
         let mut sim = Simulation::new(config, self.storage.buffers()).expect("valid drop");
         let fluid = sim
-            .add_kind(Kind::fluid(1.0, DROP.viscosity))
+            .add_kind(Kind::fluid(1.0, setup.params.viscosity))
             .expect("one kind");
         sim.set_interaction(fluid, fluid, setup.strength)
             .expect("finite strength");

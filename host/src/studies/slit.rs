@@ -392,15 +392,31 @@ pub fn dynamic_angle_study(
     Ok(v)
 }
 
+/// The speed of a non-wetting front entering: the slope of the mean front against time over
+/// the records with `t ≥ 10` (the pool settled) whose front is short of `limit` (the sink
+/// not near); 0 with fewer than three such records.
+fn entry_speed(records: &[Record], limit: f64) -> f64 {
+    let pts: Vec<(f64, f64)> = records
+        .iter()
+        .filter(|r| r.time >= 10.0 && r.front_mean < limit)
+        .map(|r| (r.time, r.front_mean))
+        .collect();
+    if pts.len() < 3 {
+        return 0.0;
+    }
+    line(&pts).1
+}
+
 /// `slit-entry`: where the non-wetting fluid's entry is decided.
 ///
 /// *In a slit.* The non-wetting fluid of `quickstart` (`s_fb/s_ff = 0.1`, `θ = 180°` on these
 /// walls) in slits of aperture 3 (and 4) from g = 0 up past the naive threshold
 /// `g* = 2σ/(ρ a L_pool)` (0.0080 at a = 3, 0.0060 at a = 4), 3000 steps (t = 75) each: the
-/// mean front at the end against g. The pool lies inside the aperture, so its meniscus is
-/// born inside the slit and never has to pass a narrowing: checks that the front ends
-/// further in at every larger g and that below `g*` it still enters (more than 1 past the
-/// pool): the inlet of a uniform aperture is no barrier.
+/// front's speed ([`entry_speed`]) and its furthest mean front against g. The pool lies
+/// inside the aperture, so its meniscus is born inside the slit and never has to pass a
+/// narrowing: checks that the front moves in faster at every larger g and that below `g*`
+/// it still enters (its mean front more than 1 past the pool): the inlet of a uniform
+/// aperture is no barrier.
 ///
 /// *In the paper's fracture.* The barrier is a narrowing downstream: [`entry_gravity`] on
 /// the built-in `fracture-nonwetting` fracture gives the least g at which a path to the
@@ -412,6 +428,9 @@ pub fn entry_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, S
     let rho = 38.0;
     let pool_length = 1.0;
     let steps = 3000;
+    let lx = 12.0;
+    // The plot's height for the threshold lines: above the fastest front measured.
+    let top = 0.25;
     let cases: Vec<(f64, Vec<f64>)> = if quick {
         vec![(3.0, vec![0.0, 0.002, 0.006])]
     } else {
@@ -439,34 +458,46 @@ pub fn entry_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, S
             let last = records.last();
             let front = last.map(|r| r.front_mean).unwrap_or(pool_length);
             let saturation = last.map(|r| r.saturation).unwrap_or(0.0);
+            let reach = records
+                .iter()
+                .map(|r| r.front_mean)
+                .fold(pool_length, f64::max);
+            let speed = entry_speed(&records, 0.5 * lx);
             eprintln!(
-                "slit-entry a = {aperture}, g = {g}: mean front {front:.2}, saturation \
-                 {saturation:.3} at t = 75 ({:.1} s)",
+                "slit-entry a = {aperture}, g = {g}: front speed {speed:.4} (t >= 10, front < \
+                 {}), furthest mean front {reach:.2}, saturation {saturation:.3} at t = 75 \
+                 ({:.1} s)",
+                0.5 * lx,
                 t.elapsed().as_secs_f64()
             );
-            v.figure(format!("a{aperture}.front_g{g}"), front);
-            rows.push(vec![*aperture, g, predicted, front, saturation]);
-            pts.push((g, front));
+            v.figure(format!("a{aperture}.speed_g{g}"), speed);
+            v.figure(format!("a{aperture}.reach_g{g}"), reach);
+            rows.push(vec![*aperture, g, predicted, speed, reach, front, saturation]);
+            pts.push((g, speed, reach));
         }
         let rising = pts.windows(2).all(|p| p[1].1 > p[0].1);
         v.check(Check::holds(
-            format!("a = {aperture}: the front ends further in at every larger g"),
+            format!("a = {aperture}: the front moves in faster at every larger g"),
             rising,
         ));
         let below = pts
             .iter()
             .filter(|p| p.0 > 0.0 && p.0 < predicted)
-            .map(|p| p.1)
+            .map(|p| p.2)
             .fold(f64::INFINITY, f64::min);
         v.figure(format!("a{aperture}.g_naive"), predicted);
         v.check(Check::at_least(
-            format!("a = {aperture}: least front below 2 sigma / (rho a L_pool) (entered past the pool + 1)"),
+            format!(
+                "a = {aperture}: least reach below 2 sigma / (rho a L_pool) (entered past the \
+                 pool + 1)"
+            ),
             below,
             pool_length + 1.0,
         ));
+        let pts: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
         let colour = if k == 0 { plot::MEASURED } else { plot::SECOND };
         series.push(Series {
-            label: format!("a = {aperture}: mean front at t = 75"),
+            label: format!("a = {aperture}: front speed"),
             colour,
             style: Style::Points,
             points: pts,
@@ -475,7 +506,7 @@ pub fn entry_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, S
             label: format!("a = {aperture}: 2 sigma / (rho a L_pool)"),
             colour,
             style: Style::Line,
-            points: vec![(predicted, 0.0), (predicted, 12.0)],
+            points: vec![(predicted, 0.0), (predicted, top)],
         });
     }
     // The paper's fracture.
@@ -513,7 +544,7 @@ pub fn entry_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, S
     let plot = Plot {
         title: "Entry of a non-wetting fluid into a slit under a gravity head".into(),
         x_label: "g".into(),
-        y_label: "mean front at t = 75".into(),
+        y_label: "speed of the mean front (t >= 10, first half)".into(),
         notes: vec![
             "lines: the naive threshold 2 sigma / (rho a L_pool), sigma = 0.456".into(),
             format!("the paper's fracture opens at g* = {g_star:.4} (bottleneck a = {ab:.2} at x = {xb:.1})"),
@@ -526,7 +557,7 @@ pub fn entry_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, S
     let csv = out.join("slit_entry.csv");
     super::suite::write_csv(
         &csv,
-        "aperture,g,g_naive,final_front_mean,final_saturation",
+        "aperture,g,g_naive,front_speed,furthest_front_mean,final_front_mean,final_saturation",
         &rows,
     )?;
     v.files.push(csv);

@@ -22,6 +22,9 @@
 //! * `surface-tension-fracture`: the fracture set's surface tension by Kirkwood-Buff on a 3D
 //!   periodic slab ([`super::slab`]), which turns contact angles into capillary pressures;
 //!   checked to be positive with a standard error under 10% of it.
+//! * `laplace-fracture`: the Laplace law for 3D drops of the fracture set (R = 3 to 5, two
+//!   seeds each, made, melted and annealed as the `laplace` study's 3D drops): R² >= 0.99 and
+//!   σ within 10% of Kirkwood-Buff on a slab made the same way. Quick: R = 3, 4, 5, one seed.
 //! * `slit-dynamic-angle`, `slit-entry`: the invasion between parallel plates
 //!   ([`super::slit`]): the wetting front's apparent angle against the capillary number
 //!   (rising, on a Cox-Voinov line), and the non-wetting fluid's entry threshold against
@@ -41,7 +44,7 @@ use super::{contact, drop, oscillation, poiseuille, slab};
 use crate::output::plot::{self, Plot, Series, Style};
 
 /// The studies by name, with a line each.
-pub const STUDIES: [(&str, &str); 9] = [
+pub const STUDIES: [(&str, &str); 10] = [
     (
         "poiseuille",
         "2D transient plane Poiseuille flow against the series solution",
@@ -69,6 +72,10 @@ pub const STUDIES: [(&str, &str); 9] = [
     (
         "surface-tension-fracture",
         "the fracture set's surface tension by Kirkwood-Buff on a 3D slab",
+    ),
+    (
+        "laplace-fracture",
+        "3D drops of the fracture set: pressure against 1/R, and sigma against Kirkwood-Buff",
     ),
     (
         "slit-dynamic-angle",
@@ -150,6 +157,7 @@ pub fn run<E: Executor + Sync>(
         "contact-angle-3d" => contact_study(quick, Dim::Three, out, ex)?,
         "contact-angle-fracture" => fracture_contact_study(quick, out, ex)?,
         "surface-tension-fracture" => fracture_tension_study(quick, out, ex)?,
+        "laplace-fracture" => fracture_laplace_study(quick, out, ex)?,
         "slit-dynamic-angle" => super::slit::dynamic_angle_study(quick, out, ex.threads())?,
         "slit-entry" => super::slit::entry_study(quick, out, ex.threads())?,
         other => return Err(StudyError::Unknown(other.to_string())),
@@ -794,6 +802,109 @@ fn fracture_contact_study<E: Executor>(
     write_csv(
         &csv,
         "walls_old,ratio,angle_deg,fit_radius,fit_center_height,spread",
+        &rows,
+    )?;
+    v.files.push(csv);
+    Ok(v)
+}
+
+/// The Laplace law for 3D drops of the fracture set (`laplace-fracture`): the drops and the
+/// Kirkwood-Buff slab made alike (the melting jitter, the 3D anneal), at the liquid density a
+/// first drop measures.
+fn fracture_laplace_study<E: Executor>(
+    quick: bool,
+    out: &Path,
+    ex: &E,
+) -> Result<Verdict, StudyError> {
+    let mut v = Verdict::new("laplace-fracture", quick);
+    let (radii, seeds): (&[f64], &[u64]) = if quick {
+        (&[3.0, 4.0, 5.0], &[1])
+    } else {
+        (&[3.0, 3.5, 4.0, 4.5, 5.0], &[1, 2])
+    };
+    let mut first = drop::DropSetup::fracture(3.0);
+    timing(quick, &mut first);
+    let rho_l = drop::liquid_density(first, ex)?;
+    v.figure("liquid_density_measured", rho_l);
+    let mut pts = Vec::new();
+    let mut rows = Vec::new();
+    for &r in radii {
+        let (mut inv_r, mut dp) = (0.0, 0.0);
+        for &seed in seeds {
+            let mut d = drop::DropSetup::fracture(r);
+            d.density = rho_l;
+            d.seed = seed;
+            timing(quick, &mut d);
+            let t = Instant::now();
+            let mut dr = drop::Drop::new(d);
+            let mut sim = dr.simulation();
+            let m = drop::relax_and_measure(&mut sim, &d, ex)?;
+            inv_r += 1.0 / m.radius / seeds.len() as f64;
+            dp += m.pressure_jump() / seeds.len() as f64;
+            eprintln!(
+                "laplace-fracture R0 = {r} seed {seed}: R = {:.3}, dP = {:.4}, liquid density \
+                 {:.3}, asphericity {:.4}, {} particles ({:.1} s)",
+                m.radius,
+                m.pressure_jump(),
+                m.liquid_density,
+                m.asphericity,
+                m.particles,
+                t.elapsed().as_secs_f64()
+            );
+            rows.push(vec![
+                r,
+                seed as f64,
+                m.radius,
+                1.0 / m.radius,
+                m.inside_pressure,
+                m.outside_pressure,
+                m.pressure_jump(),
+                m.asphericity,
+                m.liquid_density,
+                m.vapour_density,
+                m.particles as f64,
+            ]);
+        }
+        pts.push((inv_r, dp));
+    }
+    let (a_fit, b, r2) = linear_fit(&pts);
+    let sigma_l = 0.5 * b;
+    let mut slab_setup = slab::SlabSetup::fracture();
+    slab_setup.density = rho_l;
+    slab_setup.jitter = super::melting_jitter(Dim::Three);
+    (slab_setup.anneal_temperature, slab_setup.anneal_time) = super::laplace_anneal(Dim::Three);
+    if quick {
+        slab_setup.measure_time *= 0.5;
+    }
+    let kb = slab::run(slab_setup, ex)?;
+    let rel = (sigma_l - kb.sigma).abs() / kb.sigma.abs().max(1e-300);
+    eprintln!(
+        "laplace-fracture: sigma (Laplace) {sigma_l:.4}, intercept {a_fit:.4}, R^2 {r2:.4}; \
+         Kirkwood-Buff {:.4} +- {:.4}; {:.1}% apart",
+        kb.sigma,
+        kb.sigma_error,
+        100.0 * rel
+    );
+    v.figure("sigma_laplace", sigma_l);
+    v.figure("laplace_intercept", a_fit);
+    v.figure("laplace_r2", r2);
+    v.figure("sigma_kirkwood_buff", kb.sigma);
+    v.figure("sigma_kirkwood_buff_stderr", kb.sigma_error);
+    v.figure("relative_difference", rel);
+    v.check(Check::at_least("Laplace line R^2", r2, 0.99));
+    v.check(Check::at_most(
+        "|sigma_Laplace - sigma_KB| / sigma_KB",
+        rel,
+        0.10,
+    ));
+    let plot = laplace_plot(Dim::Three, &pts, sigma_l, r2, kb.sigma);
+    let png = out.join("laplace_fracture.png");
+    plot.write_png(&png).map_err(io_err(&png))?;
+    v.files.push(png);
+    let csv = out.join("laplace_fracture.csv");
+    write_csv(
+        &csv,
+        "r0,seed,radius,inv_radius,inside_pressure,outside_pressure,pressure_jump,asphericity,liquid_density,vapour_density,particles",
         &rows,
     )?;
     v.files.push(csv);
