@@ -186,13 +186,14 @@ fn lists_keep_the_bits_across_executors_and_lanes() {
     }
 }
 
-/// A new simulation over `store` from `first`'s particles, ids, clock and accelerations, as
-/// a checkpoint restores one (the skin is left to the caller).
+/// A new simulation over `store` from `first`'s particles, ids, clock and accelerations and
+/// the pair lists `lists`, restored as a checkpoint restores one ([`Simulation::restore`]).
 fn restored<'a>(
     store: &'a mut HostStorage,
     dim: Dim,
     side: f64,
     first: &Simulation<Buffers<'_>>,
+    lists: SavedPairList<'_>,
 ) -> Simulation<Buffers<'a>> {
     let mut resumed = make(store, dim, side, &[], 0.0);
     for i in 0..first.len() {
@@ -204,10 +205,16 @@ fn restored<'a>(
             })
             .unwrap();
     }
-    resumed.restore_ids(first.ids(), first.next_id()).unwrap();
-    resumed.set_clock(first.time(), first.steps()).unwrap();
-    let acc = first.accelerations_for_next_step().unwrap().to_vec();
-    resumed.restore_accelerations(&acc).unwrap();
+    resumed
+        .restore(&Restore {
+            ids: first.ids(),
+            next_id: first.next_id(),
+            time: first.time(),
+            steps: first.steps(),
+            accelerations: Some(first.accelerations_for_next_step().unwrap()),
+            pair_list: lists,
+        })
+        .unwrap();
     resumed
 }
 
@@ -224,9 +231,12 @@ fn a_run_resumed_with_its_list_origin_continues_bitwise() {
         first.run(stop).unwrap();
         let origin = first.pair_list_origin().expect("a list in use").to_vec();
         let mut s2 = storage(dim, particles.len(), 0.1);
-        let mut resumed = restored(&mut s2, dim, side, &first);
-        resumed.set_pair_list_skin(0.1).unwrap();
-        resumed.restore_pair_list_origin(&origin).unwrap();
+        let lists = SavedPairList::Skin {
+            skin: 0.1,
+            origin: Some(&origin),
+        };
+        let mut resumed = restored(&mut s2, dim, side, &first, lists);
+        assert_eq!(resumed.pair_list_origin(), Some(&origin[..]));
         resumed.run(40 - stop).unwrap();
         assert_eq!(
             state_hash(&resumed),
@@ -345,9 +355,7 @@ fn a_run_resumed_after_an_overflow_keeps_its_lists_off() {
     first.run(5).unwrap();
     // Resumed with room enough for lists: the overflow restored keeps them off.
     let mut s2 = storage(dim, particles.len(), 0.1);
-    let mut resumed = restored(&mut s2, dim, side, &first);
-    resumed.set_pair_list_skin(0.1).unwrap();
-    resumed.restore_pair_list_overflow();
+    let mut resumed = restored(&mut s2, dim, side, &first, SavedPairList::Overflowed);
     resumed.run(7).unwrap();
     assert!(resumed.pair_list_overflowed());
     assert_eq!(
@@ -375,9 +383,11 @@ fn a_restored_list_that_overflows_still_finds_every_partner() {
         .fold(0.0, f64::max);
     assert!(moved > 0.01, "moved {moved}");
     let mut s1 = HostStorage::new(particles.len() + 8, 1 << 14).with_pair_list(3);
-    let mut resumed = restored(&mut s1, dim, side, &whole);
-    resumed.set_pair_list_skin(0.2).unwrap();
-    resumed.restore_pair_list_origin(&origin).unwrap();
+    let lists = SavedPairList::Skin {
+        skin: 0.2,
+        origin: Some(&origin),
+    };
+    let mut resumed = restored(&mut s1, dim, side, &whole, lists);
     resumed.step().unwrap();
     assert!(resumed.pair_list_overflowed());
     densities_by_brute_force(&resumed, "after the overflow", |_| true);
@@ -403,16 +413,40 @@ fn bad_list_settings_are_refused_by_name() {
         let e = sim.set_pair_list_skin(bad).unwrap_err();
         assert!(e.to_string().contains("skin"), "{e}");
     }
-    assert!(sim.restore_pair_list_origin(&[]).is_err(), "no lists kept");
     let mut s1 = storage(dim, particles.len(), 0.1);
     let mut sim = make(&mut s1, dim, side, &particles, 0.1);
+    let saved = Restore {
+        ids: &sim.ids().to_vec(),
+        next_id: sim.next_id(),
+        time: 0.0,
+        steps: 0,
+        accelerations: None,
+        pair_list: SavedPairList::Skin {
+            skin: 0.1,
+            origin: Some(&[DVec3::ZERO; 3]),
+        },
+    };
+    let e = sim.restore(&saved).unwrap_err();
     assert!(matches!(
-        sim.restore_pair_list_origin(&[DVec3::ZERO; 3]),
-        Err(ConfigError::LengthMismatch {
+        e,
+        ConfigError::LengthMismatch {
             what: "pair list origin",
             ..
-        })
+        }
     ));
+    assert!(e.to_string().contains("pair list origin"), "{e}");
+    // A skin the periodic axis cannot take is refused before anything is restored.
+    let far = Restore {
+        time: 5.0,
+        pair_list: SavedPairList::Skin {
+            skin: 0.7,
+            origin: None,
+        },
+        ..saved
+    };
+    let e = sim.restore(&far).unwrap_err();
+    assert!(matches!(e, ConfigError::PeriodicAxisTooShort { .. }), "{e}");
+    assert_eq!((sim.time(), sim.pair_list_skin()), (0.0, 0.1));
     // A periodic side of 4 allows a skin up to 0.6 (five cells of (1 + skin)/2), as the
     // limit says.
     let limit = sim.pair_list_skin_limit();

@@ -85,7 +85,7 @@ pub mod walls;
 pub use glam::DVec3;
 pub use grid::GridSpec;
 pub use pairlist::MAX_LISTED_PARTICLES;
-pub use sim::{Config, Particle, Simulation};
+pub use sim::{Config, Particle, Restore, SavedPairList, Simulation};
 pub use simd::Lanes;
 
 /// The step's internals, for the crate's own criterion bench (`core/benches/step.rs`) only:
@@ -129,7 +129,7 @@ pub mod prelude {
     pub use crate::kernel::Kernel;
     pub use crate::kinds::{Kind, KindId, KindTable, MAX_KINDS};
     pub use crate::placement::Shape;
-    pub use crate::sim::{Config, Particle, Simulation};
+    pub use crate::sim::{Config, Particle, Restore, SavedPairList, Simulation};
     pub use crate::simd::Lanes;
     pub use crate::storage::{Buffers, BuffersRef, FixedStorage, Storage};
     pub use crate::walls::{Cylinder, NoSlipWall, Plane, Wall, WallMotion};

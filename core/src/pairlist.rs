@@ -56,7 +56,7 @@ pub(crate) enum ListState {
     Off,
     /// Out of date: rebuild at the next grid update.
     Stale,
-    /// The build positions were restored ([`crate::Simulation::restore_pair_list_origin`]),
+    /// The build positions were restored ([`crate::Simulation::restore`]),
     /// in the particles' current order: build from them.
     Restored,
     /// Matches the particles' order and the build positions in the origin.

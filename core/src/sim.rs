@@ -51,6 +51,9 @@ use crate::walls::Walls;
 use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use glam::DVec3;
 
+mod restore;
+pub use restore::{Restore, SavedPairList};
+
 /// What a simulation is made with.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
@@ -359,6 +362,14 @@ impl<S: Storage> Simulation<S> {
     /// [`crate::MAX_LISTED_PARTICLES`]; a periodic axis shorter than `2.5 (3h + skin)` (`3`
     /// with cells of side `3h`).
     pub fn set_pair_list_skin(&mut self, skin: f64) -> Result<(), ConfigError> {
+        let spec = self.pair_list_spec(skin)?;
+        self.use_pair_list_spec(skin, spec);
+        Ok(())
+    }
+
+    /// The checks of [`Self::set_pair_list_skin`], changing nothing: the lists' grid for
+    /// `skin` (`None` for 0, no lists).
+    pub(crate) fn pair_list_spec(&mut self, skin: f64) -> Result<Option<GridSpec>, ConfigError> {
         check(
             "skin",
             skin,
@@ -366,12 +377,7 @@ impl<S: Storage> Simulation<S> {
             "skin must be >= 0 (0 searches at every step)",
         )?;
         if skin == 0.0 {
-            self.skin = 0.0;
-            self.list = ListState::Off;
-            // The next update sorts on the search's own cells, without fixed densities.
-            self.fixed_valid = false;
-            self.fresh = false;
-            return Ok(());
+            return Ok(None);
         }
         if self.capacity > pairlist::MAX_LISTED_PARTICLES {
             return Err(ConfigError::OutOfRange {
@@ -413,13 +419,26 @@ impl<S: Storage> Simulation<S> {
             self.spec.reach,
         )?
         .with_cutoff_of(&self.spec);
+        Ok(Some(spec))
+    }
+
+    /// Turns the lists on over `spec` (checked by [`Self::pair_list_spec`] for `skin`), or
+    /// off for `None`.
+    pub(crate) fn use_pair_list_spec(&mut self, skin: f64, spec: Option<GridSpec>) {
+        let Some(spec) = spec else {
+            self.skin = 0.0;
+            self.list = ListState::Off;
+            // The next update sorts on the search's own cells, without fixed densities.
+            self.fixed_valid = false;
+            self.fresh = false;
+            return;
+        };
         self.skin = skin;
         self.list_spec = spec;
         self.list = ListState::Stale;
         self.fixed_valid = false;
         self.list_overflowed = false;
         self.fresh = false;
-        Ok(())
     }
 
     /// The largest skin the periodic axes allow ([`Self::set_pair_list_skin`] refuses one as
@@ -458,53 +477,12 @@ impl<S: Storage> Simulation<S> {
 
     /// The positions at the last pair-list build, in the particles' order, while that list
     /// is the one the next step uses (`None` otherwise): what a checkpoint saves so that a
-    /// resumed run rebuilds the same list ([`Self::restore_pair_list_origin`]) and continues
+    /// resumed run rebuilds the same list ([`Self::restore`]) and continues
     /// bitwise.
     pub fn pair_list_origin(&self) -> Option<&[DVec3]> {
         let o = self.store.view().list_origin;
         (matches!(self.list, ListState::Valid | ListState::Restored) && o.len() >= self.len)
             .then(|| &o[..self.len])
-    }
-
-    /// Restores the positions of the last pair-list build ([`Self::pair_list_origin`]), in
-    /// the order the particles were added back: the next grid update builds the list from
-    /// them. Call it after the particles, ids and accelerations are restored and the skin
-    /// set.
-    ///
-    /// Errors: no lists kept (`skin`), or not one position per particle (`pair list origin`).
-    pub fn restore_pair_list_origin(&mut self, origin: &[DVec3]) -> Result<(), ConfigError> {
-        if self.list == ListState::Off {
-            return Err(ConfigError::OutOfRange {
-                field: "skin",
-                value: 0.0,
-                allowed: "a skin > 0 set before restoring a pair list",
-            });
-        }
-        if origin.len() != self.len {
-            return Err(ConfigError::LengthMismatch {
-                what: "pair list origin",
-                expected: self.len,
-                got: origin.len(),
-            });
-        }
-        let n = self.len;
-        self.store.buffers().list_origin[..n].copy_from_slice(origin);
-        self.list = ListState::Restored;
-        self.fixed_valid = false;
-        // The list is rebuilt with the kinds restored before it.
-        self.list_kinds = self.physics.kinds;
-        self.fresh = false;
-        Ok(())
-    }
-
-    /// Keeps the pair lists off as they were when a checkpoint was taken after an overflow
-    /// ([`Self::pair_list_overflowed`]): the resumed run searches the cells at every step,
-    /// as the interrupted one did, and continues bitwise. Call it after the skin is set.
-    pub fn restore_pair_list_overflow(&mut self) {
-        self.list = ListState::Off;
-        self.list_overflowed = true;
-        self.fixed_valid = false;
-        self.fresh = false;
     }
 
     /// The pair list no longer matches the particles: rebuild it at the next grid update.
@@ -674,7 +652,7 @@ impl<S: Storage> Simulation<S> {
         self.steps
     }
 
-    /// Sets the clock (restoring a checkpoint).
+    /// Sets the clock (a checkpoint's is restored with the rest by [`Self::restore`]).
     pub fn set_clock(&mut self, time: f64, steps: u64) -> Result<(), ConfigError> {
         check("time", time, true, "")?;
         self.time = time;
@@ -744,7 +722,7 @@ impl<S: Storage> Simulation<S> {
     /// The accelerations the next step starts from, or `None` when it will compute them
     /// afresh (after a change of a viscous fluid's velocities, of gravity, kinds or walls).
     /// What a checkpoint saves so that a resumed run continues bitwise
-    /// ([`Self::restore_accelerations`]).
+    /// ([`Self::restore`]).
     pub fn accelerations_for_next_step(&self) -> Option<&[DVec3]> {
         (self.acc_state() != AccState::Stale).then(|| self.accelerations())
     }
@@ -911,43 +889,6 @@ impl<S: Storage> Simulation<S> {
             }
             self.velocities_changed();
         }
-        Ok(())
-    }
-
-    /// Overwrites `a(t)` of every particle (restoring a checkpoint) and marks it current.
-    pub fn restore_accelerations(&mut self, acc: &[DVec3]) -> Result<(), ConfigError> {
-        if acc.len() != self.len {
-            return Err(ConfigError::LengthMismatch {
-                what: "accelerations",
-                expected: self.len,
-                got: acc.len(),
-            });
-        }
-        if acc.iter().any(|a| !a.is_finite()) {
-            return Err(ConfigError::NonFinite {
-                field: "accelerations",
-            });
-        }
-        self.store.buffers().acc[..self.len].copy_from_slice(acc);
-        self.accelerations_computed();
-        Ok(())
-    }
-
-    /// Sets every particle's id and the id the next added particle gets (restoring a
-    /// checkpoint). Ids need not be unique for the core; a checkpoint's are.
-    pub fn restore_ids(&mut self, ids: &[u32], next_id: u32) -> Result<(), ConfigError> {
-        if ids.len() != self.len {
-            return Err(ConfigError::LengthMismatch {
-                what: "ids",
-                expected: self.len,
-                got: ids.len(),
-            });
-        }
-        self.store.buffers().id[..self.len].copy_from_slice(ids);
-        self.list_stale();
-        // Ids order the sort, which the fixed densities must follow.
-        self.fixed_valid = false;
-        self.next_id = next_id;
         Ok(())
     }
 
@@ -1546,8 +1487,15 @@ mod tests {
             })
             .unwrap();
         }
-        sim.restore_ids(from.ids(), from.next_id()).unwrap();
-        sim.set_clock(from.time(), from.steps()).unwrap();
+        sim.restore(&Restore {
+            ids: from.ids(),
+            next_id: from.next_id(),
+            time: from.time(),
+            steps: from.steps(),
+            accelerations: None,
+            pair_list: SavedPairList::Off,
+        })
+        .unwrap();
         sim
     }
 
@@ -1767,24 +1715,112 @@ mod tests {
             sim.set_velocity(0, DVec3::new(f64::NAN, 0.0, 0.0)),
             Err(ConfigError::NonFinite { field: "velocity" })
         );
+        let saved = Restore {
+            ids: &[7],
+            next_id: 8,
+            time: 1.5,
+            steps: 3,
+            accelerations: Some(&[DVec3::X]),
+            pair_list: SavedPairList::Off,
+        };
         for got in [0, 2] {
-            assert_eq!(
-                sim.restore_accelerations(&vec![DVec3::ZERO; got]),
-                Err(ConfigError::LengthMismatch {
-                    what: "accelerations",
-                    expected: 1,
-                    got
-                })
-            );
-            assert_eq!(
-                sim.restore_ids(&vec![0; got], 1),
-                Err(ConfigError::LengthMismatch {
-                    what: "ids",
-                    expected: 1,
-                    got
-                })
-            );
+            let acc = vec![DVec3::ZERO; got];
+            let ids = vec![0; got];
+            let origin = vec![DVec3::ONE; got];
+            for (what, bad) in [
+                (
+                    "accelerations",
+                    Restore {
+                        accelerations: Some(&acc),
+                        ..saved
+                    },
+                ),
+                ("ids", Restore { ids: &ids, ..saved }),
+                (
+                    "pair list origin",
+                    Restore {
+                        pair_list: SavedPairList::Skin {
+                            skin: 0.1,
+                            origin: Some(&origin),
+                        },
+                        ..saved
+                    },
+                ),
+            ] {
+                let e = sim.restore(&bad).unwrap_err();
+                assert_eq!(
+                    e,
+                    ConfigError::LengthMismatch {
+                        what,
+                        expected: 1,
+                        got
+                    }
+                );
+                assert!(e.to_string().contains(what), "{e}");
+            }
         }
+        let nan = [DVec3::new(f64::NAN, 0.0, 0.0)];
+        for (field, bad) in [
+            (
+                "time",
+                Restore {
+                    time: f64::INFINITY,
+                    ..saved
+                },
+            ),
+            (
+                "accelerations",
+                Restore {
+                    accelerations: Some(&nan),
+                    ..saved
+                },
+            ),
+            (
+                "pair list origin",
+                Restore {
+                    pair_list: SavedPairList::Skin {
+                        skin: 0.1,
+                        origin: Some(&nan),
+                    },
+                    ..saved
+                },
+            ),
+        ] {
+            assert_eq!(sim.restore(&bad), Err(ConfigError::NonFinite { field }));
+        }
+        for skin in [0.0, -1.0, f64::NAN] {
+            let bad = Restore {
+                pair_list: SavedPairList::Skin { skin, origin: None },
+                ..saved
+            };
+            let e = sim.restore(&bad).unwrap_err();
+            assert!(e.to_string().contains("skin"), "{e}");
+        }
+        // No pair-list storage lent: refused by name, before anything changed.
+        let bad = Restore {
+            pair_list: SavedPairList::Skin {
+                skin: 0.1,
+                origin: None,
+            },
+            ..saved
+        };
+        assert!(matches!(
+            sim.restore(&bad),
+            Err(ConfigError::BufferTooSmall {
+                buffer: "pair list origin",
+                ..
+            })
+        ));
+        assert_eq!(
+            (sim.ids(), sim.next_id(), sim.time(), sim.steps()),
+            (&[0][..], 1, 0.0, 0)
+        );
+        sim.restore(&saved).unwrap();
+        assert_eq!(
+            (sim.ids(), sim.next_id(), sim.time(), sim.steps()),
+            (&[7][..], 8, 1.5, 3)
+        );
+        assert_eq!(sim.accelerations_for_next_step(), Some(&[DVec3::X][..]));
     }
 
     #[test]

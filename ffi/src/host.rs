@@ -17,9 +17,8 @@ use meniscus::run::checkpoint::Checkpoint;
 use meniscus::run::state::{apply_walls, wall_mask, State};
 use meniscus::scenario::check::WallDef;
 use meniscus::Scenario;
-use meniscus_core::kinds::KindId;
 use meniscus_core::storage::Storage;
-use meniscus_core::{Particle, Simulation};
+use meniscus_core::Simulation;
 use std::path::Path;
 
 /// What a handle holds for the host. Empty (and allocation-free) for simulations made from
@@ -56,16 +55,18 @@ fn checkpoint_failure(e: CheckpointError) -> Failure {
     Failure::new(status, format_args!("{e}"))
 }
 
-/// A heap simulation holding `state`.
+/// A heap simulation holding `state`, with pair-list storage for its skin; `status` for a
+/// state the core refuses.
 fn make(
     state: State,
     scenario: String,
     snapshots: Vec<(f64, u64)>,
+    status: Status,
 ) -> Result<*mut Handle, Failure> {
     let c = checked_config(state.config, state.len())?;
-    let h = new_heap(&c)?;
+    let h = new_heap(&c, state.pair_list_entries())?;
     // SAFETY: a fresh live handle that nothing else refers to.
-    match fill(unsafe { &mut *h }, state, scenario, snapshots) {
+    match fill(unsafe { &mut *h }, state, scenario, snapshots, status) {
         Ok(()) => Ok(h),
         Err(e) => {
             // SAFETY: as above; freed once.
@@ -75,30 +76,18 @@ fn make(
     }
 }
 
-/// What `meniscus::run::state::State::instantiate` does, over the handle's own buffers.
+/// `meniscus::run::state::State::instantiate`, over the handle's own buffers: the same
+/// [`State::fill`] (kinds, walls, particles, and `Simulation::restore` with the pair lists).
 fn fill(
     h: &mut Handle,
     state: State,
     scenario: String,
     snapshots: Vec<(f64, u64)>,
+    status: Status,
 ) -> Result<(), Failure> {
-    let sim = &mut h.sim;
-    *sim.kinds_mut() = state.kinds;
-    apply_walls(sim, &state.walls, state.beta_max, state.time)
-        .map_err(|e| host_failure(Status::InvalidParameter, e))?;
-    for i in 0..state.len() {
-        sim.add_particle(Particle {
-            pos: state.pos[i],
-            vel: state.vel[i],
-            kind: KindId(state.kind[i]),
-        })?;
-    }
-    // Ids and the next id as saved (adding renumbered them 0, 1, 2, ...).
-    sim.restore_ids(&state.id, state.next_id)?;
-    sim.set_clock(state.time, state.steps)?;
-    if let Some(acc) = &state.acc {
-        sim.restore_accelerations(acc)?;
-    }
+    state
+        .fill(&mut h.sim)
+        .map_err(|e| host_failure(status, e))?;
     h.host = HostParts {
         scenario,
         snapshots,
@@ -110,14 +99,21 @@ fn fill(
     Ok(())
 }
 
+/// The skin of the pair lists a scenario's run keeps (`kernel.skin`, a length: the particle
+/// protocol's, the one `meniscus run` steps a C checkpoint with).
+fn scenario_skin(scenario: &Scenario) -> f64 {
+    scenario.kernel.skin
+}
+
 /// `meniscus_sim_from_scenario`.
 pub(crate) fn from_scenario(text: &str) -> Result<*mut Handle, Failure> {
     let scenario = Scenario::from_toml(text).map_err(scenario_failure)?;
     let experiment = scenario.validate().map_err(scenario_failure)?;
-    let state = experiment
+    let mut state = experiment
         .initial_state()
         .map_err(|e| host_failure(Status::InvalidScenario, e))?;
-    make(state, text.to_string(), Vec::new())
+    state.skin = scenario_skin(&scenario);
+    make(state, text.to_string(), Vec::new(), Status::InvalidScenario)
 }
 
 /// The walls of a simulation whose walls were set through the C API.
@@ -157,8 +153,19 @@ pub(crate) fn save(h: &Handle, path: &Path) -> Result<(), Failure> {
 
 /// `meniscus_sim_load_checkpoint`.
 pub(crate) fn load(path: &Path) -> Result<*mut Handle, Failure> {
-    let c = Checkpoint::read(path).map_err(checkpoint_failure)?;
-    make(c.state, c.scenario, c.snapshots)
+    let mut c = Checkpoint::read(path).map_err(checkpoint_failure)?;
+    // The skin is the scenario's, not stored (as `meniscus run --resume` takes it); the
+    // build positions and an overflow are in the checkpoint.
+    if !c.scenario.is_empty() {
+        let scenario = Scenario::from_toml(&c.scenario).map_err(|e| {
+            Failure::new(
+                Status::InvalidCheckpoint,
+                format_args!("the checkpoint's scenario: {e}"),
+            )
+        })?;
+        c.state.skin = scenario_skin(&scenario);
+    }
+    make(c.state, c.scenario, c.snapshots, Status::InvalidCheckpoint)
 }
 
 /// The C wall functions take over from a scenario's wall schedule.

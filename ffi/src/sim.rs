@@ -28,7 +28,7 @@ use core::ffi::{c_char, c_void};
 use core::ptr;
 use core::slice;
 use meniscus_core::storage::{Buffers, BuffersRef, Storage};
-use meniscus_core::{Config, Simulation};
+use meniscus_core::{Config, DVec3, Simulation};
 use std::alloc;
 
 /// An opaque simulation. Made by `meniscus_sim_new` (heap) or `meniscus_sim_init_in` (caller
@@ -61,6 +61,11 @@ pub(crate) struct BlockStorage {
     /// The reflecting surfaces' heights (`meniscus_sim_set_surfaces`), on the heap: empty
     /// until set.
     surfaces: Vec<f64>,
+    /// Pair-list storage (`Buffers::with_pair_list`), on the heap: empty unless the handle
+    /// was made from a scenario or checkpoint with a skin.
+    list_origin: Vec<DVec3>,
+    list_fixed: Vec<f64>,
+    pair_list: Vec<u32>,
 }
 
 impl BlockStorage {
@@ -83,6 +88,11 @@ impl Storage for BlockStorage {
         let mem = unsafe { slice::from_raw_parts_mut(self.ptr.as_ptr(), self.bytes) };
         Buffers::in_memory(mem, self.particles, self.cells)
             .expect("checked in `place`")
+            .with_pair_list(
+                &mut self.list_origin,
+                &mut self.list_fixed,
+                &mut self.pair_list,
+            )
             .with_surfaces(&mut self.surfaces)
     }
 
@@ -98,6 +108,7 @@ impl Storage for BlockStorage {
         let mem = unsafe { slice::from_raw_parts(self.ptr.as_ptr(), self.bytes) };
         BuffersRef::in_memory(mem, self.particles, self.cells)
             .expect("checked in `place`")
+            .with_list_origin(&self.list_origin)
             .with_surfaces(&self.surfaces)
     }
 }
@@ -140,8 +151,9 @@ pub(crate) fn need<T>(p: *const T, name: &str) -> Result<(), Failure> {
     }
 }
 
-/// Makes a handle in a fresh heap block.
-pub(crate) fn new_heap(c: &Checked) -> Result<*mut Handle, Failure> {
+/// Makes a handle in a fresh heap block, with `list_entries` pair-list entries per particle
+/// lent on the heap (0: none).
+pub(crate) fn new_heap(c: &Checked, list_entries: usize) -> Result<*mut Handle, Failure> {
     let l = layout_of(c)?;
     let Ok(mem) = alloc::Layout::from_size_align(l.total, MENISCUS_SIM_ALIGN) else {
         return fail!(
@@ -157,13 +169,14 @@ pub(crate) fn new_heap(c: &Checked) -> Result<*mut Handle, Failure> {
     }
     let owner = Owner::Heap { size: l.total };
     // SAFETY: a fresh, aligned block of `l.total` bytes owned by the new handle.
-    unsafe { place(block, &l, c.config, owner) }.inspect_err(|_| {
+    unsafe { place(block, &l, c.config, owner, list_entries) }.inspect_err(|_| {
         // SAFETY: allocated just above with `mem`; nothing refers to it.
         unsafe { alloc::dealloc(block, mem) };
     })
 }
 
-/// Makes a handle in `block`.
+/// Makes a handle in `block`, with `list_entries` pair-list entries per particle on the heap
+/// (0: none, and no heap use).
 ///
 /// # Safety
 /// `block` is aligned to `MENISCUS_SIM_ALIGN`, valid for writes of `layout.total` bytes, not
@@ -173,6 +186,7 @@ unsafe fn place(
     layout: &Layout,
     config: Config,
     owner: Owner,
+    list_entries: usize,
 ) -> Result<*mut Handle, Failure> {
     // SAFETY: the buffer region lies inside the block (Layout::new), after the handle and
     // disjoint from it; zeroing it makes its bytes initialised.
@@ -181,13 +195,31 @@ unsafe fn place(
         region.write_bytes(0, layout.buffer_bytes);
         region
     };
-    let storage = BlockStorage {
+    let mut storage = BlockStorage {
         ptr: ptr::NonNull::new(region).expect("inside a non-null block"),
         bytes: layout.buffer_bytes,
         particles: layout.particles,
         cells: layout.cells,
         surfaces: Vec::new(),
+        list_origin: Vec::new(),
+        list_fixed: Vec::new(),
+        pair_list: Vec::new(),
     };
+    if list_entries > 0 {
+        let n = layout.particles;
+        let Some(words) = n
+            .checked_mul(list_entries)
+            .and_then(|w| w.checked_add(n + 1))
+        else {
+            return fail!(
+                InvalidParameter,
+                "a pair list of {list_entries} entries for each of {n} particles is too large"
+            );
+        };
+        storage.list_origin = vec![DVec3::ZERO; 2 * n];
+        storage.list_fixed = vec![0.0; n];
+        storage.pair_list = vec![0; words];
+    }
     // The checks of the core's layout (alignment, length), once; later views repeat them.
     storage.check()?;
     let sim = Simulation::new(config, storage)?;
@@ -232,7 +264,7 @@ pub unsafe extern "C" fn meniscus_sim_new(
         need(params, "params")?;
         // SAFETY: as in meniscus_cells_needed.
         let c = check_params(&unsafe { read_params(params)? })?;
-        let h = new_heap(&c)?;
+        let h = new_heap(&c, 0)?;
         // SAFETY: non-null and writable by contract.
         unsafe { out.write(h.cast()) };
         Ok(())
@@ -287,7 +319,7 @@ pub unsafe extern "C" fn meniscus_sim_init_in(
             );
         }
         // SAFETY: aligned and at least `l.total` bytes, lent to the handle by contract.
-        let h = unsafe { place(memory.cast(), &l, c.config, Owner::Caller)? };
+        let h = unsafe { place(memory.cast(), &l, c.config, Owner::Caller, 0)? };
         // SAFETY: non-null and writable by contract.
         unsafe { out.write(h.cast()) };
         Ok(())

@@ -525,8 +525,15 @@ pub fn run_ranked(
     let mut storage = HostStorage::for_config(&config, room)
         .map_err(|e| crate::error::HostError::Core(e.to_string()))?;
     let mut sim = bench_sim(config, &mut storage, &mine, setup.lanes);
-    sim.restore_ids(&ids, n as u32)
-        .map_err(|e| crate::error::HostError::Core(e.to_string()))?;
+    sim.restore(&meniscus_core::Restore {
+        ids: &ids,
+        next_id: n as u32,
+        time: 0.0,
+        steps: 0,
+        accelerations: None,
+        pair_list: meniscus_core::SavedPairList::Off,
+    })
+    .map_err(|e| crate::error::HostError::Core(e.to_string()))?;
     let step_err = |e: crate::decomp::DecompError| crate::error::HostError::Core(e.to_string());
     rank.evaluate(&mut sim, &ex).map_err(step_err)?;
     let dt = 0.5 * rank.stable_dt(&sim)?;

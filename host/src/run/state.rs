@@ -4,15 +4,16 @@
 //!
 //! Restoring follows the core's contract for velocity Verlet \[14\]-\[15\]: positions, velocities
 //! and `a(t)` are the whole dynamic state (`v*` and the densities \[9\] are recomputed inside
-//! the next step); [`Simulation::restore_accelerations`] marks `a(t)` current without a force
-//! evaluation, so the next step is the same as in the uninterrupted run.
+//! the next step); [`Simulation::restore`] puts back the ids, the clock, `a(t)` (current,
+//! without a force evaluation) and the pair lists in one call, so the next step is the same as
+//! in the uninterrupted run.
 
 use crate::error::HostError;
 use crate::run::storage::HostStorage;
 use crate::scenario::check::WallDef;
 use meniscus_core::kinds::{KindId, KindTable};
 use meniscus_core::storage::{Buffers, Storage};
-use meniscus_core::{Config, DVec3, Particle, Simulation};
+use meniscus_core::{Config, DVec3, Particle, Restore, SavedPairList, Simulation};
 
 /// A run's full state.
 #[derive(Clone, Debug, PartialEq)]
@@ -62,7 +63,7 @@ pub const LIST_NEIGHBOURS: f64 = 400.0;
 /// kernel range), with a note. The same for the same box, so a resumed run gets it too.
 fn fitted_skin<S: Storage>(skin: f64, sim: &Simulation<S>) -> f64 {
     let limit = sim.pair_list_skin_limit();
-    if skin < limit {
+    if skin <= 0.0 || skin < limit {
         return skin;
     }
     let fitted = if limit > 3e-3 * sim.config().h {
@@ -125,20 +126,28 @@ impl State {
         self.pos.is_empty()
     }
 
+    /// The pair-list entries per particle to lend for this state's skin (0 without lists):
+    /// [`Buffers::pair_list_words_per_particle`] at [`LIST_NEIGHBOURS`].
+    pub fn pair_list_entries(&self) -> usize {
+        if self.skin > 0.0 {
+            Buffers::pair_list_words_per_particle(
+                self.config.dim,
+                LIST_NEIGHBOURS,
+                self.skin,
+                3.0 * self.config.h,
+            )
+        } else {
+            0
+        }
+    }
+
     /// Storage with room for these particles plus `spare`.
     pub fn storage(&self, spare: usize) -> Result<HostStorage, HostError> {
         let store = HostStorage::for_config(&self.config, self.len() + spare)
             .map_err(|e| core_err("config", e))?;
         if self.skin > 0.0 {
             // Lent generously: only the entries a list fills become resident.
-            let support = 3.0 * self.config.h;
-            let per = Buffers::pair_list_words_per_particle(
-                self.config.dim,
-                LIST_NEIGHBOURS,
-                self.skin,
-                support,
-            );
-            return Ok(store.with_pair_list(per));
+            return Ok(store.with_pair_list(self.pair_list_entries()));
         }
         Ok(store)
     }
@@ -163,9 +172,19 @@ impl State {
             Simulation::new(self.config, store.buffers()).map_err(|e| core_err("config", e))?;
         sim.set_boundary_pressure_floor(floor)
             .map_err(|e| core_err("boundary pressure floor", e))?;
+        self.fill(&mut sim)?;
+        Ok(sim)
+    }
+
+    /// Puts this state into `sim`, a new simulation of its config with room for its
+    /// particles (and, with a skin, [`Self::pair_list_entries`] of pair-list storage): the
+    /// kinds, the walls active at its time, the particles, then [`Simulation::restore`] with
+    /// the skin fitted to the box (a note if it had to be reduced). Any storage: the host's
+    /// and the C interface's handles both come through here.
+    pub fn fill<S: Storage>(&self, sim: &mut Simulation<S>) -> Result<(), HostError> {
         // The table is plain data: copying it keeps every mass, viscosity and `s_ij` bit.
         *sim.kinds_mut() = self.kinds;
-        apply_walls(&mut sim, &self.walls, self.beta_max, self.time)?;
+        apply_walls(sim, &self.walls, self.beta_max, self.time)?;
         for i in 0..self.len() {
             sim.add_particle(Particle {
                 pos: self.pos[i],
@@ -174,26 +193,32 @@ impl State {
             })
             .map_err(|e| core_err(&format!("particle {i}"), e))?;
         }
-        sim.restore_ids(&self.id, self.next_id)
-            .map_err(|e| core_err("ids", e))?;
-        sim.set_clock(self.time, self.steps)
-            .map_err(|e| core_err("clock", e))?;
-        if let Some(acc) = &self.acc {
-            sim.restore_accelerations(acc)
-                .map_err(|e| core_err("accelerations", e))?;
-        }
-        let skin = fitted_skin(self.skin, &sim);
-        if skin > 0.0 {
-            sim.set_pair_list_skin(skin)
-                .map_err(|e| core_err(&format!("skin {skin}"), e))?;
-            if self.lists_overflowed {
-                sim.restore_pair_list_overflow();
-            } else if let Some(origin) = &self.list_origin {
-                sim.restore_pair_list_origin(origin)
-                    .map_err(|e| core_err("pair list origin", e))?;
+        let skin = fitted_skin(self.skin, sim);
+        sim.restore(&self.saved(skin))
+            .map_err(|e| core_err("restoring the saved state", e))
+    }
+
+    /// What [`Simulation::restore`] takes from this state, with lists of skin `skin` (0: none;
+    /// the skin this state's run uses, fitted to the box).
+    pub fn saved(&self, skin: f64) -> Restore<'_> {
+        let pair_list = if skin <= 0.0 {
+            SavedPairList::Off
+        } else if self.lists_overflowed {
+            SavedPairList::Overflowed
+        } else {
+            SavedPairList::Skin {
+                skin,
+                origin: self.list_origin.as_deref(),
             }
+        };
+        Restore {
+            ids: &self.id,
+            next_id: self.next_id,
+            time: self.time,
+            steps: self.steps,
+            accelerations: self.acc.as_deref(),
+            pair_list,
         }
-        Ok(sim)
     }
 
     /// Captures `sim` (with the experiment's walls, which are not readable back unnormalised).
