@@ -277,3 +277,69 @@ fn ids_and_the_next_id_survive_a_checkpoint() {
     free(a);
     free(b);
 }
+
+/// drop-2d with pair lists of skin `skin` (a length).
+fn drop_with_skin(skin: f64) -> String {
+    let text = meniscus::scenario::builtin::text("drop-2d").unwrap();
+    let with = text.replacen("range = 1.0 ", &format!("range = 1.0\nskin = {skin} "), 1);
+    assert_ne!(with, text, "drop-2d sets its kernel range");
+    with
+}
+
+/// The host's own simulation of `text`, as `meniscus run` instantiates it, after `steps`.
+fn host_bits(text: &str, steps: u64) -> (u64, Vec<u64>) {
+    let scenario = meniscus::Scenario::from_toml(text).unwrap();
+    let mut state = scenario.validate().unwrap().initial_state().unwrap();
+    state.skin = scenario.kernel.skin;
+    let mut store = state.storage(0).unwrap();
+    let mut sim = state.instantiate(&mut store).unwrap();
+    assert_eq!(sim.pair_list_skin(), scenario.kernel.skin);
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    let bits = sim
+        .positions()
+        .iter()
+        .chain(sim.velocities())
+        .flat_map(|p| [p.x, p.y, p.z])
+        .map(f64::to_bits)
+        .collect();
+    (sim.steps(), bits)
+}
+
+#[test]
+fn a_checkpoint_with_pair_lists_resumes_bit_for_bit_from_c() {
+    let text = drop_with_skin(0.3);
+    let whole = from_scenario(&text).unwrap();
+    step(whole, 12);
+    // The C handle keeps the lists the host keeps: the same bits as the host's run, which
+    // differ from a run without lists in the last bits.
+    let with_lists = host_bits(&text, 12);
+    assert_eq!(state_bits(whole), with_lists);
+    assert_ne!(state_bits(whole), host_bits(&drop_with_skin(0.0), 12));
+    for stop in [1, 5, 9] {
+        let a = from_scenario(&text).unwrap();
+        step(a, stop);
+        let path = tmp(&format!("ffi-lists-{stop}.ckpt"));
+        // SAFETY: live handle, NUL-terminated path, writable out.
+        let b = unsafe {
+            assert_eq!(
+                meniscus_sim_save_checkpoint(a, path.as_ptr()),
+                MENISCUS_STATUS_OK
+            );
+            let mut b = ptr::null_mut();
+            assert_eq!(
+                meniscus_sim_load_checkpoint(path.as_ptr(), &mut b),
+                MENISCUS_STATUS_OK,
+                "{}",
+                last_error(ptr::null())
+            );
+            b
+        };
+        step(b, 12 - stop);
+        assert_eq!(state_bits(b), state_bits(whole), "stopped at step {stop}");
+        free(a);
+        free(b);
+    }
+    free(whole);
+}
