@@ -38,7 +38,7 @@ pub struct BenchSetup {
     pub threads: usize,
     /// The lanes of the pair passes (`meniscus_core::simd`): `Lanes::detect()` normally.
     pub lanes: meniscus_core::Lanes,
-    /// The pair lists' skin in units of `h` (0: search the cells at every step).
+    /// The pair lists' skin, a length (0: search the cells at every step; `h` is 1/3).
     pub skin: f64,
 }
 
@@ -63,8 +63,10 @@ pub struct BenchResult {
     pub eos: String,
     /// The lanes the pair passes ran on: `scalar`, `avx2` or `avx2+avx512`.
     pub lanes: String,
-    /// The pair lists' skin in units of `h` (0: none).
+    /// The pair lists' skin, a length (0: none).
     pub skin: f64,
+    /// The smoothing length `h` of the box (the skin over it is the skin in units of h).
+    pub h: f64,
     /// Pair lists built over the timed steps.
     pub list_builds: u64,
     /// A step that rebuilds its pair list, in mean timed steps (0 without lists).
@@ -179,8 +181,8 @@ fn bench_grid(setup: &BenchSetup) -> (usize, f64, &'static str) {
         Dim::Three => (setup.particles as f64).cbrt(),
     };
     // At least three supports per periodic axis, and three of the pair lists' reach (the
-    // support and the skin, `setup.skin` h with h = 1/3).
-    let least = 3.0 * (1.0 + setup.skin / 3.0);
+    // support 1 (3h with h = 1/3) and the skin, a length).
+    let least = 3.0 * (1.0 + setup.skin);
     let m = (per_axis.round() as usize).max((least / dx).ceil() as usize);
     let eos_name = if setup.neighbors < 200.0 {
         "fracture"
@@ -222,7 +224,7 @@ pub fn memory_estimate(setup: &BenchSetup) -> (f64, f64) {
             + Buffers::PAIR_MARKS_PER_PARTICLE) as f64
         + cells * Buffers::BYTES_PER_CELL as f64;
     let mut lent = 0.0;
-    let skin = setup.skin * config.h;
+    let skin = setup.skin;
     if skin > 0.0 {
         resident += n * (2 * std::mem::size_of::<DVec3>() + 8) as f64;
         let per =
@@ -240,7 +242,7 @@ pub fn check_memory(setup: &BenchSetup) -> Result<(), crate::error::HostError> {
         None => Ok(()),
         Some(what) => Err(crate::error::HostError::Memory(format!(
             "--particles {} with --neighbors {} needs {what}: give fewer --particles, fewer \
-             --neighbors or a smaller --skin",
+             --neighbors or a smaller --skin-length",
             setup.particles, setup.neighbors
         ))),
     }
@@ -254,15 +256,16 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::error::HostError> {
     let (config, pos, eos_name) = bench_box(&setup);
     let n = pos.len();
     let mut storage = HostStorage::for_config(&config, n).expect("benchmark box is valid");
-    let skin = setup.skin * config.h;
+    let skin = setup.skin;
     if skin > 0.0 {
         let per = Buffers::pair_list_words_per_particle(dim, setup.neighbors, skin, 3.0 * config.h);
         storage = storage.with_pair_list(per);
     }
     let mut sim = bench_sim(config, &mut storage, &pos, setup.lanes);
     if skin > 0.0 {
-        sim.set_pair_list_skin(skin)
-            .map_err(|e| crate::error::HostError::Core(format!("--skin {}: {e}", setup.skin)))?;
+        sim.set_pair_list_skin(skin).map_err(|e| {
+            crate::error::HostError::Core(format!("--skin-length {}: {e}", setup.skin))
+        })?;
     }
     drop(pos);
     sim.evaluate(&ex);
@@ -345,6 +348,7 @@ pub fn run(setup: BenchSetup) -> Result<BenchResult, crate::error::HostError> {
         eos: eos_name.to_string(),
         lanes: setup.lanes.name().to_string(),
         skin: setup.skin,
+        h: config.h,
         list_builds: builds,
         rebuild_cost,
         lists_overflowed: overflowed,

@@ -126,10 +126,14 @@ enum Command {
         /// or none. The results are the same bits; only the speed differs.
         #[arg(long, value_enum, default_value_t = LanesArg::Auto)]
         lanes: LanesArg,
-        /// The pair lists' skin in units of h: lists of partners within 3h + skin kept until
-        /// a particle has moved half of it (0: search the cells at every step).
-        #[arg(long, default_value_t = 0.3)]
-        skin: f64,
+        /// The pair lists' skin, a length (h = 1/3: the default 0.1 is 0.3 h), as
+        /// `kernel.skin` and `invasion.skin` in a scenario: lists of partners within 3h + skin
+        /// kept until a particle has moved half of it (0: search the cells at every step).
+        #[arg(long, default_value_t = 0.1)]
+        skin_length: f64,
+        /// Refused: the skin in units of h, replaced by `--skin-length` (a length).
+        #[arg(long, hide = true)]
+        skin: Option<f64>,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -385,6 +389,19 @@ fn validate(
     Ok(())
 }
 
+/// `meniscus bench --skin`, in units of h until it became `--skin-length` (a length): refused
+/// rather than read in the new unit.
+fn old_skin(skin: Option<f64>) -> Result<()> {
+    match skin {
+        None => Ok(()),
+        Some(s) => anyhow::bail!(
+            "--skin is gone: it was in units of h; give --skin-length, a length as \
+             kernel.skin and invasion.skin (h = 1/3: --skin {s} is --skin-length {})",
+            (s / 3.0 * 1e6).round() / 1e6
+        ),
+    }
+}
+
 fn bench(setup: meniscus::bench::BenchSetup, json: bool) -> Result<()> {
     let (neighbors, skin) = (setup.neighbors, setup.skin);
     anyhow::ensure!(
@@ -392,8 +409,8 @@ fn bench(setup: meniscus::bench::BenchSetup, json: bool) -> Result<()> {
         "--neighbors {neighbors} is out of range: give 20 to 600"
     );
     anyhow::ensure!(
-        skin.is_finite() && (0.0..=3.0).contains(&skin),
-        "--skin {skin} is out of range: give 0 (no lists) to 3 (in units of h)"
+        skin.is_finite() && (0.0..=1.0).contains(&skin),
+        "--skin-length {skin} is out of range: give 0 (no lists) to 1 (a kernel range 3h)"
     );
     let mut ranks = Ranks::start()?;
     if ranks.comm().size() > 1 {
@@ -447,7 +464,7 @@ fn bench(setup: meniscus::bench::BenchSetup, json: bool) -> Result<()> {
                 "passes": passes,
                 "eos": r.eos,
                 "lanes": r.lanes,
-                "skin": r.skin,
+                "skin_length": r.skin,
                 "list_builds": r.list_builds,
                 "rebuild_cost": r.rebuild_cost,
                 "lists_overflowed": r.lists_overflowed,
@@ -473,15 +490,16 @@ fn bench(setup: meniscus::bench::BenchSetup, json: bool) -> Result<()> {
         }
         if r.skin > 0.0 {
             say!(
-                "  pair lists         skin {} h, {} built in the timed steps; a step that rebuilds costs {:.2} steps",
+                "  pair lists         skin {} ({} h), {} built in the timed steps; a step that rebuilds costs {:.2} steps",
                 r.skin,
+                (r.skin / r.h * 1e6).round() / 1e6,
                 r.list_builds,
                 r.rebuild_cost
             );
         }
         if r.lists_overflowed {
             say!(
-                "  pair lists         outgrew their storage and were turned off: a smaller --skin"
+                "  pair lists         outgrew their storage and were turned off: a smaller --skin-length"
             );
         }
     }
@@ -602,24 +620,27 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             steps,
             threads,
             lanes,
+            skin_length,
             skin,
             json,
-        }) => ok(bench(
-            meniscus::bench::BenchSetup {
-                dim: if dim == 2 {
-                    meniscus_core::domain::Dim::Two
-                } else {
-                    meniscus_core::domain::Dim::Three
+        }) => ok(old_skin(skin).and_then(|()| {
+            bench(
+                meniscus::bench::BenchSetup {
+                    dim: if dim == 2 {
+                        meniscus_core::domain::Dim::Two
+                    } else {
+                        meniscus_core::domain::Dim::Three
+                    },
+                    particles: particles as usize,
+                    neighbors,
+                    steps,
+                    threads: usize::from(threads),
+                    lanes: lanes.lanes(),
+                    skin: skin_length,
                 },
-                particles: particles as usize,
-                neighbors,
-                steps,
-                threads: usize::from(threads),
-                lanes: lanes.lanes(),
-                skin,
-            },
-            json,
-        )),
+                json,
+            )
+        })),
         Some(Command::Scenarios) => {
             for (name, line, _) in meniscus::scenario::builtin::BUILTINS {
                 say!("{name:<30} {line}");

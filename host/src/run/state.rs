@@ -60,18 +60,19 @@ pub const LIST_NEIGHBOURS: f64 = 400.0;
 
 /// The skin a run's lists get: `skin`, or less where a periodic axis is too short for it
 /// ([`Simulation::pair_list_skin_limit`]: 99% of the limit, none below a thousandth of the
-/// kernel range), with a note. The same for the same box, so a resumed run gets it too.
-fn fitted_skin<S: Storage>(skin: f64, sim: &Simulation<S>) -> f64 {
+/// kernel range), with the note that says so (`None` when `skin` fits, or is 0). The same for
+/// the same box, so a resumed run gets it too.
+pub fn fit_skin<S: Storage>(skin: f64, sim: &Simulation<S>) -> (f64, Option<String>) {
     let limit = sim.pair_list_skin_limit();
     if skin <= 0.0 || skin < limit {
-        return skin;
+        return (skin, None);
     }
     let fitted = if limit > 3e-3 * sim.config().h {
         0.99 * limit
     } else {
         0.0
     };
-    crate::note!(
+    let note = format!(
         "pair lists: a skin of {skin} does not fit the shortest periodic axis (at least 2.5 \
          times the kernel range plus the skin); {}",
         if fitted > 0.0 {
@@ -80,6 +81,15 @@ fn fitted_skin<S: Storage>(skin: f64, sim: &Simulation<S>) -> f64 {
             "the cells are searched at every step".to_string()
         }
     );
+    (fitted, Some(note))
+}
+
+/// [`fit_skin`], its note printed.
+fn fitted_skin<S: Storage>(skin: f64, sim: &Simulation<S>) -> f64 {
+    let (fitted, note) = fit_skin(skin, sim);
+    if let Some(note) = note {
+        crate::note!("{note}");
+    }
     fitted
 }
 

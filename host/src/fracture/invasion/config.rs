@@ -125,11 +125,13 @@ pub struct InvasionConfig {
     /// Optional in a file (default 200).
     #[serde(default = "default_checkpoint_every")]
     pub checkpoint_every: u64,
-    /// The pair lists' skin (units of 3h; 0: search the cells at every step): lists of the
+    /// The pair lists' skin, a length as `kernel.skin` and `meniscus bench --skin-length`
+    /// (0: search the cells at every step; the kernel range 3h is 1 here): lists of the
     /// partners within `1 + skin` kept until a particle has moved half of it (MODEL.md,
     /// "Neighbour search"). Only one-process runs keep lists; a periodic axis too short for
-    /// the skin gets a smaller one, with a note (`Simulation::pair_list_skin_limit`: the
-    /// quickstart's y of 3 allows 0.2). Optional in a file.
+    /// the skin gets a smaller one, with a note (`Simulation::pair_list_skin_limit`: a
+    /// periodic y of 3, as in the quickstart, allows less than 0.2, so the built-ins of that
+    /// size set 0.19). Optional in a file (default 0.3).
     #[serde(default = "default_skin")]
     pub skin: f64,
     /// The sink, the leaks, `return_from_walls` and the constant head act after every this
@@ -226,7 +228,7 @@ fn default_checkpoint_every() -> u64 {
     200
 }
 
-/// The invasion's default skin: 0.3 (0.9 h). Measured over the first 800 steps of Fig. 8 at
+/// The invasion's default skin: 0.3, a length (0.9 h). Measured over the first 800 steps of Fig. 8 at
 /// the paper's scale (docs/PERFORMANCE.md): 42.8 s without lists, 38.0, 33.7 and 31.0 s with
 /// skins 0.1, 0.2 and 0.3 (200, 127 and 83 lists built; the operators' cadence rebuilds at
 /// least every 10 steps).

@@ -246,6 +246,23 @@ pub struct Invasion {
     invade_started: Option<Instant>,
 }
 
+/// The core settings of the invasion phase: the slab `lx x ly x thickness`, periodic along
+/// `y` only, the fracture set's EOS, gravity `g` along `+x`.
+fn run_config(c: &InvasionConfig) -> Config {
+    Config {
+        dim: Dim::Three,
+        domain: Domain {
+            lo: DVec3::ZERO,
+            hi: DVec3::new(c.fracture.lx, c.fracture.ly, c.fracture.thickness),
+            periodic: [false, true, false],
+        },
+        h: H,
+        eos: params::FRACTURE.eos(Default::default()),
+        gravity: DVec3::new(c.g, 0.0, 0.0),
+        dt: c.dt,
+    }
+}
+
 fn op_fault(step: u64, what: impl std::fmt::Display) -> Fault {
     Fault::Operator {
         step,
@@ -456,18 +473,7 @@ impl Invasion {
                 walls.push(p);
             }
         }
-        let config = Config {
-            dim: Dim::Three,
-            domain: Domain {
-                lo: DVec3::ZERO,
-                hi: DVec3::new(lx, ly, lz),
-                periodic: [false, true, false],
-            },
-            h: H,
-            eos: params::FRACTURE.eos(Default::default()),
-            gravity: DVec3::new(c.g, 0.0, 0.0),
-            dt: c.dt,
-        };
+        let config = run_config(&c);
         let core = |e: &dyn std::fmt::Display| HostError::Core(format!("invasion kinds: {e}"));
         let mut kinds = KindTable::new();
         kinds
@@ -1155,7 +1161,7 @@ impl Protocol for Invasion {
     }
 
     fn skin(&self, _phase: usize) -> f64 {
-        // In units of the kernel range 3h = 1: a length.
+        // A length (the kernel range 3h is 1).
         self.s.invasion.skin
     }
 
@@ -1347,6 +1353,43 @@ mod tests {
             ScenarioFile::Invasion(s) => Invasion::new(s).unwrap(),
             ScenarioFile::Particles(_) => unreachable!("the quickstart is an invasion"),
         }
+    }
+
+    /// The skin note the run would print for `p`'s skin in the phase of `config` (`None`:
+    /// the skin fits).
+    fn skin_note(p: &Invasion, phase: usize, config: Config) -> Option<String> {
+        let mut store = crate::run::storage::HostStorage::for_config(&config, 0).unwrap();
+        let sim = Simulation::new(config, store.buffers()).unwrap();
+        crate::run::state::fit_skin(p.skin(phase), &sim).1
+    }
+
+    /// Every built-in invasion (the default `meniscus run` among them) sets a skin its
+    /// periodic axes take, in the relaxation's block and in the slab: it prints no note about
+    /// its own configuration. A skin set too large for the box still gets the note.
+    #[test]
+    fn the_built_in_invasions_fit_their_skins_without_a_note() {
+        let mut seen = 0;
+        for (name, _, text) in crate::scenario::builtin::BUILTINS {
+            let ScenarioFile::Invasion(s) = ScenarioFile::from_toml(text).unwrap() else {
+                continue;
+            };
+            let mut p = Invasion::new(s).unwrap();
+            assert!(p.skin(1) > 0.0, "{name} keeps pair lists");
+            let relax = p.initial().unwrap().config;
+            assert_eq!(skin_note(&p, 0, relax), None, "{name}, relaxation");
+            let slab = run_config(&p.s.invasion);
+            assert_eq!(skin_note(&p, 1, slab), None, "{name}, invasion");
+            seen += 1;
+        }
+        assert!(seen >= 4, "{seen} built-in invasions");
+        let mut p = quickstart();
+        assert_eq!(p.s.invasion.skin, 0.19);
+        p.s.invasion.skin = 0.3;
+        let note = skin_note(&p, 1, run_config(&p.s.invasion)).expect("0.3 does not fit y = 3");
+        assert!(
+            note.contains("skin of 0.3") && note.contains("0.198 is used"),
+            "{note}"
+        );
     }
 
     /// The books' checks on a state of the fill: a balance that closes passes; one particle
