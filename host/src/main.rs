@@ -85,7 +85,8 @@ enum Command {
         #[arg(long)]
         setup: bool,
     },
-    /// Run the paper's fracture invasion experiment (writes invasion.csv and pictures).
+    /// Run the paper's fracture invasion experiment: an alias of `meniscus run` with the
+    /// built-in `fracture-FLUID[-SCALE]` and its options as `--set` overrides.
     Invade(meniscus::fracture::cli::InvadeArgs),
     /// Run a validation study against theory: poiseuille, laplace, oscillation, contact-angle,
     /// contact-angle-3d, contact-angle-fracture, surface-tension-fracture.
@@ -179,13 +180,10 @@ fn install_signals() {
     }
 }
 
-/// What a scenario comes from: a file or built-in name, or TOML text made by a front
-/// (`meniscus invade`).
+/// What a scenario comes from: a file or built-in name (`meniscus invade` names one too).
 enum Source {
     /// A file path or a built-in name.
     Named(String),
-    /// Scenario text.
-    Text(String),
 }
 
 /// What `meniscus run` was given.
@@ -202,7 +200,6 @@ struct RunArgs {
 fn load(source: &Source, sets: &[String]) -> Result<ScenarioFile> {
     Ok(match source {
         Source::Named(n) => meniscus::load_scenario_with(n, sets)?,
-        Source::Text(t) => ScenarioFile::from_toml(&meniscus::scenario::with_overrides(t, sets)?)?,
     })
 }
 
@@ -590,14 +587,15 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         }
         Some(Command::Fracture(args)) => ok(meniscus::fracture::cli::fracture(&args)),
         Some(Command::Invade(args)) => {
-            let (text, sets) = meniscus::fracture::cli::invade_scenario(&args)?;
+            // `meniscus run SCENARIO --set ...`, the scenario and overrides the options name.
+            let (scenario, sets) = meniscus::fracture::cli::invade_alias(&args)?;
             if args.print_config {
-                let s = load(&Source::Text(text), &sets)?;
+                let s = load(&Source::Named(scenario), &sets)?;
                 print!("{}", s.to_toml());
                 return Ok(ExitCode::SUCCESS);
             }
             run(RunArgs {
-                source: Some(Source::Text(text)),
+                source: Some(Source::Named(scenario)),
                 out: args.out.clone(),
                 threads: args.threads,
                 resume: None,

@@ -272,67 +272,75 @@ pub fn fracture(args: &FractureArgs) -> Result<()> {
 /// Which fluid invades.
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Fluid {
-    /// `s_nn = 0.01`, `s_nb = 0.001`.
+    /// `s_nn = 0.01`, `s_nb = 0.001` (the built-ins `fracture-nonwetting*`).
     Nonwetting,
-    /// `s_ww = 0.01`, `s_wb = 0.02`.
+    /// `s_ww = 0.01`, `s_wb = 0.02` (`fracture-wetting*`).
     Wetting,
-    /// Wetting fluid displacing a non-wetting one that fills the fracture.
+    /// Wetting fluid displacing a non-wetting one that fills the fracture
+    /// (`fracture-displacement*`).
     WettingDisplacingNonwetting,
 }
 
 /// The experiment's scale.
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Scale {
-    /// The paper's 32 x 32 x 16 fracture of aperture 0.5 to 9.
+    /// The paper's 32 x 32 x 16 fracture of aperture 0.5 to 9 (`fracture-FLUID`).
     Paper,
-    /// A small self-affine fracture, 16 x 8 x 8, aperture 1 to 4 (a few minutes on 2 cores).
+    /// A small self-affine fracture, 16 x 8 x 8, aperture 1 to 4 (`fracture-FLUID-small`; a
+    /// few minutes on 2 cores).
     Small,
-    /// A thin 12 x 3 x 6 slab between plates of aperture 3 (about a minute on 2 cores).
+    /// A thin 12 x 3 x 6 slab between plates of aperture 3 (`fracture-FLUID-reduced`; about a
+    /// minute on 2 cores).
     Reduced,
 }
 
-/// `meniscus invade`: a short front of `meniscus run` for the paper's fracture invasion. It
-/// makes the scenario that its options describe (a preset of the scale and fluid, with
-/// `--g`, `--steps` and the rest as `--set` overrides) and runs it through the same driver,
-/// with checkpoints, fault checks and `--resume` like any scenario.
+/// `meniscus invade`: an alias of `meniscus run` for the paper's fracture invasion. It picks
+/// the built-in scenario of `--fluid` and `--scale` (or the file of `--config`) and turns
+/// each option given into a `--set` override ([`invade_alias`]): `meniscus invade --fluid
+/// wetting --scale small --g 0.001` is `meniscus run fracture-wetting-small --set
+/// invasion.g=0.001`, the same scenario through the same run.
 #[derive(clap::Args, Debug, Clone)]
 pub struct InvadeArgs {
     /// The invading fluid.
-    #[arg(long, value_enum, default_value_t = Fluid::Nonwetting)]
+    #[arg(long, value_enum, default_value_t = Fluid::Nonwetting, conflicts_with = "config")]
     pub fluid: Fluid,
-    /// Gravity along x (the paper: 0.01 and 0.0001 non-wetting, 0.01 and 0.001 wetting).
-    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
-    pub g: f64,
+    /// Gravity along x, `--set invasion.g=G` (default: the scenario's, 0.01; the paper:
+    /// 0.01 and 0.0001 non-wetting, 0.01 and 0.001 wetting).
+    #[arg(long, allow_negative_numbers = true)]
+    pub g: Option<f64>,
     /// Paper, small (rough) or reduced (parallel plates) scale.
-    #[arg(long, value_enum, default_value_t = Scale::Reduced)]
+    #[arg(long, value_enum, default_value_t = Scale::Reduced, conflicts_with = "config")]
     pub scale: Scale,
-    /// Invasion steps (default: the scale's; the pictures move to a third, two thirds and
-    /// the end).
+    /// Invasion steps (default: the scenario's), with the pictures moved to a third, two
+    /// thirds and the end: `--set invasion.steps=N --set invasion.picture_steps=[..]`.
     #[arg(long)]
     pub steps: Option<u64>,
-    /// Relaxation steps (default: the scale's).
+    /// Relaxation steps, `--set invasion.relax_steps=N` (default: the scenario's).
     #[arg(long)]
     pub relax_steps: Option<u64>,
-    /// Bounce-back at the fracture surfaces: specular (the default), no-slip or none (the
-    /// walls of boundary particles alone).
-    #[arg(long, value_enum, default_value_t = BounceArg::Specular)]
-    pub bounce: BounceArg,
-    /// Cross-fluid strength s_wn of the two-fluid case.
-    #[arg(long, default_value_t = 0.005)]
-    pub s_wn: f64,
-    /// Seed.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Bounce-back at the fracture surfaces, `--set invasion.bounce=..` (default: the
+    /// scenario's, specular): specular, no-slip or none (the walls of boundary particles
+    /// alone).
+    #[arg(long, value_enum)]
+    pub bounce: Option<BounceArg>,
+    /// Cross-fluid strength s_wn of the two-fluid case, `--set invasion.resident.cross=S`
+    /// (default: the scenario's, 0.005).
+    #[arg(long)]
+    pub s_wn: Option<f64>,
+    /// Seed of the fill, `--set invasion.seed=S` (default: the scenario's, 1).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Threads (0: all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Output folder (default: out/invade-FLUID-SCALE).
+    /// Output folder (default: out/NAME, NAME the scenario's).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Run this scenario file instead of a preset (`--set` still applies).
+    /// Run this scenario file instead of a built-in (the options still apply).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Override a key of the scenario (`--set invasion.wall_layer=1.5`; repeatable).
+    /// Override a key of the scenario (`--set invasion.wall_layer=1.5`; repeatable; after the
+    /// options', so it wins).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Clear the output folder first if it holds another run.
@@ -344,68 +352,84 @@ pub struct InvadeArgs {
 }
 
 impl InvadeArgs {
-    /// The experiment of the preset these arguments pick, before the overrides.
-    pub fn config(&self) -> super::invasion::InvasionConfig {
-        use super::invasion::{BounceRule, InvasionConfig, Resident, Wettability};
-        let fluid = match self.fluid {
-            Fluid::Nonwetting => Wettability::NON_WETTING,
-            _ => Wettability::WETTING,
-        };
-        let mut c = match self.scale {
-            Scale::Paper => InvasionConfig::paper(fluid, self.g),
-            Scale::Reduced => InvasionConfig::reduced(fluid, self.g),
-            Scale::Small => InvasionConfig::small(fluid, self.g),
-        };
-        if self.fluid == Fluid::WettingDisplacingNonwetting {
-            c.resident = Some(Resident {
-                wettability: Wettability::NON_WETTING,
-                cross: self.s_wn,
-            });
+    /// The built-in scenario of `--fluid` and `--scale`.
+    pub fn builtin(&self) -> &'static str {
+        match (self.fluid, self.scale) {
+            (Fluid::Nonwetting, Scale::Paper) => "fracture-nonwetting",
+            (Fluid::Nonwetting, Scale::Small) => "fracture-nonwetting-small",
+            (Fluid::Nonwetting, Scale::Reduced) => "fracture-nonwetting-reduced",
+            (Fluid::Wetting, Scale::Paper) => "fracture-wetting",
+            (Fluid::Wetting, Scale::Small) => "fracture-wetting-small",
+            (Fluid::Wetting, Scale::Reduced) => "fracture-wetting-reduced",
+            (Fluid::WettingDisplacingNonwetting, Scale::Paper) => "fracture-displacement",
+            (Fluid::WettingDisplacingNonwetting, Scale::Small) => "fracture-displacement-small",
+            (Fluid::WettingDisplacingNonwetting, Scale::Reduced) => {
+                "fracture-displacement-reduced"
+            }
         }
-        if let Some(s) = self.steps {
-            c.set_steps(s);
-        }
-        if let Some(s) = self.relax_steps {
-            c.relax_steps = s;
-        }
-        c.seed = self.seed;
-        c.bounce = match self.bounce {
-            BounceArg::Specular => BounceRule::Specular,
-            BounceArg::NoSlip => BounceRule::NoSlip,
-            BounceArg::None => BounceRule::None,
-        };
-        c
-    }
-
-    /// The scenario's name: `invade-FLUID-SCALE`.
-    pub fn name(&self) -> String {
-        format!(
-            "invade-{}-{}",
-            format!("{:?}", self.fluid).to_lowercase(),
-            format!("{:?}", self.scale).to_lowercase()
-        )
     }
 }
 
-/// The scenario text `meniscus invade` runs and its overrides: the file of `--config`, or
-/// the preset the options describe.
-pub fn invade_scenario(args: &InvadeArgs) -> Result<(String, Vec<String>)> {
-    let text = match &args.config {
-        Some(path) => {
-            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?
-        }
-        None => crate::scenario::InvasionScenario {
-            name: args.name(),
-            description: format!(
-                "meniscus invade --fluid {:?} --scale {:?} --g {}",
-                args.fluid, args.scale, args.g
-            )
-            .to_lowercase(),
-            invasion: args.config(),
-        }
-        .to_toml(),
+/// A number as a TOML value (`nan` and `inf` as TOML spells them, so that the scenario's
+/// check names the key and the value).
+fn toml_number(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.into()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+/// What `meniscus invade` runs: the scenario (a built-in name or the `--config` file) and the
+/// `--set` overrides its options stand for, then the `--set`s given. `meniscus run SCENARIO
+/// --set ...` with these runs the same scenario the same way.
+pub fn invade_alias(args: &InvadeArgs) -> Result<(String, Vec<String>)> {
+    let scenario = match &args.config {
+        Some(path) => path.to_string_lossy().into_owned(),
+        None => args.builtin().to_string(),
     };
-    Ok((text, args.sets.clone()))
+    let mut sets = Vec::new();
+    if let Some(g) = args.g {
+        sets.push(format!("invasion.g={}", toml_number(g)));
+    }
+    if let Some(n) = args.steps {
+        // The pictures move with the steps, as `InvasionConfig::set_steps` moves them.
+        let crate::scenario::ScenarioFile::Invasion(mut s) =
+            crate::load_scenario_with(&scenario, &[])?
+        else {
+            anyhow::bail!("--steps: {scenario} is not an invasion scenario");
+        };
+        s.invasion.set_steps(n);
+        let pictures: Vec<String> = s.invasion.picture_steps.iter().map(u64::to_string).collect();
+        sets.push(format!("invasion.steps={n}"));
+        sets.push(format!("invasion.picture_steps=[{}]", pictures.join(", ")));
+    }
+    if let Some(n) = args.relax_steps {
+        sets.push(format!("invasion.relax_steps={n}"));
+    }
+    if let Some(b) = args.bounce {
+        let name = match b {
+            BounceArg::Specular => "specular",
+            BounceArg::NoSlip => "no-slip",
+            BounceArg::None => "none",
+        };
+        sets.push(format!("invasion.bounce=\"{name}\""));
+    }
+    if let Some(s) = args.s_wn {
+        anyhow::ensure!(
+            args.config.is_some() || args.fluid == Fluid::WettingDisplacingNonwetting,
+            "--s-wn is the strength between two fluids: give it with --fluid \
+             wetting-displacing-nonwetting"
+        );
+        sets.push(format!("invasion.resident.cross={}", toml_number(s)));
+    }
+    if let Some(s) = args.seed {
+        sets.push(format!("invasion.seed={s}"));
+    }
+    sets.extend(args.sets.iter().cloned());
+    Ok((scenario, sets))
 }
 
 /// `--bounce` of `meniscus invade`.

@@ -18,11 +18,15 @@
 //!   `s_ww = 0.01, s_wb = 0.02`, `g = 0.01` (`meniscus run NAME --g G` for the others).
 //! * `fracture-displacement`: the wetting fluid displacing a non-wetting one (`s_wn = 0.005`)
 //!   that fills the fracture.
+//! * `fracture-*-small`: the same three in a small 16 x 8 x 8 self-affine fracture (aperture
+//!   1 to 4), a few minutes on 2 cores each.
 //! * `fracture-*-reduced`: the same three at the reduced scale (a 12 x 3 x 6 slab between
 //!   parallel plates of aperture 3), about a minute on 2 cores each.
 //!
-//! The scale is part of the name (each file is a complete description); `g` and the number
-//! of steps are command-line parameters (`--g`, `--steps`) of `meniscus run`.
+//! The scale is part of the name (each file is a complete description); `g`, the number of
+//! steps and any other key are set with `meniscus run NAME --set invasion.g=G`. `meniscus
+//! invade` picks one of the invasions by `--fluid` and `--scale` and turns its options into
+//! such overrides ([`crate::fracture::cli::invade_alias`]).
 
 /// `(name, one line, TOML text)` of every built-in.
 pub const BUILTINS: &[(&str, &str, &str)] = &[
@@ -58,18 +62,33 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
     ),
     (
         "fracture-nonwetting",
-        "paper's fracture invaded by a non-wetting fluid (s_nn 0.01, s_nb 0.001), g = 0.01 (--g)",
+        "paper's fracture invaded by a non-wetting fluid (s_nn 0.01, s_nb 0.001), g = 0.01",
         include_str!("../scenarios/fracture-nonwetting.toml"),
     ),
     (
         "fracture-wetting",
-        "paper's fracture invaded by a wetting fluid (s_ww 0.01, s_wb 0.02), g = 0.01 (--g)",
+        "paper's fracture invaded by a wetting fluid (s_ww 0.01, s_wb 0.02), g = 0.01",
         include_str!("../scenarios/fracture-wetting.toml"),
     ),
     (
         "fracture-displacement",
         "paper's fracture: wetting fluid displacing a non-wetting one (s_wn 0.005), g = 0.01",
         include_str!("../scenarios/fracture-displacement.toml"),
+    ),
+    (
+        "fracture-nonwetting-small",
+        "small self-affine fracture (16 x 8 x 8), non-wetting fluid, g = 0.01 (a few minutes)",
+        include_str!("../scenarios/fracture-nonwetting-small.toml"),
+    ),
+    (
+        "fracture-wetting-small",
+        "small self-affine fracture (16 x 8 x 8), wetting fluid, g = 0.01 (a few minutes)",
+        include_str!("../scenarios/fracture-wetting-small.toml"),
+    ),
+    (
+        "fracture-displacement-small",
+        "small self-affine fracture (16 x 8 x 8), wetting displacing non-wetting, g = 0.01",
+        include_str!("../scenarios/fracture-displacement-small.toml"),
     ),
     (
         "fracture-nonwetting-reduced",
