@@ -158,20 +158,23 @@ fn builtins_are_valid_and_equal_the_shipped_files() {
         "fracture-nonwetting",
         "fracture-wetting",
         "fracture-displacement",
+        "fracture-nonwetting-small",
+        "fracture-wetting-small",
+        "fracture-displacement-small",
         "fracture-nonwetting-reduced",
         "fracture-wetting-reduced",
         "fracture-displacement-reduced",
     ] {
         assert!(builtin::text(needed).is_some(), "{needed}");
     }
-    assert_eq!(invasions, 7, "quickstart and six fracture-*");
+    assert_eq!(invasions, 10, "quickstart and nine fracture-*");
     // The paper's strengths.
     let inv = |n: &str| match ScenarioFile::from_toml(builtin::text(n).unwrap()).unwrap() {
         ScenarioFile::Invasion(i) => i.invasion,
         _ => panic!("{n} is not an invasion"),
     };
     use meniscus::fracture::invasion::Wettability;
-    for scale in ["", "-reduced"] {
+    for scale in ["", "-small", "-reduced"] {
         assert_eq!(
             inv(&format!("fracture-nonwetting{scale}")).fluid,
             Wettability::NON_WETTING
@@ -185,6 +188,27 @@ fn builtins_are_valid_and_equal_the_shipped_files() {
         assert_eq!(d.resident.unwrap().wettability, Wettability::NON_WETTING);
     }
     assert_eq!(inv("fracture-wetting").fracture.aperture, (0.5, 9.0));
+    // The library's presets are the built-ins (the reduced ones with the skin their periodic
+    // y of 3 takes).
+    use meniscus::fracture::invasion::InvasionConfig;
+    for (fluid, name) in [
+        (Wettability::NON_WETTING, "nonwetting"),
+        (Wettability::WETTING, "wetting"),
+    ] {
+        assert_eq!(
+            InvasionConfig::paper(fluid, 0.01),
+            inv(&format!("fracture-{name}"))
+        );
+        assert_eq!(
+            InvasionConfig::small(fluid, 0.01),
+            inv(&format!("fracture-{name}-small"))
+        );
+        let reduced = InvasionConfig {
+            skin: 0.19,
+            ..InvasionConfig::reduced(fluid, 0.01)
+        };
+        assert_eq!(reduced, inv(&format!("fracture-{name}-reduced")));
+    }
     assert_eq!(
         inv("fracture-wetting-reduced").fracture.aperture,
         (3.0, 3.0)
