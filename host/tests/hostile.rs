@@ -117,6 +117,33 @@ fn bench_past_the_machine_is_refused_with_the_estimate_before_allocating() {
     );
 }
 
+/// The bench's skin is a length (`--skin-length`); the old `--skin`, in units of h, is refused
+/// with its conversion rather than read in the new unit.
+#[test]
+fn bench_skin_is_a_length_and_the_old_flag_is_refused() {
+    let dir = common::temp_dir("hostile-bench-skin");
+    let small = ["bench", "--dim", "2", "--particles", "1000", "--steps", "1"];
+    let o = run(&[&small[..], &["--skin", "0.3"]].concat(), &dir);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("--skin is gone") && e.contains("--skin-length 0.1"),
+        "{e}"
+    );
+    let o = run(&[&small[..], &["--skin-length", "1.5"]].concat(), &dir);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("--skin-length 1.5 is out of range"), "{e}");
+    let o = run(
+        &[&small[..], &["--skin-length", "0.2", "--json"]].concat(),
+        &dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["skin_length"], 0.2, "{json}");
+    assert!(json.get("skin").is_none(), "{json}");
+}
+
 #[test]
 fn a_particle_scenario_past_the_machine_is_refused_by_check_and_run() {
     let dir = common::temp_dir("hostile-particles");

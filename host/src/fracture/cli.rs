@@ -363,9 +363,7 @@ impl InvadeArgs {
             (Fluid::Wetting, Scale::Reduced) => "fracture-wetting-reduced",
             (Fluid::WettingDisplacingNonwetting, Scale::Paper) => "fracture-displacement",
             (Fluid::WettingDisplacingNonwetting, Scale::Small) => "fracture-displacement-small",
-            (Fluid::WettingDisplacingNonwetting, Scale::Reduced) => {
-                "fracture-displacement-reduced"
-            }
+            (Fluid::WettingDisplacingNonwetting, Scale::Reduced) => "fracture-displacement-reduced",
         }
     }
 }
@@ -402,7 +400,12 @@ pub fn invade_alias(args: &InvadeArgs) -> Result<(String, Vec<String>)> {
             anyhow::bail!("--steps: {scenario} is not an invasion scenario");
         };
         s.invasion.set_steps(n);
-        let pictures: Vec<String> = s.invasion.picture_steps.iter().map(u64::to_string).collect();
+        let pictures: Vec<String> = s
+            .invasion
+            .picture_steps
+            .iter()
+            .map(u64::to_string)
+            .collect();
         sets.push(format!("invasion.steps={n}"));
         sets.push(format!("invasion.picture_steps=[{}]", pictures.join(", ")));
     }

@@ -15,7 +15,7 @@
 //! * `drop-prolate`: the same drop squeezed inside a reflecting cylinder of shrinking radius.
 //! * `fracture-nonwetting`, `fracture-wetting`: the paper's invasion experiment (experiment
 //!   3, Figs. 8-11) in its 32 x 32 x 16 self-affine fracture, `s_nn = 0.01, s_nb = 0.001` and
-//!   `s_ww = 0.01, s_wb = 0.02`, `g = 0.01` (`meniscus run NAME --g G` for the others).
+//!   `s_ww = 0.01, s_wb = 0.02`, `g = 0.01` (`meniscus run NAME --set invasion.g=G` for the others).
 //! * `fracture-displacement`: the wetting fluid displacing a non-wetting one (`s_wn = 0.005`)
 //!   that fills the fracture.
 //! * `fracture-*-small`: the same three in a small 16 x 8 x 8 self-affine fracture (aperture
