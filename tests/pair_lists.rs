@@ -415,8 +415,9 @@ fn bad_list_settings_are_refused_by_name() {
     }
     let mut s1 = storage(dim, particles.len(), 0.1);
     let mut sim = make(&mut s1, dim, side, &particles, 0.1);
+    let ids = sim.ids().to_vec();
     let saved = Restore {
-        ids: &sim.ids().to_vec(),
+        ids: &ids,
         next_id: sim.next_id(),
         time: 0.0,
         steps: 0,

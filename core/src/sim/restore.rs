@@ -64,8 +64,8 @@ impl<S: Storage> Simulation<S> {
     /// Everything is checked before anything changes, so on an error the simulation is as it
     /// was. Errors: a slice without one value per particle (`ids`, `accelerations`,
     /// `pair list origin`: [`ConfigError::LengthMismatch`]); a non-finite time, acceleration
-    /// or build position (`time`, `accelerations`, `pair list origin`); a skin that is not
-    /// > 0 (`skin`), or that [`Self::set_pair_list_skin`] refuses (storage not lent, a
+    /// or build position (`time`, `accelerations`, `pair list origin`); a skin not above 0
+    /// (`skin`), or one that [`Self::set_pair_list_skin`] refuses (storage not lent, a
     /// periodic axis too short).
     pub fn restore(&mut self, saved: &Restore<'_>) -> Result<(), ConfigError> {
         let n = self.len;
