@@ -21,11 +21,14 @@
 //! meniscus invade --fluid wetting-displacing-nonwetting --scale small              # two fluids
 //! ```
 //!
-//! The same cases are built-in scenarios (files in `examples/scenarios/` with an
-//! `[invasion]` table, see [`crate::scenario::InvasionScenario`]): `meniscus run
-//! fracture-nonwetting --g 0.0001 --steps 20000`, `fracture-wetting`,
-//! `fracture-displacement`, each also as `NAME-reduced`; the `quickstart` is
-//! `fracture-nonwetting-reduced` run for 2400 steps.
+//! `meniscus invade` is an alias ([`cli::invade_alias`]): the same cases are built-in scenarios
+//! (files in `examples/scenarios/` with an `[invasion]` table, see
+//! [`crate::scenario::InvasionScenario`]), `--fluid` and `--scale` pick one and the other
+//! options are `--set` overrides, so Fig. 9's line is `meniscus run fracture-nonwetting --set
+//! invasion.g=0.0001 --set invasion.steps=20000 --set 'invasion.picture_steps=[6666, 13333,
+//! 20000]'`. `fracture-nonwetting`, `fracture-wetting`, `fracture-displacement` are each also
+//! `NAME-small` and `NAME-reduced`; the `quickstart` is `fracture-nonwetting-reduced` run for
+//! 2400 steps.
 //!
 //! `--scale small` (a 16 x 8 self-affine fracture) and `--scale reduced` (a thin slab between
 //! parallel plates) run in minutes. At paper scale the fill is 622,592 particles; 60
