@@ -16,6 +16,7 @@ use meniscus::exec::AnyExecutor;
 use meniscus::run::checkpoint::Checkpoint;
 use meniscus::run::state::{apply_walls, wall_mask, State};
 use meniscus::scenario::check::WallDef;
+use meniscus::scenario::ScenarioFile;
 use meniscus::Scenario;
 use meniscus_core::storage::Storage;
 use meniscus_core::Simulation;
@@ -99,10 +100,14 @@ fn fill(
     Ok(())
 }
 
-/// The skin of the pair lists a scenario's run keeps (`kernel.skin`, a length: the particle
-/// protocol's, the one `meniscus run` steps a C checkpoint with).
-fn scenario_skin(scenario: &Scenario) -> f64 {
-    scenario.kernel.skin
+/// The skin of the pair lists a scenario's run keeps, a length: `kernel.skin` of a particle
+/// scenario (what `meniscus run` steps a C checkpoint with), `invasion.skin` of an invasion's
+/// checkpoint.
+fn scenario_skin(scenario: &ScenarioFile) -> f64 {
+    match scenario {
+        ScenarioFile::Particles(s) => s.kernel.skin,
+        ScenarioFile::Invasion(s) => s.invasion.skin,
+    }
 }
 
 /// `meniscus_sim_from_scenario`.
@@ -112,7 +117,7 @@ pub(crate) fn from_scenario(text: &str) -> Result<*mut Handle, Failure> {
     let mut state = experiment
         .initial_state()
         .map_err(|e| host_failure(Status::InvalidScenario, e))?;
-    state.skin = scenario_skin(&scenario);
+    state.skin = scenario.kernel.skin;
     make(state, text.to_string(), Vec::new(), Status::InvalidScenario)
 }
 
@@ -157,7 +162,7 @@ pub(crate) fn load(path: &Path) -> Result<*mut Handle, Failure> {
     // The skin is the scenario's, not stored (as `meniscus run --resume` takes it); the
     // build positions and an overflow are in the checkpoint.
     if !c.scenario.is_empty() {
-        let scenario = Scenario::from_toml(&c.scenario).map_err(|e| {
+        let scenario = ScenarioFile::from_toml(&c.scenario).map_err(|e| {
             Failure::new(
                 Status::InvalidCheckpoint,
                 format_args!("the checkpoint's scenario: {e}"),
