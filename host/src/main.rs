@@ -85,7 +85,8 @@ enum Command {
         #[arg(long)]
         setup: bool,
     },
-    /// Run the paper's fracture invasion experiment (writes invasion.csv and pictures).
+    /// Run the paper's fracture invasion experiment: an alias of `meniscus run` with the
+    /// built-in `fracture-FLUID[-SCALE]` and its options as `--set` overrides.
     Invade(meniscus::fracture::cli::InvadeArgs),
     /// Run a validation study against theory: poiseuille, laplace, oscillation, contact-angle,
     /// contact-angle-3d, contact-angle-fracture, surface-tension-fracture.
@@ -126,10 +127,14 @@ enum Command {
         /// or none. The results are the same bits; only the speed differs.
         #[arg(long, value_enum, default_value_t = LanesArg::Auto)]
         lanes: LanesArg,
-        /// The pair lists' skin in units of h: lists of partners within 3h + skin kept until
-        /// a particle has moved half of it (0: search the cells at every step).
-        #[arg(long, default_value_t = 0.3)]
-        skin: f64,
+        /// The pair lists' skin, a length (h = 1/3: the default 0.1 is 0.3 h), as
+        /// `kernel.skin` and `invasion.skin` in a scenario: lists of partners within 3h + skin
+        /// kept until a particle has moved half of it (0: search the cells at every step).
+        #[arg(long, default_value_t = 0.1)]
+        skin_length: f64,
+        /// Refused: the skin in units of h, replaced by `--skin-length` (a length).
+        #[arg(long, hide = true)]
+        skin: Option<f64>,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -175,13 +180,10 @@ fn install_signals() {
     }
 }
 
-/// What a scenario comes from: a file or built-in name, or TOML text made by a front
-/// (`meniscus invade`).
+/// What a scenario comes from: a file or built-in name (`meniscus invade` names one too).
 enum Source {
     /// A file path or a built-in name.
     Named(String),
-    /// Scenario text.
-    Text(String),
 }
 
 /// What `meniscus run` was given.
@@ -198,7 +200,6 @@ struct RunArgs {
 fn load(source: &Source, sets: &[String]) -> Result<ScenarioFile> {
     Ok(match source {
         Source::Named(n) => meniscus::load_scenario_with(n, sets)?,
-        Source::Text(t) => ScenarioFile::from_toml(&meniscus::scenario::with_overrides(t, sets)?)?,
     })
 }
 
@@ -385,6 +386,19 @@ fn validate(
     Ok(())
 }
 
+/// `meniscus bench --skin`, in units of h until it became `--skin-length` (a length): refused
+/// rather than read in the new unit.
+fn old_skin(skin: Option<f64>) -> Result<()> {
+    match skin {
+        None => Ok(()),
+        Some(s) => anyhow::bail!(
+            "--skin is gone: it was in units of h; give --skin-length, a length as \
+             kernel.skin and invasion.skin (h = 1/3: --skin {s} is --skin-length {})",
+            (s / 3.0 * 1e6).round() / 1e6
+        ),
+    }
+}
+
 fn bench(setup: meniscus::bench::BenchSetup, json: bool) -> Result<()> {
     let (neighbors, skin) = (setup.neighbors, setup.skin);
     anyhow::ensure!(
@@ -392,8 +406,8 @@ fn bench(setup: meniscus::bench::BenchSetup, json: bool) -> Result<()> {
         "--neighbors {neighbors} is out of range: give 20 to 600"
     );
     anyhow::ensure!(
-        skin.is_finite() && (0.0..=3.0).contains(&skin),
-        "--skin {skin} is out of range: give 0 (no lists) to 3 (in units of h)"
+        skin.is_finite() && (0.0..=1.0).contains(&skin),
+        "--skin-length {skin} is out of range: give 0 (no lists) to 1 (a kernel range 3h)"
     );
     let mut ranks = Ranks::start()?;
     if ranks.comm().size() > 1 {
@@ -447,7 +461,7 @@ fn bench(setup: meniscus::bench::BenchSetup, json: bool) -> Result<()> {
                 "passes": passes,
                 "eos": r.eos,
                 "lanes": r.lanes,
-                "skin": r.skin,
+                "skin_length": r.skin,
                 "list_builds": r.list_builds,
                 "rebuild_cost": r.rebuild_cost,
                 "lists_overflowed": r.lists_overflowed,
@@ -473,15 +487,16 @@ fn bench(setup: meniscus::bench::BenchSetup, json: bool) -> Result<()> {
         }
         if r.skin > 0.0 {
             say!(
-                "  pair lists         skin {} h, {} built in the timed steps; a step that rebuilds costs {:.2} steps",
+                "  pair lists         skin {} ({} h), {} built in the timed steps; a step that rebuilds costs {:.2} steps",
                 r.skin,
+                (r.skin / r.h * 1e6).round() / 1e6,
                 r.list_builds,
                 r.rebuild_cost
             );
         }
         if r.lists_overflowed {
             say!(
-                "  pair lists         outgrew their storage and were turned off: a smaller --skin"
+                "  pair lists         outgrew their storage and were turned off: a smaller --skin-length"
             );
         }
     }
@@ -572,14 +587,15 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         }
         Some(Command::Fracture(args)) => ok(meniscus::fracture::cli::fracture(&args)),
         Some(Command::Invade(args)) => {
-            let (text, sets) = meniscus::fracture::cli::invade_scenario(&args)?;
+            // `meniscus run SCENARIO --set ...`, the scenario and overrides the options name.
+            let (scenario, sets) = meniscus::fracture::cli::invade_alias(&args)?;
             if args.print_config {
-                let s = load(&Source::Text(text), &sets)?;
+                let s = load(&Source::Named(scenario), &sets)?;
                 print!("{}", s.to_toml());
                 return Ok(ExitCode::SUCCESS);
             }
             run(RunArgs {
-                source: Some(Source::Text(text)),
+                source: Some(Source::Named(scenario)),
                 out: args.out.clone(),
                 threads: args.threads,
                 resume: None,
@@ -602,24 +618,27 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             steps,
             threads,
             lanes,
+            skin_length,
             skin,
             json,
-        }) => ok(bench(
-            meniscus::bench::BenchSetup {
-                dim: if dim == 2 {
-                    meniscus_core::domain::Dim::Two
-                } else {
-                    meniscus_core::domain::Dim::Three
+        }) => ok(old_skin(skin).and_then(|()| {
+            bench(
+                meniscus::bench::BenchSetup {
+                    dim: if dim == 2 {
+                        meniscus_core::domain::Dim::Two
+                    } else {
+                        meniscus_core::domain::Dim::Three
+                    },
+                    particles: particles as usize,
+                    neighbors,
+                    steps,
+                    threads: usize::from(threads),
+                    lanes: lanes.lanes(),
+                    skin: skin_length,
                 },
-                particles: particles as usize,
-                neighbors,
-                steps,
-                threads: usize::from(threads),
-                lanes: lanes.lanes(),
-                skin,
-            },
-            json,
-        )),
+                json,
+            )
+        })),
         Some(Command::Scenarios) => {
             for (name, line, _) in meniscus::scenario::builtin::BUILTINS {
                 say!("{name:<30} {line}");
