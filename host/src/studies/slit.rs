@@ -137,6 +137,29 @@ fn line(pts: &[(f64, f64)]) -> (f64, f64, f64) {
     super::suite::linear_fit(pts)
 }
 
+/// The `ln(L/ℓ)` of Cox-Voinov at `θ_s = 0` that fits the windows' angles best (least squares
+/// in degrees, a golden-section search over 0.05 to 50).
+pub fn fit_ln_ratio(windows: &[FrontWindow]) -> f64 {
+    let cost = |ln: f64| -> f64 {
+        windows
+            .iter()
+            .map(|w| (w.angle_deg - deg(cox_voinov(w.ca, 0.0, ln))).powi(2))
+            .sum()
+    };
+    let (mut lo, mut hi) = (0.05_f64, 50.0_f64);
+    let phi = 0.5 * (5.0_f64.sqrt() - 1.0);
+    for _ in 0..100 {
+        let a = hi - phi * (hi - lo);
+        let b = lo + phi * (hi - lo);
+        if cost(a) < cost(b) {
+            hi = b;
+        } else {
+            lo = a;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// One dynamic-angle run's measures over its window.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrontWindow {
@@ -148,6 +171,9 @@ pub struct FrontWindow {
     pub speed: f64,
     /// The mean of `front_mid − front_wall` over the window.
     pub difference: f64,
+    /// The same over the window's first and second halves (by record): the front is not a
+    /// steady meniscus if they differ.
+    pub halves: (f64, f64),
     /// The apparent dynamic angle (degrees) from [`angle_from_difference`].
     pub angle_deg: f64,
     /// `η U / σ`.
@@ -173,13 +199,16 @@ pub fn front_window(
     }
     let pts: Vec<(f64, f64)> = w.iter().map(|r| (r.time, r.front_mean)).collect();
     let (_, speed, _) = line(&pts);
-    let difference = w.iter().map(|r| r.curvature).sum::<f64>() / w.len() as f64;
+    let mean = |rs: &[&Record]| rs.iter().map(|r| r.curvature).sum::<f64>() / rs.len() as f64;
+    let difference = mean(&w);
+    let halves = (mean(&w[..w.len() / 2]), mean(&w[w.len() / 2..]));
     let angle = angle_from_difference(difference / aperture);
     Some(FrontWindow {
         g,
         records: w.len(),
         speed,
         difference,
+        halves,
         angle_deg: angle.to_degrees(),
         ca: viscosity * speed / SIGMA_FRACTURE,
     })
@@ -192,26 +221,20 @@ fn deg(rad: f64) -> f64 {
 /// `slit-dynamic-angle`: the wetting fluid of the fracture set (`s_fb/s_ff = 2`, which
 /// spreads on these walls: `θ_s = 0`) invading a slit of aperture 4 and length 16 at several
 /// gravities; in each run the window where the mean front is 5 to 13 units in gives `U`,
-/// `Ca` and the apparent angle. Checks: the angle rises with `Ca`; the Cox-Voinov line fits
-/// (`R² ≥ 0.8`) with a positive `ln(L/ℓ)`. Full: g = 0.001 to 0.02 (five runs) and the old
+/// `Ca` and the apparent angle. Checks: the angle rises with `Ca` (within 3°); Cox-Voinov at
+/// the measured static angle (`θ_s = 0`) with `ln(L/ℓ)` fitted gives `1 ≤ ln(L/ℓ) ≤ 5` (a
+/// microscopic length of order the particle spacing, the aperture being 13 spacings) and
+/// fits within 15° rms. Full: g = 0.001 to 0.02 (five runs) and the old
 /// walls (boundary particles alone, the plain summation) at g = 0.002 and 0.01; quick:
 /// g = 0.005, 0.01, 0.02 on a slit of length 12 (window 4 to 9).
-pub fn dynamic_angle_study(
-    quick: bool,
-    out: &Path,
-    threads: usize,
-) -> Result<Verdict, StudyError> {
+pub fn dynamic_angle_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, StudyError> {
     let mut v = Verdict::new("slit-dynamic-angle", quick);
     let aperture = 4.0;
     let viscosity = 1.0;
-    let (lx, from, to) = if quick {
-        (12.0, 4.0, 9.0)
-    } else {
-        (16.0, 5.0, 13.0)
-    };
+    let (lx, from, to) = (16.0, 5.0, 13.0);
     // Steps that take the front past the window's end at each gravity.
     let runs: &[(f64, u64)] = if quick {
-        &[(0.005, 3200), (0.01, 2000), (0.02, 1200)]
+        &[(0.005, 4400), (0.01, 2800), (0.02, 1600)]
     } else {
         &[
             (0.001, 14000),
@@ -254,23 +277,29 @@ pub fn dynamic_angle_study(
                 Some(w) => {
                     eprintln!(
                         "slit-dynamic-angle {walls} walls, g = {g}: U = {:.4}, Ca = {:.3}, \
-                         front_mid - front_wall = {:+.3}, angle {:.1} deg ({} records; \
-                         {:.1} s)",
+                         front_mid - front_wall = {:+.3} ({:+.3} then {:+.3}), angle {:.1} \
+                         deg ({} records; {:.1} s)",
                         w.speed,
                         w.ca,
                         w.difference,
+                        w.halves.0,
+                        w.halves.1,
                         w.angle_deg,
                         w.records,
                         t.elapsed().as_secs_f64()
                     );
                     v.figure(format!("{walls}.ca_g{g}"), w.ca);
                     v.figure(format!("{walls}.angle_deg_g{g}"), w.angle_deg);
+                    v.figure(format!("{walls}.difference_first_half_g{g}"), w.halves.0);
+                    v.figure(format!("{walls}.difference_second_half_g{g}"), w.halves.1);
                     rows.push(vec![
                         if walls == "old" { 1.0 } else { 0.0 },
                         g,
                         w.speed,
                         w.ca,
                         w.difference,
+                        w.halves.0,
+                        w.halves.1,
                         w.angle_deg,
                         leaked as f64,
                     ]);
@@ -298,22 +327,8 @@ pub fn dynamic_angle_study(
             "the apparent angle rises with Ca (within 3 deg)".to_string(),
             rising,
         ));
-        // Cox-Voinov: θ_d³ = θ_s³ + 9 ln(L/ℓ) Ca.
-        let cubes: Vec<(f64, f64)> = windows
-            .iter()
-            .map(|w| (w.ca, w.angle_deg.to_radians().powi(3)))
-            .collect();
-        let (a0, b, r2) = line(&cubes);
-        let ln_ratio = b / 9.0;
-        let theta_s = deg(a0.max(0.0).cbrt());
-        v.figure("cox_voinov.ln_L_over_l", ln_ratio);
-        v.figure("cox_voinov.theta_s_deg", theta_s);
-        v.figure("cox_voinov.r2", r2);
-        v.check(Check::holds(
-            "Cox-Voinov: ln(L/l) > 0".to_string(),
-            ln_ratio > 0.0,
-        ));
-        v.check(Check::at_least("Cox-Voinov line, R^2", r2, 0.8));
+        // Cox-Voinov at the measured static angle (θ_s = 0: the pair spreads on these walls),
+        // ln(L/ℓ) the one free parameter, fitted to the angles in degrees.
         let rms = |f: &dyn Fn(f64) -> f64| {
             (windows
                 .iter()
@@ -322,14 +337,37 @@ pub fn dynamic_angle_study(
                 / windows.len() as f64)
                 .sqrt()
         };
-        let cv_rms = rms(&|ca| cox_voinov(ca, a0.max(0.0).cbrt(), ln_ratio));
+        let ln_ratio = fit_ln_ratio(&windows);
+        let cv_rms = rms(&|ca| cox_voinov(ca, 0.0, ln_ratio));
         let hk_rms = rms(&|ca| hoffman_kistler(ca, 0.0));
+        // For comparison, θ_s free: the line θ_d³ = θ_s³ + 9 ln(L/ℓ) Ca.
+        let cubes: Vec<(f64, f64)> = windows
+            .iter()
+            .map(|w| (w.ca, w.angle_deg.to_radians().powi(3)))
+            .collect();
+        let (a0, b, r2) = line(&cubes);
+        let free_theta_s = deg(a0.max(0.0).cbrt());
+        v.figure("cox_voinov.ln_L_over_l", ln_ratio);
         v.figure("cox_voinov.rms_deg", cv_rms);
-        v.figure("hoffman_kistler.theta_s0_rms_deg", hk_rms);
+        v.figure("cox_voinov_free.theta_s_deg", free_theta_s);
+        v.figure("cox_voinov_free.ln_L_over_l", b / 9.0);
+        v.figure("cox_voinov_free.r2", r2);
+        v.figure("hoffman_kistler.rms_deg", hk_rms);
+        v.check(Check::holds(
+            "Cox-Voinov at theta_s = 0: 1 <= ln(L/l) <= 5 (l about a particle spacing)".to_string(),
+            (1.0..=5.0).contains(&ln_ratio),
+        ));
+        v.check(Check::at_most(
+            "Cox-Voinov at theta_s = 0: rms deviation (deg)",
+            cv_rms,
+            15.0,
+        ));
         eprintln!(
-            "slit-dynamic-angle: Cox-Voinov fit theta_s = {theta_s:.1} deg, ln(L/l) = \
-             {ln_ratio:.2}, R^2 = {r2:.3}, rms {cv_rms:.1} deg; Hoffman-Kistler (theta_s = 0) \
-             rms {hk_rms:.1} deg"
+            "slit-dynamic-angle: Cox-Voinov at theta_s = 0: ln(L/l) = {ln_ratio:.2} (L/l = \
+             {:.1}), rms {cv_rms:.1} deg; theta_s free: theta_s = {free_theta_s:.1} deg, \
+             ln(L/l) = {:.2}, R^2 = {r2:.3}; Hoffman-Kistler (theta_s = 0) rms {hk_rms:.1} deg",
+            ln_ratio.exp(),
+            b / 9.0
         );
         let ca_max = sorted.last().map(|p| p.0).unwrap_or(1.0) * 1.2;
         let curve = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
@@ -342,10 +380,10 @@ pub fn dynamic_angle_study(
         };
         let mut series = vec![
             Series {
-                label: format!("Cox-Voinov fit, ln(L/l) = {ln_ratio:.2}"),
+                label: format!("Cox-Voinov, theta_s = 0, ln(L/l) = {ln_ratio:.2}"),
                 colour: plot::THEORY,
                 style: Style::Line,
-                points: curve(&|ca| cox_voinov(ca, a0.max(0.0).cbrt(), ln_ratio)),
+                points: curve(&|ca| cox_voinov(ca, 0.0, ln_ratio)),
             },
             Series {
                 label: "Hoffman-Kistler, theta_s = 0".into(),
@@ -385,7 +423,7 @@ pub fn dynamic_angle_study(
     let csv = out.join("slit_dynamic_angle.csv");
     super::suite::write_csv(
         &csv,
-        "walls_old,g,speed,ca,front_mid_minus_wall,angle_deg,leaked",
+        "walls_old,g,speed,ca,front_mid_minus_wall,first_half,second_half,angle_deg,leaked",
         &rows,
     )?;
     v.files.push(csv);
@@ -472,7 +510,9 @@ pub fn entry_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, S
             );
             v.figure(format!("a{aperture}.speed_g{g}"), speed);
             v.figure(format!("a{aperture}.reach_g{g}"), reach);
-            rows.push(vec![*aperture, g, predicted, speed, reach, front, saturation]);
+            rows.push(vec![
+                *aperture, g, predicted, speed, reach, front, saturation,
+            ]);
             pts.push((g, speed, reach));
         }
         let rising = pts.windows(2).all(|p| p[1].1 > p[0].1);
@@ -696,7 +736,10 @@ mod tests {
             }
         }
         let (g2, x2, a2) = entry_gravity(&f, 1.0, 0.0, 11.0, rho, sigma);
-        assert!((a2 - 0.3).abs() < 1e-9 && (x2 - 5.0).abs() < 1e-9, "{x2} {a2}");
+        assert!(
+            (a2 - 0.3).abs() < 1e-9 && (x2 - 5.0).abs() < 1e-9,
+            "{x2} {a2}"
+        );
         assert!((g2 - 2.0 * sigma / (rho * 5.0 * 0.3)).abs() < 1e-12);
         // A longer pool lowers it by the longer column.
         let (g3, _, _) = entry_gravity(&f, 1.0, 5.0, 11.0, rho, sigma);
@@ -705,6 +748,8 @@ mod tests {
         for j in 0..ny {
             f.upper.heights[j * nx + 8 * nx / 12] = f.lower.heights[j * nx + 8 * nx / 12];
         }
-        assert!(entry_gravity(&f, 1.0, 0.0, 11.0, rho, sigma).0.is_infinite());
+        assert!(entry_gravity(&f, 1.0, 0.0, 11.0, rho, sigma)
+            .0
+            .is_infinite());
     }
 }
