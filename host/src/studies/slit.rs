@@ -454,7 +454,9 @@ fn entry_speed(records: &[Record], limit: f64) -> f64 {
 /// inside the aperture, so its meniscus is born inside the slit and never has to pass a
 /// narrowing: checks that the front moves in faster at every larger g and that below `g*`
 /// it still enters (its mean front more than 1 past the pool): the inlet of a uniform
-/// aperture is no barrier.
+/// aperture is no barrier. The pool holds a count of particles, not a pressure: against
+/// gravity (g < 0, the full study at a = 3) the front stops where the pool's own pressure
+/// `P0` balances the entry pressure and the adverse column, which measures `P0`.
 ///
 /// *In the paper's fracture.* The barrier is a narrowing downstream: [`entry_gravity`] on
 /// the built-in `fracture-nonwetting` fracture gives the least g at which a path to the
@@ -473,7 +475,10 @@ pub fn entry_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, S
         vec![(3.0, vec![0.0, 0.002, 0.006])]
     } else {
         vec![
-            (3.0, vec![0.0, 0.001, 0.002, 0.004, 0.006, 0.008, 0.010]),
+            (
+                3.0,
+                vec![-0.004, -0.002, 0.0, 0.001, 0.002, 0.004, 0.006, 0.008, 0.010],
+            ),
             (4.0, vec![0.0, 0.002, 0.004, 0.006, 0.008]),
         ]
     };
@@ -510,14 +515,25 @@ pub fn entry_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, S
             );
             v.figure(format!("a{aperture}.speed_g{g}"), speed);
             v.figure(format!("a{aperture}.reach_g{g}"), reach);
+            if g < 0.0 {
+                // Against gravity the front stops where the pool's own pressure P0 balances
+                // the entry pressure and the adverse column: P0 = 2σ/a + ρ|g| x.
+                let p0 = 2.0 * SIGMA_FRACTURE / aperture + rho * g.abs() * front;
+                eprintln!(
+                    "slit-entry a = {aperture}, g = {g}: front held at {front:.2}: the pool's \
+                     pressure P0 = 2 sigma / a + rho |g| x = {p0:.3} if it has stopped there"
+                );
+                v.figure(format!("a{aperture}.pool_pressure_g{g}"), p0);
+            }
             rows.push(vec![
                 *aperture, g, predicted, speed, reach, front, saturation,
             ]);
             pts.push((g, speed, reach));
         }
-        let rising = pts.windows(2).all(|p| p[1].1 > p[0].1);
+        let forward: Vec<&(f64, f64, f64)> = pts.iter().filter(|p| p.0 >= 0.0).collect();
+        let rising = forward.windows(2).all(|p| p[1].1 > p[0].1);
         v.check(Check::holds(
-            format!("a = {aperture}: the front moves in faster at every larger g"),
+            format!("a = {aperture}: the front moves in faster at every larger g >= 0"),
             rising,
         ));
         let below = pts
