@@ -145,6 +145,10 @@ enum Command {
     Scenario {
         /// The built-in's name.
         name: String,
+        /// An invasion with its phases, operators and observers written out as `[[phases]]`
+        /// (what its `[invasion]` keys expand to: the same run, bit for bit).
+        #[arg(long)]
+        expanded: bool,
     },
 }
 
@@ -645,7 +649,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Some(Command::Scenario { name }) => {
+        Some(Command::Scenario { name, expanded }) => {
             let text = meniscus::scenario::builtin::text(&name).with_context(|| {
                 format!(
                     "no built-in scenario `{name}`; built-ins: {}",
@@ -654,7 +658,13 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                         .join(", ")
                 )
             })?;
-            print!("{text}");
+            match ScenarioFile::from_toml(text)? {
+                ScenarioFile::Invasion(s) if expanded => print!("{}", s.expanded().to_toml()),
+                ScenarioFile::Particles(_) if expanded => anyhow::bail!(
+                    "`{name}` is a particle scenario: --expanded writes out an invasion's phases"
+                ),
+                _ => print!("{text}"),
+            }
             Ok(ExitCode::SUCCESS)
         }
     }

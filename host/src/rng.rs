@@ -6,7 +6,7 @@ use rand_core::RngCore;
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a 64-bit state advanced by a Weyl sequence and
 /// scrambled by a fixed mix.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct SplitMix64 {
     state: u64,
 }

@@ -38,36 +38,16 @@ fn scenario(name: &str, extra: &[&str]) -> String {
 }
 
 /// The final checkpoint: its particles by id (position, velocity, acceleration bits and
-/// kind), the next id, the phase and step, the protocol's random generator and books (its
-/// first 11 words, as saved), and its snapshot list as (time bits, file stem): a
-/// decomposed run's snapshot is a `.pvtu`, one process's a `.vtu`.
+/// kind), the next id, the phase and step, the protocol's named state (the random
+/// generators and every operator's counters, as saved), and its snapshot list as (time
+/// bits, step): a decomposed run's snapshot is a `.pvtu`, one process's a `.vtu`.
 #[derive(Debug, PartialEq)]
 struct Final {
     particles: BTreeMap<u32, (Vec<u64>, u8)>,
     next_id: u32,
     phase_step: (u32, u64),
     books: Vec<u8>,
-    snapshots: Vec<(u64, String)>,
-}
-
-fn snapshot_list(mut b: &[u8]) -> Vec<(u64, String)> {
-    fn word(b: &mut &[u8]) -> u64 {
-        let (w, rest) = b.split_at(8);
-        *b = rest;
-        u64::from_le_bytes(w.try_into().unwrap())
-    }
-    let n = word(&mut b);
-    let mut list = Vec::new();
-    for _ in 0..n {
-        let t = word(&mut b);
-        let len = word(&mut b) as usize;
-        let (name, rest) = b.split_at(len);
-        b = rest;
-        let name = String::from_utf8(name.to_vec()).unwrap();
-        list.push((t, name.rsplit_once('.').unwrap().0.to_string()));
-    }
-    assert!(b.is_empty(), "bytes after the snapshot list");
-    list
+    snapshots: Vec<(u64, u64)>,
 }
 
 fn final_state(dir: &Path) -> Final {
@@ -90,8 +70,12 @@ fn final_state(dir: &Path) -> Final {
         particles,
         next_id: s.next_id,
         phase_step: (ck.phase, s.steps),
-        books: ck.protocol[..88].to_vec(),
-        snapshots: snapshot_list(&ck.protocol[88..]),
+        books: ck.protocol.clone(),
+        snapshots: ck
+            .snapshots
+            .iter()
+            .map(|&(t, s)| (t.to_bits(), s))
+            .collect(),
     }
 }
 
@@ -173,21 +157,24 @@ fn an_invasion_on_two_and_four_ranks_ends_bitwise_as_one_process() {
         assert_eq!(read(&d, "invasion.csv"), csv, "{ranks} ranks: invasion.csv");
         same_diagnostics(&one, &d);
         // The snapshot: a piece per rank and the .pvtu naming them, listed in the .pvd.
-        for step in ["000000", "000300"] {
-            let pvtu = read(&d, &format!("snapshot_{step}.pvtu"));
+        for step in ["00000000", "00000300"] {
+            let pvtu = read(&d, &format!("snapshots/quickstart_{step}.pvtu"));
             for r in 0..ranks {
-                let piece = format!("snapshot_{step}_r{r}.vtu");
+                let piece = format!("quickstart_{step}_r{r}.vtu");
                 assert!(pvtu.contains(&format!("Source=\"{piece}\"")), "{pvtu}");
-                assert!(d.join(&piece).is_file(), "{piece}");
+                assert!(d.join("snapshots").join(&piece).is_file(), "{piece}");
             }
-            let pvd = read(&d, "invasion.pvd");
-            assert!(pvd.contains(&format!("snapshot_{step}.pvtu")), "{pvd}");
+            let pvd = read(&d, "quickstart.pvd");
+            assert!(
+                pvd.contains(&format!("snapshots/quickstart_{step}.pvtu")),
+                "{pvd}"
+            );
         }
         for f in [
             "aperture.png",
             "figure.png",
-            "pictures/xz_000300.png",
-            "pictures/views_000000.png",
+            "pictures/quickstart_00000300_xz.png",
+            "pictures/quickstart_00000000_views.png",
         ] {
             assert!(d.join(f).is_file(), "{ranks} ranks: no {f}");
         }
@@ -258,11 +245,16 @@ fn an_invasion_stopped_on_four_ranks_resumes_on_two_and_ends_the_same() {
     assert!(final_state(&d) == reference, "4 ranks, then 2");
     assert_eq!(read(&d, "invasion.csv"), read(&one, "invasion.csv"));
     // The collection lists the 4-rank snapshot of step 0 and the 2-rank one of step 300.
-    let pvd = read(&d, "invasion.pvd");
-    assert!(pvd.contains("snapshot_000000.pvtu") && pvd.contains("snapshot_000300.pvtu"));
-    assert!(read(&d, "snapshot_000000.pvtu").contains("snapshot_000000_r3.vtu"));
-    let last = read(&d, "snapshot_000300.pvtu");
-    assert!(last.contains("snapshot_000300_r1.vtu") && !last.contains("_r2.vtu"));
+    let pvd = read(&d, "quickstart.pvd");
+    assert!(
+        pvd.contains("snapshots/quickstart_00000000.pvtu")
+            && pvd.contains("snapshots/quickstart_00000300.pvtu"),
+        "{pvd}"
+    );
+    let first = read(&d, "snapshots/quickstart_00000000.pvtu");
+    assert!(first.contains("quickstart_00000000_r3.vtu"), "{first}");
+    let last = read(&d, "snapshots/quickstart_00000300.pvtu");
+    assert!(last.contains("quickstart_00000300_r1.vtu") && !last.contains("_r2.vtu"));
     // Stopped on 2 ranks, resumed in one process.
     let d1 = dir("2to1");
     for r in on_ranks(2, &d1, || start(&text), Some((1, 120))) {

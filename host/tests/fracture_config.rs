@@ -53,6 +53,7 @@ fn invade_command_prints_and_reads_its_config() {
         name: "bad".into(),
         description: String::new(),
         invasion: c,
+        phases: None,
     };
     std::fs::write(&bad, s.to_toml()).unwrap();
     let out = std::process::Command::new(bin)

@@ -22,6 +22,7 @@ fn run(c: &InvasionConfig, threads: usize) -> InvasionReport {
         name: "test".into(),
         description: "fracture_invasion test".into(),
         invasion: c.clone(),
+        phases: None,
     };
     common::run_invasion(s, &format!("fracture-invasion-{k}"), threads)
 }

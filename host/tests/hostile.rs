@@ -441,16 +441,20 @@ fn a_checkpoint_with_edited_counts_is_refused_before_allocating_or_stepping() {
     let dir = common::temp_dir("hostile-counts");
     let path = stopped_invasion(&dir);
     let ck = Checkpoint::read(&path).unwrap();
-    // The invasion's state: a random generator's word, then its counters: the pool to
-    // keep, the mobile particles at the start, the boundary particles, ...
+    // The invasion's named state: the set-up's counts (the pool to keep, the boundary
+    // particles) among its pieces.
+    use meniscus::experiment::state;
+    let entries = state::read(&ck.protocol).expect("named state").unwrap();
     for (counter, value, needle) in [
-        (0usize, 1u64 << 40, "a pool of"),
-        (2, 1u64 << 40, "boundary particles"),
-        (0, 50_000, "a pool of"),
+        ("pool", 1u64 << 40, "a pool of"),
+        ("boundary", 1u64 << 40, "boundary particles"),
+        ("pool", 50_000, "a pool of"),
     ] {
         let mut edited = ck.clone();
-        let at = 8 + 8 * counter;
-        edited.protocol[at..at + 8].copy_from_slice(&value.to_le_bytes());
+        let mut e = entries.clone();
+        let setup = e.iter_mut().find(|x| x.name == "setup").unwrap();
+        setup.state[counter] = serde_json::json!(value);
+        edited.protocol = state::write(&e);
         let f = dir.join(format!("edited-{counter}-{value}.bin"));
         edited.write(&f).unwrap();
         let out = format!("resumed-{counter}-{value}");
@@ -626,7 +630,7 @@ fn resuming_a_finished_run_says_so_and_a_new_folder_warns_of_a_partial_history()
         stderr(&o)
     );
     // Its collection lists only the snapshots that are in that folder.
-    let pvd = std::fs::read_to_string(dir.join("elsewhere/invasion.pvd")).unwrap();
+    let pvd = std::fs::read_to_string(dir.join("elsewhere/quickstart.pvd")).unwrap();
     for name in pvd.split("file=\"").skip(1) {
         let name = name.split('"').next().unwrap();
         assert!(

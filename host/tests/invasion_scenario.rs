@@ -201,13 +201,18 @@ fn a_tiny_invasion_from_a_file_writes_a_growing_saturation() {
     for w in rows.windows(2) {
         assert!(w[1].1 >= w[0].1 - 0.01, "saturation fell: {w:?}");
     }
+    assert!(
+        !run.join("snapshot_000000.vtu").exists(),
+        "one naming scheme"
+    );
     for f in [
         "aperture.png",
-        "invasion.pvd",
-        "snapshot_000000.vtu",
-        "snapshot_000240.vtu",
-        "pictures/xz_000000.png",
-        "pictures/xy_000240.png",
+        "tiny.pvd",
+        "snapshots/tiny_00000000.vtu",
+        "snapshots/tiny_00000240.vtu",
+        "pictures/tiny_00000000_xz.png",
+        "pictures/tiny_00000240_xy.png",
+        "figure.png",
     ] {
         assert!(run.join(f).exists(), "{f}");
     }

@@ -48,9 +48,17 @@ fn opts(dir: &Path, stop_at: Option<(usize, u64)>) -> RunOptions<'static> {
 
 /// The files two runs must agree on, bit for bit.
 fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+    let listed = |sub: &str| -> Vec<String> {
+        std::fs::read_dir(dir.join(sub))
+            .map(|d| {
+                d.map(|e| format!("{sub}{}", e.unwrap().file_name().to_string_lossy()))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let mut names: Vec<String> = listed("")
+        .into_iter()
+        .chain(listed("snapshots/"))
         .filter(|n| n.ends_with(".vtu") || n.ends_with(".csv") || n.ends_with(".pvd"))
         .collect();
     names.sort();
@@ -70,7 +78,11 @@ fn assert_same(a: &Path, b: &Path, what: &str) {
     for ((n, p), (_, q)) in x.iter().zip(&y) {
         assert!(p == q, "{what}: {n} differs");
     }
-    for n in ["invasion.csv", "diagnostics.csv", "snapshot_000400.vtu"] {
+    for n in [
+        "invasion.csv",
+        "diagnostics.csv",
+        "snapshots/quickstart_00000400.vtu",
+    ] {
         assert!(x.iter().any(|(m, _)| m == n), "{what}: no {n}");
     }
 }

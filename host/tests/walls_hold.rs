@@ -20,6 +20,7 @@ fn run(name: &str, mut c: InvasionConfig) -> InvasionReport {
         name: name.into(),
         description: "walls_hold test".into(),
         invasion: c,
+        phases: None,
     };
     common::run_invasion(s, &format!("walls-hold-{name}"), 1)
 }

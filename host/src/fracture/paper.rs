@@ -73,8 +73,8 @@ fn beside(parts: &[&Canvas]) -> Canvas {
     out
 }
 
-/// The stages drawn in `dir/pictures` (`views_STEP.png`), by step (none if the folder
-/// has no `pictures`).
+/// The stages drawn in `dir/pictures` (`NAME_STEP_views.png`, the pictures observer's,
+/// [`crate::observe::pictures`]), by step (none if the folder has no `pictures`).
 pub fn stages(dir: &Path) -> io::Result<Vec<(u64, PathBuf)>> {
     let entries = match std::fs::read_dir(dir.join("pictures")) {
         Ok(e) => e,
@@ -85,11 +85,8 @@ pub fn stages(dir: &Path) -> io::Result<Vec<(u64, PathBuf)>> {
         .filter_map(|e| {
             let p = e.ok()?.path();
             let name = p.file_name()?.to_str()?;
-            let step = name
-                .strip_prefix("views_")?
-                .strip_suffix(".png")?
-                .parse()
-                .ok()?;
+            let (_, step) = name.strip_suffix("_views.png")?.rsplit_once('_')?;
+            let step = step.parse().ok()?;
             Some((step, p))
         })
         .collect();
@@ -129,7 +126,7 @@ pub fn figure(dir: &Path, title: &str) -> io::Result<Canvas> {
     // there: the figure is the curves alone.
     if all.is_empty() && !dir.join("invasion.csv").is_file() {
         return Err(io::Error::other(format!(
-            "{} has no pictures/views_*.png: set invasion.picture_steps",
+            "{} has no pictures/*_views.png: set invasion.picture_steps (or a pictures observer)",
             dir.display()
         )));
     }

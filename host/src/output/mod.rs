@@ -5,14 +5,18 @@
 //! OUT/snapshots/NAME_STEP.vtu
 //!     (decomposed: NAME_STEP_rK.vtu, one piece per rank K, and NAME_STEP.pvtu that joins them)
 //! OUT/pictures/NAME_STEP.png
+//! OUT/pictures/NAME_STEP_VIEW.png   an observer's own views (an invasion's `xz`, `xy`, `views`)
 //! OUT/diagnostics.csv
+//! OUT/TABLE.csv              an observer's table (an invasion's `invasion.csv`), first column the step
+//! OUT/FIGURE.png             an observer's figure (`aperture.png`, `figure.png`)
 //! OUT/checkpoint.bin         the latest checkpoint (written atomically)
 //! OUT/fault.vtu              the state at a fault, for inspection (only after a fault)
 //! OUT/manifest.toml          which run the folder holds ([`crate::run::manifest`])
 //! ```
 //!
-//! Every whole file is written atomically ([`crate::output::atomic`]); `diagnostics.csv` is appended
-//! and, on a resume, cut back to the checkpoint's step.
+//! Every whole file is written atomically ([`crate::output::atomic`]); `diagnostics.csv` and
+//! the tables are appended and, on a resume, cut back to the checkpoint's step: one snapshot
+//! pipeline, one naming scheme and one resume logic for every run.
 
 pub mod atomic;
 pub mod diagnostics;
@@ -64,6 +68,8 @@ pub struct Outputs {
     last_snapshot: Option<u64>,
     last_row: Option<u64>,
     last_checkpoint: Option<PathBuf>,
+    /// The observers' tables (rank 0 only): file name and writer.
+    tables: Vec<(String, std::io::BufWriter<std::fs::File>)>,
 }
 
 /// The file stem of snapshot `step`: `NAME_STEP` with eight digits.
@@ -182,6 +188,15 @@ impl Outputs {
                 None,
             ),
         };
+        if root && resumed.is_some() && plan.vtu {
+            // Resumed into another folder, the collection lists only the snapshots there.
+            let entries: Vec<(f64, String)> = snapshots
+                .iter()
+                .filter_map(|&(t, s)| snapshot_file(dir, name, s).map(|f| (t, f)))
+                .collect();
+            let path = dir.join(format!("{name}.pvd"));
+            pvd::write_file(&path, &entries).map_err(out_err(&path))?;
+        }
         Ok(Outputs {
             dir: dir.to_path_buf(),
             name: name.to_string(),
@@ -196,6 +211,7 @@ impl Outputs {
             last_snapshot: last,
             last_row: last,
             last_checkpoint: ck,
+            tables: Vec::new(),
         })
     }
 
@@ -299,6 +315,86 @@ impl Outputs {
             pvd::write_file(&path, &entries).map_err(out_err(&path))?;
         }
         Ok(())
+    }
+
+    /// Opens table `file` (a CSV whose first column is the step) with `header`, on rank 0:
+    /// anew, or for a run resumed at step `cut` in the table's phase, cut back to the rows up
+    /// to it (a killed run's later rows dropped; rows of an older build, with fewer columns,
+    /// padded with empty ones; a missing file started anew).
+    pub fn open_table(
+        &mut self,
+        file: &str,
+        header: &str,
+        cut: Option<u64>,
+    ) -> Result<(), HostError> {
+        if self.rank != 0 {
+            return Ok(());
+        }
+        use std::io::Write as _;
+        let path = self.dir.join(file);
+        let mut keep = format!("{header}\n");
+        if let Some(step) = cut {
+            let text = std::fs::read_to_string(&path).unwrap_or_default();
+            let columns = header.split(',').count();
+            for line in text.lines().skip(1) {
+                let s: Option<u64> = line.split(',').next().and_then(|s| s.parse().ok());
+                if s.is_some_and(|s| s <= step) {
+                    keep.push_str(line);
+                    for _ in line.split(',').count()..columns {
+                        keep.push(',');
+                    }
+                    keep.push('\n');
+                }
+            }
+        }
+        atomic::write(&path, |w| w.write_all(keep.as_bytes())).map_err(out_err(&path))?;
+        let f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(out_err(&path))?;
+        self.tables.retain(|(n, _)| n != file);
+        self.tables
+            .push((file.to_string(), std::io::BufWriter::new(f)));
+        Ok(())
+    }
+
+    /// Appends `row` to table `file` (opened by [`Outputs::open_table`]) and flushes it; a
+    /// no-op on ranks other than 0.
+    pub fn table_row(&mut self, file: &str, row: &str) -> Result<(), HostError> {
+        use std::io::Write as _;
+        let path = self.dir.join(file);
+        if let Some((_, w)) = self.tables.iter_mut().find(|(n, _)| n == file) {
+            writeln!(w, "{row}")
+                .and_then(|_| w.flush())
+                .map_err(out_err(&path))?;
+        }
+        Ok(())
+    }
+
+    /// The file of an observer's view `view` of step `step`, relative to the folder:
+    /// `pictures/NAME_STEP_VIEW.png`.
+    pub fn picture_file(&self, step: u64, view: &str) -> String {
+        format!("pictures/{}_{view}.png", self.stem(step))
+    }
+
+    /// Writes an observer's view `view` of step `step` ([`Outputs::picture_file`]; the
+    /// caller draws it on rank 0).
+    pub fn picture(
+        &self,
+        step: u64,
+        view: &str,
+        canvas: &picture::Canvas,
+    ) -> Result<(), HostError> {
+        let dir = self.dir.join("pictures");
+        std::fs::create_dir_all(&dir).map_err(out_err(&dir))?;
+        let path = self.dir.join(self.picture_file(step, view));
+        canvas.write_png(&path).map_err(out_err(&path))
+    }
+
+    /// Writes an observer's figure `file` (`aperture.png`, `figure.png`) in the folder.
+    pub fn figure(&self, file: &str, canvas: &picture::Canvas) -> Result<(), HostError> {
+        let path = self.dir.join(file);
+        canvas.write_png(&path).map_err(out_err(&path))
     }
 
     /// Appends a diagnostics row unless this step has one (the whole set's sums: a
@@ -458,8 +554,13 @@ impl Outputs {
         f.write_all(text.as_bytes()).map_err(out_err(&path))
     }
 
-    /// Flushes the diagnostics.
+    /// Flushes the diagnostics and the tables.
     pub fn flush(&mut self) -> Result<(), HostError> {
+        use std::io::Write as _;
+        for (n, w) in &mut self.tables {
+            let path = self.dir.join(n.as_str());
+            w.flush().map_err(out_err(&path))?;
+        }
         let path = self.dir.join("diagnostics.csv");
         match &mut self.csv {
             Some(csv) => csv.flush().map_err(out_err(&path)),

@@ -6,9 +6,9 @@
 //! | bytes | content |
 //! |---|---|
 //! | 8 | magic `MENISCUS` |
-//! | 4 | format version ([`FORMAT_VERSION`]; versions 3, without the piece list, and 4, without the pair list's build positions, are still read) |
+//! | 4 | format version ([`FORMAT_VERSION`]; versions 3, without the piece list, 4, without the pair list's build positions, and 5, with an invasion's state by position rather than named ([`crate::experiment::state`]), are still read) |
 //! | 8 | payload length `n` |
-//! | n | payload: scenario TOML, run id, phase, the protocol's own state (operator counters, random generator states, its snapshot list), snapshots, config, kinds and `s_ij`, walls, clock, the particle count, then either the particles (positions, velocities, accelerations, kinds, ids) or the list of [`Piece`]s that hold them, the next id, and (version 5) a byte for the pair list (0 none, 1 its build positions follow, particles inline only; 2 the lists had overflowed and were off) |
+//! | n | payload: scenario TOML, run id, phase, the protocol's own state (from version 6 an invasion's named pieces: `setup`, `clock` and every operator's counters and random generator, [`crate::experiment::state`]), snapshots, config, kinds and `s_ij`, walls, clock, the particle count, then either the particles (positions, velocities, accelerations, kinds, ids) or the list of [`Piece`]s that hold them, the next id, and (version 5) a byte for the pair list (0 none, 1 its build positions follow, particles inline only; 2 the lists had overflowed and were off) |
 //! | 4 | CRC-32 (IEEE) of the payload |
 //!
 //! One process writes the particles inline. A decomposed run writes one piece per rank
@@ -43,7 +43,7 @@ pub const MAGIC: &[u8; 8] = b"MENISCUS";
 /// A piece's magic bytes.
 pub const PIECE_MAGIC: &[u8; 8] = b"MNSPIECE";
 /// The format version this build writes (it reads this one and [`OLDEST_VERSION`]).
-pub const FORMAT_VERSION: u32 = 5;
+pub const FORMAT_VERSION: u32 = 6;
 /// The oldest format version this build reads (version 3: particles inline, no piece list).
 pub const OLDEST_VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8;

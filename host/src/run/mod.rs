@@ -193,7 +193,7 @@ pub trait Protocol {
     /// The scenario as TOML (what a checkpoint holds and a resume reads back).
     fn scenario_toml(&self) -> String;
     /// The phase names, in order.
-    fn phases(&self) -> &'static [&'static str];
+    fn phases(&self) -> Vec<String>;
     /// Kind names in kind-index order of phase `phase`, for messages and `diagnostics.csv`.
     fn kind_names(&self, phase: usize) -> Vec<String>;
     /// Output cadence (`diagnostics.csv`, particle snapshots, checkpoints).
@@ -240,9 +240,10 @@ pub trait Protocol {
         sim: &mut Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
     ) -> Result<Next, HostError>;
-    /// The end of the run (the last phase done, or interrupted): final records.
+    /// The end of the run in `phase` (the last phase done, or interrupted): final records.
     fn finish(
         &mut self,
+        phase: usize,
         sim: &Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
         out: &mut Outputs,
@@ -443,7 +444,7 @@ fn drive_engine<P: Protocol>(
     loop {
         eng.begin_phase(&state.config)?;
         let spare = p.spare(phase, &state).saturating_add(eng.room(state.len()));
-        check_room(state.len(), spare, phases[phase])?;
+        check_room(state.len(), spare, &phases[phase])?;
         let mut local = eng.split(state);
         local.skin = if eng.ranks() > 1 { 0.0 } else { p.skin(phase) };
         if local.skin == 0.0 {
@@ -543,7 +544,7 @@ fn drive_engine<P: Protocol>(
             }
             progress.finish();
             if interrupted || last {
-                p.finish(&sim, eng, &mut out, interrupted)
+                p.finish(phase, &sim, eng, &mut out, interrupted)
                     .map_err(|e| during(&out, e))?;
                 let (walls, beta) = p.walls(phase);
                 let checkpoint = out

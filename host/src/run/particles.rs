@@ -91,8 +91,8 @@ impl Protocol for Particles {
         self.exp.scenario.to_toml()
     }
 
-    fn phases(&self) -> &'static [&'static str] {
-        PHASES
+    fn phases(&self) -> Vec<String> {
+        PHASES.iter().map(|s| s.to_string()).collect()
     }
 
     fn kind_names(&self, _phase: usize) -> Vec<String> {
@@ -241,6 +241,7 @@ impl Protocol for Particles {
 
     fn finish(
         &mut self,
+        _phase: usize,
         sim: &Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
         out: &mut Outputs,

@@ -480,8 +480,12 @@ pub struct InvasionScenario {
     pub name: String,
     /// One line of what it shows.
     pub description: String,
-    /// The experiment.
+    /// The experiment's set-up.
     pub invasion: InvasionConfig,
+    /// Its phases, with their operators and observers (absent: those the `[invasion]` keys
+    /// expand to, [`crate::experiment::expand`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phases: Option<Vec<crate::experiment::PhaseSpec>>,
 }
 
 impl InvasionScenario {
@@ -497,7 +501,7 @@ impl InvasionScenario {
             {
                 ScenarioError::Parse(format!(
                     "{m}; a file with an [invasion] table describes a fracture invasion and \
-                     holds only `name`, `description` and `[invasion]` (move the key into \
+                     holds only `name`, `description`, `[invasion]` and `[[phases]]` (move the key into \
                      [invasion] or remove it)"
                 ))
             }

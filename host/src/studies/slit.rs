@@ -196,11 +196,7 @@ fn deg(rad: f64) -> f64 {
 /// (`R² ≥ 0.8`) with a positive `ln(L/ℓ)`. Full: g = 0.001 to 0.02 (five runs) and the old
 /// walls (boundary particles alone, the plain summation) at g = 0.002 and 0.01; quick:
 /// g = 0.005, 0.01, 0.02 on a slit of length 12 (window 4 to 9).
-pub fn dynamic_angle_study(
-    quick: bool,
-    out: &Path,
-    threads: usize,
-) -> Result<Verdict, StudyError> {
+pub fn dynamic_angle_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, StudyError> {
     let mut v = Verdict::new("slit-dynamic-angle", quick);
     let aperture = 4.0;
     let viscosity = 1.0;
@@ -472,7 +468,9 @@ pub fn entry_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, S
             );
             v.figure(format!("a{aperture}.speed_g{g}"), speed);
             v.figure(format!("a{aperture}.reach_g{g}"), reach);
-            rows.push(vec![*aperture, g, predicted, speed, reach, front, saturation]);
+            rows.push(vec![
+                *aperture, g, predicted, speed, reach, front, saturation,
+            ]);
             pts.push((g, speed, reach));
         }
         let rising = pts.windows(2).all(|p| p[1].1 > p[0].1);
@@ -696,7 +694,10 @@ mod tests {
             }
         }
         let (g2, x2, a2) = entry_gravity(&f, 1.0, 0.0, 11.0, rho, sigma);
-        assert!((a2 - 0.3).abs() < 1e-9 && (x2 - 5.0).abs() < 1e-9, "{x2} {a2}");
+        assert!(
+            (a2 - 0.3).abs() < 1e-9 && (x2 - 5.0).abs() < 1e-9,
+            "{x2} {a2}"
+        );
         assert!((g2 - 2.0 * sigma / (rho * 5.0 * 0.3)).abs() < 1e-12);
         // A longer pool lowers it by the longer column.
         let (g3, _, _) = entry_gravity(&f, 1.0, 5.0, 11.0, rho, sigma);
@@ -705,6 +706,8 @@ mod tests {
         for j in 0..ny {
             f.upper.heights[j * nx + 8 * nx / 12] = f.lower.heights[j * nx + 8 * nx / 12];
         }
-        assert!(entry_gravity(&f, 1.0, 0.0, 11.0, rho, sigma).0.is_infinite());
+        assert!(entry_gravity(&f, 1.0, 0.0, 11.0, rho, sigma)
+            .0
+            .is_infinite());
     }
 }

@@ -1,12 +1,14 @@
 //! The paper's fracture invasion experiment (MODEL.md, experiment 3; Tartakovsky & Meakin
 //! 2005, "Flow in Fracture Apertures" and Figs. 8-11), as a [`Protocol`] of the one run
-//! driver ([`crate::run::drive`]): the schema is [`InvasionConfig`] (`[invasion]` of a
-//! scenario file), the phases are *relax* and *invade*, the operators are the constant-head
-//! pool, the outflow sink and leak removal (the reflecting surfaces act inside the step), and
-//! the observers write
-//! `invasion.csv`, `diagnostics.csv`, the pictures and the VTU snapshots. Checkpoints hold the
-//! phase, the particles, the random generator and every counter, so a run stopped at any
-//! step and resumed ends bitwise equal to one never stopped.
+//! driver ([`crate::run::drive`]). The set-up is [`InvasionConfig`] (`[invasion]` of a
+//! scenario file: the fill, the fracture, the fluids, the pool and sink regions); the
+//! experiment is a list of phases ([`crate::experiment::PhaseSpec`], `[[phases]]` of the
+//! file, or [`crate::experiment::expand`] of the `[invasion]` keys: *relax* and *invade*),
+//! each with its operators ([`crate::ops`]: damping, the surfaces' bounces, the outflow sink,
+//! leak removal, the constant-head pool, the books) and observers ([`crate::observe`]:
+//! `invasion.csv`, `diagnostics.csv`, the pictures, the VTU snapshots, the figures), which
+//! this protocol walks. Checkpoints hold the phase, the particles and every piece's named
+//! state, so a run stopped at any step and resumed ends bitwise equal to one never stopped.
 //!
 //! **Procedure** (the paper's, in order):
 //!
@@ -119,9 +121,10 @@
 //!   [`Fronts::counts`], integers, so the sums are exact and the file is byte for byte that
 //!   of one process);
 //! * *files*: `aperture.png`, `invasion.csv`, the pictures (drawn from the whole set in id
-//!   order), `invasion.pvd` and `figure.png` are written by rank 0; a snapshot is one
-//!   `snapshot_STEP_rK.vtu` piece per rank and rank 0's `snapshot_STEP.pvtu`, which the
-//!   `.pvd` lists (a one-process run writes `snapshot_STEP.vtu` as before).
+//!   order), `NAME.pvd` and `figure.png` are written by rank 0; a snapshot is one
+//!   `snapshots/NAME_STEP_rK.vtu` piece per rank and rank 0's `snapshots/NAME_STEP.pvtu`,
+//!   which the `.pvd` lists (a one-process run writes `snapshots/NAME_STEP.vtu`), as for
+//!   every run ([`crate::output`]).
 //!
 //! The operators take the same path in one process (the pool in id order, the draws from
 //! it), so one process and any rank count agree; only
@@ -136,27 +139,26 @@ pub use config::{
 };
 pub use fronts::{Fronts, Record, FLUID, RESIDENT, WALL};
 
-use super::aperture::Fracture;
-use super::figures::{self, Projection};
 use crate::error::{CheckpointError, Fault, HostError};
+use crate::experiment::state::{self, Entry};
+use crate::experiment::{self, Leave, ObserverSpec, PhaseSpec, Setup, Site};
+use crate::observe::{Observer, Seen};
+use crate::ops::{Operator, Tally};
 use crate::output::Outputs;
 use crate::rng::SplitMix64;
-use crate::run::checkpoint::{In, Out};
+use crate::run::checkpoint::In;
 use crate::run::engine::Engine;
 use crate::run::state::State;
 use crate::run::{Next, Protocol, RunOptions, RunReport};
 use crate::scenario::check::{OutputPlan, WallDef};
 use crate::scenario::InvasionScenario;
 use meniscus_core::domain::{Dim, Domain};
-use meniscus_core::halo::Moved;
 use meniscus_core::kinds::{Kind, KindTable};
 use meniscus_core::params;
 use meniscus_core::placement::uniform;
 use meniscus_core::storage::Buffers;
 use meniscus_core::walls::Plane;
-use meniscus_core::{Config, DVec3, Particle, Simulation};
-use rand_core::RngCore;
-use std::io::Write;
+use meniscus_core::{Config, DVec3, Simulation};
 use std::path::Path;
 use std::time::Instant;
 
@@ -190,64 +192,43 @@ impl InvasionReport {
     }
 }
 
-const RELAX: usize = 0;
-const INVADE: usize = 1;
-const PHASES: &[&str] = &["relax", "invade"];
-const CSV: &str = "invasion.csv";
-const PVD: &str = "invasion.pvd";
+/// The version of the protocol's own named state (`setup`, `clock`).
+const STATE_VERSION: u32 = 1;
 
-/// The operators' counters: everything after a step depends on, saved in checkpoints.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Books {
-    /// Pool particles to keep (the constant head).
-    target: u64,
-    /// Mobile particles at the start of the invasion.
-    mobile0: u64,
-    /// Boundary particles.
-    boundary: u64,
-    /// Particles of the fill.
-    filled: u64,
-    /// Added to the pool, net of removals.
-    inflow: i64,
-    /// Invading fluid removed in the sink.
-    outflow: u64,
-    /// Resident fluid removed in the sink.
-    outflow_resident: u64,
-    /// Removed beyond a wall layer.
-    leaked: u64,
-    /// Bounces at the reflecting surfaces.
-    bounced: u64,
-    /// Most particles at once.
-    max_particles: u64,
-}
-
-/// The fracture invasion experiment as a driver protocol.
+/// The fracture invasion experiment as a driver protocol: the set-up (fill, relax, impose
+/// the fracture) and the phases' operators and observers.
 #[derive(Debug)]
 pub struct Invasion {
     s: InvasionScenario,
-    f: Fracture,
+    site: Site,
     /// The reflecting surfaces' heights, lower and upper: the fracture's surfaces moved
     /// `bounce_depth` into the solid along their normals.
     reflect: (Vec<f64>, Vec<f64>),
-    fronts: Fronts,
-    open_volume: f64,
-    sink: f64,
     walls: Vec<WallDef>,
+    phases: Vec<PhaseSpec>,
+    /// The phase that imposes the fracture on leaving it.
+    imposes: usize,
+    ops: Vec<Vec<Box<dyn Operator>>>,
+    obs: Vec<Vec<Box<dyn Observer>>>,
+    /// The fill's random generator.
     rng: SplitMix64,
-    books: Books,
-    /// VTU snapshots so far, `(time, file)`, for `invasion.pvd`.
-    collection: Vec<(f64, String)>,
+    setup: Setup,
+    /// The step the current phase started at (a phase that continues the previous one's
+    /// particles starts at its step count).
+    start: u64,
+    /// The phase whose observers have their files open in this invocation.
+    opened: Option<usize>,
+    /// A resumed run's checkpoint: its phase and step (the tables are cut back to it).
+    cut: Option<(usize, u64)>,
     records: Vec<Record>,
-    csv: Option<std::io::BufWriter<std::fs::File>>,
-    dir: std::path::PathBuf,
     started: Instant,
     relax_seconds: f64,
     fill_spread: f64,
     invade_started: Option<Instant>,
 }
 
-/// The core settings of the invasion phase: the slab `lx x ly x thickness`, periodic along
-/// `y` only, the fracture set's EOS, gravity `g` along `+x`.
+/// The core settings of the fracture's phases: the slab `lx x ly x thickness`, periodic
+/// along `y` only, the fracture set's EOS, gravity `g` along `+x`.
 fn run_config(c: &InvasionConfig) -> Config {
     Config {
         dim: Dim::Three,
@@ -263,25 +244,11 @@ fn run_config(c: &InvasionConfig) -> Config {
     }
 }
 
-fn op_fault(step: u64, what: impl std::fmt::Display) -> Fault {
-    Fault::Operator {
-        step,
-        message: what.to_string(),
-    }
-}
-
-fn out_err(path: &Path) -> impl FnOnce(std::io::Error) -> HostError + '_ {
-    move |source| HostError::Output {
-        path: path.to_path_buf(),
-        source,
-    }
-}
-
 impl Invasion {
     /// The protocol of a checked invasion scenario (the fracture is built here).
     pub fn new(s: InvasionScenario) -> Result<Self, HostError> {
         let f = s.validate()?;
-        let c = &s.invasion;
+        let c = s.invasion.clone();
         let sink = c.fracture.lx - c.outflow_length;
         let fronts = Fronts::new(&f, c.pool_length, sink, c.bin);
         let open_volume = f.volume_between(c.pool_length, sink);
@@ -289,23 +256,54 @@ impl Invasion {
             f.lower.moved_along_normal(-c.bounce_depth),
             f.upper.moved_along_normal(c.bounce_depth),
         );
-        Ok(Invasion {
-            reflect,
-            rng: SplitMix64::new(c.seed),
-            walls: vec![WallDef::Plane {
-                plane: Plane::new(DVec3::ZERO, DVec3::X),
-                until: None,
-            }],
+        let phases = s.phases();
+        let imposes = phases
+            .iter()
+            .position(|p| p.leave == Leave::ImposeFracture)
+            .unwrap_or(0);
+        let site = Site {
+            c,
             f,
             fronts,
             open_volume,
             sink,
+        };
+        let title = format!(
+            "{}: s_ff = {}, s_fb = {}, g = {}",
+            s.name, site.c.fluid.fluid, site.c.fluid.boundary, site.c.g
+        );
+        let pictured = phases.iter().any(|p| {
+            p.observers.iter().any(|o| match o {
+                ObserverSpec::Pictures { steps } => steps.iter().any(|&k| k <= p.steps),
+                _ => false,
+            })
+        });
+        let ops = phases
+            .iter()
+            .map(|p| experiment::operators(p, &site))
+            .collect();
+        let obs = phases
+            .iter()
+            .map(|p| experiment::observers(p, &title, pictured))
+            .collect();
+        Ok(Invasion {
+            reflect,
+            rng: SplitMix64::new(site.c.seed),
+            walls: vec![WallDef::Plane {
+                plane: Plane::new(DVec3::ZERO, DVec3::X),
+                until: None,
+            }],
+            site,
+            phases,
+            imposes,
+            ops,
+            obs,
             s,
-            books: Books::default(),
-            collection: Vec::new(),
+            setup: Setup::default(),
+            start: 0,
+            opened: None,
+            cut: None,
             records: Vec::new(),
-            csv: None,
-            dir: std::path::PathBuf::new(),
             started: Instant::now(),
             relax_seconds: 0.0,
             fill_spread: 0.0,
@@ -314,7 +312,12 @@ impl Invasion {
     }
 
     fn c(&self) -> &InvasionConfig {
-        &self.s.invasion
+        &self.site.c
+    }
+
+    /// Whether the fracture is imposed in `phase` (a phase after the one that imposes it).
+    fn imposed(&self, phase: usize) -> bool {
+        phase > self.imposes
     }
 
     /// The title of the run's figure: name, fluid strengths and gravity.
@@ -326,14 +329,32 @@ impl Invasion {
         )
     }
 
+    /// The operators' counters of `phase`.
+    fn tally(&self, phase: usize) -> Tally {
+        let mut t = Tally::default();
+        for o in &self.ops[phase] {
+            o.count(&mut t);
+        }
+        t
+    }
+
+    /// The most particles at once that the books of any phase saw.
+    fn max_particles(&self) -> u64 {
+        (0..self.phases.len())
+            .map(|k| self.tally(k).max_particles)
+            .max()
+            .unwrap_or(0)
+            .max(self.setup.particles)
+    }
+
     /// What the run did, for this invocation.
     pub fn report(&self) -> InvasionReport {
         InvasionReport {
             records: self.records.clone(),
-            filled: self.books.filled as usize,
-            boundary: self.books.boundary as usize,
-            pool: self.books.target as usize,
-            max_particles: self.books.max_particles as usize,
+            filled: self.setup.filled as usize,
+            boundary: self.setup.boundary as usize,
+            pool: self.setup.pool as usize,
+            max_particles: self.max_particles() as usize,
             relax_seconds: self.relax_seconds,
             fill_spread: self.fill_spread,
             invade_seconds: self
@@ -342,85 +363,44 @@ impl Invasion {
         }
     }
 
-    /// The row of `invasion.csv` now: counts of the whole set (summed over the ranks, exact).
-    fn record(
-        &self,
-        sim: &Simulation<Buffers<'_>>,
-        eng: &mut Engine<'_>,
-    ) -> Result<Record, HostError> {
-        let (c, f, b) = (self.c(), &self.f, &self.books);
-        let (pos, kind) = (sim.positions(), sim.kind_indices());
-        let surfaces = sim.surfaces();
-        let (mut in_walls, mut in_layer, mut in_fracture, mut fluid) = (0u64, 0u64, 0u64, 0u64);
-        for (p, &k) in pos.iter().zip(kind) {
-            if k != FLUID.0 {
-                continue;
-            }
-            fluid += 1;
-            let among = p.z < f.bottom(p.x, p.y) || p.z > f.top(p.x, p.y);
-            in_layer += u64::from(among);
-            // Beyond the solid's face: the reflecting surfaces where the step has them.
-            in_walls += u64::from(match &surfaces {
-                Some(s) => s.outside(*p),
-                None => among,
-            });
-            in_fracture += u64::from(p.x >= c.pool_length && p.x < self.sink);
+    /// Opens the observers' files of `phase` once in this invocation (a resumed run's cut
+    /// back to its checkpoint).
+    fn open(&mut self, phase: usize, out: &mut Outputs) -> Result<(), HostError> {
+        if self.opened == Some(phase) {
+            return Ok(());
         }
-        let mut counts = self.fronts.counts(f, pos, kind);
-        counts.extend([in_walls, in_layer, in_fracture, fluid]);
-        eng.sum_u64(&mut counts)?;
-        let m = self.fronts.count_len();
-        let (in_walls, in_layer, in_fracture, fluid) =
-            (counts[m], counts[m + 1], counts[m + 2], counts[m + 3]);
-        let [front_leading, front_mean, front_mid, front_wall] =
-            self.fronts.from_counts(&counts[..m], c.density);
-        Ok(Record {
-            step: sim.steps(),
-            time: sim.time(),
-            saturation: in_fracture as f64 / (c.density * self.open_volume),
-            front_leading,
-            front_mean,
-            front_mid,
-            front_wall,
-            curvature: front_mid - front_wall,
-            curvature_sections: self.fronts.sections(&counts[..m], c.density),
-            fluid: fluid as usize,
-            inflow: b.inflow,
-            outflow: b.outflow,
-            outflow_resident: b.outflow_resident,
-            leaked: b.leaked,
-            in_walls: in_walls as usize,
-            in_layer: in_layer as usize,
-            bounced: b.bounced,
-        })
-    }
-
-    fn write_record(&mut self, r: Record) -> Result<(), HostError> {
-        let path = self.dir.join(CSV);
-        if let Some(w) = self.csv.as_mut() {
-            writeln!(w, "{}", r.csv())
-                .and_then(|_| w.flush())
-                .map_err(out_err(&path))?;
+        let cut = self.cut.filter(|&(p, _)| p == phase).map(|(_, s)| s);
+        for o in &mut self.obs[phase] {
+            o.open(out, cut)?;
         }
-        self.records.push(r);
+        self.opened = Some(phase);
         Ok(())
     }
 
-    /// The pictures and the VTU snapshot of this step, and the collection rewritten (a
-    /// collective call: every rank writes its piece, rank 0 the rest).
-    fn picture(
+    /// The observers of `phase` that fire at this step (a collective call).
+    fn fire(
         &mut self,
+        phase: usize,
         sim: &Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
+        out: &mut Outputs,
     ) -> Result<(), HostError> {
-        let entry = draw(&self.f, sim, eng, &self.dir, self.c())?;
-        self.collection.retain(|(_, n)| *n != entry.1);
-        self.collection.push(entry);
-        if !eng.is_root() {
-            return Ok(());
+        self.open(phase, out)?;
+        let (step, last) = (sim.steps() - self.start, self.phases[phase].steps);
+        let mut seen = Seen {
+            site: &self.site,
+            tally: Tally::default(),
+            records: &mut self.records,
+        };
+        for o in &self.ops[phase] {
+            o.count(&mut seen.tally);
         }
-        let path = self.dir.join(PVD);
-        crate::output::pvd::write_file(&path, &self.collection).map_err(out_err(&path))
+        for o in &mut self.obs[phase] {
+            if o.when().fires(step, last) {
+                o.observe(sim, eng, out, &mut seen)?;
+            }
+        }
+        Ok(())
     }
 
     /// The relaxed block copied over the whole box (the fill itself without
@@ -454,10 +434,10 @@ impl Invasion {
     }
 
     /// The state of the fracture imposed on the relaxed fill `filled` (the whole set, so
-    /// every rank makes the same state; `root` prints what it made).
-    fn impose(&mut self, filled: &[DVec3], root: bool) -> Result<State, HostError> {
-        let c = self.s.invasion.clone();
-        let f = &self.f;
+    /// every rank makes the same state; `root` prints what it made), at time step `dt`.
+    fn impose(&mut self, filled: &[DVec3], root: bool, dt: f64) -> Result<State, HostError> {
+        let c = self.site.c.clone();
+        let f = &self.site.f;
         let (dx, _) = f.spacing();
         let sample = (0.5 * dx).min(0.125);
         let (lx, ly, lz) = (c.fracture.lx, c.fracture.ly, c.fracture.thickness);
@@ -466,14 +446,15 @@ impl Invasion {
             if f.is_open(p.x, p.y, p.z) {
                 if p.x < c.pool_length {
                     pool.push(p);
-                } else if c.resident.is_some() && p.x < self.sink {
+                } else if c.resident.is_some() && p.x < self.site.sink {
                     resident.push(p);
                 }
             } else if f.solid_distance(p.x, p.y, p.z, c.wall_layer, sample) <= c.wall_layer {
                 walls.push(p);
             }
         }
-        let config = run_config(&c);
+        let mut config = run_config(&c);
+        config.dt = dt;
         let core = |e: &dyn std::fmt::Display| HostError::Core(format!("invasion kinds: {e}"));
         let mut kinds = KindTable::new();
         kinds
@@ -506,13 +487,13 @@ impl Invasion {
         let mut kind = vec![WALL.0; walls.len()];
         kind.extend(std::iter::repeat_n(FLUID.0, pool.len()));
         kind.extend(std::iter::repeat_n(RESIDENT.0, resident.len()));
-        self.books = Books {
-            target: pool.len() as u64,
+        self.setup = Setup {
+            rng: self.rng.clone(),
+            pool: pool.len() as u64,
             mobile0: (pool.len() + resident.len()) as u64,
             boundary: walls.len() as u64,
             filled: filled.len() as u64,
-            max_particles: n as u64,
-            ..Books::default()
+            particles: n as u64,
         };
         if root {
             crate::note!(
@@ -523,7 +504,7 @@ impl Invasion {
                 walls.len(),
                 pool.len(),
                 resident.len(),
-                self.open_volume
+                self.site.open_volume
             );
         }
         let mut pos = walls;
@@ -563,206 +544,135 @@ impl Invasion {
         })
     }
 
-    /// The sink and the leaks, then the constant head: the operators
-    /// after an invasion step (collective: every rank calls it; the decisions are the whole
-    /// set's, the same for every rank count). Returns the particles removed over all ranks,
-    /// and a failure of this rank alone (an addition refused), reported after the
-    /// collective calls so that no rank waits for another.
-    fn operate(
-        &mut self,
-        sim: &mut Simulation<Buffers<'_>>,
-        eng: &mut Engine<'_>,
-    ) -> Result<(u64, Option<Fault>), Fault> {
-        let step = sim.steps();
-        let comm = |e: HostError| op_fault(step, format!("the ranks' exchange failed: {e}"));
-        let c = &self.s.invasion;
-        let f = &self.f;
-        let sink = self.sink;
-        let (ly, lz) = (c.fracture.ly, c.fracture.thickness);
-        let gravity = sim.config().gravity;
-        let mut mine: Option<Fault> = None;
-        // Outflow sink and leaks: decisions of each particle alone, taken by its owner.
-        let (mut out_f, mut out_r, mut leak) = (0u64, 0u64, 0u64);
-        let sample = (0.5 * f.spacing().0).min(0.125);
-        sim.retain(|_, p| {
-            if p.kind == WALL {
-                return true;
-            }
-            if p.pos.x >= sink {
-                if p.kind == FLUID {
-                    out_f += 1;
-                } else {
-                    out_r += 1;
-                }
-                return false;
-            }
-            // Beyond the back of the wall layer, by the normal distance the layer is built
-            // with: removed and counted (with the reflecting surfaces, never).
-            let reach = c.wall_layer;
-            if !f.is_open(p.pos.x, p.pos.y, p.pos.z)
-                && f.solid_distance(p.pos.x, p.pos.y, p.pos.z, reach, sample) > reach
-            {
-                leak += 1;
-                return false;
-            }
-            true
-        });
-        let in_pool = |p: DVec3, k: u8| k == FLUID.0 && p.x < c.pool_length;
-        let local_pool = sim
-            .positions()
-            .iter()
-            .zip(sim.kind_indices())
-            .filter(|(p, &k)| in_pool(**p, k))
-            .count() as u64;
-        let mut counts = [out_f, out_r, leak, local_pool];
-        eng.sum_u64(&mut counts).map_err(comm)?;
-        let [out_f, out_r, leak, count] = counts;
-        let b = &mut self.books;
-        b.outflow += out_f;
-        b.outflow_resident += out_r;
-        b.leaked += leak;
-        let mut removed = out_f + out_r + leak;
-        // Constant head, from the whole pool in id order: the same draws on every rank.
-        let target = b.target;
-        if count == target {
-            return Ok((removed, mine));
-        }
-        let pool = {
-            let (pos, kind) = (sim.positions(), sim.kind_indices());
-            eng.gather_particles(sim, |i| in_pool(pos[i], kind[i]))
-                .map_err(comm)?
-        };
-        let rng = &mut self.rng;
-        if count > target {
-            let surplus = (count - target) as usize;
-            let mut idx = pool.id.clone();
-            for k in 0..surplus {
-                let r = k + (rng.next_u64() % (idx.len() - k) as u64) as usize;
-                idx.swap(k, r);
-            }
-            let mut drop = idx[..surplus].to_vec();
-            drop.sort_unstable();
-            let ids = sim.ids().to_vec();
-            sim.retain(|i, _| drop.binary_search(&ids[i]).is_err());
-            b.inflow -= surplus as i64;
-            removed += surplus as u64;
-        } else {
-            let mut pts = pool.pos.clone();
-            let vel = pool.vel.iter().fold(DVec3::ZERO, |a, &v| a + v) / count.max(1) as f64;
-            let mut new = Vec::new();
-            for _ in 0..target - count {
-                let mut best = (f64::NEG_INFINITY, DVec3::ZERO);
-                let (mut tries, mut draws) = (0, 0);
-                // Eight candidates in the open pool (and a bound on the draws, should the
-                // pool's open space be tiny).
-                while tries < 8 && draws < 100_000 {
-                    draws += 1;
-                    let p = DVec3::new(
-                        uniform(rng) * c.pool_length,
-                        uniform(rng) * ly,
-                        uniform(rng) * lz,
-                    );
-                    if !f.is_open(p.x, p.y, p.z) {
-                        continue;
-                    }
-                    tries += 1;
-                    let d2 = pts
-                        .iter()
-                        .map(|q| {
-                            let mut d = *q - p;
-                            d.y -= ly * (d.y / ly).round();
-                            d.length_squared()
-                        })
-                        .fold(f64::INFINITY, f64::min);
-                    if d2 > best.0 {
-                        best = (d2, p);
-                    }
-                }
-                if tries == 0 {
-                    break;
-                }
-                pts.push(best.1);
-                new.push(best.1);
-            }
-            b.inflow += new.len() as i64;
-            // Global ids from the whole set's next one; each new particle is added by the
-            // rank whose brick holds it.
-            let next = eng.max_u64(u64::from(sim.next_id())).map_err(comm)?;
-            for (k, p) in new.into_iter().enumerate() {
-                if mine.is_some() || !eng.owns(p) {
-                    continue;
-                }
-                let id = (next + k as u64) as u32;
-                let added = sim.add_moved(Moved {
-                    particle: Particle {
-                        pos: p,
-                        vel,
-                        kind: FLUID,
-                    },
-                    vel_pred: vel,
-                    acc: gravity,
-                    id,
-                });
-                if let Err(e) = added {
-                    mine = Some(op_fault(
-                        step,
-                        format!(
-                            "adding to the pool: {:?} ({} particles, capacity {})",
-                            e.kind,
-                            sim.len(),
-                            sim.capacity()
-                        ),
-                    ));
+    /// The protocol's own state and every operator's, by name.
+    fn entries(&self) -> Vec<Entry> {
+        let mut v = vec![
+            Entry {
+                name: "setup".into(),
+                version: STATE_VERSION,
+                state: serde_json::to_value(&self.setup).unwrap_or_default(),
+            },
+            Entry {
+                name: "clock".into(),
+                version: STATE_VERSION,
+                state: serde_json::json!({ "rng": self.rng.state(), "start": self.start }),
+            },
+        ];
+        for (p, ops) in self.phases.iter().zip(&self.ops) {
+            for o in ops {
+                if let Some((version, state)) = o.save() {
+                    v.push(Entry {
+                        name: format!("{}/{}", p.name, o.name()),
+                        version,
+                        state,
+                    });
                 }
             }
         }
-        Ok((removed, mine))
+        v
     }
 
-    /// The invasion's books after a step: the mass balance and the bound on removals (over
-    /// the whole set: a collective call).
-    fn check_books(
-        &mut self,
-        sim: &Simulation<Buffers<'_>>,
-        eng: &mut Engine<'_>,
-        removed: u64,
-    ) -> Result<(), Fault> {
-        let step = sim.steps();
-        let mobile = sim.kind_indices().iter().filter(|&&k| k != WALL.0).count() as u64;
-        let mut n = [mobile, sim.len() as u64];
-        eng.sum_u64(&mut n)
-            .map_err(|e| op_fault(step, format!("the ranks' exchange failed: {e}")))?;
-        let [mobile, len] = n;
-        let b = &mut self.books;
-        b.max_particles = b.max_particles.max(len);
-        let mobile = mobile as i64;
-        let expected = b.mobile0 as i64 + b.inflow
-            - b.outflow as i64
-            - b.outflow_resident as i64
-            - b.leaked as i64;
-        if mobile != expected {
-            return Err(op_fault(
-                step,
-                format!(
-                    "the mass balance does not close: {mobile} fluid particles, but the start's \
-                     {} + inflow {} - outflow {} - resident outflow {} - leaked {} = {expected}",
-                    b.mobile0, b.inflow, b.outflow, b.outflow_resident, b.leaked
-                ),
-            ));
+    /// Restores the entries of [`Invasion::entries`]: what is wrong, if anything.
+    fn restore_entries(&mut self, entries: &[Entry]) -> Result<(), String> {
+        let get = |name: &str| {
+            state::find(entries, name).ok_or_else(|| format!("no state named `{name}`"))
+        };
+        let e = get("setup")?;
+        self.setup = crate::ops::read_state("setup", e.version, STATE_VERSION, &e.state)?;
+        #[derive(serde::Deserialize)]
+        struct Clock {
+            rng: u64,
+            start: u64,
         }
-        let c = self.c();
-        let bound = (c.density * c.fracture.ly * c.fracture.thickness * 3.0 * H).ceil() as u64;
-        if removed > bound {
-            return Err(op_fault(
-                step,
-                format!(
-                    "{removed} particles were removed in one step (sink, leaks and pool), more \
-                     than the {bound} of a slab one kernel range thick across the box: the flow \
-                     is unstable; use a smaller dt or g"
-                ),
-            ));
+        let e = get("clock")?;
+        let k: Clock = crate::ops::read_state("clock", e.version, STATE_VERSION, &e.state)?;
+        self.rng = SplitMix64::new(k.rng);
+        self.start = k.start;
+        for (p, ops) in self.phases.iter().zip(&mut self.ops) {
+            for o in ops {
+                if o.save().is_some() {
+                    let e = get(&format!("{}/{}", p.name, o.name()))?;
+                    o.restore(e.version, &e.state)?;
+                }
+            }
         }
         Ok(())
+    }
+
+    /// Reads the state an older build wrote by position (checkpoint formats up to 5: the
+    /// random generator, ten counters, the snapshot list) into the built-in phases'
+    /// operators. Its snapshots (`snapshot_STEP.vtu` in the folder's root) are no longer
+    /// listed: the resumed run writes its own through [`Outputs`].
+    fn restore_legacy(&mut self, bytes: &[u8], path: &Path) -> Result<(), CheckpointError> {
+        let mut r = In::new(bytes, path);
+        let rng = r.u64("random generator")?;
+        let mut v = [0u64; 10];
+        for x in &mut v {
+            *x = r.u64("invasion counters")?;
+        }
+        let n = r.count("snapshot list", 16)?;
+        for _ in 0..n {
+            r.f64("snapshot time")?;
+            let len = r.count("snapshot name", 1)?;
+            r.take(len, "snapshot name")?;
+        }
+        r.finish("invasion state")?;
+        let [target, mobile0, boundary, filled, inflow, outflow, outflow_resident, leaked, bounced, max_particles] =
+            v;
+        let default = experiment::expand(&self.site.c);
+        if self.phases != default {
+            return Err(r.bad(
+                "a checkpoint of an older build (its state by position) resumes only the \
+                 built-in phases of its [invasion] table, not a [[phases]] list",
+            ));
+        }
+        let named = |name: &str, state: serde_json::Value| Entry {
+            name: name.to_string(),
+            version: 1,
+            state,
+        };
+        let entries = vec![
+            named(
+                "setup",
+                serde_json::json!({ "rng": rng, "pool": target, "mobile0": mobile0,
+                    "boundary": boundary, "filled": filled, "particles": max_particles }),
+            ),
+            named("clock", serde_json::json!({ "rng": rng, "start": 0 })),
+            named("invade/bounces", serde_json::json!(bounced)),
+            named(
+                "invade/sink",
+                serde_json::json!({ "outflow": outflow, "outflow_resident": outflow_resident }),
+            ),
+            named("invade/leaks", serde_json::json!(leaked)),
+            named(
+                "invade/pool",
+                serde_json::json!({ "target": target, "inflow": inflow as i64, "rng": rng }),
+            ),
+            named(
+                "invade/balance",
+                serde_json::json!({ "mobile0": mobile0, "max_particles": max_particles }),
+            ),
+        ];
+        self.restore_entries(&entries).map_err(|what| r.bad(what))
+    }
+}
+
+impl InvasionScenario {
+    /// The scenario's phases: its `[[phases]]`, or those its `[invasion]` keys expand to
+    /// ([`experiment::expand`]).
+    pub fn phases(&self) -> Vec<PhaseSpec> {
+        self.phases
+            .clone()
+            .unwrap_or_else(|| experiment::expand(&self.invasion))
+    }
+
+    /// The scenario with its phases written out (`meniscus scenario NAME --expanded`): the
+    /// same experiment, bit for bit.
+    pub fn expanded(&self) -> InvasionScenario {
+        InvasionScenario {
+            phases: Some(self.phases()),
+            ..self.clone()
+        }
     }
 }
 
@@ -775,13 +685,13 @@ impl Protocol for Invasion {
         self.s.to_toml()
     }
 
-    fn phases(&self) -> &'static [&'static str] {
-        PHASES
+    fn phases(&self) -> Vec<String> {
+        self.phases.iter().map(|p| p.name.clone()).collect()
     }
 
     fn kind_names(&self, phase: usize) -> Vec<String> {
         let mut names = vec!["fluid".to_string()];
-        if phase == INVADE {
+        if self.imposed(phase) {
             names.push("wall".to_string());
             if self.c().resident.is_some() {
                 names.push("resident".to_string());
@@ -791,12 +701,11 @@ impl Protocol for Invasion {
     }
 
     fn output_plan(&self) -> OutputPlan {
-        let c = self.c();
         OutputPlan {
             snapshot_every: u64::MAX,
-            diagnostics_every: c.record_every,
-            checkpoint_every: c.checkpoint_every,
-            vtu: false,
+            diagnostics_every: self.c().record_every,
+            checkpoint_every: self.c().checkpoint_every,
+            vtu: true,
             png: false,
             png_width: 0,
             view: 1,
@@ -804,13 +713,13 @@ impl Protocol for Invasion {
     }
 
     fn initial(&mut self) -> Result<State, HostError> {
-        let c = self.s.invasion.clone();
+        let c = self.site.c.clone();
         // The whole box, or the block that will be copied over it.
         let (edges, _) = c.fill_block();
         let hi = DVec3::from_array(edges);
         let mut config = Config::periodic_box(Dim::Three, DVec3::ZERO, hi);
         config.domain.periodic = [true, true, true];
-        config.dt = 0.5 * c.dt;
+        config.dt = self.phases[0].dt;
         let spec = config
             .validate()
             .map_err(|e| HostError::Core(format!("the relaxation box: {e}")))?;
@@ -850,17 +759,17 @@ impl Protocol for Invasion {
     }
 
     fn spare(&self, phase: usize, state: &State) -> usize {
-        if phase == RELAX {
+        if !self.imposed(phase) {
             return 0;
         }
-        let c = self.c();
+        let (c, f, b) = (self.c(), &self.site.f, &self.setup);
         // Room for the pool's fluid filling the whole open fracture, with a margin.
-        let capacity = self.books.boundary as usize
-            + ((self.open_volume + self.f.volume_between(0.0, c.pool_length)) * c.density * 1.6)
+        let capacity = b.boundary as usize
+            + ((self.site.open_volume + f.volume_between(0.0, c.pool_length)) * c.density * 1.6)
                 as usize
             + 1024
             + if c.resident.is_some() {
-                (self.books.mobile0 - self.books.target) as usize
+                (b.mobile0 - b.pool) as usize
             } else {
                 0
             };
@@ -868,10 +777,10 @@ impl Protocol for Invasion {
     }
 
     fn walls(&self, phase: usize) -> (&[WallDef], f64) {
-        if phase == RELAX {
-            (&[], 1.5)
-        } else {
+        if self.imposed(phase) {
             (&self.walls, 1.5)
+        } else {
+            (&[], 1.5)
         }
     }
 
@@ -882,52 +791,32 @@ impl Protocol for Invasion {
         eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
-        self.dir = out.dir().to_path_buf();
-        let root = eng.is_root();
-        if phase == RELAX {
-            if root {
-                let path = self.dir.join("aperture.png");
-                figures::aperture_map(&self.f)
-                    .write_png(&path)
-                    .map_err(out_err(&path))?;
-            }
-            return Ok(());
+        self.start = sim.steps();
+        let dt = self.phases[phase].dt;
+        if sim.config().dt != dt {
+            sim.set_dt(dt).map_err(|e| {
+                HostError::Core(format!("phase `{}`: {e}", self.phases[phase].name))
+            })?;
         }
-        eng.evaluate(sim)?;
-        if root {
-            let path = self.dir.join(CSV);
-            let mut w =
-                std::io::BufWriter::new(std::fs::File::create(&path).map_err(out_err(&path))?);
-            writeln!(w, "{}", Record::HEADER).map_err(out_err(&path))?;
-            self.csv = Some(w);
+        for o in &mut self.ops[phase] {
+            o.begin(&self.setup);
         }
-        let first = self.record(sim, eng)?;
-        self.write_record(first)?;
-        out.diagnostics(sim, eng)?;
-        if self.c().picture_steps.contains(&0) {
-            self.picture(sim, eng)?;
+        let last = self.phases[phase].steps;
+        let evaluate = self.obs[phase]
+            .iter()
+            .any(|o| o.when().fires(0, last) && o.needs_densities());
+        if evaluate {
+            eng.evaluate(sim)?;
         }
-        Ok(())
+        self.fire(phase, sim, eng, out)
     }
 
     fn done(&self, phase: usize, sim: &Simulation<Buffers<'_>>) -> bool {
-        let c = self.c();
-        sim.steps()
-            >= if phase == RELAX {
-                c.relax_steps
-            } else {
-                c.steps
-            }
+        sim.steps() - self.start >= self.phases[phase].steps
     }
 
     fn fraction(&self, phase: usize, sim: &Simulation<Buffers<'_>>) -> f64 {
-        let c = self.c();
-        let n = if phase == RELAX {
-            c.relax_steps
-        } else {
-            c.steps
-        };
-        sim.steps() as f64 / n.max(1) as f64
+        (sim.steps() - self.start) as f64 / self.phases[phase].steps.max(1) as f64
     }
 
     fn after_step(
@@ -936,30 +825,32 @@ impl Protocol for Invasion {
         sim: &mut Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
     ) -> Result<(), Fault> {
-        if phase == RELAX {
-            let step = sim.steps();
-            return sim
-                .damp_velocities(self.c().relax_damping)
-                .map_err(|e| op_fault(step, e));
-        }
-        if self.invade_started.is_none() {
+        if self.imposed(phase) && self.invade_started.is_none() {
             self.invade_started = Some(Instant::now());
         }
-        // The surfaces' bounces of this step, over all ranks.
-        let mut bounced = [sim.surface_bounces()];
-        let step = sim.steps();
-        eng.sum_u64(&mut bounced)
-            .map_err(|e| op_fault(step, format!("the ranks' exchange failed: {e}")))?;
-        self.books.bounced += bounced[0];
-        if !sim.steps().is_multiple_of(self.c().operate_every) {
-            return Ok(());
+        let step = sim.steps() - self.start;
+        let mut removed = 0;
+        // A rank's own failure waits until every operator's collective calls are done.
+        let mut mine: Option<Fault> = None;
+        for k in 0..self.ops[phase].len() {
+            if !step.is_multiple_of(self.ops[phase][k].every()) {
+                continue;
+            }
+            let mut t = self.tally(phase);
+            t.removed = removed;
+            let acted = self.ops[phase][k].apply(sim, eng, &self.site, &mut t);
+            removed = t.removed;
+            match acted {
+                Ok(None) => {}
+                Ok(Some(f)) => {
+                    mine.get_or_insert(f);
+                }
+                Err(f) => return Err(mine.unwrap_or(f)),
+            }
         }
-        let (removed, mine) = self.operate(sim, eng)?;
-        // The books are checked on every rank before this rank's own failure is reported.
-        let books = self.check_books(sim, eng, removed);
         match mine {
             Some(f) => Err(f),
-            None => books,
+            None => Ok(()),
         }
     }
 
@@ -970,31 +861,18 @@ impl Protocol for Invasion {
         eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
-        if phase == RELAX {
-            return Ok(());
-        }
-        // A rank other than 0 of a resumed run learns its folder here.
-        self.dir = out.dir().to_path_buf();
-        let (step, c) = (sim.steps(), self.c());
-        let (record_every, steps) = (c.record_every, c.steps);
-        let picture = c.picture_steps.contains(&step);
-        if step % record_every == 0 || step == steps {
-            let r = self.record(sim, eng)?;
-            self.write_record(r)?;
-            out.diagnostics(sim, eng)?;
-        }
-        if picture {
-            self.picture(sim, eng)?;
-        }
-        Ok(())
+        self.fire(phase, sim, eng, out)
     }
 
     fn leave(
         &mut self,
-        _phase: usize,
+        phase: usize,
         sim: &mut Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
     ) -> Result<Next, HostError> {
+        if self.phases[phase].leave == Leave::Continue {
+            return Ok(Next::Same);
+        }
         self.relax_seconds = self.started.elapsed().as_secs_f64();
         // The whole relaxed fill in id order, on every rank: its statistics and the copies
         // over the box are the same for every rank count.
@@ -1012,87 +890,39 @@ impl Protocol for Invasion {
             );
         }
         let filled = self.tiled(&all.pos)?;
-        Ok(Next::Rebuild(Box::new(self.impose(&filled, root)?)))
+        let dt = self.phases[phase + 1].dt;
+        Ok(Next::Rebuild(Box::new(self.impose(&filled, root, dt)?)))
     }
 
     fn finish(
         &mut self,
+        phase: usize,
         _sim: &Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
         out: &mut Outputs,
         interrupted: bool,
     ) -> Result<(), HostError> {
-        self.dir = out.dir().to_path_buf();
-        let path = self.dir.join(CSV);
-        if let Some(w) = self.csv.as_mut() {
-            w.flush().map_err(out_err(&path))?;
-        }
-        // The figure needs a picture: a run that ends before its first picture step has none.
-        let pictured = self.c().picture_steps.iter().any(|&s| s <= self.c().steps);
-        if eng.is_root() && !interrupted && pictured {
-            let path = self.dir.join("figure.png");
-            super::paper::figure(&self.dir, &self.title())
-                .and_then(|c| c.write_png(&path))
-                .map_err(out_err(&path))?;
+        self.open(phase, out)?;
+        out.flush()?;
+        for o in &mut self.obs[phase] {
+            o.finish(eng, out, interrupted)?;
         }
         Ok(())
     }
 
     fn save(&self) -> Vec<u8> {
-        let mut o = Out::default();
-        let b = &self.books;
-        o.u64(self.rng.state());
-        for v in [
-            b.target,
-            b.mobile0,
-            b.boundary,
-            b.filled,
-            b.inflow as u64,
-            b.outflow,
-            b.outflow_resident,
-            b.leaked,
-            b.bounced,
-            b.max_particles,
-        ] {
-            o.u64(v);
-        }
-        o.u64(self.collection.len() as u64);
-        for (t, name) in &self.collection {
-            o.f64(*t);
-            o.bytes(name.as_bytes());
-        }
-        o.0
+        state::write(&self.entries())
     }
 
     fn restore(&mut self, bytes: &[u8], path: &Path) -> Result<(), CheckpointError> {
-        let mut r = In::new(bytes, path);
-        self.rng = SplitMix64::new(r.u64("random generator")?);
-        let mut v = [0u64; 10];
-        for x in &mut v {
-            *x = r.u64("invasion counters")?;
-        }
-        self.books = Books {
-            target: v[0],
-            mobile0: v[1],
-            boundary: v[2],
-            filled: v[3],
-            inflow: v[4] as i64,
-            outflow: v[5],
-            outflow_resident: v[6],
-            leaked: v[7],
-            bounced: v[8],
-            max_particles: v[9],
+        let bad = |what: String| CheckpointError::Malformed {
+            path: path.to_path_buf(),
+            what,
         };
-        let n = r.count("snapshot list", 16)?;
-        self.collection.clear();
-        for _ in 0..n {
-            let t = r.f64("snapshot time")?;
-            let len = r.count("snapshot name", 1)?;
-            let name = String::from_utf8(r.take(len, "snapshot name")?.to_vec())
-                .map_err(|_| r.bad("a snapshot name is not UTF-8"))?;
-            self.collection.push((t, name));
+        match state::read(bytes) {
+            Some(entries) => self.restore_entries(&entries.map_err(bad)?).map_err(bad),
+            None => self.restore_legacy(bytes, path),
         }
-        r.finish("invasion state")
     }
 
     fn surfaces(
@@ -1100,9 +930,9 @@ impl Protocol for Invasion {
         phase: usize,
     ) -> Option<(meniscus_core::surfaces::SurfaceGrid, &[f64], &[f64])> {
         let bounce = self.c().bounce.core()?;
-        (phase == INVADE).then(|| {
+        self.imposed(phase).then(|| {
             (
-                self.f.lower.grid(bounce),
+                self.site.f.lower.grid(bounce),
                 self.reflect.0.as_slice(),
                 self.reflect.1.as_slice(),
             )
@@ -1110,7 +940,7 @@ impl Protocol for Invasion {
     }
 
     fn boundary_pressure_floor(&self, phase: usize) -> Option<f64> {
-        if phase == INVADE {
+        if self.imposed(phase) {
             self.c().wall_pressure.floor()
         } else {
             None
@@ -1118,40 +948,39 @@ impl Protocol for Invasion {
     }
 
     fn check_restored(&self, phase: usize, state: &State) -> Result<(), String> {
-        if phase != INVADE {
+        if !self.imposed(phase) {
             return Ok(());
         }
-        let b = &self.books;
+        let b = &self.setup;
         let c = self.c();
         let len = state.len() as u64;
         let walls = state.kind.iter().filter(|&&k| k == WALL.0).count() as u64;
+        let max_particles = self.max_particles();
         // The most the pool can hold: its open volume at the fill density, with a margin.
-        let pool_room = (self.f.volume_between(0.0, c.pool_length) * c.density * 1.6) as u64 + 1024;
+        let pool_room =
+            (self.site.f.volume_between(0.0, c.pool_length) * c.density * 1.6) as u64 + 1024;
         let bad = [
             (
                 b.boundary != walls,
                 format!("{} boundary particles, the state holds {walls}", b.boundary),
             ),
             (
-                b.target > pool_room,
+                b.pool > pool_room,
                 format!(
                     "a pool of {} particles, more than the {pool_room} its open volume holds",
-                    b.target
+                    b.pool
                 ),
             ),
             (
-                b.target > b.mobile0,
+                b.pool > b.mobile0,
                 format!(
                     "a pool of {} particles of {} mobile ones",
-                    b.target, b.mobile0
+                    b.pool, b.mobile0
                 ),
             ),
             (
-                b.max_particles < len,
-                format!(
-                    "at most {} particles at once, the state holds {len}",
-                    b.max_particles
-                ),
+                max_particles < len,
+                format!("at most {max_particles} particles at once, the state holds {len}"),
             ),
         ];
         match bad.into_iter().find(|(b, _)| *b) {
@@ -1162,27 +991,27 @@ impl Protocol for Invasion {
 
     fn skin(&self, _phase: usize) -> f64 {
         // A length (the kernel range 3h is 1).
-        self.s.invasion.skin
+        self.c().skin
     }
 
     fn density_checked(&self, phase: usize, pos: DVec3) -> bool {
         // The random fill overlaps until the relaxation parts it, and the constant head puts
         // particles into the pool wherever it has most room, which may still overlap: the
         // EOS continues its tangent there, and the fluid parts within a few steps.
-        phase == INVADE && pos.x >= self.c().pool_length + 3.0 * H
+        self.imposed(phase) && pos.x >= self.c().pool_length + 3.0 * H
     }
 
     fn summary(&self) -> String {
-        let b = &self.books;
+        let b = &self.setup;
         let Some(r) = self.records.last() else {
             return "still relaxing the fill: the invasion has not started".to_string();
         };
         format!(
             "invasion at step {} (t = {:.1}): saturation {:.3}, front leading {:.2} mean {:.2}, \
              mid {:.2} wall {:.2}, curvature {:+.3} (per section {:+.3}); inflow {}, outflow {}, \
-             leaked {}; {} \
-             boundary particles, pool {}, at most {} particles; files: invasion.csv, \
-             diagnostics.csv, invasion.pvd, snapshot_*.vtu, pictures/*.png, figure.png, aperture.png",
+             leaked {}; {} boundary particles, pool {}, at most {} particles; files: \
+             invasion.csv, diagnostics.csv, {}.pvd, snapshots/*.vtu, pictures/*.png, \
+             figure.png, aperture.png",
             r.step,
             r.time,
             r.saturation,
@@ -1196,44 +1025,16 @@ impl Protocol for Invasion {
             r.outflow,
             r.leaked,
             b.boundary,
-            b.target,
-            b.max_particles
+            b.pool,
+            self.max_particles(),
+            self.s.name
         )
     }
 
-    fn resume_files(&mut self, dir: &Path, phase: usize, step: u64) -> Result<(), HostError> {
-        self.dir = dir.to_path_buf();
-        if phase == RELAX {
-            // Nothing of the invasion is valid yet: its files start when it does.
-            return Ok(());
-        }
-        // Records of later steps (a killed run's) are dropped; a missing file starts anew.
-        let path = dir.join(CSV);
-        let text = std::fs::read_to_string(&path).unwrap_or_default();
-        let mut keep = format!("{}\n", Record::HEADER);
-        let columns = Record::HEADER.split(',').count();
-        for line in text.lines().skip(1) {
-            let s: Option<u64> = line.split(',').next().and_then(|s| s.parse().ok());
-            if s.is_some_and(|s| s <= step) {
-                keep.push_str(line);
-                // A row of an older build lacks the later columns: they stay empty.
-                for _ in line.split(',').count()..columns {
-                    keep.push(',');
-                }
-                keep.push('\n');
-            }
-        }
-        crate::output::atomic::write(&path, |w| w.write_all(keep.as_bytes()))
-            .map_err(out_err(&path))?;
-        let file = std::fs::OpenOptions::new()
-            .append(true)
-            .open(&path)
-            .map_err(out_err(&path))?;
-        self.csv = Some(std::io::BufWriter::new(file));
-        // Resumed into another folder, the collection lists only the snapshots there.
-        self.collection.retain(|(_, n)| dir.join(n).is_file());
-        let pvd = dir.join(PVD);
-        crate::output::pvd::write_file(&pvd, &self.collection).map_err(out_err(&pvd))
+    fn resume_files(&mut self, _dir: &Path, phase: usize, step: u64) -> Result<(), HostError> {
+        // The tables are cut back when the phase's observers open them.
+        self.cut = Some((phase, step));
+        Ok(())
     }
 }
 
@@ -1246,100 +1047,6 @@ pub fn run(
     let mut p = Invasion::new(s)?;
     let r = crate::run::drive(&mut p, None, opts)?;
     Ok((r, p.report()))
-}
-
-/// The X-Z cross-section and X-Y top view at the current step (`xz_STEP.png`, `xy_STEP.png`
-/// and both in `views_STEP.png`, drawn by rank 0 from the whole set in id order), and a VTU
-/// snapshot (one process: `snapshot_STEP.vtu`; decomposed: every rank's piece
-/// `snapshot_STEP_rK.vtu` and rank 0's `snapshot_STEP.pvtu` naming them); returns the
-/// snapshot's time and file name (for the `.pvd` collection). A collective call.
-fn draw(
-    f: &Fracture,
-    sim: &Simulation<Buffers<'_>>,
-    eng: &mut Engine<'_>,
-    out: &Path,
-    c: &InvasionConfig,
-) -> Result<(f64, String), HostError> {
-    let (lx, ly, lz) = (c.fracture.lx, c.fracture.ly, c.fracture.thickness);
-    let step = sim.steps();
-    let t = sim.time();
-    let root = eng.is_root();
-    let all = eng.gather_particles(sim, |_| true)?;
-    if root {
-        let (pos, kind) = (&all.pos, &all.kind);
-        let fluid: Vec<bool> = kind.iter().map(|&k| k != WALL.0).collect();
-        let second: Vec<bool> = kind.iter().map(|&k| k == RESIDENT.0).collect();
-        let half = (0.5 * ly).min(0.5);
-        let pictures = out.join("pictures");
-        std::fs::create_dir_all(&pictures).map_err(out_err(&pictures))?;
-        let xz = figures::particles(
-            f,
-            Projection::CrossSection {
-                y0: 0.5 * ly,
-                half_width: half,
-            },
-            pos,
-            &fluid,
-            &second,
-            lx,
-            ly,
-            lz,
-            &format!("x-z section, t = {t:.1}"),
-        );
-        let write = |canvas: &crate::output::picture::Canvas, name: String| {
-            let path = pictures.join(name);
-            canvas.write_png(&path).map_err(out_err(&path))
-        };
-        write(&xz, format!("xz_{step:06}.png"))?;
-        let xy = figures::particles(
-            f,
-            Projection::TopView,
-            pos,
-            &fluid,
-            &second,
-            lx,
-            ly,
-            lz,
-            &format!("x-y top view, t = {t:.1}"),
-        );
-        write(&xy, format!("xy_{step:06}.png"))?;
-        write(
-            &crate::output::picture::Canvas::stack(&[&xz, &xy]),
-            format!("views_{step:06}.png"),
-        )?;
-    }
-    drop(all);
-    let snapshot = crate::output::vtu::Snapshot {
-        time: t,
-        pos: sim.positions(),
-        vel: sim.velocities(),
-        rho: sim.densities(),
-        pres: sim.pressures(),
-        kind: sim.kind_indices(),
-        id: sim.ids(),
-    };
-    let ranks = eng.ranks();
-    if ranks == 1 {
-        let name = format!("snapshot_{step:06}.vtu");
-        let path = out.join(&name);
-        crate::output::vtu::write_file(&path, &snapshot).map_err(out_err(&path))?;
-        return Ok((t, name));
-    }
-    let piece = |r: usize| format!("snapshot_{step:06}_r{r}.vtu");
-    let path = out.join(piece(eng.rank()));
-    let written = crate::output::vtu::write_file(&path, &snapshot).map_err(out_err(&path));
-    // Every piece is on disk before the file that names them (a failed piece fails all).
-    if let Some((r, m)) = eng.agree(written.as_ref().err().map(ToString::to_string))? {
-        written?;
-        return Err(HostError::Core(format!("rank {r}: {m}")));
-    }
-    let name = format!("snapshot_{step:06}.pvtu");
-    if root {
-        let pieces: Vec<String> = (0..ranks).map(piece).collect();
-        let path = out.join(&name);
-        crate::output::vtu::write_parallel_file(&path, &pieces).map_err(out_err(&path))?;
-    }
-    Ok((t, name))
 }
 
 #[cfg(test)]
@@ -1383,9 +1090,9 @@ mod tests {
         }
         assert!(seen >= 4, "{seen} built-in invasions");
         let mut p = quickstart();
-        assert_eq!(p.s.invasion.skin, 0.19);
-        p.s.invasion.skin = 0.3;
-        let note = skin_note(&p, 1, run_config(&p.s.invasion)).expect("0.3 does not fit y = 3");
+        assert_eq!(p.site.c.skin, 0.19);
+        p.site.c.skin = 0.3;
+        let note = skin_note(&p, 1, run_config(&p.site.c)).expect("0.3 does not fit y = 3");
         assert!(
             note.contains("skin of 0.3") && note.contains("0.198 is used"),
             "{note}"
@@ -1396,36 +1103,44 @@ mod tests {
     /// unaccounted for, or more removals in a step than a kernel-range slab holds, is a fault.
     #[test]
     fn books_that_do_not_balance_are_a_fault() {
+        use crate::ops::balance::Balance;
         let mut p = quickstart();
         let st = p.initial().unwrap();
         let mut store = st.storage(0).unwrap();
-        let sim = st.instantiate(&mut store).unwrap();
+        let mut sim = st.instantiate(&mut store).unwrap();
         let mut eng = Engine::single(crate::exec::AnyExecutor::with_threads(1).unwrap());
-        p.books.mobile0 = sim.len() as u64;
-        p.check_books(&sim, &mut eng, 0).unwrap();
-        assert_eq!(p.books.max_particles, sim.len() as u64);
-        p.books.inflow = 1;
-        let e = p.check_books(&sim, &mut eng, 0).unwrap_err().to_string();
-        assert!(e.contains("mass balance"), "{e}");
-        p.books.inflow = 0;
-        let e = p
-            .check_books(&sim, &mut eng, 1_000_000)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("removed in one step"), "{e}");
+        let mut b = Balance {
+            every: 1,
+            mobile0: sim.len() as u64,
+            max_particles: 0,
+        };
+        let mut t = Tally::default();
+        assert!(b
+            .apply(&mut sim, &mut eng, &p.site, &mut t)
+            .unwrap()
+            .is_none());
+        assert_eq!(b.max_particles, sim.len() as u64);
+        t.inflow = 1;
+        let e = b.apply(&mut sim, &mut eng, &p.site, &mut t).unwrap_err();
+        assert!(e.to_string().contains("mass balance"), "{e}");
+        t.inflow = 0;
+        t.removed = 1_000_000;
+        let e = b.apply(&mut sim, &mut eng, &p.site, &mut t).unwrap_err();
+        assert!(e.to_string().contains("removed in one step"), "{e}");
     }
 
-    /// A resumed run cuts `invasion.csv` back to its step; rows of an older build, without
-    /// the later columns, get them empty, so every row has the header's columns.
+    /// A resumed run cuts `invasion.csv` back to its step (through [`Outputs::open_table`],
+    /// the one resume logic of every table); rows of an older build, without the later
+    /// columns, get them empty, so every row has the header's columns.
     #[test]
     fn a_resume_cuts_the_records_back_and_pads_older_rows() {
-        let mut p = quickstart();
         let dir = std::env::temp_dir().join(format!("meniscus-resume-csv-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
+        let csv = crate::observe::fronts::CSV;
         let old_header = Record::HEADER.rsplit_once(',').unwrap().0;
         let old_row = |step: u64| format!("{step},0.5,0.1,1,1,1,1,0,10,0,0,0,0,0,0");
         std::fs::write(
-            dir.join(CSV),
+            dir.join(csv),
             format!(
                 "{old_header}\n{}\n{}\n{}\n",
                 old_row(20),
@@ -1434,9 +1149,21 @@ mod tests {
             ),
         )
         .unwrap();
-        p.resume_files(&dir, RELAX + 1, 40).unwrap();
-        drop(p);
-        let text = std::fs::read_to_string(dir.join(CSV)).unwrap();
+        let p = quickstart();
+        let mut out = Outputs::open(
+            &dir,
+            (0, 1),
+            "quickstart",
+            p.kind_names(1),
+            p.output_plan(),
+            String::new(),
+            "id".into(),
+            None,
+        )
+        .unwrap();
+        out.open_table(csv, Record::HEADER, Some(40)).unwrap();
+        drop(out);
+        let text = std::fs::read_to_string(dir.join(csv)).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3, "{text}");
         assert_eq!(lines[0], Record::HEADER);
@@ -1448,23 +1175,69 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
-    /// The protocol's own state survives a save and a restore, and a truncated one is an
-    /// error, not a panic.
+    /// The protocol's state survives a save and a restore by name; a truncated one, a
+    /// missing piece or a piece of a version this build does not read is an error naming
+    /// it, not a panic; an older build's state by position is still read.
     #[test]
     fn protocol_state_round_trips() {
+        use rand_core::RngCore;
         let mut p = quickstart();
-        p.books.inflow = -3;
-        p.books.leaked = 7;
-        p.collection.push((1.5, "snapshot_000060.vtu".into()));
+        let mut e = p.entries();
+        for x in &mut e {
+            match x.name.as_str() {
+                "invade/pool" => {
+                    x.state = serde_json::json!({ "target": 9, "inflow": -3, "rng": 5 })
+                }
+                "invade/leaks" => x.state = serde_json::json!(7),
+                _ => {}
+            }
+        }
+        p.restore_entries(&e).unwrap();
         let _ = p.rng.next_u64();
         let bytes = p.save();
         let mut q = quickstart();
         q.restore(&bytes, Path::new("x")).unwrap();
-        assert_eq!(q.books, p.books);
-        assert_eq!(q.collection, p.collection);
+        assert_eq!(q.entries(), p.entries());
+        assert_eq!(q.tally(1).inflow, -3);
+        assert_eq!(q.tally(1).leaked, 7);
         assert_eq!(q.rng, p.rng);
         assert!(q
             .restore(&bytes[..bytes.len() - 1], Path::new("x"))
             .is_err());
+        let mut newer = p.entries();
+        newer
+            .iter_mut()
+            .find(|x| x.name == "invade/sink")
+            .unwrap()
+            .version = 2;
+        let err = q
+            .restore(&state::write(&newer), Path::new("x"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("`sink` state of version 2"), "{err}");
+        let fewer: Vec<Entry> = p
+            .entries()
+            .into_iter()
+            .filter(|x| x.name != "setup")
+            .collect();
+        let err = q
+            .restore(&state::write(&fewer), Path::new("x"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("no state named `setup`"), "{err}");
+        // Format 5: the generator, ten counters, an empty snapshot list.
+        let mut old = crate::run::checkpoint::Out::default();
+        for v in [11u64, 335, 335, 2724, 4000, 4, 1, 0, 2, 3, 3100, 0] {
+            old.u64(v);
+        }
+        let mut r = quickstart();
+        r.restore(&old.0, Path::new("x")).unwrap();
+        assert_eq!((r.setup.pool, r.setup.boundary), (335, 2724));
+        let t = r.tally(1);
+        assert_eq!(
+            (t.inflow, t.outflow, t.bounced, t.max_particles),
+            (4, 1, 3, 3100)
+        );
+        assert_eq!(r.rng, SplitMix64::new(11));
     }
 }

@@ -245,6 +245,20 @@ impl InvasionScenario {
     /// `invasion.fracture.hurst`), its value and what is allowed.
     pub fn validate(&self) -> Result<Fracture, ScenarioError> {
         check_name(&self.name)?;
+        if let Some(phases) = &self.phases {
+            crate::experiment::check(phases)?;
+            let limit = self.invasion.stable_dt().dt();
+            if let Some(i) = phases.iter().position(|p| p.dt > limit) {
+                return Err(ScenarioError::invalid(
+                    format!("phases[{i}].dt"),
+                    phases[i].dt,
+                    format!(
+                        "must be at most {limit:.4e}, Morris's limit at the fill density \
+                         (MODEL.md [14]-[15]): use a smaller dt"
+                    ),
+                ));
+            }
+        }
         self.invasion.check().map_err(|e| match e {
             InvasionError::Setting {
                 key,
