@@ -164,10 +164,14 @@ fn builtins_are_valid_and_equal_the_shipped_files() {
         "fracture-nonwetting-reduced",
         "fracture-wetting-reduced",
         "fracture-displacement-reduced",
+        "imbibition-slit",
     ] {
         assert!(builtin::text(needed).is_some(), "{needed}");
     }
-    assert_eq!(invasions, 10, "quickstart and nine fracture-*");
+    assert_eq!(
+        invasions, 11,
+        "quickstart, nine fracture-* and imbibition-slit"
+    );
     // The paper's strengths.
     let inv = |n: &str| match ScenarioFile::from_toml(builtin::text(n).unwrap()).unwrap() {
         ScenarioFile::Invasion(i) => i.invasion,

@@ -120,7 +120,7 @@ pub enum OperatorSpec {
         every: u64,
     },
     /// The reflecting surfaces' bounces counted ([`ops::bounces`]; every step).
-    Bounces,
+    Bounces {},
     /// The outflow sink, `x >= fracture.lx - invasion.outflow_length` ([`ops::sink`]).
     Sink {
         /// Cadence.
@@ -178,7 +178,7 @@ pub enum ObserverSpec {
         steps: Vec<u64>,
     },
     /// `figure.png` at the end of the run ([`observe::figure`]; needs `pictures`).
-    Figure,
+    Figure {},
 }
 
 /// A phase as a scenario file lists it.
@@ -232,7 +232,7 @@ pub fn expand(c: &InvasionConfig) -> Vec<PhaseSpec> {
             dt: c.dt,
             leave: Leave::Continue,
             operators: vec![
-                OperatorSpec::Bounces,
+                OperatorSpec::Bounces {},
                 OperatorSpec::Sink { every },
                 OperatorSpec::Leaks { every },
                 OperatorSpec::Pool { every },
@@ -251,7 +251,7 @@ pub fn expand(c: &InvasionConfig) -> Vec<PhaseSpec> {
                 ObserverSpec::Snapshots {
                     steps: c.picture_steps.clone(),
                 },
-                ObserverSpec::Figure,
+                ObserverSpec::Figure {},
             ],
         },
     ]
@@ -302,7 +302,7 @@ pub fn check(phases: &[PhaseSpec]) -> Result<(), ScenarioError> {
                     }
                     *every
                 }
-                OperatorSpec::Bounces => 1,
+                OperatorSpec::Bounces {} => 1,
                 OperatorSpec::Sink { every }
                 | OperatorSpec::Leaks { every }
                 | OperatorSpec::Pool { every }
@@ -338,7 +338,7 @@ pub fn check(phases: &[PhaseSpec]) -> Result<(), ScenarioError> {
                 ObserverSpec::Pictures { .. }
                 | ObserverSpec::Snapshots { .. }
                 | ObserverSpec::Aperture { .. }
-                | ObserverSpec::Figure => {}
+                | ObserverSpec::Figure {} => {}
             }
             let needs_fracture = !matches!(o, ObserverSpec::Aperture { .. });
             if before && needs_fracture {
@@ -369,7 +369,7 @@ pub fn operators(p: &PhaseSpec, site: &Site) -> Vec<Box<dyn Operator>> {
                 OperatorSpec::Damping { factor, every } => {
                     Box::new(ops::damping::Damping { factor, every })
                 }
-                OperatorSpec::Bounces => Box::new(ops::bounces::Bounces::default()),
+                OperatorSpec::Bounces {} => Box::new(ops::bounces::Bounces::default()),
                 OperatorSpec::Sink { every } => Box::new(ops::sink::Sink {
                     from: site.sink,
                     every,
@@ -417,7 +417,7 @@ pub fn observers(p: &PhaseSpec, title: &str, pictured: bool) -> Vec<Box<dyn Obse
                 ObserverSpec::Aperture { steps } => Box::new(observe::aperture::Aperture {
                     when: When::Steps(steps.clone()),
                 }),
-                ObserverSpec::Figure => Box::new(observe::figure::Figure {
+                ObserverSpec::Figure {} => Box::new(observe::figure::Figure {
                     title: title.to_string(),
                     pictured,
                     when: When::Steps(Vec::new()),

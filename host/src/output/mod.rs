@@ -45,8 +45,9 @@ pub struct ResumePoint<'a> {
     pub step: u64,
     /// The checkpoint file (the last good one until a new one is written).
     pub checkpoint: &'a Path,
-    /// Whether the checkpoint is in the last phase (the one that writes diagnostics and
-    /// snapshots); if not, every row and snapshot in the folder came after it.
+    /// Whether the checkpoint is in a phase whose diagnostics rows and snapshots count
+    /// ([`crate::run::Protocol::keeps_rows`]); if not, every row and snapshot in the folder
+    /// came after it.
     pub last_phase: bool,
 }
 
@@ -320,14 +321,15 @@ impl Outputs {
     /// Opens table `file` (a CSV whose first column is the step) with `header`, on rank 0:
     /// anew, or for a run resumed at step `cut` in the table's phase, cut back to the rows up
     /// to it (a killed run's later rows dropped; rows of an older build, with fewer columns,
-    /// padded with empty ones; a missing file started anew).
+    /// padded with empty ones; a missing file started anew). A table already open in this
+    /// run (an earlier phase's) goes on as it is.
     pub fn open_table(
         &mut self,
         file: &str,
         header: &str,
         cut: Option<u64>,
     ) -> Result<(), HostError> {
-        if self.rank != 0 {
+        if self.rank != 0 || self.tables.iter().any(|(n, _)| n == file) {
             return Ok(());
         }
         use std::io::Write as _;
@@ -352,7 +354,6 @@ impl Outputs {
             .append(true)
             .open(&path)
             .map_err(out_err(&path))?;
-        self.tables.retain(|(n, _)| n != file);
         self.tables
             .push((file.to_string(), std::io::BufWriter::new(f)));
         Ok(())

@@ -275,6 +275,12 @@ pub trait Protocol {
     fn density_checked(&self, _phase: usize, _pos: DVec3) -> bool {
         true
     }
+    /// Whether `diagnostics.csv`'s rows and the snapshots written before a checkpoint in
+    /// `phase` are the run's (default: in the last phase, the one that writes them); if not,
+    /// a resume from it drops them all.
+    fn keeps_rows(&self, phase: usize) -> bool {
+        phase + 1 == self.phases().len()
+    }
     /// A line of what the experiment measured at the end (printed after the run).
     fn summary(&self) -> String {
         String::new()
@@ -428,7 +434,7 @@ fn drive_engine<P: Protocol>(
             snapshots: s,
             step: state.steps,
             checkpoint: path,
-            last_phase: phase == phases.len() - 1,
+            last_phase: p.keeps_rows(phase),
         }),
     )?;
     let was_resumed = resumed.is_some();

@@ -23,6 +23,10 @@
 //! * `fracture-*-reduced`: the same three at the reduced scale (a 12 x 3 x 6 slab between
 //!   parallel plates of aperture 3), about a minute on 2 cores each.
 //!
+//! * `imbibition-slit`: a wetting fluid drawn into a parallel-plate slit from a wetting
+//!   reservoir without gravity, then the reservoir let go: three `[[phases]]` composed of
+//!   the operators and observers ([`crate::experiment`]), no code of its own.
+//!
 //! The scale is part of the name (each file is a complete description); `g`, the number of
 //! steps and any other key are set with `meniscus run NAME --set invasion.g=G`. `meniscus
 //! invade` picks one of the invasions by `--fluid` and `--scale` and turns its options into
@@ -104,6 +108,11 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
         "fracture-displacement-reduced",
         "reduced fracture (plates, aperture 3), wetting displacing non-wetting, g = 0.01",
         include_str!("../scenarios/fracture-displacement-reduced.toml"),
+    ),
+    (
+        "imbibition-slit",
+        "wetting fluid imbibing into a slit without gravity, then its reservoir let go (a minute)",
+        include_str!("../scenarios/imbibition-slit.toml"),
     ),
 ];
 

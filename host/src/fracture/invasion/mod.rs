@@ -329,22 +329,19 @@ impl Invasion {
         )
     }
 
-    /// The operators' counters of `phase`.
-    fn tally(&self, phase: usize) -> Tally {
+    /// The operators' counters so far, over every phase (a phase's operators count from
+    /// zero, so those of phases not yet run add nothing).
+    fn tally(&self) -> Tally {
         let mut t = Tally::default();
-        for o in &self.ops[phase] {
+        for o in self.ops.iter().flatten() {
             o.count(&mut t);
         }
         t
     }
 
-    /// The most particles at once that the books of any phase saw.
+    /// The most particles at once that the books saw.
     fn max_particles(&self) -> u64 {
-        (0..self.phases.len())
-            .map(|k| self.tally(k).max_particles)
-            .max()
-            .unwrap_or(0)
-            .max(self.setup.particles)
+        self.tally().max_particles.max(self.setup.particles)
     }
 
     /// What the run did, for this invocation.
@@ -392,7 +389,7 @@ impl Invasion {
             tally: Tally::default(),
             records: &mut self.records,
         };
-        for o in &self.ops[phase] {
+        for o in self.ops.iter().flatten() {
             o.count(&mut seen.tally);
         }
         for o in &mut self.obs[phase] {
@@ -801,6 +798,11 @@ impl Protocol for Invasion {
         for o in &mut self.ops[phase] {
             o.begin(&self.setup);
         }
+        // A phase that continues the previous one's particles starts from the state its last
+        // step was observed in: its observers first fire after its first step.
+        if phase > 0 && self.phases[phase - 1].leave == Leave::Continue {
+            return self.open(phase, out);
+        }
         let last = self.phases[phase].steps;
         let evaluate = self.obs[phase]
             .iter()
@@ -836,7 +838,7 @@ impl Protocol for Invasion {
             if !step.is_multiple_of(self.ops[phase][k].every()) {
                 continue;
             }
-            let mut t = self.tally(phase);
+            let mut t = self.tally();
             t.removed = removed;
             let acted = self.ops[phase][k].apply(sim, eng, &self.site, &mut t);
             removed = t.removed;
@@ -987,6 +989,11 @@ impl Protocol for Invasion {
             Some((_, what)) => Err(format!("the invasion's counts: {what}")),
             None => Ok(()),
         }
+    }
+
+    fn keeps_rows(&self, phase: usize) -> bool {
+        // Steps count on from the fracture's imposition: every phase after it writes rows.
+        self.imposed(phase)
     }
 
     fn skin(&self, _phase: usize) -> f64 {
@@ -1198,8 +1205,8 @@ mod tests {
         let mut q = quickstart();
         q.restore(&bytes, Path::new("x")).unwrap();
         assert_eq!(q.entries(), p.entries());
-        assert_eq!(q.tally(1).inflow, -3);
-        assert_eq!(q.tally(1).leaked, 7);
+        assert_eq!(q.tally().inflow, -3);
+        assert_eq!(q.tally().leaked, 7);
         assert_eq!(q.rng, p.rng);
         assert!(q
             .restore(&bytes[..bytes.len() - 1], Path::new("x"))
@@ -1233,7 +1240,7 @@ mod tests {
         let mut r = quickstart();
         r.restore(&old.0, Path::new("x")).unwrap();
         assert_eq!((r.setup.pool, r.setup.boundary), (335, 2724));
-        let t = r.tally(1);
+        let t = r.tally();
         assert_eq!(
             (t.inflow, t.outflow, t.bounced, t.max_particles),
             (4, 1, 3, 3100)
