@@ -408,7 +408,7 @@ fn entry_speed(records: &[Record], limit: f64) -> f64 {
 /// *In a slit.* The non-wetting fluid of `quickstart` (`s_fb/s_ff = 0.1`, `θ = 180°` on these
 /// walls) in slits of aperture 3 (and 4) from g = 0 up past the naive threshold
 /// `g* = 2σ/(ρ a L_pool)` (0.0080 at a = 3, 0.0060 at a = 4), 3000 steps (t = 75) each: the
-/// front's speed ([`entry_speed`]) and its furthest mean front against g. The pool lies
+/// front's speed (`entry_speed`) and its furthest mean front against g. The pool lies
 /// inside the aperture, so its meniscus is born inside the slit and never has to pass a
 /// narrowing: checks that the front moves in faster at every larger g and that below `g*`
 /// it still enters (its mean front more than 1 past the pool): the inlet of a uniform

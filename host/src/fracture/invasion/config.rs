@@ -119,7 +119,8 @@ pub struct InvasionConfig {
     /// A record every this many steps.
     pub record_every: u64,
     /// Steps at which to draw the X-Z and X-Y pictures (and VTU snapshots, collected in
-    /// `invasion.pvd`); 0 draws the start.
+    /// `NAME.pvd`); 0 draws the start. Expanded into the invade phase's `pictures` and
+    /// `snapshots` observers ([`crate::experiment::expand`]), as are the other phase keys.
     pub picture_steps: Vec<u64>,
     /// Checkpoint every this many invasion steps (0: only at the end and on a stop).
     /// Optional in a file (default 200).

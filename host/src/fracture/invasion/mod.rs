@@ -30,8 +30,8 @@
 //! 2. *Impose the fracture.* Particles on the solid side within `wall_layer` (one kernel range
 //!    `3h = 1`) of a wall are frozen as boundary particles (immobile, in the density sum \[9\]
 //!    and in \[8\] and \[12\]). The distance is the true distance to the wall surface, sampled
-//!    laterally ([`Fracture::solid_distance`]), not the vertical one, so steep walls keep a
-//!    full layer. All other particles are removed except those in the open aperture with
+//!    laterally ([`crate::fracture::aperture::Fracture::solid_distance`]), not the vertical
+//!    one, so steep walls keep a full layer. All other particles are removed except those in the open aperture with
 //!    `x < pool_length`: the fluid pool at the inlet. (The paper keeps "particles with x
 //!    coordinate less than unity"; particles deep inside the solid at `x < 1` would have
 //!    nothing to hold them, so only the pool inside the aperture is kept.)
