@@ -679,9 +679,19 @@ fn check(file: &str, sets: &[String]) -> Result<()> {
                 .validate()
                 .with_context(|| format!("{file} is not a valid scenario"))?;
             let (c, st) = (&s.invasion, f.stats());
+            let phases = s.phases();
+            let imposes = phases
+                .iter()
+                .position(|p| p.leave == meniscus::experiment::Leave::ImposeFracture)
+                .unwrap_or(0);
+            let steps: u64 = phases[imposes + 1..].iter().map(|p| p.steps).sum();
+            let list: Vec<String> = phases
+                .iter()
+                .map(|p| format!("{} {}", p.name, p.steps))
+                .collect();
             say!(
                 "{file}: ok: invasion `{}`, fracture {} x {} x {} (aperture {:.2} to {:.2}), \
-                         about {:.0} particles in the fill, g = {}, {} steps",
+                         about {:.0} particles in the fill, g = {}, {} steps (phases: {})",
                 s.name,
                 c.fracture.lx,
                 c.fracture.ly,
@@ -690,7 +700,8 @@ fn check(file: &str, sets: &[String]) -> Result<()> {
                 st.max,
                 c.density * c.fracture.lx * c.fracture.ly * c.fracture.thickness,
                 c.g,
-                c.steps
+                steps,
+                list.join(", ")
             );
             let l = c.stable_dt();
             say!(

@@ -189,14 +189,16 @@ impl Outputs {
                 None,
             ),
         };
-        if root && resumed.is_some() && plan.vtu {
-            // Resumed into another folder, the collection lists only the snapshots there.
+        let pvd_path = dir.join(format!("{name}.pvd"));
+        let listed = resumed.is_some_and(|r| !r.snapshots.is_empty()) || pvd_path.is_file();
+        if root && resumed.is_some() && plan.vtu && listed {
+            // Resumed into another folder, the collection lists only the snapshots there
+            // (a run that never wrote one has none).
             let entries: Vec<(f64, String)> = snapshots
                 .iter()
                 .filter_map(|&(t, s)| snapshot_file(dir, name, s).map(|f| (t, f)))
                 .collect();
-            let path = dir.join(format!("{name}.pvd"));
-            pvd::write_file(&path, &entries).map_err(out_err(&path))?;
+            pvd::write_file(&pvd_path, &entries).map_err(out_err(&pvd_path))?;
         }
         Ok(Outputs {
             dir: dir.to_path_buf(),

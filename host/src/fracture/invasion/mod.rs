@@ -88,13 +88,14 @@
 //! invader displaces it; saturation and fronts refer to the invader.
 //!
 //! **Faults.** Besides the driver's checks after every step (non-finite values, a particle
-//! escaped from the box, a density past the EOS limit), the invasion checks its own books
-//! after every step: the mobile particles must equal those at the start of the invasion plus
-//! the inflow, minus the outflow and the leaks (a mass balance that no correct step can
-//! break), and no step may remove more particles than a slab one kernel range thick across
-//! the whole box holds (by Morris's limits no particle moves that far in a stable step). A
-//! time step beyond Morris's limits at the fill density is refused before anything runs
-//! ([`InvasionConfig::stable_dt`]).
+//! escaped from the box, a density past the EOS limit), the `balance` operator
+//! ([`crate::ops::balance`]) checks the books after the others: the mobile particles must
+//! equal those at the start of the invasion plus the inflow, minus the outflow and the leaks
+//! (a mass balance that no correct step can break), and no step may remove more particles
+//! than a slab one kernel range thick across the whole box holds (by Morris's limits no
+//! particle moves that far in a stable step). A time step beyond Morris's limits at the fill
+//! density is refused before anything runs ([`InvasionConfig::stable_dt`]; each phase's
+//! `dt` of a `[[phases]]` list too).
 //!
 //! **On ranks** (a decomposed run: [`crate::run::run_on`], `meniscus run` under `mpirun`;
 //! [`crate::decomp`]). Both phases are cut into bricks in the `x`-`y` plane, and the run
@@ -614,6 +615,13 @@ impl Invasion {
             r.take(len, "snapshot name")?;
         }
         r.finish("invasion state")?;
+        if n > 0 {
+            crate::note!(
+                "checkpoint of an older build: its {n} snapshots (snapshot_STEP.vtu in the \
+                 folder's root) stay where they are, but the collection now lists only the \
+                 snapshots written from here on (snapshots/NAME_STEP.vtu)"
+            );
+        }
         let [target, mobile0, boundary, filled, inflow, outflow, outflow_resident, leaked, bounced, max_particles] =
             v;
         let default = experiment::expand(&self.site.c);
