@@ -134,6 +134,8 @@
 
 mod config;
 mod fronts;
+mod saved;
+mod setup;
 
 pub use config::{
     BounceRule, InvasionConfig, InvasionError, Resident, WallPressure, Wettability, H,
@@ -141,13 +143,12 @@ pub use config::{
 pub use fronts::{Fronts, Record, FLUID, RESIDENT, WALL};
 
 use crate::error::{CheckpointError, Fault, HostError};
-use crate::experiment::state::{self, Entry};
+use crate::experiment::state;
 use crate::experiment::{self, Leave, ObserverSpec, PhaseSpec, Setup, Site};
 use crate::observe::{Observer, Seen};
 use crate::ops::{Operator, Tally};
 use crate::output::Outputs;
 use crate::rng::SplitMix64;
-use crate::run::checkpoint::In;
 use crate::run::engine::Engine;
 use crate::run::state::State;
 use crate::run::{Next, Protocol, RunOptions, RunReport};
@@ -399,266 +400,6 @@ impl Invasion {
             }
         }
         Ok(())
-    }
-
-    /// The relaxed block copied over the whole box (the fill itself without
-    /// `relax_block`), in the box's cell order.
-    fn tiled(&self, block: &[DVec3]) -> Result<Vec<DVec3>, HostError> {
-        let c = self.c();
-        let (edges, n) = c.fill_block();
-        if n == [1, 1, 1] {
-            return Ok(block.to_vec());
-        }
-        let s = &c.fracture;
-        let spec =
-            Config::periodic_box(Dim::Three, DVec3::ZERO, DVec3::new(s.lx, s.ly, s.thickness))
-                .validate()
-                .map_err(|e| HostError::Core(format!("the fill's box: {e}")))?;
-        let mut all = Vec::with_capacity(block.len() * n[0] * n[1] * n[2]);
-        for k in 0..n[2] {
-            for j in 0..n[1] {
-                for i in 0..n[0] {
-                    let o = DVec3::new(
-                        i as f64 * edges[0],
-                        j as f64 * edges[1],
-                        k as f64 * edges[2],
-                    );
-                    all.extend(block.iter().map(|&p| p + o));
-                }
-            }
-        }
-        all.sort_by_key(|&p| spec.cell_of(p));
-        Ok(all)
-    }
-
-    /// The state of the fracture imposed on the relaxed fill `filled` (the whole set, so
-    /// every rank makes the same state; `root` prints what it made), at time step `dt`.
-    fn impose(&mut self, filled: &[DVec3], root: bool, dt: f64) -> Result<State, HostError> {
-        let c = self.site.c.clone();
-        let f = &self.site.f;
-        let (dx, _) = f.spacing();
-        let sample = (0.5 * dx).min(0.125);
-        let (lx, ly, lz) = (c.fracture.lx, c.fracture.ly, c.fracture.thickness);
-        let (mut walls, mut pool, mut resident) = (Vec::new(), Vec::new(), Vec::new());
-        for &p in filled {
-            if f.is_open(p.x, p.y, p.z) {
-                if p.x < c.pool_length {
-                    pool.push(p);
-                } else if c.resident.is_some() && p.x < self.site.sink {
-                    resident.push(p);
-                }
-            } else if f.solid_distance(p.x, p.y, p.z, c.wall_layer, sample) <= c.wall_layer {
-                walls.push(p);
-            }
-        }
-        let mut config = run_config(&c);
-        config.dt = dt;
-        let core = |e: &dyn std::fmt::Display| HostError::Core(format!("invasion kinds: {e}"));
-        let mut kinds = KindTable::new();
-        kinds
-            .add(Kind::fluid(1.0, c.viscosity))
-            .map_err(|e| core(&e))?;
-        kinds
-            .add(Kind::boundary(1.0, c.viscosity))
-            .map_err(|e| core(&e))?;
-        kinds
-            .set_interaction(FLUID, FLUID, c.fluid.fluid)
-            .map_err(|e| core(&e))?;
-        kinds
-            .set_interaction(FLUID, WALL, c.fluid.boundary)
-            .map_err(|e| core(&e))?;
-        if let Some(r) = c.resident {
-            kinds
-                .add(Kind::fluid(1.0, c.viscosity))
-                .map_err(|e| core(&e))?;
-            kinds
-                .set_interaction(RESIDENT, RESIDENT, r.wettability.fluid)
-                .map_err(|e| core(&e))?;
-            kinds
-                .set_interaction(RESIDENT, WALL, r.wettability.boundary)
-                .map_err(|e| core(&e))?;
-            kinds
-                .set_interaction(RESIDENT, FLUID, r.cross)
-                .map_err(|e| core(&e))?;
-        }
-        let n = walls.len() + pool.len() + resident.len();
-        let mut kind = vec![WALL.0; walls.len()];
-        kind.extend(std::iter::repeat_n(FLUID.0, pool.len()));
-        kind.extend(std::iter::repeat_n(RESIDENT.0, resident.len()));
-        self.setup = Setup {
-            rng: self.rng.clone(),
-            pool: pool.len() as u64,
-            mobile0: (pool.len() + resident.len()) as u64,
-            boundary: walls.len() as u64,
-            filled: filled.len() as u64,
-            particles: n as u64,
-        };
-        if root {
-            crate::note!(
-                "fill of {} particles relaxed in {:.1} s; {} boundary, pool {}, resident {}; \
-                 open volume {:.1}",
-                filled.len(),
-                self.relax_seconds,
-                walls.len(),
-                pool.len(),
-                resident.len(),
-                self.site.open_volume
-            );
-        }
-        let mut pos = walls;
-        pos.extend(pool);
-        pos.extend(resident);
-        // Partners within the kernel range (the box padded by one range along its closed axes,
-        // so the count's periodic binning finds no pair across them): what `meniscus bench
-        // --neighbors` compares with.
-        let padded = Domain {
-            lo: DVec3::ZERO,
-            hi: DVec3::new(lx + 1.0, ly, lz + 1.0),
-            periodic: [true, true, true],
-        };
-        if root {
-            crate::note!(
-                "{} particles at the start of the invasion, {:.1} neighbours each on average",
-                pos.len(),
-                crate::bench::count_neighbors(&pos, &padded, Dim::Three)
-            );
-        }
-        Ok(State {
-            config,
-            kinds,
-            walls: self.walls.clone(),
-            beta_max: 1.5,
-            vel: vec![DVec3::ZERO; n],
-            acc: None,
-            kind,
-            id: (0..n as u32).collect(),
-            next_id: n as u32,
-            pos,
-            time: 0.0,
-            steps: 0,
-            skin: 0.0,
-            list_origin: None,
-            lists_overflowed: false,
-        })
-    }
-
-    /// The protocol's own state and every operator's, by name.
-    fn entries(&self) -> Vec<Entry> {
-        let mut v = vec![
-            Entry {
-                name: "setup".into(),
-                version: STATE_VERSION,
-                state: serde_json::to_value(&self.setup).unwrap_or_default(),
-            },
-            Entry {
-                name: "clock".into(),
-                version: STATE_VERSION,
-                state: serde_json::json!({ "rng": self.rng.state(), "start": self.start }),
-            },
-        ];
-        for (p, ops) in self.phases.iter().zip(&self.ops) {
-            for o in ops {
-                if let Some((version, state)) = o.save() {
-                    v.push(Entry {
-                        name: format!("{}/{}", p.name, o.name()),
-                        version,
-                        state,
-                    });
-                }
-            }
-        }
-        v
-    }
-
-    /// Restores the entries of [`Invasion::entries`]: what is wrong, if anything.
-    fn restore_entries(&mut self, entries: &[Entry]) -> Result<(), String> {
-        let get = |name: &str| {
-            state::find(entries, name).ok_or_else(|| format!("no state named `{name}`"))
-        };
-        let e = get("setup")?;
-        self.setup = crate::ops::read_state("setup", e.version, STATE_VERSION, &e.state)?;
-        #[derive(serde::Deserialize)]
-        struct Clock {
-            rng: u64,
-            start: u64,
-        }
-        let e = get("clock")?;
-        let k: Clock = crate::ops::read_state("clock", e.version, STATE_VERSION, &e.state)?;
-        self.rng = SplitMix64::new(k.rng);
-        self.start = k.start;
-        for (p, ops) in self.phases.iter().zip(&mut self.ops) {
-            for o in ops {
-                if o.save().is_some() {
-                    let e = get(&format!("{}/{}", p.name, o.name()))?;
-                    o.restore(e.version, &e.state)?;
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Reads the state an older build wrote by position (checkpoint formats up to 5: the
-    /// random generator, ten counters, the snapshot list) into the built-in phases'
-    /// operators. Its snapshots (`snapshot_STEP.vtu` in the folder's root) are no longer
-    /// listed: the resumed run writes its own through [`Outputs`].
-    fn restore_legacy(&mut self, bytes: &[u8], path: &Path) -> Result<(), CheckpointError> {
-        let mut r = In::new(bytes, path);
-        let rng = r.u64("random generator")?;
-        let mut v = [0u64; 10];
-        for x in &mut v {
-            *x = r.u64("invasion counters")?;
-        }
-        let n = r.count("snapshot list", 16)?;
-        for _ in 0..n {
-            r.f64("snapshot time")?;
-            let len = r.count("snapshot name", 1)?;
-            r.take(len, "snapshot name")?;
-        }
-        r.finish("invasion state")?;
-        if n > 0 {
-            crate::note!(
-                "checkpoint of an older build: its {n} snapshots (snapshot_STEP.vtu in the \
-                 folder's root) stay where they are, but the collection now lists only the \
-                 snapshots written from here on (snapshots/NAME_STEP.vtu)"
-            );
-        }
-        let [target, mobile0, boundary, filled, inflow, outflow, outflow_resident, leaked, bounced, max_particles] =
-            v;
-        let default = experiment::expand(&self.site.c);
-        if self.phases != default {
-            return Err(r.bad(
-                "a checkpoint of an older build (its state by position) resumes only the \
-                 built-in phases of its [invasion] table, not a [[phases]] list",
-            ));
-        }
-        let named = |name: &str, state: serde_json::Value| Entry {
-            name: name.to_string(),
-            version: 1,
-            state,
-        };
-        let entries = vec![
-            named(
-                "setup",
-                serde_json::json!({ "rng": rng, "pool": target, "mobile0": mobile0,
-                    "boundary": boundary, "filled": filled, "particles": max_particles }),
-            ),
-            named("clock", serde_json::json!({ "rng": rng, "start": 0 })),
-            named("invade/bounces", serde_json::json!(bounced)),
-            named(
-                "invade/sink",
-                serde_json::json!({ "outflow": outflow, "outflow_resident": outflow_resident }),
-            ),
-            named("invade/leaks", serde_json::json!(leaked)),
-            named(
-                "invade/pool",
-                serde_json::json!({ "target": target, "inflow": inflow as i64, "rng": rng }),
-            ),
-            named(
-                "invade/balance",
-                serde_json::json!({ "mobile0": mobile0, "max_particles": max_particles }),
-            ),
-        ];
-        self.restore_entries(&entries).map_err(|what| r.bad(what))
     }
 }
 
@@ -1067,6 +808,7 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiment::state::Entry;
     use crate::scenario::ScenarioFile;
 
     fn quickstart() -> Invasion {
