@@ -267,3 +267,30 @@ fn an_invasion_stopped_on_four_ranks_resumes_on_two_and_ends_the_same() {
     let _ = std::fs::remove_dir_all(&d);
     let _ = std::fs::remove_dir_all(&one);
 }
+
+#[test]
+fn a_composed_experiment_runs_its_phases_on_two_ranks_as_in_one_process() {
+    // imbibition-slit shortened: its reservoir let go part-way (a phase that continues the
+    // same particles on every rank), the operators and observers collective throughout.
+    let sets: Vec<String> = [
+        "phases[0].steps=30",
+        "phases[1].steps=120",
+        "phases[2].steps=80",
+        "invasion.skin=0",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let text = with_overrides(builtin::text("imbibition-slit").unwrap(), &sets).unwrap();
+    let one = dir("composed-one");
+    run(start(&text), &opts(&one, None)).unwrap();
+    let d = dir("composed-r2");
+    for r in on_ranks(2, &d, || start(&text), None) {
+        let r = r.unwrap();
+        assert!(!r.interrupted && r.phase == "release" && r.steps == 200, "{r:?}");
+    }
+    assert!(final_state(&d) == final_state(&one), "2 ranks: the final state");
+    assert_eq!(read(&d, "invasion.csv"), read(&one, "invasion.csv"));
+    let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_dir_all(&one);
+}
