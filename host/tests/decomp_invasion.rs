@@ -287,9 +287,15 @@ fn a_composed_experiment_runs_its_phases_on_two_ranks_as_in_one_process() {
     let d = dir("composed-r2");
     for r in on_ranks(2, &d, || start(&text), None) {
         let r = r.unwrap();
-        assert!(!r.interrupted && r.phase == "release" && r.steps == 200, "{r:?}");
+        assert!(
+            !r.interrupted && r.phase == "release" && r.steps == 200,
+            "{r:?}"
+        );
     }
-    assert!(final_state(&d) == final_state(&one), "2 ranks: the final state");
+    assert!(
+        final_state(&d) == final_state(&one),
+        "2 ranks: the final state"
+    );
     assert_eq!(read(&d, "invasion.csv"), read(&one, "invasion.csv"));
     let _ = std::fs::remove_dir_all(&d);
     let _ = std::fs::remove_dir_all(&one);
