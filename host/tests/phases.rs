@@ -169,6 +169,16 @@ fn a_malformed_phase_list_is_refused_with_its_key() {
             .to_string();
         assert!(e.contains(needle), "{set}: {e}");
     }
+    // A key of [invasion] that the phases replace, set on the command line: refused, not
+    // ignored.
+    let e = meniscus::load_scenario_with("imbibition-slit", &["invasion.steps=400".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("--set invasion.steps") && e.contains("phases[1].steps"),
+        "{e}"
+    );
+    assert!(meniscus::load_scenario_with("quickstart", &["invasion.steps=400".into()]).is_ok());
     // An operator of the fracture before the fracture is imposed.
     let bad = with_overrides(
         &text,

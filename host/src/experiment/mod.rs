@@ -207,6 +207,16 @@ fn is_continue(l: &Leave) -> bool {
     *l == Leave::Continue
 }
 
+/// The keys of `[invasion]` that [`expand`] reads, and a `[[phases]]` list replaces.
+pub const REPLACED_BY_PHASES: &[&str] = &[
+    "relax_steps",
+    "relax_damping",
+    "steps",
+    "record_every",
+    "picture_steps",
+    "operate_every",
+];
+
 /// The phases of an `[invasion]` table without `[[phases]]`: the paper's relax (the block at
 /// `dt / 2`, damped after every step; the fracture imposed on leaving it) and invade (the
 /// reflecting surfaces' bounces, then after every `operate_every` steps the sink, the leaks,
