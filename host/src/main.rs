@@ -145,6 +145,10 @@ enum Command {
     Scenario {
         /// The built-in's name.
         name: String,
+        /// An invasion with its phases, operators and observers written out as `[[phases]]`
+        /// (what its `[invasion]` keys expand to: the same run, bit for bit).
+        #[arg(long)]
+        expanded: bool,
     },
 }
 
@@ -645,7 +649,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Some(Command::Scenario { name }) => {
+        Some(Command::Scenario { name, expanded }) => {
             let text = meniscus::scenario::builtin::text(&name).with_context(|| {
                 format!(
                     "no built-in scenario `{name}`; built-ins: {}",
@@ -654,7 +658,13 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                         .join(", ")
                 )
             })?;
-            print!("{text}");
+            match ScenarioFile::from_toml(text)? {
+                ScenarioFile::Invasion(s) if expanded => print!("{}", s.expanded().to_toml()),
+                ScenarioFile::Particles(_) if expanded => anyhow::bail!(
+                    "`{name}` is a particle scenario: --expanded writes out an invasion's phases"
+                ),
+                _ => print!("{text}"),
+            }
             Ok(ExitCode::SUCCESS)
         }
     }
@@ -669,9 +679,19 @@ fn check(file: &str, sets: &[String]) -> Result<()> {
                 .validate()
                 .with_context(|| format!("{file} is not a valid scenario"))?;
             let (c, st) = (&s.invasion, f.stats());
+            let phases = s.phases();
+            let imposes = phases
+                .iter()
+                .position(|p| p.leave == meniscus::experiment::Leave::ImposeFracture)
+                .unwrap_or(0);
+            let steps: u64 = phases[imposes + 1..].iter().map(|p| p.steps).sum();
+            let list: Vec<String> = phases
+                .iter()
+                .map(|p| format!("{} {}", p.name, p.steps))
+                .collect();
             say!(
                 "{file}: ok: invasion `{}`, fracture {} x {} x {} (aperture {:.2} to {:.2}), \
-                         about {:.0} particles in the fill, g = {}, {} steps",
+                         about {:.0} particles in the fill, g = {}, {} steps (phases: {})",
                 s.name,
                 c.fracture.lx,
                 c.fracture.ly,
@@ -680,7 +700,8 @@ fn check(file: &str, sets: &[String]) -> Result<()> {
                 st.max,
                 c.density * c.fracture.lx * c.fracture.ly * c.fracture.thickness,
                 c.g,
-                c.steps
+                steps,
+                list.join(", ")
             );
             let l = c.stable_dt();
             say!(

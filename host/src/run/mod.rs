@@ -193,7 +193,7 @@ pub trait Protocol {
     /// The scenario as TOML (what a checkpoint holds and a resume reads back).
     fn scenario_toml(&self) -> String;
     /// The phase names, in order.
-    fn phases(&self) -> &'static [&'static str];
+    fn phases(&self) -> Vec<String>;
     /// Kind names in kind-index order of phase `phase`, for messages and `diagnostics.csv`.
     fn kind_names(&self, phase: usize) -> Vec<String>;
     /// Output cadence (`diagnostics.csv`, particle snapshots, checkpoints).
@@ -240,9 +240,10 @@ pub trait Protocol {
         sim: &mut Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
     ) -> Result<Next, HostError>;
-    /// The end of the run (the last phase done, or interrupted): final records.
+    /// The end of the run in `phase` (the last phase done, or interrupted): final records.
     fn finish(
         &mut self,
+        phase: usize,
         sim: &Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
         out: &mut Outputs,
@@ -273,6 +274,12 @@ pub trait Protocol {
     /// random fill being relaxed, an inlet pool it tops up).
     fn density_checked(&self, _phase: usize, _pos: DVec3) -> bool {
         true
+    }
+    /// Whether `diagnostics.csv`'s rows and the snapshots written before a checkpoint in
+    /// `phase` are the run's (default: in the last phase, the one that writes them); if not,
+    /// a resume from it drops them all.
+    fn keeps_rows(&self, phase: usize) -> bool {
+        phase + 1 == self.phases().len()
     }
     /// A line of what the experiment measured at the end (printed after the run).
     fn summary(&self) -> String {
@@ -427,7 +434,7 @@ fn drive_engine<P: Protocol>(
             snapshots: s,
             step: state.steps,
             checkpoint: path,
-            last_phase: phase == phases.len() - 1,
+            last_phase: p.keeps_rows(phase),
         }),
     )?;
     let was_resumed = resumed.is_some();
@@ -443,7 +450,7 @@ fn drive_engine<P: Protocol>(
     loop {
         eng.begin_phase(&state.config)?;
         let spare = p.spare(phase, &state).saturating_add(eng.room(state.len()));
-        check_room(state.len(), spare, phases[phase])?;
+        check_room(state.len(), spare, &phases[phase])?;
         let mut local = eng.split(state);
         local.skin = if eng.ranks() > 1 { 0.0 } else { p.skin(phase) };
         if local.skin == 0.0 {
@@ -543,7 +550,7 @@ fn drive_engine<P: Protocol>(
             }
             progress.finish();
             if interrupted || last {
-                p.finish(&sim, eng, &mut out, interrupted)
+                p.finish(phase, &sim, eng, &mut out, interrupted)
                     .map_err(|e| during(&out, e))?;
                 let (walls, beta) = p.walls(phase);
                 let checkpoint = out
