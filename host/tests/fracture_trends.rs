@@ -11,7 +11,7 @@
 //! Measured on the built-ins' walls (frozen from the relaxed block, `relax_block = 4`, with
 //! the reflecting surfaces and the boundary pressure floor): non-wetting +0.87 (g = 0.01)
 //! against +0.32 (g = 0.001); wetting -0.53 against -0.67 at equal positions, -0.16 against
-//! -0.61 at equal times (docs/PAPER.md has the numbers on the earlier walls).
+//! -0.61 at equal times (docs/PAPER.md, "The trends at the reduced scale").
 mod common;
 
 use meniscus::fracture::invasion::{InvasionReport, Record};
