@@ -255,6 +255,17 @@ pub fn fracture(args: &FractureArgs) -> Result<()> {
         ),
     }
     println!("{st}");
+    match super::reynolds::local_cubic_law(&f) {
+        Ok(r) => println!(
+            "local cubic law (Reynolds equation, flow along x): hydraulic aperture {:.4} against \
+             the mean aperture {:.4} (ratio {:.3}); permeability of the gap a_h^2/12 = {:.4}",
+            r.hydraulic_aperture,
+            r.mean_aperture,
+            r.hydraulic_aperture / r.mean_aperture,
+            r.hydraulic_aperture.powi(2) / 12.0
+        ),
+        Err(e) => println!("local cubic law: {e}"),
+    }
     if st.lower_min < 1.0 || st.upper_max > f.thickness - 1.0 {
         println!(
             "note: the walls plus their one-unit layers of boundary particles do not fit in the \

@@ -8,6 +8,8 @@
 //! * [`export`], [`figures`]: CSV and VTU files; the aperture map and particle pictures.
 //! * [`invasion`]: the paper's invasion experiment (fill, relax, freeze walls, constant
 //!   head, outflow sink), its measures (saturation, fronts, front curvature) and pictures.
+//! * [`reynolds`]: the local cubic law, the Reynolds lubrication equation solved on the
+//!   aperture field: the hydraulic aperture and permeability of the open gap.
 //! * [`cli`]: the `meniscus fracture` and `meniscus invade` subcommands.
 //!
 //! Reproducing the paper (one command per case; docs/PAPER.md has each run's numbers, wall
@@ -37,4 +39,5 @@ pub mod figures;
 pub mod import;
 pub mod invasion;
 pub mod paper;
+pub mod reynolds;
 pub mod surface;
