@@ -179,6 +179,11 @@ pub enum ObserverSpec {
     },
     /// `figure.png` at the end of the run ([`observe::figure`]; needs `pictures`).
     Figure {},
+    /// Rows of `flux.csv`: the single-phase flux and hydraulic aperture ([`observe::flux`]).
+    Flux {
+        /// Cadence.
+        every: u64,
+    },
 }
 
 /// A phase as a scenario file lists it.
@@ -340,7 +345,9 @@ pub fn check(phases: &[PhaseSpec]) -> Result<(), ScenarioError> {
         for (j, o) in p.observers.iter().enumerate() {
             let at = |k: &str| format!("phases[{i}].observers[{j}].{k}");
             match o {
-                ObserverSpec::Fronts { every } | ObserverSpec::Diagnostics { every } => {
+                ObserverSpec::Fronts { every }
+                | ObserverSpec::Diagnostics { every }
+                | ObserverSpec::Flux { every } => {
                     if *every == 0 {
                         return Err(bad(at("every"), "must be >= 1 (steps)"));
                     }
@@ -418,6 +425,9 @@ pub fn observers(p: &PhaseSpec, title: &str, pictured: bool) -> Vec<Box<dyn Obse
                         when: When::Every(*every),
                     })
                 }
+                ObserverSpec::Flux { every } => Box::new(observe::flux::Flux {
+                    when: When::Every(*every),
+                }),
                 ObserverSpec::Pictures { steps } => Box::new(observe::pictures::Pictures {
                     when: When::Steps(steps.clone()),
                 }),

@@ -8,7 +8,8 @@
 //! * [`pictures::Pictures`]: the X-Z section and X-Y top view of the fracture;
 //! * [`snapshots::Snapshots`]: a VTU snapshot, listed in `NAME.pvd`;
 //! * [`aperture::Aperture`]: the fracture's aperture map, `aperture.png`;
-//! * [`figure::Figure`]: at the end, the run's figure, `figure.png`.
+//! * [`figure::Figure`]: at the end, the run's figure, `figure.png`;
+//! * [`flux::Flux`]: the single-phase flux and hydraulic aperture, a row of `flux.csv`.
 //!
 //! Observers write only through [`Outputs`]: one snapshot pipeline, one naming scheme
 //! (`snapshots/NAME_STEP.vtu`, `pictures/NAME_STEP_VIEW.png`) and one resume logic (tables
@@ -19,6 +20,7 @@
 pub mod aperture;
 pub mod diagnostics;
 pub mod figure;
+pub mod flux;
 pub mod fronts;
 pub mod pictures;
 pub mod snapshots;

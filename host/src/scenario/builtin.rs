@@ -26,6 +26,9 @@
 //! * `imbibition-slit`: a wetting fluid drawn into a parallel-plate slit from a wetting
 //!   reservoir without gravity, then the reservoir let go: three `[[phases]]` composed of
 //!   the operators and observers ([`crate::experiment`]), no code of its own.
+//! * `permeability-slit`: single-phase flow between parallel plates, periodic along the
+//!   flow and driven by a body force: the hydraulic aperture (`flux.csv`) against the cubic
+//!   law.
 //!
 //! The scale is part of the name (each file is a complete description); `g`, the number of
 //! steps and any other key are set with `meniscus run NAME --set invasion.g=G`. `meniscus
@@ -113,6 +116,11 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
         "imbibition-slit",
         "wetting fluid imbibing into a slit without gravity, then its reservoir let go (a minute)",
         include_str!("../scenarios/imbibition-slit.toml"),
+    ),
+    (
+        "permeability-slit",
+        "single-phase flow between plates, periodic along the flow: a_h against the cubic law",
+        include_str!("../scenarios/permeability-slit.toml"),
     ),
 ];
 

@@ -58,6 +58,13 @@ pub struct InvasionConfig {
     /// A resident fluid to displace (none: the fracture starts empty).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resident: Option<Resident>,
+    /// Periodic along the flow (`x`), for the single-phase flow of a permeability
+    /// experiment: when the fracture is imposed the whole open aperture keeps the invading
+    /// fluid (no pool, no empty fracture), and there is no bounce-back plane at `x = 0`; the
+    /// body force `g` drives it round (the `flux` observer measures it). Default `false`:
+    /// the paper's invasion.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub periodic_x: bool,
     /// Gravity `g` along `+x` (the paper: 0.01 and 0.0001 non-wetting, 0.01 and 0.001
     /// wetting).
     pub g: f64,
@@ -256,6 +263,7 @@ impl InvasionConfig {
             fracture: ApertureSpec::paper(),
             fluid,
             resident: None,
+            periodic_x: false,
             g,
             density: 38.0,
             viscosity: params::FRACTURE.viscosity,

@@ -230,14 +230,14 @@ pub struct Invasion {
 }
 
 /// The core settings of the fracture's phases: the slab `lx x ly x thickness`, periodic
-/// along `y` only, the fracture set's EOS, gravity `g` along `+x`.
+/// along `y` (and along `x` with `periodic_x`), the fracture set's EOS, gravity `g` along `+x`.
 fn run_config(c: &InvasionConfig) -> Config {
     Config {
         dim: Dim::Three,
         domain: Domain {
             lo: DVec3::ZERO,
             hi: DVec3::new(c.fracture.lx, c.fracture.ly, c.fracture.thickness),
-            periodic: [false, true, false],
+            periodic: [c.periodic_x, true, false],
         },
         h: H,
         eos: params::FRACTURE.eos(Default::default()),
@@ -291,10 +291,14 @@ impl Invasion {
         Ok(Invasion {
             reflect,
             rng: SplitMix64::new(site.c.seed),
-            walls: vec![WallDef::Plane {
-                plane: Plane::new(DVec3::ZERO, DVec3::X),
-                until: None,
-            }],
+            walls: if site.c.periodic_x {
+                Vec::new()
+            } else {
+                vec![WallDef::Plane {
+                    plane: Plane::new(DVec3::ZERO, DVec3::X),
+                    until: None,
+                }]
+            },
             site,
             phases,
             imposes,
@@ -760,6 +764,13 @@ impl Protocol for Invasion {
     fn summary(&self) -> String {
         let b = &self.setup;
         let Some(r) = self.records.last() else {
+            if b.boundary > 0 {
+                return format!(
+                    "fracture imposed: {} boundary and {} fluid particles at its start; no \
+                     fronts recorded (no `fronts` observer)",
+                    b.boundary, b.mobile0
+                );
+            }
             return "still relaxing the fill: the invasion has not started".to_string();
         };
         format!(

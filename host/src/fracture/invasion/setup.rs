@@ -57,7 +57,8 @@ impl Invasion {
         let (mut walls, mut pool, mut resident) = (Vec::new(), Vec::new(), Vec::new());
         for &p in filled {
             if f.is_open(p.x, p.y, p.z) {
-                if p.x < c.pool_length {
+                // Periodic along the flow: the whole aperture keeps its fluid.
+                if c.periodic_x || p.x < c.pool_length {
                     pool.push(p);
                 } else if c.resident.is_some() && p.x < self.site.sink {
                     resident.push(p);
