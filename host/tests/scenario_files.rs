@@ -165,12 +165,13 @@ fn builtins_are_valid_and_equal_the_shipped_files() {
         "fracture-wetting-reduced",
         "fracture-displacement-reduced",
         "imbibition-slit",
+        "permeability-slit",
     ] {
         assert!(builtin::text(needed).is_some(), "{needed}");
     }
     assert_eq!(
-        invasions, 11,
-        "quickstart, nine fracture-* and imbibition-slit"
+        invasions, 12,
+        "quickstart, nine fracture-*, imbibition-slit and permeability-slit"
     );
     // The paper's strengths.
     let inv = |n: &str| match ScenarioFile::from_toml(builtin::text(n).unwrap()).unwrap() {
