@@ -758,7 +758,9 @@ impl Protocol for Invasion {
         // The random fill overlaps until the relaxation parts it, and the constant head puts
         // particles into the pool wherever it has most room, which may still overlap: the
         // EOS continues its tangent there, and the fluid parts within a few steps.
-        self.imposed(phase) && pos.x >= self.c().pool_length + 3.0 * H
+        // Periodic along the flow there is no pool: every particle is checked.
+        let c = self.c();
+        self.imposed(phase) && (c.periodic_x || pos.x >= c.pool_length + 3.0 * H)
     }
 
     fn summary(&self) -> String {
