@@ -63,25 +63,5 @@ fn contact_angle_on_the_fracture_walls_falls_with_wetting_strength() {
     assert_eq!(v.files.len(), 2);
 }
 
-#[test]
-fn the_wetting_front_in_a_slit_steepens_with_the_capillary_number_as_cox_voinov_has_it() {
-    let ex = meniscus::Rayon::new(2).unwrap();
-    let dir = out("slit-dynamic-angle");
-    let v = suite::run("slit-dynamic-angle", true, &dir, &ex).unwrap();
-    println!("{v}");
-    assert!(v.passed, "{v}");
-    assert_eq!(v.files.len(), 2);
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn a_non_wetting_fluid_enters_a_uniform_slit_at_any_gravity_and_the_paper_fracture_at_its_bottleneck(
-) {
-    let ex = meniscus::Rayon::new(2).unwrap();
-    let dir = out("slit-entry");
-    let v = suite::run("slit-entry", true, &dir, &ex).unwrap();
-    println!("{v}");
-    assert!(v.passed, "{v}");
-    assert_eq!(v.files.len(), 2);
-    let _ = std::fs::remove_dir_all(&dir);
-}
+// The slit studies (`slit-dynamic-angle`, `slit-entry`) take about 100 s even quick: `.ci/run`
+// runs them as `meniscus validate NAME --quick`, which fails on a missed tolerance.

@@ -33,7 +33,7 @@
 
 use crate::domain::Domain;
 use crate::exec::Executor;
-use crate::grid::{GridView, Hits, Span, MAX_RANGES};
+use crate::grid::{GridSpec, GridView, Hits, Span, MAX_RANGES};
 use crate::kinds::KindTable;
 use crate::passes::Physics;
 use crate::scatter::Shared;
@@ -61,6 +61,50 @@ pub(crate) enum ListState {
     Restored,
     /// Matches the particles' order and the build positions in the origin.
     Valid,
+}
+
+/// A simulation's pair-list bookkeeping, kept over steps: the skin (0: none), the lattice of a
+/// list build (cells of side at least `(3h + skin)/reach`), what the list holds, the image
+/// shifts by code, the lists built so far and whether one outgrew its storage, the kinds it
+/// was built with, and whether the fixed densities hold.
+#[derive(Debug)]
+pub(crate) struct PairLists {
+    /// The skin, a length (0: no lists).
+    pub(crate) skin: f64,
+    /// The lattice of a list build.
+    pub(crate) spec: GridSpec,
+    /// What the list holds.
+    pub(crate) state: ListState,
+    /// The image shift of each code ([`shift_table`]).
+    pub(crate) shifts: [DVec3; 32],
+    /// Lists built so far.
+    pub(crate) builds: u64,
+    /// Whether a list outgrew its storage (lists then off).
+    pub(crate) overflowed: bool,
+    /// The kinds the list was built with (the fixed densities depend on their masses and
+    /// mobility: a change rebuilds it).
+    pub(crate) kinds: KindTable,
+    /// The fixed densities hold for the particles in their current order: moved with them
+    /// by the sort and by removals, cleared when an immobile particle comes or goes.
+    /// Immobile particles never move and a cell's particles are in id order, so a fixed
+    /// density computed at any build has the same bits.
+    pub(crate) fixed_valid: bool,
+}
+
+impl PairLists {
+    /// No lists, over the lattice `spec` of a box of edges `length`.
+    pub(crate) fn off(spec: GridSpec, length: DVec3) -> Self {
+        PairLists {
+            skin: 0.0,
+            spec,
+            state: ListState::Off,
+            shifts: shift_table(length),
+            builds: 0,
+            overflowed: false,
+            kinds: KindTable::new(),
+            fixed_valid: false,
+        }
+    }
 }
 
 /// The image shift of each code: `(sx + 1) + 3 (sy + 1) + 9 (sz + 1)` for shifts of `sx`,

@@ -39,7 +39,7 @@ use crate::grid::{self, Blocks, GridSpec, GridView};
 use crate::halo::{Halo, HaloStepError, Moved, NoHalo};
 use crate::kernel::Kernel;
 use crate::kinds::{Kind, KindId, KindTable};
-use crate::pairlist::{self, ListState, PairList};
+use crate::pairlist::{self, ListState, PairList, PairLists};
 use crate::pairwise::PairForce;
 use crate::params;
 use crate::passes::{self, Drift, ForceInputs, Physics};
@@ -219,24 +219,9 @@ pub struct Simulation<S: Storage> {
     acc_walls: Walls,
     /// Grid, density and pressure match the current positions.
     fresh: bool,
-    /// Pair lists kept over steps (`crate::pairlist`): the skin (0: none), the lattice of a
-    /// list build (cells of side at least `(3h + skin)/reach`), what the list holds, the
-    /// image shifts by code, the lists built so far and whether one outgrew its storage.
-    skin: f64,
-    list_spec: GridSpec,
-    list: ListState,
-    shifts: [DVec3; 32],
-    list_builds: u64,
-    list_overflowed: bool,
-    /// The kinds the list was built with (the fixed densities depend on their masses and
-    /// mobility: a change rebuilds it).
-    list_kinds: KindTable,
-    /// The fixed densities (`list_fixed`) hold for the particles in their current order:
-    /// moved with them by the sort and by removals, cleared when an immobile particle comes
-    /// or goes. Immobile particles never move and a cell's particles are in id order, so a
-    /// fixed density computed at any build has the same bits.
-    fixed_valid: bool,
-    /// The lattice the grid was last built on (`spec`, or `list_spec` with lists).
+    /// Pair lists kept over steps ([`PairLists`]).
+    lists: PairLists,
+    /// The lattice the grid was last built on (`spec`, or `lists.spec` with lists).
     built: GridSpec,
 }
 
@@ -311,14 +296,7 @@ impl<S: Storage> Simulation<S> {
             acc_kinds: KindTable::new(),
             acc_walls: Walls::new(),
             fresh: false,
-            skin: 0.0,
-            list_spec: spec,
-            list: ListState::Off,
-            shifts: pairlist::shift_table(config.domain.size()),
-            list_builds: 0,
-            list_overflowed: false,
-            list_kinds: KindTable::new(),
-            fixed_valid: false,
+            lists: PairLists::off(spec, config.domain.size()),
             built: spec,
         })
     }
@@ -426,18 +404,18 @@ impl<S: Storage> Simulation<S> {
     /// off for `None`.
     pub(crate) fn use_pair_list_spec(&mut self, skin: f64, spec: Option<GridSpec>) {
         let Some(spec) = spec else {
-            self.skin = 0.0;
-            self.list = ListState::Off;
+            self.lists.skin = 0.0;
+            self.lists.state = ListState::Off;
             // The next update sorts on the search's own cells, without fixed densities.
-            self.fixed_valid = false;
+            self.lists.fixed_valid = false;
             self.fresh = false;
             return;
         };
-        self.skin = skin;
-        self.list_spec = spec;
-        self.list = ListState::Stale;
-        self.fixed_valid = false;
-        self.list_overflowed = false;
+        self.lists.skin = skin;
+        self.lists.spec = spec;
+        self.lists.state = ListState::Stale;
+        self.lists.fixed_valid = false;
+        self.lists.overflowed = false;
         self.fresh = false;
     }
 
@@ -457,22 +435,22 @@ impl<S: Storage> Simulation<S> {
 
     /// The skin of the pair lists (0: none kept).
     pub fn pair_list_skin(&self) -> f64 {
-        if self.list == ListState::Off {
+        if self.lists.state == ListState::Off {
             0.0
         } else {
-            self.skin
+            self.lists.skin
         }
     }
 
     /// Pair lists built so far.
     pub fn pair_list_builds(&self) -> u64 {
-        self.list_builds
+        self.lists.builds
     }
 
     /// Whether a pair list outgrew its storage, which turned the lists off: the steps since
     /// search the cells at every step (lend more words, or a smaller skin).
     pub fn pair_list_overflowed(&self) -> bool {
-        self.list_overflowed
+        self.lists.overflowed
     }
 
     /// The positions at the last pair-list build, in the particles' order, while that list
@@ -481,14 +459,14 @@ impl<S: Storage> Simulation<S> {
     /// bitwise.
     pub fn pair_list_origin(&self) -> Option<&[DVec3]> {
         let o = self.store.view().list_origin;
-        (matches!(self.list, ListState::Valid | ListState::Restored) && o.len() >= self.len)
+        (matches!(self.lists.state, ListState::Valid | ListState::Restored) && o.len() >= self.len)
             .then(|| &o[..self.len])
     }
 
     /// The pair list no longer matches the particles: rebuild it at the next grid update.
     fn list_stale(&mut self) {
-        if self.list != ListState::Off {
-            self.list = ListState::Stale;
+        if self.lists.state != ListState::Off {
+            self.lists.state = ListState::Stale;
         }
     }
 
@@ -834,7 +812,7 @@ impl<S: Storage> Simulation<S> {
         let mobile = self.physics.kinds.mobile(p.kind.0);
         match b.list_fixed.get_mut(i) {
             Some(f) if mobile => *f = 0.0,
-            _ => self.fixed_valid = false,
+            _ => self.lists.fixed_valid = false,
         }
         self.len += 1;
         self.particles_changed();
@@ -933,7 +911,7 @@ impl<S: Storage> Simulation<S> {
                 w += 1;
             } else if !kinds.mobile(p.kind.0) {
                 // An immobile particle gone: its partners' fixed densities change.
-                self.fixed_valid = false;
+                self.lists.fixed_valid = false;
             }
         }
         let removed = self.len - w;
@@ -948,7 +926,7 @@ impl<S: Storage> Simulation<S> {
     /// Removes every particle.
     pub fn clear(&mut self) {
         self.len = 0;
-        self.fixed_valid = false;
+        self.lists.fixed_valid = false;
         self.particles_changed();
     }
 
@@ -1142,14 +1120,14 @@ impl<S: Storage> Simulation<S> {
         // With pair lists: rebuild when the list is out of date or some particle moved half
         // the skin since its build (a wrap moves one by a box length); from restored build
         // positions when a resumed run's first update needs no rebuild of its own.
-        let listing = H::KEEPS_PAIR_LISTS && self.list != ListState::Off;
+        let listing = H::KEEPS_PAIR_LISTS && self.lists.state != ListState::Off;
         if !listing {
             self.list_stale();
             // The sort below moves the particles without the fixed densities.
-            self.fixed_valid = false;
+            self.lists.fixed_valid = false;
         }
-        if self.physics.kinds != self.list_kinds {
-            self.fixed_valid = false;
+        if self.physics.kinds != self.lists.kinds {
+            self.lists.fixed_valid = false;
         }
         let b = &mut self.store.buffers();
         let cap = self.capacity;
@@ -1159,18 +1137,18 @@ impl<S: Storage> Simulation<S> {
         let (origin, at) = both.split_at_mut(cap.min(both.len()));
         let (no, na) = (n.min(origin.len()), n.min(at.len()));
         let (origin, at) = (&mut origin[..no], &mut at[..na]);
-        let (rebuild, from_origin) = match self.list {
+        let (rebuild, from_origin) = match self.lists.state {
             ListState::Valid | ListState::Restored
-                if listing && self.physics.kinds == self.list_kinds =>
+                if listing && self.physics.kinds == self.lists.kinds =>
             {
-                let half = 0.5 * self.skin * (1.0 - 1e-9);
+                let half = 0.5 * self.lists.skin * (1.0 - 1e-9);
                 let moved =
                     pairlist::to_build_images(ex, &domain, &b.pos[..n], origin, at, half * half);
-                (moved || self.list == ListState::Restored, !moved)
+                (moved || self.lists.state == ListState::Restored, !moved)
             }
             _ => (true, false),
         };
-        let spec = if listing { self.list_spec } else { self.spec };
+        let spec = if listing { self.lists.spec } else { self.spec };
         if rebuild {
             sort_into_cells(
                 ex,
@@ -1183,7 +1161,7 @@ impl<S: Storage> Simulation<S> {
             if from_origin {
                 grid::permute(&mut b.order[..n], origin);
             }
-            if self.fixed_valid && listing {
+            if self.lists.fixed_valid && listing {
                 grid::permute(&mut b.order[..n], &mut b.list_fixed[..n]);
             }
             self.built = spec;
@@ -1199,7 +1177,7 @@ impl<S: Storage> Simulation<S> {
                     cell_start: b.cell_start,
                     cell_of: &b.cell_of[..n],
                 };
-                let cut = libm::sqrt(spec.support2()) + self.skin;
+                let cut = libm::sqrt(spec.support2()) + self.lists.skin;
                 let lanes = self.physics.lanes;
                 let scratch = &mut b.order[..n];
                 let kinds = (&b.kind[..n], &self.physics.kinds);
@@ -1215,10 +1193,10 @@ impl<S: Storage> Simulation<S> {
                 );
                 match built {
                     Some(_) => {
-                        self.list = ListState::Valid;
-                        self.list_builds += 1;
-                        self.list_kinds = self.physics.kinds;
-                        if !self.fixed_valid {
+                        self.lists.state = ListState::Valid;
+                        self.lists.builds += 1;
+                        self.lists.kinds = self.physics.kinds;
+                        if !self.lists.fixed_valid {
                             let fixed = &mut b.list_fixed[..n];
                             let kind = &b.kind[..n];
                             pairlist::fixed_densities(
@@ -1229,13 +1207,13 @@ impl<S: Storage> Simulation<S> {
                                 &self.physics,
                                 fixed,
                             );
-                            self.fixed_valid = true;
+                            self.lists.fixed_valid = true;
                         }
                     }
                     None => {
-                        self.list = ListState::Off;
-                        self.list_overflowed = true;
-                        self.fixed_valid = false;
+                        self.lists.state = ListState::Off;
+                        self.lists.overflowed = true;
+                        self.lists.fixed_valid = false;
                         if from_origin {
                             // The cells were sorted on the build positions: sort again on
                             // the positions, which the per-step search reads.
@@ -1245,8 +1223,8 @@ impl<S: Storage> Simulation<S> {
                 }
             }
         }
-        let list = (self.list == ListState::Valid && listing)
-            .then(|| PairList::over(b.pair_list, n, &self.shifts));
+        let list = (self.lists.state == ListState::Valid && listing)
+            .then(|| PairList::over(b.pair_list, n, &self.lists.shifts));
         let view = GridView {
             spec,
             cell_start: b.cell_start,
@@ -1323,8 +1301,8 @@ impl<S: Storage> Simulation<S> {
             cell_start: b.cell_start,
             cell_of: &b.cell_of[..n],
         };
-        let list = (self.list == ListState::Valid && H::KEEPS_PAIR_LISTS)
-            .then(|| PairList::over(b.pair_list, n, &self.shifts));
+        let list = (self.lists.state == ListState::Valid && H::KEEPS_PAIR_LISTS)
+            .then(|| PairList::over(b.pair_list, n, &self.lists.shifts));
         // With a list, the positions in the build's periodic images (`update_grid_and_density`).
         let pair_pos = match list {
             Some(_) => &b.list_origin[self.capacity..self.capacity + n],
@@ -1397,7 +1375,9 @@ impl<S: Storage> Simulation<S> {
     /// [`Self::positions`].
     pub(crate) fn pair_positions(&self) -> &[DVec3] {
         let view = self.store.view();
-        if self.list == ListState::Valid && view.list_origin.len() >= self.capacity + self.len {
+        if self.lists.state == ListState::Valid
+            && view.list_origin.len() >= self.capacity + self.len
+        {
             &view.list_origin[self.capacity..self.capacity + self.len]
         } else {
             &view.pos[..self.len]

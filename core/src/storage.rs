@@ -1,4 +1,4 @@
-//! Storage in two layers (STYLE.md practice 3).
+//! Storage in two layers.
 //!
 //! [`Buffers`] is the set of arrays a simulation works in, lent by the caller: a C code or
 //! firmware owns the memory and the simulation borrows it. Its layout is this module's

@@ -1,4 +1,4 @@
-//! The panic boundary (STYLE.md practice 9) and the checks every call on a handle makes.
+//! The panic boundary and the checks every call on a handle makes.
 //!
 //! Each export runs its body through [`call`], [`with_sim`] or [`with_sim_mut`]:
 //! `catch_unwind` turns a panic into `MENISCUS_STATUS_PANIC` (and poisons the handle), and a

@@ -1,6 +1,6 @@
 //! # meniscus-ffi
 //!
-//! The C ABI of meniscus (STYLE.md practices 7-11). The header `include/meniscus.h` is
+//! The C ABI of meniscus. The header `include/meniscus.h` is
 //! generated from this crate by cbindgen (`ffi/cbindgen.toml`) and committed.
 //!
 //! * Opaque handles: `meniscus_sim` is made by `meniscus_sim_new` (heap) or

@@ -1,4 +1,4 @@
-//! The status every exported function returns (STYLE.md practice 8), and how core errors map
+//! The status every exported function returns, and how core errors map
 //! onto it. Values are stable: new statuses are only ever appended.
 
 use crate::message::Message;

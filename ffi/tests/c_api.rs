@@ -1,4 +1,4 @@
-//! Tests through C (STYLE.md practices 10-11): the committed header against Cargo.toml and a
+//! Tests through C: the committed header against Cargo.toml and a
 //! fresh cbindgen run, the header as C99 and C++, and the C programs of `examples/c/` and
 //! `ffi/tests/c/` compiled against it, linked to the staticlib and run (and once under
 //! valgrind memcheck when valgrind is installed). A missing cbindgen or valgrind skips its

@@ -89,7 +89,8 @@ enum Command {
     /// built-in `fracture-FLUID[-SCALE]` and its options as `--set` overrides.
     Invade(meniscus::fracture::cli::InvadeArgs),
     /// Run a validation study against theory: poiseuille, laplace, oscillation, contact-angle,
-    /// contact-angle-3d, contact-angle-fracture, surface-tension-fracture.
+    /// contact-angle-3d, contact-angle-fracture, surface-tension-fracture, laplace-fracture,
+    /// slit-dynamic-angle, slit-entry.
     Validate {
         /// The study.
         name: String,

@@ -1,6 +1,6 @@
 //! A small seeded random number generator (SplitMix64) for the random fills of
 //! [`meniscus_core::placement::random`]: explicit seeds, the same points on every machine
-//! (STYLE.md practice 5).
+//!.
 
 use rand_core::RngCore;
 

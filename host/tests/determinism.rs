@@ -1,4 +1,4 @@
-//! The rayon executor is bitwise identical to the serial core (STYLE.md practice 6): a golden
+//! The rayon executor is bitwise identical to the serial core: a golden
 //! hash over `f64::to_bits` of positions and velocities after a fixed short 3D run, for the
 //! serial executor and pools of 1, 2 and 8 threads.
 

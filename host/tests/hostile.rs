@@ -512,6 +512,22 @@ fn an_override_with_a_line_break_is_refused() {
 }
 
 #[test]
+fn an_override_that_dots_into_a_list_says_how_to_index_it() {
+    let dir = common::temp_dir("hostile-set-list");
+    let o = run(
+        &["check", "permeability-slit", "--set", "phases.1.steps=10"],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`phases[0]`"), "{}", stderr(&o));
+    let o = run(
+        &["check", "permeability-slit", "--set", "phases[1].steps=10"],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[test]
 fn an_interaction_between_three_kinds_is_refused() {
     let dir = common::temp_dir("hostile-between");
     let text = drop_2d().replace(

@@ -8,13 +8,36 @@ use meniscus::run::RunOptions;
 use meniscus::scenario::{builtin, with_overrides, InvasionScenario};
 use std::sync::atomic::AtomicBool;
 
-/// The final hydraulic aperture and the leaks of `permeability-slit` with the walls'
-/// strength `boundary`.
-fn hydraulic_aperture(boundary: f64, folder: &str) -> (f64, u64) {
+/// What a run of `permeability-slit` with the pairwise strengths `fluid` (between fluid
+/// particles) and `boundary` (with the walls) ends with.
+struct Ended {
+    /// The hydraulic aperture at the end.
+    a_h: f64,
+    /// Fluid particles lost.
+    leaked: u64,
+    /// The profile's parabola: the effective viscosity over the given one.
+    viscosity_ratio: f64,
+    /// Where it crosses zero from the mid-plane.
+    half_width: f64,
+}
+
+fn table(path: &std::path::Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+fn run(fluid: f64, boundary: f64, folder: &str) -> Ended {
     static NO_STOP: AtomicBool = AtomicBool::new(false);
     let text = with_overrides(
         builtin::text("permeability-slit").unwrap(),
-        &[format!("invasion.fluid.boundary={boundary}")],
+        &[
+            format!("invasion.fluid.fluid={fluid}"),
+            format!("invasion.fluid.boundary={boundary}"),
+        ],
     )
     .unwrap();
     let s = InvasionScenario::from_toml(&text).unwrap();
@@ -28,32 +51,58 @@ fn hydraulic_aperture(boundary: f64, folder: &str) -> (f64, u64) {
         force: true,
     };
     meniscus::fracture::invasion::run(s, &opts).unwrap();
-    let csv = std::fs::read_to_string(dir.join("flux.csv")).unwrap();
-    let rows: Vec<Vec<f64>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = table(&dir.join("flux.csv"));
     // One row every 20 steps of the 8000, and the fluid count constant (nothing leaked).
     assert_eq!(rows.len(), 401, "{}", rows.len());
     let n0 = rows[0][2];
     assert!(rows.iter().all(|r| r[2] == n0), "the fluid count changed");
     let diag = std::fs::read_to_string(dir.join("diagnostics.csv")).unwrap();
     assert!(diag.lines().count() > 10);
+    // The profile at the last step: slabs across the gap and one fit.
+    let slabs = table(&dir.join("profile.csv"));
+    assert!(slabs.len() >= 20 && slabs.iter().all(|r| r[0] == 8000.0));
+    let fit = table(&dir.join("profile_fit.csv"));
+    assert_eq!(fit.len(), 1);
     let _ = std::fs::remove_dir_all(&dir);
     let last = rows.last().unwrap();
-    (last[5], (n0 - last[2]) as u64)
+    Ended {
+        a_h: last[5],
+        leaked: (n0 - last[2]) as u64,
+        viscosity_ratio: fit[0][4],
+        half_width: fit[0][5],
+    }
 }
 
 #[test]
-fn the_flux_between_plates_follows_the_cubic_law_and_falls_with_the_walls_attraction() {
-    // Weakly attracting walls: measured a_h = 2.93 of the plates' 3 (the cubic law's flux
-    // within 7%: the no-slip plane sits about 0.03 inside the gap).
-    let (weak, leaked) = hydraulic_aperture(0.001, "perm-weak");
-    assert_eq!(leaked, 0);
-    assert!((weak - 3.0).abs() < 0.15, "a_h = {weak}");
-    // The paper's wetting walls (s_fb = 2 s_ff): an immobile layer next to each wall, a_h
-    // about 1.6 (measured).
-    let (wet, _) = hydraulic_aperture(0.02, "perm-wet");
-    assert!(wet < 0.7 * weak && wet > 1.0, "a_h = {wet} against {weak}");
+fn the_flux_between_plates_follows_the_cubic_law_and_the_paper_liquid_flows_as_a_plug() {
+    // Weak pairwise forces (the built-in): a parabolic profile of uniform density. Measured
+    // (docs/CURVES.md): a_h = 3.05 of the gap 3, the flux 1.053 of the cubic law; the
+    // parabola's curvature reads a viscosity 1.2 times the given one and its zeros lie 0.13
+    // beyond each wall, two offsets of opposite sign. Held within 8% of the cubic law's flux.
+    let weak = run(0.001, 0.001, "perm-weak");
+    assert_eq!(weak.leaked, 0);
+    let flux_ratio = (weak.a_h / 3.0).powi(3);
+    assert!(
+        (flux_ratio - 1.0).abs() < 0.08,
+        "flux {flux_ratio} of the cubic law"
+    );
+    assert!(
+        (0.9..1.4).contains(&weak.viscosity_ratio),
+        "viscosity ratio {}",
+        weak.viscosity_ratio
+    );
+    assert!(
+        (1.45..1.8).contains(&weak.half_width),
+        "no-slip half-width {}",
+        weak.half_width
+    );
+    // The paper's fluid (s = 0.01) layers in a gap of ten particle spacings and moves as a
+    // plug over slipping walls: its parabola is flat (measured ratio 2.7), whatever the flux.
+    let paper = run(0.01, 0.001, "perm-paper");
+    assert!(
+        paper.viscosity_ratio > 2.0,
+        "viscosity ratio {} (a_h {})",
+        paper.viscosity_ratio,
+        paper.a_h
+    );
 }

@@ -1,4 +1,4 @@
-//! No panics on bad input (STYLE.md practices 4 and 13): mutated scenario files and mutated
+//! No panics on bad input: mutated scenario files and mutated
 //! checkpoints (with the checksum recomputed, so the decoder itself is exercised) give errors,
 //! never panics, and a decoded garbage state is refused by the setup rather than crashing it.
 

@@ -125,11 +125,11 @@ impl<S: Storage> Simulation<S> {
         self.use_pair_list_spec(skin, spec);
         if let Some(origin) = origin {
             self.store.buffers().list_origin[..n].copy_from_slice(origin);
-            self.list = ListState::Restored;
+            self.lists.state = ListState::Restored;
             // The list is rebuilt with the kinds restored before it.
-            self.list_kinds = self.physics.kinds;
+            self.lists.kinds = self.physics.kinds;
         }
-        self.list_overflowed = saved.pair_list == SavedPairList::Overflowed;
+        self.lists.overflowed = saved.pair_list == SavedPairList::Overflowed;
         Ok(())
     }
 }

@@ -184,6 +184,19 @@ pub enum ObserverSpec {
         /// Cadence.
         every: u64,
     },
+    /// `profile.csv` and `profile_fit.csv`: the velocity profile across the aperture and
+    /// its parabola ([`observe::profile`]).
+    Profile {
+        /// At these steps of the phase.
+        steps: Vec<u64>,
+        /// Slab thickness (default 0.1).
+        #[serde(default = "profile_bin")]
+        bin: f64,
+    },
+}
+
+fn profile_bin() -> f64 {
+    0.1
 }
 
 /// A phase as a scenario file lists it.
@@ -352,6 +365,11 @@ pub fn check(phases: &[PhaseSpec]) -> Result<(), ScenarioError> {
                         return Err(bad(at("every"), "must be >= 1 (steps)"));
                     }
                 }
+                ObserverSpec::Profile { bin, .. } => {
+                    if !(bin.is_finite() && *bin > 0.0) {
+                        return Err(bad(at("bin"), "must be a positive length"));
+                    }
+                }
                 ObserverSpec::Pictures { .. }
                 | ObserverSpec::Snapshots { .. }
                 | ObserverSpec::Aperture { .. }
@@ -427,6 +445,10 @@ pub fn observers(p: &PhaseSpec, title: &str, pictured: bool) -> Vec<Box<dyn Obse
                 }
                 ObserverSpec::Flux { every } => Box::new(observe::flux::Flux {
                     when: When::Every(*every),
+                }),
+                ObserverSpec::Profile { steps, bin } => Box::new(observe::profile::Profile {
+                    when: When::Steps(steps.clone()),
+                    bin: *bin,
                 }),
                 ObserverSpec::Pictures { steps } => Box::new(observe::pictures::Pictures {
                     when: When::Steps(steps.clone()),

@@ -7,7 +7,7 @@
 //! `⟨|h(x+r) - h(x)|²⟩ ∝ r^{2H}`. The mode `k = 0` is zero (zero mean) and `c(-k) = c(k)*`
 //! (Hermitian symmetry) so the heights are real; modes that are their own mirror image (the
 //! Nyquist row and column of an even grid) get a real amplitude. The phases come from a seeded
-//! [`SplitMix64`], so a seed fixes the surface on every machine (STYLE.md practice 5).
+//! [`SplitMix64`], so a seed fixes the surface on every machine.
 //!
 //! Wavenumbers are physical (`k = (i/Lx, j/Ly)`), so a non-square grid keeps the same
 //! statistics along both axes. The grid may have any size (not only powers of two).

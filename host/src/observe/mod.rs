@@ -9,7 +9,11 @@
 //! * [`snapshots::Snapshots`]: a VTU snapshot, listed in `NAME.pvd`;
 //! * [`aperture::Aperture`]: the fracture's aperture map, `aperture.png`;
 //! * [`figure::Figure`]: at the end, the run's figure, `figure.png`;
-//! * [`flux::Flux`]: the single-phase flux and hydraulic aperture, a row of `flux.csv`.
+//! * [`flux::Flux`]: the single-phase flux and hydraulic aperture, a row of `flux.csv`;
+//! * [`profile::Profile`]: the velocity profile across the aperture and its parabola,
+//!   `profile.csv` and `profile_fit.csv`;
+//! * [`shape`]: a particle run's condensed fluid, centre and gyration tensor, a row of
+//!   `shape.csv` (`[output] shape_every`).
 //!
 //! Observers write only through [`Outputs`]: one snapshot pipeline, one naming scheme
 //! (`snapshots/NAME_STEP.vtu`, `pictures/NAME_STEP_VIEW.png`) and one resume logic (tables
@@ -23,6 +27,8 @@ pub mod figure;
 pub mod flux;
 pub mod fronts;
 pub mod pictures;
+pub mod profile;
+pub mod shape;
 pub mod snapshots;
 
 use crate::error::HostError;

@@ -13,6 +13,7 @@
 
 use super::{Next, Protocol};
 use crate::error::{CheckpointError, Fault, HostError};
+use crate::observe;
 use crate::output::Outputs;
 use crate::run::checkpoint::{In, Out};
 use crate::run::engine::Engine;
@@ -44,6 +45,12 @@ pub fn protocol_state(mask: &[bool]) -> Vec<u8> {
 pub struct Particles {
     exp: Experiment,
     mask: Vec<bool>,
+    /// Whether `shape.csv` is open in this invocation.
+    shape_open: bool,
+    /// A resumed run's step (`shape.csv` is cut back to it).
+    cut: Option<u64>,
+    /// The step of the last `shape.csv` row.
+    shape_last: Option<u64>,
 }
 
 impl Particles {
@@ -52,7 +59,31 @@ impl Particles {
         Particles {
             mask: wall_mask(&exp.walls, 0.0),
             exp,
+            shape_open: false,
+            cut: None,
+            shape_last: None,
         }
+    }
+
+    /// A row of `shape.csv` unless this step has one or none is asked for (a collective
+    /// call).
+    fn shape(
+        &mut self,
+        sim: &Simulation<Buffers<'_>>,
+        eng: &mut Engine<'_>,
+        out: &mut Outputs,
+    ) -> Result<(), HostError> {
+        let plan = self.exp.output;
+        if plan.shape_every == 0 || self.shape_last == Some(sim.steps()) {
+            return Ok(());
+        }
+        if !self.shape_open {
+            out.open_table(observe::shape::CSV, observe::shape::HEADER, self.cut)?;
+            self.shape_open = true;
+        }
+        observe::shape::row(sim, eng, out, plan.shape_density)?;
+        self.shape_last = Some(sim.steps());
+        Ok(())
     }
 
     /// The experiment.
@@ -138,6 +169,7 @@ impl Protocol for Particles {
             eng.evaluate(sim)?;
             out.diagnostics(sim, eng)?;
             out.snapshot(sim, eng)?;
+            self.shape(sim, eng, out)?;
         }
         Ok(())
     }
@@ -221,6 +253,9 @@ impl Protocol for Particles {
         if steps.is_multiple_of(plan.snapshot_every) {
             out.snapshot(sim, eng)?;
         }
+        if plan.shape_every > 0 && steps.is_multiple_of(plan.shape_every) {
+            self.shape(sim, eng, out)?;
+        }
         Ok(())
     }
 
@@ -252,6 +287,7 @@ impl Protocol for Particles {
             // the same files as one that was never stopped.
             out.diagnostics(sim, eng)?;
             out.snapshot(sim, eng)?;
+            self.shape(sim, eng, out)?;
         }
         Ok(())
     }
@@ -275,8 +311,12 @@ impl Protocol for Particles {
         r.finish("particle protocol state")
     }
 
-    fn resume_files(&mut self, _dir: &Path, _phase: usize, _step: u64) -> Result<(), HostError> {
-        // Its files (diagnostics.csv, snapshots) are the driver's outputs.
+    fn resume_files(&mut self, _dir: &Path, phase: usize, step: u64) -> Result<(), HostError> {
+        // diagnostics.csv and the snapshots are the driver's outputs; shape.csv is cut
+        // back to the checkpoint's step when it opens (rows of the relaxation: none).
+        if phase != RELAX {
+            self.cut = Some(step);
+        }
         Ok(())
     }
 }

@@ -1,4 +1,4 @@
-//! Heap-owned buffers lent to the core (STYLE.md practice 3: the core borrows, the host owns).
+//! Heap-owned buffers lent to the core (the core borrows, the host owns).
 //!
 //! [`HostStorage`] holds one block laid out by the core, sized once for a particle capacity
 //! and a cell count, and beside it the optional hit-mask scratch ([`Buffers::with_pair_marks`]),

@@ -174,6 +174,14 @@ pub struct OutputSpec {
     /// The axis a 3D picture looks along: "x", "y" or "z" (default "z").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub view: Option<AxisName>,
+    /// A `shape.csv` row (the condensed fluid's centre and gyration tensor) every this many
+    /// steps (default: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape_every: Option<u64>,
+    /// The density above which a mobile particle counts in `shape.csv` (default: half the
+    /// largest density at the time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape_density: Option<f64>,
 }
 
 fn yes() -> bool {
@@ -638,6 +646,11 @@ pub fn with_overrides(text: &str, sets: &[String]) -> Result<String, ScenarioErr
                 }
                 None => entry,
             };
+            if entry.is_array() {
+                return Err(bad(format!(
+                    "`{here}` is a list: pick an entry by its index from 0, as `{here}[0]`"
+                )));
+            }
             table = entry
                 .as_table_mut()
                 .ok_or_else(|| bad(format!("`{here}` is a value, not a table")))?;

@@ -459,6 +459,8 @@ impl Protocol for Invasion {
             png: false,
             png_width: 0,
             view: 1,
+            shape_every: 0,
+            shape_density: None,
         }
     }
 

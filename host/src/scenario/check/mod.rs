@@ -103,6 +103,10 @@ pub struct OutputPlan {
     pub png_width: u32,
     /// Axis a picture looks along.
     pub view: usize,
+    /// `shape.csv` period in steps (0: none).
+    pub shape_every: u64,
+    /// The density threshold of `shape.csv` (none: half the largest density).
+    pub shape_density: Option<f64>,
 }
 
 /// A wall the core holds (boundary layers become [`Fill`]s).

@@ -42,6 +42,23 @@ impl Scenario {
                 "\"z\" in 2D (the picture is the x-y plane)",
             ));
         }
+        let shape_every = o.shape_every.unwrap_or(0);
+        if o.shape_every == Some(0) {
+            return Err(ScenarioError::invalid(
+                "output.shape_every",
+                0,
+                "at least 1 step (leave it out for no shape.csv)",
+            ));
+        }
+        if let Some(d) = o.shape_density {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(ScenarioError::invalid(
+                    "output.shape_density",
+                    d,
+                    "a positive density (leave it out for half the largest density)",
+                ));
+            }
+        }
         Ok(OutputPlan {
             snapshot_every: o.snapshot_every,
             diagnostics_every,
@@ -50,6 +67,8 @@ impl Scenario {
             png: o.png,
             png_width,
             view,
+            shape_every,
+            shape_density: o.shape_density,
         })
     }
 
