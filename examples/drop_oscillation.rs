@@ -1,7 +1,7 @@
 //! A drop of the inviscid drop set (MODEL.md, experiment 1) deformed into mode 2, its period
 //! against Lamb's.
-//! `cargo run --release --example drop_oscillation -- [2|3] [R] [THREADS] [kick|plates|cylinder] [SQUEEZE_DAMPING] [HOLD]`
-//! (defaults: 3D, R = 3, all cores, the kick; the walls move for 10 time units, undamped,
+//! `cargo run --release --example drop_oscillation -- [2|3] [R] [THREADS] [kick|plates|cylinder] [SQUEEZE_DAMPING] [HOLD] [RECORD]`
+//! (defaults: 3D, R = 3, all cores, the kick, 200 time units recorded; the walls move for 10 time units, undamped,
 //! and let go at once; 0.02 and 5 give the damped, holding squeeze). σ comes from a Kirkwood-Buff slab at the measured liquid
 //! density, prepared as the Laplace study prepares it (annealed in 3D).
 
@@ -29,7 +29,8 @@ fn main() {
         "liquid density {rho:.3}, sigma (Kirkwood-Buff) {:.4}",
         kb.sigma
     );
-    let mut setup = oscillation::OscillationSetup::new(dim, radius, 200.0);
+    let record: f64 = args.get(7).and_then(|s| s.parse().ok()).unwrap_or(200.0);
+    let mut setup = oscillation::OscillationSetup::new(dim, radius, record);
     setup.squeeze = how;
     if let Some(d) = args.get(5).and_then(|s| s.parse().ok()) {
         setup.squeeze_damping = d;

@@ -51,6 +51,7 @@ use crate::walls::Walls;
 use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use glam::DVec3;
 
+mod decomposed;
 mod restore;
 pub use restore::{Restore, SavedPairList};
 
@@ -754,24 +755,6 @@ impl<S: Storage> Simulation<S> {
         Ok(i)
     }
 
-    /// Adds a particle handed over by another rank of a decomposed run ([`crate::halo`]) with
-    /// its whole state: predicted velocity, acceleration and global id (the id the next
-    /// [`Self::add_particle`] gives becomes at least `id + 1`). Checked as
-    /// [`Self::add_particle`] is; a non-finite predicted velocity or acceleration is
-    /// [`AddErrorKind::NonFinite`] too. Like every addition it leaves `a(t)` approximate for
-    /// the next step, which uses the given one.
-    pub fn add_moved(&mut self, m: Moved) -> Result<usize, AddError> {
-        if !(m.vel_pred.is_finite() && m.acc.is_finite()) {
-            return Err(AddError {
-                kind: AddErrorKind::NonFinite,
-                particle: m.particle,
-            });
-        }
-        let i = self.push(m)?;
-        self.next_id = self.next_id.max(m.id.wrapping_add(1));
-        Ok(i)
-    }
-
     /// The checks and the write of [`Self::add_particle`] and [`Self::add_moved`].
     fn push(&mut self, m: Moved) -> Result<usize, AddError> {
         let p = m.particle;
@@ -880,15 +863,6 @@ impl<S: Storage> Simulation<S> {
         removed
     }
 
-    /// Removes the ghosts a [`Halo`] added for an evaluation (`is_ghost(index, id)`), after
-    /// the step or evaluation they served ([`crate::halo`]). Unlike [`Self::retain`] it
-    /// leaves `a(t)` as current as it was: a ghost's only part was in the others' sums,
-    /// which are complete. The densities and pressures of the others stay those of the
-    /// evaluation; the grid is rebuilt by the next step.
-    pub fn drop_ghosts<F: FnMut(usize, u32) -> bool>(&mut self, mut is_ghost: F) -> usize {
-        self.compact(|i, _, id| !is_ghost(i, id))
-    }
-
     /// Keeps the particles for which `keep(index, particle, id)` is true, in their order.
     fn compact<F: FnMut(usize, &Particle, u32) -> bool>(&mut self, mut keep: F) -> usize {
         let b = &mut self.store.buffers();
@@ -956,26 +930,6 @@ impl<S: Storage> Simulation<S> {
         } else {
             self.ensure_fresh(ex);
         }
-    }
-
-    /// Whether [`Self::evaluate`] would recompute `a(t)`: it is stale (changed velocities of
-    /// a viscous fluid, gravity, kinds or walls) or approximate (particles added or removed
-    /// since the last evaluation).
-    pub fn needs_evaluation(&self) -> bool {
-        self.acc_state() != AccState::Current
-    }
-
-    /// A whole force evaluation (grid, densities, pressures, `a(t)` from the velocities) for
-    /// one rank of a decomposed run ([`crate::halo`]), with `halo`'s hooks in it, whether or
-    /// not this rank's own state needs it: the ranks decide together (when any rank
-    /// [`Self::needs_evaluation`], the single-process run would evaluate the whole set). The
-    /// ghosts the halo adds stay until the caller drops them ([`Self::drop_ghosts`]).
-    pub fn evaluate_with_halo<E: Executor, H: Halo>(
-        &mut self,
-        ex: &E,
-        halo: &mut H,
-    ) -> Result<(), H::Error> {
-        self.refresh_with(ex, halo)
     }
 
     /// Recomputes grid, densities, pressures and `a(t)` for the current state.
@@ -1105,10 +1059,9 @@ impl<S: Storage> Simulation<S> {
         Ok(())
     }
 
-    /// Rebuilds the grid, sorts the particles by cell (every per-particle array moves with
-    /// them; [`Self::ids`] keeps track), then densities \[9\] and pressures \[10\]. With
+    /// The halo's hand-over, then the grid and pair lists ([`Self::sort_and_list`]), then
+    /// densities \[9\] and pressures \[10\] ([`Self::densities_and_pressures`]). With
     /// `forces_follow`, `a(t)` is about to be overwritten and is not moved.
-    #[allow(unsafe_code)] // `Shared::new`, with its contract argued at the call.
     fn update_grid_and_density<E: Executor, H: Halo>(
         &mut self,
         ex: &E,
@@ -1116,11 +1069,24 @@ impl<S: Storage> Simulation<S> {
         halo: &mut H,
     ) -> Result<(), H::Error> {
         halo.before_grid(self)?;
-        let n = self.len;
-        // With pair lists: rebuild when the list is out of date or some particle moved half
-        // the skin since its build (a wrap moves one by a box length); from restored build
-        // positions when a resumed run's first update needs no rebuild of its own.
         let listing = H::KEEPS_PAIR_LISTS && self.lists.state != ListState::Off;
+        let spec = self.sort_and_list(ex, forces_follow, listing);
+        self.densities_and_pressures(ex, spec, listing, halo)
+    }
+
+    /// Rebuilds the grid when it must and sorts the particles by cell (every per-particle
+    /// array moves with them; [`Self::ids`] keeps track); with pair lists (`listing`), also
+    /// rebuilds them when the list is out of date or some particle moved half the skin since
+    /// its build (a wrap moves one by a box length), from restored build positions when a
+    /// resumed run's first update needs no rebuild of its own. Returns the lattice the pair
+    /// passes walk.
+    fn sort_and_list<E: Executor>(
+        &mut self,
+        ex: &E,
+        forces_follow: bool,
+        listing: bool,
+    ) -> GridSpec {
+        let n = self.len;
         if !listing {
             self.list_stale();
             // The sort below moves the particles without the fixed densities.
@@ -1223,6 +1189,26 @@ impl<S: Storage> Simulation<S> {
                 }
             }
         }
+        spec
+    }
+
+    /// Densities by summation \[9\] over the pairs (the pair list's, or the cells' of
+    /// `spec`), the halo's ghost densities, then pressures \[10\] and `1/ρ`.
+    #[allow(unsafe_code)] // `Shared::new`, with its contract argued at the call.
+    fn densities_and_pressures<E: Executor, H: Halo>(
+        &mut self,
+        ex: &E,
+        spec: GridSpec,
+        listing: bool,
+        halo: &mut H,
+    ) -> Result<(), H::Error> {
+        let n = self.len;
+        let b = &mut self.store.buffers();
+        let cap = self.capacity;
+        // The positions in the build's periodic images: the second half of `list_origin`.
+        let both = core::mem::take(&mut b.list_origin);
+        let at = both.split_at_mut(cap.min(both.len())).1;
+        let at = &at[..n.min(at.len())];
         let list = (self.lists.state == ListState::Valid && listing)
             .then(|| PairList::over(b.pair_list, n, &self.lists.shifts));
         let view = GridView {

@@ -10,6 +10,8 @@ fn invasion_config_round_trips_through_toml() {
     c.resident = Some(Resident {
         wettability: Wettability::NON_WETTING,
         cross: 0.005,
+        viscosity: None,
+        below: None,
     });
     c.fracture.contact = Contact::Clamp(0.25);
     let text = toml::to_string(&c).unwrap();

@@ -115,6 +115,8 @@ fn same_seed_same_invasion_and_two_fluids_run() {
     c.resident = Some(meniscus::fracture::invasion::Resident {
         wettability: Wettability::NON_WETTING,
         cross: 0.005,
+        viscosity: None,
+        below: None,
     });
     let two = run(&c, 2);
     let (first, last) = (&two.records[0], two.last().unwrap());

@@ -106,3 +106,43 @@ fn the_flux_between_plates_follows_the_cubic_law_and_the_paper_liquid_flows_as_a
         paper.a_h
     );
 }
+
+#[test]
+fn two_layers_between_plates_carry_the_fluxes_of_two_layer_poiseuille_flow() {
+    // relperm-slit: a resident of viscosity 4 below z = 3 (the lower half of the gap 1.5 to
+    // 4.5), the invader of viscosity 1 above. Two-layer Poiseuille flow puts the resident's
+    // flux at 0.659 of the invader's (relative permeabilities 0.725 and 0.275). Measured
+    // (docs/CURVES.md): 0.764, 16% above: Morris's viscous term couples a pair across the
+    // interface with the mean of the two viscosities, so the viscous layer's edge shears more
+    // easily than the step in viscosity allows. Held within 20%, and above: equal fluxes (the
+    // viscosities lost) or swapped viscosities (1.52) fail.
+    static NO_STOP: AtomicBool = AtomicBool::new(false);
+    let s = InvasionScenario::from_toml(builtin::text("relperm-slit").unwrap()).unwrap();
+    let dir = common::temp_dir("perm-layers");
+    let opts = RunOptions {
+        out_dir: dir.clone(),
+        threads: 2,
+        progress: ProgressMode::Quiet,
+        stop: &NO_STOP,
+        stop_at: None,
+        force: true,
+    };
+    meniscus::fracture::invasion::run(s, &opts).unwrap();
+    let rows = table(&dir.join("flux.csv"));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (first, last) = (&rows[0], rows.last().unwrap());
+    // Both fluids are there, about half each, and none is lost.
+    assert!(first[2] > 900.0 && first[6] > 900.0, "{first:?}");
+    assert_eq!((first[2], first[6]), (last[2], last[6]));
+    let (q_low, q_high) =
+        meniscus::observe::flux::two_layer_fluxes(3.0, 1.5, 4.0, 1.0, 38.0 * 0.001);
+    let expected = q_low / q_high;
+    // Averaged over the last quarter (t = 150-200: steady within the rows' scatter).
+    let tail = &rows[rows.len() * 3 / 4..];
+    let mean = |c: usize| tail.iter().map(|r| r[c]).sum::<f64>() / tail.len() as f64;
+    let ratio = mean(8) / mean(4);
+    assert!(
+        ratio > expected && ratio / expected - 1.0 < 0.20,
+        "resident / invader flux {ratio} against {expected}"
+    );
+}

@@ -385,3 +385,43 @@ fn the_default_folder_of_a_second_run_moves_on() {
     assert_ne!(a.run_id, b.run_id);
     let _ = std::fs::remove_dir_all(&root);
 }
+
+#[test]
+fn a_drop_writes_its_shape_and_a_resumed_run_the_same_rows() {
+    // drop-2d (a square of liquid rounding), 60 steps, shape.csv every 5, stopped at 23.
+    let text = with_overrides(
+        builtin::text("drop-2d").unwrap(),
+        &[
+            "time.end_time=1.2".into(),
+            "output.shape_every=5".into(),
+            "output.checkpoint_every=10".into(),
+        ],
+    )
+    .unwrap();
+    let fresh = || Start::fresh(ScenarioFile::from_toml(&text).unwrap()).unwrap();
+    let root = common::temp_dir("driver-shape");
+    let whole = root.join("whole");
+    run(fresh(), &opts(&whole, None)).unwrap();
+    let csv = std::fs::read_to_string(whole.join("shape.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let steps: Vec<u64> = rows.iter().map(|r| r[0] as u64).collect();
+    assert_eq!(steps, (0..=60).step_by(5).collect::<Vec<u64>>());
+    for r in &rows {
+        // The liquid (most particles), centred in the 12 x 12 box, flat in z, a square's
+        // gyration (equal in x and y) that stays near it while rounding.
+        assert!(r[2] > 100.0, "count {}", r[2]);
+        assert!((r[3] - 6.0).abs() < 1.0 && (r[4] - 6.0).abs() < 1.0 && r[5] == 0.0);
+        assert!(r[6] > 0.5 && (r[6] - r[7]).abs() < 0.05 * r[6] && r[8] == 0.0);
+        assert!(r[12].is_finite());
+    }
+    let dir = root.join("stopped");
+    let r = run(fresh(), &opts(&dir, Some((1, 23)))).unwrap();
+    assert!(r.interrupted, "{r:?}");
+    resume(&dir);
+    assert_eq!(csv, std::fs::read_to_string(dir.join("shape.csv")).unwrap());
+    let _ = std::fs::remove_dir_all(&root);
+}

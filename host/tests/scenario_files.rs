@@ -166,12 +166,13 @@ fn builtins_are_valid_and_equal_the_shipped_files() {
         "fracture-displacement-reduced",
         "imbibition-slit",
         "permeability-slit",
+        "relperm-slit",
     ] {
         assert!(builtin::text(needed).is_some(), "{needed}");
     }
     assert_eq!(
-        invasions, 12,
-        "quickstart, nine fracture-*, imbibition-slit and permeability-slit"
+        invasions, 13,
+        "quickstart, nine fracture-*, imbibition-slit, permeability-slit and relperm-slit"
     );
     // The paper's strengths.
     let inv = |n: &str| match ScenarioFile::from_toml(builtin::text(n).unwrap()).unwrap() {

@@ -1,7 +1,8 @@
 //! `profile`: the velocity profile across the aperture and its parabola, for the
 //! permeability experiments (`host/src/observe/flux.rs` gives the flux they integrate to).
 //!
-//! At each of its steps it writes the fluid's mean `v_x` and summation density [9] in slabs
+//! At each of its steps it writes the fluid's (every mobile particle's, both fluids of a
+//! stratified run) mean `v_x` and summation density [9] in slabs
 //! `bin` thick across `z` (rows of `profile.csv`), and a least-squares fit of every fluid
 //! particle's `v_x` to a parabola `u(z) = u_c - c (z - z_0)²` about the fluid's mean height
 //! `z_0` (a row of `profile_fit.csv`). Plane Poiseuille flow under a body force `g` per unit
@@ -12,7 +13,6 @@
 
 use super::{Observer, Seen, When};
 use crate::error::HostError;
-use crate::fracture::invasion::FLUID;
 use crate::ops::Sees;
 use crate::output::Outputs;
 use crate::run::engine::Engine;
@@ -101,8 +101,9 @@ impl Observer for Profile {
         let domain = sim.config().domain;
         let (lo, hi) = (domain.lo.z, domain.hi.z);
         let bins = (((hi - lo) / self.bin).ceil() as usize).max(1);
+        let kinds = sim.kinds();
         let fluid: Vec<usize> = (0..sim.len())
-            .filter(|&i| sim.kind_indices()[i] == FLUID.0)
+            .filter(|&i| kinds.mobile(sim.kind_indices()[i]))
             .collect();
         let (pos, vel, rho) = (sim.positions(), sim.velocities(), sim.densities());
         // Slabs: (count, Σ v_x, Σ ρ) each; then the mean height.

@@ -29,6 +29,8 @@
 //! * `permeability-slit`: single-phase flow between parallel plates, periodic along the
 //!   flow and driven by a body force: the hydraulic aperture (`flux.csv`) against the cubic
 //!   law.
+//! * `relperm-slit`: the same slab holding two fluids in layers (a resident below a height,
+//!   `[invasion.resident] below`): each phase's flux against two-layer Poiseuille flow.
 //!
 //! The scale is part of the name (each file is a complete description); `g`, the number of
 //! steps and any other key are set with `meniscus run NAME --set invasion.g=G`. `meniscus
@@ -121,6 +123,11 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
         "permeability-slit",
         "single-phase flow between plates, periodic along the flow: a_h against the cubic law",
         include_str!("../scenarios/permeability-slit.toml"),
+    ),
+    (
+        "relperm-slit",
+        "two fluids in layers between plates, periodic: each phase's flux against two-layer Poiseuille",
+        include_str!("../scenarios/relperm-slit.toml"),
     ),
 ];
 

@@ -35,7 +35,8 @@ impl Wettability {
     };
 }
 
-/// A second fluid filling the fracture beyond the pool at the start.
+/// A second fluid filling the fracture beyond the pool at the start, or, periodic along the
+/// flow (`periodic_x`) with `below`, the open aperture below a height (a stratified start).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Resident {
@@ -43,6 +44,20 @@ pub struct Resident {
     pub wettability: Wettability,
     /// `s` between it and the invading fluid.
     pub cross: f64,
+    /// Its viscosity η (default: the invader's, `viscosity`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub viscosity: Option<f64>,
+    /// With `periodic_x`: it fills the open aperture below this height `z`, the invader the
+    /// rest (two layers for the relative permeabilities, docs/CURVES.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub below: Option<f64>,
+}
+
+impl Resident {
+    /// Its viscosity, given the invader's `invader`.
+    pub fn viscosity_or(&self, invader: f64) -> f64 {
+        self.viscosity.unwrap_or(invader)
+    }
 }
 
 /// The invasion experiment, as the `[invasion]` table of a scenario file holds it (serde,
@@ -535,6 +550,28 @@ fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
         ] {
             need(v.is_finite(), key, v, "must be finite")?;
         }
+        if let Some(eta) = r.viscosity {
+            need(
+                eta.is_finite() && eta >= 0.0,
+                "resident.viscosity",
+                eta,
+                "must be finite and >= 0 (leave it out for the invader's)",
+            )?;
+        }
+        if let Some(z) = r.below {
+            need(
+                c.periodic_x,
+                "resident.below",
+                z,
+                "needs periodic_x = true (a stratified start of a periodic run)",
+            )?;
+            need(
+                z.is_finite() && z > 0.0 && z < c.fracture.thickness,
+                "resident.below",
+                z,
+                "must be a height inside the slab (0 to fracture.thickness)",
+            )?;
+        }
     }
     need(
         c.fluid.fluid.is_finite(),
@@ -588,8 +625,11 @@ impl InvasionConfig {
     pub fn stable_dt(&self) -> meniscus_core::timestep::TimeStepLimits {
         let eos = params::FRACTURE.eos(Default::default());
         let c2 = eos.slope(self.density).max(eos.kt);
+        let eta = self.resident.map_or(self.viscosity, |r| {
+            r.viscosity_or(self.viscosity).max(self.viscosity)
+        });
         let nu = if self.density > 0.0 {
-            self.viscosity / self.density
+            eta / self.density
         } else {
             0.0
         };

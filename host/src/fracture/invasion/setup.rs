@@ -58,7 +58,10 @@ impl Invasion {
         for &p in filled {
             if f.is_open(p.x, p.y, p.z) {
                 // Periodic along the flow: the whole aperture keeps its fluid.
-                if c.periodic_x || p.x < c.pool_length {
+                let below = c.resident.and_then(|r| r.below).is_some_and(|z| p.z < z);
+                if c.periodic_x && below {
+                    resident.push(p);
+                } else if c.periodic_x || p.x < c.pool_length {
                     pool.push(p);
                 } else if c.resident.is_some() && p.x < self.site.sink {
                     resident.push(p);
@@ -85,7 +88,7 @@ impl Invasion {
             .map_err(|e| core(&e))?;
         if let Some(r) = c.resident {
             kinds
-                .add(Kind::fluid(1.0, c.viscosity))
+                .add(Kind::fluid(1.0, r.viscosity_or(c.viscosity)))
                 .map_err(|e| core(&e))?;
             kinds
                 .set_interaction(RESIDENT, RESIDENT, r.wettability.fluid)
