@@ -8,6 +8,9 @@ fractures, over the same Rust code as the ``meniscus`` command.
 * :func:`fracture`, :class:`Fracture`: self-affine and measured fractures.
 * :func:`validate`: the validation studies, their figures as a dict; :func:`contact_angle`:
   one sessile drop of the contact-angle study.
+* :func:`table`: a run's CSV table (``flux.csv``, ``profile.csv``, ``shape.csv``, ...) as
+  numpy arrays by column: the permeability and relative-permeability curves, a drop's
+  oscillation.
 
 Errors are exceptions (:class:`ScenarioError`, :class:`InputError`, :class:`StepError`,
 :class:`CheckpointError`, :class:`RunError`, :class:`InternalError`), all of them
@@ -34,6 +37,7 @@ from ._meniscus import (
     studies,
     validate,
 )
+from ._tables import table
 
 __all__ = [
     "CheckpointError",
@@ -51,5 +55,6 @@ __all__ = [
     "fracture",
     "run",
     "studies",
+    "table",
     "validate",
 ]

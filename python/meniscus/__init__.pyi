@@ -242,3 +242,7 @@ def contact_angle(
 
 def studies() -> List[Tuple[str, str]]:
     """The validation studies: ``(name, description)``."""
+
+def table(path: _Path) -> Dict[str, npt.NDArray[np.float64]]:
+    """A run's CSV table (``flux.csv``, ``profile.csv``, ``shape.csv``, ...) as one float64
+    array per column."""

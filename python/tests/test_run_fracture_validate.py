@@ -78,3 +78,29 @@ def test_validate_returns_the_measured_figures(tmp_path):
     assert all((tmp_path / p).exists() for p in r["files"])
     with pytest.raises(meniscus.InputError, match="unknown study"):
         meniscus.validate("no-such-study")
+
+
+def test_two_layers_between_plates_give_both_fluxes_as_arrays(tmp_path):
+    # relperm-slit shortened: 100 relaxation steps, 400 of flow; both phases flow along +x
+    # and the viscous resident (below) carries less than the invader.
+    s = (
+        meniscus.Scenario.builtin("relperm-slit")
+        .set("phases[0].steps", 100)
+        .set("phases[1].steps", 400)
+        .set("phases[1].observers[2].steps", [400])
+        .set("phases[1].observers[3].steps", [400])
+    )
+    out = tmp_path / "layers"
+    meniscus.run(s, out=out, threads=1)
+    flux = meniscus.table(out / "flux.csv")
+    assert list(flux)[:3] == ["step", "time", "fluid"]
+    assert flux["step"][-1] == 400 and len(flux["step"]) == 21
+    assert flux["resident"][0] > 500 and flux["fluid"][0] > 500
+    q_i, q_r = flux["flux_per_width"][-1], flux["resident_flux_per_width"][-1]
+    assert 0 < q_r < q_i
+    profile = meniscus.table(out / "profile.csv")
+    assert np.all(profile["step"] == 400) and len(profile["z"]) >= 20
+    with pytest.raises(ValueError, match="columns"):
+        bad = tmp_path / "bad.csv"
+        bad.write_text("a,b\n1,2\n3\n")
+        meniscus.table(bad)
