@@ -2,7 +2,7 @@
 //! permeability experiments (`host/src/observe/flux.rs` gives the flux they integrate to).
 //!
 //! At each of its steps it writes the fluid's (every mobile particle's, both fluids of a
-//! stratified run) mean `v_x` and summation density [9] in slabs
+//! stratified run) mean `v_x` and summation density \[9\] in slabs
 //! `bin` thick across `z` (rows of `profile.csv`), and a least-squares fit of every fluid
 //! particle's `v_x` to a parabola `u(z) = u_c - c (z - z_0)²` about the fluid's mean height
 //! `z_0` (a row of `profile_fit.csv`). Plane Poiseuille flow under a body force `g` per unit

@@ -1,7 +1,7 @@
 //! `shape`: the condensed fluid's centre and gyration tensor, a row of `shape.csv`: what a
 //! drop's oscillation is read from (docs/PAPER.md, Figs. 3 and 4).
 //!
-//! The fluid is the mobile particles whose summation density [9] exceeds a threshold (by
+//! The fluid is the mobile particles whose summation density \[9\] exceeds a threshold (by
 //! default half the largest density now, which keeps a liquid drop and leaves its vapour
 //! out). Its centre is found per periodic axis as a circular mean (a drop may straddle a
 //! periodic face), then refined by the minimum-image mean about it; the gyration tensor is

@@ -2,7 +2,8 @@
 //! operator's, by name and version ([`crate::experiment::state`]); and the state an older
 //! build wrote by position (checkpoint formats up to 5), read into the built-in phases.
 
-use super::{Invasion, STATE_VERSION};
+use super::protocol::STATE_VERSION;
+use super::Invasion;
 use crate::error::CheckpointError;
 use crate::experiment;
 use crate::experiment::state::{self, Entry};
