@@ -38,30 +38,12 @@ fn laplace_law_holds_for_2d_drops() {
 }
 
 #[test]
-fn drop_oscillation_period_matches_lamb() {
-    let ex = meniscus::Rayon::new(2).unwrap();
-    let dir = out("oscillation");
-    let v = suite::run("oscillation", true, &dir, &ex).unwrap();
-    println!("{v}");
-    assert!(v.passed, "{v}");
-}
-
-#[test]
 fn unknown_study_is_an_error_naming_the_choices() {
     let ex = meniscus::Rayon::new(1).unwrap();
     let err = suite::run("bogus", true, &out("bogus"), &ex).unwrap_err();
     assert!(err.to_string().contains("contact-angle"), "{err}");
 }
 
-#[test]
-fn contact_angle_on_the_fracture_walls_falls_with_wetting_strength() {
-    let ex = meniscus::Rayon::new(2).unwrap();
-    let dir = out("contact-fracture");
-    let v = suite::run("contact-angle-fracture", true, &dir, &ex).unwrap();
-    println!("{v}");
-    assert!(v.passed, "{v}");
-    assert_eq!(v.files.len(), 2);
-}
-
-// The slit studies (`slit-dynamic-angle`, `slit-entry`) take about 100 s even quick: `.ci/run`
-// runs them as `meniscus validate NAME --quick`, which fails on a missed tolerance.
+// The longer quick studies (`oscillation`, `contact-angle-fracture`, `slit-dynamic-angle`,
+// `slit-entry`: half a minute to two minutes each) keep the test suite within its 10 minutes:
+// `.ci/run` runs them as `meniscus validate NAME --quick`, which fails on a missed tolerance.
