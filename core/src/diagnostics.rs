@@ -110,9 +110,51 @@ impl<S: crate::storage::Storage> Simulation<S> {
     pub fn pressure_tensor<E: Executor>(&mut self, ex: &E, region: Shape) -> PressureTensor {
         self.ensure_fresh(ex);
         let dim = self.config().dim;
+        let mut t = PressureTensor {
+            eos_pairs: DVec3::ZERO,
+            pairwise: DVec3::ZERO,
+            kinetic: DVec3::ZERO,
+            count: 0,
+        };
+        for i in 0..self.len() {
+            if !region.contains(self.positions()[i], dim) {
+                continue;
+            }
+            t.count += 1;
+            let (eos, pair, kin) = self.particle_virial(i);
+            t.eos_pairs += eos;
+            t.pairwise += pair;
+            t.kinetic += kin;
+        }
+        let v = region.measure(dim);
+        t.eos_pairs /= v;
+        t.pairwise /= v;
+        t.kinetic /= v;
+        t
+    }
+
+    /// Each particle's share of the pressure tensor's diagonal, summed over its parts, into
+    /// `out[i]` (the diagonal over a region of volume `V` is `Σ_{i∈R} out[i] / V`, as
+    /// [`Self::pressure_tensor`]), for an observer that bins them itself in one pass. Needs
+    /// the grid and densities of the current positions (after a step, or
+    /// [`Self::evaluate`]): `false`, and `out` untouched, if they are stale or `out`
+    /// is shorter than [`Self::len`].
+    pub fn particle_virials(&self, out: &mut [DVec3]) -> bool {
+        if !self.is_fresh() || out.len() < self.len() {
+            return false;
+        }
+        for (i, o) in out.iter_mut().enumerate().take(self.len()) {
+            let (eos, pair, kin) = self.particle_virial(i);
+            *o = eos + pair + kin;
+        }
+        true
+    }
+
+    /// Particle `i`'s half of each of its pairs' virials (SPH pressure term, pairwise
+    /// force) and its kinetic part, on a fresh grid.
+    fn particle_virial(&self, i: usize) -> (DVec3, DVec3, DVec3) {
         let grid = self.grid_view();
-        let (pos, vel, rho, pres, kind) = (
-            self.positions(),
+        let (vel, rho, pres, kind) = (
             self.velocities(),
             self.densities(),
             self.pressures(),
@@ -120,44 +162,28 @@ impl<S: crate::storage::Storage> Simulation<S> {
         );
         let phys = self.physics();
         let kinds = &phys.kinds;
-        let mut t = PressureTensor {
-            eos_pairs: DVec3::ZERO,
-            pairwise: DVec3::ZERO,
-            kinetic: DVec3::ZERO,
-            count: 0,
+        let (ki, m_i) = (kind[i], kinds.mass(kind[i]));
+        let kinetic = if kinds.mobile(ki) {
+            m_i * vel[i] * vel[i]
+        } else {
+            DVec3::ZERO
         };
-        for i in 0..pos.len() {
-            if !region.contains(pos[i], dim) {
-                continue;
+        let p_i = pres[i] / (rho[i] * rho[i]);
+        let mut wp = DVec3::ZERO;
+        let mut wf = DVec3::ZERO;
+        grid.for_each_neighbor(i, self.pair_positions(), |j, d, r2| {
+            if r2 == 0.0 {
+                return;
             }
-            t.count += 1;
-            let (ki, m_i) = (kind[i], kinds.mass(kind[i]));
-            if kinds.mobile(ki) {
-                t.kinetic += m_i * vel[i] * vel[i];
-            }
-            let p_i = pres[i] / (rho[i] * rho[i]);
-            let mut wp = DVec3::ZERO;
-            let mut wf = DVec3::ZERO;
-            grid.for_each_neighbor(i, self.pair_positions(), |j, d, r2| {
-                if r2 == 0.0 {
-                    return;
-                }
-                let r = libm::sqrt(r2);
-                let kj = kind[j];
-                let g = phys.kernel.dw_dr(r) / r;
-                let p_j = pres[j] / (rho[j] * rho[j]);
-                let dd = d * d;
-                wp -= (m_i * kinds.mass(kj) * (p_i + p_j) * g) * dd;
-                wf += (kinds.interaction(ki, kj) * phys.pair.profile(r) / r) * dd;
-            });
-            t.eos_pairs += 0.5 * wp;
-            t.pairwise += 0.5 * wf;
-        }
-        let v = region.measure(dim);
-        t.eos_pairs /= v;
-        t.pairwise /= v;
-        t.kinetic /= v;
-        t
+            let r = libm::sqrt(r2);
+            let kj = kind[j];
+            let g = phys.kernel.dw_dr(r) / r;
+            let p_j = pres[j] / (rho[j] * rho[j]);
+            let dd = d * d;
+            wp -= (m_i * kinds.mass(kj) * (p_i + p_j) * g) * dd;
+            wf += (kinds.interaction(ki, kj) * phys.pair.profile(r) / r) * dd;
+        });
+        (0.5 * wp, 0.5 * wf, kinetic)
     }
 
     /// The mechanical pressure averaged over `region` (rebuilds grid and densities first if

@@ -953,6 +953,11 @@ impl<S: Storage> Simulation<S> {
     }
 
     /// Recomputes grid, densities and pressures (not forces) if stale.
+    /// Whether grid and densities hold for the current positions.
+    pub(crate) fn is_fresh(&self) -> bool {
+        self.fresh
+    }
+
     pub(crate) fn ensure_fresh<E: Executor>(&mut self, ex: &E) {
         if !self.fresh {
             never(self.update_grid_and_density(ex, false, &mut NoHalo));

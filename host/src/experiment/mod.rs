@@ -193,10 +193,23 @@ pub enum ObserverSpec {
         #[serde(default = "profile_bin")]
         bin: f64,
     },
+    /// `capillary.csv` and `capillary_profile.csv`: the liquid's pressure along the fracture
+    /// and the capillary pressure at its meniscus ([`observe::capillary`]; one process).
+    Capillary {
+        /// Cadence.
+        every: u64,
+        /// Thickness of the band about the mid-plane the pressure is measured in (default 1).
+        #[serde(default = "capillary_band")]
+        band: f64,
+    },
 }
 
 fn profile_bin() -> f64 {
     0.1
+}
+
+fn capillary_band() -> f64 {
+    1.0
 }
 
 /// A phase as a scenario file lists it.
@@ -209,6 +222,11 @@ pub struct PhaseSpec {
     pub steps: u64,
     /// Its time step.
     pub dt: f64,
+    /// Gravity along `+x` in this phase (default `invasion.g`). Only after the fracture is
+    /// imposed: the fill relaxes without gravity. Stepping it from phase to phase steps the
+    /// hydrostatic head, so a run can drain and re-imbibe a fracture (`pc-slit`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub g: Option<f64>,
     /// What happens on leaving it (default: the next phase continues with the same
     /// particles).
     #[serde(default, skip_serializing_if = "is_continue")]
@@ -247,6 +265,7 @@ pub fn expand(c: &InvasionConfig) -> Vec<PhaseSpec> {
             name: "relax".into(),
             steps: c.relax_steps,
             dt: 0.5 * c.dt,
+            g: None,
             leave: Leave::ImposeFracture,
             operators: vec![OperatorSpec::Damping {
                 factor: c.relax_damping,
@@ -258,6 +277,7 @@ pub fn expand(c: &InvasionConfig) -> Vec<PhaseSpec> {
             name: "invade".into(),
             steps: c.steps,
             dt: c.dt,
+            g: None,
             leave: Leave::Continue,
             operators: vec![
                 OperatorSpec::Bounces {},
@@ -321,6 +341,17 @@ pub fn check(phases: &[PhaseSpec]) -> Result<(), ScenarioError> {
             ));
         }
         let before = Some(i) <= imposed;
+        if let Some(g) = p.g {
+            if before {
+                return Err(bad(
+                    at("g"),
+                    "the fill relaxes without gravity: give `g` only in a phase after the one                      that imposes the fracture",
+                ));
+            }
+            if !g.is_finite() {
+                return Err(bad(at("g"), format!("{g} must be finite")));
+            }
+        }
         for (j, o) in p.operators.iter().enumerate() {
             let at = |k: &str| format!("phases[{i}].operators[{j}].{k}");
             let every = match o {
@@ -368,6 +399,18 @@ pub fn check(phases: &[PhaseSpec]) -> Result<(), ScenarioError> {
                 ObserverSpec::Profile { bin, .. } => {
                     if !(bin.is_finite() && *bin > 0.0) {
                         return Err(bad(at("bin"), "must be a positive length"));
+                    }
+                }
+                ObserverSpec::Capillary { every, band } => {
+                    if *every == 0 {
+                        return Err(bad(at("every"), "must be >= 1 (steps)"));
+                    }
+                    if !(band.is_finite() && *band > 0.0) {
+                        return Err(bad(
+                            at("band"),
+                            "must be a positive thickness (1: the liquid more than a kernel \
+                             range from the walls of an aperture of 3)",
+                        ));
                     }
                 }
                 ObserverSpec::Pictures { .. }
@@ -450,6 +493,12 @@ pub fn observers(p: &PhaseSpec, title: &str, pictured: bool) -> Vec<Box<dyn Obse
                     when: When::Steps(steps.clone()),
                     bin: *bin,
                 }),
+                ObserverSpec::Capillary { every, band } => {
+                    Box::new(observe::capillary::Capillary {
+                        when: When::Every(*every),
+                        band: *band,
+                    })
+                }
                 ObserverSpec::Pictures { steps } => Box::new(observe::pictures::Pictures {
                     when: When::Steps(steps.clone()),
                 }),

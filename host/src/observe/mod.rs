@@ -12,6 +12,8 @@
 //! * [`flux::Flux`]: the single-phase flux and hydraulic aperture, a row of `flux.csv`;
 //! * [`profile::Profile`]: the velocity profile across the aperture and its parabola,
 //!   `profile.csv` and `profile_fit.csv`;
+//! * [`capillary::Capillary`]: the liquid's pressure along the fracture and the capillary
+//!   pressure at its meniscus, `capillary.csv` and `capillary_profile.csv`;
 //! * [`shape`]: a particle run's condensed fluid, centre and gyration tensor, a row of
 //!   `shape.csv` (`[output] shape_every`).
 //!
@@ -22,6 +24,7 @@
 //! collective calls stay collective, and rank 0 writes the shared files.
 
 pub mod aperture;
+pub mod capillary;
 pub mod diagnostics;
 pub mod figure;
 pub mod flux;
@@ -82,6 +85,12 @@ pub trait Observer: std::fmt::Debug {
     /// before it fires there).
     fn needs_densities(&self) -> bool {
         true
+    }
+    /// Whether it walks the neighbour grid (the virial): the grid and densities are then
+    /// evaluated for the current particles before it fires, also after operators changed
+    /// them.
+    fn needs_fresh_pairs(&self) -> bool {
+        false
     }
     /// Opens its files: anew, or (`cut`) for a run resumed at that step of its phase.
     fn open(&mut self, _out: &mut Outputs, _cut: Option<u64>) -> Result<(), HostError> {

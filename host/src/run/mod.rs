@@ -225,10 +225,12 @@ pub trait Protocol {
         eng: &mut Engine<'_>,
     ) -> Result<(), Fault>;
     /// The observers after the operators (records, pictures, snapshots on their cadence).
+    /// Mutable for an observer that needs the grid and densities of the operators' changes
+    /// (it evaluates them first).
     fn observe(
         &mut self,
         phase: usize,
-        sim: &Simulation<Buffers<'_>>,
+        sim: &mut Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError>;
@@ -539,7 +541,7 @@ fn drive_engine<P: Protocol>(
                     out.balance_row(sim.steps(), before, after, cuts.as_ref())
                         .map_err(|e| during(&out, e))?;
                 }
-                p.observe(phase, &sim, eng, &mut out)
+                p.observe(phase, &mut sim, eng, &mut out)
                     .map_err(|e| during(&out, e))?;
                 if plan.checkpoint_every > 0 && sim.steps() % plan.checkpoint_every == 0 {
                     let (walls, beta) = p.walls(phase);

@@ -238,7 +238,7 @@ impl Protocol for Particles {
     fn observe(
         &mut self,
         phase: usize,
-        sim: &Simulation<Buffers<'_>>,
+        sim: &mut Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {

@@ -31,6 +31,9 @@
 //!   law.
 //! * `relperm-slit`: the same slab holding two fluids in layers (a resident below a height,
 //!   `[invasion.resident] below`): each phase's flux against two-layer Poiseuille flow.
+//! * `pc-slit`: a wetting liquid held between plates above a reservoir against gravity,
+//!   drained and re-imbibed by stepping gravity per phase: the capillary pressure at the
+//!   meniscus (`capillary.csv`) against Young-Laplace.
 //!
 //! The scale is part of the name (each file is a complete description); `g`, the number of
 //! steps and any other key are set with `meniscus run NAME --set invasion.g=G`. `meniscus
@@ -128,6 +131,11 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
         "relperm-slit",
         "two fluids in layers between plates, periodic: each phase's flux against two-layer Poiseuille",
         include_str!("../scenarios/relperm-slit.toml"),
+    ),
+    (
+        "pc-slit",
+        "wetting liquid held between plates against gravity, drained and re-imbibed: Pc at the meniscus",
+        include_str!("../scenarios/pc-slit.toml"),
     ),
 ];
 

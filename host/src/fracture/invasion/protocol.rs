@@ -326,6 +326,12 @@ impl Protocol for Invasion {
                 HostError::Core(format!("phase `{}`: {e}", self.phases[phase].name))
             })?;
         }
+        if self.imposed(phase) {
+            let g = DVec3::new(self.phases[phase].g.unwrap_or(self.c().g), 0.0, 0.0);
+            sim.set_gravity(g).map_err(|e| {
+                HostError::Core(format!("phase `{}`: gravity: {e}", self.phases[phase].name))
+            })?;
+        }
         for o in &mut self.ops[phase] {
             o.begin(&self.setup);
         }
@@ -390,10 +396,19 @@ impl Protocol for Invasion {
     fn observe(
         &mut self,
         phase: usize,
-        sim: &Simulation<Buffers<'_>>,
+        sim: &mut Simulation<Buffers<'_>>,
         eng: &mut Engine<'_>,
         out: &mut Outputs,
     ) -> Result<(), HostError> {
+        // An observer that reads the pair structure (the virial) after the operators added
+        // or removed particles has it brought up to date first.
+        let (step, last) = (sim.steps() - self.start, self.phases[phase].steps);
+        if self.obs[phase]
+            .iter()
+            .any(|o| o.when().fires(step, last) && o.needs_fresh_pairs())
+        {
+            eng.evaluate(sim)?;
+        }
         self.fire(phase, sim, eng, out)
     }
 

@@ -251,8 +251,14 @@ impl InvasionScenario {
         check_name(&self.name)?;
         if let Some(phases) = &self.phases {
             crate::experiment::check(phases)?;
-            let limit = self.invasion.stable_dt().dt();
-            if let Some(i) = phases.iter().position(|p| p.dt > limit) {
+            // Each phase against Morris's limit with its own gravity.
+            let limit_of = |p: &crate::experiment::PhaseSpec| {
+                let mut c = self.invasion.clone();
+                c.g = p.g.unwrap_or(c.g);
+                c.stable_dt().dt()
+            };
+            if let Some(i) = phases.iter().position(|p| p.dt > limit_of(p)) {
+                let limit = limit_of(&phases[i]);
                 return Err(ScenarioError::invalid(
                     format!("phases[{i}].dt"),
                     phases[i].dt,
