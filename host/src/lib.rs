@@ -93,24 +93,6 @@ pub fn load_scenario_with(
     let mut s = load(arg, |text| {
         scenario::ScenarioFile::from_toml(&scenario::with_overrides(text, sets)?)
     })?;
-    // With [[phases]], the phase keys of [invasion] are not read: setting one would do nothing.
-    if let scenario::ScenarioFile::Invasion(inv) = &s {
-        if inv.phases.is_some() {
-            let replaced = experiment::REPLACED_BY_PHASES;
-            let ignored = sets.iter().find_map(|set| {
-                let key = set.split_once('=').map_or(set.as_str(), |(k, _)| k).trim();
-                let field = key.strip_prefix("invasion.")?;
-                replaced.contains(&field).then_some(key)
-            });
-            if let Some(key) = ignored {
-                return Err(ScenarioError::Parse(format!(
-                    "--set {key}: this scenario lists [[phases]], which replace `{key}`: set the \
-                     phase's own key instead (`phases[1].steps`, an observer's `every` or \
-                     `steps`; `meniscus scenario NAME` prints them)"
-                )));
-            }
-        }
-    }
     // The files a scenario file names are relative to it.
     let base = std::path::Path::new(arg)
         .parent()

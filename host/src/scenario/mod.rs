@@ -562,9 +562,17 @@ impl ScenarioFile {
 /// Applies `--set KEY=VALUE` overrides to scenario TOML `text` and returns the new text.
 /// `KEY` is a dotted path as the file spells it (`invasion.g`, `time.end_time`,
 /// `kinds\[0\].viscosity`); every part but the last must exist in the file, the last may be
-/// new (an optional key). `VALUE` is read as a TOML value (`0.01`, `true`, `[1, 2]`,
-/// `"text"`) and, failing that, as a string. The result is then read and checked exactly
-/// like a file, so a wrong type or range is named by its key.
+/// new (an optional key). An entry of an array of tables is picked by its index from 0
+/// (`phases\[1\].steps`) or by its `name`, or for entries without one its `type`
+/// (`phases.invade.steps`, `phases.invade.operators.pool.every`,
+/// `phases.invade.observers.pictures.steps`): an unknown name lists the names there are,
+/// and two entries of one type ask for the index form. `VALUE` is read as a TOML value
+/// (`0.01`, `true`, `[1, 2]`, `"text"`) and, failing that, as a string. The result is then
+/// read and checked exactly like a file, so a wrong type or range is named by its key.
+///
+/// In a file with `[[phases]]`, the keys of `[invasion]` that the phases replace
+/// ([`crate::experiment::REPLACED_BY_PHASES`]: `invasion.steps`, ...) are refused, the error
+/// naming the phases' keys to set instead (`phases.invade.steps`).
 pub fn with_overrides(text: &str, sets: &[String]) -> Result<String, ScenarioError> {
     if sets.is_empty() {
         return Ok(text.to_string());
@@ -577,85 +585,482 @@ pub fn with_overrides(text: &str, sets: &[String]) -> Result<String, ScenarioErr
         let (key, value) = set
             .split_once('=')
             .ok_or_else(|| bad("give KEY=VALUE, e.g. --set invasion.g=0.0001".into()))?;
-        let (key, value) = (key.trim(), value.trim());
+        let (key, raw) = (key.trim(), value.trim());
         if set.contains(['\n', '\r']) {
             return Err(bad(
                 "the override holds a line break: give one KEY=VALUE per --set".into(),
             ));
         }
-        let value: toml::Value = match format!("v = {value}").parse::<toml::Table>() {
+        replaced_by_phases(&doc, key, raw).map_err(bad)?;
+        let value: toml::Value = match format!("v = {raw}").parse::<toml::Table>() {
             Ok(mut t) => t
                 .remove("v")
-                .unwrap_or(toml::Value::String(value.to_string())),
-            Err(_) => toml::Value::String(value.to_string()),
+                .unwrap_or(toml::Value::String(raw.to_string())),
+            Err(_) => toml::Value::String(raw.to_string()),
         };
         let parts: Vec<&str> = key.split('.').collect();
         if parts.iter().any(|p| p.is_empty()) {
             return Err(bad(format!("`{key}` is not a dotted key")));
         }
-        let mut table = &mut doc;
-        let mut path = String::new();
-        for (i, part) in parts.iter().enumerate() {
-            let (name, index) = match part.split_once('[') {
-                Some((n, rest)) => {
-                    let idx = rest
-                        .strip_suffix(']')
-                        .and_then(|r| r.parse::<usize>().ok())
-                        .ok_or_else(|| bad(format!("`{part}` is not NAME[INDEX]")))?;
-                    (n, Some(idx))
-                }
-                None => (*part, None),
-            };
-            let here = if path.is_empty() {
-                part.to_string()
-            } else {
-                format!("{path}.{part}")
-            };
-            let keys = |t: &toml::Table| t.keys().cloned().collect::<Vec<_>>().join(", ");
-            if i + 1 == parts.len() && index.is_none() {
-                table.insert(name.to_string(), value.clone());
-                break;
-            }
-            let known = keys(table);
-            let entry = table.get_mut(name).ok_or_else(|| {
-                bad(format!(
-                    "there is no `{here}` in the scenario{}",
-                    if path.is_empty() {
-                        format!(" (its top-level keys: {known})")
-                    } else {
-                        format!(" (`{path}` holds: {known})")
-                    }
-                ))
-            })?;
-            let entry = match index {
-                Some(k) => {
-                    let arr = entry
-                        .as_array_mut()
-                        .ok_or_else(|| bad(format!("`{name}` is not an array")))?;
-                    let len = arr.len();
-                    let item = arr.get_mut(k).ok_or_else(|| {
-                        bad(format!(
-                            "`{name}` has {len} entries, so `{part}` does not exist"
-                        ))
-                    })?;
-                    if i + 1 == parts.len() {
-                        *item = value.clone();
-                        break;
-                    }
-                    item
-                }
-                None => entry,
-            };
-            if entry.is_array() {
-                return Err(bad(format!(
-                    "`{here}` is a list: pick an entry by its index from 0, as `{here}[0]`"
-                )));
-            }
-            table = entry
-                .as_table_mut()
-                .ok_or_else(|| bad(format!("`{here}` is a value, not a table")))?;
-            path = here;
-        }
+        set_path(&mut doc, &parts, value).map_err(bad)?;
     }
     toml::to_string(&doc).map_err(|e| ScenarioError::Parse(format!("--set: {e}")))
+}
+
+/// Sets the value at the dotted path `parts` of `doc` (see [`with_overrides`]).
+fn set_path(doc: &mut toml::Table, parts: &[&str], value: toml::Value) -> Result<(), String> {
+    let mut table = doc;
+    let mut path = String::new();
+    let mut i = 0;
+    while i < parts.len() {
+        let part = parts[i];
+        let (name, index) = match part.split_once('[') {
+            Some((n, rest)) => {
+                let idx = rest
+                    .strip_suffix(']')
+                    .and_then(|r| r.parse::<usize>().ok())
+                    .ok_or_else(|| format!("`{part}` is not NAME[INDEX]"))?;
+                (n, Some(idx))
+            }
+            None => (part, None),
+        };
+        let here = if path.is_empty() {
+            part.to_string()
+        } else {
+            format!("{path}.{part}")
+        };
+        let last = i + 1 == parts.len();
+        if last && index.is_none() {
+            table.insert(name.to_string(), value);
+            return Ok(());
+        }
+        let known = table.keys().cloned().collect::<Vec<_>>().join(", ");
+        let entry = table.get_mut(name).ok_or_else(|| {
+            format!(
+                "there is no `{here}` in the scenario{}",
+                if path.is_empty() {
+                    format!(" (its top-level keys: {known})")
+                } else {
+                    format!(" (`{path}` holds: {known})")
+                }
+            )
+        })?;
+        let (entry, here) = match index {
+            Some(k) => {
+                let arr = entry
+                    .as_array_mut()
+                    .ok_or_else(|| format!("`{name}` is not an array"))?;
+                let len = arr.len();
+                let item = arr.get_mut(k).ok_or_else(|| {
+                    format!("`{name}` has {len} entries, so `{part}` does not exist")
+                })?;
+                if last {
+                    *item = value;
+                    return Ok(());
+                }
+                (item, here)
+            }
+            None if entry
+                .as_array()
+                .is_some_and(|a| a.iter().all(|v| v.is_table())) =>
+            {
+                // An array of tables: the next part picks an entry by its name or type.
+                let toml::Value::Array(arr) = entry else {
+                    return Err(format!("`{here}` is not a list"));
+                };
+                let label = parts[i + 1];
+                let k = pick(arr, &here, label)?;
+                i += 1;
+                let item = &mut arr[k];
+                if i + 1 == parts.len() {
+                    *item = value;
+                    return Ok(());
+                }
+                (item, format!("{here}.{label}"))
+            }
+            None => (entry, here),
+        };
+        if entry.is_array() {
+            return Err(format!(
+                "`{here}` is a list: pick an entry by its index from 0, as `{here}[0]`"
+            ));
+        }
+        table = entry
+            .as_table_mut()
+            .ok_or_else(|| format!("`{here}` is a value, not a table"))?;
+        path = here;
+        i += 1;
+    }
+    Ok(())
+}
+
+/// What an entry of an array of tables is picked by: its `name`, or failing that its `type`.
+fn label_of(v: &toml::Value) -> Option<(&'static str, &str)> {
+    let t = v.as_table()?;
+    match t.get("name").and_then(toml::Value::as_str) {
+        Some(n) => Some(("name", n)),
+        None => t
+            .get("type")
+            .and_then(toml::Value::as_str)
+            .map(|n| ("type", n)),
+    }
+}
+
+/// The index of the entry of `arr` (the list at `list`) whose name or type is `label`.
+fn pick(arr: &[toml::Value], list: &str, label: &str) -> Result<usize, String> {
+    let hits: Vec<usize> = (0..arr.len())
+        .filter(|&k| label_of(&arr[k]).is_some_and(|(_, l)| l == label))
+        .collect();
+    match hits.as_slice() {
+        [k] => Ok(*k),
+        [] => {
+            if label.parse::<usize>().is_ok() {
+                return Err(format!(
+                    "`{list}` is a list: pick an entry by its index as `{list}[{label}]`, or by \
+                     its name or type"
+                ));
+            }
+            let labels: Vec<(&str, &str)> = arr.iter().filter_map(label_of).collect();
+            if labels.is_empty() {
+                return Err(format!(
+                    "`{list}` is a list whose entries have no `name` or `type`: pick one by its \
+                     index from 0, as `{list}[0]`"
+                ));
+            }
+            let by = if labels.iter().all(|(by, _)| *by == "type") {
+                "of type"
+            } else if labels.iter().all(|(by, _)| *by == "name") {
+                "named"
+            } else {
+                "named or of type"
+            };
+            let names: Vec<&str> = labels.iter().map(|(_, l)| *l).collect();
+            Err(format!(
+                "`{list}` has no entry {by} `{label}`: give one of {}, or an index from 0 \
+                 (`{list}[0]`)",
+                names
+                    .iter()
+                    .map(|n| format!("`{n}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        }
+        many => {
+            let by = label_of(&arr[many[0]]).map_or("type", |(by, _)| by);
+            let by = if by == "name" { "named" } else { "of type" };
+            Err(format!(
+                "`{list}` has {} entries {by} `{label}`, so `{list}.{label}` is ambiguous: pick \
+                 one by its index, as {}",
+                many.len(),
+                many.iter()
+                    .map(|k| format!("`{list}[{k}]`"))
+                    .collect::<Vec<_>>()
+                    .join(" or ")
+            ))
+        }
+    }
+}
+
+/// Refuses `--set invasion.KEY=VALUE` for a `KEY` that `[[phases]]` replace when `doc` lists
+/// them (set, it would change nothing), naming the phases' keys to set instead.
+fn replaced_by_phases(doc: &toml::Table, key: &str, value: &str) -> Result<(), String> {
+    let Some(field) = key.strip_prefix("invasion.") else {
+        return Ok(());
+    };
+    if !crate::experiment::REPLACED_BY_PHASES.contains(&field) {
+        return Ok(());
+    }
+    let Some(phases) = doc.get("phases").and_then(toml::Value::as_array) else {
+        return Ok(());
+    };
+    let tables: Vec<&toml::Table> = phases.iter().filter_map(toml::Value::as_table).collect();
+    let str_of =
+        |t: &toml::Table, k: &str| t.get(k).and_then(toml::Value::as_str).map(String::from);
+    // A phase's path: by its name where that picks it, else by its index.
+    let phase_path = |i: usize| {
+        let name = str_of(tables[i], "name").unwrap_or_default();
+        let unique = tables
+            .iter()
+            .filter(|t| str_of(t, "name").as_deref() == Some(name.as_str()))
+            .count()
+            == 1;
+        if unique && !name.is_empty() && !name.contains(['.', '[', ']', '=', ' ']) {
+            format!("phases.{name}")
+        } else {
+            format!("phases[{i}]")
+        }
+    };
+    // The phase that imposes the fracture: the fill is relaxed in it, the invasion follows.
+    let imposed = tables
+        .iter()
+        .position(|t| str_of(t, "leave").as_deref() == Some("impose-fracture"));
+    let relax: Vec<usize> = imposed.into_iter().collect();
+    let after: Vec<usize> = (imposed.map_or(0, |k| k + 1)..tables.len()).collect();
+    // The entries of a phase's `operators` or `observers` of these types, with their paths.
+    let entries = |i: usize, list: &str, types: &[&str], leaf: &str| -> Vec<String> {
+        let items: Vec<Option<String>> = tables[i]
+            .get(list)
+            .and_then(toml::Value::as_array)
+            .map(|a| {
+                a.iter()
+                    .map(|v| v.as_table().and_then(|t| str_of(t, "type")))
+                    .collect()
+            })
+            .unwrap_or_default();
+        items
+            .iter()
+            .enumerate()
+            .filter_map(|(j, ty)| {
+                let ty = ty.as_deref()?;
+                types.contains(&ty).then(|| {
+                    let once = items.iter().filter(|t| t.as_deref() == Some(ty)).count() == 1;
+                    if once {
+                        format!("{}.{list}.{ty}.{leaf}", phase_path(i))
+                    } else {
+                        format!("{}.{list}[{j}].{leaf}", phase_path(i))
+                    }
+                })
+            })
+            .collect()
+    };
+    let (targets, all, what): (Vec<String>, bool, &str) = match field {
+        "relax_steps" => (
+            relax
+                .iter()
+                .map(|&i| format!("{}.steps", phase_path(i)))
+                .collect(),
+            false,
+            "phase that imposes the fracture (leave = \"impose-fracture\")",
+        ),
+        "relax_damping" => (
+            relax
+                .iter()
+                .flat_map(|&i| entries(i, "operators", &["damping"], "factor"))
+                .collect(),
+            true,
+            "`damping` operator in the phase that imposes the fracture",
+        ),
+        "steps" => (
+            after
+                .iter()
+                .map(|&i| format!("{}.steps", phase_path(i)))
+                .collect(),
+            false,
+            "phase after the one that imposes the fracture",
+        ),
+        "record_every" => (
+            after
+                .iter()
+                .flat_map(|&i| entries(i, "observers", &["fronts", "diagnostics"], "every"))
+                .collect(),
+            true,
+            "`fronts` or `diagnostics` observer",
+        ),
+        "picture_steps" => (
+            after
+                .iter()
+                .flat_map(|&i| entries(i, "observers", &["pictures", "snapshots"], "steps"))
+                .collect(),
+            true,
+            "`pictures` or `snapshots` observer",
+        ),
+        _ => (
+            after
+                .iter()
+                .flat_map(|&i| {
+                    entries(
+                        i,
+                        "operators",
+                        &["sink", "leaks", "pool", "balance"],
+                        "every",
+                    )
+                })
+                .collect(),
+            true,
+            "`sink`, `leaks`, `pool` or `balance` operator",
+        ),
+    };
+    let head = format!(
+        "`{key}` is set per phase in this scenario, whose [[phases]] replace it (set here it \
+         would change nothing)"
+    );
+    if targets.is_empty() {
+        return Err(format!(
+            "{head}, and it has no {what} to set instead: add one to its [[phases]] \
+             (`meniscus scenario NAME` prints them)"
+        ));
+    }
+    let sets: Vec<String> = targets
+        .iter()
+        .map(|t| format!("--set {t}={value}"))
+        .collect();
+    Err(format!(
+        "{head}: use {}",
+        sets.join(if all { " " } else { " or " })
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn set(text: &str, s: &str) -> Result<InvasionScenario, String> {
+        with_overrides(text, &[s.to_string()])
+            .and_then(|t| InvasionScenario::from_toml(&t))
+            .map_err(|e| e.to_string())
+    }
+
+    fn imbibition() -> &'static str {
+        builtin::text("imbibition-slit").unwrap_or_default()
+    }
+
+    #[test]
+    fn an_entry_of_an_array_of_tables_is_picked_by_name_or_type() {
+        let text = imbibition();
+        let s = set(text, "phases.imbibe.steps=10").unwrap();
+        let p = s.phases.clone().unwrap();
+        assert_eq!((p[0].steps, p[1].steps, p[2].steps), (1000, 10, 1200));
+        let s = set(text, "phases.imbibe.operators.pool.every=5").unwrap();
+        let p = s.phases.unwrap();
+        assert_eq!(
+            p[1].operators[3],
+            crate::experiment::OperatorSpec::Pool { every: 5 }
+        );
+        let s = set(text, "phases.release.observers.pictures.steps=[0, 100]").unwrap();
+        let p = s.phases.unwrap();
+        assert_eq!(
+            p[2].observers[2],
+            crate::experiment::ObserverSpec::Pictures {
+                steps: vec![0, 100]
+            }
+        );
+        // The index form as before, and both mixed.
+        let s = set(text, "phases[1].steps=7").unwrap();
+        assert_eq!(s.phases.unwrap()[1].steps, 7);
+        let s = set(text, "phases[0].operators.damping.factor=0.5").unwrap();
+        assert_eq!(
+            s.phases.unwrap()[0].operators[0],
+            crate::experiment::OperatorSpec::Damping {
+                factor: 0.5,
+                every: 1
+            }
+        );
+        // A whole entry, by name.
+        let s = set(
+            text,
+            "phases.relax.operators.damping={ type = \"damping\", factor = 0.9 }",
+        )
+        .unwrap();
+        assert_eq!(
+            s.phases.unwrap()[0].operators[0],
+            crate::experiment::OperatorSpec::Damping {
+                factor: 0.9,
+                every: 1
+            }
+        );
+    }
+
+    #[test]
+    fn a_wrong_name_or_type_names_the_ones_there_are() {
+        let text = imbibition();
+        let e = set(text, "phases.invade.steps=10").unwrap_err();
+        assert!(
+            e.contains("`phases` has no entry named `invade`")
+                && e.contains("`relax`, `imbibe`, `release`")
+                && e.contains("`phases[0]`"),
+            "{e}"
+        );
+        let e = set(text, "phases.imbibe.operators.damping.every=2").unwrap_err();
+        assert!(
+            e.contains("`phases.imbibe.operators` has no entry of type `damping`")
+                && e.contains("`bounces`, `sink`, `leaks`, `pool`, `balance`"),
+            "{e}"
+        );
+        let e = set(text, "phases.1.steps=10").unwrap_err();
+        assert!(e.contains("`phases[1]`"), "{e}");
+        // A list of values, not of tables: the index form.
+        let e = set(text, "invasion.fracture.shift.x=1").unwrap_err();
+        assert!(e.contains("`invasion.fracture.shift[0]`"), "{e}");
+        // Two entries of one type: the index form, with both indices.
+        let two = "[[walls]]\ntype = \"plane\"\npoint = [0.0]\n\n\
+                   [[walls]]\ntype = \"plane\"\npoint = [1.0]\n\n\
+                   [[walls]]\ntype = \"cylinder\"\n";
+        let e = with_overrides(two, &["walls.plane.point=[2.0]".to_string()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`walls` has 2 entries of type `plane`")
+                && e.contains("`walls[0]` or `walls[1]`"),
+            "{e}"
+        );
+        let t = with_overrides(two, &["walls.cylinder.radius=2.0".to_string()]).unwrap();
+        assert!(t.contains("radius = 2.0"), "{t}");
+    }
+
+    #[test]
+    fn a_key_the_phases_replace_names_the_phases_keys() {
+        let text = imbibition();
+        for (key, needles) in [
+            (
+                "invasion.steps=10",
+                &[
+                    "`invasion.steps` is set per phase in this scenario",
+                    "use --set phases.imbibe.steps=10 or --set phases.release.steps=10",
+                ][..],
+            ),
+            (
+                "invasion.relax_steps=10",
+                &["use --set phases.relax.steps=10"][..],
+            ),
+            (
+                "invasion.relax_damping=0.9",
+                &["use --set phases.relax.operators.damping.factor=0.9"][..],
+            ),
+            (
+                "invasion.record_every=5",
+                &[
+                    "--set phases.imbibe.observers.fronts.every=5 \
+                     --set phases.imbibe.observers.diagnostics.every=5",
+                    "--set phases.release.observers.diagnostics.every=5",
+                ][..],
+            ),
+            (
+                "invasion.picture_steps=[0]",
+                &[
+                    "--set phases.imbibe.observers.pictures.steps=[0]",
+                    "--set phases.release.observers.snapshots.steps=[0]",
+                ][..],
+            ),
+            (
+                "invasion.operate_every=5",
+                &[
+                    "--set phases.imbibe.operators.pool.every=5",
+                    "--set phases.release.operators.balance.every=5",
+                ][..],
+            ),
+        ] {
+            let e = set(text, key).unwrap_err();
+            assert!(e.contains(&format!("--set {key}: `")), "{e}");
+            for n in needles {
+                assert!(e.contains(n), "{key}: {e}");
+            }
+        }
+        // No observer to set instead: said so.
+        let e = with_overrides(
+            text,
+            &[
+                "phases.imbibe.observers=[]".to_string(),
+                "phases.release.observers=[]".to_string(),
+                "invasion.picture_steps=[0]".to_string(),
+            ],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("it has no `pictures` or `snapshots` observer to set instead"),
+            "{e}"
+        );
+        // Other keys of [invasion] are set as ever.
+        assert_eq!(set(text, "invasion.g=0.5").unwrap().invasion.g, 0.5);
+    }
 }
