@@ -90,6 +90,148 @@ fn an_invasion_table_and_its_expanded_phases_run_the_same_bits() {
     let _ = std::fs::remove_dir_all(&b);
 }
 
+/// The phase keys of `[invasion]` each built-in invasion was run from before its phases were
+/// written out as `[[phases]]`: `(name, relax_steps, relax_damping, steps, record_every,
+/// picture_steps, operate_every)`. Kept here, not read from the files, so that a phase that
+/// drifts from what these expanded to fails the test below.
+const COMPACT: &[(&str, u64, f64, u64, u64, &[u64], u64)] = &[
+    (
+        "quickstart",
+        1000,
+        0.98,
+        2400,
+        20,
+        &[0, 800, 1600, 2400],
+        10,
+    ),
+    (
+        "fracture-nonwetting",
+        1000,
+        0.98,
+        4000,
+        20,
+        &[1000, 2000, 4000],
+        10,
+    ),
+    (
+        "fracture-wetting",
+        1000,
+        0.98,
+        4000,
+        20,
+        &[1000, 2000, 4000],
+        10,
+    ),
+    (
+        "fracture-displacement",
+        1000,
+        0.98,
+        4000,
+        20,
+        &[1000, 2000, 4000],
+        10,
+    ),
+    (
+        "fracture-nonwetting-small",
+        1000,
+        0.98,
+        2000,
+        20,
+        &[700, 1400, 2000],
+        10,
+    ),
+    (
+        "fracture-wetting-small",
+        1000,
+        0.98,
+        2000,
+        20,
+        &[700, 1400, 2000],
+        10,
+    ),
+    (
+        "fracture-displacement-small",
+        1000,
+        0.98,
+        2000,
+        20,
+        &[700, 1400, 2000],
+        10,
+    ),
+    (
+        "fracture-nonwetting-reduced",
+        1000,
+        0.98,
+        1200,
+        20,
+        &[400, 800, 1200],
+        10,
+    ),
+    (
+        "fracture-wetting-reduced",
+        1000,
+        0.98,
+        1200,
+        20,
+        &[400, 800, 1200],
+        10,
+    ),
+    (
+        "fracture-displacement-reduced",
+        1000,
+        0.98,
+        1200,
+        20,
+        &[400, 800, 1200],
+        10,
+    ),
+];
+
+/// The built-in invasions written with `[[phases]]` from the start.
+const COMPOSED: &[&str] = &["imbibition-slit", "permeability-slit", "relperm-slit"];
+
+#[test]
+fn every_built_in_invasion_lists_exactly_the_phases_its_old_keys_expanded_to() {
+    for &(name, relax_steps, relax_damping, steps, record_every, pictures, operate_every) in COMPACT
+    {
+        let s = invasion(builtin::text(name).unwrap());
+        let listed = s
+            .phases
+            .clone()
+            .unwrap_or_else(|| panic!("{name} lists no [[phases]]"));
+        let mut c = s.invasion.clone();
+        c.relax_steps = relax_steps;
+        c.relax_damping = relax_damping;
+        c.steps = steps;
+        c.record_every = record_every;
+        c.picture_steps = pictures.to_vec();
+        c.operate_every = operate_every;
+        let expanded = meniscus::experiment::expand(&c);
+        assert_eq!(listed, expanded, "{name}");
+        // Bit for bit: `{:?}` writes every float so that it reads back to the same bits.
+        assert_eq!(format!("{listed:?}"), format!("{expanded:?}"), "{name}");
+        // The rest of the set-up is unchanged, so the run is the one the old file made.
+        assert_eq!(
+            format!("{:?}", s.invasion),
+            format!("{c:?}"),
+            "{name}: [invasion]'s compact keys no longer hold the values its phases came from"
+        );
+        assert_eq!(s.phases(), listed, "{name}");
+    }
+    // Every built-in invasion is either in the table or was composed with phases.
+    for name in builtin::names() {
+        if let ScenarioFile::Invasion(s) = ScenarioFile::from_toml(builtin::text(name).unwrap())
+            .unwrap_or_else(|e| panic!("{name}: {e}"))
+        {
+            assert!(s.phases.is_some(), "{name} lists no [[phases]]");
+            assert!(
+                COMPACT.iter().any(|c| c.0 == name) || COMPOSED.contains(&name),
+                "{name}: add it to COMPACT (with the keys it was run from) or COMPOSED"
+            );
+        }
+    }
+}
+
 /// The imbibition built-in, shortened: 40 relaxation steps, 300 of imbibition, 200 released.
 fn short_imbibition() -> String {
     let sets: Vec<String> = [
