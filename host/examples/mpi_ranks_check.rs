@@ -49,9 +49,10 @@ fn case(name: &str) -> Result<String, String> {
         "invasion" => (
             "quickstart",
             &[
-                "invasion.relax_steps=20",
-                "invasion.steps=120",
-                "invasion.picture_steps=[60, 120]",
+                "phases.relax.steps=20",
+                "phases.invade.steps=120",
+                "phases.invade.observers.pictures.steps=[60, 120]",
+                "phases.invade.observers.snapshots.steps=[60, 120]",
                 "invasion.checkpoint_every=20",
                 // Decomposed runs keep no pair lists: the one-process reference searches the
                 // cells at every step too.

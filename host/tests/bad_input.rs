@@ -35,9 +35,10 @@ use meniscus::scenario::ScenarioFile;
 
 #[test]
 fn an_out_of_range_invasion_setting_names_its_key() {
-    let text = builtin::text("quickstart")
-        .unwrap()
-        .replace("relax_steps = 1000 ", "relax_steps = 99999999999999999999 ");
+    let text = builtin::text("quickstart").unwrap().replace(
+        "relax_steps = 1000\n",
+        "relax_steps = 99999999999999999999\n",
+    );
     let msg = match ScenarioFile::from_toml(&text) {
         Ok(_) => panic!("accepted an overflowing relax_steps"),
         Err(e) => e.to_string(),
@@ -46,7 +47,7 @@ fn an_out_of_range_invasion_setting_names_its_key() {
     assert!(!msg.contains("unknown field"), "{msg}");
     let text = builtin::text("quickstart")
         .unwrap()
-        .replace("relax_steps = 1000 ", "relax_steps = -1 ");
+        .replace("relax_steps = 1000\n", "relax_steps = -1\n");
     let msg = ScenarioFile::from_toml(&text).unwrap_err().to_string();
     assert!(msg.contains("invasion.relax_steps"), "{msg}");
 }

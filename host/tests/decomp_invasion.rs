@@ -24,11 +24,13 @@ use std::path::{Path, PathBuf};
 /// keep none, so the one-process reference searches the cells at every step too).
 const SETS: &[&str] = &[
     "invasion.skin=0",
-    "invasion.relax_steps=30",
-    "invasion.steps=300",
-    "invasion.record_every=10",
+    "phases.relax.steps=30",
+    "phases.invade.steps=300",
+    "phases.invade.observers.fronts.every=10",
+    "phases.invade.observers.diagnostics.every=10",
     "invasion.checkpoint_every=50",
-    "invasion.picture_steps=[0, 300]",
+    "phases.invade.observers.pictures.steps=[0, 300]",
+    "phases.invade.observers.snapshots.steps=[0, 300]",
     "invasion.fluid.boundary=0.02",
 ];
 
@@ -198,9 +200,10 @@ fn a_two_fluid_invasion_with_outflow_and_a_pool_across_ranks_agrees_on_four_rank
     let text = scenario(
         "fracture-displacement-reduced",
         &[
-            "invasion.steps=200",
-            "invasion.relax_steps=40",
-            "invasion.picture_steps=[]",
+            "phases.invade.steps=200",
+            "phases.relax.steps=40",
+            "phases.invade.observers.pictures.steps=[]",
+            "phases.invade.observers.snapshots.steps=[]",
             "invasion.fracture.lx=6.0",
             "invasion.fracture.ly=6.0",
         ],

@@ -136,9 +136,10 @@ fn invade_resolves_the_configuration_of_run_with_sets() {
             "fracture-displacement",
             &[
                 "invasion.g=0.0001",
-                "invasion.steps=900",
-                "invasion.picture_steps=[300, 600, 900]",
-                "invasion.relax_steps=50",
+                "phases.invade.steps=900",
+                "phases.invade.observers.pictures.steps=[300, 600, 900]",
+                "phases.invade.observers.snapshots.steps=[300, 600, 900]",
+                "phases.relax.steps=50",
                 "invasion.bounce=no-slip",
                 "invasion.resident.cross=0.004",
                 "invasion.seed=7",
@@ -150,8 +151,9 @@ fn invade_resolves_the_configuration_of_run_with_sets() {
             "fracture-nonwetting-small",
             &[
                 "invasion.bounce=none",
-                "invasion.steps=10",
-                "invasion.picture_steps=[3, 6, 10]",
+                "phases.invade.steps=10",
+                "phases.invade.observers.pictures.steps=[3, 6, 10]",
+                "phases.invade.observers.snapshots.steps=[3, 6, 10]",
             ],
         ),
     ];

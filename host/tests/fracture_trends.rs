@@ -20,9 +20,10 @@ use meniscus::scenario::{builtin, with_overrides, ScenarioFile};
 fn reduced(name: &str, g: f64) -> InvasionReport {
     let sets: Vec<String> = [
         format!("invasion.g={g}"),
-        "invasion.steps=1500".into(),
-        "invasion.relax_steps=300".into(),
-        "invasion.picture_steps=[]".into(),
+        "phases.invade.steps=1500".into(),
+        "phases.relax.steps=300".into(),
+        "phases.invade.observers.pictures.steps=[]".into(),
+        "phases.invade.observers.snapshots.steps=[]".into(),
         "invasion.checkpoint_every=0".into(),
     ]
     .into();

@@ -36,7 +36,7 @@ fn long_run(out: &Path) -> Child {
         .arg("--out")
         .arg(out)
         .args(["--threads", "1", "--plain"])
-        .args(["--set", "invasion.relax_steps=1000000"])
+        .args(["--set", "phases.relax.steps=1000000"])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -52,9 +52,9 @@ fn a_live_run_holds_its_folder_against_force_and_a_killed_one_does_not() {
     let manifest = std::fs::read_to_string(out.join("manifest.toml")).unwrap();
     let small = [
         "--set",
-        "invasion.relax_steps=10",
+        "phases.relax.steps=10",
         "--set",
-        "invasion.steps=20",
+        "phases.invade.steps=20",
     ];
     for extra in [&["--force"][..], &[][..]] {
         let mut args = vec!["run", "quickstart", "--out", "x", "--plain"];
@@ -393,7 +393,10 @@ fn stopped_invasion(dir: &Path) -> std::path::PathBuf {
     let text = meniscus::scenario::builtin::text("quickstart").unwrap();
     let text = meniscus::scenario::with_overrides(
         text,
-        &["invasion.relax_steps=10".into(), "invasion.steps=40".into()],
+        &[
+            "phases.relax.steps=10".into(),
+            "phases.invade.steps=40".into(),
+        ],
     )
     .unwrap();
     let s = meniscus::scenario::ScenarioFile::from_toml(&text).unwrap();
@@ -519,12 +522,33 @@ fn an_override_that_dots_into_a_list_says_how_to_index_it() {
         &dir,
     );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("`phases[0]`"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("`phases[1]`"), "{}", stderr(&o));
     let o = run(
         &["check", "permeability-slit", "--set", "phases[1].steps=10"],
         &dir,
     );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // ... or by its name, and a wrong name lists the names there are.
+    let o = run(
+        &[
+            "check",
+            "permeability-slit",
+            "--set",
+            "phases.flow.steps=10",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = run(
+        &["check", "permeability-slit", "--set", "phases.flo.steps=10"],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no entry named `flo`") && stderr(&o).contains("`relax`, `flow`"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
@@ -610,9 +634,9 @@ fn resuming_a_finished_run_says_so_and_a_new_folder_warns_of_a_partial_history()
             "done",
             "--plain",
             "--set",
-            "invasion.relax_steps=10",
+            "phases.relax.steps=10",
             "--set",
-            "invasion.steps=20",
+            "phases.invade.steps=20",
         ],
         &dir,
     );

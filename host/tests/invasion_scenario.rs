@@ -9,8 +9,10 @@ use meniscus::scenario::builtin;
 use meniscus::scenario::{InvasionScenario, ScenarioFile};
 use meniscus::{Scenario, ScenarioError};
 
+/// The quickstart in the compact form (its `[invasion]` keys, no `[[phases]]`), as a user's
+/// own file writes it.
 fn quickstart() -> String {
-    builtin::text("quickstart").unwrap().to_string()
+    common::compact("quickstart")
 }
 
 fn invasion(text: &str) -> InvasionScenario {
@@ -239,11 +241,16 @@ fn a_run_shorter_than_its_first_picture_ends_well_without_the_figure() {
         .args(["run", "quickstart", "--threads", "1", "--plain"])
         .args([
             "--set",
-            "invasion.relax_steps=10",
+            "phases.relax.steps=10",
             "--set",
-            "invasion.steps=20",
+            "phases.invade.steps=20",
         ])
-        .args(["--set", "invasion.picture_steps=[400]", "--out"])
+        .args(["--set", "phases.invade.observers.pictures.steps=[400]"])
+        .args([
+            "--set",
+            "phases.invade.observers.snapshots.steps=[400]",
+            "--out",
+        ])
         .arg(&dir)
         .output()
         .unwrap();

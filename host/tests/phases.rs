@@ -60,7 +60,20 @@ fn an_invasion_table_and_its_expanded_phases_run_the_same_bits() {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let text = with_overrides(builtin::text("quickstart").unwrap(), &sets).unwrap();
+    // The quickstart in the compact form (no [[phases]]) and the built-in itself, which lists
+    // the phases: shortened the same way, through the keys each has.
+    let text = with_overrides(&common::compact("quickstart"), &sets).unwrap();
+    let listed: Vec<String> = [
+        "phases.relax.steps=40",
+        "phases.invade.steps=200",
+        "phases.invade.observers.pictures.steps=[0, 200]",
+        "phases.invade.observers.snapshots.steps=[0, 200]",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let listed = with_overrides(builtin::text("quickstart").unwrap(), &listed).unwrap();
+    assert_eq!(invasion(&listed).phases(), invasion(&text).phases());
     let expanded = invasion(&text).expanded().to_toml();
     assert!(expanded.contains("[[phases]]"), "{expanded}");
     assert!(expanded.contains("type = \"pool\""), "{expanded}");
@@ -70,24 +83,29 @@ fn an_invasion_table_and_its_expanded_phases_run_the_same_bits() {
         invasion(&text).phases(),
         "{expanded}"
     );
-    let (a, b) = (
+    let (a, b, c) = (
         common::temp_dir("phases-table"),
         common::temp_dir("phases-expanded"),
+        common::temp_dir("phases-built-in"),
     );
     run(start(&text), &opts(&a, None)).unwrap();
     run(start(&expanded), &opts(&b, None)).unwrap();
+    run(start(&listed), &opts(&c, None)).unwrap();
     for f in [
         "invasion.csv",
         "diagnostics.csv",
         "snapshots/quickstart_00000200.vtu",
     ] {
+        let want = std::fs::read(a.join(f)).unwrap();
+        assert!(want == std::fs::read(b.join(f)).unwrap(), "{f} differs");
         assert!(
-            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
-            "{f} differs"
+            want == std::fs::read(c.join(f)).unwrap(),
+            "{f} of the built-in's [[phases]] differs"
         );
     }
-    let _ = std::fs::remove_dir_all(&a);
-    let _ = std::fs::remove_dir_all(&b);
+    for d in [a, b, c] {
+        let _ = std::fs::remove_dir_all(&d);
+    }
 }
 
 /// The phase keys of `[invasion]` each built-in invasion was run from before its phases were
@@ -317,10 +335,23 @@ fn a_malformed_phase_list_is_refused_with_its_key() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("--set invasion.steps") && e.contains("phases[1].steps"),
+        e.contains("--set invasion.steps=400")
+            && e.contains("use --set phases.imbibe.steps=400 or --set phases.release.steps=400"),
         "{e}"
     );
-    assert!(meniscus::load_scenario_with("quickstart", &["invasion.steps=400".into()]).is_ok());
+    let e = meniscus::load_scenario_with("quickstart", &["invasion.steps=400".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("use --set phases.invade.steps=400"), "{e}");
+    assert!(
+        meniscus::load_scenario_with("quickstart", &["phases.invade.steps=400".into()]).is_ok()
+    );
+    // The compact form still takes the [invasion] keys.
+    let compact = with_overrides(
+        &common::compact("quickstart"),
+        &["invasion.steps=400".into()],
+    );
+    assert_eq!(invasion(&compact.unwrap()).phases()[1].steps, 400);
     // An operator of the fracture before the fracture is imposed.
     let bad = with_overrides(
         &text,

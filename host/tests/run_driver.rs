@@ -20,9 +20,10 @@ static NO_STOP: AtomicBool = AtomicBool::new(false);
 
 /// The quickstart, shortened: 40 relaxation steps, 400 invasion steps, a checkpoint every 50.
 const SETS: &[&str] = &[
-    "invasion.relax_steps=40",
-    "invasion.steps=400",
-    "invasion.picture_steps=[0, 200, 400]",
+    "phases.relax.steps=40",
+    "phases.invade.steps=400",
+    "phases.invade.observers.pictures.steps=[0, 200, 400]",
+    "phases.invade.observers.snapshots.steps=[0, 200, 400]",
     "invasion.checkpoint_every=50",
 ];
 
@@ -278,8 +279,10 @@ fn a_time_step_beyond_morris_limits_is_refused_with_the_limit() {
     assert!(!ok && text.contains("bogus"), "{text}");
     let (ok, text) = check(&["invasoin.g=1"]);
     assert!(!ok && text.contains("no `invasoin`"), "{text}");
-    let (ok, text) = check(&["invasion.steps=many"]);
-    assert!(!ok && text.contains("invasion.steps"), "{text}");
+    let (ok, text) = check(&["phases.invade.steps=many"]);
+    assert!(!ok && text.contains("phases"), "{text}");
+    let (ok, text) = check(&["phases.invde.steps=1"]);
+    assert!(!ok && text.contains("no entry named `invde`"), "{text}");
 }
 
 fn cli_run(args: &[&str], out: &Path) -> (Option<i32>, String) {

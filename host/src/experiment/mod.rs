@@ -28,7 +28,9 @@
 //! ```
 //!
 //! A file without `[[phases]]` gets them from its `[invasion]` keys ([`expand`]: the
-//! paper's relax and invade); `meniscus scenario NAME --expanded` prints that form.
+//! paper's relax and invade), the compact form, a shorthand for a file of one's own;
+//! `meniscus scenario FILE --expanded` prints the phases it makes. Every built-in invasion
+//! lists its `[[phases]]` (the fracture invasions exactly what their keys expand to).
 
 pub mod state;
 
@@ -225,7 +227,9 @@ fn is_continue(l: &Leave) -> bool {
     *l == Leave::Continue
 }
 
-/// The keys of `[invasion]` that [`expand`] reads, and a `[[phases]]` list replaces.
+/// The keys of `[invasion]` that [`expand`] reads, and a `[[phases]]` list replaces: in a
+/// file with `[[phases]]`, `--set invasion.KEY` of one of them is refused, naming the phases'
+/// keys to set instead ([`crate::scenario::with_overrides`]).
 pub const REPLACED_BY_PHASES: &[&str] = &[
     "relax_steps",
     "relax_damping",

@@ -323,10 +323,13 @@ pub struct InvadeArgs {
     #[arg(long, value_enum, default_value_t = Scale::Reduced, conflicts_with = "config")]
     pub scale: Scale,
     /// Invasion steps (default: the scenario's), with the pictures moved to a third, two
-    /// thirds and the end: `--set invasion.steps=N --set invasion.picture_steps=[..]`.
+    /// thirds and the end: `--set phases.invade.steps=N` and the invade phase's `pictures`
+    /// and `snapshots` observers' `steps` (a compact file without `[[phases]]`:
+    /// `--set invasion.steps=N --set invasion.picture_steps=[..]`).
     #[arg(long)]
     pub steps: Option<u64>,
-    /// Relaxation steps, `--set invasion.relax_steps=N` (default: the scenario's).
+    /// Relaxation steps, `--set phases.relax.steps=N` (a compact file:
+    /// `--set invasion.relax_steps=N`; default: the scenario's).
     #[arg(long)]
     pub relax_steps: Option<u64>,
     /// Bounce-back at the fracture surfaces, `--set invasion.bounce=..` (default: the
@@ -403,25 +406,12 @@ pub fn invade_alias(args: &InvadeArgs) -> Result<(String, Vec<String>)> {
     if let Some(g) = args.g {
         sets.push(format!("invasion.g={}", toml_number(g)));
     }
-    if let Some(n) = args.steps {
-        // The pictures move with the steps, as `InvasionConfig::set_steps` moves them.
-        let crate::scenario::ScenarioFile::Invasion(mut s) =
-            crate::load_scenario_with(&scenario, &[])?
+    if args.steps.is_some() || args.relax_steps.is_some() {
+        let crate::scenario::ScenarioFile::Invasion(s) = crate::load_scenario_with(&scenario, &[])?
         else {
-            anyhow::bail!("--steps: {scenario} is not an invasion scenario");
+            anyhow::bail!("--steps, --relax-steps: {scenario} is not an invasion scenario");
         };
-        s.invasion.set_steps(n);
-        let pictures: Vec<String> = s
-            .invasion
-            .picture_steps
-            .iter()
-            .map(u64::to_string)
-            .collect();
-        sets.push(format!("invasion.steps={n}"));
-        sets.push(format!("invasion.picture_steps=[{}]", pictures.join(", ")));
-    }
-    if let Some(n) = args.relax_steps {
-        sets.push(format!("invasion.relax_steps={n}"));
+        sets.extend(phase_sets(&s, &scenario, args.steps, args.relax_steps)?);
     }
     if let Some(b) = args.bounce {
         let name = match b {
@@ -444,6 +434,90 @@ pub fn invade_alias(args: &InvadeArgs) -> Result<(String, Vec<String>)> {
     }
     sets.extend(args.sets.iter().cloned());
     Ok((scenario, sets))
+}
+
+/// The overrides of `--steps N` (the invasion's steps, the pictures moved to a third, two
+/// thirds and the end as [`InvasionConfig::set_steps`] moves them) and `--relax-steps N` for
+/// scenario `s` (named `name`): its `[invasion]` keys in the compact form, or with
+/// `[[phases]]` the keys of the phase that imposes the fracture (relax) and of the one after
+/// it (invade), each picked by its name.
+///
+/// [`InvasionConfig::set_steps`]: crate::fracture::invasion::InvasionConfig::set_steps
+fn phase_sets(
+    s: &crate::scenario::InvasionScenario,
+    name: &str,
+    steps: Option<u64>,
+    relax_steps: Option<u64>,
+) -> Result<Vec<String>> {
+    use crate::experiment::{Leave, ObserverSpec};
+    use crate::fracture::invasion::spread_pictures;
+    let list = |v: &[u64]| {
+        let v: Vec<String> = v.iter().map(u64::to_string).collect();
+        format!("[{}]", v.join(", "))
+    };
+    let mut sets = Vec::new();
+    let Some(phases) = &s.phases else {
+        if let Some(n) = steps {
+            sets.push(format!("invasion.steps={n}"));
+            let moved = spread_pictures(&s.invasion.picture_steps, n);
+            sets.push(format!("invasion.picture_steps={}", list(&moved)));
+        }
+        if let Some(n) = relax_steps {
+            sets.push(format!("invasion.relax_steps={n}"));
+        }
+        return Ok(sets);
+    };
+    // A phase by its name where that picks it, else by its index.
+    let key = |i: usize| {
+        let n = &phases[i].name;
+        let simple = !n.is_empty() && !n.contains(['.', '[', ']', '=', ' ']);
+        if simple && phases.iter().filter(|p| &p.name == n).count() == 1 {
+            format!("phases.{n}")
+        } else {
+            format!("phases[{i}]")
+        }
+    };
+    let names = phases
+        .iter()
+        .map(|p| p.name.as_str())
+        .collect::<Vec<_>>()
+        .join(", ");
+    let imposed = phases
+        .iter()
+        .position(|p| p.leave == Leave::ImposeFracture)
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "--steps, --relax-steps: no phase of {name} imposes the fracture (its phases:                  {names}): set a phase's steps with --set phases.NAME.steps=N"
+            )
+        })?;
+    if let Some(n) = steps {
+        if imposed + 2 != phases.len() {
+            anyhow::bail!(
+                "--steps: {name} has {} phases after the one that imposes the fracture (its                  phases: {names}): set the one to lengthen with --set phases.NAME.steps=N",
+                phases.len() - imposed - 1
+            );
+        }
+        let i = imposed + 1;
+        let at = key(i);
+        sets.push(format!("{at}.steps={n}"));
+        for o in &phases[i].observers {
+            match o {
+                ObserverSpec::Pictures { steps } => sets.push(format!(
+                    "{at}.observers.pictures.steps={}",
+                    list(&spread_pictures(steps, n))
+                )),
+                ObserverSpec::Snapshots { steps } => sets.push(format!(
+                    "{at}.observers.snapshots.steps={}",
+                    list(&spread_pictures(steps, n))
+                )),
+                _ => {}
+            }
+        }
+    }
+    if let Some(n) = relax_steps {
+        sets.push(format!("{}.steps={n}", key(imposed)));
+    }
+    Ok(sets)
 }
 
 /// `--bounce` of `meniscus invade`.

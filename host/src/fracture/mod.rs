@@ -18,9 +18,9 @@
 //! ```text
 //! meniscus fracture --hurst 0.7 --size 32 32 --aperture 0.5 9 --out out/fracture   # Fig. 6
 //! meniscus run fracture-nonwetting                                                 # Fig. 8
-//! meniscus run fracture-nonwetting --set invasion.g=0.0001 --set invasion.steps=100000   # Fig. 9
+//! meniscus run fracture-nonwetting --set invasion.g=0.0001 --set phases.invade.steps=100000   # Fig. 9
 //! meniscus run fracture-wetting                                                    # Fig. 10
-//! meniscus run fracture-wetting --set invasion.g=0.001 --set invasion.steps=12000  # Fig. 11
+//! meniscus run fracture-wetting --set invasion.g=0.001 --set phases.invade.steps=12000  # Fig. 11
 //! meniscus run fracture-displacement-small                                         # two fluids
 //! ```
 //!

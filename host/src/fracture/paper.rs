@@ -126,7 +126,9 @@ pub fn figure(dir: &Path, title: &str) -> io::Result<Canvas> {
     // there: the figure is the curves alone.
     if all.is_empty() && !dir.join("invasion.csv").is_file() {
         return Err(io::Error::other(format!(
-            "{} has no pictures/*_views.png: set invasion.picture_steps (or a pictures observer)",
+            "{} has no pictures/*_views.png: give the invade phase a `pictures` observer \
+             (`--set phases.invade.observers.pictures.steps=[..]`; a compact file: \
+             invasion.picture_steps)",
             dir.display()
         )));
     }

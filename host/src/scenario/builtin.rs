@@ -32,8 +32,11 @@
 //! * `relperm-slit`: the same slab holding two fluids in layers (a resident below a height,
 //!   `[invasion.resident] below`): each phase's flux against two-layer Poiseuille flow.
 //!
-//! The scale is part of the name (each file is a complete description); `g`, the number of
-//! steps and any other key are set with `meniscus run NAME --set invasion.g=G`. `meniscus
+//! Every invasion lists its phases as `[[phases]]` (the fracture invasions and the
+//! quickstart: relax and invade, exactly what their `[invasion]` keys expand to,
+//! [`crate::experiment::expand`]). The scale is part of the name (each file is a complete
+//! description); `g` and any other key of the set-up are set with `meniscus run NAME --set
+//! invasion.g=G`, a phase's by its name (`--set phases.invade.steps=N`). `meniscus
 //! invade` picks one of the invasions by `--fluid` and `--scale` and turns its options into
 //! such overrides ([`crate::fracture::cli::invade_alias`]).
 

@@ -258,11 +258,12 @@ pub fn dynamic_angle_study(quick: bool, out: &Path, threads: usize) -> Result<Ve
         for (g, steps) in list {
             let mut sets = vec![
                 format!("invasion.g={g}"),
-                format!("invasion.steps={steps}"),
+                format!("phases.invade.steps={steps}"),
                 format!("invasion.fracture.lx={lx}"),
                 format!("invasion.fracture.aperture=[{aperture}, {aperture}]"),
                 format!("invasion.fracture.thickness={}", aperture + 2.0),
-                format!("invasion.picture_steps=[{steps}]"),
+                format!("phases.invade.observers.pictures.steps=[{steps}]"),
+                format!("phases.invade.observers.snapshots.steps=[{steps}]"),
             ];
             if walls == "old" {
                 sets.push("invasion.bounce=\"none\"".into());
@@ -492,10 +493,11 @@ pub fn entry_study(quick: bool, out: &Path, threads: usize) -> Result<Verdict, S
         for &g in gs {
             let sets = vec![
                 format!("invasion.g={g}"),
-                format!("invasion.steps={steps}"),
+                format!("phases.invade.steps={steps}"),
                 format!("invasion.fracture.aperture=[{aperture}, {aperture}]"),
                 format!("invasion.fracture.thickness={}", aperture + 3.0),
-                format!("invasion.picture_steps=[{steps}]"),
+                format!("phases.invade.observers.pictures.steps=[{steps}]"),
+                format!("phases.invade.observers.snapshots.steps=[{steps}]"),
             ];
             let t = Instant::now();
             let folder = out.join(format!("a{aperture}_g{g}"));

@@ -114,3 +114,22 @@ pub fn run_invasion(
     let _ = std::fs::remove_dir_all(&dir);
     rep
 }
+
+/// The built-in invasion `name` in the compact form, as a user's own file without
+/// `[[phases]]` writes it: its text cut before its first `[[phases]]` and the comments above
+/// it. Its `[invasion]` keys then expand ([`meniscus::experiment::expand`]) to the phases the
+/// built-in lists, so it runs the same bits.
+pub fn compact(name: &str) -> String {
+    let text = meniscus::scenario::builtin::text(name).unwrap();
+    let at = text
+        .find("\n[[phases]]")
+        .unwrap_or_else(|| panic!("{name} lists no [[phases]]"));
+    let mut lines: Vec<&str> = text[..at].lines().collect();
+    while lines
+        .last()
+        .is_some_and(|l| l.starts_with('#') || l.trim().is_empty())
+    {
+        lines.pop();
+    }
+    lines.join("\n") + "\n"
+}

@@ -259,17 +259,23 @@ pub fn default_skin() -> f64 {
     0.3
 }
 
+/// Picture steps for a phase of `n` steps: a third, two thirds and the end, and the start if
+/// `steps` (the old ones) drew it (`meniscus invade --steps`, [`InvasionConfig::set_steps`]).
+pub fn spread_pictures(steps: &[u64], n: u64) -> Vec<u64> {
+    let mut v = vec![n / 3, 2 * n / 3, n];
+    if steps.contains(&0) {
+        v.insert(0, 0);
+    }
+    v.dedup();
+    v
+}
+
 impl InvasionConfig {
     /// Sets the invasion steps to `n` and moves the pictures to a third, two thirds and the
     /// end (and the start, if it was drawn).
     pub fn set_steps(&mut self, n: u64) {
-        let start = self.picture_steps.contains(&0);
         self.steps = n;
-        self.picture_steps = vec![n / 3, 2 * n / 3, n];
-        if start {
-            self.picture_steps.insert(0, 0);
-        }
-        self.picture_steps.dedup();
+        self.picture_steps = spread_pictures(&self.picture_steps, n);
     }
 
     /// The paper's experiment: the 32 x 32 x 16 fracture of aperture 0.5-9, `g` along x.

@@ -139,7 +139,8 @@ mod saved;
 mod setup;
 
 pub use config::{
-    BounceRule, InvasionConfig, InvasionError, Resident, WallPressure, Wettability, H,
+    spread_pictures, BounceRule, InvasionConfig, InvasionError, Resident, WallPressure,
+    Wettability, H,
 };
 pub use fronts::{Fronts, Record, FLUID, RESIDENT, WALL};
 pub use protocol::Invasion;
