@@ -43,10 +43,14 @@ def main():
     args = ap.parse_args()
 
     s = meniscus.Scenario.builtin("fracture-nonwetting-reduced")
-    s.set("invasion.steps", args.steps).set("invasion.g", args.g)
-    # Pictures at a third, two thirds and the end, as `meniscus invade --steps` moves them.
+    # The built-in lists its phases: the invasion's steps are the invade phase's.
+    s.set("phases.invade.steps", args.steps).set("invasion.g", args.g)
+    # Pictures and snapshots at a third, two thirds and the end, as `meniscus invade --steps`
+    # moves them.
     n = args.steps
-    s.set("invasion.picture_steps", sorted({n // 3, 2 * n // 3, n}))
+    pictures = sorted({n // 3, 2 * n // 3, n})
+    s.set("phases.invade.observers.pictures.steps", pictures)
+    s.set("phases.invade.observers.snapshots.steps", pictures)
     report = meniscus.run(s, out=args.out, threads=args.threads, force=True)
     print(report["summary"])
 
