@@ -60,7 +60,20 @@ fn an_invasion_table_and_its_expanded_phases_run_the_same_bits() {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let text = with_overrides(builtin::text("quickstart").unwrap(), &sets).unwrap();
+    // The quickstart in the compact form (no [[phases]]) and the built-in itself, which lists
+    // the phases: shortened the same way, through the keys each has.
+    let text = with_overrides(&common::compact("quickstart"), &sets).unwrap();
+    let listed: Vec<String> = [
+        "phases.relax.steps=40",
+        "phases.invade.steps=200",
+        "phases.invade.observers.pictures.steps=[0, 200]",
+        "phases.invade.observers.snapshots.steps=[0, 200]",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let listed = with_overrides(builtin::text("quickstart").unwrap(), &listed).unwrap();
+    assert_eq!(invasion(&listed).phases(), invasion(&text).phases());
     let expanded = invasion(&text).expanded().to_toml();
     assert!(expanded.contains("[[phases]]"), "{expanded}");
     assert!(expanded.contains("type = \"pool\""), "{expanded}");
@@ -70,24 +83,171 @@ fn an_invasion_table_and_its_expanded_phases_run_the_same_bits() {
         invasion(&text).phases(),
         "{expanded}"
     );
-    let (a, b) = (
+    let (a, b, c) = (
         common::temp_dir("phases-table"),
         common::temp_dir("phases-expanded"),
+        common::temp_dir("phases-built-in"),
     );
     run(start(&text), &opts(&a, None)).unwrap();
     run(start(&expanded), &opts(&b, None)).unwrap();
+    run(start(&listed), &opts(&c, None)).unwrap();
     for f in [
         "invasion.csv",
         "diagnostics.csv",
         "snapshots/quickstart_00000200.vtu",
     ] {
+        let want = std::fs::read(a.join(f)).unwrap();
+        assert!(want == std::fs::read(b.join(f)).unwrap(), "{f} differs");
         assert!(
-            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
-            "{f} differs"
+            want == std::fs::read(c.join(f)).unwrap(),
+            "{f} of the built-in's [[phases]] differs"
         );
     }
-    let _ = std::fs::remove_dir_all(&a);
-    let _ = std::fs::remove_dir_all(&b);
+    for d in [a, b, c] {
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
+
+/// The phase keys of `[invasion]` each built-in invasion was run from before its phases were
+/// written out as `[[phases]]`: `(name, relax_steps, relax_damping, steps, record_every,
+/// picture_steps, operate_every)`. Kept here, not read from the files, so that a phase that
+/// drifts from what these expanded to fails the test below.
+const COMPACT: &[(&str, u64, f64, u64, u64, &[u64], u64)] = &[
+    (
+        "quickstart",
+        1000,
+        0.98,
+        2400,
+        20,
+        &[0, 800, 1600, 2400],
+        10,
+    ),
+    (
+        "fracture-nonwetting",
+        1000,
+        0.98,
+        4000,
+        20,
+        &[1000, 2000, 4000],
+        10,
+    ),
+    (
+        "fracture-wetting",
+        1000,
+        0.98,
+        4000,
+        20,
+        &[1000, 2000, 4000],
+        10,
+    ),
+    (
+        "fracture-displacement",
+        1000,
+        0.98,
+        4000,
+        20,
+        &[1000, 2000, 4000],
+        10,
+    ),
+    (
+        "fracture-nonwetting-small",
+        1000,
+        0.98,
+        2000,
+        20,
+        &[700, 1400, 2000],
+        10,
+    ),
+    (
+        "fracture-wetting-small",
+        1000,
+        0.98,
+        2000,
+        20,
+        &[700, 1400, 2000],
+        10,
+    ),
+    (
+        "fracture-displacement-small",
+        1000,
+        0.98,
+        2000,
+        20,
+        &[700, 1400, 2000],
+        10,
+    ),
+    (
+        "fracture-nonwetting-reduced",
+        1000,
+        0.98,
+        1200,
+        20,
+        &[400, 800, 1200],
+        10,
+    ),
+    (
+        "fracture-wetting-reduced",
+        1000,
+        0.98,
+        1200,
+        20,
+        &[400, 800, 1200],
+        10,
+    ),
+    (
+        "fracture-displacement-reduced",
+        1000,
+        0.98,
+        1200,
+        20,
+        &[400, 800, 1200],
+        10,
+    ),
+];
+
+/// The built-in invasions written with `[[phases]]` from the start.
+const COMPOSED: &[&str] = &["imbibition-slit", "permeability-slit", "relperm-slit"];
+
+#[test]
+fn every_built_in_invasion_lists_exactly_the_phases_its_old_keys_expanded_to() {
+    for &(name, relax_steps, relax_damping, steps, record_every, pictures, operate_every) in COMPACT
+    {
+        let s = invasion(builtin::text(name).unwrap());
+        let listed = s
+            .phases
+            .clone()
+            .unwrap_or_else(|| panic!("{name} lists no [[phases]]"));
+        let mut c = s.invasion.clone();
+        c.relax_steps = relax_steps;
+        c.relax_damping = relax_damping;
+        c.steps = steps;
+        c.record_every = record_every;
+        c.picture_steps = pictures.to_vec();
+        c.operate_every = operate_every;
+        let expanded = meniscus::experiment::expand(&c);
+        assert_eq!(listed, expanded, "{name}");
+        // Bit for bit: `{:?}` writes every float so that it reads back to the same bits.
+        assert_eq!(format!("{listed:?}"), format!("{expanded:?}"), "{name}");
+        // The rest of the set-up is unchanged, so the run is the one the old file made.
+        assert_eq!(
+            format!("{:?}", s.invasion),
+            format!("{c:?}"),
+            "{name}: [invasion]'s compact keys no longer hold the values its phases came from"
+        );
+        assert_eq!(s.phases(), listed, "{name}");
+    }
+    // Every built-in invasion is either in the table or was composed with phases.
+    for name in builtin::names() {
+        if let ScenarioFile::Invasion(s) = ScenarioFile::from_toml(builtin::text(name).unwrap())
+            .unwrap_or_else(|e| panic!("{name}: {e}"))
+        {
+            assert!(s.phases.is_some(), "{name} lists no [[phases]]");
+            assert!(
+                COMPACT.iter().any(|c| c.0 == name) || COMPOSED.contains(&name),
+                "{name}: add it to COMPACT (with the keys it was run from) or COMPOSED"
+            );
+        }
+    }
 }
 
 /// The imbibition built-in, shortened: 40 relaxation steps, 300 of imbibition, 200 released.
@@ -175,10 +335,23 @@ fn a_malformed_phase_list_is_refused_with_its_key() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("--set invasion.steps") && e.contains("phases[1].steps"),
+        e.contains("--set invasion.steps=400")
+            && e.contains("use --set phases.imbibe.steps=400 or --set phases.release.steps=400"),
         "{e}"
     );
-    assert!(meniscus::load_scenario_with("quickstart", &["invasion.steps=400".into()]).is_ok());
+    let e = meniscus::load_scenario_with("quickstart", &["invasion.steps=400".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("use --set phases.invade.steps=400"), "{e}");
+    assert!(
+        meniscus::load_scenario_with("quickstart", &["phases.invade.steps=400".into()]).is_ok()
+    );
+    // The compact form still takes the [invasion] keys.
+    let compact = with_overrides(
+        &common::compact("quickstart"),
+        &["invasion.steps=400".into()],
+    );
+    assert_eq!(invasion(&compact.unwrap()).phases()[1].steps, 400);
     // An operator of the fracture before the fracture is imposed.
     let bad = with_overrides(
         &text,
