@@ -206,7 +206,12 @@ const COMPACT: &[(&str, u64, f64, u64, u64, &[u64], u64)] = &[
 ];
 
 /// The built-in invasions written with `[[phases]]` from the start.
-const COMPOSED: &[&str] = &["imbibition-slit", "permeability-slit", "relperm-slit"];
+const COMPOSED: &[&str] = &[
+    "imbibition-slit",
+    "permeability-slit",
+    "relperm-slit",
+    "pc-slit",
+];
 
 #[test]
 fn every_built_in_invasion_lists_exactly_the_phases_its_old_keys_expanded_to() {

@@ -167,12 +167,14 @@ fn builtins_are_valid_and_equal_the_shipped_files() {
         "imbibition-slit",
         "permeability-slit",
         "relperm-slit",
+        "pc-slit",
     ] {
         assert!(builtin::text(needed).is_some(), "{needed}");
     }
     assert_eq!(
-        invasions, 13,
-        "quickstart, nine fracture-*, imbibition-slit, permeability-slit and relperm-slit"
+        invasions, 14,
+        "quickstart, nine fracture-*, imbibition-slit, permeability-slit, relperm-slit and \
+         pc-slit"
     );
     // The paper's strengths.
     let inv = |n: &str| match ScenarioFile::from_toml(builtin::text(n).unwrap()).unwrap() {

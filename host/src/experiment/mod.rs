@@ -198,8 +198,12 @@ pub enum ObserverSpec {
     /// `capillary.csv` and `capillary_profile.csv`: the liquid's pressure along the fracture
     /// and the capillary pressure at its meniscus ([`observe::capillary`]; one process).
     Capillary {
-        /// Cadence.
+        /// Cadence of its samples.
         every: u64,
+        /// Steps of samples averaged into one row (a multiple of `every`; default `every`,
+        /// each sample its own row).
+        #[serde(default)]
+        window: Option<u64>,
         /// Thickness of the band about the mid-plane the pressure is measured in (default 1).
         #[serde(default = "capillary_band")]
         band: f64,
@@ -405,9 +409,24 @@ pub fn check(phases: &[PhaseSpec]) -> Result<(), ScenarioError> {
                         return Err(bad(at("bin"), "must be a positive length"));
                     }
                 }
-                ObserverSpec::Capillary { every, band } => {
+                ObserverSpec::Capillary {
+                    every,
+                    window,
+                    band,
+                } => {
                     if *every == 0 {
                         return Err(bad(at("every"), "must be >= 1 (steps)"));
+                    }
+                    if let Some(w) = window {
+                        if *w == 0 || !w.is_multiple_of(*every) {
+                            return Err(bad(
+                                at("window"),
+                                &format!(
+                                    "must be a positive multiple of `every` ({every}): the \
+                                     steps whose samples one row averages"
+                                ),
+                            ));
+                        }
                     }
                     if !(band.is_finite() && *band > 0.0) {
                         return Err(bad(
@@ -497,12 +516,15 @@ pub fn observers(p: &PhaseSpec, title: &str, pictured: bool) -> Vec<Box<dyn Obse
                     when: When::Steps(steps.clone()),
                     bin: *bin,
                 }),
-                ObserverSpec::Capillary { every, band } => {
-                    Box::new(observe::capillary::Capillary {
-                        when: When::Every(*every),
-                        band: *band,
-                    })
-                }
+                ObserverSpec::Capillary {
+                    every,
+                    window,
+                    band,
+                } => Box::new(observe::capillary::Capillary::new(
+                    *every,
+                    window.unwrap_or(*every),
+                    *band,
+                )),
                 ObserverSpec::Pictures { steps } => Box::new(observe::pictures::Pictures {
                     when: When::Steps(steps.clone()),
                 }),

@@ -11,7 +11,11 @@
 //! about the aperture's mid-plane: beyond a kernel range of the walls the liquid is a bulk
 //! liquid, its tensor isotropic, and its pressure the thermodynamic one.
 //!
-//! At each of its steps, in bins of `invasion.bin` along `x` from the pool's end to the sink:
+//! It samples every `every` steps and writes a row at the end of every `window` steps and
+//! of its phase, the means of the window's samples (one sample's band pressure in a bin of
+//! 0.25 holds some 30 particles and scatters by more than the capillary pressure itself; a
+//! window of a few hundred samples brings it below a tenth of it). The running sums go into
+//! the checkpoint. In bins of `invasion.bin` along `x` from the pool's end to the sink:
 //!
 //! * `capillary_profile.csv`: each bin's fill (its invading fluid over the liquid density
 //!   times its open volume), the mid-band's fill (the same over the band's own density in the
@@ -43,7 +47,7 @@ pub const PROFILE_HEADER: &str = "step,x,fill,band_fill,band_count,pressure,pres
 /// The meniscus table.
 pub const CSV: &str = "capillary.csv";
 /// Its header.
-pub const HEADER: &str = "step,time,g,saturation,meniscus,height,bins_fitted,slope,\
+pub const HEADER: &str = "step,time,g,samples,saturation,meniscus,height,bins_fitted,slope,\
 hydrostatic_slope,pressure_at_meniscus,capillary_pressure";
 
 /// A bin counts as full above this fill.
@@ -56,10 +60,43 @@ const MARGIN: f64 = 1.0;
 /// The liquid's pressure and the meniscus's capillary pressure.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Capillary {
-    /// Its schedule.
+    /// Its samples' schedule.
     pub when: When,
+    /// Steps of samples averaged into one row.
+    pub window: u64,
     /// Thickness of the band about the mid-plane.
     pub band: f64,
+    /// The window's sums so far.
+    sums: Sums,
+}
+
+/// Per-bin sums over a window's samples.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Sums {
+    /// Samples summed.
+    samples: u64,
+    /// Fluid particles per bin.
+    count: Vec<f64>,
+    /// Of them in the band.
+    band_count: Vec<f64>,
+    /// The band's summed virial.
+    band_virial: Vec<DVec3>,
+}
+
+/// The version of its checkpoint state.
+const STATE_VERSION: u32 = 1;
+
+impl Capillary {
+    /// Samples every `every` steps, a row every `window` (a multiple of `every`), in a band
+    /// `band` thick.
+    pub fn new(every: u64, window: u64, band: f64) -> Self {
+        Capillary {
+            when: When::Every(every),
+            window,
+            band,
+            sums: Sums::default(),
+        }
+    }
 }
 
 /// What one firing measures.
@@ -128,6 +165,53 @@ impl Observer for Capillary {
         true
     }
 
+    fn save(&self) -> Option<(u32, serde_json::Value)> {
+        // The sums as bit patterns, so a resumed run averages exactly what it would have.
+        let s = &self.sums;
+        let bits = |v: &mut dyn Iterator<Item = f64>| v.map(f64::to_bits).collect::<Vec<u64>>();
+        Some((
+            STATE_VERSION,
+            serde_json::json!({
+                "samples": s.samples,
+                "count": bits(&mut s.count.iter().copied()),
+                "band_count": bits(&mut s.band_count.iter().copied()),
+                "band_virial": bits(&mut s.band_virial.iter().flat_map(|v| v.to_array())),
+            }),
+        ))
+    }
+
+    fn restore(&mut self, version: u32, v: &serde_json::Value) -> Result<(), String> {
+        #[derive(serde::Deserialize)]
+        struct Saved {
+            samples: u64,
+            count: Vec<u64>,
+            band_count: Vec<u64>,
+            band_virial: Vec<u64>,
+        }
+        let s: Saved = crate::ops::read_state("capillary", version, STATE_VERSION, v)?;
+        let n = s.count.len();
+        if s.band_count.len() != n || s.band_virial.len() != 3 * n {
+            return Err(format!(
+                "`capillary` state: {n} bins of counts, {} of band counts and {} virial \
+                 components (3 per bin)",
+                s.band_count.len(),
+                s.band_virial.len()
+            ));
+        }
+        let f = |v: &[u64]| v.iter().map(|&b| f64::from_bits(b)).collect::<Vec<f64>>();
+        let virial = f(&s.band_virial);
+        self.sums = Sums {
+            samples: s.samples,
+            count: f(&s.count),
+            band_count: f(&s.band_count),
+            band_virial: virial
+                .chunks_exact(3)
+                .map(|c| DVec3::new(c[0], c[1], c[2]))
+                .collect(),
+        };
+        Ok(())
+    }
+
     fn open(&mut self, out: &mut Outputs, cut: Option<u64>) -> Result<(), HostError> {
         out.open_table(PROFILE_CSV, PROFILE_HEADER, cut)?;
         out.open_table(CSV, HEADER, cut)
@@ -157,10 +241,16 @@ impl Observer for Capillary {
         let (site, c) = (seen.site, &seen.site.c);
         let (x0, x1, bin) = (c.pool_length, site.sink, c.bin);
         let bins = (((x1 - x0) / bin).ceil() as usize).max(1);
-        // Per bin: fluid count, band count, band's Σ virial.
-        let mut count = vec![0.0; bins];
-        let mut band_count = vec![0.0; bins];
-        let mut band_virial = vec![DVec3::ZERO; bins];
+        let sums = &mut self.sums;
+        if sums.samples == 0 || sums.count.len() != bins {
+            *sums = Sums {
+                samples: 0,
+                count: vec![0.0; bins],
+                band_count: vec![0.0; bins],
+                band_virial: vec![DVec3::ZERO; bins],
+            };
+        }
+        sums.samples += 1;
         let (pos, kind) = (sim.positions(), sim.kind_indices());
         for i in 0..sim.len() {
             let q = pos[i];
@@ -168,13 +258,22 @@ impl Observer for Capillary {
                 continue;
             }
             let b = (((q.x - x0) / bin) as usize).min(bins - 1);
-            count[b] += 1.0;
+            sums.count[b] += 1.0;
             let mid = 0.5 * (site.f.bottom(q.x, q.y) + site.f.top(q.x, q.y));
             if (q.z - mid).abs() < 0.5 * self.band {
-                band_count[b] += 1.0;
-                band_virial[b] += virial[i];
+                sums.band_count[b] += 1.0;
+                sums.band_virial[b] += virial[i];
             }
         }
+        // A row at the end of each window and of the phase.
+        if !(seen.step.is_multiple_of(self.window) && seen.step > 0 || seen.step == seen.last) {
+            return Ok(());
+        }
+        let sums = std::mem::take(&mut self.sums);
+        let m = sums.samples as f64;
+        let count: Vec<f64> = sums.count.iter().map(|n| n / m).collect();
+        let band_count: Vec<f64> = sums.band_count.iter().map(|n| n / m).collect();
+        let band_virial: Vec<DVec3> = sums.band_virial.iter().map(|&v| v / m).collect();
         let ly = sim.config().domain.hi.y - sim.config().domain.lo.y;
         let xs: Vec<f64> = (0..bins).map(|b| x0 + (b as f64 + 0.5) * bin).collect();
         let open: Vec<f64> = (0..bins)
@@ -205,8 +304,8 @@ impl Observer for Capillary {
             out.table_row(
                 PROFILE_CSV,
                 &format!(
-                    "{step},{:.4},{:.5},{:.5},{},{:.6e},{:.6e}",
-                    xs[b], fill[b], band_fill[b], band_count[b] as u64, mean[b], pressure[b].x
+                    "{step},{:.4},{:.5},{:.5},{:.3},{:.6e},{:.6e}",
+                    xs[b], fill[b], band_fill[b], band_count[b], mean[b], pressure[b].x
                 ),
             )?;
         }
@@ -214,8 +313,9 @@ impl Observer for Capillary {
         let g = sim.config().gravity.x;
         let row = match meniscus(x0, bin, &xs, &band_fill, &mean) {
             Some(m) => format!(
-                "{step},{:.6},{g},{saturation:.6},{:.5},{:.5},{},{:.6e},{:.6e},{:.6e},{:.6e}",
+                "{step},{:.6},{g},{},{saturation:.6},{:.5},{:.5},{},{:.6e},{:.6e},{:.6e},{:.6e}",
                 sim.time(),
+                sums.samples,
                 x0 + m.height,
                 m.height,
                 m.fitted,
@@ -225,8 +325,9 @@ impl Observer for Capillary {
                 -m.pressure_at_meniscus
             ),
             None => format!(
-                "{step},{:.6},{g},{saturation:.6},NaN,NaN,0,NaN,{:.6e},NaN,NaN",
+                "{step},{:.6},{g},{},{saturation:.6},NaN,NaN,0,NaN,{:.6e},NaN,NaN",
                 sim.time(),
+                sums.samples,
                 c.density * g
             ),
         };

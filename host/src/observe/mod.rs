@@ -71,6 +71,10 @@ pub struct Seen<'a> {
     pub tally: Tally,
     /// The records of this invocation (the fronts observer appends).
     pub records: &'a mut Vec<Record>,
+    /// The step of the phase.
+    pub step: u64,
+    /// The phase's last step.
+    pub last: u64,
 }
 
 /// An observer: measures the particles and writes through [`Outputs`].
@@ -104,6 +108,15 @@ pub trait Observer: std::fmt::Debug {
         out: &mut Outputs,
         seen: &mut Seen<'_>,
     ) -> Result<(), HostError>;
+    /// Its state for a checkpoint (version, JSON), for an observer that carries one from
+    /// firing to firing (a running mean); none by default.
+    fn save(&self) -> Option<(u32, serde_json::Value)> {
+        None
+    }
+    /// Restores [`Observer::save`]'s state of `version`: what is wrong, if anything.
+    fn restore(&mut self, _version: u32, _state: &serde_json::Value) -> Result<(), String> {
+        Ok(())
+    }
     /// The end of the run (the last phase done, or `interrupted`).
     fn finish(
         &mut self,

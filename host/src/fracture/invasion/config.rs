@@ -500,29 +500,8 @@ fn validate(c: &InvasionConfig) -> Result<(), InvasionError> {
             ),
         ));
     }
-    let limits = c.stable_dt();
-    if c.dt > limits.dt() {
-        let (which, value) = [
-            ("sound speed, 0.25 h / c", limits.sound),
-            ("viscosity, 0.125 h^2 / nu", limits.viscous),
-            ("gravity, 0.25 (h / g)^(1/2)", limits.force),
-        ]
-        .into_iter()
-        .fold(("", f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
-        return Err(setting(
-            "dt",
-            c.dt,
-            &format!(
-                "must be at most {value:.4e}, Morris's limit of {which} at the fill density \
-                 {} (MODEL.md [14]-[15]): use a smaller dt{}",
-                c.density,
-                if which.starts_with("gravity") {
-                    " or a smaller g"
-                } else {
-                    ""
-                }
-            ),
-        ));
+    if let Some(why) = c.dt_beyond_limit(c.dt) {
+        return Err(setting("dt", c.dt, &why));
     }
     if c.checkpoint_every > 0 && c.checkpoint_every > c.steps.max(1) * 1000 {
         return Err(setting(
@@ -640,6 +619,32 @@ impl InvasionConfig {
             0.0
         };
         meniscus_core::timestep::TimeStepLimits::morris(H, c2.sqrt(), nu, self.g.abs())
+    }
+
+    /// What is wrong with a time step `dt` against [`InvasionConfig::stable_dt`]: the binding
+    /// limit and its value, or `None` if `dt` is within them.
+    pub fn dt_beyond_limit(&self, dt: f64) -> Option<String> {
+        let limits = self.stable_dt();
+        if dt <= limits.dt() {
+            return None;
+        }
+        let (which, value) = [
+            ("sound speed, 0.25 h / c", limits.sound),
+            ("viscosity, 0.125 h^2 / nu", limits.viscous),
+            ("gravity, 0.25 (h / g)^(1/2)", limits.force),
+        ]
+        .into_iter()
+        .fold(("", f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+        Some(format!(
+            "must be at most {value:.4e}, Morris's limit of {which} at the fill density {} \
+             (MODEL.md [14]-[15]): use a smaller dt{}",
+            self.density,
+            if which.starts_with("gravity") {
+                " or a smaller g"
+            } else {
+                ""
+            }
+        ))
     }
 
     /// Checks every setting and builds the fracture, without running anything: what `run`

@@ -189,6 +189,8 @@ impl Invasion {
             site: &self.site,
             tally: Tally::default(),
             records: &mut self.records,
+            step,
+            last,
         };
         for o in self.ops.iter().flatten() {
             o.count(&mut seen.tally);

@@ -12,7 +12,7 @@ use crate::run::checkpoint::In;
 use std::path::Path;
 
 impl Invasion {
-    /// The protocol's own state and every operator's, by name.
+    /// The protocol's own state and every operator's and observer's, by name.
     pub(super) fn entries(&self) -> Vec<Entry> {
         let mut v = vec![
             Entry {
@@ -28,6 +28,17 @@ impl Invasion {
         ];
         for (p, ops) in self.phases.iter().zip(&self.ops) {
             for o in ops {
+                if let Some((version, state)) = o.save() {
+                    v.push(Entry {
+                        name: format!("{}/{}", p.name, o.name()),
+                        version,
+                        state,
+                    });
+                }
+            }
+        }
+        for (p, obs) in self.phases.iter().zip(&self.obs) {
+            for o in obs {
                 if let Some((version, state)) = o.save() {
                     v.push(Entry {
                         name: format!("{}/{}", p.name, o.name()),
@@ -58,6 +69,14 @@ impl Invasion {
         self.start = k.start;
         for (p, ops) in self.phases.iter().zip(&mut self.ops) {
             for o in ops {
+                if o.save().is_some() {
+                    let e = get(&format!("{}/{}", p.name, o.name()))?;
+                    o.restore(e.version, &e.state)?;
+                }
+            }
+        }
+        for (p, obs) in self.phases.iter().zip(&mut self.obs) {
+            for o in obs {
                 if o.save().is_some() {
                     let e = get(&format!("{}/{}", p.name, o.name()))?;
                     o.restore(e.version, &e.state)?;

@@ -249,27 +249,7 @@ impl InvasionScenario {
     /// `invasion.fracture.hurst`), its value and what is allowed.
     pub fn validate(&self) -> Result<Fracture, ScenarioError> {
         check_name(&self.name)?;
-        if let Some(phases) = &self.phases {
-            crate::experiment::check(phases)?;
-            // Each phase against Morris's limit with its own gravity.
-            let limit_of = |p: &crate::experiment::PhaseSpec| {
-                let mut c = self.invasion.clone();
-                c.g = p.g.unwrap_or(c.g);
-                c.stable_dt().dt()
-            };
-            if let Some(i) = phases.iter().position(|p| p.dt > limit_of(p)) {
-                let limit = limit_of(&phases[i]);
-                return Err(ScenarioError::invalid(
-                    format!("phases[{i}].dt"),
-                    phases[i].dt,
-                    format!(
-                        "must be at most {limit:.4e}, Morris's limit at the fill density \
-                         (MODEL.md [14]-[15]): use a smaller dt"
-                    ),
-                ));
-            }
-        }
-        self.invasion.check().map_err(|e| match e {
+        let fracture = self.invasion.check().map_err(|e| match e {
             InvasionError::Setting {
                 key,
                 value,
@@ -297,7 +277,19 @@ impl InvasionScenario {
                 "(the fracture)",
                 format!("{other}: change lx, ly or resolution"),
             ),
-        })
+        })?;
+        if let Some(phases) = &self.phases {
+            crate::experiment::check(phases)?;
+            // Each phase against Morris's limit with its own gravity.
+            for (i, p) in phases.iter().enumerate() {
+                let mut c = self.invasion.clone();
+                c.g = p.g.unwrap_or(c.g);
+                if let Some(why) = c.dt_beyond_limit(p.dt) {
+                    return Err(ScenarioError::invalid(format!("phases[{i}].dt"), p.dt, why));
+                }
+            }
+        }
+        Ok(fracture)
     }
 }
 
