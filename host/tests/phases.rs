@@ -112,7 +112,8 @@ fn an_invasion_table_and_its_expanded_phases_run_the_same_bits() {
 /// written out as `[[phases]]`: `(name, relax_steps, relax_damping, steps, record_every,
 /// picture_steps, operate_every)`. Kept here, not read from the files, so that a phase that
 /// drifts from what these expanded to fails the test below.
-const COMPACT: &[(&str, u64, f64, u64, u64, &[u64], u64)] = &[
+type CompactKeys = (&'static str, u64, f64, u64, u64, &'static [u64], u64);
+const COMPACT: &[CompactKeys] = &[
     (
         "quickstart",
         1000,

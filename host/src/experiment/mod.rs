@@ -421,7 +421,7 @@ pub fn check(phases: &[PhaseSpec]) -> Result<(), ScenarioError> {
                         if *w == 0 || !w.is_multiple_of(*every) {
                             return Err(bad(
                                 at("window"),
-                                &format!(
+                                format!(
                                     "must be a positive multiple of `every` ({every}): the \
                                      steps whose samples one row averages"
                                 ),
