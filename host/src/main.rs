@@ -107,6 +107,20 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The capillary pressure-saturation curve of a `capillary` run (pc-slit, pc-rough) from
+    /// its columns at rest, with van Genuchten and Brooks-Corey fits per branch, into
+    /// DIR/retention.csv and DIR/retention_fit.csv.
+    Retention {
+        /// The run's output folder.
+        dir: PathBuf,
+        /// A stage is settled when its last two windows' saturations differ by less than
+        /// this; only settled stages are fitted.
+        #[arg(long, default_value_t = 0.01)]
+        settle: f64,
+        /// Bins this close to the reservoir or the far end are left out.
+        #[arg(long, default_value_t = 1.0)]
+        margin: f64,
+    },
     /// Measure the speed of a full step on a periodic box of liquid.
     Bench {
         /// 2 or 3.
@@ -609,6 +623,11 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 force: args.force,
             })
         }
+        Some(Command::Retention {
+            dir,
+            settle,
+            margin,
+        }) => ok(retention(&dir, settle, margin)),
         Some(Command::Validate {
             name,
             out,
@@ -688,7 +707,13 @@ fn check(file: &str, sets: &[String]) -> Result<()> {
             let steps: u64 = phases[imposes + 1..].iter().map(|p| p.steps).sum();
             let list: Vec<String> = phases
                 .iter()
-                .map(|p| format!("{} {}", p.name, p.steps))
+                .map(|p| match &p.until {
+                    Some(u) => format!(
+                        "{} at most {}, until the saturation changes by less than {} over {}",
+                        p.name, p.steps, u.saturation_change, u.every
+                    ),
+                    None => format!("{} {}", p.name, p.steps),
+                })
                 .collect();
             say!(
                 "{file}: ok: invasion `{}`, fracture {} x {} x {} (aperture {:.2} to {:.2}), \
@@ -727,6 +752,69 @@ fn check(file: &str, sets: &[String]) -> Result<()> {
         exp.kinds.len(),
         st.len(),
         exp.walls.len()
+    );
+    Ok(())
+}
+
+/// `meniscus retention DIR`: the curve's points and fits, written and summarised.
+fn retention(dir: &std::path::Path, settle: f64, margin: f64) -> anyhow::Result<()> {
+    let a = meniscus::retention::analyse(dir, settle, margin).map_err(anyhow::Error::msg)?;
+    for (k, st) in a.curve.stages.iter().enumerate() {
+        say!(
+            "stage {k}: g = {}, {}, {} windows to step {}, saturation change {:.4} over the last \
+             ({})",
+            st.g,
+            if st.drainage {
+                "drainage"
+            } else {
+                "imbibition"
+            },
+            st.windows,
+            st.step,
+            st.change,
+            if st.settled {
+                "settled"
+            } else {
+                "not settled: left out"
+            }
+        );
+    }
+    for b in &a.fits {
+        let name = if b.drainage { "drainage" } else { "imbibition" };
+        match &b.van_genuchten {
+            Some(f) => say!(
+                "{name}: van Genuchten alpha {:.4} ± {:.4}, n {:.3} ± {:.3}, Sr {:.3} ± {:.3} \
+                 (rms {:.4}, {} points)",
+                f.params[0],
+                f.stderr[0],
+                f.params[1],
+                f.stderr[1],
+                f.params[2],
+                f.stderr[2],
+                f.rms,
+                b.points
+            ),
+            None => say!("{name}: no van Genuchten fit ({} points)", b.points),
+        }
+        match &b.brooks_corey {
+            Some(f) => {
+                say!(
+                "{name}: Brooks-Corey entry {:.4} ± {:.4}, lambda {:.3} ± {:.3}, Sr {:.3} ± {:.3} \
+                 (rms {:.4})",
+                f.params[0], f.stderr[0], f.params[1], f.stderr[1], f.params[2], f.stderr[2],
+                f.rms
+            )
+            }
+            None => say!("{name}: no Brooks-Corey fit"),
+        }
+    }
+    if a.fits.is_empty() {
+        say!("no settled stage: nothing fitted (see --settle)");
+    }
+    say!(
+        "wrote {} and {}",
+        dir.join(meniscus::retention::CSV).display(),
+        dir.join(meniscus::retention::FIT_CSV).display()
     );
     Ok(())
 }

@@ -212,6 +212,7 @@ const COMPOSED: &[&str] = &[
     "permeability-slit",
     "relperm-slit",
     "pc-slit",
+    "pc-rough",
 ];
 
 #[test]

@@ -168,13 +168,14 @@ fn builtins_are_valid_and_equal_the_shipped_files() {
         "permeability-slit",
         "relperm-slit",
         "pc-slit",
+        "pc-rough",
     ] {
         assert!(builtin::text(needed).is_some(), "{needed}");
     }
     assert_eq!(
-        invasions, 14,
-        "quickstart, nine fracture-*, imbibition-slit, permeability-slit, relperm-slit and \
-         pc-slit"
+        invasions, 15,
+        "quickstart, nine fracture-*, imbibition-slit, permeability-slit, relperm-slit, \
+         pc-slit and pc-rough"
     );
     // The paper's strengths.
     let inv = |n: &str| match ScenarioFile::from_toml(builtin::text(n).unwrap()).unwrap() {

@@ -8,6 +8,8 @@ fractures, over the same Rust code as the ``meniscus`` command.
 * :func:`fracture`, :class:`Fracture`: self-affine and measured fractures.
 * :func:`validate`: the validation studies, their figures as a dict; :func:`contact_angle`:
   one sessile drop of the contact-angle study.
+* :func:`retention`: the capillary pressure-saturation curve of a ``capillary`` run
+  (``pc-rough``) with its van Genuchten and Brooks-Corey fits.
 * :func:`table`: a run's CSV table (``flux.csv``, ``profile.csv``, ``shape.csv``, ...) as
   numpy arrays by column: the permeability and relative-permeability curves, a drop's
   oscillation.
@@ -33,6 +35,7 @@ from ._meniscus import (
     __version__,
     contact_angle,
     fracture,
+    retention,
     run,
     studies,
     validate,
@@ -53,6 +56,7 @@ __all__ = [
     "__version__",
     "contact_angle",
     "fracture",
+    "retention",
     "run",
     "studies",
     "table",

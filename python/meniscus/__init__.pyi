@@ -240,6 +240,13 @@ def contact_angle(
 ) -> Dict[str, Any]:
     """One sessile drop of the contact-angle study at ``s_fb/s_ff = ratio``."""
 
+def retention(dir: _Path, *, settle: float = 0.01, margin: float = 1.0) -> Dict[str, Any]:
+    """The Pc(S) curve of a ``capillary`` run's folder (``pc-rough``) as ``meniscus retention``:
+    writes ``retention.csv`` and ``retention_fit.csv`` and returns ``stages`` (a list of
+    dicts), ``points`` (numpy arrays by column) and ``fits`` (per branch, van Genuchten's
+    ``alpha``, ``n``, ``sr`` and Brooks-Corey's ``entry``, ``lambda``, ``sr``, each with its
+    ``_err``, and ``rms``)."""
+
 def studies() -> List[Tuple[str, str]]:
     """The validation studies: ``(name, description)``."""
 

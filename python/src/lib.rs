@@ -6,7 +6,8 @@
 //!   (the host's run driver) are in [`scenario`].
 //! * `Simulation`, stepped from Python with the GIL released, is [`py_sim`] over [`sim`].
 //! * `fracture()` and `Fracture` (synthetic and measured) are in [`fracture`].
-//! * `validate` and `contact_angle` run the validation studies, their figures as a dict.
+//! * `validate` and `contact_angle` run the validation studies, their figures as a dict;
+//!   `retention` fits a `capillary` run's Pc(S) curve.
 //! * The host's errors become the exceptions of `meniscus/_errors.py` in [`errors`].
 
 mod convert;
@@ -129,6 +130,84 @@ fn contact_angle<'py>(
     Ok(d)
 }
 
+/// The capillary pressure-saturation curve of a ``capillary`` run's folder (``pc-rough``,
+/// ``pc-slit``), as ``meniscus retention DIR``: writes ``retention.csv`` and
+/// ``retention_fit.csv`` there and returns ``{"stages": [{"g", "drainage", "step",
+/// "windows", "change", "settled"}], "points": {"stage", "drainage", "settled", "x",
+/// "saturation", "capillary_pressure"} (numpy arrays), "fits": [{"drainage", "points",
+/// "van_genuchten": {"alpha", "n", "sr", "alpha_err", "n_err", "sr_err", "rms"} or None,
+/// "brooks_corey": {"entry", "lambda", "sr", ..._err, "rms"} or None}]}``.
+#[pyfunction]
+#[pyo3(signature = (dir, *, settle=0.01, margin=1.0))]
+fn retention<'py>(
+    py: Python<'py>,
+    dir: PathBuf,
+    settle: f64,
+    margin: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use meniscus::retention::{analyse, Fit};
+    use numpy::IntoPyArray;
+    let a = errors::guard(py, || {
+        analyse(&dir, settle, margin).map_err(|m| errors::input(py, m))
+    })?;
+    let stages = pyo3::types::PyList::empty(py);
+    for st in &a.curve.stages {
+        let d = PyDict::new(py);
+        d.set_item("g", st.g)?;
+        d.set_item("drainage", st.drainage)?;
+        d.set_item("step", st.step)?;
+        d.set_item("windows", st.windows)?;
+        d.set_item("change", st.change)?;
+        d.set_item("settled", st.settled)?;
+        stages.append(d)?;
+    }
+    let pts = &a.curve.points;
+    let col = |f: &dyn Fn(&meniscus::retention::Point) -> f64| -> Vec<f64> {
+        pts.iter().map(f).collect()
+    };
+    let stage_of = |p: &meniscus::retention::Point| &a.curve.stages[p.stage];
+    let points = PyDict::new(py);
+    points.set_item("stage", col(&|p| p.stage as f64).into_pyarray(py))?;
+    points.set_item(
+        "drainage",
+        col(&|p| f64::from(u8::from(stage_of(p).drainage))).into_pyarray(py),
+    )?;
+    points.set_item(
+        "settled",
+        col(&|p| f64::from(u8::from(stage_of(p).settled))).into_pyarray(py),
+    )?;
+    points.set_item("x", col(&|p| p.x).into_pyarray(py))?;
+    points.set_item("saturation", col(&|p| p.saturation).into_pyarray(py))?;
+    points.set_item(
+        "capillary_pressure",
+        col(&|p| p.capillary_pressure).into_pyarray(py),
+    )?;
+    let model = |f: &Option<Fit>, names: [&str; 3]| -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(f) = f else { return Ok(None) };
+        let d = PyDict::new(py);
+        for k in 0..3 {
+            d.set_item(names[k], f.params[k])?;
+            d.set_item(format!("{}_err", names[k]), f.stderr[k])?;
+        }
+        d.set_item("rms", f.rms)?;
+        Ok(Some(d))
+    };
+    let fits = pyo3::types::PyList::empty(py);
+    for b in &a.fits {
+        let d = PyDict::new(py);
+        d.set_item("drainage", b.drainage)?;
+        d.set_item("points", b.points)?;
+        d.set_item("van_genuchten", model(&b.van_genuchten, ["alpha", "n", "sr"])?)?;
+        d.set_item("brooks_corey", model(&b.brooks_corey, ["entry", "lambda", "sr"])?)?;
+        fits.append(d)?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("stages", stages)?;
+    d.set_item("points", points)?;
+    d.set_item("fits", fits)?;
+    Ok(d)
+}
+
 /// The names and one-line descriptions of the validation studies.
 #[pyfunction]
 fn studies() -> Vec<(&'static str, &'static str)> {
@@ -151,6 +230,7 @@ fn _meniscus(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(studies, m)?)?;
     m.add_function(wrap_pyfunction!(contact_angle, m)?)?;
+    m.add_function(wrap_pyfunction!(retention, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -104,3 +104,35 @@ def test_two_layers_between_plates_give_both_fluxes_as_arrays(tmp_path):
         bad = tmp_path / "bad.csv"
         bad.write_text("a,b\n1,2\n3\n")
         meniscus.table(bad)
+
+
+def test_retention_fits_a_capillary_runs_tables(tmp_path):
+    # The `capillary` observer's tables of two stages at rest (g = -0.002 imbibing, -0.003
+    # draining), their slices on van Genuchten curves of alpha 2 and 1.2, n = 3, Sr = 0.1.
+    def vg(pc, alpha):
+        return 0.1 + 0.9 * (1.0 + (alpha * pc) ** 3.0) ** (-(1.0 - 1.0 / 3.0))
+
+    csv = ["step,time,g,samples,saturation,meniscus,height,bins_fitted,slope,"
+           "hydrostatic_slope,pressure_at_meniscus,capillary_pressure"]
+    prof = ["step,x,fill,band_fill,band_count,pressure,pressure_xx,capillary_pressure"]
+    for g, steps, alpha in [(-0.002, (2000, 4000), 2.0), (-0.003, (6000, 8000), 1.2)]:
+        for step in steps:
+            csv.append(f"{step},0,{g},200,0.5,NaN,NaN,0,NaN,NaN,NaN,NaN")
+            for b in range(40):
+                pc = 0.05 * b
+                prof.append(f"{step},{1.25 + 0.5 * b},{vg(pc, alpha)},0,0,0,0,{pc}")
+    (tmp_path / "capillary.csv").write_text("\n".join(csv) + "\n")
+    (tmp_path / "capillary_profile.csv").write_text("\n".join(prof) + "\n")
+    r = meniscus.retention(tmp_path)
+    assert [s["drainage"] for s in r["stages"]] == [False, True]
+    assert all(s["settled"] for s in r["stages"])
+    assert r["points"]["saturation"].shape == (76,)
+    alphas = [f["van_genuchten"]["alpha"] for f in r["fits"]]
+    assert abs(alphas[0] - 2.0) < 1e-3 and abs(alphas[1] - 1.2) < 1e-3
+    assert (tmp_path / "retention_fit.csv").exists()
+    fit = meniscus.table(tmp_path / "retention_fit.csv")
+    assert list(fit["drainage"]) == [0.0, 1.0]
+    with pytest.raises(meniscus.InputError, match="capillary.csv"):
+        meniscus.retention(tmp_path / "nothing")
+    with pytest.raises(meniscus.InputError, match="settle"):
+        meniscus.retention(tmp_path, settle=-1.0)

@@ -33,6 +33,7 @@
 //! lists its `[[phases]]` (the fracture invasions exactly what their keys expand to).
 
 pub mod state;
+pub mod until;
 
 use crate::error::ScenarioError;
 use crate::fracture::aperture::Fracture;
@@ -224,8 +225,11 @@ fn capillary_band() -> f64 {
 pub struct PhaseSpec {
     /// Its name (progress lines, the run's report, checkpoint state names).
     pub name: String,
-    /// Its steps.
+    /// Its steps (with `until`: the most it runs).
     pub steps: u64,
+    /// An end condition: the phase ends early once the saturation has settled.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<Until>,
     /// Its time step.
     pub dt: f64,
     /// Gravity along `+x` in this phase (default `invasion.g`). Only after the fracture is
@@ -243,6 +247,20 @@ pub struct PhaseSpec {
     /// Its observers, in order.
     #[serde(default)]
     pub observers: Vec<ObserverSpec>,
+}
+
+/// A phase's end condition: every `every` steps the invading fluid's saturation of the
+/// fracture (its particles between the reservoir and the sink over the liquid density times
+/// the open volume, the `saturation` of `invasion.csv`) is taken, and the phase ends at the
+/// first check where it differs from the check before by less than `saturation_change`.
+/// The phase's `steps` bound it: a phase that never settles ends there, and says so.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Until {
+    /// Steps between checks.
+    pub every: u64,
+    /// The change of saturation between two checks below which the phase has settled.
+    pub saturation_change: f64,
 }
 
 fn is_continue(l: &Leave) -> bool {
@@ -272,6 +290,7 @@ pub fn expand(c: &InvasionConfig) -> Vec<PhaseSpec> {
         PhaseSpec {
             name: "relax".into(),
             steps: c.relax_steps,
+            until: None,
             dt: 0.5 * c.dt,
             g: None,
             leave: Leave::ImposeFracture,
@@ -284,6 +303,7 @@ pub fn expand(c: &InvasionConfig) -> Vec<PhaseSpec> {
         PhaseSpec {
             name: "invade".into(),
             steps: c.steps,
+            until: None,
             dt: c.dt,
             g: None,
             leave: Leave::Continue,
@@ -353,11 +373,41 @@ pub fn check(phases: &[PhaseSpec]) -> Result<(), ScenarioError> {
             if before {
                 return Err(bad(
                     at("g"),
-                    "the fill relaxes without gravity: give `g` only in a phase after the one                      that imposes the fracture",
+                    "the fill relaxes without gravity: give `g` only in a phase after the one \
+                     that imposes the fracture",
                 ));
             }
             if !g.is_finite() {
                 return Err(bad(at("g"), format!("{g} must be finite")));
+            }
+        }
+        if let Some(u) = &p.until {
+            let at = |k: &str| format!("phases[{i}].until.{k}");
+            if before {
+                return Err(bad(
+                    at("every"),
+                    "the saturation is of the fracture: give `until` only in a phase after the \
+                     one that imposes it",
+                ));
+            }
+            if u.every == 0 || u.every > p.steps {
+                return Err(bad(
+                    at("every"),
+                    format!(
+                        "{} must be >= 1 and at most the phase's steps ({}): the steps between \
+                         checks of the saturation",
+                        u.every, p.steps
+                    ),
+                ));
+            }
+            if !(u.saturation_change.is_finite() && u.saturation_change > 0.0) {
+                return Err(bad(
+                    at("saturation_change"),
+                    format!(
+                        "{} must be a positive change of saturation (for example 0.005)",
+                        u.saturation_change
+                    ),
+                ));
             }
         }
         for (j, o) in p.operators.iter().enumerate() {

@@ -18,8 +18,15 @@
 //! the checkpoint. In bins of `invasion.bin` along `x` from the pool's end to the sink:
 //!
 //! * `capillary_profile.csv`: each bin's fill (its invading fluid over the liquid density
-//!   times its open volume), the mid-band's fill (the same over the band's own density in the
-//!   full bins), and the band's pressure `p` (the mean of the diagonal) and `p_xx`;
+//!   times its open volume: the saturation of that slice of the fracture), the mid-band's
+//!   fill (the same over the band's own density in the full bins), the band's pressure `p`
+//!   (the mean of the diagonal) and `p_xx`, and the slice's capillary pressure
+//!   `Pc(x) = -(p̄ + ρ g (x - x̄))`: the hydrostatic line through the centroid `(x̄, p̄)` of
+//!   the full bins the meniscus's line goes through. At rest the liquid's gradient is `ρ g`
+//!   exactly; the fitted slope scatters by tens of percent over a few bins and is not
+//!   extrapolated up the column. The slices' `(fill, Pc)` pairs of one window at rest are a
+//!   capillary pressure-saturation curve (the hanging-column method; `meniscus retention`
+//!   fits it);
 //! * `capillary.csv`: the saturation; the meniscus `x_m`, the mid-band's filled length from
 //!   the pool (the bins' fills, each capped at 1, summed up to the first nearly empty one:
 //!   the height of the meniscus's lowest part, where the continuum's `-Pc` is); the
@@ -43,7 +50,8 @@ use meniscus_core::{DVec3, Simulation};
 /// The per-bin table.
 pub const PROFILE_CSV: &str = "capillary_profile.csv";
 /// Its header.
-pub const PROFILE_HEADER: &str = "step,x,fill,band_fill,band_count,pressure,pressure_xx";
+pub const PROFILE_HEADER: &str =
+    "step,x,fill,band_fill,band_count,pressure,pressure_xx,capillary_pressure";
 /// The meniscus table.
 pub const CSV: &str = "capillary.csv";
 /// Its header.
@@ -110,6 +118,10 @@ pub struct Meniscus {
     pub pressure_at_meniscus: f64,
     /// The bins the line went through.
     pub fitted: usize,
+    /// Their mean position.
+    pub mean_x: f64,
+    /// Their mean pressure.
+    pub mean_p: f64,
 }
 
 /// The meniscus of a column, from bin centres `x`, mid-band fills and pressures: the
@@ -145,6 +157,8 @@ pub fn meniscus(x0: f64, bin: f64, x: &[f64], fill: &[f64], p: &[f64]) -> Option
         slope,
         pressure_at_meniscus: mp + slope * (xm - mx),
         fitted: keep.len(),
+        mean_x: mx,
+        mean_p: mp,
     })
 }
 
@@ -300,18 +314,23 @@ impl Observer for Capillary {
         let pressure: Vec<DVec3> = band_virial.iter().map(|&v| v / band_volume).collect();
         let mean: Vec<f64> = pressure.iter().map(|p| (p.x + p.y + p.z) / 3.0).collect();
         let step = sim.steps();
+        let g = sim.config().gravity.x;
+        let line = meniscus(x0, bin, &xs, &band_fill, &mean);
         for b in 0..bins {
+            let pc = match &line {
+                Some(m) => format!("{:.6e}", -(m.mean_p + c.density * g * (xs[b] - m.mean_x))),
+                None => "NaN".into(),
+            };
             out.table_row(
                 PROFILE_CSV,
                 &format!(
-                    "{step},{:.4},{:.5},{:.5},{:.3},{:.6e},{:.6e}",
+                    "{step},{:.4},{:.5},{:.5},{:.3},{:.6e},{:.6e},{pc}",
                     xs[b], fill[b], band_fill[b], band_count[b], mean[b], pressure[b].x
                 ),
             )?;
         }
         let saturation = count.iter().sum::<f64>() / (c.density * site.open_volume);
-        let g = sim.config().gravity.x;
-        let row = match meniscus(x0, bin, &xs, &band_fill, &mean) {
+        let row = match line {
             Some(m) => format!(
                 "{step},{:.6},{g},{},{saturation:.6},{:.5},{:.5},{},{:.6e},{:.6e},{:.6e},{:.6e}",
                 sim.time(),
@@ -357,6 +376,9 @@ mod tests {
         assert!((m.height - 5.25).abs() < 1e-12);
         assert!((m.slope + 0.1).abs() < 1e-12);
         assert!((m.pressure_at_meniscus + 0.325).abs() < 1e-12);
+        // The centroid of the fitted bins (x = 2.25 ... 4.75) lies on the line.
+        assert!((m.mean_x - 3.5).abs() < 1e-12);
+        assert!((m.mean_p - (0.2 - 0.1 * 2.5)).abs() < 1e-12);
         // Bins within a kernel range of the pool and of the meniscus are left out.
         assert_eq!(m.fitted, 6);
         // A column too short for a line.

@@ -34,6 +34,9 @@
 //! * `pc-slit`: a wetting liquid held between plates above a reservoir against gravity,
 //!   drained and re-imbibed by stepping gravity per phase: the capillary pressure at the
 //!   meniscus (`capillary.csv`) against Young-Laplace.
+//! * `pc-rough`: the same in a rough fracture, imbibed then drained: each slice's saturation
+//!   at its hydrostatic capillary pressure, a Pc(S) curve per window
+//!   (`capillary_profile.csv`, `meniscus retention`).
 //!
 //! Every invasion lists its phases as `[[phases]]` (the fracture invasions and the
 //! quickstart: relax and invade, exactly what their `[invasion]` keys expand to,
@@ -139,6 +142,11 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
         "pc-slit",
         "wetting liquid held between plates against gravity, drained and re-imbibed: Pc at the meniscus",
         include_str!("../scenarios/pc-slit.toml"),
+    ),
+    (
+        "pc-rough",
+        "wetting liquid in a rough fracture above a reservoir, imbibed then drained: Pc(S) by the hanging column",
+        include_str!("../scenarios/pc-rough.toml"),
     ),
 ];
 

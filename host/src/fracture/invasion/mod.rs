@@ -147,8 +147,9 @@ pub use protocol::Invasion;
 
 use crate::error::{CheckpointError, Fault, HostError};
 use crate::experiment::state;
+use crate::experiment::until::Settling;
 use crate::experiment::{self, Leave, ObserverSpec, PhaseSpec, Setup, Site};
-use crate::observe::{Observer, Seen};
+use crate::observe::{Observer, Seen, When};
 use crate::ops::{Operator, Tally};
 use crate::output::Outputs;
 use crate::rng::SplitMix64;

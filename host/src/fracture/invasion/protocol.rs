@@ -24,6 +24,8 @@ pub struct Invasion {
     pub(super) imposes: usize,
     pub(super) ops: Vec<Vec<Box<dyn Operator>>>,
     pub(super) obs: Vec<Vec<Box<dyn Observer>>>,
+    /// Each phase's end condition so far (`until`).
+    pub(super) settle: Vec<Settling>,
     /// The fill's random generator.
     pub(super) rng: SplitMix64,
     pub(super) setup: Setup,
@@ -84,6 +86,7 @@ impl Invasion {
             .map(|p| experiment::observers(p, &title, pictured))
             .collect();
         Ok(Invasion {
+            settle: vec![Settling::default(); phases.len()],
             reflect,
             rng: SplitMix64::new(site.c.seed),
             walls: if site.c.periodic_x {
@@ -161,6 +164,21 @@ impl Invasion {
         }
     }
 
+    /// The last step of `phase`: where it settled, or its `steps`.
+    pub(super) fn last_step(&self, phase: usize) -> u64 {
+        self.settle[phase]
+            .settled
+            .unwrap_or(self.phases[phase].steps)
+    }
+
+    /// Whether an observer on schedule `when` fires at `step` of `phase`: on its schedule,
+    /// and where the phase settles early whatever it would have done at the phase's `steps`
+    /// (the pictures and profile of its end).
+    pub(super) fn fires(&self, phase: usize, when: &When, step: u64) -> bool {
+        let (last, steps) = (self.last_step(phase), self.phases[phase].steps);
+        when.fires(step, last) || (step == last && last < steps && when.fires(steps, steps))
+    }
+
     /// Opens the observers' files of `phase` once in this invocation (a resumed run's cut
     /// back to its checkpoint).
     pub(super) fn open(&mut self, phase: usize, out: &mut Outputs) -> Result<(), HostError> {
@@ -184,19 +202,24 @@ impl Invasion {
         out: &mut Outputs,
     ) -> Result<(), HostError> {
         self.open(phase, out)?;
-        let (step, last) = (sim.steps() - self.start, self.phases[phase].steps);
+        let (step, last) = (sim.steps() - self.start, self.last_step(phase));
+        let mut tally = Tally::default();
+        for o in self.ops.iter().flatten() {
+            o.count(&mut tally);
+        }
+        let fire: Vec<bool> = self.obs[phase]
+            .iter()
+            .map(|o| self.fires(phase, o.when(), step))
+            .collect();
         let mut seen = Seen {
             site: &self.site,
-            tally: Tally::default(),
+            tally,
             records: &mut self.records,
             step,
             last,
         };
-        for o in self.ops.iter().flatten() {
-            o.count(&mut seen.tally);
-        }
-        for o in &mut self.obs[phase] {
-            if o.when().fires(step, last) {
+        for (o, fire) in self.obs[phase].iter_mut().zip(fire) {
+            if fire {
                 o.observe(sim, eng, out, &mut seen)?;
             }
         }
@@ -353,7 +376,7 @@ impl Protocol for Invasion {
     }
 
     fn done(&self, phase: usize, sim: &Simulation<Buffers<'_>>) -> bool {
-        sim.steps() - self.start >= self.phases[phase].steps
+        sim.steps() - self.start >= self.phases[phase].steps || self.settle[phase].settled.is_some()
     }
 
     fn fraction(&self, phase: usize, sim: &Simulation<Buffers<'_>>) -> f64 {
@@ -389,10 +412,36 @@ impl Protocol for Invasion {
                 Err(f) => return Err(mine.unwrap_or(f)),
             }
         }
-        match mine {
-            Some(f) => Err(f),
-            None => Ok(()),
+        if let Some(f) = mine {
+            return Err(f);
         }
+        // The end condition, after the operators: the saturation the observers see.
+        if let Some(until) = &self.phases[phase].until {
+            let p = &self.phases[phase];
+            let settled = self.settle[phase].check(until, step, sim, eng, &self.site)?;
+            let change = self.settle[phase].change().unwrap_or(f64::NAN);
+            if eng.is_root() {
+                if settled {
+                    crate::note!(
+                        "phase `{}` settled at its step {step}: the saturation changed by \
+                         {change:.5} over the last {} steps (until {})",
+                        p.name,
+                        until.every,
+                        until.saturation_change
+                    );
+                } else if step == p.steps {
+                    crate::note!(
+                        "phase `{}` ran its {} steps without settling: the saturation changed \
+                         by {change:.5} over the last {} (until {}); give it more steps",
+                        p.name,
+                        p.steps,
+                        until.every,
+                        until.saturation_change
+                    );
+                }
+            }
+        }
+        Ok(())
     }
 
     fn observe(
@@ -404,10 +453,10 @@ impl Protocol for Invasion {
     ) -> Result<(), HostError> {
         // An observer that reads the pair structure (the virial) after the operators added
         // or removed particles has it brought up to date first.
-        let (step, last) = (sim.steps() - self.start, self.phases[phase].steps);
+        let step = sim.steps() - self.start;
         if self.obs[phase]
             .iter()
-            .any(|o| o.when().fires(step, last) && o.needs_fresh_pairs())
+            .any(|o| self.fires(phase, o.when(), step) && o.needs_fresh_pairs())
         {
             eng.evaluate(sim)?;
         }

@@ -7,6 +7,7 @@ use super::Invasion;
 use crate::error::CheckpointError;
 use crate::experiment;
 use crate::experiment::state::{self, Entry};
+use crate::experiment::until;
 use crate::rng::SplitMix64;
 use crate::run::checkpoint::In;
 use std::path::Path;
@@ -48,6 +49,15 @@ impl Invasion {
                 }
             }
         }
+        for (p, s) in self.phases.iter().zip(&self.settle) {
+            if p.until.is_some() {
+                v.push(Entry {
+                    name: format!("{}/until", p.name),
+                    version: until::STATE_VERSION,
+                    state: s.save(),
+                });
+            }
+        }
         v
     }
 
@@ -81,6 +91,12 @@ impl Invasion {
                     let e = get(&format!("{}/{}", p.name, o.name()))?;
                     o.restore(e.version, &e.state)?;
                 }
+            }
+        }
+        for (p, s) in self.phases.iter().zip(&mut self.settle) {
+            if p.until.is_some() {
+                let e = get(&format!("{}/until", p.name))?;
+                *s = until::Settling::restore(e.version, &e.state)?;
             }
         }
         Ok(())
