@@ -82,7 +82,7 @@ impl Model {
 
     /// The parameters from the unbounded variables the search moves: the first two
     /// positive (`n > 1` for van Genuchten), `Sr` in (0, 1).
-    fn from_free(self, q: [f64; 3]) -> [f64; 3] {
+    fn params_of(self, q: [f64; 3]) -> [f64; 3] {
         let sr = 1.0 / (1.0 + (-q[2]).exp());
         match self {
             Model::VanGenuchten => [q[0].exp(), 1.0 + q[1].exp(), sr],
@@ -90,8 +90,8 @@ impl Model {
         }
     }
 
-    /// The inverse of [`Self::from_free`].
-    fn to_free(self, p: [f64; 3]) -> [f64; 3] {
+    /// The inverse of [`Self::params_of`].
+    fn free_of(self, p: [f64; 3]) -> [f64; 3] {
         let sr = p[2].clamp(1e-6, 1.0 - 1e-6);
         let q2 = (sr / (1.0 - sr)).ln();
         match self {
@@ -160,8 +160,9 @@ fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
         b.swap(c, piv);
         for r in c + 1..3 {
             let f = a[r][c] / a[c][c];
-            for k in c..3 {
-                a[r][k] -= f * a[c][k];
+            let pivot = a[c];
+            for (ark, ack) in a[r].iter_mut().zip(pivot).skip(c) {
+                *ark -= f * ack;
             }
             b[r] -= f * b[c];
         }
@@ -192,10 +193,10 @@ fn normal(j: &[[f64; 3]], r: &[f64]) -> ([[f64; 3]; 3], [f64; 3]) {
 /// Levenberg-Marquardt from the free variables `q`: the best free variables and their sum
 /// of squares.
 fn descend(model: Model, mut q: [f64; 3], pts: &[(f64, f64)]) -> ([f64; 3], f64) {
-    let mut cost = rss(model, model.from_free(q), pts);
+    let mut cost = rss(model, model.params_of(q), pts);
     let mut lambda = 1e-3;
     for _ in 0..300 {
-        let (r, j) = jacobian(model, q, |v| model.from_free(v), pts);
+        let (r, j) = jacobian(model, q, |v| model.params_of(v), pts);
         let (a, g) = normal(&j, &r);
         let mut stepped = false;
         while lambda < 1e12 {
@@ -208,7 +209,7 @@ fn descend(model: Model, mut q: [f64; 3], pts: &[(f64, f64)]) -> ([f64; 3], f64)
                 continue;
             };
             let trial = [q[0] + dq[0], q[1] + dq[1], q[2] + dq[2]];
-            let c = rss(model, model.from_free(trial), pts);
+            let c = rss(model, model.params_of(trial), pts);
             if c.is_finite() && c < cost {
                 let gain = (cost - c) / cost.max(f64::MIN_POSITIVE);
                 q = trial;
@@ -248,14 +249,14 @@ pub fn fit(model: Model, pts: &[(f64, f64)]) -> Option<Fit> {
                 Model::VanGenuchten => [1.0 / (f * scale), shape, sr0],
                 Model::BrooksCorey => [0.5 * f * scale, shape / 3.0, sr0],
             };
-            let (q, c) = descend(model, model.to_free(p0), pts);
+            let (q, c) = descend(model, model.free_of(p0), pts);
             if c.is_finite() && best.is_none_or(|(_, b)| c < b) {
                 best = Some((q, c));
             }
         }
     }
     let (q, cost) = best?;
-    let params = model.from_free(q);
+    let params = model.params_of(q);
     // Standard errors in the parameters themselves.
     let dof = pts.len().saturating_sub(3).max(1) as f64;
     let s2 = cost / dof;
@@ -578,17 +579,12 @@ mod tests {
             &synthetic(Model::VanGenuchten, truth, 0.01),
         )
         .unwrap();
-        for k in 0..3 {
-            let off = (f.params[k] - truth[k]).abs();
-            assert!(off < 0.05 * truth[k].max(0.1), "{k}: {:?}", f.params);
+        for (k, ((p, e), t)) in f.params.iter().zip(f.stderr).zip(truth).enumerate() {
+            let off = (p - t).abs();
+            assert!(off < 0.05 * t.max(0.1), "{k}: {:?}", f.params);
             // The truth lies within three standard errors, which are small but not zero.
-            assert!(
-                off < 3.0 * f.stderr[k] + 1e-3,
-                "{k}: {:?} ± {:?}",
-                f.params,
-                f.stderr
-            );
-            assert!(f.stderr[k] > 0.0 && f.stderr[k] < 0.1 * truth[k].max(0.1));
+            assert!(off < 3.0 * e + 1e-3, "{k}: {:?} ± {:?}", f.params, f.stderr);
+            assert!(e > 0.0 && e < 0.1 * t.max(0.1));
         }
         assert!(f.rms < 0.01);
         // Exact points fit to round-off.

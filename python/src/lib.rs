@@ -185,9 +185,9 @@ fn retention<'py>(
     let model = |f: &Option<Fit>, names: [&str; 3]| -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(f) = f else { return Ok(None) };
         let d = PyDict::new(py);
-        for k in 0..3 {
-            d.set_item(names[k], f.params[k])?;
-            d.set_item(format!("{}_err", names[k]), f.stderr[k])?;
+        for ((name, v), e) in names.iter().zip(f.params).zip(f.stderr) {
+            d.set_item(*name, v)?;
+            d.set_item(format!("{name}_err"), e)?;
         }
         d.set_item("rms", f.rms)?;
         Ok(Some(d))

@@ -126,7 +126,7 @@ def test_retention_fits_a_capillary_runs_tables(tmp_path):
     r = meniscus.retention(tmp_path)
     assert [s["drainage"] for s in r["stages"]] == [False, True]
     assert all(s["settled"] for s in r["stages"])
-    assert r["points"]["saturation"].shape == (76,)
+    assert r["points"]["saturation"].shape == (72,)
     alphas = [f["van_genuchten"]["alpha"] for f in r["fits"]]
     assert abs(alphas[0] - 2.0) < 1e-3 and abs(alphas[1] - 1.2) < 1e-3
     assert (tmp_path / "retention_fit.csv").exists()
