@@ -61,9 +61,9 @@ hydrostatic_slope,pressure_at_meniscus,capillary_pressure";
 /// A bin counts as full above this fill.
 const FULL: f64 = 0.9;
 /// The filled length stops at the first bin below this fill.
-const EMPTY: f64 = 0.1;
+pub const EMPTY: f64 = 0.1;
 /// The fit keeps this far from the pool's end and from the meniscus: a kernel range.
-const MARGIN: f64 = 1.0;
+pub const MARGIN: f64 = 1.0;
 
 /// The liquid's pressure and the meniscus's capillary pressure.
 #[derive(Clone, Debug, PartialEq)]
