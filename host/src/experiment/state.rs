@@ -1,8 +1,8 @@
 //! The named, versioned state of an experiment's pieces in a checkpoint (the protocol's
 //! bytes of [`crate::run::checkpoint`], format 6 on): a magic line, then JSON, a list of
-//! `{ name, version, state }` looked up by name, not by position, so a piece added or
-//! removed leaves the others readable and a piece's state of a version this build does not
-//! read is refused with its name and version.
+//! `{ name, version, state }` looked up by name, not by position. A piece's state of a
+//! version this build does not read is refused with its name and version, and so is a piece
+//! the checkpoint lacks or holds beyond what the scenario has, with its name.
 
 use serde::{Deserialize, Serialize};
 

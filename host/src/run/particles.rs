@@ -9,13 +9,14 @@
 //!    their cadence.
 //!
 //! The protocol's checkpointed state is the activity of each wall (the mask the next step's
-//! wall changes are detected against).
+//! wall changes are detected against), by name (`walls`, [`crate::experiment::state`]).
 
 use super::{Next, Protocol};
 use crate::error::{CheckpointError, Fault, HostError};
+use crate::experiment::state::{self, Entry};
 use crate::observe;
 use crate::output::Outputs;
-use crate::run::checkpoint::{In, Out};
+use crate::run::checkpoint::In;
 use crate::run::engine::Engine;
 use crate::run::state::{apply_walls, wall_mask, State};
 use crate::scenario::check::{DtRule, End, Experiment, OutputPlan, WallDef};
@@ -29,15 +30,29 @@ const RELAX: usize = 0;
 pub const RUN_PHASE: u32 = 1;
 const PHASES: &[&str] = &["relax", "run"];
 
+/// The version of the particle run's `walls` state.
+const WALLS_VERSION: u32 = 1;
+
 /// The protocol state of a particle run whose walls have activity `mask` (what
-/// [`Protocol::save`] writes).
+/// [`Protocol::save`] writes): the named state ([`crate::experiment::state`]) of one piece,
+/// `walls`.
 pub fn protocol_state(mask: &[bool]) -> Vec<u8> {
-    let mut o = Out::default();
-    o.u32(mask.len() as u32);
-    for &m in mask {
-        o.u8(u8::from(m));
-    }
-    o.0
+    state::write(&[Entry {
+        name: "walls".into(),
+        version: WALLS_VERSION,
+        state: serde_json::json!(mask),
+    }])
+}
+
+/// The wall mask of an older build's state by position: a count, then a byte per wall.
+fn legacy_mask(bytes: &[u8], path: &Path) -> Result<Vec<bool>, CheckpointError> {
+    let mut r = In::new(bytes, path);
+    let n = r.u32("wall mask")? as usize;
+    let mask = (0..n)
+        .map(|_| r.bool("wall mask"))
+        .collect::<Result<_, _>>()?;
+    r.finish("particle protocol state")?;
+    Ok(mask)
 }
 
 /// A checked particle scenario, run by the driver.
@@ -297,18 +312,34 @@ impl Protocol for Particles {
     }
 
     fn restore(&mut self, bytes: &[u8], path: &Path) -> Result<(), CheckpointError> {
-        let mut r = In::new(bytes, path);
-        let n = r.u32("wall mask")? as usize;
-        if n != self.exp.walls.len() {
-            return Err(r.bad(format!(
-                "{n} walls in the checkpoint, {} in its scenario",
+        let bad = |what: String| CheckpointError::Malformed {
+            path: path.to_path_buf(),
+            what: format!("the particle run's state: {what}"),
+        };
+        let mask: Vec<bool> = match state::read(bytes) {
+            None => legacy_mask(bytes, path)?,
+            Some(entries) => {
+                let entries = entries.map_err(bad)?;
+                if let Some(e) = entries.iter().find(|e| e.name != "walls") {
+                    return Err(bad(format!(
+                        "it holds the state of `{}`, which a particle run does not have",
+                        e.name
+                    )));
+                }
+                let e = state::find(&entries, "walls")
+                    .ok_or_else(|| bad("no state named `walls`".into()))?;
+                crate::ops::read_state("walls", e.version, WALLS_VERSION, &e.state).map_err(bad)?
+            }
+        };
+        if mask.len() != self.exp.walls.len() {
+            return Err(bad(format!(
+                "{} walls in the checkpoint, {} in its scenario",
+                mask.len(),
                 self.exp.walls.len()
             )));
         }
-        self.mask = (0..n)
-            .map(|_| r.bool("wall mask"))
-            .collect::<Result<_, _>>()?;
-        r.finish("particle protocol state")
+        self.mask = mask;
+        Ok(())
     }
 
     fn resume_files(&mut self, _dir: &Path, phase: usize, step: u64) -> Result<(), HostError> {
@@ -318,5 +349,70 @@ impl Protocol for Particles {
             self.cut = Some(step);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::checkpoint::Out;
+    use crate::scenario::{builtin, ScenarioFile};
+
+    fn drop_prolate() -> Particles {
+        let text = builtin::text("drop-prolate").unwrap();
+        match ScenarioFile::from_toml(text).unwrap() {
+            ScenarioFile::Particles(s) => Particles::new(s.validate().unwrap()),
+            ScenarioFile::Invasion(_) => unreachable!("drop-prolate is a particle scenario"),
+        }
+    }
+
+    /// The walls' activity survives a save and a restore by name; an older build's state by
+    /// position is still read; a piece the particle run does not have, a missing one, one of
+    /// another version or another count of walls is an error naming it.
+    #[test]
+    fn wall_state_round_trips_by_name() {
+        let mut p = drop_prolate();
+        let walls = p.exp.walls.len();
+        assert!(walls >= 2, "drop-prolate has its walls");
+        let mask: Vec<bool> = (0..walls).map(|k| k % 2 == 0).collect();
+        let path = Path::new("x");
+        p.restore(&protocol_state(&mask), path).unwrap();
+        assert_eq!(p.mask, mask);
+        assert_eq!(p.save(), protocol_state(&mask));
+
+        let mut old = Out::default();
+        old.u32(walls as u32);
+        for &m in &mask {
+            old.u8(u8::from(!m));
+        }
+        p.restore(&old.0, path).unwrap();
+        assert!(p.mask.iter().zip(&mask).all(|(a, b)| a != b));
+
+        let err = |entries: Vec<Entry>| {
+            drop_prolate()
+                .restore(&state::write(&entries), path)
+                .unwrap_err()
+                .to_string()
+        };
+        let walls_entry = |version: u32, n: usize| Entry {
+            name: "walls".into(),
+            version,
+            state: serde_json::json!(vec![false; n]),
+        };
+        let e = err(vec![
+            walls_entry(1, walls),
+            Entry {
+                name: "run/pool".into(),
+                version: 1,
+                state: serde_json::json!(0),
+            },
+        ]);
+        assert!(e.contains("the state of `run/pool`"), "{e}");
+        let e = err(vec![]);
+        assert!(e.contains("no state named `walls`"), "{e}");
+        let e = err(vec![walls_entry(2, walls)]);
+        assert!(e.contains("`walls` state of version 2"), "{e}");
+        let e = err(vec![walls_entry(1, walls + 1)]);
+        assert!(e.contains("walls in the checkpoint"), "{e}");
     }
 }

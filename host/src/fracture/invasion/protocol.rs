@@ -779,8 +779,8 @@ mod tests {
     }
 
     /// The protocol's state survives a save and a restore by name; a truncated one, a
-    /// missing piece or a piece of a version this build does not read is an error naming
-    /// it, not a panic; an older build's state by position is still read.
+    /// missing piece, one nothing of the scenario owns or a piece of a version this build
+    /// does not read is an error naming it, not a panic; an older build's state by position is still read.
     #[test]
     fn protocol_state_round_trips() {
         use rand_core::RngCore;
@@ -828,6 +828,17 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("no state named `setup`"), "{err}");
+        let mut more = p.entries();
+        more.push(Entry {
+            name: "invade/skimmer".into(),
+            version: 1,
+            state: serde_json::json!(0),
+        });
+        let err = q
+            .restore(&state::write(&more), Path::new("x"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("the state of `invade/skimmer`"), "{err}");
         // Format 5: the generator, ten counters, an empty snapshot list.
         let mut old = crate::run::checkpoint::Out::default();
         for v in [11u64, 335, 335, 2724, 4000, 4, 1, 0, 2, 3, 3100, 0] {

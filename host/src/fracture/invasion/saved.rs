@@ -61,8 +61,27 @@ impl Invasion {
         v
     }
 
-    /// Restores the entries of [`Invasion::entries`]: what is wrong, if anything.
+    /// Restores the entries of [`Invasion::entries`]: what is wrong, if anything. An entry
+    /// that nothing of this scenario owns is an error too: it is the state of an operator or
+    /// observer that the checkpoint's run had and this one does not (another scenario file,
+    /// or its phases edited), which would otherwise be dropped without a word.
     pub(super) fn restore_entries(&mut self, entries: &[Entry]) -> Result<(), String> {
+        let owned = self.entries();
+        if let Some(e) = entries
+            .iter()
+            .find(|e| !owned.iter().any(|o| o.name == e.name))
+        {
+            return Err(format!(
+                "the checkpoint holds the state of `{}`, which no operator, observer or phase \
+                 of this scenario owns: resume with the scenario file the run was started with",
+                e.name
+            ));
+        }
+        self.restore_known(entries)
+    }
+
+    /// Restores the entries this scenario owns from `entries`, each looked up by name.
+    fn restore_known(&mut self, entries: &[Entry]) -> Result<(), String> {
         let get = |name: &str| {
             state::find(entries, name).ok_or_else(|| format!("no state named `{name}`"))
         };
@@ -167,6 +186,8 @@ impl Invasion {
                 serde_json::json!({ "mobile0": mobile0, "max_particles": max_particles }),
             ),
         ];
-        self.restore_entries(&entries).map_err(|what| r.bad(what))
+        // An older build kept counters that the built-in phases' operators may no longer all
+        // own: those are left out, not refused.
+        self.restore_known(&entries).map_err(|what| r.bad(what))
     }
 }
