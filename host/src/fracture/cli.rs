@@ -56,6 +56,11 @@ pub struct FractureArgs {
     /// How the measured map's edges across the flow are made periodic.
     #[arg(long, value_enum, default_value_t = EdgesArg::Mirror)]
     pub edges: EdgesArg,
+    /// Heights `Z` of a layered two-fluid split (`invasion.resident.below`): prints the
+    /// share of the local cubic law's flux below each, the stratified relative
+    /// permeabilities of two fluids of equal viscosity.
+    #[arg(long, num_args = 1.., value_name = "Z", allow_negative_numbers = true)]
+    pub below: Vec<f64>,
     /// Write into `--out` even if it holds files that `meniscus fracture` did not write
     /// (the files of the same names are replaced).
     #[arg(long)]
@@ -265,6 +270,16 @@ pub fn fracture(args: &FractureArgs) -> Result<()> {
             r.hydraulic_aperture.powi(2) / 12.0
         ),
         Err(e) => println!("local cubic law: {e}"),
+    }
+    for &z in &args.below {
+        match super::reynolds::stratified_share(&f, z) {
+            Ok(kr) => println!(
+                "layers split at z = {z}: the local cubic law carries {kr:.4} of its flux below \
+                 and {:.4} above (equal viscosities)",
+                1.0 - kr
+            ),
+            Err(e) => println!("layers split at z = {z}: {e}"),
+        }
     }
     if st.lower_min < 1.0 || st.upper_max > f.thickness - 1.0 {
         println!(

@@ -72,8 +72,85 @@ fn face(c1: f64, c2: f64) -> f64 {
     }
 }
 
+/// The Reynolds equation's solution on a fracture's grid: the pressure at every point (1 on
+/// the inlet column, 0 on the outlet and at closed points) and the x-faces' conductances.
+struct Solution {
+    p: Vec<f64>,
+    tx: Vec<f64>,
+    iterations: usize,
+    residual: f64,
+}
+
 /// Solves the Reynolds equation on `f`'s aperture grid (see the module docs).
 pub fn local_cubic_law(f: &Fracture) -> Result<Reynolds, ReynoldsError> {
+    let (nx, ny) = (f.lower.nx, f.lower.ny);
+    let Solution {
+        p,
+        tx,
+        iterations,
+        residual,
+    } = solve(f)?;
+    let (dx, dy) = f.spacing();
+    let idx = |i: usize, j: usize| j * nx + i;
+    // The flux through the inlet faces (per 12 η): Σ_j T_x (1 − p_1j) over dx, times dy.
+    let q: f64 = (0..ny).map(|j| tx[idx(0, j)] * (1.0 - p[idx(1, j)])).sum();
+    // Closed if the inlet's faces carry nothing beyond the solver's tolerance.
+    let open: f64 = (0..ny).map(|j| tx[idx(0, j)]).sum();
+    if q <= 1e-9 * open {
+        return Err(ReynoldsError::Closed);
+    }
+    let length = (nx - 1) as f64 * dx;
+    let width = ny as f64 * dy;
+    // q is Σ a³ Δp/dx · dy with Δp = 1 over the whole length: a_h³ = q L / W.
+    let hydraulic_aperture = (q * length / width).cbrt();
+    let n = nx * ny;
+    let mean_aperture = (0..n).map(|k| f.aperture_at(k % nx, k / nx)).sum::<f64>() / n as f64;
+    Ok(Reynolds {
+        hydraulic_aperture,
+        mean_aperture,
+        iterations,
+        residual,
+    })
+}
+
+/// The share of the local cubic law's flux that runs below the height `z`, for two fluids
+/// of equal viscosity in layers split by the plane `z` (the stratified distribution of the
+/// `relperm-slit` runs; `invasion.resident.below`). With equal viscosities the layers do not
+/// change the flow: each x-face between two grid points carries its Reynolds flux with a
+/// plane Poiseuille profile across its gap, and the share of a parabola below a fraction `s`
+/// of the gap is `3s² - 2s³`. So the lower fluid's relative permeability is
+/// `Σ q_face (3s² - 2s³) / Σ q_face` over every x-face (every cross-section carries the same
+/// total), `s = (z - bottom)/(top - bottom)` at the face (the mean of its two points),
+/// clamped to 0..1; the upper fluid's is one minus it. For parallel plates it is
+/// `3S² - 2S³` with `S` the lower layer's share of the gap.
+pub fn stratified_share(f: &Fracture, z: f64) -> Result<f64, ReynoldsError> {
+    let (nx, ny) = (f.lower.nx, f.lower.ny);
+    let Solution { p, tx, .. } = solve(f)?;
+    let idx = |i: usize, j: usize| j * nx + i;
+    let (mut total, mut below) = (0.0, 0.0);
+    for j in 0..ny {
+        for i in 0..nx - 1 {
+            let (k, m) = (idx(i, j), idx(i + 1, j));
+            let q = tx[k] * (p[k] - p[m]);
+            let lo = 0.5 * (f.lower.heights[k] + f.lower.heights[m]);
+            let hi = 0.5 * (f.upper.heights[k] + f.upper.heights[m]);
+            let s = if hi > lo {
+                ((z - lo) / (hi - lo)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            total += q;
+            below += q * s * s * (3.0 - 2.0 * s);
+        }
+    }
+    if total <= 0.0 {
+        return Err(ReynoldsError::Closed);
+    }
+    Ok(below / total)
+}
+
+/// The conjugate-gradient solve of the Reynolds equation on `f`'s grid.
+fn solve(f: &Fracture) -> Result<Solution, ReynoldsError> {
     let (nx, ny) = (f.lower.nx, f.lower.ny);
     if nx < 3 {
         return Err(ReynoldsError::TooShort(nx));
@@ -207,26 +284,15 @@ pub fn local_cubic_law(f: &Fracture) -> Result<Reynolds, ReynoldsError> {
             residual,
         });
     }
-    // The flux through the inlet faces (per 12 η): Σ_j T_x (1 − p_1j) over dx, times dy.
-    let q: f64 = (0..ny)
-        .map(|j| {
-            let p1 = if free(idx(1, j)) { p[idx(1, j)] } else { 0.0 };
-            tx[idx(0, j)] * (1.0 - p1)
-        })
-        .sum();
-    // Closed if the inlet's faces carry nothing beyond the solver's tolerance.
-    let open: f64 = (0..ny).map(|j| tx[idx(0, j)]).sum();
-    if q <= 1e-9 * open {
-        return Err(ReynoldsError::Closed);
+    // The columns' own values: the inlet at 1, the outlet and closed points at 0.
+    for (k, v) in p.iter_mut().enumerate() {
+        if !free(k) {
+            *v = if k % nx == 0 { 1.0 } else { 0.0 };
+        }
     }
-    let length = (nx - 1) as f64 * dx;
-    let width = ny as f64 * dy;
-    // q is Σ a³ Δp/dx · dy with Δp = 1 over the whole length: a_h³ = q L / W.
-    let hydraulic_aperture = (q * length / width).cbrt();
-    let mean_aperture = (0..n).map(|k| f.aperture_at(k % nx, k / nx)).sum::<f64>() / n as f64;
-    Ok(Reynolds {
-        hydraulic_aperture,
-        mean_aperture,
+    Ok(Solution {
+        p,
+        tx,
         iterations,
         residual,
     })
@@ -313,5 +379,32 @@ mod tests {
             r.hydraulic_aperture < r.mean_aperture && r.hydraulic_aperture > 0.3 * r.mean_aperture,
             "{r:?}"
         );
+    }
+
+    /// Between plates the layered share is the two-layer Poiseuille share `3S² - 2S³`
+    /// exactly; on a rough fracture it runs from 0 below the lower wall to 1 above the upper
+    /// one, rising with the split.
+    #[test]
+    fn layered_shares_are_two_layer_poiseuille_between_plates_and_rise_on_rough_walls() {
+        let f = slit();
+        let (lo, hi) = (f.lower.heights[0], f.upper.heights[0]);
+        for s in [0.0, 0.25, 0.5, 0.8, 1.0] {
+            let kr = stratified_share(&f, lo + s * (hi - lo)).unwrap();
+            let want = 3.0 * s * s - 2.0 * s * s * s;
+            assert!((kr - want).abs() < 1e-9, "S {s}: {kr} against {want}");
+        }
+        let s = InvasionScenario::from_toml(builtin::text("pc-rough").unwrap()).unwrap();
+        let f = Fracture::new(&s.invasion.fracture).unwrap();
+        let st = f.stats();
+        assert_eq!(stratified_share(&f, st.lower_min - 0.1).unwrap(), 0.0);
+        assert_eq!(stratified_share(&f, st.upper_max + 0.1).unwrap(), 1.0);
+        let zs: Vec<f64> = (0..=20)
+            .map(|k| st.lower_min + (st.upper_max - st.lower_min) * k as f64 / 20.0)
+            .collect();
+        let kr: Vec<f64> = zs
+            .iter()
+            .map(|&z| stratified_share(&f, z).unwrap())
+            .collect();
+        assert!(kr.windows(2).all(|w| w[1] >= w[0]), "{kr:?}");
     }
 }
