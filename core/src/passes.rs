@@ -17,6 +17,12 @@
 //!   so the usual loop carries no branch for it.
 //! * [`drift`] and [`kick`]: velocity Verlet \[14\]-\[15\].
 //!
+//! The two pair passes share one traversal (`pair_block`): the block's particles in cell
+//! order, each one's forward partners from the pair list or the cells' spans, handed to the
+//! pass's `PairVisit` (its per-particle state, the terms of each group of hits, the
+//! particle's own share at the end). The density pass writes the hit masks the force pass
+//! reads back.
+//!
 //! **How `a(t+Δt)` treats viscosity.** [`drift`] stores the predicted velocity
 //! `v* = v(t) + Δt a(t)`; [`forces_block`] evaluates the viscous term of `a(t+Δt)` with `v*`
 //! (pressure and pairwise terms need only positions). The update is then
@@ -100,10 +106,146 @@ fn cell_search<'p>(
     (m, simd::plan(lanes, &spans[..m], n, plan))
 }
 
+/// How a pair pass uses the hit masks of [`simd::Marks`]: the density pass writes them, the
+/// force pass reads them back over the same grid and positions.
+#[derive(Clone, Copy)]
+enum MarkUse<'m, 's, 'a> {
+    /// Written into the bytes of [`MarksOut`].
+    Write(&'m MarksOut<'s, 'a>),
+    /// Read from these bytes, this many per particle.
+    Read(&'m [u8], usize),
+}
+
+impl MarkUse<'_, '_, '_> {
+    fn per(&self) -> usize {
+        match self {
+            MarkUse::Write(m) => m.per,
+            MarkUse::Read(_, per) => *per,
+        }
+    }
+}
+
+/// What a pair pass does with the partners [`pair_block`] finds for each particle `i`, in
+/// the order of the search: `begin` makes `i`'s own running state, `partners` takes each
+/// group of hits (forward partners within `3h`, each pair once), `end` adds `i`'s share.
+trait PairVisit {
+    /// Particle `i`'s state over its partners.
+    type Own;
+    fn begin(&mut self, i: usize) -> Self::Own;
+    fn partners(&mut self, own: &mut Self::Own, hits: &Hits);
+    fn end(&mut self, i: usize, own: Self::Own);
+}
+
+/// The one traversal of both pair passes: the particles of block `(outer, middle)` in cell
+/// order, each one's forward partners from the pair list when there is one, else from the
+/// cells' forward spans (with the density pass's hit masks written or read, `marks`), handed
+/// to `visit`.
+#[allow(unsafe_code)]
+#[inline(always)]
+fn pair_block<V: PairVisit>(
+    lanes: Lanes,
+    grid: &GridView<'_>,
+    pos: &[DVec3],
+    block: (usize, usize),
+    list: Option<&PairList<'_>>,
+    marks: MarkUse<'_, '_, '_>,
+    visit: &mut V,
+) {
+    let n = pos.len();
+    let mut spans = [EMPTY_SPAN; MAX_RANGES];
+    let mut hits = Hits::default();
+    let mut plan = Plan::default();
+    grid.for_each_run_in_block(block.0, block.1, |run| {
+        let mut cursor = MarkCursor::new(grid, &run, marks.per());
+        for c in run {
+            let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
+            if c0 == c1 {
+                continue;
+            }
+            let (m, plan) = cell_search(lanes, grid, c, list.is_some(), n, &mut spans, &mut plan);
+            for i in c0..c1 {
+                let mut own = visit.begin(i);
+                let mut flush = |hits: &Hits| visit.partners(&mut own, hits);
+                if let Some(list) = list {
+                    list.gather(i, pos[i], pos, grid.spec.support2(), &mut hits, &mut flush);
+                } else {
+                    let bytes = cursor.take(simd::mark_bytes(plan, &spans[..m], i + 1, n));
+                    let out = match (bytes, marks) {
+                        // SAFETY: the run's bytes belong to this block alone (its particles'
+                        // share, `MarkCursor`), and the cursor hands each byte out once.
+                        (Some(r), MarkUse::Write(w)) => Marks::Write(unsafe { w.bytes.slice(r) }),
+                        (Some(r), MarkUse::Read(b, _)) => Marks::Read(&b[r]),
+                        (None, _) => Marks::None,
+                    };
+                    simd::gather_spans(
+                        lanes,
+                        grid,
+                        pos[i],
+                        &spans[..m],
+                        plan,
+                        out,
+                        i + 1,
+                        pos,
+                        &mut hits,
+                        &mut flush,
+                    );
+                }
+                visit.end(i, own);
+            }
+        }
+    });
+}
+
+/// The density pass's part of [`pair_block`] \[9\].
+struct DensityVisit<'v, 'a> {
+    phys: &'v Physics,
+    kind: &'v [u8],
+    rho: &'v Shared<'a, f64>,
+    terms: DensityTerms,
+}
+
+impl PairVisit for DensityVisit<'_, '_> {
+    /// `m_i` and the lanes of `Σ_j m_j W_ij`.
+    type Own = (f64, [f64; 4]);
+
+    #[inline(always)]
+    fn begin(&mut self, i: usize) -> Self::Own {
+        (self.phys.kinds.mass(self.kind[i]), [0.0; 4])
+    }
+
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    fn partners(&mut self, (m_i, sums): &mut Self::Own, hits: &Hits) {
+        // SAFETY: the scans over `pos` leave indices into `pos`, and `kind` is as long
+        // (checked by `density_block`).
+        unsafe {
+            simd::density_terms(
+                self.phys.lanes,
+                self.phys,
+                self.kind,
+                hits,
+                &mut self.terms,
+                sums,
+            )
+        };
+        for k in 0..hits.len {
+            // SAFETY: j is in this block or a neighbour that no other block of this color
+            // touches (`Blocks`).
+            unsafe { *self.rho.get(hits.j[k] as usize) += *m_i * self.terms.w[k] };
+        }
+    }
+
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    fn end(&mut self, i: usize, (_, sums): Self::Own) {
+        // SAFETY: i is in this block.
+        unsafe { *self.rho.get(i) += simd::total(&sums) };
+    }
+}
+
 /// The pairs of block `(outer, middle)` in the density sum \[9\]: `ρ_i += m_j W_ij` and
 /// `ρ_j += m_i W_ij`, each pair once. Run only blocks of one [`crate::grid::Blocks`] color at
 /// a time: they write to disjoint particles.
-#[allow(unsafe_code)]
 #[allow(clippy::too_many_arguments)]
 pub fn density_block(
     phys: &Physics,
@@ -119,74 +261,14 @@ pub fn density_block(
         kind.len() >= pos.len(),
         "density_block: a kind per particle"
     );
-    let kinds = &phys.kinds;
-    let n = pos.len();
-    let mut spans = [EMPTY_SPAN; MAX_RANGES];
-    let mut hits = Hits::default();
-    let mut terms = DensityTerms::default();
-    let mut plan = Plan::default();
-    grid.for_each_run_in_block(block.0, block.1, |run| {
-        let mut cursor = MarkCursor::new(grid, &run, marks.per);
-        for c in run {
-            let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
-            if c0 == c1 {
-                continue;
-            }
-            let (m, plan) = cell_search(
-                phys.lanes,
-                grid,
-                c,
-                list.is_some(),
-                n,
-                &mut spans,
-                &mut plan,
-            );
-            for i in c0..c1 {
-                let m_i = kinds.mass(kind[i]);
-                let mut sums = [0.0; 4];
-                let mut add = |hits: &Hits| {
-                    // SAFETY: the scans over `pos` leave indices into `pos`, and `kind` is as
-                    // long.
-                    unsafe {
-                        simd::density_terms(phys.lanes, phys, kind, hits, &mut terms, &mut sums)
-                    };
-                    for k in 0..hits.len {
-                        // SAFETY: j is in this block or a neighbour that no other block of this
-                        // color touches (`Blocks`).
-                        unsafe { *rho.get(hits.j[k] as usize) += m_i * terms.w[k] };
-                    }
-                };
-                if let Some(list) = list {
-                    list.gather(i, pos[i], pos, grid.spec.support2(), &mut hits, &mut add);
-                    // SAFETY: as above; i is in this block.
-                    unsafe { *rho.get(i) += simd::total(&sums) };
-                    continue;
-                }
-                let out = match cursor.take(simd::mark_bytes(plan, &spans[..m], i + 1, n)) {
-                    // SAFETY: the run's bytes belong to this block alone (its particles'
-                    // share, `MarkCursor`), and the cursor hands each byte out once.
-                    Some(r) => Marks::Write(unsafe { marks.bytes.slice(r) }),
-                    None => Marks::None,
-                };
-                let (lanes, x) = (phys.lanes, pos[i]);
-                let spans = &spans[..m];
-                simd::gather_spans(
-                    lanes,
-                    grid,
-                    x,
-                    spans,
-                    plan,
-                    out,
-                    i + 1,
-                    pos,
-                    &mut hits,
-                    &mut add,
-                );
-                // SAFETY: as above; i is in this block.
-                unsafe { *rho.get(i) += simd::total(&sums) };
-            }
-        }
-    });
+    let mut visit = DensityVisit {
+        phys,
+        kind,
+        rho,
+        terms: DensityTerms::default(),
+    };
+    let marks = MarkUse::Write(marks);
+    pair_block(phys.lanes, grid, pos, block, list, marks, &mut visit);
 }
 
 /// Where the density pass keeps its hit masks for the force pass ([`simd::Marks`]): `per`
@@ -302,7 +384,6 @@ fn morris_beta(d_i: f64, d_j: f64, beta_max: f64) -> f64 {
 /// * the pairwise force \[11\]: `s_ij cos(1.5 π r / 3h) e_ij`, divided by each one's mass.
 ///
 /// Pairs of two immobile particles are skipped. Run only blocks of one color at a time.
-#[allow(unsafe_code)]
 pub fn forces_block<const NO_SLIP: bool>(
     phys: &Physics,
     grid: &GridView<'_>,
@@ -320,139 +401,151 @@ pub fn forces_block<const NO_SLIP: bool>(
         !NO_SLIP || inp.wall_d.len() >= n,
         "forces_block: a wall distance per particle"
     );
-    let kinds = &phys.kinds;
-    let partners = Partners {
-        pres: inp.pres,
-        inv_rho: inp.inv_rho,
-        kind: inp.kind,
-    };
-    let mut spans = [EMPTY_SPAN; MAX_RANGES];
-    let (mut hits, mut mobile) = (Hits::default(), Hits::default());
-    let mut t = ForceTerms::default();
-    let mut plan = Plan::default();
     assert!(
         inp.marks.len() >= n * inp.marks_per,
         "forces_block: marks_per bytes of marks per particle"
     );
-    grid.for_each_run_in_block(block.0, block.1, |run| {
-        let mut cursor = MarkCursor::new(grid, &run, inp.marks_per);
-        for c in run {
-            let (c0, c1) = (grid.cell_start[c] as usize, grid.cell_start[c + 1] as usize);
-            if c0 == c1 {
+    let mut visit = ForceVisit::<NO_SLIP> {
+        phys,
+        inp,
+        partners: Partners {
+            pres: inp.pres,
+            inv_rho: inp.inv_rho,
+            kind: inp.kind,
+        },
+        acc,
+        mobile: Hits::default(),
+        t: ForceTerms::default(),
+    };
+    let marks = MarkUse::Read(inp.marks, inp.marks_per);
+    pair_block(phys.lanes, grid, inp.pos, block, list, marks, &mut visit);
+}
+
+/// The force pass's part of [`pair_block`] \[8\], \[11\]-\[13\].
+struct ForceVisit<'v, 'a, const NO_SLIP: bool> {
+    phys: &'v Physics,
+    inp: &'v ForceInputs<'v>,
+    partners: Partners<'v>,
+    acc: &'v Shared<'a, DVec3>,
+    /// The mobile ones of an immobile particle's hits.
+    mobile: Hits,
+    t: ForceTerms,
+}
+
+/// Particle `i`'s side of its pairs in the force pass, and the lanes of its acceleration.
+struct ForceOwn {
+    side: Side,
+    mobile: bool,
+    v: DVec3,
+    /// Its wall distance (with `NO_SLIP`).
+    d: f64,
+    sums: [[f64; 4]; 3],
+}
+
+impl<const NO_SLIP: bool> PairVisit for ForceVisit<'_, '_, NO_SLIP> {
+    type Own = ForceOwn;
+
+    #[inline(always)]
+    fn begin(&mut self, i: usize) -> ForceOwn {
+        let (kinds, inp) = (&self.phys.kinds, self.inp);
+        let ki = inp.kind[i];
+        let inv_rho_i = inp.inv_rho[i];
+        ForceOwn {
+            side: Side {
+                kind: ki,
+                m: kinds.mass(ki),
+                inv_m: kinds.inv_mass(ki),
+                p_over_rho2: inp.pres[i] * inv_rho_i * inv_rho_i,
+                inv_rho: inv_rho_i,
+                eta: kinds.viscosity(ki),
+            },
+            mobile: kinds.mobile(ki),
+            v: inp.vel[i],
+            d: if NO_SLIP { inp.wall_d[i] } else { 0.0 },
+            sums: [[0.0; 4]; 3],
+        }
+    }
+
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    fn partners(&mut self, own: &mut ForceOwn, hits: &Hits) {
+        let ForceVisit {
+            phys,
+            inp,
+            partners,
+            acc,
+            mobile,
+            t,
+        } = self;
+        let (kinds, mob_i, v_i, d_i) = (&phys.kinds, own.mobile, own.v, own.d);
+        // An immobile particle keeps only its mobile partners: pairs of two immobile
+        // particles would add to immobile particles only, which `forces_finish` sets to zero
+        // (in the walls of a fracture, most pairs).
+        let hits = if mob_i {
+            hits
+        } else {
+            mobile.keep_from(hits, |j| kinds.mobile(inp.kind[j]));
+            &*mobile
+        };
+        // SAFETY: the scans over `pos` leave indices into `pos`, and the partner arrays are
+        // as long (checked by `forces_block`).
+        unsafe { simd::force_terms(phys.lanes, phys, &own.side, partners, hits, t) };
+        if !NO_SLIP {
+            // SAFETY: as above.
+            unsafe {
+                let (lanes, vel) = (phys.lanes, inp.vel);
+                simd::pair_accelerations(lanes, hits, t, v_i, vel, &mut own.sums)
+            };
+            for k in 0..hits.len {
+                let a_j = DVec3::new(t.a_j[0][k], t.a_j[1][k], t.a_j[2][k]);
+                // SAFETY: j is in this block or a neighbour that no other block of this color
+                // touches (`Blocks`).
+                unsafe { *acc.get(hits.j[k] as usize) += a_j };
+            }
+            return;
+        }
+        for k in 0..hits.len {
+            let (j, d) = (hits.j[k] as usize, hits.d(k));
+            let mob_j = kinds.mobile(inp.kind[j]);
+            if !(mob_i || mob_j) {
                 continue;
             }
-            let (m, plan) = cell_search(
-                phys.lanes,
-                grid,
-                c,
-                list.is_some(),
-                n,
-                &mut spans,
-                &mut plan,
-            );
-            for i in c0..c1 {
-                let ki = inp.kind[i];
-                let mob_i = kinds.mobile(ki);
-                let inv_rho_i = inp.inv_rho[i];
-                let side = Side {
-                    kind: ki,
-                    m: kinds.mass(ki),
-                    inv_m: kinds.inv_mass(ki),
-                    p_over_rho2: inp.pres[i] * inv_rho_i * inv_rho_i,
-                    inv_rho: inv_rho_i,
-                    eta: kinds.viscosity(ki),
-                };
-                let v_i = inp.vel[i];
-                let d_i = if NO_SLIP { inp.wall_d[i] } else { 0.0 };
-                let mut sums = [[0.0; 4]; 3];
-                let mut add = |hits: &Hits| {
-                    // An immobile particle keeps only its mobile partners: pairs of two immobile
-                    // particles would add to immobile particles only, which `forces_finish` sets to
-                    // zero (in the walls of a fracture, most pairs).
-                    let hits = if mob_i {
-                        hits
-                    } else {
-                        mobile.keep_from(hits, |j| kinds.mobile(inp.kind[j]));
-                        &mobile
-                    };
-                    // SAFETY: the scans over `pos` leave indices into `pos`, and the partner
-                    // arrays are as long (checked above).
-                    unsafe { simd::force_terms(phys.lanes, phys, &side, &partners, hits, &mut t) };
-                    if !NO_SLIP {
-                        // SAFETY: as above.
-                        unsafe {
-                            let (lanes, vel) = (phys.lanes, inp.vel);
-                            simd::pair_accelerations(lanes, hits, &mut t, v_i, vel, &mut sums)
-                        };
-                        for k in 0..hits.len {
-                            let a_j = DVec3::new(t.a_j[0][k], t.a_j[1][k], t.a_j[2][k]);
-                            // SAFETY: j is in this block or a neighbour that no other block of
-                            // this color touches (`Blocks`).
-                            unsafe { *acc.get(hits.j[k] as usize) += a_j };
-                        }
-                        return;
-                    }
-                    for k in 0..hits.len {
-                        let (j, d) = (hits.j[k] as usize, hits.d(k));
-                        let mob_j = kinds.mobile(inp.kind[j]);
-                        if !(mob_i || mob_j) {
-                            continue;
-                        }
-                        let mut a = DVec3::ZERO;
-                        if !(mob_i && mob_j) {
-                            if mob_i {
-                                let beta = morris_beta(d_i, inp.wall_d[j], phys.beta_max);
-                                a = (t.ci_v[k] * beta) * v_i + t.ci_d[k] * d;
-                            } else {
-                                let beta = morris_beta(inp.wall_d[j], d_i, phys.beta_max);
-                                let a_j = (t.cj_v[k] * beta) * inp.vel[j] + t.cj_d[k] * d;
-                                // SAFETY: j is in this block or a neighbour that no other block
-                                // of this color touches (`Blocks`).
-                                unsafe { *acc.get(j) += a_j };
-                            }
-                        } else {
-                            let v_ij = v_i - inp.vel[j];
-                            a = t.ci_v[k] * v_ij + t.ci_d[k] * d;
-                            let a_j = t.cj_d[k] * d - t.cj_v[k] * v_ij;
-                            // SAFETY: as above: j is written by no other block of this color.
-                            unsafe { *acc.get(j) += a_j };
-                        }
-                        for (axis, sum) in sums.iter_mut().enumerate() {
-                            sum[k % 4] += a[axis];
-                        }
-                    }
-                };
-                let (lanes, pos) = (phys.lanes, inp.pos);
-                if let Some(list) = list {
-                    list.gather(i, pos[i], pos, grid.spec.support2(), &mut hits, &mut add);
+            let mut a = DVec3::ZERO;
+            if !(mob_i && mob_j) {
+                if mob_i {
+                    let beta = morris_beta(d_i, inp.wall_d[j], phys.beta_max);
+                    a = (t.ci_v[k] * beta) * v_i + t.ci_d[k] * d;
                 } else {
-                    let marks = match cursor.take(simd::mark_bytes(plan, &spans[..m], i + 1, n)) {
-                        Some(r) => Marks::Read(&inp.marks[r]),
-                        None => Marks::None,
-                    };
-                    simd::gather_spans(
-                        lanes,
-                        grid,
-                        pos[i],
-                        &spans[..m],
-                        plan,
-                        marks,
-                        i + 1,
-                        pos,
-                        &mut hits,
-                        &mut add,
-                    );
+                    let beta = morris_beta(inp.wall_d[j], d_i, phys.beta_max);
+                    let a_j = (t.cj_v[k] * beta) * inp.vel[j] + t.cj_d[k] * d;
+                    // SAFETY: j is in this block or a neighbour that no other block of this
+                    // color touches (`Blocks`).
+                    unsafe { *acc.get(j) += a_j };
                 }
-                let a = DVec3::new(
-                    simd::total(&sums[0]),
-                    simd::total(&sums[1]),
-                    simd::total(&sums[2]),
-                );
-                // SAFETY: as above; i is in this block.
-                unsafe { *acc.get(i) += a };
+            } else {
+                let v_ij = v_i - inp.vel[j];
+                a = t.ci_v[k] * v_ij + t.ci_d[k] * d;
+                let a_j = t.cj_d[k] * d - t.cj_v[k] * v_ij;
+                // SAFETY: as above: j is written by no other block of this color.
+                unsafe { *acc.get(j) += a_j };
+            }
+            for (axis, sum) in own.sums.iter_mut().enumerate() {
+                sum[k % 4] += a[axis];
             }
         }
-    });
+    }
+
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    fn end(&mut self, i: usize, own: ForceOwn) {
+        let a = DVec3::new(
+            simd::total(&own.sums[0]),
+            simd::total(&own.sums[1]),
+            simd::total(&own.sums[2]),
+        );
+        // SAFETY: i is in this block.
+        unsafe { *self.acc.get(i) += a };
+    }
 }
 
 /// The end of the acceleration \[8\] for particles `start..`: gravity added to mobile
