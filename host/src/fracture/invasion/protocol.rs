@@ -556,8 +556,13 @@ impl Protocol for Invasion {
         let walls = state.kind.iter().filter(|&&k| k == WALL.0).count() as u64;
         let max_particles = self.max_particles();
         // The most the pool can hold: its open volume at the fill density, with a margin.
-        let pool_room =
-            (self.site.f.volume_between(0.0, c.pool_length) * c.density * 1.6) as u64 + 1024;
+        // Periodic along the flow, the whole aperture is filled with the invader ("pool").
+        let pool_end = if c.periodic_x {
+            self.site.f.lower.lx
+        } else {
+            c.pool_length
+        };
+        let pool_room = (self.site.f.volume_between(0.0, pool_end) * c.density * 1.6) as u64 + 1024;
         let bad = [
             (
                 b.boundary != walls,
