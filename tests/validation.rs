@@ -11,6 +11,7 @@ fn out(name: &str) -> PathBuf {
 }
 
 #[test]
+#[ignore = "long: `cargo test --workspace -- --ignored`, which .ci/run runs"]
 fn contact_angle_falls_with_wetting_strength() {
     let ex = meniscus::Rayon::new(2).unwrap();
     let dir = out("contact");
@@ -29,6 +30,7 @@ fn contact_angle_falls_with_wetting_strength() {
 }
 
 #[test]
+#[ignore = "long: `cargo test --workspace -- --ignored`, which .ci/run runs"]
 fn laplace_law_holds_for_2d_drops() {
     let ex = meniscus::Rayon::new(2).unwrap();
     let dir = out("laplace");

@@ -362,6 +362,7 @@ fn memcheck(exe: &Path, args: &[&str]) -> String {
 }
 
 #[test]
+#[ignore = "long: `cargo test --workspace -- --ignored`, which .ci/run runs"]
 fn c_programs_are_clean_under_valgrind() {
     if !valgrind() {
         return cannot_run(

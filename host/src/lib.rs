@@ -62,6 +62,7 @@ pub mod memory;
 pub mod observe;
 pub mod ops;
 pub mod output;
+pub mod relperm;
 pub mod retention;
 pub mod rng;
 pub mod run;

@@ -121,6 +121,19 @@ enum Command {
         #[arg(long, default_value_t = 1.0)]
         margin: f64,
     },
+    /// Relative permeabilities of two fluids in layers: each `relperm-slit` run's fluxes
+    /// over the single-phase flux of a `permeability-slit` run of the same fracture, against
+    /// the local cubic law's layered share, with Corey fits; the points into --csv.
+    Relperm {
+        /// The single-phase run's output folder (permeability-slit).
+        single: PathBuf,
+        /// The two-fluid runs' folders (relperm-slit, each with its invasion.resident.below).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// Where the points go.
+        #[arg(long, default_value = meniscus::relperm::CSV)]
+        csv: PathBuf,
+    },
     /// Measure the speed of a full step on a periodic box of liquid.
     Bench {
         /// 2 or 3.
@@ -628,6 +641,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             settle,
             margin,
         }) => ok(retention(&dir, settle, margin)),
+        Some(Command::Relperm { single, runs, csv }) => ok(relperm(&single, &runs, &csv)),
         Some(Command::Validate {
             name,
             out,
@@ -753,6 +767,58 @@ fn check(file: &str, sets: &[String]) -> Result<()> {
         st.len(),
         exp.walls.len()
     );
+    Ok(())
+}
+
+/// `meniscus relperm SINGLE RUN...`: the points and the Corey fits, written and summarised.
+fn relperm(
+    single: &std::path::Path,
+    runs: &[PathBuf],
+    csv: &std::path::Path,
+) -> anyhow::Result<()> {
+    let c = meniscus::relperm::analyse(single, runs).map_err(anyhow::Error::msg)?;
+    say!(
+        "single-phase flux per width {:.6} ({})",
+        c.single_flux,
+        single.display()
+    );
+    for p in &c.points {
+        say!(
+            "S {:.3} (below z = {}): kr resident {:.4}, invader {:.4}, sum {:.4}; local cubic \
+             law, layered: {:.4} and {:.4}{}",
+            p.saturation,
+            p.below,
+            p.kr_resident,
+            p.kr_invader,
+            p.kr_resident + p.kr_invader,
+            p.reference,
+            1.0 - p.reference,
+            if p.viscosity_ratio == 1.0 {
+                String::new()
+            } else {
+                format!(
+                    " (for equal viscosities; this run's ratio is {})",
+                    p.viscosity_ratio
+                )
+            }
+        );
+    }
+    for (who, f) in [
+        ("resident, S^n", c.corey_resident),
+        ("invader, (1 - S)^n", c.corey_invader),
+    ] {
+        if let Some(f) = f {
+            say!(
+                "Corey {who}: n {:.3} ± {:.3} (rms {:.4})",
+                f.n,
+                f.stderr,
+                f.rms
+            );
+        }
+    }
+    std::fs::write(csv, meniscus::relperm::csv(&c))
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", csv.display()))?;
+    say!("wrote {}", csv.display());
     Ok(())
 }
 

@@ -320,7 +320,7 @@ pub struct Curve {
 }
 
 /// Reads a CSV table of numbers: its header's names and rows (`NaN` allowed).
-fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
+pub(crate) fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());

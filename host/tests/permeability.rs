@@ -74,6 +74,7 @@ fn run(fluid: f64, boundary: f64, folder: &str) -> Ended {
 }
 
 #[test]
+#[ignore = "long: `cargo test --workspace -- --ignored`, which .ci/run runs"]
 fn the_flux_between_plates_follows_the_cubic_law_and_the_paper_liquid_flows_as_a_plug() {
     // Weak pairwise forces (the built-in): a parabolic profile of uniform density. Measured
     // (docs/CURVES.md): a_h = 3.05 of the gap 3, the flux 1.053 of the cubic law; the
@@ -108,6 +109,7 @@ fn the_flux_between_plates_follows_the_cubic_law_and_the_paper_liquid_flows_as_a
 }
 
 #[test]
+#[ignore = "long: `cargo test --workspace -- --ignored`, which .ci/run runs"]
 fn two_layers_between_plates_carry_the_fluxes_of_two_layer_poiseuille_flow() {
     // relperm-slit: a resident of viscosity 4 below z = 3 (the lower half of the gap 1.5 to
     // 4.5), the invader of viscosity 1 above. Two-layer Poiseuille flow puts the resident's
@@ -145,4 +147,76 @@ fn two_layers_between_plates_carry_the_fluxes_of_two_layer_poiseuille_flow() {
         ratio > expected && ratio / expected - 1.0 < 0.20,
         "resident / invader flux {ratio} against {expected}"
     );
+}
+
+/// A shortened run of the built-in `name` with `sets` into a fresh folder `folder`.
+fn short_run(name: &str, sets: &[&str], folder: &str) -> std::path::PathBuf {
+    static NO_STOP: AtomicBool = AtomicBool::new(false);
+    let mut all: Vec<String> = vec![
+        "phases.relax.steps=200".into(),
+        "phases.flow.steps=1200".into(),
+    ];
+    all.extend(sets.iter().map(|s| s.to_string()));
+    let text = with_overrides(builtin::text(name).unwrap(), &all).unwrap();
+    let s = InvasionScenario::from_toml(&text).unwrap();
+    let dir = common::temp_dir(folder);
+    let opts = RunOptions {
+        out_dir: dir.clone(),
+        threads: 2,
+        progress: ProgressMode::Quiet,
+        stop: &NO_STOP,
+        stop_at: None,
+        force: true,
+    };
+    meniscus::fracture::invasion::run(s, &opts).unwrap();
+    dir
+}
+
+#[test]
+fn relperm_divides_by_the_single_phase_flux_and_follows_the_layered_local_cubic_law() {
+    // Two fluids of equal viscosity in layers split at mid-gap, and the same gap full of one:
+    // with equal viscosities the layers do not change the flow, from rest on, so even in
+    // the first 1200 steps of flow (t = 30, about one viscous time) each layer carries its
+    // two-layer Poiseuille share of the single-phase flux, 0.5 at S = 0.5. Measured 0.498 for
+    // the lower layer and 0.500 for the upper at S = 0.500; held within 3%, and the sum
+    // within 3% of 1. A resident flux of the invader's, or divided by the wrong
+    // single-phase flux, fails.
+    let single = short_run("permeability-slit", &[], "relperm-single");
+    let layers = short_run(
+        "relperm-slit",
+        &[
+            "invasion.resident.viscosity=1.0",
+            "invasion.resident.below=3.0",
+        ],
+        "relperm-layers",
+    );
+    let c = meniscus::relperm::analyse(&single, std::slice::from_ref(&layers)).unwrap();
+    assert_eq!(c.points.len(), 1);
+    let p = &c.points[0];
+    println!("{p:?}");
+    assert!((p.saturation - 0.5).abs() < 0.05, "{p:?}");
+    assert!((p.reference - 0.5).abs() < 0.05, "{p:?}");
+    assert_eq!(p.viscosity_ratio, 1.0);
+    assert!(
+        (p.kr_resident / p.reference - 1.0).abs() < 0.03,
+        "resident {} against {}",
+        p.kr_resident,
+        p.reference
+    );
+    assert!(
+        (p.kr_invader / (1.0 - p.reference) - 1.0).abs() < 0.03,
+        "invader {} against {}",
+        p.kr_invader,
+        1.0 - p.reference
+    );
+    assert!((p.kr_resident + p.kr_invader - 1.0).abs() < 0.03, "{p:?}");
+    let csv = meniscus::relperm::csv(&c);
+    assert_eq!(csv.lines().count(), 2, "{csv}");
+    // The runs the wrong way round, or none, are refused with what to give.
+    let e = meniscus::relperm::analyse(&layers, std::slice::from_ref(&single)).unwrap_err();
+    assert!(e.contains("a two-fluid run"), "{e}");
+    let e = meniscus::relperm::analyse(&single, &[]).unwrap_err();
+    assert!(e.contains("no two-fluid run"), "{e}");
+    let _ = std::fs::remove_dir_all(&single);
+    let _ = std::fs::remove_dir_all(&layers);
 }

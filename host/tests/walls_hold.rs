@@ -72,6 +72,7 @@ fn the_reduced_slab_holds_the_wetting_fluid() {
 }
 
 #[test]
+#[ignore = "long: `cargo test --workspace -- --ignored`, which .ci/run runs"]
 fn the_small_rough_fracture_holds_the_wetting_fluid() {
     for g in [0.01, 0.001] {
         let name = format!("small-g{}", g.to_string().replace(".", "_"));

@@ -9,7 +9,8 @@ fractures, over the same Rust code as the ``meniscus`` command.
 * :func:`validate`: the validation studies, their figures as a dict; :func:`contact_angle`:
   one sessile drop of the contact-angle study.
 * :func:`retention`: the capillary pressure-saturation curve of a ``capillary`` run
-  (``pc-rough``) with its van Genuchten and Brooks-Corey fits.
+  (``pc-rough``) with its van Genuchten and Brooks-Corey fits; :func:`relperm`: the
+  relative permeabilities of layered ``relperm-slit`` runs with Corey fits.
 * :func:`table`: a run's CSV table (``flux.csv``, ``profile.csv``, ``shape.csv``, ...) as
   numpy arrays by column: the permeability and relative-permeability curves, a drop's
   oscillation.
@@ -35,6 +36,7 @@ from ._meniscus import (
     __version__,
     contact_angle,
     fracture,
+    relperm,
     retention,
     run,
     studies,
@@ -56,6 +58,7 @@ __all__ = [
     "__version__",
     "contact_angle",
     "fracture",
+    "relperm",
     "retention",
     "run",
     "studies",

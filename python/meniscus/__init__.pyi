@@ -247,6 +247,14 @@ def retention(dir: _Path, *, settle: float = 0.01, margin: float = 1.0) -> Dict[
     ``alpha``, ``n``, ``sr`` and Brooks-Corey's ``entry``, ``lambda``, ``sr``, each with its
     ``_err``, and ``rms``)."""
 
+def relperm(single: _Path, runs: List[_Path]) -> Dict[str, Any]:
+    """Relative permeabilities of two fluids in layers as ``meniscus relperm``: each
+    ``relperm-slit`` folder's fluxes over the single-phase flux of the ``permeability-slit``
+    folder ``single``. Returns ``single_flux``, ``points`` (numpy arrays: ``saturation``,
+    ``kr_resident``, ``kr_invader``, ``below``, ``reference`` (the local cubic law's layered
+    share), ``viscosity_ratio``), ``runs`` and the Corey fits ``corey_resident`` and
+    ``corey_invader`` (``n``, ``n_err``, ``rms``, or None)."""
+
 def studies() -> List[Tuple[str, str]]:
     """The validation studies: ``(name, description)``."""
 

@@ -7,7 +7,7 @@
 //! * `Simulation`, stepped from Python with the GIL released, is [`py_sim`] over [`sim`].
 //! * `fracture()` and `Fracture` (synthetic and measured) are in [`fracture`].
 //! * `validate` and `contact_angle` run the validation studies, their figures as a dict;
-//!   `retention` fits a `capillary` run's Pc(S) curve.
+//!   `retention` fits a `capillary` run's Pc(S) curve; `relperm` reads the kr of layered runs.
 //! * The host's errors become the exceptions of `meniscus/_errors.py` in [`errors`].
 
 mod convert;
@@ -208,6 +208,51 @@ fn retention<'py>(
     Ok(d)
 }
 
+/// Relative permeabilities of two fluids in layers, as ``meniscus relperm SINGLE RUN...``:
+/// each ``relperm-slit`` run folder's fluxes over the single-phase flux of the
+/// ``permeability-slit`` folder ``single`` of the same fracture. Returns ``{"single_flux",
+/// "points": {"saturation", "kr_resident", "kr_invader", "below", "reference",
+/// "viscosity_ratio"} (numpy arrays, in increasing saturation), "runs": [folder, ...],
+/// "corey_resident", "corey_invader": {"n", "n_err", "rms"} or None}``; ``reference`` is
+/// the local cubic law's layered share below ``below`` (the resident's; the invader's is one
+/// minus it).
+#[pyfunction]
+fn relperm<'py>(
+    py: Python<'py>,
+    single: PathBuf,
+    runs: Vec<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use meniscus::relperm::{analyse, Corey, Point};
+    use numpy::IntoPyArray;
+    let c = errors::guard(py, || {
+        analyse(&single, &runs).map_err(|m| errors::input(py, m))
+    })?;
+    let col = |f: &dyn Fn(&Point) -> f64| -> Vec<f64> { c.points.iter().map(f).collect() };
+    let points = PyDict::new(py);
+    points.set_item("saturation", col(&|p| p.saturation).into_pyarray(py))?;
+    points.set_item("kr_resident", col(&|p| p.kr_resident).into_pyarray(py))?;
+    points.set_item("kr_invader", col(&|p| p.kr_invader).into_pyarray(py))?;
+    points.set_item("below", col(&|p| p.below).into_pyarray(py))?;
+    points.set_item("reference", col(&|p| p.reference).into_pyarray(py))?;
+    points.set_item("viscosity_ratio", col(&|p| p.viscosity_ratio).into_pyarray(py))?;
+    let corey = |f: Option<Corey>| -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(f) = f else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("n", f.n)?;
+        d.set_item("n_err", f.stderr)?;
+        d.set_item("rms", f.rms)?;
+        Ok(Some(d))
+    };
+    let d = PyDict::new(py);
+    d.set_item("single_flux", c.single_flux)?;
+    d.set_item("points", points)?;
+    let names: Vec<String> = c.points.iter().map(|p| p.run.display().to_string()).collect();
+    d.set_item("runs", names)?;
+    d.set_item("corey_resident", corey(c.corey_resident)?)?;
+    d.set_item("corey_invader", corey(c.corey_invader)?)?;
+    Ok(d)
+}
+
 /// The names and one-line descriptions of the validation studies.
 #[pyfunction]
 fn studies() -> Vec<(&'static str, &'static str)> {
@@ -231,6 +276,7 @@ fn _meniscus(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(studies, m)?)?;
     m.add_function(wrap_pyfunction!(contact_angle, m)?)?;
     m.add_function(wrap_pyfunction!(retention, m)?)?;
+    m.add_function(wrap_pyfunction!(relperm, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

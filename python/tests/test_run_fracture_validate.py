@@ -136,3 +136,28 @@ def test_retention_fits_a_capillary_runs_tables(tmp_path):
         meniscus.retention(tmp_path / "nothing")
     with pytest.raises(meniscus.InputError, match="settle"):
         meniscus.retention(tmp_path, settle=-1.0)
+
+
+def test_relperm_reads_layered_runs(tmp_path):
+    # The plates of permeability-slit full of one fluid, and split at mid-gap into two of
+    # equal viscosity: each layer carries its share of the single-phase flux, 0.5 at S = 0.5
+    # (two-layer Poiseuille flow), already in the first steps of flow from rest.
+    def short(name):
+        s = meniscus.Scenario.builtin(name)
+        s.set("phases.relax.steps", 100).set("phases.flow.steps", 600)
+        return s
+
+    single = tmp_path / "single"
+    meniscus.run(short("permeability-slit"), out=single, threads=1)
+    layers = tmp_path / "layers"
+    two = short("relperm-slit").set("invasion.resident.viscosity", 1.0)
+    meniscus.run(two.set("invasion.resident.below", 3.0), out=layers, threads=1)
+    r = meniscus.relperm(single, [layers])
+    p = r["points"]
+    assert p["saturation"].shape == (1,)
+    assert abs(p["saturation"][0] - 0.5) < 0.05
+    assert abs(p["kr_resident"][0] / p["reference"][0] - 1.0) < 0.1
+    assert abs(p["kr_resident"][0] + p["kr_invader"][0] - 1.0) < 0.1
+    assert r["single_flux"] > 0.0
+    with pytest.raises(meniscus.InputError, match="a two-fluid run"):
+        meniscus.relperm(layers, [single])
