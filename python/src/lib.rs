@@ -197,8 +197,14 @@ fn retention<'py>(
         let d = PyDict::new(py);
         d.set_item("drainage", b.drainage)?;
         d.set_item("points", b.points)?;
-        d.set_item("van_genuchten", model(&b.van_genuchten, ["alpha", "n", "sr"])?)?;
-        d.set_item("brooks_corey", model(&b.brooks_corey, ["entry", "lambda", "sr"])?)?;
+        d.set_item(
+            "van_genuchten",
+            model(&b.van_genuchten, ["alpha", "n", "sr"])?,
+        )?;
+        d.set_item(
+            "brooks_corey",
+            model(&b.brooks_corey, ["entry", "lambda", "sr"])?,
+        )?;
         fits.append(d)?;
     }
     let d = PyDict::new(py);
@@ -234,7 +240,10 @@ fn relperm<'py>(
     points.set_item("kr_invader", col(&|p| p.kr_invader).into_pyarray(py))?;
     points.set_item("below", col(&|p| p.below).into_pyarray(py))?;
     points.set_item("reference", col(&|p| p.reference).into_pyarray(py))?;
-    points.set_item("viscosity_ratio", col(&|p| p.viscosity_ratio).into_pyarray(py))?;
+    points.set_item(
+        "viscosity_ratio",
+        col(&|p| p.viscosity_ratio).into_pyarray(py),
+    )?;
     let corey = |f: Option<Corey>| -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(f) = f else { return Ok(None) };
         let d = PyDict::new(py);
@@ -246,7 +255,11 @@ fn relperm<'py>(
     let d = PyDict::new(py);
     d.set_item("single_flux", c.single_flux)?;
     d.set_item("points", points)?;
-    let names: Vec<String> = c.points.iter().map(|p| p.run.display().to_string()).collect();
+    let names: Vec<String> = c
+        .points
+        .iter()
+        .map(|p| p.run.display().to_string())
+        .collect();
     d.set_item("runs", names)?;
     d.set_item("corey_resident", corey(c.corey_resident)?)?;
     d.set_item("corey_invader", corey(c.corey_invader)?)?;
