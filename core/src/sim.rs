@@ -293,7 +293,8 @@ impl<S: Storage> Simulation<S> {
     /// "Neighbour search". Faster where particles move little per step, at the memory of the
     /// list ([`crate::storage::Buffers::with_pair_list`], which must be lent first). Results stay
     /// bitwise the same across executors and lanes; they differ in the last bits from those
-    /// of another skin. Only single-process steps keep lists ([`Halo::KEEPS_PAIR_LISTS`]).
+    /// of another skin. Only single-process steps keep lists
+    /// ([`Halo::KEEPS_PAIR_LISTS`](crate::halo::Halo::KEEPS_PAIR_LISTS)).
     ///
     /// Errors: a negative or non-finite skin (`skin`); storage not lent or too short for the
     /// capacity (`pair list origin`, `pair list densities`, `pair list words`); a capacity above
