@@ -21,26 +21,9 @@ struct Ended {
     half_width: f64,
 }
 
-fn table(path: &std::path::Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect()
-}
-
-fn run(fluid: f64, boundary: f64, folder: &str) -> Ended {
+/// Runs `s` on 2 threads into a fresh folder `folder`, which it returns.
+fn run_in(s: InvasionScenario, folder: &str) -> std::path::PathBuf {
     static NO_STOP: AtomicBool = AtomicBool::new(false);
-    let text = with_overrides(
-        builtin::text("permeability-slit").unwrap(),
-        &[
-            format!("invasion.fluid.fluid={fluid}"),
-            format!("invasion.fluid.boundary={boundary}"),
-        ],
-    )
-    .unwrap();
-    let s = InvasionScenario::from_toml(&text).unwrap();
     let dir = common::temp_dir(folder);
     let opts = RunOptions {
         out_dir: dir.clone(),
@@ -51,6 +34,28 @@ fn run(fluid: f64, boundary: f64, folder: &str) -> Ended {
         force: true,
     };
     meniscus::fracture::invasion::run(s, &opts).unwrap();
+    dir
+}
+
+fn table(path: &std::path::Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+fn run(fluid: f64, boundary: f64, folder: &str) -> Ended {
+    let text = with_overrides(
+        builtin::text("permeability-slit").unwrap(),
+        &[
+            format!("invasion.fluid.fluid={fluid}"),
+            format!("invasion.fluid.boundary={boundary}"),
+        ],
+    )
+    .unwrap();
+    let dir = run_in(InvasionScenario::from_toml(&text).unwrap(), folder);
     let rows = table(&dir.join("flux.csv"));
     // One row every 20 steps of the 8000, and the fluid count constant (nothing leaked).
     assert_eq!(rows.len(), 401, "{}", rows.len());
@@ -118,18 +123,8 @@ fn two_layers_between_plates_carry_the_fluxes_of_two_layer_poiseuille_flow() {
     // interface with the mean of the two viscosities, so the viscous layer's edge shears more
     // easily than the step in viscosity allows. Held within 20%, and above: equal fluxes (the
     // viscosities lost) or swapped viscosities (1.52) fail.
-    static NO_STOP: AtomicBool = AtomicBool::new(false);
     let s = InvasionScenario::from_toml(builtin::text("relperm-slit").unwrap()).unwrap();
-    let dir = common::temp_dir("perm-layers");
-    let opts = RunOptions {
-        out_dir: dir.clone(),
-        threads: 2,
-        progress: ProgressMode::Quiet,
-        stop: &NO_STOP,
-        stop_at: None,
-        force: true,
-    };
-    meniscus::fracture::invasion::run(s, &opts).unwrap();
+    let dir = run_in(s, "perm-layers");
     let rows = table(&dir.join("flux.csv"));
     let _ = std::fs::remove_dir_all(&dir);
     let (first, last) = (&rows[0], rows.last().unwrap());
@@ -151,25 +146,13 @@ fn two_layers_between_plates_carry_the_fluxes_of_two_layer_poiseuille_flow() {
 
 /// A shortened run of the built-in `name` with `sets` into a fresh folder `folder`.
 fn short_run(name: &str, sets: &[&str], folder: &str) -> std::path::PathBuf {
-    static NO_STOP: AtomicBool = AtomicBool::new(false);
     let mut all: Vec<String> = vec![
         "phases.relax.steps=200".into(),
         "phases.flow.steps=1200".into(),
     ];
     all.extend(sets.iter().map(|s| s.to_string()));
     let text = with_overrides(builtin::text(name).unwrap(), &all).unwrap();
-    let s = InvasionScenario::from_toml(&text).unwrap();
-    let dir = common::temp_dir(folder);
-    let opts = RunOptions {
-        out_dir: dir.clone(),
-        threads: 2,
-        progress: ProgressMode::Quiet,
-        stop: &NO_STOP,
-        stop_at: None,
-        force: true,
-    };
-    meniscus::fracture::invasion::run(s, &opts).unwrap();
-    dir
+    run_in(InvasionScenario::from_toml(&text).unwrap(), folder)
 }
 
 #[test]
